@@ -1,0 +1,39 @@
+#pragma once
+
+#include <array>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "ballplate/kinematics/geometry.hpp"
+#include "ballplate/kinematics/reachable_tilt.hpp"
+#include "ballplate/kinematics/servo_map.hpp"
+
+namespace ballplate::config {
+
+/// The rig file's schema version this build reads.
+inline constexpr int kRigSchemaVersion = 1;
+
+/// Everything `calib/rig.json` says about the rig: geometry, limits and servo calibration.
+struct RigConfig {
+    kinematics::RigGeometry geometry;
+    double tiltLimitRad = 0.0;    ///< per-axis mechanical tilt limit (α and β each)
+    double pwmFrequencyHz = 0.0;  ///< PCA9685 output frequency
+    double ballRadiusM = 0.0;     ///< the ball's radius (its centre is this far above the plate)
+    std::array<kinematics::ServoCalibration, 3> servos{};
+
+    /// The servo map built from `servos`.
+    kinematics::ServoMap servoMap() const { return kinematics::ServoMap(servos); }
+    /// The reachable tilt set at the neutral height.
+    kinematics::ReachableTilt reachableTilt() const {
+        return kinematics::ReachableTilt(geometry, servoMap(), tiltLimitRad,
+                                         geometry.neutralHeightM);
+    }
+};
+
+/// Reads and validates a rig file; throws ConfigError naming the file, field and problem.
+RigConfig loadRigConfig(const std::string& path);
+
+/// Validates rig JSON that came from `sourceName`; throws ConfigError on any problem.
+RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceName);
+
+}  // namespace ballplate::config

@@ -1,0 +1,179 @@
+#include "ballplate/config/json_fields.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace ballplate::config {
+
+nlohmann::json parseJsonText(const std::string& text, const std::string& sourceName) {
+    try {
+        return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        throw ConfigError(sourceName + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+    }
+}
+
+nlohmann::json readJsonFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw ConfigError(path + ": cannot open file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parseJsonText(text.str(), path);
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+    const std::string temporary = path + ".tmp";
+    {
+        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+        if (!out)
+            throw ConfigError(path + ": cannot write file");
+        out << content;
+        out.flush();
+        if (!out)
+            throw ConfigError(path + ": write failed");
+    }
+    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+        std::remove(temporary.c_str());
+        throw ConfigError(path + ": cannot replace file");
+    }
+}
+
+JsonFields::JsonFields(const nlohmann::json& object, std::string file, std::string path)
+    : object_(&object), file_(std::move(file)), path_(std::move(path)) {
+    if (!object.is_object()) {
+        throw ConfigError(file_ + ": " + (path_.empty() ? std::string("(root)") : path_) +
+                          ": must be an object");
+    }
+}
+
+std::string JsonFields::fieldPath(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+}
+
+void JsonFields::fail(const std::string& key, const std::string& problem) const {
+    throw ConfigError(file_ + ": " + fieldPath(key) + ": " + problem);
+}
+
+bool JsonFields::has(const std::string& key) const {
+    seen_.insert(key);
+    return object_->contains(key);
+}
+
+const nlohmann::json& JsonFields::require(const std::string& key) const {
+    seen_.insert(key);
+    auto it = object_->find(key);
+    if (it == object_->end())
+        fail(key, "missing");
+    return *it;
+}
+
+double JsonFields::number(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_number())
+        fail(key, "must be a number");
+    const double number = value.get<double>();
+    if (!std::isfinite(number))
+        fail(key, "must be finite");
+    return number;
+}
+
+double JsonFields::numberOr(const std::string& key, double fallback) const {
+    return has(key) ? number(key) : fallback;
+}
+
+double JsonFields::positive(const std::string& key) const {
+    const double value = number(key);
+    if (!(value > 0.0))
+        fail(key, "must be positive (got " + std::to_string(value) + ")");
+    return value;
+}
+
+int JsonFields::integer(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_number_integer())
+        fail(key, "must be a whole number");
+    return value.get<int>();
+}
+
+int JsonFields::integerOr(const std::string& key, int fallback) const {
+    return has(key) ? integer(key) : fallback;
+}
+
+std::string JsonFields::text(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_string())
+        fail(key, "must be a string");
+    return value.get<std::string>();
+}
+
+std::string JsonFields::textOr(const std::string& key, const std::string& fallback) const {
+    return has(key) ? text(key) : fallback;
+}
+
+bool JsonFields::booleanOr(const std::string& key, bool fallback) const {
+    if (!has(key))
+        return fallback;
+    const auto& value = require(key);
+    if (!value.is_boolean())
+        fail(key, "must be true or false");
+    return value.get<bool>();
+}
+
+JsonFields JsonFields::object(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_object())
+        fail(key, "must be an object");
+    return JsonFields(value, file_, fieldPath(key));
+}
+
+std::vector<JsonFields> JsonFields::objects(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_array())
+        fail(key, "must be an array");
+    std::vector<JsonFields> result;
+    for (std::size_t i = 0; i < value.size(); ++i) {
+        const std::string itemPath = fieldPath(key) + "[" + std::to_string(i) + "]";
+        if (!value[i].is_object())
+            throw ConfigError(file_ + ": " + itemPath + ": must be an object");
+        result.emplace_back(value[i], file_, itemPath);
+    }
+    return result;
+}
+
+std::vector<JsonFields> JsonFields::objectsOr(const std::string& key) const {
+    return has(key) ? objects(key) : std::vector<JsonFields>{};
+}
+
+std::vector<double> JsonFields::numbers(const std::string& key) const {
+    const auto& value = require(key);
+    if (!value.is_array())
+        fail(key, "must be an array of numbers");
+    std::vector<double> result;
+    for (const auto& item : value) {
+        if (!item.is_number() || !std::isfinite(item.get<double>())) {
+            fail(key, "must be an array of finite numbers");
+        }
+        result.push_back(item.get<double>());
+    }
+    return result;
+}
+
+void JsonFields::requireSchemaVersion(int expected) const {
+    const int version = integer("schema_version");
+    if (version != expected) {
+        fail("schema_version", "unsupported version " + std::to_string(version) + " (expected " +
+                                   std::to_string(expected) + ")");
+    }
+}
+
+void JsonFields::rejectUnknownKeys() const {
+    for (auto it = object_->begin(); it != object_->end(); ++it) {
+        if (seen_.count(it.key()) == 0)
+            fail(it.key(), "unknown field");
+    }
+}
+
+}  // namespace ballplate::config

@@ -1,0 +1,100 @@
+#include "ballplate/config/rig_config.hpp"
+
+#include <set>
+#include <sstream>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/kinematics/inverse_kinematics.hpp"
+
+namespace ballplate::config {
+namespace {
+
+kinematics::RigGeometry readGeometry(const JsonFields& fields) {
+    kinematics::RigGeometry g;
+    g.baseJointRadiusM = fields.positive("base_joint_radius_m");
+    g.plateJointRadiusM = fields.positive("plate_joint_radius_m");
+    g.hornLengthM = fields.positive("horn_length_m");
+    g.rodLengthM = fields.positive("rod_length_m");
+    g.neutralHeightM = fields.positive("neutral_height_m");
+    g.plateRadiusM = fields.positive("plate_radius_m");
+    fields.rejectUnknownKeys();
+    if (g.plateRadiusM < g.plateJointRadiusM) {
+        fields.fail("plate_radius_m",
+                    "smaller than plate_joint_radius_m: the joints would be off the plate");
+    }
+    const auto level = kinematics::solveExactIk(g, {}, g.neutralHeightM);
+    if (!level)
+        fields.fail("neutral_height_m", "the plate cannot be level here: " + level.error());
+    return g;
+}
+
+kinematics::ServoCalibration readServo(const JsonFields& fields) {
+    kinematics::ServoCalibration s;
+    s.channel = fields.integer("channel");
+    if (s.channel < 0 || s.channel > 15)
+        fields.fail("channel", "must be a PCA9685 channel 0..15");
+    s.hornLevelDeg = fields.number("horn_level_deg");
+    s.direction = fields.integer("direction");
+    if (s.direction != 1 && s.direction != -1)
+        fields.fail("direction", "must be 1 or -1");
+    s.pulseAtZeroDegUs = fields.number("pulse_at_zero_deg_us");
+    s.usPerDeg = fields.positive("us_per_deg");
+    s.pulseMinUs = fields.positive("pulse_min_us");
+    s.pulseMaxUs = fields.positive("pulse_max_us");
+    if (s.pulseMinUs >= s.pulseMaxUs)
+        fields.fail("pulse_max_us", "must exceed pulse_min_us");
+    if (s.pulseMinUs < 400.0 || s.pulseMaxUs > 2600.0) {
+        fields.fail("pulse_min_us", "pulse range must lie within 400..2600 us for a hobby servo");
+    }
+    fields.rejectUnknownKeys();
+    return s;
+}
+
+}  // namespace
+
+RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceName) {
+    const JsonFields root(json, sourceName);
+    root.requireSchemaVersion(kRigSchemaVersion);
+    RigConfig config;
+    config.geometry = readGeometry(root.object("geometry"));
+
+    const JsonFields limits = root.object("limits");
+    const double tiltDeg = limits.positive("tilt_limit_deg");
+    if (tiltDeg > 45.0)
+        limits.fail("tilt_limit_deg", "must be at most 45 deg");
+    config.tiltLimitRad = degToRad(tiltDeg);
+    limits.rejectUnknownKeys();
+
+    config.pwmFrequencyHz = root.positive("pwm_frequency_hz");
+    if (config.pwmFrequencyHz < 24.0 || config.pwmFrequencyHz > 200.0) {
+        root.fail("pwm_frequency_hz", "servos need 24..200 Hz");
+    }
+    config.ballRadiusM = root.positive("ball_radius_m");
+
+    const std::vector<JsonFields> servos = root.objects("servos");
+    if (servos.size() != 3)
+        root.fail("servos", "needs exactly 3 entries, servo 1 to 3");
+    std::set<int> channels;
+    for (int i = 0; i < 3; ++i) {
+        config.servos[i] = readServo(servos[i]);
+        if (!channels.insert(config.servos[i].channel).second) {
+            servos[i].fail("channel", "used by another servo");
+        }
+    }
+    root.rejectUnknownKeys();
+
+    const kinematics::ServoMap map = config.servoMap();
+    const auto level =
+        kinematics::solveExactIk(config.geometry, {}, config.geometry.neutralHeightM);
+    const auto pulses = map.pulsesUsFor(level.value().servoRad);
+    if (!pulses)
+        root.fail("servos", "the level pose is outside the pulse range: " + pulses.error());
+    return config;
+}
+
+RigConfig loadRigConfig(const std::string& path) {
+    return parseRigConfig(readJsonFile(path), path);
+}
+
+}  // namespace ballplate::config

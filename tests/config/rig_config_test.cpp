@@ -1,0 +1,117 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/config/rig_config.hpp"
+
+namespace ballplate::config {
+namespace {
+
+nlohmann::json shippedRig() {
+    return readJsonFile(testing::sourcePath("calib/rig.json"));
+}
+
+// Expects parsing to fail with a message containing every fragment.
+void expectRejected(const nlohmann::json& json, const std::vector<std::string>& fragments) {
+    try {
+        parseRigConfig(json, "rig.json");
+        FAIL() << "accepted an invalid rig file";
+    } catch (const ConfigError& e) {
+        for (const auto& fragment : fragments) {
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(RigConfig, ShippedFileHoldsTheSpecGeometry) {
+    const RigConfig rig = loadRigConfig(testing::sourcePath("calib/rig.json"));
+    EXPECT_DOUBLE_EQ(rig.geometry.baseJointRadiusM, 0.10);
+    EXPECT_DOUBLE_EQ(rig.geometry.plateJointRadiusM, 0.10);
+    EXPECT_DOUBLE_EQ(rig.geometry.hornLengthM, 0.070);
+    EXPECT_DOUBLE_EQ(rig.geometry.rodLengthM, 0.088);
+    EXPECT_DOUBLE_EQ(rig.geometry.neutralHeightM, 0.10);
+    EXPECT_NEAR(radToDeg(rig.tiltLimitRad), 20.0, 1e-12);
+    EXPECT_EQ(rig.servos[0].hornLevelDeg, 22.0);
+    EXPECT_EQ(rig.servos[1].hornLevelDeg, 10.0);
+    EXPECT_EQ(rig.servos[2].hornLevelDeg, 12.0);
+}
+
+TEST(RigConfig, MissingFieldIsNamed) {
+    auto json = shippedRig();
+    json["geometry"].erase("rod_length_m");
+    expectRejected(json, {"rig.json", "geometry.rod_length_m", "missing"});
+}
+
+TEST(RigConfig, NegativeLengthIsNamed) {
+    auto json = shippedRig();
+    json["geometry"]["horn_length_m"] = -0.07;
+    expectRejected(json, {"geometry.horn_length_m", "positive"});
+}
+
+TEST(RigConfig, ImpossibleGeometryIsRefused) {
+    auto json = shippedRig();
+    json["geometry"]["rod_length_m"] = 0.01;  // legs far too short to hold the plate at 10 cm
+    expectRejected(json, {"neutral_height_m", "cannot be level"});
+}
+
+TEST(RigConfig, DuplicateChannelIsNamed) {
+    auto json = shippedRig();
+    json["servos"][2]["channel"] = 0;
+    expectRejected(json, {"servos[2].channel", "another servo"});
+}
+
+TEST(RigConfig, BadDirectionIsNamed) {
+    auto json = shippedRig();
+    json["servos"][1]["direction"] = 2;
+    expectRejected(json, {"servos[1].direction"});
+}
+
+TEST(RigConfig, UnknownFieldIsATypoNotIgnored) {
+    auto json = shippedRig();
+    json["geometry"]["horn_lenght_m"] = 0.07;
+    expectRejected(json, {"geometry.horn_lenght_m", "unknown"});
+}
+
+TEST(RigConfig, WrongSchemaVersionIsRefused) {
+    auto json = shippedRig();
+    json["schema_version"] = 99;
+    expectRejected(json, {"schema_version", "99"});
+}
+
+TEST(RigConfig, NeutralOutsidePulseRangeIsRefused) {
+    auto json = shippedRig();
+    json["servos"][0]["pulse_max_us"] = 600.0;
+    expectRejected(json, {"servos", "pulse range"});
+}
+
+TEST(RigConfig, SyntaxErrorNamesTheFile) {
+    const std::string path = ::testing::TempDir() + "broken_rig.json";
+    std::ofstream(path) << "{ \"schema_version\": 1, ";
+    try {
+        loadRigConfig(path);
+        FAIL();
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos);
+    }
+}
+
+TEST(RigConfig, MissingFileIsNamed) {
+    EXPECT_THROW(loadRigConfig("/nonexistent/rig.json"), ConfigError);
+}
+
+TEST(AtomicWrite, ReplacesTheFileWhole) {
+    const std::string path = ::testing::TempDir() + "atomic.json";
+    writeFileAtomically(path, "{\"a\": 1}");
+    writeFileAtomically(path, "{\"a\": 2}");
+    EXPECT_EQ(readJsonFile(path)["a"], 2);
+    std::ifstream leftover(path + ".tmp");
+    EXPECT_FALSE(leftover.good());
+}
+
+}  // namespace
+}  // namespace ballplate::config
