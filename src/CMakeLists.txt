@@ -2,12 +2,41 @@
 add_library(ballplate_core STATIC
   config/json_fields.cpp
   config/rig_config.cpp
+  config/data_paths.cpp
   kinematics/geometry.cpp
   kinematics/plate_pose.cpp
   kinematics/inverse_kinematics.cpp
   kinematics/forward_kinematics.cpp
   kinematics/servo_map.cpp
   kinematics/reachable_tilt.cpp
+  actuation/pca9685_timing.cpp
+  actuation/pulse_planner.cpp
+  control/pid_gains.cpp
+  control/pid_axis.cpp
+  control/ball_controller.cpp
+  control/ball_estimator.cpp
+  control/trajectory.cpp
+  twin/twin_params.cpp
+  twin/ball_physics.cpp
+  twin/servo_model.cpp
+  twin/digital_twin.cpp
+  twin/camera_model.cpp
+  twin/scenario.cpp
+  twin/closed_loop.cpp
+  twin/metrics.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The operator's program: command line now, the Qt GUI joins it later.
+add_executable(ballplate
+  app/main.cpp
+  app/cli_args.cpp
+  app/command_common.cpp
+  app/command_kinematics.cpp
+  app/command_sim.cpp
+  app/sim_report.cpp
+)
+target_link_libraries(ballplate PRIVATE ballplate_core)
+set_target_properties(ballplate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -18,3 +18,9 @@ ballplate_test(kinematics_tests
 ballplate_test(config_tests
   config/rig_config_test.cpp
 )
+ballplate_test(control_tests
+  control/pid_axis_test.cpp
+  control/ball_controller_test.cpp
+  control/ball_estimator_test.cpp
+  control/trajectory_test.cpp
+)

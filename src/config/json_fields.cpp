@@ -50,6 +50,8 @@ JsonFields::JsonFields(const nlohmann::json& object, std::string file, std::stri
 }
 
 std::string JsonFields::fieldPath(const std::string& key) const {
+    if (key.empty())
+        return path_.empty() ? std::string("(root)") : path_;
     return path_.empty() ? key : path_ + "." + key;
 }
 

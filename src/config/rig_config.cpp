@@ -47,6 +47,9 @@ kinematics::ServoCalibration readServo(const JsonFields& fields) {
     if (s.pulseMinUs < 400.0 || s.pulseMaxUs > 2600.0) {
         fields.fail("pulse_min_us", "pulse range must lie within 400..2600 us for a hobby servo");
     }
+    s.backlashDeg = fields.number("backlash_deg");
+    if (s.backlashDeg < 0.0 || s.backlashDeg > 5.0)
+        fields.fail("backlash_deg", "must be 0..5 deg");
     fields.rejectUnknownKeys();
     return s;
 }
@@ -69,6 +72,10 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
     config.pwmFrequencyHz = root.positive("pwm_frequency_hz");
     if (config.pwmFrequencyHz < 24.0 || config.pwmFrequencyHz > 200.0) {
         root.fail("pwm_frequency_hz", "servos need 24..200 Hz");
+    }
+    config.pca9685OscillatorHz = root.positive("pca9685_oscillator_hz");
+    if (config.pca9685OscillatorHz < 20e6 || config.pca9685OscillatorHz > 30e6) {
+        root.fail("pca9685_oscillator_hz", "must be 20..30 MHz (25 MHz nominal)");
     }
     config.ballRadiusM = root.positive("ball_radius_m");
 

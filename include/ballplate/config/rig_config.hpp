@@ -16,9 +16,10 @@ inline constexpr int kRigSchemaVersion = 1;
 /// Everything `calib/rig.json` says about the rig: geometry, limits and servo calibration.
 struct RigConfig {
     kinematics::RigGeometry geometry;
-    double tiltLimitRad = 0.0;    ///< per-axis mechanical tilt limit (α and β each)
-    double pwmFrequencyHz = 0.0;  ///< PCA9685 output frequency
-    double ballRadiusM = 0.0;     ///< the ball's radius (its centre is this far above the plate)
+    double tiltLimitRad = 0.0;         ///< per-axis mechanical tilt limit (α and β each)
+    double pwmFrequencyHz = 0.0;       ///< PCA9685 output frequency
+    double pca9685OscillatorHz = 0.0;  ///< PCA9685 clock as trimmed (25 MHz nominal)
+    double ballRadiusM = 0.0;  ///< the ball's radius (its centre is this far above the plate)
     std::array<kinematics::ServoCalibration, 3> servos{};
 
     /// The servo map built from `servos`.

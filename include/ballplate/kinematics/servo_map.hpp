@@ -17,6 +17,7 @@ struct ServoCalibration {
     double usPerDeg = 0.0;          ///< pulse change per degree of shaft rotation
     double pulseMinUs = 0.0;        ///< smallest pulse ever sent to this servo
     double pulseMaxUs = 0.0;        ///< largest pulse ever sent to this servo
+    double backlashDeg = 0.0;       ///< gear play at the horn as measured on the bench
 };
 
 /// Servo angles ↔ pulses for the three servos, in one place, with the pulse range enforced.

@@ -1,0 +1,61 @@
+#pragma once
+
+#include "ballplate/control/ball_estimator.hpp"
+#include "ballplate/control/pid_axis.hpp"
+#include "ballplate/control/pid_gains.hpp"
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/kinematics/reachable_tilt.hpp"
+
+namespace ballplate::control {
+
+/// What one controller step decided, for plots and logs.
+struct ControlOutput {
+    kinematics::Tilt tilt;   ///< the command, inside the reachable set
+    bool saturated = false;  ///< the reachable set cut the command short
+    bool ballSeen = false;
+    double dtS = 0.0;  ///< the measured time since the previous measurement
+};
+
+/// Two PID loops (x, y) turning ball position into plate tilt. Ball x is driven by β and ball
+/// y by −α (R = Ry(β)·Rx(α) tips +x down for β > 0 and +y up for α > 0). The output is limited
+/// to the reachable tilt set, not a square, and never NaN.
+class BallController {
+  public:
+    /// A disabled controller; throws std::invalid_argument if gains or estimator are invalid.
+    BallController(const kinematics::ReachableTilt& reach, const ControllerGains& gains,
+                   const EstimatorParams& estimator = {});
+
+    /// Swaps gains without a jump (throws std::invalid_argument if invalid).
+    void setGains(const ControllerGains& gains);
+    const ControllerGains& gains() const { return gains_; }
+
+    /// Enables from the tilt the plate has now, so the switch does not move it.
+    void enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
+                const Setpoint& setpoint);
+    /// Disables and forgets all loop state.
+    void disable();
+    bool enabled() const { return enabled_; }
+
+    /// One step on a new measurement, at time `nowS` (the measurement is stamped with its
+    /// exposure time, so nowS − ball.timeS is the camera's latency). dt comes from the
+    /// measurement timestamps. While disabled it returns level and keeps no state.
+    ControlOutput update(const BallMeasurement& ball, const Setpoint& setpoint, double nowS);
+    /// Tells the estimator the tilt the last command really gives once rounded to servo ticks
+    /// (same send time as the last update).
+    void reportSentTilt(const kinematics::Tilt& tilt) { estimator_.replaceLastCommand(tilt); }
+    /// The estimator's current view of the ball (invalid when disabled or never seen).
+    EstimatedBall estimate(double timeS) const { return estimator_.predictAt(timeS); }
+
+  private:
+    kinematics::ReachableTilt reach_;
+    ControllerGains gains_;
+    PidAxis x_;
+    PidAxis y_;
+    BallEstimator estimator_;
+    bool enabled_ = false;
+    double lastTimeS_ = 0.0;
+    bool haveLastTime_ = false;
+    kinematics::Tilt lastTilt_{};
+};
+
+}  // namespace ballplate::control

@@ -1,0 +1,82 @@
+#pragma once
+
+#include <deque>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/kinematics/plate_pose.hpp"
+
+namespace ballplate::control {
+
+/// Settings of the ball state estimator.
+struct EstimatorParams {
+    bool enabled = true;                  ///< false: the PID differentiates raw measurements
+    double measurementNoiseM = 0.0003;    ///< standard deviation of one ball measurement
+    double accelerationNoiseMps2 = 0.1;   ///< unmodelled ball acceleration (white), 1σ
+    double actuationDelayS = 0.030;       ///< command sent → plate moved (link, PWM frame, servo)
+    double biasDriftMps2PerRootS = 0.05;  ///< how fast the plate's unknown offset may change
+    bool cancelBias = true;               ///< tilt against the learnt offset (disturbance observer)
+
+    /// Empty when usable, otherwise what is wrong.
+    std::string validate() const;
+};
+
+/// The estimated ball state at some instant, in plate metres.
+struct EstimatedBall {
+    bool valid = false;
+    double xM = 0.0;
+    double yM = 0.0;
+    double vxMps = 0.0;
+    double vyMps = 0.0;
+    double biasXMps2 = 0.0;  ///< ball acceleration the commands do not explain (level error,
+    double biasYMps2 = 0.0;  ///< servo trim, quantisation): what the plate really adds
+};
+
+/// A Kalman filter per axis on (position, velocity, acceleration bias), driven by the ball model
+/// (a = 3/5·g·sin θ) and the tilt commands already sent. The bias learns what the commands do
+/// not explain: a plate that is not quite level where the servos rest. Measurements are fused at
+/// their exposure time; the state is then predicted forward through the known delays, so the
+/// controller acts on where the ball will be when its command reaches the plate, not where the
+/// camera saw it.
+class BallEstimator {
+  public:
+    /// An estimator with validated `params` (throws std::invalid_argument otherwise).
+    explicit BallEstimator(const EstimatorParams& params);
+
+    /// Forgets the state and the command history.
+    void reset();
+    /// Records a tilt command sent at `sentS`; it moves the plate actuationDelayS later.
+    void commandSent(double sentS, const kinematics::Tilt& tilt);
+    /// Replaces the tilt of the most recent command (e.g. with what its rounded ticks give).
+    void replaceLastCommand(const kinematics::Tilt& tilt);
+    /// Fuses a measurement (ignored if not seen; the estimate then coasts).
+    void measure(const BallMeasurement& measurement);
+    /// The state predicted at `timeS` (not before the last measurement) from commands so far.
+    EstimatedBall predictAt(double timeS) const;
+    /// The state predicted for when a command sent at `nowS` takes effect.
+    EstimatedBall predictForCommandAt(double nowS) const {
+        return predictAt(nowS + params_.actuationDelayS);
+    }
+    const EstimatorParams& params() const { return params_; }
+
+  private:
+    struct Command {
+        double effectiveS;
+        Eigen::Vector2d accelerationMps2;  // ball acceleration (x, y) this tilt produces
+    };
+    using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, bias x, bias y
+    // Moves `state` from t0 to t1 through the commands in force.
+    State propagate(const State& state, double t0S, double t1S) const;
+    Eigen::Vector2d accelerationAt(double timeS) const;
+
+    EstimatorParams params_;
+    bool initialised_ = false;
+    double stateTimeS_ = 0.0;
+    State state_ = State::Zero();
+    Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();  // per axis; the same for both
+    std::deque<Command> commands_;
+};
+
+}  // namespace ballplate::control

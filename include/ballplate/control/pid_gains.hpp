@@ -1,0 +1,42 @@
+#pragma once
+
+#include <string>
+
+namespace ballplate::control {
+
+/// One axis's PID gains in SI: radians of tilt per metre of error (and per m·s, and s/m).
+/// Positive gains restore: the controller tilts the plate so the ball rolls toward the setpoint.
+struct PidGains {
+    double kpRadPerM = 0.0;
+    double kiRadPerMS = 0.0;
+    double kdRadSPerM = 0.0;
+    double derivativeFilterS = 0.0;  ///< time constant of the first-order derivative filter
+
+    /// Gains as operators give them: deg/cm, deg/(cm·s), deg·s/cm.
+    static PidGains fromOperatorUnits(double kpDegPerCm, double kiDegPerCmS, double kdDegSPerCm,
+                                      double derivativeFilterS);
+    double kpDegPerCm() const;
+    double kiDegPerCmS() const;
+    double kdDegSPerCm() const;
+
+    /// Empty when usable, otherwise what is wrong (negative, not finite, filter out of range).
+    std::string validate() const;
+};
+
+/// The gains of both axes and whether the trajectory's acceleration is fed forward.
+struct ControllerGains {
+    PidGains x;
+    PidGains y;
+    bool accelerationFeedforward = true;
+
+    /// Empty when usable, otherwise what is wrong, naming the axis.
+    std::string validate() const;
+};
+
+/// The defaults tuned on the digital twin (see README: `ballplate sim --scenario step`).
+ControllerGains defaultControllerGains();
+
+/// The thesis rig's hand-tuned gains: Kp 0.32 deg/cm, Ki 0.09 deg/(cm·s), Kd 0.40 deg·s/cm.
+ControllerGains thesisControllerGains();
+
+}  // namespace ballplate::control

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <string>
+
+#include "ballplate/control/setpoint.hpp"
+
+namespace ballplate::control {
+
+/// The shapes the setpoint can follow.
+enum class TrajectoryKind { Hold, Circle, FigureEight, Square };
+
+/// A closed path for the ball: shape, centre, size and the time for one lap.
+struct TrajectorySpec {
+    TrajectoryKind kind = TrajectoryKind::Hold;
+    double centreXM = 0.0;
+    double centreYM = 0.0;
+    double radiusM = 0.05;  ///< circle radius, figure-eight half-width, square half-side
+    double periodS = 8.0;
+
+    /// Empty when usable, otherwise what is wrong.
+    std::string validate() const;
+};
+
+/// The setpoint `tS` seconds into the path, with the path's velocity and acceleration.
+Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS);
+
+/// "hold", "circle", "figure8", "square" → kind; throws std::invalid_argument otherwise.
+TrajectoryKind trajectoryKindFromName(const std::string& name);
+/// The inverse of trajectoryKindFromName.
+std::string trajectoryKindName(TrajectoryKind kind);
+
+}  // namespace ballplate::control

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/twin/digital_twin.hpp"
+
+namespace ballplate::twin {
+
+/// The camera and vision pipeline as a sensor: exposures at a fixed rate, each giving the ball's
+/// plate position with Gaussian noise, available a fixed latency later. Deterministic per seed.
+class CameraModel {
+  public:
+    CameraModel(const TwinParams& params, std::uint64_t seed);
+
+    /// The time of the next exposure.
+    double nextExposureS() const { return nextExposureS_; }
+    /// Takes the exposure due now from the twin's true state.
+    void expose(const DigitalTwin& twin);
+    /// The time the oldest pending measurement becomes available, if any.
+    std::optional<double> nextAvailableS() const;
+    /// Removes and returns the oldest pending measurement (call when it is available).
+    control::BallMeasurement take();
+
+  private:
+    double intervalS_;
+    double latencyS_;
+    double nextExposureS_ = 0.0;
+    long frameIndex_ = 0;
+    std::mt19937_64 random_;
+    std::normal_distribution<double> noise_;
+    std::deque<control::BallMeasurement> pending_;
+};
+
+}  // namespace ballplate::twin

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/control/ball_estimator.hpp"
+#include "ballplate/control/pid_gains.hpp"
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/twin/ball_physics.hpp"
+#include "ballplate/twin/scenario.hpp"
+
+namespace ballplate::twin {
+
+/// The state of the closed loop at one recording instant.
+struct SimSample {
+    double timeS = 0.0;
+    BallState ball;                    ///< the true ball
+    control::Setpoint setpoint;        ///< the setpoint in force
+    kinematics::Tilt commandTilt;      ///< the controller's latest command
+    kinematics::Tilt plateTilt;        ///< the tilt the plate really has (FK of the horns)
+    std::array<double, 3> pulsesUs{};  ///< PCA9685 registers
+};
+
+/// A whole closed-loop run.
+struct SimRun {
+    std::vector<SimSample> samples;  ///< every 10 ms
+    std::optional<double> fellAtS;
+    int controlSteps = 0;
+    int ikFailures = 0;  ///< clamped commands the IK still refused (should stay 0)
+};
+
+/// Runs `scenario` on the twin with the camera model, the controller and the real IK and servo
+/// map in the loop; throws config::ConfigError if the scenario does not fit the rig.
+SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
+                     const control::ControllerGains& gains,
+                     const control::EstimatorParams& estimator = {});
+
+}  // namespace ballplate::twin

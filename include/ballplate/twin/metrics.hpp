@@ -1,0 +1,26 @@
+#pragma once
+
+#include <optional>
+
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/scenario.hpp"
+
+namespace ballplate::twin {
+
+/// Settling band: the ball counts as settled within ±5 mm of the final setpoint.
+inline constexpr double kSettlingBandM = 0.005;
+
+/// How well one run went. Empty optionals mean "does not apply" (no step, not settled, …).
+struct RunMetrics {
+    std::optional<double> settlingS;     ///< last time outside the band, after the last event
+    std::optional<double> overshootPct;  ///< past the setpoint along the step, % of the step
+    std::optional<double> rmsMm;  ///< hold: last half after the last event; path: after lap 1
+    double maxTiltDeg = 0.0;      ///< largest commanded tilt from level
+    bool fell = false;
+    std::optional<double> fellAtS;
+};
+
+/// Computes the metrics of `run` of `scenario`.
+RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario);
+
+}  // namespace ballplate::twin

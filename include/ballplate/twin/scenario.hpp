@@ -1,0 +1,70 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/control/trajectory.hpp"
+#include "ballplate/twin/ball_physics.hpp"
+#include "ballplate/twin/twin_params.hpp"
+
+namespace ballplate::twin {
+
+/// The scenario file's schema version this build reads.
+inline constexpr int kScenarioSchemaVersion = 1;
+
+/// From `timeS` on, the ball should hold (xM, yM).
+struct SetpointChange {
+    double timeS = 0.0;
+    double xM = 0.0;
+    double yM = 0.0;
+};
+
+/// A velocity impulse given to the ball at `timeS`.
+struct Push {
+    double timeS = 0.0;
+    double dvxMps = 0.0;
+    double dvyMps = 0.0;
+};
+
+/// A path the setpoint follows from `startS` on.
+struct ScheduledTrajectory {
+    control::TrajectorySpec spec;
+    double startS = 0.0;
+};
+
+/// One closed-loop experiment on the twin: where the ball starts, what it should do, what
+/// disturbs it, and how the twin differs from its defaults. Same seed, same result.
+struct Scenario {
+    std::string name;
+    double durationS = 0.0;
+    std::uint64_t seed = 1;
+    BallState initialBall;
+    std::vector<SetpointChange> setpoints;  ///< sorted by time; the first is at t = 0
+    std::optional<ScheduledTrajectory> trajectory;
+    std::vector<Push> pushes;  ///< sorted by time
+    TwinParams twin;
+
+    /// The setpoint in force at `timeS`.
+    control::Setpoint setpointAt(double timeS) const;
+    /// The time of the last setpoint change or push (0 if none after the start).
+    double lastEventS() const;
+};
+
+/// Parses scenario JSON from `sourceName`; throws config::ConfigError naming the field.
+Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName);
+/// Reads a scenario file.
+Scenario loadScenarioFile(const std::string& path);
+/// A scenario shipped with the program ("step", "push", "circle", "figure8", "hold"); throws
+/// config::ConfigError listing the names if `name` is not one of them.
+Scenario builtinScenario(const std::string& name);
+/// The names builtinScenario accepts.
+std::vector<std::string> builtinScenarioNames();
+/// A file path if `nameOrPath` names an existing file, otherwise a built-in scenario.
+Scenario resolveScenario(const std::string& nameOrPath);
+
+}  // namespace ballplate::twin

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace ballplate::config {
+class JsonFields;
+}
+
+namespace ballplate::twin {
+
+/// The digital twin's physical limits; defaults are the real parts' figures from SPEC.md.
+struct TwinParams {
+    double physicsStepS = 0.0005;            ///< fixed RK4 step for the ball
+    double rollingDampingPerS = 0.0;         ///< SPEC's plant has no friction
+    double servoSpeedDegPerS = 60.0 / 0.17;  ///< MG996R: 0.17 s per 60°
+    double servoResponseS = 0.015;           ///< servo's own position loop near the target
+    double servoDeadBandUs = 5.0;            ///< MG996R dead band
+    double servoBacklashDeg = 0.5;           ///< gear play at the horn
+    std::array<double, 3> servoTrimErrorDeg{0.0, 0.0, 0.0};  ///< true horn level minus configured
+    double pwmFrequencyHz = 50.0;         ///< PCA9685 output (and servo update) rate
+    double pca9685OscillatorHz = 25.0e6;  ///< PCA9685 internal clock
+    double cameraFps = 30.0;
+    double cameraLatencyS = 0.050;  ///< exposure to measurement available
+    double cameraNoiseM = 0.0003;   ///< per-axis standard deviation of the ball position
+    double linkLatencyS = 0.003;    ///< host to PCA9685 register (a 30-byte line at 115200)
+
+    /// Empty when usable, otherwise the first problem, naming the field.
+    std::string validate() const;
+};
+
+/// Applies the overrides in a scenario's "twin" object (keys as in the JSON names above, in
+/// snake case with units); unknown keys or bad values throw config::ConfigError.
+void applyTwinOverrides(const config::JsonFields& overrides, TwinParams& params);
+
+}  // namespace ballplate::twin

@@ -1,0 +1,69 @@
+#include "cli_args.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace ballplate::app {
+
+CliArgs& CliArgs::option(const std::string& name, int valueCount) {
+    declared_[name] = valueCount;
+    return *this;
+}
+
+void CliArgs::parse(int argc, char** argv, int first) {
+    for (int i = first; i < argc; ++i) {
+        const std::string name = argv[i];
+        const auto it = declared_.find(name);
+        if (it == declared_.end())
+            throw UsageError("unknown argument '" + name + "'");
+        if (values_.count(name))
+            throw UsageError(name + " given twice");
+        std::vector<std::string> values;
+        for (int k = 0; k < it->second; ++k) {
+            if (++i >= argc) {
+                throw UsageError(name + " needs " + std::to_string(it->second) + " value(s)");
+            }
+            values.emplace_back(argv[i]);
+        }
+        values_[name] = values;
+    }
+}
+
+const std::vector<std::string>& CliArgs::values(const std::string& name) const {
+    const auto it = values_.find(name);
+    if (it == values_.end())
+        throw UsageError("missing " + name);
+    return it->second;
+}
+
+std::string CliArgs::text(const std::string& name, const std::string& fallback) const {
+    return has(name) ? values(name).at(0) : fallback;
+}
+
+double CliArgs::number(const std::string& name, int index) const {
+    return parseNumber(values(name).at(index), name);
+}
+
+double CliArgs::numberOr(const std::string& name, double fallback) const {
+    return has(name) ? number(name) : fallback;
+}
+
+bool wantsHelp(int argc, char** argv, int first) {
+    for (int i = first; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h")
+            return true;
+    }
+    return false;
+}
+
+double parseNumber(const std::string& text, const std::string& what) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
+        throw UsageError(what + ": '" + text + "' is not a number");
+    }
+    return value;
+}
+
+}  // namespace ballplate::app

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <string>
+
+#include "ballplate/config/rig_config.hpp"
+#include "cli_args.hpp"
+
+namespace ballplate::app {
+
+/// `ballplate ik`: servo angles for a tilt, as JSON.
+int runIkCommand(int argc, char** argv);
+/// `ballplate fk`: plate pose for three servo angles, as JSON.
+int runFkCommand(int argc, char** argv);
+/// `ballplate sim`: one closed-loop scenario on the digital twin, metrics as JSON.
+int runSimCommand(int argc, char** argv);
+/// `ballplate` with no display: the shipped scenarios on the twin, summarised.
+int runHeadlessDemo(int argc, char** argv);
+
+/// The rig from `--rig FILE` or the shipped calib/rig.json.
+config::RigConfig loadRigFromArgs(const CliArgs& args);
+/// Declares the options every rig-using command takes.
+void declareRigOption(CliArgs& args);
+/// The path of the running executable, for finding shipped data.
+std::string& executablePath();
+
+}  // namespace ballplate::app

@@ -1,0 +1,57 @@
+#include <iostream>
+#include <string>
+
+#include "ballplate/config/json_fields.hpp"
+#include "commands.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: ballplate [COMMAND] [OPTIONS]
+
+With no command, runs the digital twin headless and prints how it balances.
+Commands (each takes --help):
+  ik     servo angles for a plate tilt
+  fk     plate pose for three servo angles
+  sim    run a closed-loop scenario on the digital twin
+)";
+
+int dispatch(int argc, char** argv) {
+    using namespace ballplate::app;
+    if (argc < 2 || std::string(argv[1]).rfind("--", 0) == 0) {
+        if (wantsHelp(argc, argv, 1)) {
+            std::cout << kUsage;
+            return 0;
+        }
+        return runHeadlessDemo(argc, argv);
+    }
+    const std::string command = argv[1];
+    if (command == "ik")
+        return runIkCommand(argc, argv);
+    if (command == "fk")
+        return runFkCommand(argc, argv);
+    if (command == "sim")
+        return runSimCommand(argc, argv);
+    if (command == "help") {
+        std::cout << kUsage;
+        return 0;
+    }
+    throw UsageError("unknown command '" + command + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    ballplate::app::executablePath() = argv[0];
+    try {
+        return dispatch(argc, argv);
+    } catch (const ballplate::app::UsageError& e) {
+        std::cerr << "ballplate: " << e.what() << " (see ballplate --help)\n";
+        return 64;
+    } catch (const ballplate::config::ConfigError& e) {
+        std::cerr << "ballplate: " << e.what() << "\n";
+        return 65;
+    } catch (const std::exception& e) {
+        std::cerr << "ballplate: " << e.what() << "\n";
+        return 70;
+    }
+}

@@ -1,0 +1,72 @@
+#include "ballplate/control/pid_gains.hpp"
+
+#include <cmath>
+
+#include "ballplate/common/units.hpp"
+
+namespace ballplate::control {
+namespace {
+
+// 1 deg/cm = (π/180) rad per 0.01 m.
+constexpr double kRadPerMPerDegPerCm = kPi / 180.0 / 0.01;
+
+std::string checkGain(const char* name, double value) {
+    if (!std::isfinite(value))
+        return std::string(name) + " is not finite";
+    if (value < 0.0) {
+        return std::string(name) + " is negative; gains are positive and always restore the ball";
+    }
+    return {};
+}
+
+}  // namespace
+
+PidGains PidGains::fromOperatorUnits(double kpDegPerCm, double kiDegPerCmS, double kdDegSPerCm,
+                                     double derivativeFilterS) {
+    return {kpDegPerCm * kRadPerMPerDegPerCm, kiDegPerCmS * kRadPerMPerDegPerCm,
+            kdDegSPerCm * kRadPerMPerDegPerCm, derivativeFilterS};
+}
+
+double PidGains::kpDegPerCm() const {
+    return kpRadPerM / kRadPerMPerDegPerCm;
+}
+double PidGains::kiDegPerCmS() const {
+    return kiRadPerMS / kRadPerMPerDegPerCm;
+}
+double PidGains::kdDegSPerCm() const {
+    return kdRadSPerM / kRadPerMPerDegPerCm;
+}
+
+std::string PidGains::validate() const {
+    for (const auto& problem :
+         {checkGain("Kp", kpRadPerM), checkGain("Ki", kiRadPerMS), checkGain("Kd", kdRadSPerM)}) {
+        if (!problem.empty())
+            return problem;
+    }
+    if (!std::isfinite(derivativeFilterS) || derivativeFilterS < 0.0 || derivativeFilterS > 1.0) {
+        return "derivative filter time constant must be 0..1 s";
+    }
+    return {};
+}
+
+std::string ControllerGains::validate() const {
+    if (auto problem = x.validate(); !problem.empty())
+        return "x axis: " + problem;
+    if (auto problem = y.validate(); !problem.empty())
+        return "y axis: " + problem;
+    return {};
+}
+
+ControllerGains defaultControllerGains() {
+    // Tuned on the twin with its SPEC defaults (see README); no integral: the estimator's bias
+    // term removes steady offsets without the integrator's wind-up on large steps.
+    const PidGains axis = PidGains::fromOperatorUnits(1.40, 0.0, 0.70, 0.01);
+    return {axis, axis, true};
+}
+
+ControllerGains thesisControllerGains() {
+    const PidGains axis = PidGains::fromOperatorUnits(0.32, 0.09, 0.40, 0.03);
+    return {axis, axis, false};
+}
+
+}  // namespace ballplate::control

@@ -1,0 +1,122 @@
+#include "ballplate/twin/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <sstream>
+
+#include "ballplate/actuation/pulse_planner.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/control/ball_controller.hpp"
+#include "ballplate/twin/camera_model.hpp"
+#include "ballplate/twin/digital_twin.hpp"
+
+namespace ballplate::twin {
+namespace {
+
+constexpr double kRecordIntervalS = 0.010;
+
+struct PendingWrite {
+    double timeS;
+    std::array<double, 3> pulsesUs;
+};
+
+void requireFitsRig(const config::RigConfig& rig, const Scenario& scenario) {
+    const double radius = rig.geometry.plateRadiusM;
+    auto check = [&](double x, double y, const char* what) {
+        if (std::hypot(x, y) > radius) {
+            std::ostringstream message;
+            message << "scenario " << scenario.name << ": " << what << " (" << x << ", " << y
+                    << ") m is off the plate (radius " << radius << " m)";
+            throw config::ConfigError(message.str());
+        }
+    };
+    check(scenario.initialBall.xM, scenario.initialBall.yM, "initial ball");
+    for (const auto& change : scenario.setpoints)
+        check(change.xM, change.yM, "setpoint");
+    if (scenario.trajectory) {
+        const auto& spec = scenario.trajectory->spec;
+        check(std::abs(spec.centreXM) + spec.radiusM, std::abs(spec.centreYM) + spec.radiusM,
+              "trajectory extent");
+    }
+}
+
+}  // namespace
+
+SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
+                     const control::ControllerGains& gains,
+                     const control::EstimatorParams& estimator) {
+    requireFitsRig(rig, scenario);
+    const kinematics::ReachableTilt reach = rig.reachableTilt();
+    actuation::PulsePlanner planner(rig);
+    DigitalTwin twin(rig, scenario.twin);
+    twin.setBall(scenario.initialBall);
+    CameraModel camera(scenario.twin, scenario.seed);
+    control::BallController controller(reach, gains, estimator);
+    controller.enable({}, {}, scenario.setpointAt(0.0));
+
+    SimRun run;
+    std::deque<PendingWrite> writes;
+    std::size_t nextPush = 0;
+    double nextRecordS = 0.0;
+    long recordIndex = 0;
+    kinematics::Tilt lastCommand;
+
+    while (true) {
+        double next = std::min({camera.nextExposureS(), nextRecordS, scenario.durationS});
+        if (auto available = camera.nextAvailableS())
+            next = std::min(next, *available);
+        if (!writes.empty())
+            next = std::min(next, writes.front().timeS);
+        if (nextPush < scenario.pushes.size())
+            next = std::min(next, scenario.pushes[nextPush].timeS);
+        twin.advanceTo(next);
+        const double now = twin.timeS();
+
+        while (nextPush < scenario.pushes.size() && scenario.pushes[nextPush].timeS <= now) {
+            twin.pushBall(scenario.pushes[nextPush].dvxMps, scenario.pushes[nextPush].dvyMps);
+            ++nextPush;
+        }
+        while (!writes.empty() && writes.front().timeS <= now) {
+            twin.writePulses(writes.front().pulsesUs);
+            writes.pop_front();
+        }
+        while (camera.nextAvailableS() && *camera.nextAvailableS() <= now) {
+            const control::BallMeasurement seen = camera.take();
+            const control::ControlOutput out =
+                controller.update(seen, scenario.setpointAt(now), now);
+            ++run.controlSteps;
+            const auto ik = reach.solve(out.tilt);
+            const auto plan =
+                ik ? planner.plan(ik.value()) : Result<actuation::PulsePlan>::failure(ik.error());
+            if (plan) {
+                controller.reportSentTilt(plan.value().expectedTilt);
+                writes.push_back({now + scenario.twin.linkLatencyS, plan.value().pulsesUs});
+                lastCommand = out.tilt;
+            } else {
+                ++run.ikFailures;  // keep the previous command; nothing unchecked is sent
+            }
+        }
+        if (camera.nextExposureS() <= now)
+            camera.expose(twin);
+        if (nextRecordS <= now) {
+            const auto& pose = twin.platePose();
+            run.samples.push_back({now,
+                                   twin.ball(),
+                                   scenario.setpointAt(now),
+                                   lastCommand,
+                                   {pose.alphaRad, pose.betaRad},
+                                   twin.registerPulsesUs()});
+            nextRecordS = ++recordIndex * kRecordIntervalS;
+        }
+        if (!twin.ballOnPlate()) {
+            run.fellAtS = twin.fellAtS();
+            break;
+        }
+        if (now >= scenario.durationS)
+            break;
+    }
+    return run;
+}
+
+}  // namespace ballplate::twin

@@ -1,0 +1,159 @@
+#include "ballplate/twin/scenario.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::twin {
+namespace {
+
+// Shipped scenarios, written in the same format users write, and parsed by the same code.
+const std::map<std::string, const char*>& builtins() {
+    static const std::map<std::string, const char*> table = {
+        {"step", R"({"schema_version": 1, "name": "step", "duration_s": 8,
+                     "ball": {"x_m": 0.10, "y_m": 0.0},
+                     "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})"},
+        {"push", R"({"schema_version": 1, "name": "push", "duration_s": 8,
+                     "pushes": [{"t_s": 1.0, "vx_mps": 0.20, "vy_mps": -0.10}]})"},
+        {"circle", R"({"schema_version": 1, "name": "circle", "duration_s": 18,
+                       "ball": {"x_m": 0.05, "y_m": 0.0},
+                       "trajectory": {"kind": "circle", "radius_m": 0.05, "period_s": 6,
+                                      "start_s": 0}})"},
+        {"figure8", R"({"schema_version": 1, "name": "figure8", "duration_s": 24,
+                        "trajectory": {"kind": "figure8", "radius_m": 0.07, "period_s": 8,
+                                       "start_s": 0}})"},
+        {"hold", R"({"schema_version": 1, "name": "hold", "duration_s": 10,
+                     "setpoints": [{"t_s": 0, "x_m": 0.03, "y_m": -0.02}],
+                     "ball": {"x_m": 0.03, "y_m": -0.02}})"},
+    };
+    return table;
+}
+
+double nonNegativeTime(const config::JsonFields& fields, const std::string& key) {
+    const double t = fields.number(key);
+    if (t < 0.0)
+        fields.fail(key, "must be >= 0");
+    return t;
+}
+
+template <typename T>
+void sortByTime(std::vector<T>& items) {
+    std::stable_sort(items.begin(), items.end(),
+                     [](const T& a, const T& b) { return a.timeS < b.timeS; });
+}
+
+}  // namespace
+
+control::Setpoint Scenario::setpointAt(double timeS) const {
+    if (trajectory && timeS >= trajectory->startS) {
+        return control::trajectorySetpoint(trajectory->spec, timeS - trajectory->startS);
+    }
+    control::Setpoint setpoint;
+    for (const auto& change : setpoints) {
+        if (change.timeS > timeS)
+            break;
+        setpoint.xM = change.xM;
+        setpoint.yM = change.yM;
+    }
+    return setpoint;
+}
+
+double Scenario::lastEventS() const {
+    double last = 0.0;
+    for (const auto& change : setpoints)
+        last = std::max(last, change.timeS);
+    for (const auto& push : pushes)
+        last = std::max(last, push.timeS);
+    return last;
+}
+
+Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName) {
+    const config::JsonFields root(json, sourceName);
+    root.requireSchemaVersion(kScenarioSchemaVersion);
+    Scenario s;
+    s.name = root.textOr("name", sourceName);
+    s.durationS = root.positive("duration_s");
+    if (s.durationS > 600.0)
+        root.fail("duration_s", "must be at most 600 s");
+    const int seed = root.integerOr("seed", 1);
+    if (seed < 0)
+        root.fail("seed", "must be >= 0");
+    s.seed = static_cast<std::uint64_t>(seed);
+
+    if (root.has("ball")) {
+        const auto ball = root.object("ball");
+        s.initialBall = {ball.numberOr("x_m", 0.0), ball.numberOr("y_m", 0.0),
+                         ball.numberOr("vx_mps", 0.0), ball.numberOr("vy_mps", 0.0)};
+        ball.rejectUnknownKeys();
+    }
+    for (const auto& item : root.objectsOr("setpoints")) {
+        SetpointChange change{nonNegativeTime(item, "t_s"), item.number("x_m"), item.number("y_m")};
+        item.rejectUnknownKeys();
+        s.setpoints.push_back(change);
+    }
+    sortByTime(s.setpoints);
+    if (s.setpoints.empty() || s.setpoints.front().timeS > 0.0) {
+        s.setpoints.insert(s.setpoints.begin(), SetpointChange{});
+    }
+    if (root.has("trajectory")) {
+        const auto t = root.object("trajectory");
+        ScheduledTrajectory scheduled;
+        try {
+            scheduled.spec.kind = control::trajectoryKindFromName(t.text("kind"));
+        } catch (const std::invalid_argument& e) {
+            t.fail("kind", e.what());
+        }
+        scheduled.spec.radiusM = t.positive("radius_m");
+        scheduled.spec.periodS = t.positive("period_s");
+        scheduled.spec.centreXM = t.numberOr("centre_x_m", 0.0);
+        scheduled.spec.centreYM = t.numberOr("centre_y_m", 0.0);
+        scheduled.startS = t.has("start_s") ? nonNegativeTime(t, "start_s") : 0.0;
+        if (auto problem = scheduled.spec.validate(); !problem.empty())
+            t.fail("", problem);
+        t.rejectUnknownKeys();
+        s.trajectory = scheduled;
+    }
+    for (const auto& item : root.objectsOr("pushes")) {
+        s.pushes.push_back(
+            {nonNegativeTime(item, "t_s"), item.number("vx_mps"), item.number("vy_mps")});
+        item.rejectUnknownKeys();
+    }
+    sortByTime(s.pushes);
+    if (root.has("twin"))
+        applyTwinOverrides(root.object("twin"), s.twin);
+    root.rejectUnknownKeys();
+    return s;
+}
+
+Scenario loadScenarioFile(const std::string& path) {
+    return parseScenario(config::readJsonFile(path), path);
+}
+
+Scenario builtinScenario(const std::string& name) {
+    const auto it = builtins().find(name);
+    if (it == builtins().end()) {
+        std::string names;
+        for (const auto& n : builtinScenarioNames())
+            names += (names.empty() ? "" : ", ") + n;
+        throw config::ConfigError("no scenario file or built-in scenario named '" + name +
+                                  "' (built-in: " + names + ")");
+    }
+    return parseScenario(config::parseJsonText(it->second, "built-in " + name), name);
+}
+
+std::vector<std::string> builtinScenarioNames() {
+    std::vector<std::string> names;
+    for (const auto& entry : builtins())
+        names.push_back(entry.first);
+    return names;
+}
+
+Scenario resolveScenario(const std::string& nameOrPath) {
+    if (std::ifstream(nameOrPath).good())
+        return loadScenarioFile(nameOrPath);
+    return builtinScenario(nameOrPath);
+}
+
+}  // namespace ballplate::twin

@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/control/ball_controller.hpp"
+
+namespace ballplate::control {
+namespace {
+
+class Controller : public ::testing::Test {
+  protected:
+    config::RigConfig rig = config::loadRigConfig(testing::sourcePath("calib/rig.json"));
+    kinematics::ReachableTilt reach = rig.reachableTilt();
+
+    BallController enabledPd(bool estimator = false) {
+        EstimatorParams params;
+        params.enabled = estimator;
+        BallController c(reach, {PidGains{1.0, 0.0, 0.5, 0.0}, PidGains{1.0, 0.0, 0.5, 0.0}, true},
+                         params);
+        c.enable({}, {}, {});
+        return c;
+    }
+};
+
+TEST_F(Controller, BallRightOfTheSetpointTipsThePlateToRollItLeft) {
+    BallController c = enabledPd();
+    c.update({true, 0.05, 0.0, 0.0}, {}, 0.05);
+    const ControlOutput out = c.update({true, 0.05, 0.0, 0.033}, {}, 0.083);
+    EXPECT_LT(out.tilt.betaRad, 0.0);  // −β tips +x up, so the ball rolls toward −x
+    EXPECT_NEAR(out.tilt.alphaRad, 0.0, 1e-12);
+}
+
+TEST_F(Controller, BallAboveTheSetpointTipsThePlateToRollItDown) {
+    BallController c = enabledPd();
+    c.update({true, 0.0, 0.05, 0.0}, {}, 0.05);
+    const ControlOutput out = c.update({true, 0.0, 0.05, 0.033}, {}, 0.083);
+    EXPECT_GT(out.tilt.alphaRad, 0.0);  // +α lifts +y, so the ball rolls toward −y
+    EXPECT_NEAR(out.tilt.betaRad, 0.0, 1e-12);
+}
+
+TEST_F(Controller, SaturatesOnTheReachableSetNotTheSquare) {
+    EstimatorParams plain;
+    plain.enabled = false;
+    BallController c(reach, {PidGains{5.0, 0.0, 0.0, 0.0}, PidGains{5.0, 0.0, 0.0, 0.0}, true},
+                     plain);
+    c.enable({}, {}, {});
+    // Ball at (−x, +y) asks for +β and +α: the 45° direction, where servo 3's range cuts
+    // the box corner off.
+    c.update({true, -0.14, 0.14, 0.0}, {}, 0.05);
+    const ControlOutput out = c.update({true, -0.14, 0.14, 0.033}, {}, 0.083);
+    EXPECT_TRUE(out.saturated);
+    EXPECT_TRUE(reach.reachable(out.tilt));
+    const double magnitude = std::hypot(out.tilt.alphaRad, out.tilt.betaRad);
+    const double direction = std::atan2(out.tilt.betaRad, out.tilt.alphaRad);
+    EXPECT_NEAR(magnitude, reach.maxTiltRad(direction), 1e-5);
+    EXPECT_LT(magnitude, degToRad(20.0) * std::sqrt(2.0) - degToRad(1.0));
+}
+
+TEST_F(Controller, NeverSendsNaNOrAnUnreachableTilt) {
+    for (bool estimator : {false, true}) {
+        BallController c = enabledPd(estimator);
+        std::mt19937 random(7);
+        std::uniform_real_distribution<double> position(-0.3, 0.3);
+        double t = 0.0;
+        for (int k = 0; k < 500; ++k) {
+            t += 0.033;
+            BallMeasurement m{k % 7 != 0, position(random), position(random), t};
+            if (k % 13 == 0)
+                m.xM = std::nan("");
+            if (k % 17 == 0)
+                m.timeS = t - 1.0;  // out-of-order stamp
+            const ControlOutput out = c.update(m, {position(random), 0.0}, t + 0.05);
+            ASSERT_TRUE(std::isfinite(out.tilt.alphaRad) && std::isfinite(out.tilt.betaRad));
+            ASSERT_TRUE(reach.reachable(out.tilt)) << k;
+        }
+    }
+}
+
+TEST_F(Controller, DisabledMeansLevel) {
+    BallController c(reach, defaultControllerGains());
+    const ControlOutput out = c.update({true, 0.1, 0.1, 0.0}, {}, 0.05);
+    EXPECT_EQ(out.tilt.alphaRad, 0.0);
+    EXPECT_EQ(out.tilt.betaRad, 0.0);
+}
+
+TEST_F(Controller, EnableFromAManualTiltDoesNotMoveThePlate) {
+    ControllerGains gains = defaultControllerGains();
+    gains.x.kiRadPerMS = gains.y.kiRadPerMS = 0.5;
+    EstimatorParams plain;
+    plain.enabled = false;
+    BallController c(reach, gains, plain);
+    const kinematics::Tilt manual{degToRad(3.0), degToRad(-2.0)};
+    const BallMeasurement ball{true, 0.02, -0.01, 0.0};
+    c.enable(manual, ball, {});
+    const ControlOutput out = c.update({true, 0.02, -0.01, 0.033}, {}, 0.083);
+    // Only one step of integration separates the first output from the manual tilt.
+    EXPECT_NEAR(out.tilt.alphaRad, manual.alphaRad, 0.5 * 0.02 * 0.033 + 1e-9);
+    EXPECT_NEAR(out.tilt.betaRad, manual.betaRad, 0.5 * 0.02 * 0.033 + 1e-9);
+}
+
+TEST_F(Controller, LostBallHoldsTheIntegralTiltOnly) {
+    ControllerGains gains = defaultControllerGains();
+    gains.x.kiRadPerMS = gains.y.kiRadPerMS = 0.5;
+    EstimatorParams plain;
+    plain.enabled = false;
+    BallController c(reach, gains, plain);
+    c.enable({}, {true, 0.03, 0.0, 0.0}, {});
+    double t = 0.0;
+    for (int k = 0; k < 30; ++k)
+        c.update({true, 0.03, 0.0, t += 0.033}, {}, t + 0.05);
+    const ControlOutput lost = c.update({false, 0.0, 0.0, t += 0.033}, {}, t + 0.05);
+    const ControlOutput stillLost = c.update({false, 0.0, 0.0, t += 0.033}, {}, t + 0.05);
+    EXPECT_FALSE(lost.ballSeen);
+    // About a second of a 3 cm error at Ki = 0.5 rad/(m·s): the integral leans toward −x.
+    EXPECT_NEAR(lost.tilt.betaRad, -0.5 * 0.03 * 30 * 0.033, 0.002);
+    EXPECT_DOUBLE_EQ(lost.tilt.betaRad, stillLost.tilt.betaRad);
+}
+
+TEST_F(Controller, ThesisGainsAreEnterableInOperatorUnits) {
+    const ControllerGains thesis = thesisControllerGains();
+    EXPECT_NEAR(thesis.x.kpDegPerCm(), 0.32, 1e-12);
+    EXPECT_NEAR(thesis.x.kiDegPerCmS(), 0.09, 1e-12);
+    EXPECT_NEAR(thesis.x.kdDegSPerCm(), 0.40, 1e-12);
+    EXPECT_EQ(thesis.validate(), "");
+    EXPECT_NO_THROW(BallController(reach, thesis));
+}
+
+TEST_F(Controller, InvalidGainsAreRefusedNamingTheAxis) {
+    ControllerGains bad = defaultControllerGains();
+    bad.y.kdRadSPerM = -1.0;
+    EXPECT_NE(bad.validate().find("y axis"), std::string::npos);
+    BallController c(reach, defaultControllerGains());
+    EXPECT_THROW(c.setGains(bad), std::invalid_argument);
+    EXPECT_EQ(c.gains().y.kdRadSPerM, defaultControllerGains().y.kdRadSPerM);
+}
+
+}  // namespace
+}  // namespace ballplate::control

@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/control/ball_estimator.hpp"
+
+namespace ballplate::control {
+namespace {
+
+constexpr double kRolling = 0.6 * kGravityMps2;
+
+EstimatorParams quietParams() {
+    EstimatorParams p;
+    p.measurementNoiseM = 0.0003;
+    p.accelerationNoiseMps2 = 0.1;
+    p.actuationDelayS = 0.0;
+    return p;
+}
+
+// A ball rolling under a known constant tilt, seen at 30 fps with 0.3 mm noise: after a second
+// the filter knows its velocity to under 1 cm/s; differencing frames gives ~13 mm/s of noise.
+TEST(BallEstimator, TracksVelocityUnderAKnownTilt) {
+    BallEstimator estimator(quietParams());
+    const double beta = degToRad(2.0);
+    const double a = kRolling * std::sin(beta);
+    estimator.commandSent(-1.0, {0.0, beta});
+    std::mt19937 random(3);
+    std::normal_distribution<double> noise(0.0, 0.0003);
+    double worstLate = 0.0;
+    for (int k = 0; k <= 60; ++k) {
+        const double t = k / 30.0;
+        estimator.measure({true, 0.5 * a * t * t + noise(random), noise(random), t});
+        if (t >= 1.0) {
+            worstLate = std::max(worstLate, std::abs(estimator.predictAt(t).vxMps - a * t));
+        }
+    }
+    EXPECT_LT(worstLate, 0.010);
+}
+
+TEST(BallEstimator, PredictionFollowsTheCommandsAlreadySent) {
+    EstimatorParams params = quietParams();
+    params.actuationDelayS = 0.03;
+    BallEstimator estimator(params);
+    for (int k = 0; k <= 30; ++k)
+        estimator.measure({true, 0.0, 0.0, k / 30.0});
+    // A tilt sent at t = 1 s acts from 1.03 s: at 1.2 s the ball has rolled for 0.17 s.
+    const double alpha = degToRad(3.0);
+    estimator.commandSent(1.0, {alpha, 0.0});
+    const EstimatedBall at = estimator.predictAt(1.2);
+    const double a = -kRolling * std::sin(alpha);
+    EXPECT_NEAR(at.yM, 0.5 * a * 0.17 * 0.17, 2e-4);
+    EXPECT_NEAR(at.vyMps, a * 0.17, 2e-3);
+    EXPECT_NEAR(at.xM, 0.0, 2e-4);
+}
+
+TEST(BallEstimator, LatencyCompensationBeatsTheLastMeasurement) {
+    BallEstimator estimator(quietParams());
+    const double v = 0.2;  // rolling freely at 20 cm/s on a level plate
+    estimator.commandSent(-1.0, {});
+    for (int k = 0; k <= 30; ++k)
+        estimator.measure({true, v * k / 30.0, 0.0, k / 30.0});
+    const double now = 1.0 + 0.05;  // the camera's 50 ms latency
+    EXPECT_NEAR(estimator.predictAt(now).xM, v * now, 0.001);
+    EXPECT_GT(std::abs(v * now - v * 1.0), 0.009);  // the raw measurement is 1 cm behind
+}
+
+TEST(BallEstimator, LearnsAPlateOffsetAsBias) {
+    BallEstimator estimator(quietParams());
+    const double hidden = kRolling * std::sin(degToRad(0.3));  // plate 0.3° off, unknown
+    estimator.commandSent(-1.0, {});
+    for (int k = 0; k <= 90; ++k) {
+        const double t = k / 30.0;
+        estimator.measure({true, 0.5 * hidden * t * t, 0.0, t});
+    }
+    EXPECT_NEAR(estimator.predictAt(3.0).biasXMps2, hidden, 0.2 * hidden);
+}
+
+TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
+    BallEstimator estimator(quietParams());
+    EXPECT_FALSE(estimator.predictAt(0.0).valid);
+    estimator.measure({false, 0.1, 0.1, 0.0});
+    EXPECT_FALSE(estimator.predictAt(0.0).valid);
+    estimator.measure({true, 0.02, 0.01, 0.0});
+    estimator.measure({true, std::nan(""), 0.01, 0.033});
+    const EstimatedBall at = estimator.predictAt(0.0);
+    EXPECT_TRUE(at.valid);
+    EXPECT_DOUBLE_EQ(at.xM, 0.02);
+}
+
+TEST(BallEstimator, InvalidParamsAreRefused) {
+    EstimatorParams p;
+    p.measurementNoiseM = 0.0;
+    EXPECT_THROW(BallEstimator{p}, std::invalid_argument);
+    p = {};
+    p.actuationDelayS = -1.0;
+    EXPECT_NE(p.validate(), "");
+}
+
+}  // namespace
+}  // namespace ballplate::control
