@@ -24,3 +24,28 @@ ballplate_test(control_tests
   control/ball_estimator_test.cpp
   control/trajectory_test.cpp
 )
+ballplate_test(twin_tests
+  actuation/pulse_planner_test.cpp
+  twin/ball_physics_test.cpp
+  twin/servo_model_test.cpp
+  twin/scenario_test.cpp
+  twin/closed_loop_test.cpp
+)
+
+# The command line, run as a user would run it.
+add_executable(cli_tests cli/cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
+add_dependencies(cli_tests ballplate)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 30)
+
+# Benchmarks: built with everything, run by hand (see README), never timed in unit tests.
+find_package(benchmark REQUIRED)
+add_executable(kinematics_bench bench/kinematics_bench.cpp)
+target_link_libraries(kinematics_bench PRIVATE ballplate_core benchmark::benchmark)
+set_target_properties(kinematics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# CI must run exactly the README's test command.
+add_test(NAME ReadmeTestCommandIsWhatCiRuns
+  COMMAND sh -c "grep -Fx \"$(tail -n 1 .ci/run)\" README.md"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,6 @@
 #include "ballplate/actuation/pulse_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -12,8 +13,14 @@ namespace {
 // Height matters little to the ball; this weight only breaks ties toward the commanded height
 // (1 mm of height counts like 0.001° of tilt).
 constexpr double kHeightWeightRadPerM = 0.02;
-// A change of the wanted horn angle smaller than this does not count as a reversal.
-constexpr double kReversalRad = 1e-6;
+
+double halfPlayRad(const kinematics::ServoCalibration& servo) {
+    return 0.5 * degToRad(servo.backlashDeg);
+}
+
+double halfDeadBandRad(const kinematics::ServoCalibration& servo) {
+    return 0.5 * degToRad(servo.deadBandUs / servo.usPerDeg);
+}
 
 }  // namespace
 
@@ -22,52 +29,66 @@ PulsePlanner::PulsePlanner(const config::RigConfig& rig)
       servos_(rig.servoMap()),
       timing_(rig.pwmFrequencyHz, rig.pca9685OscillatorHz) {}
 
+PulsePlanner::ServoBelief PulsePlanner::predict(int leg, const ServoBelief& belief,
+                                                double pulseUs) const {
+    const auto& servo = servos_.calibration(leg);
+    const double target = servos_.servoRadFor(leg, pulseUs);
+    if (!known_)
+        return {target, target};  // at rest there, horn centred in its play
+    ServoBelief next = belief;
+    const double error = target - belief.motorRad;
+    if (std::abs(error) > halfDeadBandRad(servo)) {
+        next.motorRad = target - std::copysign(halfDeadBandRad(servo), error);
+    }
+    next.hornRad = std::clamp(belief.hornRad, next.motorRad - halfPlayRad(servo),
+                              next.motorRad + halfPlayRad(servo));
+    return next;
+}
+
 Result<PulsePlan> PulsePlanner::plan(const kinematics::IkSolution& solution) {
     const auto inRange = servos_.pulsesUsFor(solution.servoRad);
     if (!inRange)
         return Result<PulsePlan>::failure(inRange.error());
 
-    // Which flank of the play each horn will rest on, and so where the motor must go.
-    std::array<double, 3> halfPlayRad{};
-    kinematics::ServoAngles motorRad = solution.servoRad;
+    // The motor position that pushes each horn to the wanted angle, and the ticks around it.
+    std::array<std::array<double, 2>, 3> options{};
     for (int leg = 0; leg < 3; ++leg) {
-        if (haveLast_) {
-            const double change = solution.servoRad[leg] - lastWantedRad_[leg];
-            if (change > kReversalRad)
-                side_[leg] = 1;
-            if (change < -kReversalRad)
-                side_[leg] = -1;
-        }
-        halfPlayRad[leg] = 0.5 * degToRad(servos_.calibration(leg).backlashDeg);
-        motorRad[leg] += side_[leg] * halfPlayRad[leg];
+        const auto& servo = servos_.calibration(leg);
+        const double want = solution.servoRad[leg];
+        const double horn = belief_[leg].hornRad;
+        const double lead = halfPlayRad(servo) + halfDeadBandRad(servo);
+        double motorTarget = want;
+        if (known_ && want > horn)
+            motorTarget = want + lead;
+        if (known_ && want < horn)
+            motorTarget = want - lead;
+        const auto pulse = servos_.pulseUsFor(leg, motorTarget);
+        const double exactTicks = (pulse ? pulse.value() : inRange.value()[leg]) / timing_.tickUs();
+        options[leg] = {std::floor(exactTicks) * timing_.tickUs(),
+                        std::ceil(exactTicks) * timing_.tickUs()};
     }
-    lastWantedRad_ = solution.servoRad;
-    haveLast_ = true;
-    const auto ideal = servos_.pulsesUsFor(motorRad);
-    if (!ideal)
-        return Result<PulsePlan>::failure(ideal.error());
 
     PulsePlan best;
+    std::array<ServoBelief, 3> bestBelief{};
     double bestCost = std::numeric_limits<double>::infinity();
     for (int combination = 0; combination < 8; ++combination) {
         PulsePlan candidate;
-        kinematics::ServoAngles angles{};
-        bool inRange = true;
+        std::array<ServoBelief, 3> belief{};
+        kinematics::ServoAngles horns{};
+        bool inPulseRange = true;
         for (int leg = 0; leg < 3; ++leg) {
-            const double exactTicks = ideal.value()[leg] / timing_.tickUs();
-            const bool up = (combination >> leg) & 1;
+            candidate.pulsesUs[leg] = options[leg][(combination >> leg) & 1];
             candidate.ticks[leg] =
-                static_cast<int>(up ? std::ceil(exactTicks) : std::floor(exactTicks));
-            candidate.pulsesUs[leg] = candidate.ticks[leg] * timing_.tickUs();
+                static_cast<int>(std::lround(candidate.pulsesUs[leg] / timing_.tickUs()));
             const auto& servo = servos_.calibration(leg);
-            inRange = inRange && candidate.pulsesUs[leg] >= servo.pulseMinUs &&
-                      candidate.pulsesUs[leg] <= servo.pulseMaxUs;
-            angles[leg] =
-                servos_.servoRadFor(leg, candidate.pulsesUs[leg]) - side_[leg] * halfPlayRad[leg];
+            inPulseRange = inPulseRange && candidate.pulsesUs[leg] >= servo.pulseMinUs &&
+                           candidate.pulsesUs[leg] <= servo.pulseMaxUs;
+            belief[leg] = predict(leg, belief_[leg], candidate.pulsesUs[leg]);
+            horns[leg] = belief[leg].hornRad;
         }
-        if (!inRange)
+        if (!inPulseRange)
             continue;
-        const auto pose = kinematics::solveFk(geometry_, angles, &solution.pose);
+        const auto pose = kinematics::solveFk(geometry_, horns, &solution.pose);
         if (!pose)
             continue;
         candidate.expectedTilt = {pose.value().alphaRad, pose.value().betaRad};
@@ -78,11 +99,14 @@ Result<PulsePlan> PulsePlanner::plan(const kinematics::IkSolution& solution) {
         if (cost < bestCost) {
             bestCost = cost;
             best = candidate;
+            bestBelief = belief;
         }
     }
     if (!std::isfinite(bestCost)) {
         return Result<PulsePlan>::failure("no tick combination stays inside the pulse range");
     }
+    belief_ = bestBelief;
+    known_ = true;
     return Result<PulsePlan>::success(best);
 }
 

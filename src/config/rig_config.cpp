@@ -50,6 +50,9 @@ kinematics::ServoCalibration readServo(const JsonFields& fields) {
     s.backlashDeg = fields.number("backlash_deg");
     if (s.backlashDeg < 0.0 || s.backlashDeg > 5.0)
         fields.fail("backlash_deg", "must be 0..5 deg");
+    s.deadBandUs = fields.number("dead_band_us");
+    if (s.deadBandUs < 0.0 || s.deadBandUs > 50.0)
+        fields.fail("dead_band_us", "must be 0..50 us");
     fields.rejectUnknownKeys();
     return s;
 }

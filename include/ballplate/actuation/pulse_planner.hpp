@@ -17,31 +17,39 @@ struct PulsePlan {
 };
 
 /// Turns IK servo angles into PCA9685 ticks, as precisely as the hardware allows:
-/// - gear play: when a servo reverses, its motor must first cross the play before the horn
-///   moves, so the planner leads the motor by half the play in the direction of travel;
+/// - it keeps a model of each servo (where it believes the motor and the horn are): a servo
+///   ignores pulse changes inside its dead band and stops half a dead band short of a target,
+///   and the horn only moves when the motor pushes it at an edge of the gear play. So the
+///   planner asks for the motor position that pushes the horn to where it is wanted;
 /// - ticks: rounding each servo on its own leaves the plate up to about 0.2° off; the plate has
 ///   a spare degree of freedom (height), so the planner tries the eight floor/ceiling
-///   combinations and keeps the one whose real tilt is closest to the command.
+///   combinations and keeps the one whose predicted horns give the tilt closest to the command.
 class PulsePlanner {
   public:
-    /// A planner for the rig's servo map, backlash and PCA9685 frequency and oscillator, with
-    /// every horn centred in its play (as after power-up).
+    /// A planner for the rig's servo map, play, dead band and PCA9685 timing. Until the first
+    /// plan it knows nothing of the servos; the first command is taken as where they rest.
     explicit PulsePlanner(const config::RigConfig& rig);
 
     /// The best tick combination for `solution`; fails if no combination stays in the pulse
-    /// range. Remembers which way each servo last moved.
+    /// range. Updates the servo model with what the chosen ticks will do.
     Result<PulsePlan> plan(const kinematics::IkSolution& solution);
-    /// Forgets the direction of travel (horns assumed centred in their play).
-    void reset() { side_ = {0, 0, 0}; }
+    /// Forgets the servo model (e.g. after a firmware reset moved the servos to neutral).
+    void reset() { known_ = false; }
     const Pca9685Timing& timing() const { return timing_; }
 
   private:
+    struct ServoBelief {
+        double motorRad = 0.0;
+        double hornRad = 0.0;
+    };
+    // Where servo `leg` ends up if sent `pulseUs` from `belief`.
+    ServoBelief predict(int leg, const ServoBelief& belief, double pulseUs) const;
+
     kinematics::RigGeometry geometry_;
     kinematics::ServoMap servos_;
     Pca9685Timing timing_;
-    std::array<int, 3> side_{};  // +1: horn rests on the lower flank of the play (moving up)
-    kinematics::ServoAngles lastWantedRad_{};
-    bool haveLast_ = false;
+    std::array<ServoBelief, 3> belief_{};
+    bool known_ = false;
 };
 
 }  // namespace ballplate::actuation

@@ -18,6 +18,7 @@ struct ServoCalibration {
     double pulseMinUs = 0.0;        ///< smallest pulse ever sent to this servo
     double pulseMaxUs = 0.0;        ///< largest pulse ever sent to this servo
     double backlashDeg = 0.0;       ///< gear play at the horn as measured on the bench
+    double deadBandUs = 0.0;        ///< pulse change the servo ignores (it stops this far short)
 };
 
 /// Servo angles ↔ pulses for the three servos, in one place, with the pulse range enforced.

@@ -1,0 +1,126 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Outcome {
+    int exitCode = -1;
+    std::string out;  // stdout and stderr together
+};
+
+Outcome runBallplate(const std::string& arguments) {
+    const std::string command = std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1";
+    Outcome outcome;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe)
+        return outcome;
+    std::array<char, 4096> buffer{};
+    while (fgets(buffer.data(), buffer.size(), pipe))
+        outcome.out += buffer.data();
+    const int status = pclose(pipe);
+    outcome.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return outcome;
+}
+
+nlohmann::json runJson(const std::string& arguments) {
+    const Outcome o = runBallplate(arguments);
+    EXPECT_EQ(o.exitCode, 0) << o.out;
+    return nlohmann::json::parse(o.out);
+}
+
+TEST(Cli, IkPrintsServoAnglesAndTheirNormalError) {
+    const auto thesis = runJson("ik --alpha 10 --beta 0 --method thesis");
+    EXPECT_NEAR(thesis["servo_deg"][0].get<double>(), 40.97, 0.005);
+    EXPECT_NEAR(thesis["servo_deg"][1].get<double>(), 25.22, 0.005);
+    EXPECT_NEAR(thesis["normal_error_deg"].get<double>(), 0.41, 0.01);
+    const auto exact = runJson("ik --alpha 10 --beta 0");
+    EXPECT_LT(exact["normal_error_deg"].get<double>(), 1e-6);
+    EXPECT_TRUE(exact["reachable"].get<bool>());
+    EXPECT_EQ(exact["pulse_us"].size(), 3u);
+}
+
+TEST(Cli, IkOfAnUnreachablePoseFailsWithTheReason) {
+    const Outcome o = runBallplate("ik --alpha 10 --beta 0 --height 30");
+    EXPECT_NE(o.exitCode, 0);
+    EXPECT_NE(o.out.find("unreachable"), std::string::npos) << o.out;
+}
+
+TEST(Cli, IkOutsideTheServoRangeSaysSoButStillAnswers) {
+    const auto out = runJson("ik --alpha 20 --beta 20");
+    EXPECT_FALSE(out["reachable"].get<bool>());
+    EXPECT_TRUE(out["pulse_us"].is_null());
+    EXPECT_NE(out["limit"].get<std::string>().find("servo 3"), std::string::npos);
+}
+
+TEST(Cli, FkInvertsIk) {
+    const auto ik = runJson("ik --alpha 7 --beta -4");
+    const auto& s = ik["servo_deg"];
+    const auto fk =
+        runJson("fk --servo " + std::to_string(s[0].get<double>()) + " " +
+                std::to_string(s[1].get<double>()) + " " + std::to_string(s[2].get<double>()));
+    EXPECT_NEAR(fk["alpha_deg"].get<double>(), 7.0, 1e-4);
+    EXPECT_NEAR(fk["beta_deg"].get<double>(), -4.0, 1e-4);
+    EXPECT_NEAR(fk["height_cm"].get<double>(), 10.0, 1e-4);
+    for (const char* key : {"x_cm", "y_cm", "yaw_deg"})
+        EXPECT_TRUE(fk.contains(key));
+}
+
+TEST(Cli, SimPrintsTheMetricsAndWritesTheCsv) {
+    const std::string csv = ::testing::TempDir() + "step.csv";
+    const auto m = runJson("sim --scenario step --csv " + csv);
+    EXPECT_LE(m["settling_s"].get<double>(), 1.5);
+    EXPECT_LE(m["overshoot_pct"].get<double>(), 10.0);
+    EXPECT_LT(m["rms_mm"].get<double>(), 1.0);
+    EXPECT_FALSE(m["fell"].get<bool>());
+    EXPECT_GT(m["max_tilt_deg"].get<double>(), 1.0);
+    std::ifstream in(csv);
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(header.rfind("time_s,ball_x_m,ball_y_m,setpoint_x_m", 0), 0u) << header;
+    int rows = 0;
+    for (std::string line; std::getline(in, line);)
+        ++rows;
+    EXPECT_GE(rows, 800);  // 8 s at 100 Hz
+}
+
+TEST(Cli, SimTakesGainsInOperatorUnits) {
+    const auto m = runJson("sim --scenario step --gains 0.32 0.09 0.40");
+    EXPECT_NEAR(m["gains"]["kp_deg_per_cm"].get<double>(), 0.32, 1e-12);
+    EXPECT_NEAR(m["gains"]["ki_deg_per_cm_s"].get<double>(), 0.09, 1e-12);
+    EXPECT_NEAR(m["gains"]["kd_deg_s_per_cm"].get<double>(), 0.40, 1e-12);
+}
+
+TEST(Cli, BadArgumentsFailWithAMessage) {
+    for (const char* args :
+         {"ik --alpha ten --beta 0", "ik --alpha 1", "sim", "frobnicate",
+          "sim --scenario step --gains 1 2", "sim --scenario nowhere",
+          "sim --scenario step --gains -1 0 0", "fk --servo 1 2 3 --rig /nope"}) {
+        const Outcome o = runBallplate(args);
+        EXPECT_NE(o.exitCode, 0) << args;
+        EXPECT_NE(o.out.find("ballplate"), std::string::npos) << args << ": " << o.out;
+    }
+}
+
+TEST(Cli, EveryCommandHasHelp) {
+    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help"}) {
+        const Outcome o = runBallplate(command);
+        EXPECT_EQ(o.exitCode, 0) << command;
+        EXPECT_NE(o.out.find("usage"), std::string::npos) << command;
+    }
+}
+
+TEST(Cli, NoCommandRunsTheTwinHeadless) {
+    const Outcome o = runBallplate("");
+    EXPECT_EQ(o.exitCode, 0) << o.out;
+    for (const char* name : {"step", "push", "circle", "figure8"}) {
+        EXPECT_NE(o.out.find(name), std::string::npos) << name;
+    }
+}
+
+}  // namespace

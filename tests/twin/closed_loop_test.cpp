@@ -1,0 +1,113 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../test_paths.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/metrics.hpp"
+
+namespace ballplate::twin {
+namespace {
+
+class ClosedLoop : public ::testing::Test {
+  protected:
+    config::RigConfig rig = config::loadRigConfig(testing::sourcePath("calib/rig.json"));
+
+    RunMetrics run(const Scenario& scenario,
+                   const control::ControllerGains& gains = control::defaultControllerGains()) {
+        last = runClosedLoop(rig, scenario, gains);
+        return computeMetrics(last, scenario);
+    }
+    SimRun last;
+};
+
+// The foundation issue's acceptance: a 10 cm step with the default gains and the twin's SPEC
+// defaults settles to ±5 mm within 1.5 s, overshoots at most 10 % and holds under 1 mm RMS.
+// Five seeds, so one lucky noise sequence cannot pass it.
+TEST_F(ClosedLoop, TenCentimetreStepSettlesFastAndHoldsUnderAMillimetre) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        Scenario step = builtinScenario("step");
+        step.seed = seed;
+        const RunMetrics m = run(step);
+        ASSERT_FALSE(m.fell) << "seed " << seed;
+        ASSERT_TRUE(m.settlingS.has_value()) << "seed " << seed;
+        EXPECT_LE(*m.settlingS, 1.5) << "seed " << seed;
+        EXPECT_LE(m.overshootPct.value(), 10.0) << "seed " << seed;
+        EXPECT_LT(m.rmsMm.value(), 1.0) << "seed " << seed;
+        EXPECT_EQ(last.ikFailures, 0);
+    }
+}
+
+TEST_F(ClosedLoop, ThesisHandTunedGainsAreVisiblySlower) {
+    const Scenario step = builtinScenario("step");
+    const RunMetrics fast = run(step);
+    const RunMetrics thesis = run(step, control::thesisControllerGains());
+    EXPECT_FALSE(thesis.fell);
+    // Not settled within the 8 s run at all, or at least three times slower.
+    if (thesis.settlingS)
+        EXPECT_GT(*thesis.settlingS, 3.0 * *fast.settlingS);
+    EXPECT_GT(thesis.overshootPct.value(), fast.overshootPct.value());
+}
+
+TEST_F(ClosedLoop, PushIsRejectedWithoutLosingTheBall) {
+    const RunMetrics m = run(builtinScenario("push"));
+    EXPECT_FALSE(m.fell);
+    ASSERT_TRUE(m.settlingS.has_value());
+    EXPECT_LT(*m.settlingS, 3.0);
+    EXPECT_LT(m.rmsMm.value(), 1.0);
+    EXPECT_FALSE(m.overshootPct.has_value());  // a push is no setpoint step
+}
+
+TEST_F(ClosedLoop, CircleAndFigureEightAreTrackedAfterTheFirstLap) {
+    EXPECT_LT(run(builtinScenario("circle")).rmsMm.value(), 2.5);
+    EXPECT_LT(run(builtinScenario("figure8")).rmsMm.value(), 2.5);
+}
+
+TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
+    Scenario push = builtinScenario("push");
+    push.pushes[0].dvxMps = 0.5;
+    push.pushes[0].dvyMps = 0.0;
+    const control::PidGains off{0.0, 0.0, 0.0, 0.0};
+    const RunMetrics m = run(push, {off, off, false});
+    ASSERT_TRUE(m.fell);
+    // Rolling freely at 0.5 m/s from the centre, the edge (15 cm) is 0.3 s away.
+    EXPECT_NEAR(*m.fellAtS, 1.0 + 0.15 / 0.5, 0.03);
+}
+
+TEST_F(ClosedLoop, EveryPulseSentIsFiniteAndInsideTheServoRange) {
+    for (const char* name : {"step", "push", "figure8"}) {
+        run(builtinScenario(name));
+        for (const auto& sample : last.samples) {
+            for (int leg = 0; leg < 3; ++leg) {
+                ASSERT_TRUE(std::isfinite(sample.pulsesUs[leg]));
+                ASSERT_GE(sample.pulsesUs[leg], rig.servos[leg].pulseMinUs);
+                ASSERT_LE(sample.pulsesUs[leg], rig.servos[leg].pulseMaxUs);
+            }
+        }
+    }
+}
+
+// The planner trusts rig.json's play, dead band and trims; a rig that differs must still hold.
+TEST_F(ClosedLoop, HoldsWhenTheRealServosDifferFromTheirCalibration) {
+    Scenario step = builtinScenario("step");
+    step.twin.servoBacklashDeg = 1.0;  // twice what rig.json says
+    step.twin.servoDeadBandUs = 8.0;
+    step.twin.servoTrimErrorDeg = {1.5, -0.75, 0.75};
+    const RunMetrics m = run(step);
+    ASSERT_TRUE(m.settlingS.has_value());
+    EXPECT_LE(*m.settlingS, 2.0);
+    EXPECT_LT(m.rmsMm.value(), 1.5);
+}
+
+TEST_F(ClosedLoop, LongerCameraLatencyIsCompensatedFromTheTimestamps) {
+    Scenario step = builtinScenario("step");
+    step.twin.cameraLatencyS = 0.080;
+    const RunMetrics m = run(step);
+    ASSERT_TRUE(m.settlingS.has_value());
+    EXPECT_LE(*m.settlingS, 2.5);
+    EXPECT_LT(m.rmsMm.value(), 1.5);
+}
+
+}  // namespace
+}  // namespace ballplate::twin
