@@ -1,6 +1,5 @@
 // Speed of the per-tick maths, side by side in one run:
-//   build/tests/bench/kinematics_bench --benchmark_repetitions=10 \
-//       --benchmark_report_aggregates_only=true
+//   build/bench/kinematics_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 // Target (foundation issue): exact IK under 5 µs median per solve on the CI machine.
 #include <benchmark/benchmark.h>
 

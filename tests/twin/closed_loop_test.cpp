@@ -45,8 +45,9 @@ TEST_F(ClosedLoop, ThesisHandTunedGainsAreVisiblySlower) {
     const RunMetrics thesis = run(step, control::thesisControllerGains());
     EXPECT_FALSE(thesis.fell);
     // Not settled within the 8 s run at all, or at least three times slower.
-    if (thesis.settlingS)
+    if (thesis.settlingS) {
         EXPECT_GT(*thesis.settlingS, 3.0 * *fast.settlingS);
+    }
     EXPECT_GT(thesis.overshootPct.value(), fast.overshootPct.value());
 }
 
