@@ -4,18 +4,16 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ballplate/common/units.hpp"
+#include "ballplate/common/rolling_ball.hpp"
 
 namespace ballplate::control {
 namespace {
 
-// A hollow ball rolls with 3/5 of g·sin θ (SPEC.md plant).
-constexpr double kRollingGain = 0.6 * kGravityMps2;
-
 // The tilt that gives a path its acceleration; it may use at most half the tilt budget so the
 // feedback loop always keeps room to correct.
 double feedforwardTilt(double accelerationMps2, double limitRad) {
-    const double tilt = std::asin(std::clamp(accelerationMps2 / kRollingGain, -1.0, 1.0));
+    const double tilt =
+        std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
     return std::clamp(tilt, -0.5 * limitRad, 0.5 * limitRad);
 }
 

@@ -4,19 +4,18 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ballplate/common/units.hpp"
+#include "ballplate/common/rolling_ball.hpp"
 
 namespace ballplate::control {
 namespace {
 
-constexpr double kRollingGain = 0.6 * kGravityMps2;
 // A ball unseen for this long is no longer tracked: the estimate restarts on the next sight.
 constexpr double kMaxCoastS = 0.5;
 
 Eigen::Vector2d ballAcceleration(const kinematics::Tilt& tilt) {
     // R = Ry(β)·Rx(α): +β rolls the ball toward +x, +α toward −y.
-    return {kRollingGain * std::sin(tilt.betaRad),
-            -kRollingGain * std::sin(tilt.alphaRad) * std::cos(tilt.betaRad)};
+    return {kRollingAccelerationMps2 * std::sin(tilt.betaRad),
+            -kRollingAccelerationMps2 * std::sin(tilt.alphaRad) * std::cos(tilt.betaRad)};
 }
 
 }  // namespace

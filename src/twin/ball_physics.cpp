@@ -2,15 +2,9 @@
 
 #include <Eigen/Geometry>
 
-#include "ballplate/common/units.hpp"
+#include "ballplate/common/rolling_ball.hpp"
 
 namespace ballplate::twin {
-namespace {
-
-constexpr double kRollingFraction = 3.0 / 5.0;  // m / (m + I/r²) with I = 2/3·m·r²
-
-}  // namespace
-
 BallPhysics::BallPhysics(double ballRadiusM, double dampingPerS)
     : ballRadiusM_(ballRadiusM), dampingPerS_(dampingPerS) {}
 
@@ -25,7 +19,7 @@ Eigen::Vector2d BallPhysics::acceleration(const BallState& s, const PlateMotion&
     const Eigen::Vector3d specific = toPlate * (gravity - plate.centreAcceleration) -
                                      omegaDot.cross(centre) - omega.cross(omega.cross(centre)) -
                                      2.0 * omega.cross(velocity);
-    return kRollingFraction * specific.head<2>() - dampingPerS_ * velocity.head<2>();
+    return kHollowBallRollingFraction * specific.head<2>() - dampingPerS_ * velocity.head<2>();
 }
 
 BallState BallPhysics::step(const BallState& s, const PlateMotion& plate, double dtS) const {

@@ -43,8 +43,6 @@ class BallController {
     /// Tells the estimator the tilt the last command really gives once rounded to servo ticks
     /// (same send time as the last update).
     void reportSentTilt(const kinematics::Tilt& tilt) { estimator_.replaceLastCommand(tilt); }
-    /// The estimator's current view of the ball (invalid when disabled or never seen).
-    EstimatedBall estimate(double timeS) const { return estimator_.predictAt(timeS); }
 
   private:
     kinematics::ReachableTilt reach_;
