@@ -1,3 +1,8 @@
+# The protocol code the firmware runs, compiled for the host from the very same files.
+set(BALLPLATE_FIRMWARE_DIR ${PROJECT_SOURCE_DIR}/firmware/ballplate_firmware)
+add_library(bp_protocol STATIC ${BALLPLATE_FIRMWARE_DIR}/bp_protocol.c)
+target_include_directories(bp_protocol PUBLIC ${BALLPLATE_FIRMWARE_DIR})
+
 # The core library: no Qt Widgets, shared by the app, the tests and the benchmarks.
 add_library(ballplate_core STATIC
   config/json_fields.cpp
@@ -26,7 +31,7 @@ add_library(ballplate_core STATIC
   twin/metrics.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol)
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The operator's program: command line now, the Qt GUI joins it later.

@@ -18,6 +18,15 @@ ballplate_test(kinematics_tests
 ballplate_test(config_tests
   config/rig_config_test.cpp
 )
+ballplate_test(protocol_tests
+  protocol/protocol_test.cpp
+)
+if(BALLPLATE_FUZZ)
+  add_executable(protocol_fuzz protocol/protocol_fuzz.cpp)
+  target_link_libraries(protocol_fuzz PRIVATE bp_protocol)
+  target_compile_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
+endif()
 ballplate_test(control_tests
   control/pid_axis_test.cpp
   control/ball_controller_test.cpp
