@@ -25,6 +25,17 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(src)
 
+# The Arduino firmware, built with Debian's avr-gcc through its own Makefile.
+find_program(AVR_GCC avr-gcc)
+if(AVR_GCC)
+  set(BALLPLATE_FIRMWARE_ELF ${PROJECT_BINARY_DIR}/firmware/ballplate_firmware.elf)
+  add_custom_target(firmware ALL
+    COMMAND make --no-print-directory -C ${PROJECT_SOURCE_DIR}/firmware BUILD=${PROJECT_BINARY_DIR}/firmware
+    BYPRODUCTS ${BALLPLATE_FIRMWARE_ELF}
+    COMMENT "Building the Arduino firmware"
+    USES_TERMINAL)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

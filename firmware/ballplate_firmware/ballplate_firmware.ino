@@ -1,0 +1,10 @@
+// ballplate firmware for an Arduino Uno driving three servos through a PCA9685.
+// Protocol: firmware/PROTOCOL.md. Opens and builds as is in the Arduino IDE; `make` in
+// firmware/ builds it with Debian's avr-gcc and Arduino core.
+#include "firmware.h"
+
+Firmware firmware;
+
+void setup() { firmware.begin(); }
+
+void loop() { firmware.poll(); }
