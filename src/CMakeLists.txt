@@ -29,9 +29,14 @@ add_library(ballplate_core STATIC
   twin/scenario.cpp
   twin/closed_loop.cpp
   twin/metrics.cpp
+  link/serial_port.cpp
+  link/firmware_link.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol)
+find_package(Boost 1.74 REQUIRED COMPONENTS system)
+find_package(Threads REQUIRED)
+target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
+  Boost::system Threads::Threads)
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The operator's program: command line now, the Qt GUI joins it later.

@@ -58,3 +58,21 @@ set_target_properties(kinematics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PRO
 add_test(NAME ReadmeTestCommandIsWhatCiRuns
   COMMAND sh -c "grep -Fx \"$(tail -n 1 .ci/run)\" README.md"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# Hardware in the loop: the real firmware on simavr with a PCA9685 model, over a pty.
+find_path(SIMAVR_INCLUDE simavr/sim_avr.h)
+find_library(SIMAVR_LIBRARY simavr)
+find_library(SIMAVR_PARTS_LIBRARY simavrparts)
+if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
+  add_library(simulated_uno STATIC hil/simulated_uno.cpp hil/pca9685_model.cpp)
+  target_include_directories(simulated_uno PUBLIC hil ${SIMAVR_INCLUDE})
+  # `pkg-config simavr` is broken on Debian 12: link the libraries directly.
+  target_link_libraries(simulated_uno PUBLIC ${SIMAVR_PARTS_LIBRARY} ${SIMAVR_LIBRARY} elf
+    Threads::Threads util)
+  ballplate_test(hil_tests hil/firmware_hil_test.cpp)
+  target_link_libraries(hil_tests PRIVATE simulated_uno)
+  target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
+  add_dependencies(hil_tests firmware)
+else()
+  message(WARNING "simavr or avr-gcc missing: hardware-in-the-loop tests are not built")
+endif()

@@ -219,6 +219,7 @@ void Firmware::startEasingToNeutral() {
         for (uint8_t i = 0; i < 3; ++i) neutral[i] = 100UL * settings_.servo[i].neutralUs;
         output(neutral);
     }
+    ease();  // the first step at once: the plate starts back the moment the alarm is raised
 }
 
 void Firmware::ease() {
@@ -275,6 +276,10 @@ void Firmware::replyOk(uint16_t seq, const char* payload) {
 }
 
 void Firmware::replyError(uint8_t code, uint8_t hasSeq, uint16_t seq) {
+    // An error for an unnumbered line answers no command the host could be waiting for; when
+    // the transmit buffer is full, waiting to send it would let noise crowd out real commands.
+    const uint8_t kErrorReplyBytes = 16;
+    if (!hasSeq && Serial.availableForWrite() < kErrorReplyBytes) return;
     char text[24];
     if (hasSeq) {
         snprintf(text, sizeof(text), "error:%u %u", code, seq);

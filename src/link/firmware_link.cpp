@@ -1,0 +1,159 @@
+#include "ballplate/link/firmware_link.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "bp_protocol.h"
+
+namespace ballplate::link {
+namespace {
+
+constexpr unsigned kBaud = 115200;
+
+std::string sealed(const std::string& body) {
+    char line[BP_MAX_REPLY + 8];
+    const auto n = static_cast<std::uint8_t>(body.copy(line, BP_MAX_LINE));
+    return std::string(line, bp_seal_line(line, n));
+}
+
+// "boot fw=1.0.0 proto=1 reset=01" → the value of `key`, or "".
+std::string field(const std::string& text, const std::string& key) {
+    std::istringstream words(text);
+    for (std::string word; words >> word;) {
+        if (word.rfind(key + "=", 0) == 0)
+            return word.substr(key.size() + 1);
+    }
+    return {};
+}
+
+}  // namespace
+
+FirmwareLink::FirmwareLink(const std::string& port, std::chrono::milliseconds bootWait)
+    : port_(std::make_unique<SerialPort>(port, kBaud)) {
+    const auto deadline = std::chrono::steady_clock::now() + bootWait;
+    while (banner_.protocolVersion == 0) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0)
+            break;
+        if (auto line = port_->readLine(left))
+            handleLine(*line, std::nullopt, nullptr);
+    }
+    // A PING both checks the firmware answers and consumes the pushes that follow the banner.
+    // (An Uno that did not reset on open sends no banner but still answers.)
+    const bool sawBanner = banner_.protocolVersion != 0;
+    if (!request("PING").answered)
+        throw LinkError(port + ": no reply from firmware");
+    if (!sawBanner) {
+        banner_.protocolVersion = BP_PROTOCOL_VERSION;
+        banner_.firmwareVersion = "unknown (no banner seen)";
+    }
+    if (banner_.protocolVersion != BP_PROTOCOL_VERSION) {
+        throw LinkError(port + ": firmware speaks protocol " +
+                        std::to_string(banner_.protocolVersion) + ", this host speaks " +
+                        std::to_string(BP_PROTOCOL_VERSION));
+    }
+    resetFlag_ = false;
+    health_ = LinkHealth{};
+}
+
+void FirmwareLink::handlePush(const std::string& text) {
+    if (text.rfind("boot", 0) == 0) {
+        if (banner_.protocolVersion != 0)
+            ++health_.resets;
+        banner_.firmwareVersion = field(text, "fw");
+        banner_.protocolVersion = std::atoi(field(text, "proto").c_str());
+        banner_.resetCause = field(text, "reset");
+        resetFlag_ = true;
+        lastAlarm_ = 0;
+    } else if (text.rfind("settings:defaults", 0) == 0) {
+        settingsRestored_ = true;
+    } else if (text.rfind("alarm:", 0) == 0) {
+        lastAlarm_ = std::atoi(text.c_str() + 6);
+        ++health_.alarms;
+    }
+}
+
+bool FirmwareLink::handleLine(const std::string& line, std::optional<std::uint16_t> awaited,
+                              Reply* reply) {
+    bp_reply parsed;
+    if (line.size() > 255 ||
+        bp_parse_reply(line.data(), static_cast<std::uint8_t>(line.size()), &parsed) != BP_OK) {
+        ++health_.badLines;
+        return false;
+    }
+    const std::string payload = line.substr(parsed.payloadStart, parsed.payloadLen);
+    if (parsed.kind == BP_REPLY_PUSH) {
+        handlePush(payload);
+        return false;
+    }
+    if (!awaited || !parsed.hasSeq || parsed.seq != *awaited)
+        return false;  // stale reply
+    reply->answered = true;
+    reply->ok = parsed.kind == BP_REPLY_OK;
+    reply->errorCode = parsed.code;
+    if (parsed.payloadStart > 0)
+        reply->payload = payload;
+    return true;
+}
+
+Reply FirmwareLink::request(const std::string& verbAndArguments,
+                            std::chrono::milliseconds timeout) {
+    const std::uint16_t seq = nextSeq_++;
+    const auto start = std::chrono::steady_clock::now();
+    port_->write(sealed(std::to_string(seq) + " " + verbAndArguments));
+    ++health_.commands;
+    Reply reply;
+    const auto deadline = start + timeout;
+    while (!reply.answered) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0)
+            break;
+        if (auto line = port_->readLine(left))
+            handleLine(*line, seq, &reply);
+    }
+    if (!reply.answered) {
+        ++health_.timeouts;
+        return reply;
+    }
+    reply.roundTripS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    health_.lastRoundTripS = reply.roundTripS;
+    if (!reply.ok)
+        ++health_.errors;
+    if (reply.ok && verbAndArguments == "CLEAR")
+        lastAlarm_ = 0;
+    return reply;
+}
+
+Reply FirmwareLink::setPulses(const std::array<double, 3>& pulsesUs,
+                              std::chrono::milliseconds timeout) {
+    char text[64];
+    std::snprintf(text, sizeof text, "SET %.2f %.2f %.2f", pulsesUs[0], pulsesUs[1], pulsesUs[2]);
+    return request(text, timeout);
+}
+
+void FirmwareLink::sendStop() {
+    port_->write(std::string(1, static_cast<char>(BP_STOP_BYTE)));
+}
+
+void FirmwareLink::pollPushes(std::chrono::milliseconds wait) {
+    const auto deadline = std::chrono::steady_clock::now() + wait;
+    while (true) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+            deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0)
+            return;
+        if (auto line = port_->readLine(left))
+            handleLine(*line, std::nullopt, nullptr);
+    }
+}
+
+bool FirmwareLink::takeResetFlag() {
+    const bool flag = resetFlag_;
+    resetFlag_ = false;
+    return flag;
+}
+
+}  // namespace ballplate::link

@@ -1,0 +1,188 @@
+#include "simulated_uno.hpp"
+
+#include <fcntl.h>
+#include <pty.h>
+#include <simavr/avr_eeprom.h>
+#include <simavr/avr_uart.h>
+#include <simavr/sim_avr.h>
+#include <simavr/sim_cycle_timers.h>
+#include <simavr/sim_elf.h>
+#include <simavr/sim_io.h>
+#include <simavr/sim_irq.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+namespace ballplate::hil {
+namespace {
+
+constexpr double kClockHz = 16e6;
+// One 8N1 character at 115200 baud is 10 bit times: the wire cannot deliver bytes faster.
+constexpr std::uint64_t kCyclesPerByte = static_cast<std::uint64_t>(kClockHz * 10 / 115200);
+constexpr int kEepromSize = 1024;
+
+void makeRaw(int fd) {
+    termios t{};
+    tcgetattr(fd, &t);
+    cfmakeraw(&t);
+    cfsetispeed(&t, B115200);
+    cfsetospeed(&t, B115200);
+    tcsetattr(fd, TCSANOW, &t);
+}
+
+}  // namespace
+
+SimulatedUno::SimulatedUno(const std::string& elfPath) : elfPath_(elfPath) {
+    char name[256] = {0};
+    if (openpty(&master_, &slave_, name, nullptr, nullptr) != 0) {
+        throw std::runtime_error("cannot open a pseudo-terminal");
+    }
+    makeRaw(slave_);  // the harness keeps the slave open so a host may close and reopen it
+    fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+    portPath_ = name;
+    boot(nullptr);
+    thread_ = std::thread([this] { run(); });
+}
+
+SimulatedUno::~SimulatedUno() {
+    stop_ = true;
+    if (thread_.joinable())
+        thread_.join();
+    if (avr_)
+        avr_terminate(avr_);
+    close(master_);
+    close(slave_);
+}
+
+void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
+    elf_firmware_t firmware{};
+    if (elf_read_firmware(elfPath_.c_str(), &firmware) != 0) {
+        throw std::runtime_error("cannot read firmware " + elfPath_);
+    }
+    avr_ = avr_make_mcu_by_name("atmega328p");
+    if (!avr_)
+        throw std::runtime_error("simavr has no atmega328p");
+    avr_init(avr_);
+    avr_->log = 0;
+    avr_load_firmware(avr_, &firmware);
+    avr_->frequency = static_cast<std::uint32_t>(kClockHz);
+    if (eeprom) {
+        avr_eeprom_desc_t desc{const_cast<std::uint8_t*>(eeprom->data()), 0,
+                               static_cast<std::uint32_t>(eeprom->size())};
+        avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &desc);
+    }
+    pca_ = std::make_unique<Pca9685Model>();
+    pca_->attach(avr_);
+    // Buffer UART bytes here rather than in simavr's stdio printer.
+    std::uint32_t flags = 0;
+    avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+    flags &= ~AVR_UART_FLAG_STDIO;
+    avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            &SimulatedUno::onUartOutput, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                            &SimulatedUno::onXon, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                            &SimulatedUno::onXoff, this);
+    xon_ = false;
+    avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
+}
+
+std::uint64_t SimulatedUno::feedByte(avr_t* avr, std::uint64_t when, void* param) {
+    auto* self = static_cast<SimulatedUno*>(param);
+    if (self->xon_ && !self->input_.empty()) {
+        avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT),
+                      self->input_.front());
+        self->input_.pop_front();
+        self->lastRxCycle_ = self->cycleOffset_ + avr->cycle;
+    }
+    return when + kCyclesPerByte;
+}
+
+void SimulatedUno::onUartOutput(avr_irq_t*, std::uint32_t value, void* self) {
+    const auto byte = static_cast<std::uint8_t>(value);
+    // A host that is not reading loses bytes, as with a real USB serial buffer overflowing.
+    (void)!write(static_cast<SimulatedUno*>(self)->master_, &byte, 1);
+}
+
+void SimulatedUno::onXon(avr_irq_t*, std::uint32_t, void* self) {
+    static_cast<SimulatedUno*>(self)->xon_ = true;
+}
+
+void SimulatedUno::onXoff(avr_irq_t*, std::uint32_t, void* self) {
+    static_cast<SimulatedUno*>(self)->xon_ = false;
+}
+
+void SimulatedUno::pumpInput() {
+    std::uint8_t buffer[256];
+    const ssize_t n = read(master_, buffer, sizeof buffer);
+    for (ssize_t i = 0; i < n; ++i)
+        input_.push_back(buffer[i]);  // fed at baud rate
+}
+
+void SimulatedUno::run() {
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    while (!stop_) {
+        {
+            std::lock_guard<std::mutex> lock(avrMutex_);
+            for (int i = 0; i < 2000; ++i) {
+                const int state = avr_run(avr_);
+                if (state == cpu_Done || state == cpu_Crashed) {
+                    stop_ = true;
+                    break;
+                }
+            }
+            pumpInput();
+            cycles_ = cycleOffset_ + avr_->cycle;
+        }
+        // simavr runs faster than real time; hold it to the wall clock.
+        const double simulatedS = cycles_.load() / kClockHz;
+        const double wallS = std::chrono::duration<double>(Clock::now() - start).count();
+        if (simulatedS > wallS + 0.0005) {
+            std::this_thread::sleep_for(std::chrono::duration<double>(simulatedS - wallS));
+        }
+    }
+}
+
+double SimulatedUno::timeS() const {
+    return cycles_.load() / kClockHz;
+}
+
+void SimulatedUno::reset() {
+    std::lock_guard<std::mutex> lock(avrMutex_);
+    avr_reset(avr_);  // also clears simavr's cycle timers: start feeding the UART again
+    input_.clear();
+    avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
+}
+
+std::vector<std::uint8_t> SimulatedUno::eeprom() {
+    std::lock_guard<std::mutex> lock(avrMutex_);
+    std::vector<std::uint8_t> bytes(kEepromSize);
+    avr_eeprom_desc_t desc{nullptr, 0, kEepromSize};
+    avr_ioctl(avr_, AVR_IOCTL_EEPROM_GET, &desc);
+    if (desc.ee)
+        std::memcpy(bytes.data(), desc.ee, kEepromSize);
+    return bytes;
+}
+
+void SimulatedUno::writeEeprom(std::uint16_t offset, const std::vector<std::uint8_t>& bytes) {
+    std::lock_guard<std::mutex> lock(avrMutex_);
+    avr_eeprom_desc_t desc{const_cast<std::uint8_t*>(bytes.data()), offset,
+                           static_cast<std::uint32_t>(bytes.size())};
+    avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &desc);
+}
+
+void SimulatedUno::powerCycle() {
+    const std::vector<std::uint8_t> kept = eeprom();
+    std::lock_guard<std::mutex> lock(avrMutex_);
+    cycleOffset_ += avr_->cycle;
+    avr_terminate(avr_);
+    input_.clear();
+    boot(&kept);
+}
+
+}  // namespace ballplate::hil

@@ -1,0 +1,72 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pca9685_model.hpp"
+
+struct avr_t;
+
+namespace ballplate::hil {
+
+/// The real firmware ELF on a simulated ATmega328P at 16 MHz (simavr), run in real time on its
+/// own thread, its UART bridged to a pseudo-terminal and a PCA9685 model on its I²C bus.
+class SimulatedUno {
+  public:
+    /// Loads `elfPath` and starts running; throws std::runtime_error if it cannot.
+    explicit SimulatedUno(const std::string& elfPath);
+    ~SimulatedUno();
+    SimulatedUno(const SimulatedUno&) = delete;
+    SimulatedUno& operator=(const SimulatedUno&) = delete;
+
+    /// The device a host opens, like /dev/ttyACM0.
+    const std::string& portPath() const { return portPath_; }
+    /// The PCA9685 the firmware drives.
+    Pca9685Model& pca() { return *pca_; }
+    /// Simulated time since power-up, in seconds.
+    double timeS() const;
+    /// Simulated cycles since power-up (16 per µs).
+    std::uint64_t cycles() const { return cycles_.load(); }
+    /// Cycles at which the last byte from the host entered the UART.
+    std::uint64_t lastRxCycle() const { return lastRxCycle_.load(); }
+    /// Presses reset: the MCU restarts, EEPROM and the PCA9685 keep their contents.
+    void reset();
+    /// Cuts power and restores it: a new MCU and PCA9685, the EEPROM kept.
+    void powerCycle();
+    /// The EEPROM contents (1 KiB).
+    std::vector<std::uint8_t> eeprom();
+    /// Overwrites EEPROM bytes at `offset` (takes effect for the firmware's next read).
+    void writeEeprom(std::uint16_t offset, const std::vector<std::uint8_t>& bytes);
+
+  private:
+    void boot(const std::vector<std::uint8_t>* eeprom);
+    void run();
+    void pumpInput();
+    static std::uint64_t feedByte(avr_t* avr, std::uint64_t when, void* self);
+    static void onUartOutput(struct avr_irq_t*, std::uint32_t value, void* self);
+    static void onXon(struct avr_irq_t*, std::uint32_t value, void* self);
+    static void onXoff(struct avr_irq_t*, std::uint32_t value, void* self);
+
+    std::string elfPath_;
+    std::string portPath_;
+    int master_ = -1;
+    int slave_ = -1;
+    avr_t* avr_ = nullptr;
+    std::unique_ptr<Pca9685Model> pca_;
+    std::mutex avrMutex_;  // guards avr_ between the run thread and requests
+    std::thread thread_;
+    std::atomic<bool> stop_{false};
+    std::atomic<bool> xon_{false};
+    std::atomic<std::uint64_t> cycles_{0};
+    std::atomic<std::uint64_t> lastRxCycle_{0};
+    std::uint64_t cycleOffset_ = 0;  // cycles of earlier MCU instances (power cycles)
+    std::deque<std::uint8_t> input_;
+};
+
+}  // namespace ballplate::hil
