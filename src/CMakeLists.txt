@@ -46,6 +46,7 @@ add_executable(ballplate
   app/command_common.cpp
   app/command_kinematics.cpp
   app/command_sim.cpp
+  app/command_link.cpp
   app/sim_report.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core)

@@ -51,7 +51,8 @@ enum bp_verb {
     BP_VERB_GET = 6,      /* GET key */
     BP_VERB_PUT = 7,      /* PUT key value (integer), in RAM until SAVE */
     BP_VERB_SAVE = 8,     /* store the settings in EEPROM */
-    BP_VERB_DEFAULTS = 9  /* restore default settings in RAM */
+    BP_VERB_DEFAULTS = 9, /* restore default settings in RAM */
+    BP_VERB_HELLO = 10    /* start a host session: accepted whatever its sequence number */
 };
 
 #endif

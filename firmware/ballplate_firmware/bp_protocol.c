@@ -141,7 +141,8 @@ static const struct {
     uint8_t verb;
 } kVerbs[] = {{"PING", BP_VERB_PING},     {"SET", BP_VERB_SET},     {"LEVEL", BP_VERB_LEVEL},
               {"STATUS", BP_VERB_STATUS}, {"CLEAR", BP_VERB_CLEAR}, {"GET", BP_VERB_GET},
-              {"PUT", BP_VERB_PUT},       {"SAVE", BP_VERB_SAVE},   {"DEFAULTS", BP_VERB_DEFAULTS}};
+              {"PUT", BP_VERB_PUT},       {"SAVE", BP_VERB_SAVE},   {"DEFAULTS", BP_VERB_DEFAULTS},
+              {"HELLO", BP_VERB_HELLO}};
 
 static uint8_t readVerb(const char* s, uint8_t end, uint8_t* pos, uint8_t* verb) {
     const uint8_t start = *pos;

@@ -77,7 +77,8 @@ void Firmware::handleLine() {
         replyError(status, seqKnown, command.seq);
         return;
     }
-    if (haveSeq_ && !bp_seq_is_newer(lastSeq_, command.seq)) {
+    // HELLO starts a new host session, whose numbering then becomes the reference.
+    if (haveSeq_ && command.verb != BP_VERB_HELLO && !bp_seq_is_newer(lastSeq_, command.seq)) {
         ++badLines_;
         replyError(BP_ERR_OUT_OF_ORDER, 1, command.seq);
         return;
@@ -176,6 +177,10 @@ void Firmware::execute(const bp_command& c) {
             settingsDefaults(settings_);
             pwm_.setFrequency(settings_.pwmHz, settings_.oscillatorHz);
             replyOk(c.seq, nullptr);
+            return;
+        case BP_VERB_HELLO:
+            snprintf(text, sizeof(text), "fw=%s proto=%d", BP_FIRMWARE_VERSION, BP_PROTOCOL_VERSION);
+            replyOk(c.seq, text);
             return;
         default:  // BP_VERB_PING
             replyOk(c.seq, nullptr);

@@ -13,6 +13,10 @@ int runIkCommand(int argc, char** argv);
 int runFkCommand(int argc, char** argv);
 /// `ballplate sim`: one closed-loop scenario on the digital twin, metrics as JSON.
 int runSimCommand(int argc, char** argv);
+/// `ballplate ports`: the serial ports present, as JSON.
+int runPortsCommand(int argc, char** argv);
+/// `ballplate link --port P ACTION`: talk to the firmware for bench bring-up.
+int runLinkCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.
 int runHeadlessDemo(int argc, char** argv);
 

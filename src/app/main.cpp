@@ -2,6 +2,7 @@
 #include <string>
 
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/link/serial_port.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -13,6 +14,8 @@ Commands (each takes --help):
   ik     servo angles for a plate tilt
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
+  ports  list the serial ports present
+  link   talk to the firmware on a serial port (ping, status, set, settings, …)
 )";
 
 int dispatch(int argc, char** argv) {
@@ -31,6 +34,10 @@ int dispatch(int argc, char** argv) {
         return runFkCommand(argc, argv);
     if (command == "sim")
         return runSimCommand(argc, argv);
+    if (command == "ports")
+        return runPortsCommand(argc, argv);
+    if (command == "link")
+        return runLinkCommand(argc, argv);
     if (command == "help") {
         std::cout << kUsage;
         return 0;
@@ -47,6 +54,9 @@ int main(int argc, char** argv) {
     } catch (const ballplate::app::UsageError& e) {
         std::cerr << "ballplate: " << e.what() << " (see ballplate --help)\n";
         return 64;
+    } catch (const ballplate::link::LinkError& e) {
+        std::cerr << "ballplate: " << e.what() << "\n";
+        return 69;
     } catch (const ballplate::config::ConfigError& e) {
         std::cerr << "ballplate: " << e.what() << "\n";
         return 65;

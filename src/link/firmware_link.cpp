@@ -30,24 +30,45 @@ std::string field(const std::string& text, const std::string& key) {
 
 FirmwareLink::FirmwareLink(const std::string& port, std::chrono::milliseconds bootWait)
     : port_(std::make_unique<SerialPort>(port, kBaud)) {
-    const auto deadline = std::chrono::steady_clock::now() + bootWait;
-    while (banner_.protocolVersion == 0) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-            deadline - std::chrono::steady_clock::now());
-        if (left.count() <= 0)
-            break;
-        if (auto line = port_->readLine(left))
+    using Clock = std::chrono::steady_clock;
+    // Opening an Uno resets it (banner after its boot), but a board already running sends
+    // none: say HELLO every 250 ms meanwhile (it starts our session's numbering whatever the
+    // firmware saw before), and stop at the first reply, which follows any boot pushes.
+    constexpr auto kPingEvery = std::chrono::milliseconds(250);
+    const auto deadline = Clock::now() + bootWait;
+    const std::uint16_t firstPing = nextSeq_;
+    auto nextPing = Clock::now();
+    bool answered = false;
+    while (!answered && Clock::now() < deadline) {
+        if (Clock::now() >= nextPing) {
+            port_->write(sealed(std::to_string(nextSeq_++) + " HELLO"));
+            nextPing = Clock::now() + kPingEvery;
+        }
+        const auto until = std::min(nextPing, deadline);
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+        const auto line = port_->readLine(std::max(left, std::chrono::milliseconds(1)));
+        if (!line)
+            continue;
+        bp_reply parsed;
+        if (line->size() <= 255 &&
+            bp_parse_reply(line->data(), static_cast<std::uint8_t>(line->size()), &parsed) ==
+                BP_OK &&
+            parsed.kind == BP_REPLY_OK && parsed.hasSeq &&
+            static_cast<std::uint16_t>(parsed.seq - firstPing) <
+                static_cast<std::uint16_t>(nextSeq_ - firstPing)) {
+            answered = true;
+            const std::string payload = line->substr(parsed.payloadStart, parsed.payloadLen);
+            if (banner_.protocolVersion == 0) {
+                banner_.firmwareVersion = field(payload, "fw");
+                banner_.protocolVersion = std::atoi(field(payload, "proto").c_str());
+            }
+        } else {
             handleLine(*line, std::nullopt, nullptr);
+        }
     }
-    // A PING both checks the firmware answers and consumes the pushes that follow the banner.
-    // (An Uno that did not reset on open sends no banner but still answers.)
-    const bool sawBanner = banner_.protocolVersion != 0;
-    if (!request("PING").answered)
-        throw LinkError(port + ": no reply from firmware");
-    if (!sawBanner) {
-        banner_.protocolVersion = BP_PROTOCOL_VERSION;
-        banner_.firmwareVersion = "unknown (no banner seen)";
-    }
+    if (!answered)
+        throw LinkError(port + ": no reply from the firmware");
     if (banner_.protocolVersion != BP_PROTOCOL_VERSION) {
         throw LinkError(port + ": firmware speaks protocol " +
                         std::to_string(banner_.protocolVersion) + ", this host speaks " +

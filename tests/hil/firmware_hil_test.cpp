@@ -192,6 +192,17 @@ TEST_F(Firmware, CorruptedLinesAndRandomBytesNeverProduceAnUncommandedPulse) {
     }
 }
 
+// Regression: a second host session numbered from 1 again, and the firmware refused it as
+// stale until the count passed the first session's, so a restarted host could not connect.
+TEST_F(Firmware, ANewHostSessionIsAcceptedWithoutAReset) {
+    for (int k = 0; k < 30; ++k)
+        ASSERT_TRUE(host->request("PING").ok);
+    host.reset();
+    host = std::make_unique<link::FirmwareLink>(uno.portPath(), 1000ms);
+    EXPECT_EQ(host->banner().firmwareVersion, BP_FIRMWARE_VERSION);  // from HELLO: no banner came
+    EXPECT_TRUE(host->setPulses({1300, 1300, 1300}).ok);
+}
+
 TEST_F(Firmware, AResetMidRunIsSeenAndTheLinkCarriesOn) {
     ASSERT_TRUE(host->setPulses({1500, 1500, 1500}).ok);
     uno.reset();

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -132,6 +133,11 @@ void SimulatedUno::run() {
             for (int i = 0; i < 2000; ++i) {
                 const int state = avr_run(avr_);
                 if (state == cpu_Done || state == cpu_Crashed) {
+                    // A crashed firmware is a finding: say so, with where it was.
+                    std::fprintf(stderr, "simulated Uno: firmware %s at pc 0x%04x, t = %.3f s\n",
+                                 state == cpu_Crashed ? "crashed" : "stopped",
+                                 static_cast<unsigned>(avr_->pc), timeS());
+                    crashed_ = true;
                     stop_ = true;
                     break;
                 }

@@ -31,6 +31,8 @@ class SimulatedUno {
     Pca9685Model& pca() { return *pca_; }
     /// Simulated time since power-up, in seconds.
     double timeS() const;
+    /// True if the firmware crashed (the simulation then stops).
+    bool crashed() const { return crashed_.load(); }
     /// Simulated cycles since power-up (16 per µs).
     std::uint64_t cycles() const { return cycles_.load(); }
     /// Cycles at which the last byte from the host entered the UART.
@@ -63,6 +65,7 @@ class SimulatedUno {
     std::thread thread_;
     std::atomic<bool> stop_{false};
     std::atomic<bool> xon_{false};
+    std::atomic<bool> crashed_{false};
     std::atomic<std::uint64_t> cycles_{0};
     std::atomic<std::uint64_t> lastRxCycle_{0};
     std::uint64_t cycleOffset_ = 0;  // cycles of earlier MCU instances (power cycles)

@@ -43,7 +43,7 @@ TEST(Parse, SetCarriesThreePulsesInHundredthsOfAMicrosecond) {
 
 TEST(Parse, EveryVerbIsKnown) {
     for (const char* body : {"1 PING", "2 LEVEL", "3 STATUS", "4 CLEAR", "5 SAVE", "6 DEFAULTS",
-                             "7 GET wdt", "8 PUT wdt 300", "9 PUT trim2 -15"}) {
+                             "7 GET wdt", "8 PUT wdt 300", "9 PUT trim2 -15", "10 HELLO"}) {
         EXPECT_EQ(parse(sealed(body)), BP_OK) << body;
     }
     bp_command c;

@@ -1,0 +1,122 @@
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ballplate/link/firmware_link.hpp"
+#include "commands.hpp"
+
+namespace ballplate::app {
+namespace {
+
+constexpr const char* kLinkHelp = R"(usage: ballplate link --port PORT ACTION
+       ballplate ports
+
+Talks to the ballplate firmware, for bench bring-up. ACTION is one of:
+  ping                 check the firmware answers
+  status               state, alarm, pulses, uptime
+  level                ease the servos to neutral
+  clear                clear an alarm
+  set S1 S2 S3         send three pulses in us (servo 1 to 3)
+  settings             list every firmware setting
+  settings KEY=VALUE…  change settings and store them in EEPROM
+Each prints JSON; a refused command or a silent firmware exits non-zero.
+)";
+
+const char* const kSettingKeys[] = {
+    "ch1",  "ch2",  "ch3",  "dir1", "dir2", "dir3", "trim1", "trim2", "trim3", "min1", "min2",
+    "min3", "max1", "max2", "max3", "neu1", "neu2", "neu3",  "wdt",   "freq",  "osc",  "boot"};
+
+nlohmann::json replyJson(const link::Reply& reply) {
+    nlohmann::json out{{"answered", reply.answered}, {"ok", reply.ok}};
+    if (!reply.ok && reply.answered)
+        out["error"] = reply.errorCode;
+    if (!reply.payload.empty())
+        out["payload"] = reply.payload;
+    if (reply.answered)
+        out["round_trip_ms"] = 1000.0 * reply.roundTripS;
+    return out;
+}
+
+int finish(const nlohmann::json& out, bool ok) {
+    std::cout << out.dump(2) << "\n";
+    return ok ? 0 : 3;
+}
+
+int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>& assignments) {
+    nlohmann::json out;
+    if (assignments.empty()) {
+        for (const char* key : kSettingKeys) {
+            const link::Reply reply = firmware.request(std::string("GET ") + key);
+            if (!reply.ok)
+                return finish({{"key", key}, {"reply", replyJson(reply)}}, false);
+            out[key] = std::stol(reply.payload.substr(reply.payload.find('=') + 1));
+        }
+        return finish(out, true);
+    }
+    for (const auto& assignment : assignments) {
+        const auto equals = assignment.find('=');
+        if (equals == std::string::npos)
+            throw UsageError("settings: expected KEY=VALUE, got '" + assignment + "'");
+        const std::string key = assignment.substr(0, equals);
+        const long value = static_cast<long>(parseNumber(assignment.substr(equals + 1), key));
+        const link::Reply reply = firmware.request("PUT " + key + " " + std::to_string(value));
+        if (!reply.ok)
+            return finish({{"key", key}, {"reply", replyJson(reply)}}, false);
+        out[key] = value;
+    }
+    const link::Reply saved = firmware.request("SAVE", std::chrono::milliseconds(500));
+    out["saved"] = saved.ok;
+    return finish(out, saved.ok);
+}
+
+}  // namespace
+
+int runPortsCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kLinkHelp;
+        return 0;
+    }
+    std::cout << nlohmann::json(link::listSerialPorts()).dump(2) << "\n";
+    return 0;
+}
+
+int runLinkCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kLinkHelp;
+        return 0;
+    }
+    if (argc < 5 || std::string(argv[2]) != "--port")
+        throw UsageError("link needs --port PORT ACTION");
+    const std::string port = argv[3];
+    const std::string action = argv[4];
+    std::vector<std::string> rest(argv + 5, argv + argc);
+
+    link::FirmwareLink firmware(port);
+    nlohmann::json out{{"port", port},
+                       {"firmware", firmware.banner().firmwareVersion},
+                       {"protocol", firmware.banner().protocolVersion}};
+    link::Reply reply;
+    if (action == "ping" || action == "status" || action == "level" || action == "clear") {
+        if (!rest.empty())
+            throw UsageError(action + " takes no arguments");
+        std::string verb = action;
+        for (char& c : verb)
+            c = static_cast<char>(std::toupper(c));
+        reply = firmware.request(verb);
+    } else if (action == "set") {
+        if (rest.size() != 3)
+            throw UsageError("set needs three pulses in us");
+        reply = firmware.setPulses(
+            {parseNumber(rest[0], "S1"), parseNumber(rest[1], "S2"), parseNumber(rest[2], "S3")});
+    } else if (action == "settings") {
+        return settingsAction(firmware, rest);
+    } else {
+        throw UsageError("unknown link action '" + action + "'");
+    }
+    out["reply"] = replyJson(reply);
+    if (firmware.lastAlarm() != 0)
+        out["alarm"] = firmware.lastAlarm();
+    return finish(out, reply.ok);
+}
+
+}  // namespace ballplate::app

@@ -1,0 +1,80 @@
+// `ballplate link` and `ballplate ports`, run as an operator would, against the simulated Uno.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "simulated_uno.hpp"
+
+namespace ballplate::hil {
+namespace {
+
+struct Outcome {
+    int exitCode = -1;
+    std::string out;
+};
+
+Outcome ballplate(const std::string& arguments) {
+    Outcome o;
+    FILE* pipe = popen((std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1").c_str(), "r");
+    std::array<char, 4096> buffer{};
+    while (fgets(buffer.data(), buffer.size(), pipe))
+        o.out += buffer.data();
+    const int status = pclose(pipe);
+    o.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return o;
+}
+
+class LinkCommand : public ::testing::Test {
+  protected:
+    SimulatedUno uno{BALLPLATE_FIRMWARE_ELF};
+    nlohmann::json run(const std::string& action, int expectedExit = 0) {
+        const Outcome o = ballplate("link --port " + uno.portPath() + " " + action);
+        EXPECT_EQ(o.exitCode, expectedExit) << o.out;
+        return nlohmann::json::parse(o.out);
+    }
+};
+
+TEST_F(LinkCommand, SetMovesTheServosAndStatusShowsIt) {
+    const auto set = run("set 1500 1400.5 1300");
+    EXPECT_TRUE(set["reply"]["ok"].get<bool>());
+    EXPECT_EQ(set["protocol"].get<int>(), 1);
+    EXPECT_NEAR(uno.pca().pulseUs(1), 1400.5, 2.5);
+    const auto status = run("status");
+    EXPECT_NE(status["reply"]["payload"].get<std::string>().find("st="), std::string::npos);
+}
+
+TEST_F(LinkCommand, SettingsAreListedChangedAndStored) {
+    const auto all = run("settings");
+    EXPECT_EQ(all["wdt"].get<int>(), 250);
+    EXPECT_EQ(all["neu1"].get<int>(), 1086);
+    EXPECT_EQ(all.size(), 22u);
+    const auto changed = run("settings wdt=500 trim2=-10");
+    EXPECT_TRUE(changed["saved"].get<bool>());
+    EXPECT_EQ(run("settings")["trim2"].get<int>(), -10);
+    uno.powerCycle();
+    EXPECT_EQ(run("settings")["wdt"].get<int>(), 500);
+}
+
+TEST_F(LinkCommand, RefusedValuesExitNonZeroWithTheFirmwaresError) {
+    const auto refused = run("settings wdt=1", 3);
+    EXPECT_EQ(refused["reply"]["error"].get<int>(), 7);
+    EXPECT_EQ(run("settings")["wdt"].get<int>(), 250);
+}
+
+TEST_F(LinkCommand, LevelAndClearAnswer) {
+    EXPECT_TRUE(run("level")["reply"]["ok"].get<bool>());
+    EXPECT_TRUE(run("clear")["reply"]["ok"].get<bool>());
+    EXPECT_TRUE(run("ping")["reply"]["ok"].get<bool>());
+}
+
+TEST(PortsCommand, ListsPortsAsJson) {
+    const Outcome o = ballplate("ports");
+    ASSERT_EQ(o.exitCode, 0);
+    EXPECT_TRUE(nlohmann::json::parse(o.out).is_array());
+}
+
+}  // namespace
+}  // namespace ballplate::hil
