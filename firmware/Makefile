@@ -16,7 +16,7 @@ INCLUDES := -I$(CORE) -I$(VARIANT) -I$(WIRE) -I$(WIRE)/utility -I$(SKETCH)
 COMMON := -mmcu=$(MCU) -Os -g -Wall -ffunction-sections -fdata-sections -flto $(DEFINES) $(INCLUDES)
 CFLAGS := $(COMMON) -std=gnu11
 CXXFLAGS := $(COMMON) -std=gnu++11 -fno-exceptions -fno-threadsafe-statics -fpermissive
-LDFLAGS := -mmcu=$(MCU) -Os -flto -Wl,--gc-sections
+LDFLAGS := -mmcu=$(MCU) -O2 -flto -Wl,--gc-sections
 
 CORE_SOURCES := $(wildcard $(CORE)/*.c $(CORE)/*.cpp $(CORE)/*.S) \
                 $(WIRE)/Wire.cpp $(WIRE)/utility/twi.c
@@ -38,10 +38,11 @@ $(BUILD)/core/%.cpp.o: %.cpp | $(BUILD)/core
 	avr-g++ $(CXXFLAGS) -c $< -o $@
 $(BUILD)/core/%.S.o: %.S | $(BUILD)/core
 	avr-gcc $(COMMON) -x assembler-with-cpp -c $< -o $@
+# The sketch's own code is on the command path: optimise it for speed (-O2 after -Os wins).
 $(BUILD)/sketch/%.c.o: %.c $(wildcard $(SKETCH)/*.h) | $(BUILD)/sketch
-	avr-gcc $(CFLAGS) -Wextra -c $< -o $@
+	avr-gcc $(CFLAGS) -O2 -Wextra -c $< -o $@
 $(BUILD)/sketch/%.cpp.o: %.cpp $(wildcard $(SKETCH)/*.h) | $(BUILD)/sketch
-	avr-g++ $(CXXFLAGS) -Wextra -c $< -o $@
+	avr-g++ $(CXXFLAGS) -O2 -Wextra -c $< -o $@
 # The IDE adds Arduino.h in front of a sketch; do the same.
 $(BUILD)/sketch/$(SKETCH).ino.o: $(SKETCH)/$(SKETCH).ino $(wildcard $(SKETCH)/*.h) | $(BUILD)/sketch
 	avr-g++ $(CXXFLAGS) -x c++ -include Arduino.h -c $< -o $@

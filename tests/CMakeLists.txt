@@ -74,6 +74,12 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
     BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
   add_dependencies(hil_tests firmware ballplate)
+
+  add_executable(link_bench bench/link_bench.cpp)
+  target_link_libraries(link_bench PRIVATE ballplate_core simulated_uno)
+  target_compile_definitions(link_bench PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
+  set_target_properties(link_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+  add_dependencies(link_bench firmware)
 else()
   message(WARNING "simavr or avr-gcc missing: hardware-in-the-loop tests are not built")
 endif()

@@ -2,13 +2,18 @@
 
 #include <string.h>
 
+/* CRC-16/CCITT of each 4-bit value: two look-ups a byte instead of eight shifts, which keeps
+ * the firmware's command-to-output latency under a millisecond; 32 bytes of table. */
+static const uint16_t kNibbleCrc[16] = {0x0000, 0x1021, 0x2042, 0x3063, 0x4084, 0x50A5,
+                                        0x60C6, 0x70E7, 0x8108, 0x9129, 0xA14A, 0xB16B,
+                                        0xC18C, 0xD1AD, 0xE1CE, 0xF1EF};
+
 uint16_t bp_crc16(const char* data, uint8_t len) {
     uint16_t crc = 0xFFFF;
     for (uint8_t i = 0; i < len; ++i) {
-        crc ^= (uint16_t)((uint8_t)data[i]) << 8;
-        for (uint8_t bit = 0; bit < 8; ++bit) {
-            crc = (crc & 0x8000) ? (uint16_t)((crc << 1) ^ 0x1021) : (uint16_t)(crc << 1);
-        }
+        const uint8_t byte = (uint8_t)data[i];
+        crc = (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte >> 4))]);
+        crc = (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte & 0x0F))]);
     }
     return crc;
 }

@@ -50,6 +50,7 @@ void Firmware::poll() {
     while (Serial.available() > 0) {
         const bp_feed_result result = bp_line_feed(&line_, (uint8_t)Serial.read());
         if (result == BP_FEED_LINE) {
+            lineDoneUs_ = micros();
             handleLine();
         } else if (result == BP_FEED_TOO_LONG || result == BP_FEED_MALFORMED) {
             ++badLines_;
@@ -107,6 +108,7 @@ void Firmware::execute(const bp_command& c) {
                 raiseAlarm(BP_ALARM_I2C);
                 return;
             }
+            setProcessUs_ = (uint16_t)(micros() - lineDoneUs_);
             state_ = STATE_RUN;
             watchdogArmed_ = true;
             if (clamped) {
@@ -125,9 +127,9 @@ void Firmware::execute(const bp_command& c) {
             return;
         case BP_VERB_STATUS: {
             static const char* const kStates[] = {"boot", "run", "alarm"};
-            snprintf(text, sizeof(text), "st=%s al=%u p=%lu,%lu,%lu up=%lu bad=%u ps=%u",
+            snprintf(text, sizeof(text), "st=%s al=%u p=%lu,%lu,%lu up=%lu bad=%u ps=%u proc=%u",
                      kStates[state_], alarm_, pulseCentiUs_[0], pulseCentiUs_[1],
-                     pulseCentiUs_[2], millis(), badLines_, pwm_.prescale());
+                     pulseCentiUs_[2], millis(), badLines_, pwm_.prescale(), setProcessUs_);
             replyOk(c.seq, text);
             return;
         }

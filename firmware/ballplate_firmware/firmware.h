@@ -43,6 +43,8 @@ private:
     uint32_t lastEaseMs_ = 0;
     uint32_t pulseCentiUs_[3] = {0, 0, 0};  // what the PCA9685 outputs now (physical)
     uint16_t badLines_ = 0;
+    uint32_t lineDoneUs_ = 0;   // micros() when the current line's newline was read
+    uint16_t setProcessUs_ = 0; // newline to PCA9685 written, for the last SET
 };
 
 #endif

@@ -46,6 +46,9 @@ bool Pca9685::begin(uint8_t address, uint16_t frequencyHz, uint32_t oscillatorHz
 bool Pca9685::setFrequency(uint16_t frequencyHz, uint32_t oscillatorHz) {
     oscillatorHz_ = oscillatorHz;
     prescale_ = prescaleFor(frequencyHz, oscillatorHz);
+    // The slow 64-bit arithmetic once here, so that each pulse costs one 32-bit division.
+    const uint64_t scaled = (uint64_t)(prescale_ + 1) * 100000000ULL * 256ULL;
+    centiUsPerTickQ8_ = (uint32_t)((scaled + oscillatorHz / 2) / oscillatorHz);
     if (!writeRegister(kMode1, kMode1Sleep)) return false;  // the prescaler only takes in sleep
     if (!writeRegister(kPreScale, prescale_)) return false;
     if (!writeRegister(kMode1, kMode1AutoIncrement)) return false;
@@ -54,10 +57,11 @@ bool Pca9685::setFrequency(uint16_t frequencyHz, uint32_t oscillatorHz) {
 }
 
 uint16_t Pca9685::ticksFor(uint32_t centiUs) const {
-    // tick = (prescale + 1) / osc, so ticks = centiUs · osc / ((prescale + 1) · 1e8), rounded.
-    const uint64_t numerator = (uint64_t)centiUs * oscillatorHz_;
-    const uint64_t denominator = (uint64_t)(prescale_ + 1) * 100000000ULL;
-    uint64_t ticks = (numerator + denominator / 2) / denominator;
+    // tick = (prescale + 1) / osc: ticks = centiUs / (hundredths of a µs per tick), rounded.
+    // With 8 fraction bits the divisor is exact to 4e-6, far below a tick over 0..4095;
+    // centiUs < 2^18, so centiUs · 256 fits 32 bits.
+    if (centiUs > 400000UL) centiUs = 400000UL;
+    uint32_t ticks = ((centiUs << 8) + centiUsPerTickQ8_ / 2) / centiUsPerTickQ8_;
     if (ticks > 4095) ticks = 4095;
     return (uint16_t)ticks;
 }

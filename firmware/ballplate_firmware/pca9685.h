@@ -26,6 +26,7 @@ private:
     uint8_t address_ = 0x40;
     uint8_t prescale_ = 121;
     uint32_t oscillatorHz_ = 25000000UL;
+    uint32_t centiUsPerTickQ8_ = 124928;  // hundredths of a µs per tick, times 256
     uint16_t shadow_[16] = {0};  // last on-time per channel, to rewrite channels in a burst gap
 };
 

@@ -155,6 +155,47 @@ Reply FirmwareLink::setPulses(const std::array<double, 3>& pulsesUs,
     return request(text, timeout);
 }
 
+void FirmwareLink::sendSetpoint(const std::array<double, 3>& pulsesUs) {
+    char text[64];
+    std::snprintf(text, sizeof text, "SET %.2f %.2f %.2f", pulsesUs[0], pulsesUs[1], pulsesUs[2]);
+    const std::uint16_t seq = nextSeq_++;
+    port_->write(sealed(std::to_string(seq) + " " + text));
+    outstanding_.push_back({seq, std::chrono::steady_clock::now()});
+    ++health_.streamed;
+    ++health_.commands;
+}
+
+void FirmwareLink::collectReplies(std::chrono::milliseconds wait,
+                                  std::chrono::milliseconds timeout) {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = Clock::now() + wait;
+    while (true) {
+        while (!outstanding_.empty() && Clock::now() - outstanding_.front().sent > timeout) {
+            outstanding_.pop_front();  // replies come in order: an older one is lost
+            ++health_.misses;
+        }
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+        if (left.count() <= 0)
+            return;
+        const auto line = port_->readLine(left);
+        if (!line)
+            continue;
+        for (auto it = outstanding_.begin(); it != outstanding_.end(); ++it) {
+            Reply reply;
+            if (!handleLine(*line, it->seq, &reply))
+                continue;
+            health_.lastRoundTripS = std::chrono::duration<double>(Clock::now() - it->sent).count();
+            if (reply.ok)
+                ++health_.streamedOk;
+            else
+                ++health_.errors;
+            outstanding_.erase(outstanding_.begin(), it + 1);
+            break;
+        }
+    }
+}
+
 void FirmwareLink::sendStop() {
     port_->write(std::string(1, static_cast<char>(BP_STOP_BYTE)));
 }

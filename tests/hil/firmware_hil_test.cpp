@@ -65,6 +65,32 @@ TEST_F(Firmware, AllThreeChannelsChangeInOneI2cTransaction) {
     }
 }
 
+TEST_F(Firmware, StreamedSetpointsAreMatchedToTheirRepliesWithoutWaiting) {
+    const std::size_t before = changeCount();
+    for (int k = 0; k < 50; ++k) {
+        host->sendSetpoint({1200.0 + 10 * k, 1300.0, 1400.0 - 10 * k});
+        host->collectReplies(20ms);  // a 50 Hz sender
+    }
+    host->collectReplies(100ms);
+    EXPECT_EQ(host->health().streamed, 50u);
+    EXPECT_EQ(host->health().streamedOk, 50u);
+    EXPECT_EQ(host->health().misses, 0u);
+    EXPECT_EQ(host->outstanding(), 0u);
+    EXPECT_EQ(changeCount() - before, 50u);
+    EXPECT_NEAR(outputUs(2), 1400.0 - 490.0, kTickUs / 2);
+}
+
+TEST_F(Firmware, StreamedSetpointsWithoutRepliesCountAsMisses) {
+    uno.setHostToUnoConnected(false);
+    for (int k = 0; k < 3; ++k)
+        host->sendSetpoint({1500, 1500, 1500});
+    host->collectReplies(400ms, 200ms);
+    EXPECT_EQ(host->health().misses, 3u);
+    EXPECT_EQ(host->outstanding(), 0u);
+    uno.setHostToUnoConnected(true);
+    EXPECT_TRUE(host->request("PING").ok);  // the link recovers when the wire does
+}
+
 TEST_F(Firmware, OutOfRangePulsesAreClampedToTheServoRange) {
     const link::Reply reply = host->setPulses({500.0, 1500.0, 2500.0});
     ASSERT_TRUE(reply.ok);

@@ -53,6 +53,7 @@ void Pca9685Model::handle(std::uint32_t value) {
         if (selected_) {
             Change change;
             change.cycle = avr_->cycle;
+            change.startCycle = startCycle_;
             for (int ch = 0; ch < 16; ++ch) {
                 bool changed = false;
                 for (int k = 0; k < 4; ++k) {
@@ -90,6 +91,7 @@ void Pca9685Model::handle(std::uint32_t value) {
         haveRegister_ = false;
         if (responding_ && (message.u.twi.addr >> 1) == address_) {
             selected_ = true;
+            startCycle_ = avr_->cycle;
             avr_raise_irq(irq_ + TWI_IRQ_INPUT,
                           avr_twi_irq_msg(TWI_COND_ACK, message.u.twi.addr, 1));
         }

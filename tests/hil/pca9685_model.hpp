@@ -18,8 +18,9 @@ class Pca9685Model {
     /// One I²C transaction that changed outputs, at simulated `cycle`.
     struct Change {
         std::uint64_t cycle = 0;
-        std::vector<int> channels;    ///< the channels this transaction changed
-        std::array<int, 16> ticks{};  ///< every channel's on-time after it
+        std::uint64_t startCycle = 0;  ///< the START that began it
+        std::vector<int> channels;     ///< the channels this transaction changed
+        std::array<int, 16> ticks{};   ///< every channel's on-time after it
     };
 
     explicit Pca9685Model(std::uint8_t address = 0x40, double oscillatorHz = 25e6);
@@ -50,6 +51,7 @@ class Pca9685Model {
     std::array<std::uint8_t, 256> registers_{};  // what the chip uses
     std::array<std::uint8_t, 256> pending_{};    // LED writes waiting for STOP
     bool selected_ = false;
+    std::uint64_t startCycle_ = 0;
     bool haveRegister_ = false;
     std::uint8_t pointer_ = 0;
     bool responding_ = true;

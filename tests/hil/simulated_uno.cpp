@@ -94,6 +94,8 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
 
 std::uint64_t SimulatedUno::feedByte(avr_t* avr, std::uint64_t when, void* param) {
     auto* self = static_cast<SimulatedUno*>(param);
+    if (!self->rxConnected_)
+        self->input_.clear();
     if (self->xon_ && !self->input_.empty()) {
         avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT),
                       self->input_.front());

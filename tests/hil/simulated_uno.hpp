@@ -37,6 +37,8 @@ class SimulatedUno {
     std::uint64_t cycles() const { return cycles_.load(); }
     /// Cycles at which the last byte from the host entered the UART.
     std::uint64_t lastRxCycle() const { return lastRxCycle_.load(); }
+    /// Cuts (false) or restores the wire from the host to the Uno; bytes sent meanwhile are lost.
+    void setHostToUnoConnected(bool connected) { rxConnected_ = connected; }
     /// Presses reset: the MCU restarts, EEPROM and the PCA9685 keep their contents.
     void reset();
     /// Cuts power and restores it: a new MCU and PCA9685, the EEPROM kept.
@@ -66,6 +68,7 @@ class SimulatedUno {
     std::atomic<bool> stop_{false};
     std::atomic<bool> xon_{false};
     std::atomic<bool> crashed_{false};
+    std::atomic<bool> rxConnected_{true};
     std::atomic<std::uint64_t> cycles_{0};
     std::atomic<std::uint64_t> lastRxCycle_{0};
     std::uint64_t cycleOffset_ = 0;  // cycles of earlier MCU instances (power cycles)

@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,6 +36,9 @@ struct LinkHealth {
     std::uint64_t badLines = 0;  ///< received lines that failed their CRC or grammar
     std::uint64_t resets = 0;    ///< boot banners seen after the first
     std::uint64_t alarms = 0;
+    std::uint64_t streamed = 0;    ///< SETs sent by sendSetpoint
+    std::uint64_t streamedOk = 0;  ///< of those, answered "ok"
+    std::uint64_t misses = 0;      ///< of those, not answered within the timeout
     double lastRoundTripS = 0.0;
 };
 
@@ -54,6 +58,15 @@ class FirmwareLink {
     /// SET with three pulses in µs (two decimals on the wire).
     Reply setPulses(const std::array<double, 3>& pulsesUs,
                     std::chrono::milliseconds timeout = std::chrono::milliseconds(200));
+    /// Streams a SET without waiting: its reply is matched later by collectReplies(), so a
+    /// fixed-rate sender never blocks on the link and never builds a queue.
+    void sendSetpoint(const std::array<double, 3>& pulsesUs);
+    /// Reads for up to `wait`, matching replies to streamed SETs by sequence number. A SET not
+    /// answered within `timeout` of sending counts as a miss.
+    void collectReplies(std::chrono::milliseconds wait,
+                        std::chrono::milliseconds timeout = std::chrono::milliseconds(200));
+    /// Streamed SETs still waiting for their reply.
+    std::size_t outstanding() const { return outstanding_.size(); }
     /// Sends the realtime stop byte: the firmware alarms and eases to neutral at once.
     void sendStop();
     /// Reads pushes for up to `wait` (e.g. to see an alarm while idle).
@@ -80,6 +93,11 @@ class FirmwareLink {
     int lastAlarm_ = 0;
     bool resetFlag_ = false;
     bool settingsRestored_ = false;
+    struct InFlight {
+        std::uint16_t seq;
+        std::chrono::steady_clock::time_point sent;
+    };
+    std::deque<InFlight> outstanding_;  // streamed SETs, oldest first
 };
 
 }  // namespace ballplate::link
