@@ -31,6 +31,8 @@ add_library(ballplate_core STATIC
   twin/metrics.cpp
   link/serial_port.cpp
   link/firmware_link.cpp
+  rig/twin_rig.cpp
+  rig/serial_rig.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)

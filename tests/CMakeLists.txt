@@ -69,7 +69,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   # `pkg-config simavr` is broken on Debian 12: link the libraries directly.
   target_link_libraries(simulated_uno PUBLIC ${SIMAVR_PARTS_LIBRARY} ${SIMAVR_LIBRARY} elf
     Threads::Threads util)
-  ballplate_test(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp)
+  ballplate_test(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp)
   target_link_libraries(hil_tests PRIVATE simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
     BALLPLATE_EXE="$<TARGET_FILE:ballplate>")

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <sstream>
 
 #include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/control/ball_controller.hpp"
+#include "ballplate/rig/twin_rig.hpp"
 #include "ballplate/twin/camera_model.hpp"
 #include "ballplate/twin/digital_twin.hpp"
 
@@ -15,11 +15,6 @@ namespace ballplate::twin {
 namespace {
 
 constexpr double kRecordIntervalS = 0.010;
-
-struct PendingWrite {
-    double timeS;
-    std::array<double, 3> pulsesUs;
-};
 
 void requireFitsRig(const config::RigConfig& rig, const Scenario& scenario) {
     const double radius = rig.geometry.plateRadiusM;
@@ -51,12 +46,13 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     actuation::PulsePlanner planner(rig);
     DigitalTwin twin(rig, scenario.twin);
     twin.setBall(scenario.initialBall);
+    rig::TwinRig plate(twin);  // the same seam the real rig sits behind
+    plate.activate();
     CameraModel camera(scenario.twin, scenario.seed);
     control::BallController controller(reach, gains, estimator);
     controller.enable({}, {}, scenario.setpointAt(0.0));
 
     SimRun run;
-    std::deque<PendingWrite> writes;
     std::size_t nextPush = 0;
     double nextRecordS = 0.0;
     long recordIndex = 0;
@@ -66,20 +62,14 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         double next = std::min({camera.nextExposureS(), nextRecordS, scenario.durationS});
         if (auto available = camera.nextAvailableS())
             next = std::min(next, *available);
-        if (!writes.empty())
-            next = std::min(next, writes.front().timeS);
         if (nextPush < scenario.pushes.size())
             next = std::min(next, scenario.pushes[nextPush].timeS);
-        twin.advanceTo(next);
+        plate.advanceTo(next);
         const double now = twin.timeS();
 
         while (nextPush < scenario.pushes.size() && scenario.pushes[nextPush].timeS <= now) {
             twin.pushBall(scenario.pushes[nextPush].dvxMps, scenario.pushes[nextPush].dvyMps);
             ++nextPush;
-        }
-        while (!writes.empty() && writes.front().timeS <= now) {
-            twin.writePulses(writes.front().pulsesUs);
-            writes.pop_front();
         }
         while (camera.nextAvailableS() && *camera.nextAvailableS() <= now) {
             const control::BallMeasurement seen = camera.take();
@@ -91,7 +81,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
                 ik ? planner.plan(ik.value()) : Result<actuation::PulsePlan>::failure(ik.error());
             if (plan) {
                 controller.reportSentTilt(plan.value().expectedTilt);
-                writes.push_back({now + scenario.twin.linkLatencyS, plan.value().pulsesUs});
+                plate.write(plan.value().pulsesUs, now);
                 lastCommand = out.tilt;
             } else {
                 ++run.ikFailures;  // keep the previous command; nothing unchecked is sent
