@@ -8,13 +8,14 @@ static const uint16_t kNibbleCrc[16] = {0x0000, 0x1021, 0x2042, 0x3063, 0x4084, 
                                         0x60C6, 0x70E7, 0x8108, 0x9129, 0xA14A, 0xB16B,
                                         0xC18C, 0xD1AD, 0xE1CE, 0xF1EF};
 
+uint16_t bp_crc16_update(uint16_t crc, uint8_t byte) {
+    crc = (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte >> 4))]);
+    return (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte & 0x0F))]);
+}
+
 uint16_t bp_crc16(const char* data, uint8_t len) {
     uint16_t crc = 0xFFFF;
-    for (uint8_t i = 0; i < len; ++i) {
-        const uint8_t byte = (uint8_t)data[i];
-        crc = (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte >> 4))]);
-        crc = (uint16_t)((crc << 4) ^ kNibbleCrc[(uint8_t)((crc >> 12) ^ (byte & 0x0F))]);
-    }
+    for (uint8_t i = 0; i < len; ++i) crc = bp_crc16_update(crc, (uint8_t)data[i]);
     return crc;
 }
 
@@ -23,6 +24,9 @@ void bp_line_reset(bp_line_buffer* b) {
     b->overflow = 0;
     b->badByte = 0;
     b->complete = 0;
+    b->crc = 0xFFFF;
+    b->crcAtStar = 0xFFFF;
+    b->starPos = 0xFF;
     b->text[0] = '\0';
 }
 
@@ -53,6 +57,11 @@ bp_feed_result bp_line_feed(bp_line_buffer* b, uint8_t byte) {
         b->overflow = 1;
         return BP_FEED_NONE;
     }
+    if (byte == '*') {
+        b->crcAtStar = b->crc;
+        b->starPos = b->len;
+    }
+    b->crc = bp_crc16_update(b->crc, byte);
     b->text[b->len++] = (char)byte;
     return BP_FEED_NONE;
 }
@@ -64,8 +73,9 @@ static int8_t hexValue(char c) {
     return -1;
 }
 
-/* Checks "body*XXXX"; sets *bodyLen. */
-static uint8_t checkCrc(const char* line, uint8_t len, uint8_t* bodyLen) {
+/* Checks "body*XXXX" against `bodyCrc` (the CRC of the body, or computed here if null). */
+static uint8_t checkCrcWith(const char* line, uint8_t len, const uint16_t* bodyCrc,
+                            uint8_t* bodyLen) {
     if (len < 6 || line[len - 5] != '*') return BP_ERR_MALFORMED;
     uint16_t given = 0;
     for (uint8_t i = len - 4; i < len; ++i) {
@@ -74,8 +84,13 @@ static uint8_t checkCrc(const char* line, uint8_t len, uint8_t* bodyLen) {
         given = (uint16_t)((given << 4) | (uint16_t)v);
     }
     *bodyLen = (uint8_t)(len - 5);
-    if (bp_crc16(line, *bodyLen) != given) return BP_ERR_CRC;
+    const uint16_t actual = bodyCrc ? *bodyCrc : bp_crc16(line, *bodyLen);
+    if (actual != given) return BP_ERR_CRC;
     return BP_OK;
+}
+
+static uint8_t checkCrc(const char* line, uint8_t len, uint8_t* bodyLen) {
+    return checkCrcWith(line, len, 0, bodyLen);
 }
 
 /* Reads an unsigned decimal of 1..maxDigits digits at line[*pos]. */
@@ -194,11 +209,12 @@ static uint8_t parseArguments(const char* s, uint8_t end, uint8_t* pos, bp_comma
     return *pos == end ? BP_OK : BP_ERR_BAD_ARGUMENT;
 }
 
-uint8_t bp_parse_command(const char* line, uint8_t len, bp_command* out, uint8_t* seqKnown) {
+static uint8_t parseCommand(const char* line, uint8_t len, const uint16_t* bodyCrc, bp_command* out,
+                            uint8_t* seqKnown) {
     memset(out, 0, sizeof(*out));
     *seqKnown = 0;
     uint8_t end = 0;
-    const uint8_t crc = checkCrc(line, len, &end);
+    const uint8_t crc = checkCrcWith(line, len, bodyCrc, &end);
     if (crc != BP_OK) return crc;
     if (end > BP_MAX_LINE) return BP_ERR_TOO_LONG;
     uint8_t pos = 0;
@@ -210,6 +226,17 @@ uint8_t bp_parse_command(const char* line, uint8_t len, bp_command* out, uint8_t
     const uint8_t verb = readVerb(line, end, &pos, &out->verb);
     if (verb != BP_OK) return verb;
     return parseArguments(line, end, &pos, out);
+}
+
+uint8_t bp_parse_command(const char* line, uint8_t len, bp_command* out, uint8_t* seqKnown) {
+    return parseCommand(line, len, 0, out, seqKnown);
+}
+
+uint8_t bp_parse_buffered(const bp_line_buffer* b, bp_command* out, uint8_t* seqKnown) {
+    /* The running CRC at the last '*' is the body's CRC when that '*' is the one before the
+     * four hex digits; otherwise fall back to computing it. */
+    const uint8_t useRunning = b->len >= 5 && b->starPos == (uint8_t)(b->len - 5);
+    return parseCommand(b->text, b->len, useRunning ? &b->crcAtStar : 0, out, seqKnown);
 }
 
 uint8_t bp_seq_is_newer(uint16_t last, uint16_t seq) {

@@ -20,6 +20,9 @@ typedef struct {
     uint8_t overflow;  /* the line grew past the buffer: reject it at its end */
     uint8_t badByte;   /* a control or non-ASCII byte arrived inside the line */
     uint8_t complete;  /* text holds the last line returned; the next byte starts afresh */
+    uint16_t crc;      /* running CRC of the bytes so far, updated as each arrives */
+    uint16_t crcAtStar;/* the running CRC just before the most recent '*' */
+    uint8_t starPos;   /* where that '*' is (0xFF: none yet) */
 } bp_line_buffer;
 
 typedef enum {
@@ -47,6 +50,13 @@ typedef struct {
 /* Parses a complete line (body "*XXXX"). Returns BP_OK or an enum bp_error; on errors after
  * the sequence number, `out->seq` is valid and `*seqKnown` is set so the reply can carry it. */
 uint8_t bp_parse_command(const char* line, uint8_t len, bp_command* out, uint8_t* seqKnown);
+
+/* bp_parse_command for a line from the buffer, using the CRC computed as its bytes arrived, so
+ * the newline costs no CRC pass (the firmware's command-to-output path). Same results. */
+uint8_t bp_parse_buffered(const bp_line_buffer* buffer, bp_command* out, uint8_t* seqKnown);
+
+/* One step of bp_crc16: `crc` updated with `byte`. */
+uint16_t bp_crc16_update(uint16_t crc, uint8_t byte);
 
 /* True when `seq` is ahead of `last` by 1..32767 (modulo 65536). */
 uint8_t bp_seq_is_newer(uint16_t last, uint16_t seq);

@@ -72,7 +72,7 @@ void Firmware::poll() {
 void Firmware::handleLine() {
     bp_command command;
     uint8_t seqKnown = 0;
-    const uint8_t status = bp_parse_command(line_.text, line_.len, &command, &seqKnown);
+    const uint8_t status = bp_parse_buffered(&line_, &command, &seqKnown);
     if (status != BP_OK) {
         ++badLines_;
         replyError(status, seqKnown, command.seq);

@@ -16,6 +16,23 @@ std::string sealed(const std::string& body) {
     return std::string(line, bp_seal_line(line, n));
 }
 
+// "SET 1500 1087.5 976.25": the shortest exact form of each pulse (hundredths of a µs), since
+// every byte on the wire adds to the command's latency.
+std::string setCommand(const std::array<double, 3>& pulsesUs) {
+    std::string text = "SET";
+    for (double pulse : pulsesUs) {
+        char number[24];
+        std::snprintf(number, sizeof number, "%.2f", pulse);
+        std::string value = number;
+        while (value.back() == '0')
+            value.pop_back();
+        if (value.back() == '.')
+            value.pop_back();
+        text += " " + value;
+    }
+    return text;
+}
+
 // "boot fw=1.0.0 proto=1 reset=01" → the value of `key`, or "".
 std::string field(const std::string& text, const std::string& key) {
     std::istringstream words(text);
@@ -150,16 +167,12 @@ Reply FirmwareLink::request(const std::string& verbAndArguments,
 
 Reply FirmwareLink::setPulses(const std::array<double, 3>& pulsesUs,
                               std::chrono::milliseconds timeout) {
-    char text[64];
-    std::snprintf(text, sizeof text, "SET %.2f %.2f %.2f", pulsesUs[0], pulsesUs[1], pulsesUs[2]);
-    return request(text, timeout);
+    return request(setCommand(pulsesUs), timeout);
 }
 
 void FirmwareLink::sendSetpoint(const std::array<double, 3>& pulsesUs) {
-    char text[64];
-    std::snprintf(text, sizeof text, "SET %.2f %.2f %.2f", pulsesUs[0], pulsesUs[1], pulsesUs[2]);
     const std::uint16_t seq = nextSeq_++;
-    port_->write(sealed(std::to_string(seq) + " " + text));
+    port_->write(sealed(std::to_string(seq) + " " + setCommand(pulsesUs)));
     outstanding_.push_back({seq, std::chrono::steady_clock::now()});
     ++health_.streamed;
     ++health_.commands;

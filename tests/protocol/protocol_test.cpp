@@ -189,6 +189,35 @@ int acceptedCommands(const std::string& bytes, int* lines) {
     return accepted;
 }
 
+// The firmware's path (CRC computed as bytes arrive) must agree with parsing the whole line.
+TEST(Parse, BufferedParsingAgreesWithWholeLineParsing) {
+    std::mt19937 random(9);
+    std::uniform_int_distribution<int> printable(0x20, 0x7E);
+    const std::string valid = sealed("77 SET 1500.25 1087.5 976");
+    std::vector<std::string> lines = {valid, sealed("5 PING"), "1*2*3*4567", "*ABCD", "12 PING*"};
+    for (int i = 0; i < 3000; ++i) {
+        std::string line = valid;
+        line[random() % line.size()] = static_cast<char>(printable(random));
+        lines.push_back(line);
+    }
+    for (const auto& line : lines) {
+        bp_line_buffer b;
+        bp_line_reset(&b);
+        bp_feed_result result = BP_FEED_NONE;
+        for (char ch : line + "\n")
+            result = bp_line_feed(&b, static_cast<uint8_t>(ch));
+        ASSERT_EQ(result, BP_FEED_LINE) << line;
+        bp_command whole, buffered;
+        uint8_t seqWhole = 0, seqBuffered = 0;
+        const uint8_t a = parse(line, whole, seqWhole);
+        const uint8_t c = bp_parse_buffered(&b, &buffered, &seqBuffered);
+        ASSERT_EQ(a, c) << line;
+        ASSERT_EQ(seqWhole, seqBuffered) << line;
+        if (a == BP_OK)
+            ASSERT_EQ(whole.values[0], buffered.values[0]) << line;
+    }
+}
+
 // Noise must never parse as a command: the CRC stands between line noise and the servos.
 TEST(Parse, RandomBytesAndRandomTextNeverMakeACommand) {
     std::mt19937 random(11);
