@@ -105,7 +105,7 @@ void FirmwareLink::handlePush(const std::string& text) {
         resetFlag_ = true;
         lastAlarm_ = 0;
     } else if (text.rfind("settings:defaults", 0) == 0) {
-        settingsRestored_ = true;
+        settingsRestoredReason_ = field(text, "reason");
     } else if (text.rfind("alarm:", 0) == 0) {
         lastAlarm_ = std::atoi(text.c_str() + 6);
         ++health_.alarms;

@@ -5,6 +5,31 @@
 #include "ballplate/link/firmware_link.hpp"
 
 namespace ballplate::rig {
+namespace {
+
+// Throws LinkError if the firmware's channel settings are not `expected`.
+void verifyChannels(link::FirmwareLink& firmware, const std::array<int, 3>& expected) {
+    std::string actual;
+    bool same = true;
+    for (int i = 0; i < 3; ++i) {
+        const link::Reply reply = firmware.request("GET ch" + std::to_string(i + 1));
+        if (!reply.ok)
+            throw link::LinkError(firmware.port() + ": cannot read the channel settings");
+        const int channel = std::stoi(reply.payload.substr(reply.payload.find('=') + 1));
+        same = same && channel == expected[i];
+        actual += (i ? "," : "") + std::to_string(channel);
+    }
+    if (!same) {
+        throw link::LinkError(firmware.port() +
+                              ": firmware drives servos 1-3 on PCA9685 channels " + actual +
+                              " but the rig file says " + std::to_string(expected[0]) + "," +
+                              std::to_string(expected[1]) + "," + std::to_string(expected[2]) +
+                              "; set them with `ballplate link --port " + firmware.port() +
+                              " settings ch1=... ch2=... ch3=...`");
+    }
+}
+
+}  // namespace
 
 SerialRig::SerialRig(std::string port, SerialRigOptions options)
     : port_(std::move(port)), options_(options) {}
@@ -57,6 +82,8 @@ void SerialRig::run() {
         std::unique_ptr<link::FirmwareLink> firmware;
         try {
             firmware = std::make_unique<link::FirmwareLink>(port_, options_.bootWait);
+            if (options_.expectedChannels)
+                verifyChannels(*firmware, *options_.expectedChannels);
         } catch (const link::LinkError& e) {
             {
                 std::lock_guard<std::mutex> lock(mutex_);

@@ -265,6 +265,44 @@ TEST_F(Firmware, ACorruptedEepromBlockRestoresTheDefaults) {
     EXPECT_EQ(host->request("GET wdt").payload, "wdt=250");
 }
 
+TEST_F(Firmware, AnOldSettingsBlockIsReplacedByTheDefaultsAndSaysWhy) {
+    ASSERT_TRUE(host->request("PUT wdt 400").ok);
+    ASSERT_TRUE(host->request("SAVE").ok);
+    uno.writeEeprom(16, {0});  // the version byte of a block from another firmware
+    host.reset();
+    uno.powerCycle();
+    host = std::make_unique<link::FirmwareLink>(uno.portPath());
+    EXPECT_EQ(host->settingsRestoredReason(), "version");
+    EXPECT_EQ(host->request("GET wdt").payload, "wdt=250");
+}
+
+TEST_F(Firmware, BootUnpoweredLeavesTheServosLimpUntilTheFirstCommand) {
+    ASSERT_TRUE(host->request("PUT boot 1").ok);
+    ASSERT_TRUE(host->request("SAVE").ok);
+    host.reset();
+    uno.powerCycle();
+    host = std::make_unique<link::FirmwareLink>(uno.portPath());
+    for (int ch = 0; ch < 3; ++ch)
+        EXPECT_EQ(uno.pca().pulseUs(ch), 0.0) << ch;
+    ASSERT_TRUE(host->setPulses({1500, 1500, 1500}).ok);
+    EXPECT_NEAR(outputUs(0), 1500.0, kTickUs / 2);
+}
+
+TEST_F(Firmware, AnI2cFailureIsReportedAndRaisesAnAlarm) {
+    uno.pca().setResponding(false);  // the PCA9685 board unplugged or unpowered
+    const link::Reply reply = host->setPulses({1500, 1500, 1500});
+    EXPECT_TRUE(reply.answered);
+    EXPECT_EQ(reply.errorCode, BP_ERR_I2C);
+    host->pollPushes(20ms);
+    EXPECT_EQ(host->lastAlarm(), BP_ALARM_I2C);
+    EXPECT_TRUE(host->request("STATUS").ok);  // the firmware itself keeps answering
+    uno.pca().setResponding(true);
+    EXPECT_EQ(host->setPulses({1500, 1500, 1500}).errorCode, BP_ERR_ALARM);
+    ASSERT_TRUE(host->request("CLEAR").ok);
+    EXPECT_TRUE(host->setPulses({1500, 1500, 1500}).ok);
+    EXPECT_NEAR(outputUs(0), 1500.0, kTickUs / 2);
+}
+
 TEST_F(Firmware, SettingsAreValidated) {
     EXPECT_EQ(host->request("PUT wdt 5").errorCode, BP_ERR_OUT_OF_RANGE);
     EXPECT_EQ(host->request("PUT ch2 0").errorCode, BP_ERR_OUT_OF_RANGE);      // taken by servo 1

@@ -79,6 +79,23 @@ TEST(SerialRig, DeactivateLevelsThePlate) {
     EXPECT_FALSE(plate.health().connected);
 }
 
+TEST(SerialRig, RefusesAFirmwareWhoseChannelsDifferFromTheRigFile) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    rig::SerialRigOptions options = quickOptions();
+    options.expectedChannels = std::array<int, 3>{3, 4, 5};
+    rig::SerialRig plate(uno.portPath(), options);
+    EXPECT_FALSE(plate.activate());
+    EXPECT_NE(plate.health().lastError.find("channels 0,1,2"), std::string::npos)
+        << plate.health().lastError;
+    plate.write({1300, 1300, 1300}, 0.0);
+    std::this_thread::sleep_for(100ms);
+    EXPECT_NEAR(uno.pca().pulseUs(0), 1086.0, kTickUs / 2);  // nothing was sent
+    plate.deactivate();  // stop its retries before another link opens the same port
+    options.expectedChannels = std::array<int, 3>{0, 1, 2};
+    rig::SerialRig matching(uno.portPath(), options);
+    EXPECT_TRUE(matching.activate()) << matching.health().lastError;
+}
+
 TEST(SerialRig, AMissingPortIsReportedAndRetried) {
     rig::SerialRig plate("/dev/ttyACM-does-not-exist", quickOptions());
     EXPECT_FALSE(plate.activate());

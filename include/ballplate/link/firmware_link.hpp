@@ -79,7 +79,9 @@ class FirmwareLink {
     /// True once if the firmware restarted since the last call (seen by a new banner).
     bool takeResetFlag();
     /// True if the firmware said it restored default settings (bad or old EEPROM block).
-    bool settingsWereRestored() const { return settingsRestored_; }
+    bool settingsWereRestored() const { return !settingsRestoredReason_.empty(); }
+    /// Why: "crc" or "version" (empty if the settings were not restored).
+    const std::string& settingsRestoredReason() const { return settingsRestoredReason_; }
     const std::string& port() const { return port_->path(); }
 
   private:
@@ -92,7 +94,7 @@ class FirmwareLink {
     std::uint16_t nextSeq_ = 1;
     int lastAlarm_ = 0;
     bool resetFlag_ = false;
-    bool settingsRestored_ = false;
+    std::string settingsRestoredReason_;
     struct InFlight {
         std::uint16_t seq;
         std::chrono::steady_clock::time_point sent;

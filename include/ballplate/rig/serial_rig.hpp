@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -18,6 +19,9 @@ struct SerialRigOptions {
     std::chrono::milliseconds firstBackoff{250};  ///< after a failure, wait this long …
     std::chrono::milliseconds maxBackoff{4000};   ///< … doubling up to this
     std::chrono::milliseconds bootWait{3000};     ///< for the banner after opening (Uno reset)
+    /// The PCA9685 channels of servos 1..3 as calib/rig.json has them; if set, a firmware whose
+    /// channel settings differ is refused (it would drive the wrong servos).
+    std::optional<std::array<int, 3>> expectedChannels;
 };
 
 /// The real plate through the firmware on a serial port. Its own thread owns the link: it
