@@ -32,13 +32,16 @@ add_library(ballplate_core STATIC
   link/serial_port.cpp
   link/firmware_link.cpp
   rig/twin_rig.cpp
+  vision/camera_calibration.cpp
+  vision/plate_board.cpp
   rig/serial_rig.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(Threads REQUIRED)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
-  Boost::system Threads::Threads)
+  Boost::system Threads::Threads ${OpenCV_LIBS})
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The operator's program: command line now, the Qt GUI joins it later.
@@ -49,6 +52,7 @@ add_executable(ballplate
   app/command_kinematics.cpp
   app/command_sim.cpp
   app/command_link.cpp
+  app/command_board.cpp
   app/sim_report.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core)

@@ -27,6 +27,10 @@ if(BALLPLATE_FUZZ)
   target_compile_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
   target_link_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
 endif()
+ballplate_test(vision_tests
+  vision/camera_calibration_test.cpp
+  vision/plate_board_test.cpp
+)
 ballplate_test(control_tests
   control/pid_axis_test.cpp
   control/ball_controller_test.cpp

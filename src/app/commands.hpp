@@ -17,6 +17,8 @@ int runSimCommand(int argc, char** argv);
 int runPortsCommand(int argc, char** argv);
 /// `ballplate link --port P ACTION`: talk to the firmware for bench bring-up.
 int runLinkCommand(int argc, char** argv);
+/// `ballplate board --out DIR`: the printable plate sticker (PNG and SVG).
+int runBoardCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.
 int runHeadlessDemo(int argc, char** argv);
 

@@ -16,6 +16,7 @@ Commands (each takes --help):
   sim    run a closed-loop scenario on the digital twin
   ports  list the serial ports present
   link   talk to the firmware on a serial port (ping, status, set, settings, …)
+  board  write the printable plate sticker (PNG and SVG)
 )";
 
 int dispatch(int argc, char** argv) {
@@ -38,6 +39,8 @@ int dispatch(int argc, char** argv) {
         return runPortsCommand(argc, argv);
     if (command == "link")
         return runLinkCommand(argc, argv);
+    if (command == "board")
+        return runBoardCommand(argc, argv);
     if (command == "help") {
         std::cout << kUsage;
         return 0;

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
+#include <string>
+
+namespace ballplate::vision {
+
+/// The ChArUco board printed on the plate (calib/plate_board.json), and where the plate is.
+struct PlateBoard {
+    std::string dictionaryName;  ///< e.g. "DICT_4X4_50"
+    int squaresX = 0;
+    int squaresY = 0;
+    double squareM = 0.0;
+    double markerM = 0.0;
+    cv::Point2d plateCentreInBoardM;  ///< the plate's centre in board coordinates
+    double plateRadiusM = 0.0;
+
+    /// The OpenCV board.
+    cv::Ptr<cv::aruco::CharucoBoard> charucoBoard() const;
+    /// Marker detection settings that find every marker of this board. (OpenCV 4.6's default
+    /// minMarkerDistanceRate of 0.05 is tuned for sparser layouts; 0.03 is used here.)
+    static cv::Ptr<cv::aruco::DetectorParameters> detectorParameters();
+    /// One line describing the board, for calibration files.
+    std::string describe() const;
+};
+
+/// Reads and checks a board file; throws config::ConfigError naming the file and the field.
+PlateBoard loadPlateBoard(const std::string& path);
+
+/// The printable plate sticker at true scale: white, the board centred, the plate's circle and a
+/// centre mark, as an 8-bit image at `dpi`.
+cv::Mat renderPlateSticker(const PlateBoard& board, int dpi);
+
+/// The same sticker as SVG, in millimetres (exact at any printer resolution).
+std::string plateStickerSvg(const PlateBoard& board);
+
+}  // namespace ballplate::vision

@@ -1,0 +1,173 @@
+#include "ballplate/vision/camera_calibration.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <opencv2/core/persistence.hpp>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& key,
+                       const std::string& problem) {
+    throw config::ConfigError(path + ": " + key + ": " + problem);
+}
+
+cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
+                   int rows, int cols) {
+    const cv::FileNode node = fs[key];
+    if (node.empty())
+        fail(path, key, "missing");
+    cv::Mat m;
+    try {
+        node >> m;
+    } catch (const cv::Exception&) {
+        fail(path, key, "not a matrix");
+    }
+    if (m.empty())
+        fail(path, key, "not a matrix");
+    if (m.total() != static_cast<std::size_t>(rows * cols)) {
+        fail(path, key, "needs " + std::to_string(rows) + "x" + std::to_string(cols) + " values");
+    }
+    m.convertTo(m, CV_64F);
+    m = m.reshape(1, rows);
+    for (double v : cv::Mat_<double>(m)) {
+        if (!std::isfinite(v))
+            fail(path, key, "has a value that is not finite");
+    }
+    return m;
+}
+
+int readPositiveInt(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
+    const cv::FileNode node = fs[key];
+    if (node.empty())
+        fail(path, key, "missing");
+    if (!node.isInt())
+        fail(path, key, "must be a whole number");
+    const int value = static_cast<int>(node);
+    if (value <= 0)
+        fail(path, key, "must be positive");
+    return value;
+}
+
+void checkIntrinsics(const CameraCalibration& c, const std::string& path, const std::string& key) {
+    const auto& k = c.cameraMatrix;
+    if (!(k(0, 0) > 0 && k(1, 1) > 0))
+        fail(path, key, "focal lengths must be positive");
+    if (k(0, 2) <= 0 || k(1, 2) <= 0 || k(0, 2) >= c.imageSize.width ||
+        k(1, 2) >= c.imageSize.height) {
+        fail(path, key, "principal point lies outside the image");
+    }
+}
+
+}  // namespace
+
+CameraCalibration CameraCalibration::scaledTo(const cv::Size& size) const {
+    if (size == imageSize)
+        return *this;
+    // Same aspect ratio, to within a pixel's rounding.
+    const double aspect = static_cast<double>(imageSize.width) / imageSize.height;
+    const double wanted = static_cast<double>(size.width) / size.height;
+    if (size.width <= 0 || size.height <= 0 || std::abs(aspect - wanted) > 1.0 / size.height) {
+        throw config::ConfigError("calibration made at " + std::to_string(imageSize.width) + "x" +
+                                  std::to_string(imageSize.height) + " cannot serve " +
+                                  std::to_string(size.width) + "x" + std::to_string(size.height) +
+                                  ": another aspect ratio is a crop, calibrate again");
+    }
+    const double sx = static_cast<double>(size.width) / imageSize.width;
+    const double sy = static_cast<double>(size.height) / imageSize.height;
+    CameraCalibration scaled = *this;
+    // Pixel centres: x' + 0.5 = s·(x + 0.5), so the principal point moves by half a pixel too.
+    scaled.cameraMatrix(0, 0) *= sx;
+    scaled.cameraMatrix(1, 1) *= sy;
+    scaled.cameraMatrix(0, 2) = sx * (cameraMatrix(0, 2) + 0.5) - 0.5;
+    scaled.cameraMatrix(1, 2) = sy * (cameraMatrix(1, 2) + 0.5) - 0.5;
+    scaled.imageSize = size;
+    scaled.reprojectionErrorPx = reprojectionErrorPx * std::sqrt(sx * sy);
+    return scaled;
+}
+
+CameraCalibration loadCameraCalibration(const std::string& path) {
+    if (!std::ifstream(path).good())
+        throw config::ConfigError(path + ": cannot open file");
+    cv::FileStorage fs;
+    try {
+        fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    } catch (const cv::Exception&) {
+        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
+    }
+    if (!fs.isOpened())
+        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
+    CameraCalibration c;
+    c.imageSize = {readPositiveInt(fs, path, "image_width"),
+                   readPositiveInt(fs, path, "image_height")};
+    c.cameraMatrix = cv::Matx33d(readMatrix(fs, path, "camera_matrix", 3, 3));
+    const cv::Mat dist = readMatrix(fs, path, "distortion_coefficients", 1, 5);
+    for (int i = 0; i < 5; ++i)
+        c.distortion[i] = dist.at<double>(0, i);
+    checkIntrinsics(c, path, "camera_matrix");
+    const cv::FileNode rms = fs["avg_reprojection_error"];
+    if (rms.empty())
+        fail(path, "avg_reprojection_error", "missing");
+    if (!rms.isReal() && !rms.isInt())
+        fail(path, "avg_reprojection_error", "must be a number");
+    c.reprojectionErrorPx = static_cast<double>(rms);
+    if (!(c.reprojectionErrorPx >= 0))
+        fail(path, "avg_reprojection_error", "must be >= 0");
+    if (!fs["board"].empty())
+        c.board = static_cast<std::string>(fs["board"]);
+    if (!fs["date"].empty())
+        c.date = static_cast<std::string>(fs["date"]);
+    return c;
+}
+
+void saveCameraCalibration(const std::string& path, const CameraCalibration& c) {
+    cv::FileStorage fs(
+        ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
+    fs << "camera_matrix" << cv::Mat(c.cameraMatrix);
+    fs << "distortion_coefficients" << cv::Mat(c.distortion).reshape(1, 1);
+    fs << "avg_reprojection_error" << c.reprojectionErrorPx;
+    fs << "board" << c.board << "date" << c.date;
+    config::writeFileAtomically(path, fs.releaseAndGetString());
+}
+
+CameraCalibration importLegacyJsonCalibration(const std::string& path, const cv::Size& imageSize) {
+    const nlohmann::json json = config::readJsonFile(path);
+    const config::JsonFields root(json, path);
+    CameraCalibration c;
+    c.imageSize = imageSize;
+    c.reprojectionErrorPx = root.number("ret");
+    if (!root.has("mtx"))
+        root.fail("mtx", "missing");
+    if (!root.has("dist"))
+        root.fail("dist", "missing");
+    const auto& mtx = root.raw().at("mtx");
+    if (!mtx.is_array() || mtx.size() != 3)
+        root.fail("mtx", "needs 3 rows of 3 numbers");
+    for (int r = 0; r < 3; ++r) {
+        if (!mtx[r].is_array() || mtx[r].size() != 3)
+            root.fail("mtx", "needs 3 rows of 3 numbers");
+        for (int k = 0; k < 3; ++k) {
+            if (!mtx[r][k].is_number())
+                root.fail("mtx", "needs 3 rows of 3 numbers");
+            c.cameraMatrix(r, k) = mtx[r][k].get<double>();
+        }
+    }
+    // The old program wrote dist as [[k1, k2, p1, p2, k3]].
+    const auto& dist = root.raw().at("dist");
+    const auto& row = dist.is_array() && dist.size() == 1 && dist[0].is_array() ? dist[0] : dist;
+    if (!row.is_array() || row.size() != 5)
+        root.fail("dist", "needs 5 numbers (k1 k2 p1 p2 k3)");
+    for (int i = 0; i < 5; ++i) {
+        if (!row[i].is_number())
+            root.fail("dist", "needs 5 numbers (k1 k2 p1 p2 k3)");
+        c.distortion[i] = row[i].get<double>();
+    }
+    checkIntrinsics(c, path, "mtx");
+    c.board = "imported from the old program";
+    return c;
+}
+
+}  // namespace ballplate::vision

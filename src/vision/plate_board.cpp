@@ -1,0 +1,133 @@
+#include "ballplate/vision/plate_board.hpp"
+
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+const std::map<std::string, int>& dictionaries() {
+    static const std::map<std::string, int> table = {
+        {"DICT_4X4_50", cv::aruco::DICT_4X4_50}, {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+        {"DICT_5X5_50", cv::aruco::DICT_5X5_50}, {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+        {"DICT_6X6_50", cv::aruco::DICT_6X6_50}, {"DICT_6X6_250", cv::aruco::DICT_6X6_250}};
+    return table;
+}
+
+constexpr double kMmPerInch = 25.4;
+
+}  // namespace
+
+cv::Ptr<cv::aruco::CharucoBoard> PlateBoard::charucoBoard() const {
+    return cv::aruco::CharucoBoard::create(
+        squaresX, squaresY, static_cast<float>(squareM), static_cast<float>(markerM),
+        cv::aruco::getPredefinedDictionary(dictionaries().at(dictionaryName)));
+}
+
+cv::Ptr<cv::aruco::DetectorParameters> PlateBoard::detectorParameters() {
+    auto parameters = cv::aruco::DetectorParameters::create();
+    parameters->minMarkerDistanceRate = 0.03;
+    parameters->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    return parameters;
+}
+
+std::string PlateBoard::describe() const {
+    std::ostringstream text;
+    text << "ChArUco " << squaresX << "x" << squaresY << " " << dictionaryName << " square "
+         << squareM * 1000 << " mm marker " << markerM * 1000 << " mm";
+    return text.str();
+}
+
+PlateBoard loadPlateBoard(const std::string& path) {
+    const nlohmann::json json = config::readJsonFile(path);
+    const config::JsonFields f(json, path);
+    f.requireSchemaVersion(1);
+    PlateBoard b;
+    b.dictionaryName = f.text("dictionary");
+    if (!dictionaries().count(b.dictionaryName))
+        f.fail("dictionary", "unknown ArUco dictionary");
+    b.squaresX = f.integer("squares_x");
+    b.squaresY = f.integer("squares_y");
+    if (b.squaresX < 3 || b.squaresY < 3)
+        f.fail("squares_x", "a ChArUco board needs at least 3x3 squares");
+    b.squareM = f.positive("square_m");
+    b.markerM = f.positive("marker_m");
+    if (b.markerM >= b.squareM)
+        f.fail("marker_m", "must be smaller than square_m");
+    const auto centre = f.numbers("plate_centre_in_board_m");
+    if (centre.size() != 2)
+        f.fail("plate_centre_in_board_m", "needs [x, y]");
+    b.plateCentreInBoardM = {centre[0], centre[1]};
+    b.plateRadiusM = f.positive("plate_radius_m");
+    f.rejectUnknownKeys();
+    return b;
+}
+
+cv::Mat renderPlateSticker(const PlateBoard& board, int dpi) {
+    const double pxPerM = dpi / kMmPerInch * 1000.0;
+    const int side = static_cast<int>(std::lround(2 * board.plateRadiusM * pxPerM));
+    cv::Mat sticker(side, side, CV_8UC1, cv::Scalar(255));
+    // The board image at exact scale, placed so the plate centre is the sticker's centre.
+    const cv::Size boardPx(static_cast<int>(std::lround(board.squaresX * board.squareM * pxPerM)),
+                           static_cast<int>(std::lround(board.squaresY * board.squareM * pxPerM)));
+    cv::Mat boardImage;
+    board.charucoBoard()->draw(boardPx, boardImage, 0, 1);
+    const cv::Point origin(
+        static_cast<int>(std::lround(side / 2.0 - board.plateCentreInBoardM.x * pxPerM)),
+        static_cast<int>(std::lround(side / 2.0 - board.plateCentreInBoardM.y * pxPerM)));
+    boardImage.copyTo(sticker(cv::Rect(origin, boardPx)));
+    const cv::Point centre(side / 2, side / 2);
+    const int line = std::max(1, static_cast<int>(std::lround(0.0005 * pxPerM)));  // 0.5 mm
+    cv::circle(sticker, centre, side / 2 - line, cv::Scalar(0), line, cv::LINE_AA);
+    const int arm = static_cast<int>(std::lround(0.004 * pxPerM));
+    cv::line(sticker, centre - cv::Point(arm, 0), centre + cv::Point(arm, 0), cv::Scalar(128),
+             line);
+    cv::line(sticker, centre - cv::Point(0, arm), centre + cv::Point(0, arm), cv::Scalar(128),
+             line);
+    return sticker;
+}
+
+std::string plateStickerSvg(const PlateBoard& board) {
+    // Built from the same raster the PNG uses, at one pixel per 0.1 mm, cell by cell: every
+    // square and marker bit is a whole number of cells, so the SVG is exact.
+    constexpr double kCellMm = 0.1;
+    const auto charuco = board.charucoBoard();
+    const int cellsPerSquare = static_cast<int>(std::lround(board.squareM * 1000 / kCellMm));
+    cv::Mat image;
+    charuco->draw({board.squaresX * cellsPerSquare, board.squaresY * cellsPerSquare}, image, 0, 1);
+    const double diameterMm = 2 * board.plateRadiusM * 1000;
+    const double originX = diameterMm / 2 - board.plateCentreInBoardM.x * 1000;
+    const double originY = diameterMm / 2 - board.plateCentreInBoardM.y * 1000;
+    std::ostringstream svg;
+    svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << diameterMm << "mm\" height=\""
+        << diameterMm << "mm\" viewBox=\"0 0 " << diameterMm << " " << diameterMm << "\">\n"
+        << "<title>ballplate plate sticker: " << board.describe() << "</title>\n"
+        << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<g fill=\"black\">\n";
+    // Runs of black cells per row become one rectangle each.
+    for (int y = 0; y < image.rows; ++y) {
+        for (int x = 0; x < image.cols;) {
+            if (image.at<uchar>(y, x) >= 128) {
+                ++x;
+                continue;
+            }
+            int end = x;
+            while (end < image.cols && image.at<uchar>(y, end) < 128)
+                ++end;
+            svg << "<rect x=\"" << originX + x * kCellMm << "\" y=\"" << originY + y * kCellMm
+                << "\" width=\"" << (end - x) * kCellMm << "\" height=\"" << kCellMm << "\"/>\n";
+            x = end;
+        }
+    }
+    const double r = diameterMm / 2;
+    svg << "</g>\n<circle cx=\"" << r << "\" cy=\"" << r << "\" r=\"" << r - 0.5
+        << "\" fill=\"none\" stroke=\"black\" stroke-width=\"0.5\"/>\n"
+        << "<path d=\"M" << r - 4 << " " << r << "h8M" << r << " " << r - 4
+        << "v8\" stroke=\"gray\" stroke-width=\"0.5\"/>\n</svg>\n";
+    return svg.str();
+}
+
+}  // namespace ballplate::vision
