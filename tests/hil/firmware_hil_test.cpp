@@ -144,6 +144,9 @@ TEST_F(Firmware, ReplayedAndStaleLinesAreRefused) {
 // At least 10,000 lines of noise, corrupted commands and valid ones: every pulse the PCA9685
 // ever outputs is one that a valid command asked for (or the neutral it booted with).
 TEST_F(Firmware, CorruptedLinesAndRandomBytesNeverProduceAnUncommandedPulse) {
+    // Watchdog timing has its own test; here a scheduling hiccup of the test machine must not
+    // turn into an alarm that refuses the rest of the commands.
+    ASSERT_TRUE(host->request("PUT wdt 2000").ok);
     int raw = open(uno.portPath().c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
     ASSERT_GE(raw, 0);
     std::mt19937 random(7);
