@@ -34,6 +34,8 @@ add_library(ballplate_core STATIC
   rig/twin_rig.cpp
   vision/camera_calibration.cpp
   vision/plate_board.cpp
+  vision/plate_detector.cpp
+  twin/camera_renderer.cpp
   rig/serial_rig.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)

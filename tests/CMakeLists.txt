@@ -30,6 +30,7 @@ endif()
 ballplate_test(vision_tests
   vision/camera_calibration_test.cpp
   vision/plate_board_test.cpp
+  vision/plate_pose_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

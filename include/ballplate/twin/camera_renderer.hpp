@@ -1,0 +1,44 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/plate_board.hpp"
+
+namespace ballplate::twin {
+
+/// Where the camera is: a point X in the base frame is X_c = R·X + t in the camera's frame
+/// (OpenCV convention: x right, y down, z along the view).
+struct CameraPose {
+    cv::Matx33d rotation = cv::Matx33d::eye();
+    cv::Vec3d translation{0, 0, 0};
+
+    /// A camera `heightM` above the plate centre looking straight down, its image x along the
+    /// plate's +x and image y along the plate's −y (so the image shows the top view upright).
+    static CameraPose lookingDown(double heightM, double plateCentreHeightM);
+};
+
+/// Draws what the camera sees: the printed plate under its pose, through a pinhole camera with
+/// the calibration's lens distortion. Deterministic.
+class CameraRenderer {
+  public:
+    CameraRenderer(const vision::CameraCalibration& camera, const CameraPose& pose,
+                   const vision::PlateBoard& board);
+
+    /// The camera image (8-bit BGR) of the plate at `plate`.
+    cv::Mat render(const kinematics::PlatePose& plate) const;
+    /// The homography from plate coordinates (metres, z = 0) to undistorted image pixels.
+    cv::Matx33d plateToImage(const kinematics::PlatePose& plate) const;
+    const vision::CameraCalibration& camera() const { return camera_; }
+    const CameraPose& pose() const { return pose_; }
+
+  private:
+    vision::CameraCalibration camera_;
+    CameraPose pose_;
+    double texturePxPerM_;
+    cv::Mat texture_;      // the sticker, with the surround outside the plate disc
+    cv::Mat mapX_, mapY_;  // distorted pixel → undistorted pixel
+};
+
+}  // namespace ballplate::twin

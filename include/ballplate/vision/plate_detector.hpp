@@ -1,0 +1,43 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/plate_board.hpp"
+
+namespace ballplate::vision {
+
+/// The plate as one frame showed it.
+struct PlateObservation {
+    bool found = false;
+    std::string reason;           ///< why not, when not found
+    cv::Vec3d rvec, tvec;         ///< board frame → camera frame (OpenCV)
+    int markers = 0;              ///< ArUco markers seen
+    int corners = 0;              ///< ChArUco corners used for the pose
+    double reprojectionPx = 0.0;  ///< RMS of the corners against the pose
+    /// The board's normal in the camera frame (pointing out of the printed side).
+    cv::Vec3d normalInCamera() const;
+};
+
+/// ChArUco pose of the plate: markers, interpolated corners, board pose, and its quality.
+class PlateDetector {
+  public:
+    PlateDetector(const PlateBoard& board, const CameraCalibration& camera);
+
+    /// Looks for the board in `image` (8-bit gray or BGR).
+    PlateObservation detect(const cv::Mat& image) const;
+
+  private:
+    std::vector<double> residualsPx(const std::vector<cv::Point2f>& corners,
+                                    const std::vector<int>& ids, const cv::Vec3d& rvec,
+                                    const cv::Vec3d& tvec) const;
+
+    PlateBoard board_;
+    CameraCalibration camera_;
+    cv::Ptr<cv::aruco::CharucoBoard> charuco_;
+    cv::Ptr<cv::aruco::DetectorParameters> parameters_;
+};
+
+}  // namespace ballplate::vision

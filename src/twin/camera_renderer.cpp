@@ -1,0 +1,89 @@
+#include "ballplate/twin/camera_renderer.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace ballplate::twin {
+namespace {
+
+// About 4.7 px/mm: twice the finest camera scale used here, so the bilinear warp neither
+// aliases nor blurs more than a real lens; the texture is pre-smoothed to match.
+constexpr int kTextureDpi = 120;
+const cv::Scalar kSurround(55, 55, 55);  // the dark table around the plate
+
+cv::Mat pixelGridToUndistorted(const vision::CameraCalibration& camera, cv::Mat* mapY) {
+    const cv::Size size = camera.imageSize;
+    std::vector<cv::Point2f> pixels;
+    pixels.reserve(static_cast<std::size_t>(size.area()));
+    for (int y = 0; y < size.height; ++y) {
+        for (int x = 0; x < size.width; ++x)
+            pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
+    }
+    std::vector<cv::Point2f> ideal;
+    const cv::Mat k(camera.cameraMatrix);
+    cv::undistortPoints(pixels, ideal, k, cv::Mat(camera.distortion), cv::noArray(), k);
+    cv::Mat mapX(size, CV_32F);
+    *mapY = cv::Mat(size, CV_32F);
+    for (int y = 0, i = 0; y < size.height; ++y) {
+        for (int x = 0; x < size.width; ++x, ++i) {
+            mapX.at<float>(y, x) = ideal[static_cast<std::size_t>(i)].x;
+            mapY->at<float>(y, x) = ideal[static_cast<std::size_t>(i)].y;
+        }
+    }
+    return mapX;
+}
+
+}  // namespace
+
+CameraPose CameraPose::lookingDown(double heightM, double plateCentreHeightM) {
+    CameraPose pose;
+    // Camera axes in the base frame: x_c = +x, y_c = −y, z_c = −z (looking down).
+    pose.rotation = cv::Matx33d(1, 0, 0, 0, -1, 0, 0, 0, -1);
+    const cv::Vec3d position(0, 0, plateCentreHeightM + heightM);
+    pose.translation = -(pose.rotation * position);
+    return pose;
+}
+
+CameraRenderer::CameraRenderer(const vision::CameraCalibration& camera, const CameraPose& pose,
+                               const vision::PlateBoard& board)
+    : camera_(camera), pose_(pose), texturePxPerM_(kTextureDpi / 0.0254) {
+    cv::Mat gray = vision::renderPlateSticker(board, kTextureDpi);
+    cv::GaussianBlur(gray, gray, cv::Size(0, 0), 0.7);
+    cv::cvtColor(gray, texture_, cv::COLOR_GRAY2BGR);
+    cv::Mat outside(texture_.size(), CV_8U, cv::Scalar(255));
+    cv::circle(outside, {texture_.cols / 2, texture_.rows / 2}, texture_.cols / 2, cv::Scalar(0),
+               -1, cv::LINE_AA);
+    texture_.setTo(kSurround, outside);
+    mapX_ = pixelGridToUndistorted(camera_, &mapY_);
+}
+
+cv::Matx33d CameraRenderer::plateToImage(const kinematics::PlatePose& plate) const {
+    const Eigen::Matrix3d r = plate.rotation();
+    const Eigen::Vector3d c = plate.centre();
+    cv::Matx33d plateRotation;
+    for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < 3; ++k)
+            plateRotation(i, k) = r(i, k);
+    }
+    const cv::Matx33d toCamera = pose_.rotation * plateRotation;
+    const cv::Vec3d origin = pose_.rotation * cv::Vec3d(c.x(), c.y(), c.z()) + pose_.translation;
+    const cv::Matx33d columns(toCamera(0, 0), toCamera(0, 1), origin[0], toCamera(1, 0),
+                              toCamera(1, 1), origin[1], toCamera(2, 0), toCamera(2, 1), origin[2]);
+    return camera_.cameraMatrix * columns;
+}
+
+cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate) const {
+    // Texture pixel (u, v) ↔ plate point ((u − W/2)/s, −(v − H/2)/s): the sticker's top is +y.
+    const double s = texturePxPerM_;
+    const cv::Matx33d textureToPlate(1 / s, 0, -texture_.cols / (2 * s), 0, -1 / s,
+                                     texture_.rows / (2 * s), 0, 0, 1);
+    const cv::Matx33d homography = plateToImage(plate) * textureToPlate;
+    cv::Mat ideal;
+    cv::warpPerspective(texture_, ideal, homography, camera_.imageSize, cv::INTER_LINEAR,
+                        cv::BORDER_CONSTANT, kSurround);
+    cv::Mat image;
+    cv::remap(ideal, image, mapX_, mapY_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, kSurround);
+    return image;
+}
+
+}  // namespace ballplate::twin

@@ -1,0 +1,111 @@
+#include "ballplate/vision/plate_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace ballplate::vision {
+namespace {
+
+// Four non-collinear coplanar points fix a pose (OpenCV's own minimum); the residual check
+// guards the result.
+constexpr int kMinimumCorners = 4;
+constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an outlier
+
+}  // namespace
+
+std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point2f>& corners,
+                                               const std::vector<int>& ids, const cv::Vec3d& rvec,
+                                               const cv::Vec3d& tvec) const {
+    std::vector<cv::Point3f> objectPoints;
+    for (int id : ids)
+        objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(objectPoints, rvec, tvec, cv::Mat(camera_.cameraMatrix),
+                      cv::Mat(camera_.distortion), projected);
+    std::vector<double> residuals;
+    for (std::size_t i = 0; i < corners.size(); ++i)
+        residuals.push_back(cv::norm(projected[i] - corners[i]));
+    return residuals;
+}
+
+cv::Vec3d PlateObservation::normalInCamera() const {
+    cv::Matx33d r;
+    cv::Rodrigues(rvec, r);
+    // Board z points into the print; the printed side faces out along −z.
+    return -cv::Vec3d(r(0, 2), r(1, 2), r(2, 2));
+}
+
+PlateDetector::PlateDetector(const PlateBoard& board, const CameraCalibration& camera)
+    : board_(board),
+      camera_(camera),
+      charuco_(board.charucoBoard()),
+      parameters_(PlateBoard::detectorParameters()) {}
+
+PlateObservation PlateDetector::detect(const cv::Mat& image) const {
+    PlateObservation out;
+    cv::Mat gray;
+    if (image.channels() == 3) {
+        cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    } else {
+        gray = image;
+    }
+    std::vector<std::vector<cv::Point2f>> markerCorners;
+    std::vector<int> markerIds;
+    cv::aruco::detectMarkers(gray, charuco_->dictionary, markerCorners, markerIds, parameters_);
+    out.markers = static_cast<int>(markerIds.size());
+    if (markerIds.empty()) {
+        out.reason = "no markers";
+        return out;
+    }
+    const cv::Mat k(camera_.cameraMatrix);
+    const cv::Mat dist(camera_.distortion);
+    std::vector<cv::Point2f> corners;
+    std::vector<int> cornerIds;
+    // Without the camera matrix OpenCV interpolates by local homographies and then refines each
+    // corner to sub-pixel accuracy, which is the more precise of its two methods.
+    cv::aruco::interpolateCornersCharuco(markerCorners, markerIds, gray, charuco_, corners,
+                                         cornerIds);
+    out.corners = static_cast<int>(cornerIds.size());
+    if (out.corners < kMinimumCorners) {
+        out.reason = "too few corners (" + std::to_string(out.corners) + ")";
+        return out;
+    }
+    // Pose, then once more without the corners it cannot explain (a corner refined onto the
+    // wrong edge, a marker half hidden).
+    std::vector<double> residuals;
+    for (int pass = 0; pass < 2; ++pass) {
+        if (!cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,
+                                                 out.tvec)) {
+            out.reason = "pose estimation failed";
+            return out;
+        }
+        residuals = residualsPx(corners, cornerIds, out.rvec, out.tvec);
+        std::vector<double> sorted = residuals;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
+        std::vector<cv::Point2f> keptCorners;
+        std::vector<int> keptIds;
+        for (std::size_t i = 0; i < corners.size(); ++i) {
+            if (residuals[i] <= limit) {
+                keptCorners.push_back(corners[i]);
+                keptIds.push_back(cornerIds[i]);
+            }
+        }
+        if (keptIds.size() == cornerIds.size() ||
+            static_cast<int>(keptIds.size()) < kMinimumCorners)
+            break;
+        corners = keptCorners;
+        cornerIds = keptIds;
+    }
+    out.corners = static_cast<int>(cornerIds.size());
+    double sum = 0.0;
+    for (double r : residuals)
+        sum += r * r;
+    out.reprojectionPx = std::sqrt(sum / static_cast<double>(residuals.size()));
+    out.found = true;
+    return out;
+}
+
+}  // namespace ballplate::vision

@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+// A 1280×720 camera half a metre above the plate, with some barrel distortion.
+CameraCalibration testCamera() {
+    CameraCalibration c;
+    c.imageSize = {1280, 720};
+    c.cameraMatrix = cv::Matx33d(1100, 0, 639.5, 0, 1100, 359.5, 0, 0, 1);
+    c.distortion = {-0.05, 0.02, 0, 0, 0};
+    return c;
+}
+
+class PlatePose : public ::testing::Test {
+  protected:
+    PlateBoard board = loadPlateBoard(testing::sourcePath("calib/plate_board.json"));
+    CameraCalibration camera = testCamera();
+    twin::CameraRenderer renderer{camera, twin::CameraPose::lookingDown(0.5, 0.10), board};
+    PlateDetector detector{board, camera};
+
+    double normalErrorDeg(const kinematics::PlatePose& truth, const PlateObservation& seen) {
+        const Eigen::Vector3d n = truth.normal();
+        const cv::Vec3d expected = renderer.pose().rotation * cv::Vec3d(n.x(), n.y(), n.z());
+        const cv::Vec3d got = seen.normalInCamera();
+        return radToDeg(
+            std::acos(std::min(1.0, expected.dot(got) / cv::norm(expected) / cv::norm(got))));
+    }
+};
+
+double percentile(std::vector<double> v, double p) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+// The vision issue's plate-normal bounds (median ≤ 0.2°, p95 ≤ 0.5°) on rendered frames over
+// tilts of ±15° and parasitic yaws. (No ball in these frames yet: see the vision issue's note.)
+TEST_F(PlatePose, NormalFromRenderedFramesIsWithinTheIssuesBounds) {
+    std::vector<double> errors;
+    for (double a : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
+        for (double b : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
+            for (double yaw : {-2.0, 2.0}) {
+                const kinematics::PlatePose truth{degToRad(a), degToRad(b), degToRad(yaw),
+                                                  0.002,       -0.003,      0.10};
+                const PlateObservation seen = detector.detect(renderer.render(truth));
+                ASSERT_TRUE(seen.found) << a << " " << b << ": " << seen.reason;
+                EXPECT_EQ(seen.markers, 12);
+                EXPECT_LT(seen.reprojectionPx, 1.0)
+                    << a << " " << b << " " << yaw << " corners " << seen.corners;
+                errors.push_back(normalErrorDeg(truth, seen));
+            }
+        }
+    }
+    std::printf("plate normal error over %zu frames: median %.3f deg, p95 %.3f deg, max %.3f deg\n",
+                errors.size(), percentile(errors, 0.5), percentile(errors, 0.95),
+                percentile(errors, 1.0));
+    EXPECT_LE(percentile(errors, 0.5), 0.2);
+    EXPECT_LE(percentile(errors, 0.95), 0.5);
+}
+
+TEST_F(PlatePose, HalfTheBoardCoveredStillGivesAPose) {
+    const kinematics::PlatePose truth{degToRad(5), degToRad(-4), 0.0, 0.0, 0.0, 0.10};
+    cv::Mat image = renderer.render(truth);
+    cv::rectangle(image, cv::Rect(0, 0, 640, 720), cv::Scalar(200, 120, 40), cv::FILLED);  // a hand
+    const PlateObservation seen = detector.detect(image);
+    ASSERT_TRUE(seen.found) << seen.reason << " markers " << seen.markers;
+    EXPECT_LT(seen.markers, 12);
+    EXPECT_LT(normalErrorDeg(truth, seen), 1.0);
+}
+
+TEST_F(PlatePose, AHiddenBoardIsReportedNotGuessed) {
+    cv::Mat image = renderer.render({});
+    image.setTo(cv::Scalar(40, 40, 40));
+    const PlateObservation seen = detector.detect(image);
+    EXPECT_FALSE(seen.found);
+    EXPECT_EQ(seen.reason, "no markers");
+}
+
+}  // namespace
+}  // namespace ballplate::vision
