@@ -15,6 +15,41 @@ constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an ou
 
 }  // namespace
 
+PlateObservation PlateDetector::poseFromMarkers(
+    const std::vector<std::vector<cv::Point2f>>& markerCorners, const std::vector<int>& markerIds,
+    PlateObservation out) const {
+    // Corners can be too few or collinear (half the board hidden); the markers' own corners,
+    // four each, still fix the pose, if less precisely.
+    if (markerIds.size() < 2) {
+        out.reason = "too few markers for a pose (" + std::to_string(markerIds.size()) + ")";
+        return out;
+    }
+    const cv::Ptr<cv::aruco::Board> board = charuco_.staticCast<cv::aruco::Board>();
+    std::vector<cv::Point3f> objectPoints;
+    std::vector<cv::Point2f> imagePoints;
+    cv::aruco::getBoardObjectAndImagePoints(board, markerCorners, markerIds, objectPoints,
+                                            imagePoints);
+    // IPPE is made for planar targets and returns both solutions of the planar ambiguity;
+    // keep the one the points agree with best.
+    std::vector<cv::Mat> rvecs, tvecs;
+    std::vector<double> errors;
+    cv::solvePnPGeneric(objectPoints, imagePoints, cv::Mat(camera_.cameraMatrix),
+                        cv::Mat(camera_.distortion), rvecs, tvecs, false, cv::SOLVEPNP_IPPE,
+                        cv::noArray(), cv::noArray(), errors);
+    if (rvecs.empty()) {
+        out.reason = "pose estimation failed";
+        return out;
+    }
+    const std::size_t best =
+        static_cast<std::size_t>(std::min_element(errors.begin(), errors.end()) - errors.begin());
+    out.rvec = cv::Vec3d(rvecs[best]);
+    out.tvec = cv::Vec3d(tvecs[best]);
+    out.reprojectionPx = errors[best];
+    out.fromMarkers = true;
+    out.found = true;
+    return out;
+}
+
 std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point2f>& corners,
                                                const std::vector<int>& ids, const cv::Vec3d& rvec,
                                                const cv::Vec3d& tvec) const {
@@ -68,9 +103,10 @@ PlateObservation PlateDetector::detect(const cv::Mat& image) const {
     cv::aruco::interpolateCornersCharuco(markerCorners, markerIds, gray, charuco_, corners,
                                          cornerIds);
     out.corners = static_cast<int>(cornerIds.size());
-    if (out.corners < kMinimumCorners) {
-        out.reason = "too few corners (" + std::to_string(out.corners) + ")";
-        return out;
+    if (out.corners < kMinimumCorners ||
+        !cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,
+                                             out.tvec)) {
+        return poseFromMarkers(markerCorners, markerIds, out);
     }
     // Pose, then once more without the corners it cannot explain (a corner refined onto the
     // wrong edge, a marker half hidden).

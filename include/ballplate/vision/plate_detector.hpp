@@ -17,6 +17,7 @@ struct PlateObservation {
     int markers = 0;              ///< ArUco markers seen
     int corners = 0;              ///< ChArUco corners used for the pose
     double reprojectionPx = 0.0;  ///< RMS of the corners against the pose
+    bool fromMarkers = false;     ///< too few ChArUco corners: the markers' own corners were used
     /// The board's normal in the camera frame (pointing out of the printed side).
     cv::Vec3d normalInCamera() const;
 };
@@ -30,6 +31,8 @@ class PlateDetector {
     PlateObservation detect(const cv::Mat& image) const;
 
   private:
+    PlateObservation poseFromMarkers(const std::vector<std::vector<cv::Point2f>>& markerCorners,
+                                     const std::vector<int>& markerIds, PlateObservation out) const;
     std::vector<double> residualsPx(const std::vector<cv::Point2f>& corners,
                                     const std::vector<int>& ids, const cv::Vec3d& rvec,
                                     const cv::Vec3d& tvec) const;
