@@ -35,6 +35,7 @@ add_library(ballplate_core STATIC
   vision/camera_calibration.cpp
   vision/plate_board.cpp
   vision/plate_detector.cpp
+  vision/ball_detector.cpp
   twin/camera_renderer.cpp
   rig/serial_rig.cpp
 )

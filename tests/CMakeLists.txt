@@ -31,6 +31,7 @@ ballplate_test(vision_tests
   vision/camera_calibration_test.cpp
   vision/plate_board_test.cpp
   vision/plate_pose_test.cpp
+  vision/ball_detection_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

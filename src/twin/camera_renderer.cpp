@@ -86,4 +86,41 @@ cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate) const {
     return image;
 }
 
+cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate, const cv::Point2d& ballM,
+                               double radiusM) const {
+    cv::Mat image = render(plate);
+    // The ball's centre: one radius above its contact point, along the plate normal.
+    const Eigen::Vector3d world =
+        plate.centre() + plate.rotation() * Eigen::Vector3d(ballM.x, ballM.y, radiusM);
+    const cv::Vec3d centre =
+        pose_.rotation * cv::Vec3d(world.x(), world.y(), world.z()) + pose_.translation;
+    // Light from above and a little to the side, in the camera frame.
+    const cv::Vec3d light = cv::normalize(pose_.rotation * cv::Vec3d(0.3, 0.2, 1.0));
+    const cv::Vec3d orange(20, 110, 255);  // BGR of a table-tennis ball
+    const auto& k = camera_.cameraMatrix;
+    const double reachPx = 1.3 * k(0, 0) * radiusM / centre[2] + 3;
+    const double u0 = k(0, 0) * centre[0] / centre[2] + k(0, 2);
+    const double v0 = k(1, 1) * centre[1] / centre[2] + k(1, 2);
+    for (int v = std::max(0, int(v0 - reachPx)); v < std::min(image.rows, int(v0 + reachPx)); ++v) {
+        for (int u = std::max(0, int(u0 - reachPx)); u < std::min(image.cols, int(u0 + reachPx));
+             ++u) {
+            // The ray of this (distorted) pixel, through the undistortion map.
+            const double x = (mapX_.at<float>(v, u) - k(0, 2)) / k(0, 0);
+            const double y = (mapY_.at<float>(v, u) - k(1, 2)) / k(1, 1);
+            const cv::Vec3d ray = cv::normalize(cv::Vec3d(x, y, 1.0));
+            const double b = ray.dot(centre);
+            const double disc = b * b - (centre.dot(centre) - radiusM * radiusM);
+            if (disc < 0)
+                continue;
+            const cv::Vec3d hit = (b - std::sqrt(disc)) * ray;
+            const cv::Vec3d normal = (hit - centre) / radiusM;
+            const double shade = 0.45 + 0.55 * std::max(0.0, normal.dot(light));
+            image.at<cv::Vec3b>(v, u) = cv::Vec3b(cv::saturate_cast<uchar>(orange[0] * shade),
+                                                  cv::saturate_cast<uchar>(orange[1] * shade),
+                                                  cv::saturate_cast<uchar>(orange[2] * shade));
+        }
+    }
+    return image;
+}
+
 }  // namespace ballplate::twin

@@ -28,6 +28,10 @@ class CameraRenderer {
 
     /// The camera image (8-bit BGR) of the plate at `plate`.
     cv::Mat render(const kinematics::PlatePose& plate) const;
+    /// The same with the ball resting on the plate at plate point `ballM` (a shaded sphere of
+    /// `radiusM`, ray-traced through the lens, so its outline is its true projection).
+    cv::Mat render(const kinematics::PlatePose& plate, const cv::Point2d& ballM,
+                   double radiusM) const;
     /// The homography from plate coordinates (metres, z = 0) to undistorted image pixels.
     cv::Matx33d plateToImage(const kinematics::PlatePose& plate) const;
     const vision::CameraCalibration& camera() const { return camera_; }

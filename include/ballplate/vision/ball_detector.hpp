@@ -1,0 +1,67 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/plate_board.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::vision {
+
+/// HSV window for the ball. Hue is OpenCV's 0–179; hueMin > hueMax wraps through 0 (for red).
+struct HsvRange {
+    int hueMin = 0, hueMax = 25;
+    int satMin = 120, satMax = 255;
+    int valMin = 100, valMax = 255;
+
+    /// Empty when usable, otherwise what is wrong.
+    std::string validate() const;
+};
+
+/// How a ball candidate must look.
+struct BallDetectorSettings {
+    HsvRange hsv;
+    int erodeIterations = 1;
+    int dilateIterations = 1;
+    double minRadiusPx = 6.0;
+    double maxRadiusPx = 80.0;
+    double minRoundness = 0.75;  ///< contour area / enclosing-circle area
+    double ballRadiusM = 0.020;
+
+    std::string validate() const;
+};
+
+/// The ball in one frame.
+struct BallObservation {
+    bool found = false;
+    std::string reason;
+    cv::Point2d imageCentre;  ///< enclosing-circle centre, pixels
+    double radiusPx = 0.0;
+    double roundness = 0.0;
+    cv::Point2d plateM;  ///< the ball's contact point in the plate frame (SPEC: +x right, +y up)
+};
+
+/// Finds the orange ball and places it on the plate: the camera ray through its centre meets
+/// the plane one ball radius above the plate (the correction the old pipeline lacked).
+class BallDetector {
+  public:
+    BallDetector(const PlateBoard& board, const CameraCalibration& camera,
+                 const BallDetectorSettings& settings);
+
+    /// The ball in `bgr`, given the plate's pose in the same frame; the candidate nearest
+    /// `predictedPx` wins over a larger one elsewhere.
+    BallObservation detect(const cv::Mat& bgr, const PlateObservation& plate,
+                           std::optional<cv::Point2d> predictedPx = std::nullopt) const;
+    /// The pixel → plate mapping alone (ray meets the plane `heightM` above the plate).
+    cv::Point2d pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
+                             double heightM) const;
+
+  private:
+    PlateBoard board_;
+    CameraCalibration camera_;
+    BallDetectorSettings settings_;
+};
+
+}  // namespace ballplate::vision

@@ -1,0 +1,118 @@
+#include "ballplate/vision/ball_detector.hpp"
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace ballplate::vision {
+
+std::string HsvRange::validate() const {
+    auto in = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
+    if (!in(hueMin, 0, 179) || !in(hueMax, 0, 179))
+        return "hue must be 0..179 (OpenCV's scale)";
+    if (!in(satMin, 0, 255) || !in(satMax, 0, 255) || satMin > satMax)
+        return "saturation must be 0..255, min <= max";
+    if (!in(valMin, 0, 255) || !in(valMax, 0, 255) || valMin > valMax)
+        return "value must be 0..255, min <= max";
+    return {};
+}
+
+std::string BallDetectorSettings::validate() const {
+    if (auto problem = hsv.validate(); !problem.empty())
+        return problem;
+    if (erodeIterations < 0 || dilateIterations < 0)
+        return "erode and dilate counts must be >= 0";
+    if (!(minRadiusPx > 0 && maxRadiusPx > minRadiusPx))
+        return "radius limits must satisfy 0 < min < max";
+    if (!(minRoundness > 0 && minRoundness <= 1))
+        return "roundness must be in (0, 1]";
+    if (!(ballRadiusM > 0))
+        return "ball radius must be > 0";
+    return {};
+}
+
+BallDetector::BallDetector(const PlateBoard& board, const CameraCalibration& camera,
+                           const BallDetectorSettings& settings)
+    : board_(board), camera_(camera), settings_(settings) {
+    if (auto problem = settings.validate(); !problem.empty())
+        throw std::invalid_argument(problem);
+}
+
+cv::Point2d BallDetector::pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
+                                       double heightM) const {
+    // The ray through the pixel, in the camera frame.
+    std::vector<cv::Point2d> in{pixel}, normalised;
+    cv::undistortPoints(in, normalised, cv::Mat(camera_.cameraMatrix), cv::Mat(camera_.distortion));
+    const cv::Vec3d ray(normalised[0].x, normalised[0].y, 1.0);
+    // Into the board frame: X_b = Rᵀ(X_c − t). Board z points into the print, so the plane
+    // `heightM` above the plate is z_b = −heightM.
+    cv::Matx33d r;
+    cv::Rodrigues(plate.rvec, r);
+    const cv::Vec3d origin = r.t() * (-plate.tvec);
+    const cv::Vec3d direction = r.t() * ray;
+    const double s = (-heightM - origin[2]) / direction[2];
+    const cv::Vec3d hit = origin + s * direction;
+    // Board (x right, y down on the print) → plate (centre origin, +y up on the print).
+    return {hit[0] - board_.plateCentreInBoardM.x, -(hit[1] - board_.plateCentreInBoardM.y)};
+}
+
+BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation& plate,
+                                     std::optional<cv::Point2d> predictedPx) const {
+    BallObservation out;
+    if (!plate.found) {
+        out.reason = "no plate";
+        return out;
+    }
+    cv::Mat hsv, mask;
+    cv::GaussianBlur(bgr, hsv, cv::Size(3, 3), 0);
+    cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
+    const HsvRange& h = settings_.hsv;
+    if (h.hueMin <= h.hueMax) {
+        cv::inRange(hsv, cv::Scalar(h.hueMin, h.satMin, h.valMin),
+                    cv::Scalar(h.hueMax, h.satMax, h.valMax), mask);
+    } else {  // the window wraps through red at 0
+        cv::Mat low, high;
+        cv::inRange(hsv, cv::Scalar(0, h.satMin, h.valMin),
+                    cv::Scalar(h.hueMax, h.satMax, h.valMax), low);
+        cv::inRange(hsv, cv::Scalar(h.hueMin, h.satMin, h.valMin),
+                    cv::Scalar(179, h.satMax, h.valMax), high);
+        mask = low | high;
+    }
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5});
+    if (settings_.erodeIterations > 0)
+        cv::erode(mask, mask, kernel, {-1, -1}, settings_.erodeIterations);
+    if (settings_.dilateIterations > 0)
+        cv::dilate(mask, mask, kernel, {-1, -1}, settings_.dilateIterations);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+
+    double bestScore = -1.0;
+    for (const auto& contour : contours) {
+        cv::Point2f centre;
+        float radius = 0;
+        cv::minEnclosingCircle(contour, centre, radius);
+        if (radius < settings_.minRadiusPx || radius > settings_.maxRadiusPx)
+            continue;
+        const double roundness = cv::contourArea(contour) / (CV_PI * radius * radius);
+        if (roundness < settings_.minRoundness)
+            continue;
+        // Nearest to the prediction wins; without one, the largest.
+        const double score =
+            predictedPx ? 1.0 / (1.0 + cv::norm(cv::Point2d(centre) - *predictedPx)) : radius;
+        if (score > bestScore) {
+            bestScore = score;
+            out.imageCentre = centre;
+            out.radiusPx = radius;
+            out.roundness = roundness;
+        }
+    }
+    if (bestScore < 0) {
+        out.reason = contours.empty() ? "no ball-coloured blob" : "no blob of ball size and shape";
+        return out;
+    }
+    out.plateM = pixelToPlate(out.imageCentre, plate, settings_.ballRadiusM);
+    out.found = true;
+    return out;
+}
+
+}  // namespace ballplate::vision

@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+constexpr double kBallRadiusM = 0.020;
+
+CameraCalibration testCamera() {
+    CameraCalibration c;
+    c.imageSize = {1280, 720};
+    c.cameraMatrix = cv::Matx33d(1100, 0, 639.5, 0, 1100, 359.5, 0, 0, 1);
+    c.distortion = {-0.05, 0.02, 0, 0, 0};
+    return c;
+}
+
+double percentile(std::vector<double> v, double p) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+class Ball : public ::testing::Test {
+  protected:
+    PlateBoard board = loadPlateBoard(testing::sourcePath("calib/plate_board.json"));
+    CameraCalibration camera = testCamera();
+    twin::CameraRenderer renderer{camera, twin::CameraPose::lookingDown(0.5, 0.10), board};
+    PlateDetector plates{board, camera};
+    BallDetector balls{board, camera, BallDetectorSettings{}};
+
+    double normalErrorDeg(const kinematics::PlatePose& truth, const PlateObservation& seen) {
+        const Eigen::Vector3d n = truth.normal();
+        const cv::Vec3d expected = renderer.pose().rotation * cv::Vec3d(n.x(), n.y(), n.z());
+        const cv::Vec3d got = seen.normalInCamera();
+        return radToDeg(
+            std::acos(std::min(1.0, expected.dot(got) / cv::norm(expected) / cv::norm(got))));
+    }
+};
+
+// The vision issue's accuracy bounds with the ball hiding markers: plate normal median ≤ 0.2°,
+// p95 ≤ 0.5°; ball position median ≤ 0.5 mm, p95 ≤ 1.5 mm.
+TEST_F(Ball, PlateAndBallAccuracyOverTiltsAndPositions) {
+    std::vector<double> normalDeg, ballMm;
+    int hidingMarkers = 0;
+    for (double a : {-15.0, 0.0, 15.0}) {
+        for (double b : {-15.0, 0.0, 15.0}) {
+            for (double yaw : {-2.0, 2.0}) {
+                for (const cv::Point2d ball :
+                     {cv::Point2d(0, 0), cv::Point2d(0.05, 0.03), cv::Point2d(-0.07, -0.05),
+                      cv::Point2d(0.10, -0.08), cv::Point2d(-0.03, 0.11)}) {
+                    const kinematics::PlatePose truth{degToRad(a), degToRad(b), degToRad(yaw),
+                                                      0.002,       -0.003,      0.10};
+                    const cv::Mat image = renderer.render(truth, ball, kBallRadiusM);
+                    const PlateObservation plate = plates.detect(image);
+                    ASSERT_TRUE(plate.found) << plate.reason;
+                    if (plate.markers < 12)
+                        ++hidingMarkers;
+                    normalDeg.push_back(normalErrorDeg(truth, plate));
+                    const BallObservation seen = balls.detect(image, plate);
+                    ASSERT_TRUE(seen.found) << seen.reason;
+                    ballMm.push_back(1000 * cv::norm(seen.plateM - ball));
+                }
+            }
+        }
+    }
+    std::printf(
+        "%zu frames (%d with markers hidden by the ball): normal median %.3f p95 %.3f deg; "
+        "ball median %.2f p95 %.2f max %.2f mm\n",
+        ballMm.size(), hidingMarkers, percentile(normalDeg, 0.5), percentile(normalDeg, 0.95),
+        percentile(ballMm, 0.5), percentile(ballMm, 0.95), percentile(ballMm, 1.0));
+    EXPECT_GT(hidingMarkers, 20);
+    EXPECT_LE(percentile(normalDeg, 0.5), 0.2);
+    EXPECT_LE(percentile(normalDeg, 0.95), 0.5);
+    EXPECT_LE(percentile(ballMm, 0.5), 0.5);
+    EXPECT_LE(percentile(ballMm, 0.95), 1.5);
+}
+
+// The old pipeline mapped the ball's centre as if it lay on the plate: off by millimetres.
+TEST_F(Ball, IgnoringTheBallsHeightWouldBeMillimetresOff) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    const cv::Point2d ball(0.10, 0.06);
+    const cv::Mat image = renderer.render(level, ball, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    const BallObservation seen = balls.detect(image, plate);
+    ASSERT_TRUE(seen.found);
+    const double corrected = 1000 * cv::norm(seen.plateM - ball);
+    const double naive = 1000 * cv::norm(balls.pixelToPlate(seen.imageCentre, plate, 0.0) - ball);
+    EXPECT_LT(corrected, 0.5);
+    EXPECT_GT(naive, 3.0);  // r·(offset/height) = 20 mm × 117 mm / 500 mm ≈ 4.7 mm
+}
+
+TEST_F(Ball, NoBallIsReported) {
+    const cv::Mat image = renderer.render({0, 0, 0, 0, 0, 0.10});
+    const BallObservation seen = balls.detect(image, plates.detect(image));
+    EXPECT_FALSE(seen.found);
+    EXPECT_EQ(seen.reason, "no ball-coloured blob");
+}
+
+TEST_F(Ball, AnOrangeBlobOfTheWrongSizeIsIgnored) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    cv::Mat image = renderer.render(level, {0.04, -0.03}, kBallRadiusM);
+    cv::circle(image, {300, 120}, 120, cv::Scalar(20, 110, 255),
+               cv::FILLED);  // a large orange thing
+    const PlateObservation plate = plates.detect(image);
+    const BallObservation seen = balls.detect(image, plate);
+    ASSERT_TRUE(seen.found);
+    EXPECT_LT(1000 * cv::norm(seen.plateM - cv::Point2d(0.04, -0.03)), 0.5);
+}
+
+TEST_F(Ball, TheCandidateNearestThePredictionWins) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    cv::Mat image = renderer.render(level, {0.04, -0.03}, kBallRadiusM);
+    // A second ball-sized orange disc, larger than the ball, elsewhere on the plate.
+    cv::circle(image, {500, 250}, 52, cv::Scalar(20, 110, 255), cv::FILLED);
+    const PlateObservation plate = plates.detect(image);
+    const BallObservation unguided = balls.detect(image, plate);
+    const BallObservation guided = balls.detect(image, plate, cv::Point2d(688, 392));
+    ASSERT_TRUE(guided.found);
+    EXPECT_GT(cv::norm(unguided.plateM - cv::Point2d(0.04, -0.03)), 0.01);  // the larger one
+    EXPECT_LT(1000 * cv::norm(guided.plateM - cv::Point2d(0.04, -0.03)), 0.5);
+}
+
+TEST_F(Ball, SettingsAreValidated) {
+    BallDetectorSettings s;
+    s.hsv.hueMax = 200;
+    EXPECT_NE(s.validate(), "");
+    s = {};
+    s.minRadiusPx = 50;
+    s.maxRadiusPx = 10;
+    EXPECT_NE(s.validate(), "");
+    HsvRange red{170, 10, 100, 255, 100, 255};  // wraps through 0
+    EXPECT_EQ(red.validate(), "");
+}
+
+}  // namespace
+}  // namespace ballplate::vision
