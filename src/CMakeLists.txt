@@ -41,7 +41,7 @@ add_library(ballplate_core STATIC
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(Threads REQUIRED)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
   Boost::system Threads::Threads ${OpenCV_LIBS})
@@ -56,6 +56,7 @@ add_executable(ballplate
   app/command_sim.cpp
   app/command_link.cpp
   app/command_board.cpp
+  app/command_vision.cpp
   app/sim_report.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core)

@@ -19,6 +19,10 @@ int runPortsCommand(int argc, char** argv);
 int runLinkCommand(int argc, char** argv);
 /// `ballplate board --out DIR`: the printable plate sticker (PNG and SVG).
 int runBoardCommand(int argc, char** argv);
+/// `ballplate vision --source PATH --calib FILE`: the pipeline on recorded frames, as CSV.
+int runVisionCommand(int argc, char** argv);
+/// `ballplate render --scenario S --out DIR`: the twin's camera frames and their ground truth.
+int runRenderCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.
 int runHeadlessDemo(int argc, char** argv);
 

@@ -17,6 +17,8 @@ Commands (each takes --help):
   ports  list the serial ports present
   link   talk to the firmware on a serial port (ping, status, set, settings, …)
   board  write the printable plate sticker (PNG and SVG)
+  render render the twin's camera frames for a scenario, with ground truth
+  vision run the plate and ball pipeline on a video or image folder, as CSV
 )";
 
 int dispatch(int argc, char** argv) {
@@ -41,6 +43,10 @@ int dispatch(int argc, char** argv) {
         return runLinkCommand(argc, argv);
     if (command == "board")
         return runBoardCommand(argc, argv);
+    if (command == "vision")
+        return runVisionCommand(argc, argv);
+    if (command == "render")
+        return runRenderCommand(argc, argv);
     if (command == "help") {
         std::cout << kUsage;
         return 0;

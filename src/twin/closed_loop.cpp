@@ -96,6 +96,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
                                    scenario.setpointAt(now),
                                    lastCommand,
                                    {pose.alphaRad, pose.betaRad},
+                                   pose,
                                    twin.registerPulsesUs()});
             nextRecordS = ++recordIndex * kRecordIntervalS;
         }

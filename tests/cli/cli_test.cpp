@@ -2,10 +2,14 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -108,11 +112,59 @@ TEST(Cli, BadArgumentsFailWithAMessage) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help"}) {
+    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help", "board --help",
+                                "vision --help", "render --help", "link --help"}) {
         const Outcome o = runBallplate(command);
         EXPECT_EQ(o.exitCode, 0) << command;
         EXPECT_NE(o.out.find("usage"), std::string::npos) << command;
     }
+}
+
+std::vector<std::vector<double>> readCsv(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line)) {
+        std::vector<double> row;
+        std::stringstream cells(line);
+        for (std::string cell; std::getline(cells, cell, ',');)
+            row.push_back(std::stod(cell));
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+// `render` writes what the twin's camera sees and the truth; `vision` must recover it.
+TEST(Cli, VisionRecoversWhatRenderDrew) {
+    const std::string dir = ::testing::TempDir() + "ballplate_rendered";
+    std::filesystem::remove_all(dir);  // no frames of an earlier run may be read
+    const std::string scenario = ::testing::TempDir() + "short_push.json";
+    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 1.0,
+        "ball": {"x_m": 0.06, "y_m": -0.04}, "pushes": [{"t_s": 0.2, "vx_mps": 0.15, "vy_mps": 0.1}]})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    const Outcome vision = runBallplate("vision --source " + dir + " --calib " + dir +
+                                        "/camera.yml --csv " + dir + "/seen.csv");
+    ASSERT_EQ(vision.exitCode, 0) << vision.out;
+    const auto truth = readCsv(dir + "/truth.csv");
+    const auto seen = readCsv(dir + "/seen.csv");
+    ASSERT_EQ(truth.size(), 31u);  // 1 s at 30 fps, frame 0 included
+    ASSERT_EQ(seen.size(), truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        ASSERT_EQ(seen[i][1], 1) << "plate lost in frame " << i;
+        ASSERT_EQ(seen[i][6], 1) << "ball lost in frame " << i;
+        EXPECT_NEAR(seen[i][2], truth[i][2], 0.5) << "alpha, frame " << i;
+        EXPECT_NEAR(seen[i][3], truth[i][3], 0.5) << "beta, frame " << i;
+        EXPECT_NEAR(std::hypot(seen[i][7] - truth[i][7], seen[i][8] - truth[i][8]), 0.0, 1.5)
+            << "ball, frame " << i;
+    }
+}
+
+TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {
+    const Outcome o =
+        runBallplate("vision --source /nonexistent/frames --calib /nonexistent/c.yml");
+    EXPECT_NE(o.exitCode, 0);
+    EXPECT_NE(o.out.find("/nonexistent/"), std::string::npos) << o.out;
 }
 
 TEST(Cli, NoCommandRunsTheTwinHeadless) {

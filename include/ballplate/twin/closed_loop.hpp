@@ -21,6 +21,7 @@ struct SimSample {
     control::Setpoint setpoint;        ///< the setpoint in force
     kinematics::Tilt commandTilt;      ///< the controller's latest command
     kinematics::Tilt plateTilt;        ///< the tilt the plate really has (FK of the horns)
+    kinematics::PlatePose plate;       ///< its full pose (for rendering what the camera sees)
     std::array<double, 3> pulsesUs{};  ///< PCA9685 registers
 };
 

@@ -1,0 +1,200 @@
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+#include "commands.hpp"
+
+namespace ballplate::app {
+namespace {
+
+constexpr const char* kVisionHelp =
+    R"(usage: ballplate vision --source PATH --calib FILE [--csv FILE] [--board FILE]
+
+Runs the plate and ball pipeline on a video file or a folder of images (read in file-name order)
+and writes one CSV row per frame:
+  frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm
+plate and ball are 1 or 0; x and y are the ball's contact point on the plate (SPEC.md frame:
+origin at the plate centre, +x right, +y up). The tilt is relative to a camera looking straight
+down until a level reference exists. Without --csv the rows go to standard output.
+)";
+
+constexpr const char* kRenderHelp =
+    R"(usage: ballplate render --scenario FILE|NAME --out DIR [--calib FILE] [--board FILE]
+
+Runs the scenario on the digital twin, renders what its camera sees at the camera's frame rate
+(DIR/frame_00000.png, …), and writes DIR/truth.csv in the columns `ballplate vision` prints, and
+DIR/camera.yml, the calibration the frames were rendered with.
+)";
+
+constexpr const char* kCsvHeader =
+    "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm\n";
+
+// Tilt (α, β) from a plate normal seen by a camera looking straight down (image x = plate +x).
+kinematics::Tilt tiltSeenFromAbove(const cv::Vec3d& normalInCamera) {
+    return kinematics::tiltFromNormal({normalInCamera[0], -normalInCamera[1], -normalInCamera[2]});
+}
+
+void writeRow(std::ostream& out, int frame, bool plate, const kinematics::Tilt& tilt, int corners,
+              double reprojPx, bool ball, const cv::Point2d& ballM) {
+    out << frame << ',' << int(plate) << ',' << radToDeg(tilt.alphaRad) << ','
+        << radToDeg(tilt.betaRad) << ',' << corners << ',' << reprojPx << ',' << int(ball) << ','
+        << 1000 * ballM.x << ',' << 1000 * ballM.y << '\n';
+}
+
+// Frames of a folder (sorted by name) or a video file, one at a time.
+class FrameSource {
+  public:
+    explicit FrameSource(const std::string& path) {
+        namespace fs = std::filesystem;
+        if (fs::is_directory(path)) {
+            for (const auto& entry : fs::directory_iterator(path)) {
+                std::string ext = entry.path().extension().string();
+                std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+                if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
+                    files_.push_back(entry.path().string());
+            }
+            std::sort(files_.begin(), files_.end());
+            if (files_.empty())
+                throw config::ConfigError(path + ": no images (.png, .jpg, .bmp) in this folder");
+        } else {
+            if (!fs::exists(path))
+                throw config::ConfigError(path + ": no such file or folder");
+            if (!video_.open(path))
+                throw config::ConfigError(path + ": cannot be read as a video");
+        }
+    }
+    bool next(cv::Mat* frame) {
+        if (video_.isOpened())
+            return video_.read(*frame) && !frame->empty();
+        if (index_ >= files_.size())
+            return false;
+        *frame = cv::imread(files_[index_], cv::IMREAD_COLOR);
+        if (frame->empty())
+            throw config::ConfigError(files_[index_] + ": not a readable image");
+        ++index_;
+        return true;
+    }
+
+  private:
+    std::vector<std::string> files_;
+    std::size_t index_ = 0;
+    cv::VideoCapture video_;
+};
+
+vision::PlateBoard boardFrom(const CliArgs& args) {
+    return vision::loadPlateBoard(
+        args.text("--board", config::findDataFile("calib/plate_board.json", executablePath())));
+}
+
+}  // namespace
+
+int runVisionCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kVisionHelp;
+        return 0;
+    }
+    CliArgs args;
+    args.option("--source", 1).option("--calib", 1).option("--csv", 1).option("--board", 1);
+    args.parse(argc, argv, 2);
+    const vision::PlateBoard board = boardFrom(args);
+    const vision::CameraCalibration calibration =
+        vision::loadCameraCalibration(args.values("--calib").at(0));
+    FrameSource source(args.values("--source").at(0));
+    std::ofstream file;
+    if (args.has("--csv")) {
+        file.open(args.values("--csv").at(0));
+        if (!file)
+            throw config::ConfigError(args.values("--csv").at(0) + ": cannot write");
+    }
+    std::ostream& out = args.has("--csv") ? static_cast<std::ostream&>(file) : std::cout;
+    out << kCsvHeader << std::setprecision(6);
+
+    cv::Mat frame;
+    int index = 0, plates = 0, balls = 0;
+    std::unique_ptr<vision::PlateDetector> plateDetector;
+    std::unique_ptr<vision::BallDetector> ballDetector;
+    while (source.next(&frame)) {
+        if (!plateDetector) {  // the camera's resolution is known with its first frame
+            const vision::CameraCalibration camera = calibration.scaledTo(frame.size());
+            plateDetector = std::make_unique<vision::PlateDetector>(board, camera);
+            ballDetector = std::make_unique<vision::BallDetector>(board, camera,
+                                                                  vision::BallDetectorSettings{});
+        }
+        const vision::PlateObservation plate = plateDetector->detect(frame);
+        const vision::BallObservation ball = ballDetector->detect(frame, plate);
+        const kinematics::Tilt tilt =
+            plate.found ? tiltSeenFromAbove(plate.normalInCamera()) : kinematics::Tilt{};
+        writeRow(out, index++, plate.found, tilt, plate.corners, plate.reprojectionPx, ball.found,
+                 ball.plateM);
+        plates += plate.found;
+        balls += ball.found;
+    }
+    if (args.has("--csv")) {
+        std::cout << "{\"frames\": " << index << ", \"plate_found\": " << plates
+                  << ", \"ball_found\": " << balls << "}\n";
+    }
+    return 0;
+}
+
+int runRenderCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kRenderHelp;
+        return 0;
+    }
+    CliArgs args;
+    args.option("--scenario", 1).option("--out", 1).option("--calib", 1).option("--board", 1);
+    declareRigOption(args);
+    args.parse(argc, argv, 2);
+    const config::RigConfig rig = loadRigFromArgs(args);
+    const twin::Scenario scenario = twin::resolveScenario(args.values("--scenario").at(0));
+    const vision::PlateBoard board = boardFrom(args);
+    const vision::CameraCalibration camera = vision::loadCameraCalibration(
+        args.text("--calib", config::findDataFile("calib/twin_camera.yml", executablePath())));
+    const std::string dir = args.values("--out").at(0);
+    std::filesystem::create_directories(dir);
+
+    const twin::SimRun run = twin::runClosedLoop(rig, scenario, control::defaultControllerGains());
+    const twin::CameraRenderer renderer(
+        camera, twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM), board);
+    std::ofstream truth(dir + "/truth.csv");
+    if (!truth)
+        throw config::ConfigError(dir + "/truth.csv: cannot write");
+    truth << kCsvHeader << std::setprecision(6);
+    const double frameS = 1.0 / scenario.twin.cameraFps;
+    const int corners = (board.squaresX - 1) * (board.squaresY - 1);
+    int frames = 0;
+    for (std::size_t i = 0; !run.samples.empty(); ++frames) {
+        const double t = frames * frameS;
+        while (i + 1 < run.samples.size() && run.samples[i + 1].timeS <= t + 1e-9)
+            ++i;
+        if (t > run.samples.back().timeS + 1e-9)
+            break;
+        const twin::SimSample& s = run.samples[i];
+        const bool onPlate = !run.fellAtS || s.timeS < *run.fellAtS;
+        const cv::Point2d ballM(s.ball.xM, s.ball.yM);
+        const cv::Mat image =
+            onPlate ? renderer.render(s.plate, ballM, rig.ballRadiusM) : renderer.render(s.plate);
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%05d.png", frames);
+        if (!cv::imwrite(dir + name, image))
+            throw config::ConfigError(dir + name + ": cannot write");
+        writeRow(truth, frames, true, {s.plate.alphaRad, s.plate.betaRad}, corners, 0.0, onPlate,
+                 ballM);
+    }
+    vision::saveCameraCalibration(dir + "/camera.yml", camera);
+    std::cout << "{\"frames\": " << frames << ", \"out\": \"" << dir << "\"}\n";
+    return 0;
+}
+
+}  // namespace ballplate::app
