@@ -37,6 +37,7 @@ add_library(ballplate_core STATIC
   vision/plate_detector.cpp
   vision/ball_detector.cpp
   twin/camera_renderer.cpp
+  twin/rendered_eye.cpp
   rig/serial_rig.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)

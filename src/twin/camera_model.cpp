@@ -10,10 +10,14 @@ CameraModel::CameraModel(const TwinParams& params, std::uint64_t seed)
 
 void CameraModel::expose(const DigitalTwin& twin) {
     control::BallMeasurement m;
+    if (eye_) {
+        m = eye_(twin);
+    } else {
+        m.seen = twin.ballOnPlate();
+        m.xM = twin.ball().xM + noise_(random_);
+        m.yM = twin.ball().yM + noise_(random_);
+    }
     m.timeS = twin.timeS();
-    m.seen = twin.ballOnPlate();
-    m.xM = twin.ball().xM + noise_(random_);
-    m.yM = twin.ball().yM + noise_(random_);
     pending_.push_back(m);
     ++frameIndex_;
     nextExposureS_ = frameIndex_ * intervalS_;  // no drift from repeated addition

@@ -2,14 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "ballplate/actuation/pulse_planner.hpp"
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/control/ball_controller.hpp"
 #include "ballplate/rig/twin_rig.hpp"
 #include "ballplate/twin/camera_model.hpp"
 #include "ballplate/twin/digital_twin.hpp"
+#include "ballplate/twin/rendered_eye.hpp"
 
 namespace ballplate::twin {
 namespace {
@@ -49,6 +52,14 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     rig::TwinRig plate(twin);  // the same seam the real rig sits behind
     plate.activate();
     CameraModel camera(scenario.twin, scenario.seed);
+    std::shared_ptr<RenderedEye> eye;
+    if (scenario.renderedCamera) {
+        eye = std::make_shared<RenderedEye>(
+            vision::loadPlateBoard(config::findDataFile("calib/plate_board.json")),
+            vision::loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
+            rig.geometry.neutralHeightM, rig.ballRadiusM);
+        camera.setEye([eye](const DigitalTwin& t) { return eye->look(t); });
+    }
     control::BallController controller(reach, gains, estimator);
     controller.enable({}, {}, scenario.setpointAt(0.0));
 

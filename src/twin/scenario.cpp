@@ -123,6 +123,11 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
     sortByTime(s.pushes);
     if (root.has("twin"))
         applyTwinOverrides(root.object("twin"), s.twin);
+    const std::string sensor = root.textOr("sensor", "model");
+    if (sensor != "model" && sensor != "rendered") {
+        root.fail("sensor", "must be \"model\" or \"rendered\"");
+    }
+    s.renderedCamera = sensor == "rendered";
     root.rejectUnknownKeys();
     return s;
 }

@@ -101,6 +101,19 @@ TEST_F(ClosedLoop, HoldsWhenTheRealServosDifferFromTheirCalibration) {
     EXPECT_LT(m.rmsMm.value(), 1.5);
 }
 
+// The vision issue's closed loop: the twin seen through rendered frames and the real plate and
+// ball detectors instead of the sensor model; the same 10 cm step settles within 2.0 s.
+TEST_F(ClosedLoop, StepThroughRenderedFramesAndTheRealVisionSettlesWithinTwoSeconds) {
+    Scenario step = builtinScenario("step");
+    step.renderedCamera = true;
+    step.durationS = 4.0;
+    const RunMetrics m = run(step);
+    ASSERT_FALSE(m.fell);
+    ASSERT_TRUE(m.settlingS.has_value());
+    EXPECT_LE(*m.settlingS, 2.0);
+    EXPECT_LE(m.overshootPct.value(), 10.0);
+}
+
 TEST_F(ClosedLoop, LongerCameraLatencyIsCompensatedFromTheTimestamps) {
     Scenario step = builtinScenario("step");
     step.twin.cameraLatencyS = 0.080;

@@ -88,6 +88,15 @@ TEST(Scenario, BadFieldsAreNamed) {
     EXPECT_NE(rejection(json).find("duration_s: missing"), std::string::npos);
 }
 
+TEST(Scenario, SensorIsTheModelUnlessRenderedIsAsked) {
+    auto json = minimal();
+    EXPECT_FALSE(parseScenario(json, "t").renderedCamera);
+    json["sensor"] = "rendered";
+    EXPECT_TRUE(parseScenario(json, "t").renderedCamera);
+    json["sensor"] = "x-ray";
+    EXPECT_NE(rejection(json).find("sensor"), std::string::npos);
+}
+
 TEST(Scenario, FileIsReadAndItsErrorsNameIt) {
     const std::string path = ::testing::TempDir() + "scenario.json";
     auto json = minimal();

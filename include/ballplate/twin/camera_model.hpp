@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <random>
 
@@ -15,6 +16,11 @@ namespace ballplate::twin {
 class CameraModel {
   public:
     CameraModel(const TwinParams& params, std::uint64_t seed);
+
+    /// What an exposure sees; by default the true ball plus Gaussian noise.
+    using Eye = std::function<control::BallMeasurement(const DigitalTwin&)>;
+    /// Sees through `eye` instead (e.g. rendered frames and the real vision pipeline).
+    void setEye(Eye eye) { eye_ = std::move(eye); }
 
     /// The time of the next exposure.
     double nextExposureS() const { return nextExposureS_; }
@@ -33,6 +39,7 @@ class CameraModel {
     std::mt19937_64 random_;
     std::normal_distribution<double> noise_;
     std::deque<control::BallMeasurement> pending_;
+    Eye eye_;
 };
 
 }  // namespace ballplate::twin

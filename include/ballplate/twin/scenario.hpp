@@ -48,6 +48,8 @@ struct Scenario {
     std::optional<ScheduledTrajectory> trajectory;
     std::vector<Push> pushes;  ///< sorted by time
     TwinParams twin;
+    bool renderedCamera =
+        false;  ///< "sensor": "rendered": sense through rendered frames and vision
 
     /// The setpoint in force at `timeS`.
     control::Setpoint setpointAt(double timeS) const;

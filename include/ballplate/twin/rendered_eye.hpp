@@ -1,0 +1,32 @@
+#pragma once
+
+#include <optional>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/twin/digital_twin.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::twin {
+
+/// The camera as the real pipeline sees it: each exposure renders the twin's plate and ball and
+/// runs the plate and ball detectors on the image. Replaces the simple sensor model.
+class RenderedEye {
+  public:
+    /// The twin's camera (calib/twin_camera.yml) above the plate of calib/plate_board.json.
+    RenderedEye(const vision::PlateBoard& board, const vision::CameraCalibration& camera,
+                double plateNeutralHeightM, double ballRadiusM);
+
+    /// What the camera makes of the twin's state now (timeS is left for the caller).
+    control::BallMeasurement look(const DigitalTwin& twin);
+
+  private:
+    CameraRenderer renderer_;
+    vision::PlateDetector plates_;
+    vision::BallDetector balls_;
+    double ballRadiusM_;
+    std::optional<cv::Point2d> lastBallPx_;
+};
+
+}  // namespace ballplate::twin
