@@ -75,8 +75,12 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   # `pkg-config simavr` is broken on Debian 12: link the libraries directly.
   target_link_libraries(simulated_uno PUBLIC ${SIMAVR_PARTS_LIBRARY} ${SIMAVR_LIBRARY} elf
     Threads::Threads util)
-  ballplate_test(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp)
-  target_link_libraries(hil_tests PRIVATE simulated_uno)
+  # A simulated Uno runs in real time: it must not share the two cores with other tests, or
+  # it falls behind the host's clock and replies come late (RUN_SERIAL).
+  add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp)
+  target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
+  target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
     BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
   add_dependencies(hil_tests firmware ballplate)
