@@ -3,43 +3,28 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
-#include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "rendered_scene.hpp"
 
 namespace ballplate::vision {
 namespace {
 
 constexpr double kBallRadiusM = 0.020;
 
-CameraCalibration testCamera() {
-    CameraCalibration c;
-    c.imageSize = {1280, 720};
-    c.cameraMatrix = cv::Matx33d(1100, 0, 639.5, 0, 1100, 359.5, 0, 0, 1);
-    c.distortion = {-0.05, 0.02, 0, 0, 0};
-    return c;
-}
-
-double percentile(std::vector<double> v, double p) {
-    std::sort(v.begin(), v.end());
-    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-}
+using namespace testing_support;
 
 class Ball : public ::testing::Test {
   protected:
-    PlateBoard board = loadPlateBoard(testing::sourcePath("calib/plate_board.json"));
-    CameraCalibration camera = testCamera();
-    twin::CameraRenderer renderer{camera, twin::CameraPose::lookingDown(0.5, 0.10), board};
+    PlateBoard board = plateBoard();
+    twin::CameraRenderer renderer = twinRenderer();
+    CameraCalibration camera = renderer.camera();
     PlateDetector plates{board, camera};
     BallDetector balls{board, camera, BallDetectorSettings{}};
 
     double normalErrorDeg(const kinematics::PlatePose& truth, const PlateObservation& seen) {
-        const Eigen::Vector3d n = truth.normal();
-        const cv::Vec3d expected = renderer.pose().rotation * cv::Vec3d(n.x(), n.y(), n.z());
-        const cv::Vec3d got = seen.normalInCamera();
-        return radToDeg(
-            std::acos(std::min(1.0, expected.dot(got) / cv::norm(expected) / cv::norm(got))));
+        return testing_support::normalErrorDeg(renderer, truth, seen);
     }
 };
 

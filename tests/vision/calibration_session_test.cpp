@@ -1,26 +1,20 @@
 #include <gtest/gtest.h>
 
-#include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/vision/calibration_session.hpp"
+#include "rendered_scene.hpp"
 
 namespace ballplate::vision {
 namespace {
 
-CameraCalibration trueCamera() {
-    CameraCalibration c;
-    c.imageSize = {1280, 720};
-    c.cameraMatrix = cv::Matx33d(1100, 0, 639.5, 0, 1100, 359.5, 0, 0, 1);
-    c.distortion = {-0.05, 0.02, 0, 0, 0};
-    return c;
-}
+using namespace testing_support;
 
 class Calibration : public ::testing::Test {
   protected:
-    PlateBoard board = loadPlateBoard(testing::sourcePath("calib/plate_board.json"));
-    CameraCalibration truth = trueCamera();
-    twin::CameraRenderer renderer{truth, twin::CameraPose::lookingDown(0.5, 0.10), board};
+    PlateBoard board = plateBoard();
+    twin::CameraRenderer renderer = twinRenderer();
+    CameraCalibration truth = renderer.camera();
 
     // The board held at a tilt, turned and off-centre, nearer or farther from the camera.
     cv::Mat view(double alphaDeg, double betaDeg, double yawDeg, double xM, double yM,

@@ -3,43 +3,26 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
-#include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/vision/plate_detector.hpp"
+#include "rendered_scene.hpp"
 
 namespace ballplate::vision {
 namespace {
 
-// A 1280×720 camera half a metre above the plate, with some barrel distortion.
-CameraCalibration testCamera() {
-    CameraCalibration c;
-    c.imageSize = {1280, 720};
-    c.cameraMatrix = cv::Matx33d(1100, 0, 639.5, 0, 1100, 359.5, 0, 0, 1);
-    c.distortion = {-0.05, 0.02, 0, 0, 0};
-    return c;
-}
+using namespace testing_support;
 
 class PlatePose : public ::testing::Test {
   protected:
-    PlateBoard board = loadPlateBoard(testing::sourcePath("calib/plate_board.json"));
-    CameraCalibration camera = testCamera();
-    twin::CameraRenderer renderer{camera, twin::CameraPose::lookingDown(0.5, 0.10), board};
-    PlateDetector detector{board, camera};
+    PlateBoard board = plateBoard();
+    twin::CameraRenderer renderer = twinRenderer();
+    PlateDetector detector{board, renderer.camera()};
 
     double normalErrorDeg(const kinematics::PlatePose& truth, const PlateObservation& seen) {
-        const Eigen::Vector3d n = truth.normal();
-        const cv::Vec3d expected = renderer.pose().rotation * cv::Vec3d(n.x(), n.y(), n.z());
-        const cv::Vec3d got = seen.normalInCamera();
-        return radToDeg(
-            std::acos(std::min(1.0, expected.dot(got) / cv::norm(expected) / cv::norm(got))));
+        return testing_support::normalErrorDeg(renderer, truth, seen);
     }
 };
-
-double percentile(std::vector<double> v, double p) {
-    std::sort(v.begin(), v.end());
-    return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-}
 
 // The vision issue's plate-normal bounds (median ≤ 0.2°, p95 ≤ 0.5°) on rendered frames over
 // tilts of ±15° and parasitic yaws. (No ball in these frames yet: see the vision issue's note.)
