@@ -25,6 +25,8 @@ class Firmware : public ::testing::Test {
     std::unique_ptr<link::FirmwareLink> host = std::make_unique<link::FirmwareLink>(uno.portPath());
 
     double outputUs(int channel) { return uno.pca().pulseUs(channel); }
+    // Whatever a test did, the firmware must never have crashed the simulated CPU.
+    void TearDown() override { EXPECT_FALSE(uno.crashed()); }
     std::size_t changeCount() { return uno.pca().changes().size(); }
 };
 

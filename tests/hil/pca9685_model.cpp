@@ -153,11 +153,6 @@ int Pca9685Model::prescale() const {
     return registers_[kPreScale];
 }
 
-bool Pca9685Model::sleeping() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return registers_[kMode1] & kSleep;
-}
-
 std::vector<Pca9685Model::Change> Pca9685Model::changes() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return changes_;

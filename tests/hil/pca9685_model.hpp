@@ -32,7 +32,6 @@ class Pca9685Model {
     /// The on-time in ticks of a channel.
     int offTicks(int channel) const;
     int prescale() const;
-    bool sleeping() const;
     /// Every output-changing transaction so far.
     std::vector<Change> changes() const;
     /// Makes the chip stop acknowledging (an unplugged or dead board).

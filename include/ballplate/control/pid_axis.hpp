@@ -46,7 +46,6 @@ class PidAxis {
     void applied(double appliedOutput);
 
     double integralTerm() const { return integral_; }
-    double derivativeTerm() const { return gains_.kdRadSPerM * filteredRate_; }
 
   private:
     PidGains gains_;
