@@ -123,4 +123,23 @@ cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate, const cv::Poi
     return image;
 }
 
+cv::Mat expose(const cv::Mat& image, const ExposureOptions& options) {
+    cv::Mat out;
+    image.convertTo(out, CV_32FC3, options.gain);
+    if (options.motionBlurPx >= 2.0) {
+        const int length = static_cast<int>(std::lround(options.motionBlurPx));
+        const cv::Mat kernel = cv::Mat::ones(1, length, CV_32F) / static_cast<float>(length);
+        cv::filter2D(out, out, -1, kernel);
+    }
+    if (options.noiseLevels > 0.0) {
+        cv::Mat noise(out.size(), CV_32FC3);
+        cv::RNG random(options.seed);
+        random.fill(noise, cv::RNG::NORMAL, 0.0, options.noiseLevels);
+        out += noise;
+    }
+    cv::Mat result;
+    out.convertTo(result, CV_8UC3);  // saturates at 0 and 255, as a sensor clips
+    return result;
+}
+
 }  // namespace ballplate::twin

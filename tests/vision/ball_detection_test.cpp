@@ -111,6 +111,51 @@ TEST_F(Ball, TheCandidateNearestThePredictionWins) {
     EXPECT_LT(1000 * cv::norm(guided.plateM - cv::Point2d(0.04, -0.03)), 0.5);
 }
 
+// Robustness: exposure changes, sensor noise and motion blur must not lose plate or ball.
+TEST_F(Ball, DarkOverExposedNoisyAndBlurredFramesStillWork) {
+    const kinematics::PlatePose truth{degToRad(6), degToRad(-8), 0.0, 0.0, 0.0, 0.10};
+    const cv::Point2d ball(0.05, -0.04);
+    const cv::Mat clean = renderer.render(truth, ball, kBallRadiusM);
+    struct Case {
+        const char* name;
+        twin::ExposureOptions options;
+    };
+    const Case cases[] = {{"dark", {0.35, 2.0, 0.0, 1}},
+                          {"over-exposed", {1.8, 2.0, 0.0, 2}},
+                          {"noisy", {1.0, 6.0, 0.0, 3}},
+                          {"motion blur", {1.0, 2.0, 4.0, 4}}};
+    for (const auto& c : cases) {
+        const cv::Mat image = twin::expose(clean, c.options);
+        const PlateObservation plate = plates.detect(image);
+        ASSERT_TRUE(plate.found) << c.name << ": " << plate.reason;
+        EXPECT_LT(normalErrorDeg(truth, plate), 0.5) << c.name;
+        const BallObservation seen = balls.detect(image, plate);
+        ASSERT_TRUE(seen.found) << c.name << ": " << seen.reason;
+        EXPECT_LT(1000 * cv::norm(seen.plateM - ball), 1.5) << c.name;
+    }
+}
+
+TEST_F(Ball, ABallAtThePlatesEdgeIsFound) {
+    const kinematics::PlatePose truth{degToRad(-5), degToRad(7), 0.0, 0.0, 0.0, 0.10};
+    const cv::Point2d edge(0.0, -0.135);  // its contact point 15 mm inside the rim
+    const cv::Mat image = renderer.render(truth, edge, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    ASSERT_TRUE(plate.found);
+    const BallObservation seen = balls.detect(image, plate);
+    ASSERT_TRUE(seen.found) << seen.reason;
+    EXPECT_LT(1000 * cv::norm(seen.plateM - edge), 1.5);
+}
+
+TEST(Exposure, IsDeterministicPerSeedAndClips) {
+    const cv::Mat grey(10, 10, CV_8UC3, cv::Scalar(200, 200, 200));
+    const cv::Mat a = twin::expose(grey, {1.0, 5.0, 0.0, 7});
+    const cv::Mat b = twin::expose(grey, {1.0, 5.0, 0.0, 7});
+    const cv::Mat c = twin::expose(grey, {1.0, 5.0, 0.0, 8});
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(a, c, cv::NORM_INF), 0.0);
+    EXPECT_EQ(twin::expose(grey, {2.0, 0.0, 0.0, 1}).at<cv::Vec3b>(0, 0)[0], 255);
+}
+
 TEST_F(Ball, SettingsAreValidated) {
     BallDetectorSettings s;
     s.hsv.hueMax = 200;

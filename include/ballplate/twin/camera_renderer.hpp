@@ -19,6 +19,17 @@ struct CameraPose {
     static CameraPose lookingDown(double heightM, double plateCentreHeightM);
 };
 
+/// How the exposure differs from an ideal one.
+struct ExposureOptions {
+    double gain = 1.0;          ///< < 1 darker, > 1 over-exposed (values clip at 255)
+    double noiseLevels = 0.0;   ///< sensor noise, standard deviation in 8-bit levels
+    double motionBlurPx = 0.0;  ///< length of a horizontal motion smear
+    unsigned seed = 1;          ///< same seed, same noise
+};
+
+/// Applies `options` to a rendered image (deterministic per seed).
+cv::Mat expose(const cv::Mat& image, const ExposureOptions& options);
+
 /// Draws what the camera sees: the printed plate under its pose, through a pinhole camera with
 /// the calibration's lens distortion. Deterministic.
 class CameraRenderer {

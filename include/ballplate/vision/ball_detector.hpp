@@ -14,7 +14,8 @@ namespace ballplate::vision {
 struct HsvRange {
     int hueMin = 0, hueMax = 25;
     int satMin = 120, satMax = 255;
-    int valMin = 100, valMax = 255;
+    // Low enough for the shaded side of the ball in a dark frame; white and grey fail on S.
+    int valMin = 30, valMax = 255;
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
