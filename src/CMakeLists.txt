@@ -35,6 +35,7 @@ add_library(ballplate_core STATIC
   vision/camera_calibration.cpp
   vision/plate_board.cpp
   vision/plate_detector.cpp
+  vision/plate_tracker.cpp
   vision/ball_detector.cpp
   vision/calibration_session.cpp
   twin/camera_renderer.cpp

@@ -33,6 +33,7 @@ ballplate_test(vision_tests
   vision/plate_pose_test.cpp
   vision/ball_detection_test.cpp
   vision/calibration_session_test.cpp
+  vision/plate_tracker_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

@@ -26,8 +26,12 @@ control::BallMeasurement RenderedEye::look(const DigitalTwin& twin) {
         twin.ballOnPlate()
             ? renderer_.render(twin.platePose(), {twin.ball().xM, twin.ball().yM}, ballRadiusM_)
             : renderer_.render(twin.platePose());
-    const vision::PlateObservation plate = plates_.detect(image);
-    const vision::BallObservation ball = balls_.detect(image, plate, lastBallPx_);
+    // A hidden or implausible plate keeps its last good pose for a moment, so the ball can
+    // still be placed; after that the frame has no plate and so no ball.
+    const vision::TrackedPlate plate = tracker_.update(plates_.detect(image), twin.timeS());
+    vision::PlateObservation usable = plate.pose;
+    usable.found = plate.usable();
+    const vision::BallObservation ball = balls_.detect(image, usable, lastBallPx_);
     control::BallMeasurement m;
     m.seen = ball.found;
     if (ball.found) {

@@ -7,6 +7,7 @@
 #include "ballplate/twin/digital_twin.hpp"
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/plate_detector.hpp"
+#include "ballplate/vision/plate_tracker.hpp"
 
 namespace ballplate::twin {
 
@@ -25,6 +26,7 @@ class RenderedEye {
     CameraRenderer renderer_;
     vision::PlateDetector plates_;
     vision::BallDetector balls_;
+    vision::PlateTracker tracker_;
     double ballRadiusM_;
     std::optional<cv::Point2d> lastBallPx_;
 };

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::vision {
+
+/// When a plate pose is believable.
+struct PlateTrackerSettings {
+    int minCorners = 4;
+    double maxReprojectionPx = 2.0;
+    double maxTurnDegPerS = 300.0;  ///< MG996R servos turn the plate at about 200°/s at most
+    double maxShiftMPerS = 0.5;     ///< the plate's centre barely moves at all
+    double holdS = 0.2;             ///< how long a hidden board's last pose is trusted
+};
+
+/// What the tracker makes of one frame.
+struct TrackedPlate {
+    enum class State { Fresh, Held, Lost };
+    State state = State::Lost;
+    PlateObservation pose;  ///< the pose in use (fresh, or the last good one while held)
+    std::string rejected;   ///< why this frame's pose was not used (empty when fresh)
+    bool usable() const { return state != State::Lost; }
+};
+
+/// Gates plate poses over time: implausible ones (too few corners, large reprojection error, a
+/// jump no plate can make) are refused; a hidden or refused board keeps its last good pose for a
+/// bounded time, then the plate is reported lost.
+class PlateTracker {
+  public:
+    explicit PlateTracker(const PlateTrackerSettings& settings = {});
+
+    /// The frame's observation, exposed at `timeS`.
+    TrackedPlate update(const PlateObservation& observation, double timeS);
+
+  private:
+    std::string implausible(const PlateObservation& observation, double timeS) const;
+
+    PlateTrackerSettings settings_;
+    std::optional<PlateObservation> lastGood_;
+    double lastGoodS_ = 0.0;
+};
+
+}  // namespace ballplate::vision

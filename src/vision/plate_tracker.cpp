@@ -1,0 +1,52 @@
+#include "ballplate/vision/plate_tracker.hpp"
+
+#include <cmath>
+
+namespace ballplate::vision {
+
+PlateTracker::PlateTracker(const PlateTrackerSettings& settings) : settings_(settings) {}
+
+std::string PlateTracker::implausible(const PlateObservation& o, double timeS) const {
+    if (!o.found)
+        return o.reason.empty() ? "no plate" : o.reason;
+    if (o.corners < settings_.minCorners && !o.fromMarkers)
+        return "too few corners";
+    if (o.reprojectionPx > settings_.maxReprojectionPx)
+        return "reprojection error too large";
+    if (!lastGood_)
+        return {};
+    const double dt = timeS - lastGoodS_;
+    if (!(dt > 0.0))
+        return "frame out of order";
+    const cv::Vec3d a = o.normalInCamera();
+    const cv::Vec3d b = lastGood_->normalInCamera();
+    const double turnDeg =
+        std::acos(std::min(1.0, a.dot(b) / (cv::norm(a) * cv::norm(b)))) * 180.0 / CV_PI;
+    if (turnDeg / dt > settings_.maxTurnDegPerS)
+        return "the plate cannot turn that fast";
+    if (cv::norm(o.tvec - lastGood_->tvec) / dt > settings_.maxShiftMPerS)
+        return "the plate cannot move that fast";
+    return {};
+}
+
+TrackedPlate PlateTracker::update(const PlateObservation& observation, double timeS) {
+    TrackedPlate out;
+    out.rejected = implausible(observation, timeS);
+    if (out.rejected.empty()) {
+        lastGood_ = observation;
+        lastGoodS_ = timeS;
+        out.state = TrackedPlate::State::Fresh;
+        out.pose = observation;
+        return out;
+    }
+    if (lastGood_ && timeS - lastGoodS_ <= settings_.holdS) {
+        out.state = TrackedPlate::State::Held;
+        out.pose = *lastGood_;
+        return out;
+    }
+    lastGood_.reset();  // lost: the next plausible pose is taken without comparing to this one
+    out.state = TrackedPlate::State::Lost;
+    return out;
+}
+
+}  // namespace ballplate::vision

@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include "ballplate/vision/plate_tracker.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+// A found pose: board tilted by `tiltDeg` about the camera's x axis, half a metre away.
+PlateObservation pose(double tiltDeg, double reprojPx = 0.3, int corners = 16) {
+    PlateObservation o;
+    o.found = true;
+    o.rvec = cv::Vec3d(tiltDeg * CV_PI / 180.0, 0, 0);
+    o.tvec = cv::Vec3d(0, 0, 0.5);
+    o.corners = corners;
+    o.markers = 12;
+    o.reprojectionPx = reprojPx;
+    return o;
+}
+
+PlateObservation hidden() {
+    PlateObservation o;
+    o.reason = "no markers";
+    return o;
+}
+
+TEST(PlateTracker, PlausiblePosesAreUsedAsTheyCome) {
+    PlateTracker tracker;
+    for (int k = 0; k < 10; ++k) {
+        const TrackedPlate t = tracker.update(pose(0.5 * k), k / 30.0);  // 15°/s
+        EXPECT_EQ(t.state, TrackedPlate::State::Fresh) << k << ": " << t.rejected;
+    }
+}
+
+TEST(PlateTracker, AJumpNoPlateCanMakeIsRefusedAndTheLastPoseHeld) {
+    PlateTracker tracker;
+    tracker.update(pose(2.0), 0.0);
+    const TrackedPlate t = tracker.update(pose(32.0), 1 / 30.0);  // 30° in 33 ms = 900°/s
+    EXPECT_EQ(t.state, TrackedPlate::State::Held);
+    EXPECT_EQ(t.rejected, "the plate cannot turn that fast");
+    EXPECT_NEAR(t.pose.rvec[0], 2.0 * CV_PI / 180.0, 1e-12);
+}
+
+TEST(PlateTracker, ALargeReprojectionErrorIsRefused) {
+    PlateTracker tracker;
+    tracker.update(pose(2.0), 0.0);
+    const TrackedPlate t = tracker.update(pose(2.0, 5.0), 1 / 30.0);
+    EXPECT_EQ(t.state, TrackedPlate::State::Held);
+    EXPECT_EQ(t.rejected, "reprojection error too large");
+}
+
+TEST(PlateTracker, AHiddenBoardIsHeldForABoundedTimeThenLost) {
+    PlateTracker tracker;
+    tracker.update(pose(3.0), 0.0);
+    EXPECT_EQ(tracker.update(hidden(), 0.1).state, TrackedPlate::State::Held);
+    EXPECT_EQ(tracker.update(hidden(), 0.2).state, TrackedPlate::State::Held);
+    const TrackedPlate lost = tracker.update(hidden(), 0.25);
+    EXPECT_EQ(lost.state, TrackedPlate::State::Lost);
+    EXPECT_FALSE(lost.usable());
+    EXPECT_EQ(lost.rejected, "no markers");
+    // Seen again, at any angle: there is no last pose left to compare with.
+    EXPECT_EQ(tracker.update(pose(20.0), 0.3).state, TrackedPlate::State::Fresh);
+}
+
+TEST(PlateTracker, NothingBeforeTheFirstPoseIsLost) {
+    PlateTracker tracker;
+    EXPECT_EQ(tracker.update(hidden(), 0.0).state, TrackedPlate::State::Lost);
+}
+
+}  // namespace
+}  // namespace ballplate::vision
