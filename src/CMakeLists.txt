@@ -36,6 +36,7 @@ add_library(ballplate_core STATIC
   vision/plate_board.cpp
   vision/plate_detector.cpp
   vision/plate_tracker.cpp
+  vision/level_reference.cpp
   vision/ball_detector.cpp
   vision/calibration_session.cpp
   twin/camera_renderer.cpp

@@ -34,6 +34,7 @@ ballplate_test(vision_tests
   vision/ball_detection_test.cpp
   vision/calibration_session_test.cpp
   vision/plate_tracker_test.cpp
+  vision/level_reference_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
@@ -12,6 +13,7 @@
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "commands.hpp"
 
@@ -25,8 +27,9 @@ Runs the plate and ball pipeline on a video file or a folder of images (read in 
 and writes one CSV row per frame:
   frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (SPEC.md frame:
-origin at the plate centre, +x right, +y up). The tilt is relative to a camera looking straight
-down until a level reference exists. Without --csv the rows go to standard output.
+origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
+by --level (the plate's pose captured while commanded level), or else to a camera looking
+straight down. Without --csv the rows go to standard output.
 )";
 
 constexpr const char* kRenderHelp =
@@ -105,9 +108,16 @@ int runVisionCommand(int argc, char** argv) {
         return 0;
     }
     CliArgs args;
-    args.option("--source", 1).option("--calib", 1).option("--csv", 1).option("--board", 1);
+    args.option("--source", 1)
+        .option("--calib", 1)
+        .option("--csv", 1)
+        .option("--board", 1)
+        .option("--level", 1);
     args.parse(argc, argv, 2);
     const vision::PlateBoard board = boardFrom(args);
+    std::optional<vision::LevelReference> level;
+    if (args.has("--level"))
+        level = vision::loadLevelReference(args.values("--level").at(0));
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0));
     FrameSource source(args.values("--source").at(0));

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::vision {
+
+/// The plate's pose, as the camera saw it, while the rig was commanded level. Tilts measured
+/// against it are the plate's own (α, β), whatever angle the camera looks from.
+struct LevelReference {
+    cv::Matx33d boardToCamera = cv::Matx33d::eye();
+    std::string date;
+
+    /// Captures the reference from a pose seen while the plate was level.
+    static LevelReference capture(const PlateObservation& levelPlate);
+    /// The tilt (thesis convention, plate frame) of `plate` relative to this reference.
+    kinematics::Tilt tiltOf(const PlateObservation& plate) const;
+};
+
+/// Writes the reference as OpenCV YAML (atomically).
+void saveLevelReference(const std::string& path, const LevelReference& reference);
+/// Reads it back; throws config::ConfigError naming the file and the key.
+LevelReference loadLevelReference(const std::string& path);
+
+}  // namespace ballplate::vision

@@ -1,0 +1,77 @@
+#include "ballplate/vision/level_reference.hpp"
+
+#include <ctime>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/persistence.hpp>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+// Board axes (x right, y down on the print, z into it) → plate axes (x right, y up, z out).
+const cv::Matx33d kBoardToPlate(1, 0, 0, 0, -1, 0, 0, 0, -1);
+
+cv::Matx33d rotationOf(const PlateObservation& o) {
+    cv::Matx33d r;
+    cv::Rodrigues(o.rvec, r);
+    return r;
+}
+
+}  // namespace
+
+LevelReference LevelReference::capture(const PlateObservation& levelPlate) {
+    LevelReference reference;
+    reference.boardToCamera = rotationOf(levelPlate);
+    const std::time_t now = std::time(nullptr);
+    char text[16];
+    std::strftime(text, sizeof text, "%Y-%m-%d", std::gmtime(&now));
+    reference.date = text;
+    return reference;
+}
+
+kinematics::Tilt LevelReference::tiltOf(const PlateObservation& plate) const {
+    // The plate's normal, in the level plate's own frame.
+    const cv::Vec3d normalBoard = boardToCamera.t() * (rotationOf(plate) * cv::Vec3d(0, 0, -1));
+    const cv::Vec3d normalPlate = kBoardToPlate * normalBoard;
+    return kinematics::tiltFromNormal({normalPlate[0], normalPlate[1], normalPlate[2]});
+}
+
+void saveLevelReference(const std::string& path, const LevelReference& reference) {
+    cv::FileStorage fs(
+        ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    fs << "board_to_camera" << cv::Mat(reference.boardToCamera) << "date" << reference.date;
+    config::writeFileAtomically(path, fs.releaseAndGetString());
+}
+
+LevelReference loadLevelReference(const std::string& path) {
+    if (!std::ifstream(path).good())
+        throw config::ConfigError(path + ": cannot open file");
+    cv::FileStorage fs;
+    try {
+        fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    } catch (const cv::Exception&) {
+        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
+    }
+    cv::Mat r;
+    if (fs["board_to_camera"].empty())
+        throw config::ConfigError(path + ": board_to_camera: missing");
+    fs["board_to_camera"] >> r;
+    if (r.rows != 3 || r.cols != 3)
+        throw config::ConfigError(path + ": board_to_camera: needs 3x3 values");
+    r.convertTo(r, CV_64F);
+    LevelReference reference;
+    reference.boardToCamera = cv::Matx33d(r);
+    // A rotation: orthonormal, determinant +1, or the file was edited by hand.
+    const cv::Matx33d shouldBeIdentity = reference.boardToCamera.t() * reference.boardToCamera;
+    if (cv::norm(shouldBeIdentity - cv::Matx33d::eye()) > 1e-6 ||
+        cv::determinant(reference.boardToCamera) < 0) {
+        throw config::ConfigError(path + ": board_to_camera: not a rotation");
+    }
+    if (!fs["date"].empty())
+        reference.date = static_cast<std::string>(fs["date"]);
+    return reference;
+}
+
+}  // namespace ballplate::vision

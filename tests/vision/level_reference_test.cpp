@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/vision/level_reference.hpp"
+#include "rendered_scene.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+using namespace testing_support;
+
+// A camera 8° off vertical: what it sees is not the plate's tilt until a level reference says
+// what level looks like.
+twin::CameraPose leaningCamera() {
+    twin::CameraPose pose = twin::CameraPose::lookingDown(0.5, 0.10);
+    const cv::Matx33d lean(1, 0, 0, 0, std::cos(0.14), -std::sin(0.14), 0, std::sin(0.14),
+                           std::cos(0.14));
+    const cv::Vec3d position = -(pose.rotation.t() * pose.translation);
+    pose.rotation = lean * pose.rotation;
+    pose.translation = -(pose.rotation * position);
+    return pose;
+}
+
+TEST(LevelReference, TiltIsMeasuredAgainstTheCapturedLevelNotTheCamera) {
+    const PlateBoard board = plateBoard();
+    const twin::CameraRenderer renderer(twinCamera(), leaningCamera(), board);
+    const PlateDetector detector(board, twinCamera());
+    const PlateObservation level = detector.detect(renderer.render({0, 0, 0, 0, 0, 0.10}));
+    ASSERT_TRUE(level.found);
+    const LevelReference reference = LevelReference::capture(level);
+    EXPECT_NEAR(radToDeg(reference.tiltOf(level).alphaRad), 0.0, 1e-9);
+
+    const kinematics::PlatePose tilted{degToRad(6.0), degToRad(-4.0), degToRad(0.5), 0, 0, 0.10};
+    const PlateObservation seen = detector.detect(renderer.render(tilted));
+    ASSERT_TRUE(seen.found);
+    const kinematics::Tilt tilt = reference.tiltOf(seen);
+    EXPECT_NEAR(radToDeg(tilt.alphaRad), 6.0, 0.2);
+    EXPECT_NEAR(radToDeg(tilt.betaRad), -4.0, 0.2);
+    // Read naively as if the camera looked straight down, α would be the lean's 8° off.
+    const cv::Vec3d n = seen.normalInCamera();
+    const kinematics::Tilt naive = kinematics::tiltFromNormal({n[0], -n[1], -n[2]});
+    EXPECT_GT(std::abs(radToDeg(naive.alphaRad) - 6.0), 5.0);
+}
+
+TEST(LevelReference, SurvivesASaveAndLoad) {
+    LevelReference reference;
+    reference.boardToCamera = cv::Matx33d(1, 0, 0, 0, 0, -1, 0, 1, 0);
+    reference.date = "2026-12-12";
+    const std::string path = ::testing::TempDir() + "level.yml";
+    saveLevelReference(path, reference);
+    const LevelReference back = loadLevelReference(path);
+    EXPECT_LT(cv::norm(back.boardToCamera - reference.boardToCamera), 1e-12);
+    EXPECT_EQ(back.date, "2026-12-12");
+}
+
+TEST(LevelReference, AFileThatIsNoRotationIsRefused) {
+    const std::string path = ::testing::TempDir() + "bad_level.yml";
+    std::ofstream(path)
+        << "%YAML:1.0\n---\nboard_to_camera: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+           "   dt: d\n   data: [ 2., 0., 0., 0., 1., 0., 0., 0., 1. ]\n";
+    try {
+        loadLevelReference(path);
+        FAIL();
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("not a rotation"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace ballplate::vision
