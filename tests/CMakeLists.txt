@@ -62,6 +62,9 @@ find_package(benchmark REQUIRED)
 add_executable(kinematics_bench bench/kinematics_bench.cpp)
 target_link_libraries(kinematics_bench PRIVATE ballplate_core benchmark::benchmark)
 set_target_properties(kinematics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(vision_bench bench/vision_bench.cpp)
+target_link_libraries(vision_bench PRIVATE ballplate_core benchmark::benchmark)
+set_target_properties(vision_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
 # CI must run exactly the README's test command.
 add_test(NAME ReadmeTestCommandIsWhatCiRuns

@@ -28,7 +28,11 @@ control::BallMeasurement RenderedEye::look(const DigitalTwin& twin) {
             : renderer_.render(twin.platePose());
     // A hidden or implausible plate keeps its last good pose for a moment, so the ball can
     // still be placed; after that the frame has no plate and so no ball.
-    const vision::TrackedPlate plate = tracker_.update(plates_.detect(image), twin.timeS());
+    const vision::PlateObservation seen =
+        lastPlate_.found ? plates_.detect(image, lastPlate_) : plates_.detect(image);
+    const vision::TrackedPlate plate = tracker_.update(seen, twin.timeS());
+    lastPlate_ =
+        plate.state == vision::TrackedPlate::State::Fresh ? seen : vision::PlateObservation{};
     vision::PlateObservation usable = plate.pose;
     usable.found = plate.usable();
     const vision::BallObservation ball = balls_.detect(image, usable, lastBallPx_);

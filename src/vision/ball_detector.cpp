@@ -58,11 +58,32 @@ cv::Point2d BallDetector::pixelToPlate(const cv::Point2d& pixel, const PlateObse
 
 BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation& plate,
                                      std::optional<cv::Point2d> predictedPx) const {
-    BallObservation out;
     if (!plate.found) {
+        BallObservation out;
         out.reason = "no plate";
         return out;
     }
+    const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+    if (predictedPx) {
+        // The fast path: only the neighbourhood of the prediction, the whole frame if not there.
+        const int r = settings_.searchWindowPx;
+        const cv::Rect window = cv::Rect(static_cast<int>(predictedPx->x) - r,
+                                         static_cast<int>(predictedPx->y) - r, 2 * r, 2 * r) &
+                                frame;
+        if (window.area() > 0) {
+            const BallObservation fast = detectIn(bgr, window, plate, predictedPx);
+            if (fast.found)
+                return fast;
+        }
+    }
+    return detectIn(bgr, frame, plate, predictedPx);
+}
+
+BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& window,
+                                       const PlateObservation& plate,
+                                       std::optional<cv::Point2d> predictedPx) const {
+    BallObservation out;
+    const cv::Mat bgr = fullBgr(window);
     cv::Mat hsv, mask;
     cv::GaussianBlur(bgr, hsv, cv::Size(3, 3), 0);
     cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
@@ -91,6 +112,7 @@ BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation&
         cv::Point2f centre;
         float radius = 0;
         cv::minEnclosingCircle(contour, centre, radius);
+        centre += cv::Point2f(static_cast<float>(window.x), static_cast<float>(window.y));
         if (radius < settings_.minRadiusPx || radius > settings_.maxRadiusPx)
             continue;
         const double roundness = cv::contourArea(contour) / (CV_PI * radius * radius);

@@ -12,6 +12,10 @@ namespace {
 // guards the result.
 constexpr int kMinimumCorners = 4;
 constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an outlier
+// Tracking needs enough corners that losing a few under the ball still leaves a good pose, and a
+// residual that says every corner is on its own saddle.
+constexpr int kMinimumTrackedCorners = 8;
+constexpr double kMaxTrackedReprojectionPx = 0.8;
 
 }  // namespace
 
@@ -78,18 +82,122 @@ PlateDetector::PlateDetector(const PlateBoard& board, const CameraCalibration& c
       charuco_(board.charucoBoard()),
       parameters_(PlateBoard::detectorParameters()) {}
 
-PlateObservation PlateDetector::detect(const cv::Mat& image) const {
-    PlateObservation out;
+namespace {
+
+cv::Mat toGray(const cv::Mat& image) {
+    if (image.channels() != 3)
+        return image;
     cv::Mat gray;
-    if (image.channels() == 3) {
-        cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    } else {
-        gray = image;
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    return gray;
+}
+
+}  // namespace
+
+PlateObservation PlateDetector::detect(const cv::Mat& image) const {
+    const cv::Mat gray = toGray(image);
+    return detectIn(gray, cv::Rect(0, 0, gray.cols, gray.rows));
+}
+
+PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservation& previous) const {
+    PlateObservation out;
+    const cv::Mat k(camera_.cameraMatrix);
+    const cv::Mat dist(camera_.distortion);
+    std::vector<cv::Point2f> predicted;
+    cv::projectPoints(charuco_->chessboardCorners, previous.rvec, previous.tvec, k, dist,
+                      predicted);
+    std::vector<cv::Point2f> corners;
+    std::vector<int> ids;
+    const cv::Rect inside(8, 8, gray.cols - 16, gray.rows - 16);
+    for (std::size_t i = 0; i < predicted.size(); ++i) {
+        if (inside.contains(predicted[i])) {
+            corners.push_back(predicted[i]);
+            ids.push_back(static_cast<int>(i));
+        }
     }
+    if (static_cast<int>(ids.size()) < kMinimumTrackedCorners)
+        return out;
+    cv::cornerSubPix(gray, corners, {5, 5}, {-1, -1},
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 20, 0.01));
+    out.rvec = previous.rvec;
+    out.tvec = previous.tvec;
+    std::vector<double> residuals;
+    for (int pass = 0; pass < 2; ++pass) {
+        std::vector<cv::Point3f> objectPoints;
+        for (int id : ids)
+            objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+        cv::solvePnP(objectPoints, corners, k, dist, out.rvec, out.tvec, true,
+                     cv::SOLVEPNP_ITERATIVE);
+        residuals = residualsPx(corners, ids, out.rvec, out.tvec);
+        std::vector<double> sorted = residuals;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
+        std::vector<cv::Point2f> keptCorners;
+        std::vector<int> keptIds;
+        for (std::size_t i = 0; i < corners.size(); ++i) {
+            if (residuals[i] <= limit) {
+                keptCorners.push_back(corners[i]);
+                keptIds.push_back(ids[i]);
+            }
+        }
+        if (keptIds.size() == ids.size() ||
+            static_cast<int>(keptIds.size()) < kMinimumTrackedCorners)
+            break;
+        corners = keptCorners;
+        ids = keptIds;
+    }
+    double sum = 0.0;
+    for (double r : residuals)
+        sum += r * r;
+    out.reprojectionPx = std::sqrt(sum / static_cast<double>(residuals.size()));
+    // A corner that slid onto another saddle leaves a residual no outlier pass removes.
+    if (out.reprojectionPx > kMaxTrackedReprojectionPx)
+        return PlateObservation{};
+    out.corners = static_cast<int>(ids.size());
+    out.markers = previous.markers;
+    out.found = true;
+    return out;
+}
+
+PlateObservation PlateDetector::detect(const cv::Mat& image,
+                                       const PlateObservation& previous) const {
+    const cv::Mat gray = toGray(image);
+    const cv::Rect frame(0, 0, gray.cols, gray.rows);
+    if (previous.found && !previous.fromMarkers) {
+        const PlateObservation tracked = track(gray, previous);
+        if (tracked.found)
+            return tracked;
+    }
+    if (previous.found) {
+        // Where the last pose puts the whole board, with room for a frame's worth of motion.
+        const float w = static_cast<float>(board_.squaresX * board_.squareM);
+        const float h = static_cast<float>(board_.squaresY * board_.squareM);
+        const std::vector<cv::Point3f> outline{{0, 0, 0}, {w, 0, 0}, {w, h, 0}, {0, h, 0}};
+        std::vector<cv::Point2f> projected;
+        cv::projectPoints(outline, previous.rvec, previous.tvec, cv::Mat(camera_.cameraMatrix),
+                          cv::Mat(camera_.distortion), projected);
+        cv::Rect window = cv::boundingRect(projected);
+        const int margin = std::max(window.width, window.height) / 6;
+        window = cv::Rect(window.x - margin, window.y - margin, window.width + 2 * margin,
+                          window.height + 2 * margin) &
+                 frame;
+        if (window.area() > 0) {
+            const PlateObservation fast = detectIn(gray, window);
+            if (fast.found && fast.markers >= previous.markers - 1)
+                return fast;
+        }
+    }
+    return detectIn(gray, frame);
+}
+
+PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect& window) const {
+    PlateObservation out;
+    const cv::Mat gray = fullGray(window);
     std::vector<std::vector<cv::Point2f>> markerCorners;
     std::vector<int> markerIds;
     cv::aruco::detectMarkers(gray, charuco_->dictionary, markerCorners, markerIds, parameters_);
     out.markers = static_cast<int>(markerIds.size());
+    const cv::Point2f offset(static_cast<float>(window.x), static_cast<float>(window.y));
     if (markerIds.empty()) {
         out.reason = "no markers";
         return out;
@@ -102,6 +210,13 @@ PlateObservation PlateDetector::detect(const cv::Mat& image) const {
     // corner to sub-pixel accuracy, which is the more precise of its two methods.
     cv::aruco::interpolateCornersCharuco(markerCorners, markerIds, gray, charuco_, corners,
                                          cornerIds);
+    // Back into whole-frame pixels, where the intrinsics apply.
+    for (auto& marker : markerCorners) {
+        for (auto& c : marker)
+            c += offset;
+    }
+    for (auto& c : corners)
+        c += offset;
     out.corners = static_cast<int>(cornerIds.size());
     if (out.corners < kMinimumCorners ||
         !cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,

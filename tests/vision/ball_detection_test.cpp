@@ -156,6 +156,22 @@ TEST(Exposure, IsDeterministicPerSeedAndClips) {
     EXPECT_EQ(twin::expose(grey, {2.0, 0.0, 0.0, 1}).at<cv::Vec3b>(0, 0)[0], 255);
 }
 
+TEST_F(Ball, TheWindowAroundThePredictionGivesTheSameBallAndFallsBack) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    const cv::Mat image = renderer.render(level, {0.03, 0.02}, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    const BallObservation full = balls.detect(image, plate);
+    ASSERT_TRUE(full.found);
+    const BallObservation windowed =
+        balls.detect(image, plate, full.imageCentre + cv::Point2d(15, -10));
+    ASSERT_TRUE(windowed.found);
+    EXPECT_LT(cv::norm(windowed.plateM - full.plateM), 1e-6);
+    const BallObservation fallback =
+        balls.detect(image, plate, cv::Point2d(50, 50));  // wrong guess
+    ASSERT_TRUE(fallback.found);
+    EXPECT_LT(cv::norm(fallback.plateM - full.plateM), 1e-6);
+}
+
 TEST_F(Ball, SettingsAreValidated) {
     BallDetectorSettings s;
     s.hsv.hueMax = 200;

@@ -49,6 +49,48 @@ TEST_F(PlatePose, NormalFromRenderedFramesIsWithinTheIssuesBounds) {
     EXPECT_LE(percentile(errors, 0.95), 0.5);
 }
 
+TEST_F(PlatePose, TheFastPathIsAsAccurateAndFallsBack) {
+    const kinematics::PlatePose truth{degToRad(7), degToRad(-9), 0.0, 0.0, 0.0, 0.10};
+    const cv::Mat image = renderer.render(truth);
+    const PlateObservation full = detector.detect(image);
+    ASSERT_TRUE(full.found);
+    const PlateObservation fast = detector.detect(image, full);
+    ASSERT_TRUE(fast.found);
+    EXPECT_LT(normalErrorDeg(truth, fast), 0.2);
+    // A previous pose far off (the plate was moved by hand): the full frame finds it anyway.
+    PlateObservation stale = full;
+    stale.tvec += cv::Vec3d(0.3, 0.2, 0.0);
+    const PlateObservation recovered = detector.detect(image, stale);
+    ASSERT_TRUE(recovered.found);
+    EXPECT_LT(normalErrorDeg(truth, recovered), 0.5);
+}
+
+// The fast path as the loop uses it: each frame tracked from the previous pose, over a plate
+// turning at 90°/s with a ball rolling over it; the same bounds as full detection.
+TEST_F(PlatePose, TrackingAMovingPlateStaysWithinTheIssuesBounds) {
+    std::vector<double> errors;
+    PlateObservation previous;
+    for (int k = 0; k < 60; ++k) {
+        const double t = k / 30.0;
+        const kinematics::PlatePose truth{degToRad(12 * std::sin(2.4 * t)),
+                                          degToRad(10 * std::cos(1.7 * t)),
+                                          0.0,
+                                          0.0,
+                                          0.0,
+                                          0.10};
+        const cv::Mat image =
+            renderer.render(truth, {-0.09 + 0.09 * t, 0.04 * std::sin(3 * t)}, 0.02);
+        previous = previous.found ? detector.detect(image, previous) : detector.detect(image);
+        ASSERT_TRUE(previous.found) << "frame " << k;
+        errors.push_back(normalErrorDeg(truth, previous));
+    }
+    std::printf("tracked over %zu frames: median %.3f deg, p95 %.3f deg, max %.3f deg\n",
+                errors.size(), percentile(errors, 0.5), percentile(errors, 0.95),
+                percentile(errors, 1.0));
+    EXPECT_LE(percentile(errors, 0.5), 0.2);
+    EXPECT_LE(percentile(errors, 0.95), 0.5);
+}
+
 TEST_F(PlatePose, HalfTheBoardCoveredStillGivesAPose) {
     const kinematics::PlatePose truth{degToRad(5), degToRad(-4), 0.0, 0.0, 0.0, 0.10};
     cv::Mat image = renderer.render(truth);

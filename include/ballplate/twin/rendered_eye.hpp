@@ -29,6 +29,7 @@ class RenderedEye {
     vision::PlateTracker tracker_;
     double ballRadiusM_;
     std::optional<cv::Point2d> lastBallPx_;
+    vision::PlateObservation lastPlate_;  // what the fast path tracks from
 };
 
 }  // namespace ballplate::twin

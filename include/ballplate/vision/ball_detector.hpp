@@ -30,6 +30,7 @@ struct BallDetectorSettings {
     double maxRadiusPx = 80.0;
     double minRoundness = 0.75;  ///< contour area / enclosing-circle area
     double ballRadiusM = 0.020;
+    int searchWindowPx = 120;  ///< with a prediction, threshold only this far around it first
 
     std::string validate() const;
 };
@@ -60,6 +61,10 @@ class BallDetector {
                              double heightM) const;
 
   private:
+    BallObservation detectIn(const cv::Mat& bgr, const cv::Rect& window,
+                             const PlateObservation& plate,
+                             std::optional<cv::Point2d> predictedPx) const;
+
     PlateBoard board_;
     CameraCalibration camera_;
     BallDetectorSettings settings_;

@@ -29,8 +29,14 @@ class PlateDetector {
 
     /// Looks for the board in `image` (8-bit gray or BGR).
     PlateObservation detect(const cv::Mat& image) const;
+    /// The fast path: tracks the ChArUco corners from where `previous` puts them (sub-pixel
+    /// refinement and the previous pose as the extrinsic guess, no marker search); if tracking
+    /// fails, searches markers in a window around the board, then in the whole frame.
+    PlateObservation detect(const cv::Mat& image, const PlateObservation& previous) const;
 
   private:
+    PlateObservation detectIn(const cv::Mat& gray, const cv::Rect& window) const;
+    PlateObservation track(const cv::Mat& gray, const PlateObservation& previous) const;
     PlateObservation poseFromMarkers(const std::vector<std::vector<cv::Point2f>>& markerCorners,
                                      const std::vector<int>& markerIds, PlateObservation out) const;
     std::vector<double> residualsPx(const std::vector<cv::Point2f>& corners,
