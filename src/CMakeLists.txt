@@ -37,6 +37,8 @@ add_library(ballplate_core STATIC
   vision/plate_detector.cpp
   vision/plate_tracker.cpp
   vision/level_reference.cpp
+  vision/top_view.cpp
+  vision/frame_source.cpp
   vision/ball_detector.cpp
   vision/calibration_session.cpp
   twin/camera_renderer.cpp

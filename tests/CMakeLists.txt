@@ -35,6 +35,7 @@ ballplate_test(vision_tests
   vision/calibration_session_test.cpp
   vision/plate_tracker_test.cpp
   vision/level_reference_test.cpp
+  vision/top_view_and_sources_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

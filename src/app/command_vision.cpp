@@ -13,6 +13,7 @@
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/frame_source.hpp"
 #include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "commands.hpp"
@@ -29,7 +30,8 @@ and writes one CSV row per frame:
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (SPEC.md frame:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
 by --level (the plate's pose captured while commanded level), or else to a camera looking
-straight down. Without --csv the rows go to standard output.
+straight down. --capture-level FILE stores the first frame's plate pose as the level reference
+(show the plate commanded level). Without --csv the rows go to standard output.
 )";
 
 constexpr const char* kRenderHelp =
@@ -55,46 +57,6 @@ void writeRow(std::ostream& out, int frame, bool plate, const kinematics::Tilt& 
         << 1000 * ballM.x << ',' << 1000 * ballM.y << '\n';
 }
 
-// Frames of a folder (sorted by name) or a video file, one at a time.
-class FrameSource {
-  public:
-    explicit FrameSource(const std::string& path) {
-        namespace fs = std::filesystem;
-        if (fs::is_directory(path)) {
-            for (const auto& entry : fs::directory_iterator(path)) {
-                std::string ext = entry.path().extension().string();
-                std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-                if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
-                    files_.push_back(entry.path().string());
-            }
-            std::sort(files_.begin(), files_.end());
-            if (files_.empty())
-                throw config::ConfigError(path + ": no images (.png, .jpg, .bmp) in this folder");
-        } else {
-            if (!fs::exists(path))
-                throw config::ConfigError(path + ": no such file or folder");
-            if (!video_.open(path))
-                throw config::ConfigError(path + ": cannot be read as a video");
-        }
-    }
-    bool next(cv::Mat* frame) {
-        if (video_.isOpened())
-            return video_.read(*frame) && !frame->empty();
-        if (index_ >= files_.size())
-            return false;
-        *frame = cv::imread(files_[index_], cv::IMREAD_COLOR);
-        if (frame->empty())
-            throw config::ConfigError(files_[index_] + ": not a readable image");
-        ++index_;
-        return true;
-    }
-
-  private:
-    std::vector<std::string> files_;
-    std::size_t index_ = 0;
-    cv::VideoCapture video_;
-};
-
 vision::PlateBoard boardFrom(const CliArgs& args) {
     return vision::loadPlateBoard(
         args.text("--board", config::findDataFile("calib/plate_board.json", executablePath())));
@@ -112,7 +74,8 @@ int runVisionCommand(int argc, char** argv) {
         .option("--calib", 1)
         .option("--csv", 1)
         .option("--board", 1)
-        .option("--level", 1);
+        .option("--level", 1)
+        .option("--capture-level", 1);
     args.parse(argc, argv, 2);
     const vision::PlateBoard board = boardFrom(args);
     std::optional<vision::LevelReference> level;
@@ -120,7 +83,7 @@ int runVisionCommand(int argc, char** argv) {
         level = vision::loadLevelReference(args.values("--level").at(0));
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0));
-    FrameSource source(args.values("--source").at(0));
+    vision::FrameSource source(args.values("--source").at(0));
     std::ofstream file;
     if (args.has("--csv")) {
         file.open(args.values("--csv").at(0));
@@ -142,9 +105,17 @@ int runVisionCommand(int argc, char** argv) {
                                                                   vision::BallDetectorSettings{});
         }
         const vision::PlateObservation plate = plateDetector->detect(frame);
+        if (index == 0 && args.has("--capture-level")) {
+            const std::string path = args.values("--capture-level").at(0);
+            if (!plate.found)
+                throw config::ConfigError(path + ": no plate in the first frame to take as level");
+            level = vision::LevelReference::capture(plate);
+            vision::saveLevelReference(path, *level);
+        }
         const vision::BallObservation ball = ballDetector->detect(frame, plate);
-        const kinematics::Tilt tilt =
-            plate.found ? tiltSeenFromAbove(plate.normalInCamera()) : kinematics::Tilt{};
+        kinematics::Tilt tilt;
+        if (plate.found)
+            tilt = level ? level->tiltOf(plate) : tiltSeenFromAbove(plate.normalInCamera());
         writeRow(out, index++, plate.found, tilt, plate.corners, plate.reprojectionPx, ball.found,
                  ball.plateM);
         plates += plate.found;

@@ -94,9 +94,8 @@ cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate, const cv::Poi
         plate.centre() + plate.rotation() * Eigen::Vector3d(ballM.x, ballM.y, radiusM);
     const cv::Vec3d centre =
         pose_.rotation * cv::Vec3d(world.x(), world.y(), world.z()) + pose_.translation;
-    // Light from above and a little to the side, in the camera frame.
-    const cv::Vec3d light = cv::normalize(pose_.rotation * cv::Vec3d(0.3, 0.2, 1.0));
-    const cv::Vec3d orange(20, 110, 255);  // BGR of a table-tennis ball
+    const cv::Vec3d light = pose_.rotation * light_;  // in the camera frame
+    const cv::Vec3d orange(20, 110, 255);             // BGR of a table-tennis ball
     const auto& k = camera_.cameraMatrix;
     const double reachPx = 1.3 * k(0, 0) * radiusM / centre[2] + 3;
     const double u0 = k(0, 0) * centre[0] / centre[2] + k(0, 2);

@@ -160,6 +160,25 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
     }
 }
 
+TEST(Cli, VisionCapturesALevelReferenceFromTheFirstFrame) {
+    const std::string dir = ::testing::TempDir() + "ballplate_level";
+    std::filesystem::remove_all(dir);
+    const std::string scenario = ::testing::TempDir() + "level_hold.json";
+    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.2,
+        "ball": {"x_m": 0.03, "y_m": -0.02}, "setpoints": [{"t_s": 0, "x_m": 0.03, "y_m": -0.02}]})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    const std::string level = dir + "/level.yml";
+    const Outcome o =
+        runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --csv " + dir +
+                     "/seen.csv --capture-level " + level);
+    ASSERT_EQ(o.exitCode, 0) << o.out;
+    ASSERT_TRUE(std::filesystem::exists(level));
+    const auto seen = readCsv(dir + "/seen.csv");
+    ASSERT_FALSE(seen.empty());
+    EXPECT_NEAR(seen[0][2], 0.0, 1e-6);  // the first frame is the reference itself
+    EXPECT_NEAR(seen[0][3], 0.0, 1e-6);
+}
+
 TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {
     const Outcome o =
         runBallplate("vision --source /nonexistent/frames --calib /nonexistent/c.yml");

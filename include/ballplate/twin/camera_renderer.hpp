@@ -43,6 +43,8 @@ class CameraRenderer {
     /// `radiusM`, ray-traced through the lens, so its outline is its true projection).
     cv::Mat render(const kinematics::PlatePose& plate, const cv::Point2d& ballM,
                    double radiusM) const;
+    /// Where the light comes from (a direction in the base frame, toward the light).
+    void setLight(const cv::Vec3d& towardLight) { light_ = cv::normalize(towardLight); }
     /// The homography from plate coordinates (metres, z = 0) to undistorted image pixels.
     cv::Matx33d plateToImage(const kinematics::PlatePose& plate) const;
     const vision::CameraCalibration& camera() const { return camera_; }
@@ -54,6 +56,7 @@ class CameraRenderer {
     double texturePxPerM_;
     cv::Mat texture_;      // the sticker, with the surround outside the plate disc
     cv::Mat mapX_, mapY_;  // distorted pixel → undistorted pixel
+    cv::Vec3d light_{0.3 / 1.063, 0.2 / 1.063, 1.0 / 1.063};  // above, a little to the side
 };
 
 }  // namespace ballplate::twin

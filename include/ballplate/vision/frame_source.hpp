@@ -1,0 +1,35 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+namespace ballplate::vision {
+
+/// Camera frames from "camera:N" (a camera by index), a video file, or a folder of images (read
+/// in file-name order). Every failure is a config::ConfigError that says which source and why.
+class FrameSource {
+  public:
+    /// Opens `source`; a camera is asked for `width` × `height` at `fps` (0: its defaults).
+    explicit FrameSource(const std::string& source, int width = 0, int height = 0, double fps = 0);
+
+    /// The next frame; false at the end of a file or folder. A camera that stops delivering is
+    /// an error, not an end.
+    bool next(cv::Mat* frame);
+    /// What the camera actually gave (it may not honour the request).
+    cv::Size obtainedSize() const { return obtainedSize_; }
+    double obtainedFps() const { return obtainedFps_; }
+    bool isCamera() const { return camera_; }
+
+  private:
+    std::string source_;
+    bool camera_ = false;
+    cv::VideoCapture capture_;
+    std::vector<std::string> files_;
+    std::size_t index_ = 0;
+    cv::Size obtainedSize_;
+    double obtainedFps_ = 0.0;
+};
+
+}  // namespace ballplate::vision

@@ -1,0 +1,76 @@
+#include "ballplate/vision/frame_source.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::vision {
+
+FrameSource::FrameSource(const std::string& source, int width, int height, double fps)
+    : source_(source) {
+    namespace fs = std::filesystem;
+    if (source.rfind("camera:", 0) == 0) {
+        camera_ = true;
+        int index = -1;
+        try {
+            index = std::stoi(source.substr(7));
+        } catch (const std::exception&) {
+            throw config::ConfigError(source + ": a camera is named camera:N with N its index");
+        }
+        if (!capture_.open(index, cv::CAP_V4L2) && !capture_.open(index)) {
+            throw config::ConfigError(source + ": cannot open camera " + std::to_string(index) +
+                                      " (unplugged, or in use by another program?)");
+        }
+        if (width > 0)
+            capture_.set(cv::CAP_PROP_FRAME_WIDTH, width);
+        if (height > 0)
+            capture_.set(cv::CAP_PROP_FRAME_HEIGHT, height);
+        if (fps > 0)
+            capture_.set(cv::CAP_PROP_FPS, fps);
+        obtainedSize_ = {static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
+                         static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT))};
+        obtainedFps_ = capture_.get(cv::CAP_PROP_FPS);
+        return;
+    }
+    if (fs::is_directory(source)) {
+        for (const auto& entry : fs::directory_iterator(source)) {
+            std::string ext = entry.path().extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+            if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
+                files_.push_back(entry.path().string());
+        }
+        std::sort(files_.begin(), files_.end());
+        if (files_.empty())
+            throw config::ConfigError(source + ": no images (.png, .jpg, .bmp) in this folder");
+        return;
+    }
+    if (!fs::exists(source))
+        throw config::ConfigError(source + ": no such file or folder");
+    if (!capture_.open(source))
+        throw config::ConfigError(source + ": cannot be read as a video");
+    obtainedFps_ = capture_.get(cv::CAP_PROP_FPS);
+}
+
+bool FrameSource::next(cv::Mat* frame) {
+    if (capture_.isOpened()) {
+        if (capture_.read(*frame) && !frame->empty()) {
+            obtainedSize_ = frame->size();
+            return true;
+        }
+        if (camera_)
+            throw config::ConfigError(source_ + ": the camera stopped delivering frames");
+        return false;
+    }
+    if (index_ >= files_.size())
+        return false;
+    *frame = cv::imread(files_[index_], cv::IMREAD_COLOR);
+    if (frame->empty())
+        throw config::ConfigError(files_[index_] + ": not a readable image");
+    obtainedSize_ = frame->size();
+    ++index_;
+    return true;
+}
+
+}  // namespace ballplate::vision

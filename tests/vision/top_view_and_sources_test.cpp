@@ -1,0 +1,76 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/frame_source.hpp"
+#include "ballplate/vision/top_view.hpp"
+#include "rendered_scene.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+using namespace testing_support;
+
+// The display's top view: 600 × 600 at 2 px/mm, centre in the middle, +y up, undistorted.
+TEST(TopView, ShowsTheBallWhereThePlateHasIt) {
+    const twin::CameraRenderer renderer = twinRenderer();
+    const PlateBoard board = plateBoard();
+    const PlateDetector detector(board, renderer.camera());
+    const kinematics::PlatePose tilted{degToRad(8), degToRad(-6), 0, 0, 0, 0.10};
+    const cv::Point2d ball(0.06, 0.04);
+    const cv::Mat image = renderer.render(tilted, ball, 0.02);
+    const cv::Mat top = renderTopView(image, detector.detect(image), board, renderer.camera());
+    ASSERT_EQ(top.size(), cv::Size(600, 600));
+    // The ball's footprint: orange pixels around where its contact point maps (it stands 2 cm
+    // above the plate, so it shows a little outward of the contact point, as seen from above).
+    cv::Mat hsv, mask;
+    cv::cvtColor(top, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(0, 120, 30), cv::Scalar(25, 255, 255), mask);
+    const cv::Moments m = cv::moments(mask, true);
+    ASSERT_GT(m.m00, 500);
+    const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+    const cv::Point2d expected = topViewPixel(ball);
+    EXPECT_NEAR(centroid.x, expected.x, 12.0);
+    EXPECT_NEAR(centroid.y, expected.y, 12.0);
+    EXPECT_GT(centroid.x, 300);  // +x right
+    EXPECT_LT(centroid.y, 300);  // +y up
+}
+
+TEST(TopView, PixelsAndPlatePointsRoundTrip) {
+    const cv::Point2d p(0.0312, -0.0877);
+    EXPECT_LT(cv::norm(topViewToPlate(topViewPixel(p)) - p), 1e-12);
+    EXPECT_LT(cv::norm(topViewPixel({0, 0}) - cv::Point2d(300, 300)), 1e-12);
+}
+
+TEST(FrameSource, AMissingCameraIsAClearError) {
+    try {
+        FrameSource source("camera:57");
+        FAIL() << "a camera 57 opened";
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot open camera 57"), std::string::npos)
+            << e.what();
+    }
+    EXPECT_THROW(FrameSource("camera:x"), config::ConfigError);
+    EXPECT_THROW(FrameSource("/nonexistent/video.avi"), config::ConfigError);
+}
+
+TEST(Lighting, TheBallIsFoundWhateverSideTheLightComesFrom) {
+    twin::CameraRenderer renderer = twinRenderer();
+    const PlateBoard board = plateBoard();
+    const PlateDetector plates(board, renderer.camera());
+    const BallDetector balls(board, renderer.camera(), BallDetectorSettings{});
+    const cv::Point2d ball(-0.04, 0.05);
+    for (const cv::Vec3d light :
+         {cv::Vec3d(0, 0, 1), cv::Vec3d(1, 0, 0.3), cv::Vec3d(-0.7, -0.7, 0.4)}) {
+        renderer.setLight(light);
+        const cv::Mat image = renderer.render({0, 0, 0, 0, 0, 0.10}, ball, 0.02);
+        const BallObservation seen = balls.detect(image, plates.detect(image));
+        ASSERT_TRUE(seen.found) << seen.reason;
+        EXPECT_LT(1000 * cv::norm(seen.plateM - ball), 1.5) << light;
+    }
+}
+
+}  // namespace
+}  // namespace ballplate::vision
