@@ -62,7 +62,7 @@ TEST(Lighting, TheBallIsFoundWhateverSideTheLightComesFrom) {
     const PlateDetector plates(board, renderer.camera());
     const BallDetector balls(board, renderer.camera(), BallDetectorSettings{});
     const cv::Point2d ball(-0.04, 0.05);
-    for (const cv::Vec3d light :
+    for (const cv::Vec3d& light :
          {cv::Vec3d(0, 0, 1), cv::Vec3d(1, 0, 0.3), cv::Vec3d(-0.7, -0.7, 0.4)}) {
         renderer.setLight(light);
         const cv::Mat image = renderer.render({0, 0, 0, 0, 0, 0.10}, ball, 0.02);
