@@ -4,7 +4,10 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/twin/closed_loop.hpp"
 
 namespace ballplate::vision {
 
@@ -32,6 +35,32 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
         obtainedSize_ = {static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
                          static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT))};
         obtainedFps_ = capture_.get(cv::CAP_PROP_FPS);
+        return;
+    }
+    if (source.rfind("twin:", 0) == 0) {
+        // The twin's camera: the scenario run on the twin, seen by its rendered camera.
+        const auto rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
+        const twin::Scenario scenario = twin::resolveScenario(source.substr(5));
+        const auto run = twin::runClosedLoop(rig, scenario, control::defaultControllerGains());
+        const twin::CameraRenderer renderer(
+            loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
+            twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM),
+            loadPlateBoard(config::findDataFile("calib/plate_board.json")));
+        const double frameS = 1.0 / scenario.twin.cameraFps;
+        std::size_t sample = 0;
+        for (int k = 0; !run.samples.empty() && k * frameS <= run.samples.back().timeS + 1e-9;
+             ++k) {
+            while (sample + 1 < run.samples.size() &&
+                   run.samples[sample + 1].timeS <= k * frameS + 1e-9)
+                ++sample;
+            const auto& s = run.samples[sample];
+            const bool onPlate = !run.fellAtS || s.timeS < *run.fellAtS;
+            rendered_.push_back(
+                onPlate ? renderer.render(s.plate, {s.ball.xM, s.ball.yM}, rig.ballRadiusM)
+                        : renderer.render(s.plate));
+        }
+        obtainedSize_ = renderer.camera().imageSize;
+        obtainedFps_ = scenario.twin.cameraFps;
         return;
     }
     if (fs::is_directory(source)) {
@@ -62,6 +91,12 @@ bool FrameSource::next(cv::Mat* frame) {
         if (camera_)
             throw config::ConfigError(source_ + ": the camera stopped delivering frames");
         return false;
+    }
+    if (!rendered_.empty()) {  // the twin's frames
+        if (index_ >= rendered_.size())
+            return false;
+        *frame = rendered_[index_++];
+        return true;
     }
     if (index_ >= files_.size())
         return false;

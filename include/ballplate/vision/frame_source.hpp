@@ -7,8 +7,10 @@
 
 namespace ballplate::vision {
 
-/// Camera frames from "camera:N" (a camera by index), a video file, or a folder of images (read
-/// in file-name order). Every failure is a config::ConfigError that says which source and why.
+/// Camera frames from "camera:N" (a camera by index), "twin:SCENARIO" (the digital twin's
+/// rendered camera running a scenario file or built-in), a video file, or a folder of images
+/// (read in file-name order). Every failure is a config::ConfigError that says which source and
+/// why.
 class FrameSource {
   public:
     /// Opens `source`; a camera is asked for `width` × `height` at `fps` (0: its defaults).
@@ -28,6 +30,7 @@ class FrameSource {
     cv::VideoCapture capture_;
     std::vector<std::string> files_;
     std::size_t index_ = 0;
+    std::vector<cv::Mat> rendered_;  // twin: the scenario's frames, rendered once
     cv::Size obtainedSize_;
     double obtainedFps_ = 0.0;
 };
