@@ -17,6 +17,35 @@ constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an ou
 constexpr int kMinimumTrackedCorners = 8;
 constexpr double kMaxTrackedReprojectionPx = 0.8;
 
+// Drops the corners a pose cannot explain (residual over max(floor, 3 × median)). False when
+// none would go or fewer than `minimum` would stay: then the pose at hand stands.
+bool dropUnexplained(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                     const std::vector<double>& residuals, int minimum) {
+    std::vector<double> sorted = residuals;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
+    std::vector<cv::Point2f> keptCorners;
+    std::vector<int> keptIds;
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+        if (residuals[i] <= limit) {
+            keptCorners.push_back(corners[i]);
+            keptIds.push_back(ids[i]);
+        }
+    }
+    if (keptIds.size() == ids.size() || static_cast<int>(keptIds.size()) < minimum)
+        return false;
+    corners = std::move(keptCorners);
+    ids = std::move(keptIds);
+    return true;
+}
+
+double rootMeanSquare(const std::vector<double>& values) {
+    double sum = 0.0;
+    for (double v : values)
+        sum += v * v;
+    return std::sqrt(sum / static_cast<double>(values.size()));
+}
+
 }  // namespace
 
 PlateObservation PlateDetector::poseFromMarkers(
@@ -129,27 +158,10 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         cv::solvePnP(objectPoints, corners, k, dist, out.rvec, out.tvec, true,
                      cv::SOLVEPNP_ITERATIVE);
         residuals = residualsPx(corners, ids, out.rvec, out.tvec);
-        std::vector<double> sorted = residuals;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
-        std::vector<cv::Point2f> keptCorners;
-        std::vector<int> keptIds;
-        for (std::size_t i = 0; i < corners.size(); ++i) {
-            if (residuals[i] <= limit) {
-                keptCorners.push_back(corners[i]);
-                keptIds.push_back(ids[i]);
-            }
-        }
-        if (keptIds.size() == ids.size() ||
-            static_cast<int>(keptIds.size()) < kMinimumTrackedCorners)
+        if (!dropUnexplained(corners, ids, residuals, kMinimumTrackedCorners))
             break;
-        corners = keptCorners;
-        ids = keptIds;
     }
-    double sum = 0.0;
-    for (double r : residuals)
-        sum += r * r;
-    out.reprojectionPx = std::sqrt(sum / static_cast<double>(residuals.size()));
+    out.reprojectionPx = rootMeanSquare(residuals);
     // A corner that slid onto another saddle leaves a residual no outlier pass removes.
     if (out.reprojectionPx > kMaxTrackedReprojectionPx)
         return PlateObservation{};
@@ -233,28 +245,11 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
             return out;
         }
         residuals = residualsPx(corners, cornerIds, out.rvec, out.tvec);
-        std::vector<double> sorted = residuals;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
-        std::vector<cv::Point2f> keptCorners;
-        std::vector<int> keptIds;
-        for (std::size_t i = 0; i < corners.size(); ++i) {
-            if (residuals[i] <= limit) {
-                keptCorners.push_back(corners[i]);
-                keptIds.push_back(cornerIds[i]);
-            }
-        }
-        if (keptIds.size() == cornerIds.size() ||
-            static_cast<int>(keptIds.size()) < kMinimumCorners)
+        if (!dropUnexplained(corners, cornerIds, residuals, kMinimumCorners))
             break;
-        corners = keptCorners;
-        cornerIds = keptIds;
     }
     out.corners = static_cast<int>(cornerIds.size());
-    double sum = 0.0;
-    for (double r : residuals)
-        sum += r * r;
-    out.reprojectionPx = std::sqrt(sum / static_cast<double>(residuals.size()));
+    out.reprojectionPx = rootMeanSquare(residuals);
     out.found = true;
     return out;
 }
