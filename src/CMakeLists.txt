@@ -33,6 +33,7 @@ add_library(ballplate_core STATIC
   link/firmware_link.cpp
   rig/twin_rig.cpp
   vision/camera_calibration.cpp
+  vision/file_helpers.cpp
   vision/plate_board.cpp
   vision/plate_detector.cpp
   vision/plate_tracker.cpp

@@ -1,8 +1,9 @@
 #include "ballplate/vision/calibration_session.hpp"
 
+#include "file_helpers.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,13 +26,6 @@ double meanSharedDistancePx(const CalibrationView& a, const CalibrationView& b) 
         ++shared;
     }
     return shared == 0 ? INFINITY : sum / shared;
-}
-
-std::string today() {
-    const std::time_t now = std::time(nullptr);
-    char text[16];
-    std::strftime(text, sizeof text, "%Y-%m-%d", std::gmtime(&now));
-    return text;
 }
 
 }  // namespace
@@ -153,7 +147,7 @@ std::optional<CameraCalibration> CalibrationSession::calibrate() {
     result.imageSize = imageSize_;
     result.reprojectionErrorPx = rms;
     result.board = board_.describe();
-    result.date = today();
+    result.date = detail::todayIso();
     return result;
 }
 

@@ -1,10 +1,10 @@
 #include "ballplate/vision/camera_calibration.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <opencv2/core/persistence.hpp>
 
 #include "ballplate/config/json_fields.hpp"
+#include "file_helpers.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -89,16 +89,7 @@ CameraCalibration CameraCalibration::scaledTo(const cv::Size& size) const {
 }
 
 CameraCalibration loadCameraCalibration(const std::string& path) {
-    if (!std::ifstream(path).good())
-        throw config::ConfigError(path + ": cannot open file");
-    cv::FileStorage fs;
-    try {
-        fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    } catch (const cv::Exception&) {
-        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
-    }
-    if (!fs.isOpened())
-        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
+    cv::FileStorage fs = detail::openYamlForReading(path);
     CameraCalibration c;
     c.imageSize = {readPositiveInt(fs, path, "image_width"),
                    readPositiveInt(fs, path, "image_height")};

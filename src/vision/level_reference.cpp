@@ -1,11 +1,10 @@
 #include "ballplate/vision/level_reference.hpp"
 
-#include <ctime>
-#include <fstream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
 
 #include "ballplate/config/json_fields.hpp"
+#include "file_helpers.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -24,10 +23,7 @@ cv::Matx33d rotationOf(const PlateObservation& o) {
 LevelReference LevelReference::capture(const PlateObservation& levelPlate) {
     LevelReference reference;
     reference.boardToCamera = rotationOf(levelPlate);
-    const std::time_t now = std::time(nullptr);
-    char text[16];
-    std::strftime(text, sizeof text, "%Y-%m-%d", std::gmtime(&now));
-    reference.date = text;
+    reference.date = detail::todayIso();
     return reference;
 }
 
@@ -46,14 +42,7 @@ void saveLevelReference(const std::string& path, const LevelReference& reference
 }
 
 LevelReference loadLevelReference(const std::string& path) {
-    if (!std::ifstream(path).good())
-        throw config::ConfigError(path + ": cannot open file");
-    cv::FileStorage fs;
-    try {
-        fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    } catch (const cv::Exception&) {
-        throw config::ConfigError(path + ": not a readable OpenCV YAML file");
-    }
+    cv::FileStorage fs = detail::openYamlForReading(path);
     cv::Mat r;
     if (fs["board_to_camera"].empty())
         throw config::ConfigError(path + ": board_to_camera: missing");
