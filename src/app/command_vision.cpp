@@ -152,26 +152,16 @@ int runRenderCommand(int argc, char** argv) {
     if (!truth)
         throw config::ConfigError(dir + "/truth.csv: cannot write");
     truth << kCsvHeader << std::setprecision(6);
-    const double frameS = 1.0 / scenario.twin.cameraFps;
     const int corners = (board.squaresX - 1) * (board.squaresY - 1);
     int frames = 0;
-    for (std::size_t i = 0; !run.samples.empty(); ++frames) {
-        const double t = frames * frameS;
-        while (i + 1 < run.samples.size() && run.samples[i + 1].timeS <= t + 1e-9)
-            ++i;
-        if (t > run.samples.back().timeS + 1e-9)
-            break;
-        const twin::SimSample& s = run.samples[i];
-        const bool onPlate = !run.fellAtS || s.timeS < *run.fellAtS;
-        const cv::Point2d ballM(s.ball.xM, s.ball.yM);
-        const cv::Mat image =
-            onPlate ? renderer.render(s.plate, ballM, rig.ballRadiusM) : renderer.render(s.plate);
+    for (const auto& frame : twin::cameraFrames(run, scenario.twin.cameraFps)) {
+        const twin::SimSample& s = *frame.sample;
         char name[32];
         std::snprintf(name, sizeof name, "/frame_%05d.png", frames);
-        if (!cv::imwrite(dir + name, image))
+        if (!cv::imwrite(dir + name, twin::renderFrame(renderer, frame, rig.ballRadiusM)))
             throw config::ConfigError(dir + name + ": cannot write");
-        writeRow(truth, frames, true, {s.plate.alphaRad, s.plate.betaRad}, corners, 0.0, onPlate,
-                 ballM);
+        writeRow(truth, frames++, true, {s.plate.alphaRad, s.plate.betaRad}, corners, 0.0,
+                 frame.ballOnPlate, {s.ball.xM, s.ball.yM});
     }
     vision::saveCameraCalibration(dir + "/camera.yml", camera);
     std::cout << "{\"frames\": " << frames << ", \"out\": \"" << dir << "\"}\n";

@@ -141,4 +141,10 @@ cv::Mat expose(const cv::Mat& image, const ExposureOptions& options) {
     return result;
 }
 
+cv::Mat renderFrame(const CameraRenderer& renderer, const CameraFrame& frame, double ballRadiusM) {
+    const SimSample& s = *frame.sample;
+    return frame.ballOnPlate ? renderer.render(s.plate, {s.ball.xM, s.ball.yM}, ballRadiusM)
+                             : renderer.render(s.plate);
+}
+
 }  // namespace ballplate::twin

@@ -121,4 +121,19 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     return run;
 }
 
+std::vector<CameraFrame> cameraFrames(const SimRun& run, double fps) {
+    std::vector<CameraFrame> frames;
+    if (run.samples.empty())
+        return frames;
+    const double frameS = 1.0 / fps;
+    std::size_t i = 0;
+    for (int k = 0; k * frameS <= run.samples.back().timeS + 1e-9; ++k) {
+        while (i + 1 < run.samples.size() && run.samples[i + 1].timeS <= k * frameS + 1e-9)
+            ++i;
+        const SimSample& s = run.samples[i];
+        frames.push_back({&s, !run.fellAtS || s.timeS < *run.fellAtS});
+    }
+    return frames;
+}
+
 }  // namespace ballplate::twin

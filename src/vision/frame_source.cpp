@@ -46,18 +46,8 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
             loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
             twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM),
             loadPlateBoard(config::findDataFile("calib/plate_board.json")));
-        const double frameS = 1.0 / scenario.twin.cameraFps;
-        std::size_t sample = 0;
-        for (int k = 0; !run.samples.empty() && k * frameS <= run.samples.back().timeS + 1e-9;
-             ++k) {
-            while (sample + 1 < run.samples.size() &&
-                   run.samples[sample + 1].timeS <= k * frameS + 1e-9)
-                ++sample;
-            const auto& s = run.samples[sample];
-            const bool onPlate = !run.fellAtS || s.timeS < *run.fellAtS;
-            rendered_.push_back(
-                onPlate ? renderer.render(s.plate, {s.ball.xM, s.ball.yM}, rig.ballRadiusM)
-                        : renderer.render(s.plate));
+        for (const auto& frame : twin::cameraFrames(run, scenario.twin.cameraFps)) {
+            rendered_.push_back(twin::renderFrame(renderer, frame, rig.ballRadiusM));
         }
         obtainedSize_ = renderer.camera().imageSize;
         obtainedFps_ = scenario.twin.cameraFps;

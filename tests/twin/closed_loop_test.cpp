@@ -76,6 +76,26 @@ TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
     EXPECT_NEAR(*m.fellAtS, 1.0 + 0.15 / 0.5, 0.03);
 }
 
+TEST(CameraFrames, AreTakenAtTheCameraRateWithNoBallOnceItFell) {
+    SimRun run;
+    for (int k = 0; k <= 100; ++k) {  // 0 to 1 s, every 10 ms
+        SimSample sample;
+        sample.timeS = k * 0.01;
+        run.samples.push_back(sample);
+    }
+    run.fellAtS = 0.5;
+    const auto frames = cameraFrames(run, 30.0);
+    ASSERT_EQ(frames.size(), 31u);  // 0 to 1 s at 30 fps, frame 0 included
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+        const double t = k / 30.0;
+        // The newest sample not after the exposure, less than one sample period before it.
+        EXPECT_LE(frames[k].sample->timeS, t + 1e-9);
+        EXPECT_GT(frames[k].sample->timeS, t - 0.01 - 1e-9);
+        EXPECT_EQ(frames[k].ballOnPlate, frames[k].sample->timeS < 0.5) << k;
+    }
+    EXPECT_TRUE(cameraFrames(SimRun{}, 30.0).empty());
+}
+
 TEST_F(ClosedLoop, EveryPulseSentIsFiniteAndInsideTheServoRange) {
     for (const char* name : {"step", "push", "figure8"}) {
         run(builtinScenario(name));

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
 #include "ballplate/vision/plate_board.hpp"
 
@@ -58,5 +59,8 @@ class CameraRenderer {
     cv::Mat mapX_, mapY_;  // distorted pixel → undistorted pixel
     cv::Vec3d light_{0.3 / 1.063, 0.2 / 1.063, 1.0 / 1.063};  // above, a little to the side
 };
+
+/// What `renderer` shows of one frame of a run (the ball only while it is on the plate).
+cv::Mat renderFrame(const CameraRenderer& renderer, const CameraFrame& frame, double ballRadiusM);
 
 }  // namespace ballplate::twin

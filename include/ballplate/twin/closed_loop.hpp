@@ -33,6 +33,16 @@ struct SimRun {
     int ikFailures = 0;  ///< clamped commands the IK still refused (should stay 0)
 };
 
+/// One exposure of a camera watching a run: the sample in force and whether the ball was still
+/// on the plate.
+struct CameraFrame {
+    const SimSample* sample = nullptr;
+    bool ballOnPlate = true;
+};
+
+/// The frames a camera at `fps` takes of `run`: frame k at k / fps, from 0 to the run's end.
+std::vector<CameraFrame> cameraFrames(const SimRun& run, double fps);
+
 /// Runs `scenario` on the twin with the camera model, the controller and the real IK and servo
 /// map in the loop; throws config::ConfigError if the scenario does not fit the rig.
 SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
