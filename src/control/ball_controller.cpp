@@ -21,7 +21,13 @@ double feedforwardTilt(double accelerationMps2, double limitRad) {
 
 BallController::BallController(const kinematics::ReachableTilt& reach, const ControllerGains& gains,
                                const EstimatorParams& estimator)
-    : reach_(reach), gains_(gains), x_(gains.x), y_(gains.y), estimator_(estimator) {
+    : reach_(reach),
+      limitXRad_(std::min(reach.maxTiltRad(0.5 * kPi), reach.maxTiltRad(-0.5 * kPi))),
+      limitYRad_(std::min(reach.maxTiltRad(0.0), reach.maxTiltRad(kPi))),
+      gains_(gains),
+      x_(gains.x),
+      y_(gains.y),
+      estimator_(estimator) {
     if (auto problem = gains.validate(); !problem.empty())
         throw std::invalid_argument(problem);
 }
@@ -68,8 +74,8 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
         return out;
 
     // Per-axis limits from the reachable set; the joint clamp below handles the diagonals.
-    const double limitX = std::min(reach_.maxTiltRad(0.5 * kPi), reach_.maxTiltRad(-0.5 * kPi));
-    const double limitY = std::min(reach_.maxTiltRad(0.0), reach_.maxTiltRad(kPi));
+    const double limitX = limitXRad_;
+    const double limitY = limitYRad_;
     double ux = 0.0;
     double uy = 0.0;
     double ffX = 0.0;

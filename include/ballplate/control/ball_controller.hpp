@@ -46,6 +46,8 @@ class BallController {
 
   private:
     kinematics::ReachableTilt reach_;
+    double limitXRad_;  // per-axis limits from the reachable set: fixed by the rig, found once
+    double limitYRad_;
     ControllerGains gains_;
     PidAxis x_;
     PidAxis y_;
