@@ -41,15 +41,15 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
         // The twin's camera: the scenario run on the twin, seen by its rendered camera.
         const auto rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
         const twin::Scenario scenario = twin::resolveScenario(source.substr(5));
-        const auto run = twin::runClosedLoop(rig, scenario, control::defaultControllerGains());
-        const twin::CameraRenderer renderer(
+        run_ = std::make_unique<twin::SimRun>(
+            twin::runClosedLoop(rig, scenario, control::defaultControllerGains()));
+        renderer_ = std::make_unique<twin::CameraRenderer>(
             loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
             twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM),
             loadPlateBoard(config::findDataFile("calib/plate_board.json")));
-        for (const auto& frame : twin::cameraFrames(run, scenario.twin.cameraFps)) {
-            rendered_.push_back(twin::renderFrame(renderer, frame, rig.ballRadiusM));
-        }
-        obtainedSize_ = renderer.camera().imageSize;
+        frames_ = twin::cameraFrames(*run_, scenario.twin.cameraFps);
+        ballRadiusM_ = rig.ballRadiusM;
+        obtainedSize_ = renderer_->camera().imageSize;
         obtainedFps_ = scenario.twin.cameraFps;
         return;
     }
@@ -72,6 +72,8 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
     obtainedFps_ = capture_.get(cv::CAP_PROP_FPS);
 }
 
+FrameSource::~FrameSource() = default;
+
 bool FrameSource::next(cv::Mat* frame) {
     if (capture_.isOpened()) {
         if (capture_.read(*frame) && !frame->empty()) {
@@ -82,10 +84,10 @@ bool FrameSource::next(cv::Mat* frame) {
             throw config::ConfigError(source_ + ": the camera stopped delivering frames");
         return false;
     }
-    if (!rendered_.empty()) {  // the twin's frames
-        if (index_ >= rendered_.size())
+    if (renderer_) {  // the twin's camera
+        if (index_ >= frames_.size())
             return false;
-        *frame = rendered_[index_++];
+        *frame = twin::renderFrame(*renderer_, frames_[index_++], ballRadiusM_);
         return true;
     }
     if (index_ >= files_.size())

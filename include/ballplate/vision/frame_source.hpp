@@ -1,9 +1,16 @@
 #pragma once
 
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
+
+namespace ballplate::twin {
+class CameraRenderer;
+struct SimRun;
+struct CameraFrame;
+}  // namespace ballplate::twin
 
 namespace ballplate::vision {
 
@@ -15,6 +22,7 @@ class FrameSource {
   public:
     /// Opens `source`; a camera is asked for `width` × `height` at `fps` (0: its defaults).
     explicit FrameSource(const std::string& source, int width = 0, int height = 0, double fps = 0);
+    ~FrameSource();
 
     /// The next frame; false at the end of a file or folder. A camera that stops delivering is
     /// an error, not an end.
@@ -30,7 +38,12 @@ class FrameSource {
     cv::VideoCapture capture_;
     std::vector<std::string> files_;
     std::size_t index_ = 0;
-    std::vector<cv::Mat> rendered_;  // twin: the scenario's frames, rendered once
+    // twin: the scenario's run and what its camera saw, each frame rendered when asked for (a
+    // whole run rendered up front would hold hundreds of megabytes)
+    std::unique_ptr<twin::SimRun> run_;
+    std::unique_ptr<twin::CameraRenderer> renderer_;
+    std::vector<twin::CameraFrame> frames_;
+    double ballRadiusM_ = 0.0;
     cv::Size obtainedSize_;
     double obtainedFps_ = 0.0;
 };
