@@ -45,6 +45,12 @@ add_library(ballplate_core STATIC
   twin/camera_renderer.cpp
   twin/rendered_eye.cpp
   rig/serial_rig.cpp
+  pipeline/loop_settings.cpp
+  pipeline/twin_feed.cpp
+  pipeline/capture_feed.cpp
+  pipeline/control_loop.cpp
+  pipeline/loop_service.cpp
+  pipeline/twin_setup.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)
@@ -65,6 +71,7 @@ add_executable(ballplate
   app/command_board.cpp
   app/command_vision.cpp
   app/sim_report.cpp
+  app/command_live.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core)
 set_target_properties(ballplate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -23,6 +23,8 @@ int runBoardCommand(int argc, char** argv);
 int runVisionCommand(int argc, char** argv);
 /// `ballplate render --scenario S --out DIR`: the twin's camera frames and their ground truth.
 int runRenderCommand(int argc, char** argv);
+/// `ballplate live`: the GUI's pipeline on the twin, headless, with its rate and timings.
+int runLiveCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.
 int runHeadlessDemo(int argc, char** argv);
 

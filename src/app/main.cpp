@@ -18,6 +18,7 @@ Commands (each takes --help):
   link   talk to the firmware on a serial port (ping, status, set, settings, …)
   board  write the printable plate sticker (PNG and SVG)
   render render the twin's camera frames for a scenario, with ground truth
+  live   run the live pipeline (rendered camera, vision, control) headless on the twin
   vision run the plate and ball pipeline on a video or image folder, as CSV
 )";
 
@@ -45,6 +46,8 @@ int dispatch(int argc, char** argv) {
         return runBoardCommand(argc, argv);
     if (command == "vision")
         return runVisionCommand(argc, argv);
+    if (command == "live")
+        return runLiveCommand(argc, argv);
     if (command == "render")
         return runRenderCommand(argc, argv);
     if (command == "help") {

@@ -1,5 +1,6 @@
 #include "ballplate/control/trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -69,6 +70,40 @@ Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS) {
             break;
     }
     return {spec.centreXM, spec.centreYM};
+}
+
+Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS) {
+    Setpoint out;
+    if (path.empty())
+        return out;
+    out.xM = path.front().xM;
+    out.yM = path.front().yM;
+    std::vector<double> lengths;
+    double total = 0.0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        const PathPoint& a = path[i];
+        const PathPoint& b = path[(i + 1) % path.size()];
+        lengths.push_back(std::hypot(b.xM - a.xM, b.yM - a.yM));
+        total += lengths.back();
+    }
+    if (total <= 0.0 || !(speedMps > 0.0) || !std::isfinite(tS))
+        return out;
+    double along = std::fmod(std::max(0.0, tS) * speedMps, total);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        if (along > lengths[i] || lengths[i] <= 0.0) {
+            along -= lengths[i];
+            continue;
+        }
+        const PathPoint& a = path[i];
+        const PathPoint& b = path[(i + 1) % path.size()];
+        const double ux = (b.xM - a.xM) / lengths[i], uy = (b.yM - a.yM) / lengths[i];
+        out.xM = a.xM + ux * along;
+        out.yM = a.yM + uy * along;
+        out.vxMps = ux * speedMps;
+        out.vyMps = uy * speedMps;
+        break;
+    }
+    return out;
 }
 
 TrajectoryKind trajectoryKindFromName(const std::string& name) {

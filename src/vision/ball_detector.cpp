@@ -79,15 +79,14 @@ BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation&
     return detectIn(bgr, frame, plate, predictedPx);
 }
 
-BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& window,
-                                       const PlateObservation& plate,
-                                       std::optional<cv::Point2d> predictedPx) const {
-    BallObservation out;
-    const cv::Mat bgr = fullBgr(window);
+namespace {
+
+// The ball's colour window, cleaned by erosion and dilation: 255 where the ball may be.
+cv::Mat ballMask(const cv::Mat& bgr, const BallDetectorSettings& settings) {
     cv::Mat hsv, mask;
     cv::GaussianBlur(bgr, hsv, cv::Size(3, 3), 0);
     cv::cvtColor(hsv, hsv, cv::COLOR_BGR2HSV);
-    const HsvRange& h = settings_.hsv;
+    const HsvRange& h = settings.hsv;
     if (h.hueMin <= h.hueMax) {
         cv::inRange(hsv, cv::Scalar(h.hueMin, h.satMin, h.valMin),
                     cv::Scalar(h.hueMax, h.satMax, h.valMax), mask);
@@ -100,10 +99,25 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
         mask = low | high;
     }
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5});
-    if (settings_.erodeIterations > 0)
-        cv::erode(mask, mask, kernel, {-1, -1}, settings_.erodeIterations);
-    if (settings_.dilateIterations > 0)
-        cv::dilate(mask, mask, kernel, {-1, -1}, settings_.dilateIterations);
+    if (settings.erodeIterations > 0)
+        cv::erode(mask, mask, kernel, {-1, -1}, settings.erodeIterations);
+    if (settings.dilateIterations > 0)
+        cv::dilate(mask, mask, kernel, {-1, -1}, settings.dilateIterations);
+    return mask;
+}
+
+}  // namespace
+
+cv::Mat BallDetector::mask(const cv::Mat& bgr) const {
+    return ballMask(bgr, settings_);
+}
+
+BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& window,
+                                       const PlateObservation& plate,
+                                       std::optional<cv::Point2d> predictedPx) const {
+    BallObservation out;
+    const cv::Mat bgr = fullBgr(window);
+    cv::Mat mask = ballMask(bgr, settings_);
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
 

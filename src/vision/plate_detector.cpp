@@ -167,6 +167,7 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         return PlateObservation{};
     out.corners = static_cast<int>(ids.size());
     out.markers = previous.markers;
+    out.cornerPixels = corners;
     out.found = true;
     return out;
 }
@@ -229,6 +230,7 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     }
     for (auto& c : corners)
         c += offset;
+    out.markerPixels = markerCorners;
     out.corners = static_cast<int>(cornerIds.size());
     if (out.corners < kMinimumCorners ||
         !cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,
@@ -250,6 +252,7 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     }
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
+    out.cornerPixels = corners;
     out.found = true;
     return out;
 }

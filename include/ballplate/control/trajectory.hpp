@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "ballplate/control/setpoint.hpp"
 
@@ -23,6 +24,17 @@ struct TrajectorySpec {
 
 /// The setpoint `tS` seconds into the path, with the path's velocity and acceleration.
 Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS);
+
+/// A point of a drawn path on the plate.
+struct PathPoint {
+    double xM = 0.0;
+    double yM = 0.0;
+};
+
+/// The setpoint `tS` seconds along a drawn path followed at `speedMps` and round again (the
+/// last point joins the first), with the path's velocity. One point is a fixed setpoint; an
+/// empty path is the centre.
+Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS);
 
 /// "hold", "circle", "figure8", "square" → kind; throws std::invalid_argument otherwise.
 TrajectoryKind trajectoryKindFromName(const std::string& name);

@@ -56,6 +56,8 @@ class BallDetector {
     /// `predictedPx` wins over a larger one elsewhere.
     BallObservation detect(const cv::Mat& bgr, const PlateObservation& plate,
                            std::optional<cv::Point2d> predictedPx = std::nullopt) const;
+    /// The cleaned colour mask of a whole frame (255 where the ball's colour is), for display.
+    cv::Mat mask(const cv::Mat& bgr) const;
     /// The pixel → plate mapping alone (ray meets the plane `heightM` above the plate).
     cv::Point2d pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
                              double heightM) const;

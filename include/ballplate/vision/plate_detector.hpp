@@ -18,6 +18,8 @@ struct PlateObservation {
     int corners = 0;              ///< ChArUco corners used for the pose
     double reprojectionPx = 0.0;  ///< RMS of the corners against the pose
     bool fromMarkers = false;     ///< too few ChArUco corners: the markers' own corners were used
+    std::vector<std::vector<cv::Point2f>> markerPixels;  ///< markers found (none when tracked)
+    std::vector<cv::Point2f> cornerPixels;               ///< the ChArUco corners of the pose
     /// The board's normal in the camera frame (pointing out of the printed side).
     cv::Vec3d normalInCamera() const;
 };

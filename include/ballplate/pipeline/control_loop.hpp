@@ -1,0 +1,93 @@
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+
+#include "ballplate/actuation/pulse_planner.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/control/ball_controller.hpp"
+#include "ballplate/pipeline/frame_feed.hpp"
+#include "ballplate/pipeline/loop_snapshot.hpp"
+#include "ballplate/pipeline/twin_feed.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+#include "ballplate/vision/plate_tracker.hpp"
+
+namespace ballplate::pipeline {
+
+/// The capture → vision → control → rig pipeline, one frame per tick. Runs on one thread; the
+/// settings come in as a whole value and each tick returns a snapshot of everything it did.
+/// Nothing it sends to a servo is NaN or outside the servo's pulse range.
+class ControlLoop {
+  public:
+    /// A loop on `feed` (the twin's rendered camera when `feed` is a TwinFeed, whose rig the
+    /// loop then drives), looking for `board` through `camera`.
+    ControlLoop(const config::RigConfig& rig, const vision::PlateBoard& board,
+                const vision::CameraCalibration& camera, std::unique_ptr<FrameFeed> feed);
+    ~ControlLoop();
+
+    /// One frame through the pipeline; nullopt when the feed has ended. Throws
+    /// config::ConfigError if the feed fails (the loop stays usable with another feed).
+    std::optional<LoopSnapshot> tick(const LoopSettings& settings);
+
+    /// Replaces the frame source (the twin stays the rig only if the new feed is a twin).
+    void setFeed(std::unique_ptr<FrameFeed> feed);
+    /// Drives this rig (a SerialRig) instead of, or as well as, the twin: with the twin's camera
+    /// the twin keeps getting the same pulses, so its picture stays meaningful.
+    void attachRig(std::unique_ptr<rig::Rig> rig);
+    /// Levels and releases the attached rig, back to the twin (or none).
+    void detachRig();
+    /// Uses a new camera calibration from the next frame on (from the wizard).
+    void setCalibration(const vision::CameraCalibration& camera);
+    /// Levels the plate on every rig and waits until the twin's servos are there; for shutdown.
+    void levelAndStop();
+
+    bool hasFeed() const { return feed_ != nullptr; }
+    std::string feedName() const { return feed_ ? feed_->name() : std::string("no source"); }
+    /// The twin, if the feed is one (for the twin's push and place buttons), else null.
+    TwinFeed* twinFeed() { return twin_; }
+    rig::Rig* attachedRig() { return attached_.get(); }
+    const vision::CameraCalibration& calibration() const { return camera_; }
+
+  private:
+    struct Command {
+        kinematics::Tilt tilt;
+        bool saturated = false;
+        std::string problem;
+    };
+    Command decide(const LoopSettings& settings, const control::BallMeasurement& ball,
+                   const control::Setpoint& setpoint, double nowS);
+    control::Setpoint targetAt(const TargetSettings& target, double nowS);
+    void send(const Command& command, const LoopSettings& settings, double nowS,
+              LoopSnapshot* snapshot);
+    void applySettings(const LoopSettings& settings, LoopSnapshot* snapshot);
+    void drawOverlay(const vision::PlateObservation& plate, const LoopSettings& settings,
+                     LoopSnapshot* snapshot) const;
+    std::vector<rig::Rig*> rigs();
+
+    config::RigConfig rig_;
+    vision::PlateBoard board_;
+    vision::CameraCalibration camera_;
+    kinematics::ReachableTilt reach_;
+    std::unique_ptr<FrameFeed> feed_;
+    TwinFeed* twin_ = nullptr;
+    std::unique_ptr<rig::Rig> attached_;
+    vision::PlateDetector plates_;
+    vision::PlateTracker tracker_;
+    vision::PlateObservation lastPlate_;
+    vision::BallDetectorSettings ballSettings_;
+    std::unique_ptr<vision::BallDetector> balls_;
+    std::optional<cv::Point2d> lastBallPx_;
+    control::BallController controller_;
+    actuation::PulsePlanner planner_;
+    kinematics::Tilt lastSentTilt_;
+    std::optional<TargetSettings> target_;
+    double targetStartS_ = 0.0;
+    unsigned long long ticks_ = 0;
+    double lastTickS_ = -1.0;
+    double fps_ = 0.0;
+    double lastGoodNowS_ = 0.0;
+};
+
+}  // namespace ballplate::pipeline

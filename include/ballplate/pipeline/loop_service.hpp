@@ -1,0 +1,61 @@
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "ballplate/common/latest_mailbox.hpp"
+#include "ballplate/pipeline/control_loop.hpp"
+
+namespace ballplate::pipeline {
+
+/// The loop as another thread sees it: settings go in through a ParameterBox (copied once per
+/// tick), snapshots come out through a latest-wins mailbox, and one-shot requests (push the
+/// ball, switch the feed, load a calibration) queue up and run on the loop's thread between
+/// ticks. run() is the loop's thread body; everything else is safe from any thread.
+class LoopService {
+  public:
+    using Request = std::function<void(ControlLoop&)>;
+
+    using FeedFactory = std::function<std::unique_ptr<FrameFeed>()>;
+
+    /// `fallback` makes the feed used when the current one fails or ends (the twin).
+    LoopService(std::unique_ptr<ControlLoop> loop, const LoopSettings& initial,
+                FeedFactory fallback = {});
+
+    /// Ticks until stop(): then levels the plate and stops the rigs. A feed that fails or ends
+    /// is reported (takeError) and replaced by the fallback; the loop itself never ends early.
+    void run();
+    /// Asks run() to finish after the current tick.
+    void stop() { stop_ = true; }
+    bool running() const { return running_; }
+
+    ParameterBox<LoopSettings>& settings() { return settings_; }
+    LatestMailbox<LoopSnapshot>& snapshots() { return snapshots_; }
+    /// Runs `request` on the loop's thread before the next tick.
+    void post(Request request);
+    /// The most recent feed or request failure, and clears it.
+    std::string takeError();
+    unsigned long long ticks() const { return ticks_; }
+
+  private:
+    void runRequests();
+    void reportError(const std::string& error);
+    void replaceFailedFeed(const std::string& why);
+
+    std::unique_ptr<ControlLoop> loop_;
+    FeedFactory fallback_;
+    ParameterBox<LoopSettings> settings_;
+    LatestMailbox<LoopSnapshot> snapshots_;
+    std::mutex mutex_;
+    std::vector<Request> requests_;
+    std::string error_;
+    std::atomic<bool> stop_{false};
+    std::atomic<bool> running_{false};
+    std::atomic<unsigned long long> ticks_{0};
+};
+
+}  // namespace ballplate::pipeline

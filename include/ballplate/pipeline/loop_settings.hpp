@@ -1,0 +1,41 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ballplate/control/pid_gains.hpp"
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/control/trajectory.hpp"
+#include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+
+namespace ballplate::pipeline {
+
+/// Who moves the plate: nobody (held level), the operator's sliders, or the ball controller.
+enum class LoopMode { Level, Manual, Balance };
+
+/// Where the ball should go: a fixed point, one of the generated paths, or a drawn polyline.
+struct TargetSettings {
+    control::Setpoint point;                            ///< used when neither path is set
+    std::optional<control::TrajectorySpec> trajectory;  ///< a generated path
+    std::vector<control::PathPoint> drawnPath;          ///< followed round and round
+    double drawnPathSpeedMps = 0.05;
+};
+
+/// Everything the operator tunes, copied by the loop once per tick as one value.
+struct LoopSettings {
+    vision::BallDetectorSettings ball;
+    control::ControllerGains gains = control::defaultControllerGains();
+    LoopMode mode = LoopMode::Balance;
+    kinematics::Tilt manualTilt;  ///< used in Manual mode
+    TargetSettings target;
+    std::array<double, 3> trimUs{0.0, 0.0, 0.0};  ///< added to each servo's pulse
+    bool wantMask = false;                        ///< the ball mask costs time; only on request
+
+    /// Empty when the loop can use these settings, otherwise the first problem.
+    std::string validate() const;
+};
+
+}  // namespace ballplate::pipeline

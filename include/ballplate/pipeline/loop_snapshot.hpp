@@ -1,0 +1,71 @@
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/pipeline/loop_settings.hpp"
+#include "ballplate/rig/rig.hpp"
+
+namespace ballplate::pipeline {
+
+/// How long each stage of one tick took, in seconds.
+struct StageTimings {
+    double captureS = 0.0;  ///< waiting for and fetching the frame
+    double plateS = 0.0;
+    double ballS = 0.0;
+    double controlS = 0.0;   ///< controller, IK and pulse planning
+    double sendS = 0.0;      ///< handing pulses to the rig
+    double totalS = 0.0;     ///< the tick's work without the wait for the frame
+    double endToEndS = 0.0;  ///< exposure to pulses sent
+};
+
+/// What the camera view draws over the image, already in image pixels.
+struct ImageOverlay {
+    std::vector<std::vector<cv::Point2f>> markerCorners;
+    std::array<cv::Point2f, 4> axes{};  ///< origin, +x, +y, +z tips of the plate's axes
+    bool axesValid = false;
+    std::vector<cv::Point2f> plateOutline;
+    bool ballFound = false;
+    cv::Point2f ballCentre;
+    float ballRadiusPx = 0.0f;
+    bool setpointValid = false;
+    cv::Point2f setpoint;
+    std::vector<cv::Point2f> path;
+};
+
+/// The loop's state after one tick, posted to the GUI (which only ever reads it).
+struct LoopSnapshot {
+    unsigned long long tick = 0;
+    double timeS = 0.0;  ///< the loop's clock when the pulses went out
+    cv::Mat frame;       ///< the camera image (BGR), shared, never written after posting
+    cv::Mat mask;        ///< the ball mask, when asked for
+    ImageOverlay overlay;
+    std::string source;
+    bool plateFound = false;
+    std::string plateProblem;
+    cv::Vec3d plateRvec, plateTvec;
+    bool ballFound = false;
+    std::string ballProblem;
+    double ballXM = 0.0, ballYM = 0.0;
+    control::Setpoint setpoint;
+    LoopMode mode = LoopMode::Level;
+    kinematics::Tilt commandTilt;
+    bool commandSaturated = false;
+    std::string commandProblem;   ///< why the last command was not sent, if it was not
+    std::string settingsProblem;  ///< why the latest settings were refused (the last good kept)
+    std::array<double, 3> servoDeg{};
+    std::array<double, 3> pulsesUs{};
+    StageTimings timings;
+    double fps = 0.0;  ///< ticks per second of loop clock, smoothed
+    rig::RigHealth link;
+    std::string rigName;
+    bool twinBallOnPlate = true;  ///< the twin's truth (always true on the real rig)
+    double twinBallXM = 0.0, twinBallYM = 0.0;
+    kinematics::Tilt twinPlateTilt;  ///< the tilt the twin's plate really has
+};
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,27 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "ballplate/pipeline/twin_feed.hpp"
+#include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/plate_board.hpp"
+
+namespace ballplate::pipeline {
+
+/// The shipped plate board and the twin camera's calibration.
+struct TwinAssets {
+    vision::PlateBoard board;
+    vision::CameraCalibration camera;
+};
+
+/// calib/plate_board.json and calib/twin_camera.yml, found as config::findDataFile finds them
+/// (next to `executablePath`, or in the source tree); throws config::ConfigError.
+TwinAssets loadTwinAssets(const std::string& executablePath = {});
+
+/// The twin as a live feed with the SPEC defaults, the ball dropped off-centre so there is
+/// something to balance.
+std::unique_ptr<TwinFeed> makeTwinFeed(const config::RigConfig& rig, const TwinAssets& assets,
+                                       double speed = 1.0);
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,107 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
+
+#include "ballplate/pipeline/loop_service.hpp"
+#include "ballplate/pipeline/twin_setup.hpp"
+#include "commands.hpp"
+
+namespace ballplate::app {
+namespace {
+
+constexpr const char* kLiveHelp =
+    R"(usage: ballplate live [--seconds S] [--speed X] [--rig FILE]
+
+Runs the live pipeline headless on the digital twin, exactly as the GUI's worker thread runs it:
+the twin's rendered camera, ChArUco pose, HSV ball detection, the controller, IK and the pulse
+planner, holding the ball at the centre. Prints JSON:
+  ticks, wall_s, rate_hz   loop ticks and their rate on the wall clock
+  stage_ms                 median time per stage (plate, ball, control, send, total)
+  rms_mm                   ball error over the second half of the run
+  fell                     the ball left the plate
+--seconds is twin time (default 10). --speed 1 runs in real time (the camera's 30 fps),
+0 as fast as the computer allows (default 1).
+)";
+
+double median(std::vector<double> values) {
+    if (values.empty())
+        return 0.0;
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+}
+
+}  // namespace
+
+int runLiveCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kLiveHelp;
+        return 0;
+    }
+    CliArgs args;
+    args.option("--seconds", 1).option("--speed", 1);
+    declareRigOption(args);
+    args.parse(argc, argv, 2);
+    const config::RigConfig rig = loadRigFromArgs(args);
+    const double seconds = args.has("--seconds") ? args.number("--seconds") : 10.0;
+    const double speed = args.has("--speed") ? args.number("--speed") : 1.0;
+    if (!(seconds > 0.0) || !(speed >= 0.0))
+        throw UsageError("--seconds must be > 0 and --speed >= 0");
+
+    const pipeline::TwinAssets assets = pipeline::loadTwinAssets(executablePath());
+    auto loop = std::make_unique<pipeline::ControlLoop>(rig, assets.board, assets.camera,
+                                                        pipeline::makeTwinFeed(rig, assets, speed));
+    pipeline::LoopService service(std::move(loop), pipeline::LoopSettings{});
+    const auto start = std::chrono::steady_clock::now();
+    std::thread worker([&] { service.run(); });
+
+    std::vector<double> plate, ball, control, send, total, errors;
+    bool fell = false;
+    double lastTimeS = 0.0;
+    while (lastTimeS < seconds) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        auto snapshot = service.snapshots().take();
+        if (!snapshot)
+            continue;
+        lastTimeS = snapshot->timeS;
+        plate.push_back(snapshot->timings.plateS);
+        ball.push_back(snapshot->timings.ballS);
+        control.push_back(snapshot->timings.controlS);
+        send.push_back(snapshot->timings.sendS);
+        total.push_back(snapshot->timings.totalS);
+        fell = fell || !snapshot->twinBallOnPlate;
+        if (snapshot->timeS > seconds / 2)
+            errors.push_back(std::hypot(snapshot->twinBallXM - snapshot->setpoint.xM,
+                                        snapshot->twinBallYM - snapshot->setpoint.yM));
+    }
+    const unsigned long long ticks = service.ticks();
+    const double wallS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    service.stop();
+    worker.join();
+    double sumSquares = 0.0;
+    for (double e : errors)
+        sumSquares += e * e;
+    auto ms = [](double s) { return std::round(s * 1e5) / 100.0; };
+    nlohmann::json out = {
+        {"ticks", ticks},
+        {"wall_s", std::round(wallS * 1000) / 1000},
+        {"rate_hz", std::round(ticks / wallS * 100) / 100},
+        {"twin_s", lastTimeS},
+        {"stage_ms",
+         {{"plate", ms(median(plate))},
+          {"ball", ms(median(ball))},
+          {"control", ms(median(control))},
+          {"send", ms(median(send))},
+          {"total", ms(median(total))}}},
+        {"rms_mm",
+         errors.empty() ? 0.0 : std::round(std::sqrt(sumSquares / errors.size()) * 1e5) / 100},
+        {"fell", fell}};
+    std::cout << out.dump(2) << "\n";
+    return fell ? 1 : 0;
+}
+
+}  // namespace ballplate::app

@@ -1,0 +1,360 @@
+#include "ballplate/pipeline/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+
+#include "ballplate/common/units.hpp"
+
+namespace ballplate::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+bool sameHsv(const vision::HsvRange& a, const vision::HsvRange& b) {
+    return a.hueMin == b.hueMin && a.hueMax == b.hueMax && a.satMin == b.satMin &&
+           a.satMax == b.satMax && a.valMin == b.valMin && a.valMax == b.valMax;
+}
+
+bool sameBallSettings(const vision::BallDetectorSettings& a,
+                      const vision::BallDetectorSettings& b) {
+    return sameHsv(a.hsv, b.hsv) && a.erodeIterations == b.erodeIterations &&
+           a.dilateIterations == b.dilateIterations && a.minRadiusPx == b.minRadiusPx &&
+           a.maxRadiusPx == b.maxRadiusPx && a.minRoundness == b.minRoundness &&
+           a.ballRadiusM == b.ballRadiusM && a.searchWindowPx == b.searchWindowPx;
+}
+
+bool samePid(const control::PidGains& a, const control::PidGains& b) {
+    return a.kpRadPerM == b.kpRadPerM && a.kiRadPerMS == b.kiRadPerMS &&
+           a.kdRadSPerM == b.kdRadSPerM && a.derivativeFilterS == b.derivativeFilterS;
+}
+
+bool sameGains(const control::ControllerGains& a, const control::ControllerGains& b) {
+    return samePid(a.x, b.x) && samePid(a.y, b.y) &&
+           a.accelerationFeedforward == b.accelerationFeedforward;
+}
+
+bool sameTarget(const TargetSettings& a, const TargetSettings& b) {
+    auto samePoint = [](const control::Setpoint& p, const control::Setpoint& q) {
+        return p.xM == q.xM && p.yM == q.yM;
+    };
+    auto sameSpec = [](const control::TrajectorySpec& p, const control::TrajectorySpec& q) {
+        return p.kind == q.kind && p.centreXM == q.centreXM && p.centreYM == q.centreYM &&
+               p.radiusM == q.radiusM && p.periodS == q.periodS;
+    };
+    if (!samePoint(a.point, b.point) || a.trajectory.has_value() != b.trajectory.has_value() ||
+        (a.trajectory && !sameSpec(*a.trajectory, *b.trajectory)) ||
+        a.drawnPath.size() != b.drawnPath.size() || a.drawnPathSpeedMps != b.drawnPathSpeedMps)
+        return false;
+    for (std::size_t i = 0; i < a.drawnPath.size(); ++i) {
+        if (a.drawnPath[i].xM != b.drawnPath[i].xM || a.drawnPath[i].yM != b.drawnPath[i].yM)
+            return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard& board,
+                         const vision::CameraCalibration& camera, std::unique_ptr<FrameFeed> feed)
+    : rig_(rig),
+      board_(board),
+      camera_(camera),
+      reach_(rig.reachableTilt()),
+      plates_(board, camera),
+      balls_(std::make_unique<vision::BallDetector>(board, camera, ballSettings_)),
+      controller_(reach_, control::defaultControllerGains()),
+      planner_(rig) {
+    ballSettings_.ballRadiusM = rig.ballRadiusM;
+    balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+    setFeed(std::move(feed));
+}
+
+ControlLoop::~ControlLoop() = default;
+
+void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
+    feed_ = std::move(feed);
+    twin_ = dynamic_cast<TwinFeed*>(feed_.get());
+    lastPlate_ = {};
+    tracker_ = vision::PlateTracker();
+    lastBallPx_.reset();
+    lastTickS_ = -1.0;
+    lastGoodNowS_ = 0.0;
+    target_.reset();  // a new clock: paths start again
+    controller_.disable();
+}
+
+void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
+    detachRig();
+    attached_ = std::move(rig);
+    planner_.reset();  // the real servos are wherever the firmware put them
+}
+
+void ControlLoop::detachRig() {
+    if (attached_)
+        attached_->deactivate();
+    attached_.reset();
+    planner_.reset();
+}
+
+void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
+    camera_ = camera;
+    plates_ = vision::PlateDetector(board_, camera_);
+    balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+    lastPlate_ = {};
+    tracker_ = vision::PlateTracker();
+}
+
+std::vector<rig::Rig*> ControlLoop::rigs() {
+    std::vector<rig::Rig*> out;
+    if (attached_)
+        out.push_back(attached_.get());
+    if (twin_)
+        out.push_back(&twin_->rig());
+    return out;
+}
+
+void ControlLoop::levelAndStop() {
+    controller_.disable();
+    LoopSnapshot ignored;
+    send({}, LoopSettings{}, lastGoodNowS_, &ignored);
+    if (twin_) {  // let the twin's servos get there, so "closed" means "level"
+        Frame frame;
+        for (int i = 0; i < 10; ++i)
+            twin_->next(&frame);
+    }
+    detachRig();
+}
+
+void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snapshot) {
+    if (const std::string problem = settings.validate(); !problem.empty()) {
+        snapshot->settingsProblem = problem;
+        return;
+    }
+    vision::BallDetectorSettings ball = settings.ball;
+    ball.ballRadiusM = rig_.ballRadiusM;  // the rig's ball, not the operator's to change
+    if (!sameBallSettings(ball, ballSettings_)) {
+        ballSettings_ = ball;
+        balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+    }
+    if (!sameGains(settings.gains, controller_.gains()))
+        controller_.setGains(settings.gains);
+}
+
+control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double nowS) {
+    if (!target_ || !sameTarget(*target_, target)) {
+        target_ = target;
+        targetStartS_ = nowS;
+    }
+    const double t = nowS - targetStartS_;
+    control::Setpoint sp = target.point;
+    sp.vxMps = sp.vyMps = sp.axMps2 = sp.ayMps2 = 0.0;
+    if (target.trajectory)
+        sp = control::trajectorySetpoint(*target.trajectory, t);
+    else if (!target.drawnPath.empty())
+        sp = control::drawnPathSetpoint(target.drawnPath, target.drawnPathSpeedMps, t);
+    // Never ask for the ball where it would fall off.
+    const double limit = rig_.geometry.plateRadiusM - 2.0 * rig_.ballRadiusM;
+    const double r = std::hypot(sp.xM, sp.yM);
+    if (r > limit) {
+        sp.xM *= limit / r;
+        sp.yM *= limit / r;
+    }
+    return sp;
+}
+
+ControlLoop::Command ControlLoop::decide(const LoopSettings& settings,
+                                         const control::BallMeasurement& ball,
+                                         const control::Setpoint& setpoint, double nowS) {
+    Command command;
+    switch (settings.mode) {
+        case LoopMode::Balance: {
+            if (!controller_.enabled())
+                controller_.enable(lastSentTilt_, ball, setpoint);
+            const control::ControlOutput out = controller_.update(ball, setpoint, nowS);
+            command.tilt = out.tilt;
+            command.saturated = out.saturated;
+            break;
+        }
+        case LoopMode::Manual: {
+            controller_.disable();
+            command.tilt = reach_.clamp(settings.manualTilt);
+            command.saturated = command.tilt.alphaRad != settings.manualTilt.alphaRad ||
+                                command.tilt.betaRad != settings.manualTilt.betaRad;
+            break;
+        }
+        case LoopMode::Level:
+            controller_.disable();
+            break;
+    }
+    return command;
+}
+
+void ControlLoop::send(const Command& command, const LoopSettings& settings, double nowS,
+                       LoopSnapshot* snapshot) {
+    snapshot->commandTilt = command.tilt;
+    snapshot->commandSaturated = command.saturated;
+    const auto ik = reach_.solve(command.tilt);
+    if (!ik) {
+        snapshot->commandProblem = ik.error();
+        return;  // the previous command stays; nothing unchecked is sent
+    }
+    const auto plan = planner_.plan(ik.value());
+    if (!plan) {
+        snapshot->commandProblem = plan.error();
+        return;
+    }
+    std::array<double, 3> pulses = plan.value().pulsesUs;
+    const auto servos = rig_.servoMap();
+    for (int leg = 0; leg < 3; ++leg) {
+        const auto& servo = servos.calibration(leg);
+        pulses[leg] =
+            std::clamp(pulses[leg] + settings.trimUs[leg], servo.pulseMinUs, servo.pulseMaxUs);
+        if (!std::isfinite(pulses[leg])) {
+            snapshot->commandProblem = "servo " + std::to_string(leg + 1) + " pulse not finite";
+            return;
+        }
+        snapshot->servoDeg[leg] = radToDeg(ik.value().servoRad[leg]);
+    }
+    if (controller_.enabled())
+        controller_.reportSentTilt(plan.value().expectedTilt);
+    lastSentTilt_ = plan.value().expectedTilt;
+    const auto writeStart = Clock::now();
+    for (rig::Rig* rig : rigs())
+        rig->write(pulses, nowS);
+    snapshot->timings.sendS = secondsSince(writeStart);
+    snapshot->pulsesUs = pulses;
+}
+
+void ControlLoop::drawOverlay(const vision::PlateObservation& plate, const LoopSettings& settings,
+                              LoopSnapshot* snapshot) const {
+    ImageOverlay& o = snapshot->overlay;
+    o.markerCorners = plate.markerPixels;
+    if (!plate.found)
+        return;
+    const cv::Point2d c = board_.plateCentreInBoardM;
+    auto board = [&](double xM, double yM, double upM) {
+        // Plate (+y up, +z out of the print) → board (+y down the print, +z into it).
+        return cv::Point3f(static_cast<float>(c.x + xM), static_cast<float>(c.y - yM),
+                           static_cast<float>(-upM));
+    };
+    std::vector<cv::Point3f> points = {board(0, 0, 0), board(0.05, 0, 0), board(0, 0.05, 0),
+                                       board(0, 0, 0.05)};
+    const int outlineSteps = 72;
+    for (int i = 0; i < outlineSteps; ++i) {
+        const double a = 2.0 * kPi * i / outlineSteps;
+        points.push_back(
+            board(board_.plateRadiusM * std::cos(a), board_.plateRadiusM * std::sin(a), 0));
+    }
+    points.push_back(board(snapshot->setpoint.xM, snapshot->setpoint.yM, 0));
+    std::vector<control::PathPoint> path = settings.target.drawnPath;
+    if (settings.target.trajectory) {
+        const auto& spec = *settings.target.trajectory;
+        for (int i = 0; i < 96; ++i) {
+            const auto sp = control::trajectorySetpoint(spec, spec.periodS * i / 96.0);
+            path.push_back({sp.xM, sp.yM});
+        }
+    }
+    for (const auto& p : path)
+        points.push_back(board(p.xM, p.yM, 0));
+    std::vector<cv::Point2f> pixels;
+    cv::projectPoints(points, plate.rvec, plate.tvec, cv::Mat(camera_.cameraMatrix),
+                      cv::Mat(camera_.distortion), pixels);
+    std::copy(pixels.begin(), pixels.begin() + 4, o.axes.begin());
+    o.axesValid = true;
+    o.plateOutline.assign(pixels.begin() + 4, pixels.begin() + 4 + outlineSteps);
+    o.setpoint = pixels[4 + outlineSteps];
+    o.setpointValid = true;
+    o.path.assign(pixels.begin() + 5 + outlineSteps, pixels.end());
+}
+
+std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
+    LoopSnapshot s;
+    applySettings(settings, &s);
+    const auto start = Clock::now();
+    Frame frame;
+    if (!feed_ || !feed_->next(&frame))
+        return std::nullopt;
+    const auto work = Clock::now();
+    s.timings.captureS = std::chrono::duration<double>(work - start).count();
+    const double nowS = frame.availableS;
+    lastGoodNowS_ = nowS;
+
+    vision::PlateObservation seen =
+        lastPlate_.found ? plates_.detect(frame.image, lastPlate_) : plates_.detect(frame.image);
+    const vision::TrackedPlate plate = tracker_.update(seen, frame.exposureS);
+    lastPlate_ =
+        plate.state == vision::TrackedPlate::State::Fresh ? seen : vision::PlateObservation{};
+    vision::PlateObservation usable = plate.pose;
+    usable.found = plate.usable();
+    usable.markerPixels = seen.markerPixels;
+    s.plateFound = usable.found;
+    s.plateProblem = plate.usable() ? plate.rejected : (seen.found ? plate.rejected : seen.reason);
+    s.plateRvec = usable.rvec;
+    s.plateTvec = usable.tvec;
+    s.timings.plateS = secondsSince(work);
+
+    const auto ballStart = Clock::now();
+    const vision::BallObservation ball = balls_->detect(frame.image, usable, lastBallPx_);
+    if (ball.found)
+        lastBallPx_ = ball.imageCentre;
+    else
+        lastBallPx_.reset();
+    if (settings.wantMask)
+        s.mask = balls_->mask(frame.image);
+    s.ballFound = ball.found;
+    s.ballProblem = ball.reason;
+    s.ballXM = ball.plateM.x;
+    s.ballYM = ball.plateM.y;
+    s.overlay.ballFound = ball.found;
+    s.overlay.ballCentre = cv::Point2f(ball.imageCentre);
+    s.overlay.ballRadiusPx = static_cast<float>(ball.radiusPx);
+    s.timings.ballS = secondsSince(ballStart);
+
+    const auto controlStart = Clock::now();
+    control::BallMeasurement measurement;
+    measurement.seen = ball.found;
+    measurement.xM = ball.plateM.x;
+    measurement.yM = ball.plateM.y;
+    measurement.timeS = frame.exposureS;
+    s.setpoint = targetAt(settings.target, nowS);
+    s.mode = settings.mode;
+    const Command command = decide(settings, measurement, s.setpoint, nowS);
+    send(command, settings, nowS, &s);
+    s.timings.controlS = secondsSince(controlStart) - s.timings.sendS;
+    s.timings.totalS = secondsSince(work);
+    s.timings.endToEndS = nowS - frame.exposureS + s.timings.totalS;
+
+    drawOverlay(usable, settings, &s);
+    s.tick = ++ticks_;
+    s.timeS = nowS;
+    // The rate on the wall clock: what the operator sees, and what a busy GUI would slow.
+    const double wallS = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+    if (lastTickS_ >= 0.0 && wallS > lastTickS_) {
+        const double rate = 1.0 / (wallS - lastTickS_);
+        fps_ = fps_ > 0.0 ? 0.9 * fps_ + 0.1 * rate : rate;
+    }
+    lastTickS_ = wallS;
+    s.fps = fps_;
+    s.frame = frame.image;
+    s.source = feed_->name();
+    rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
+    if (active) {
+        s.link = active->health();
+        s.rigName = active->name();
+    }
+    if (twin_) {
+        const auto& t = twin_->twin();
+        s.twinBallOnPlate = t.ballOnPlate();
+        s.twinBallXM = t.ball().xM;
+        s.twinBallYM = t.ball().yM;
+        s.twinPlateTilt = {t.platePose().alphaRad, t.platePose().betaRad};
+    }
+    return s;
+}
+
+}  // namespace ballplate::pipeline

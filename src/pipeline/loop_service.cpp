@@ -1,0 +1,79 @@
+#include "ballplate/pipeline/loop_service.hpp"
+
+#include <chrono>
+#include <thread>
+
+namespace ballplate::pipeline {
+
+LoopService::LoopService(std::unique_ptr<ControlLoop> loop, const LoopSettings& initial,
+                         FeedFactory fallback)
+    : loop_(std::move(loop)), fallback_(std::move(fallback)), settings_(initial) {}
+
+void LoopService::post(Request request) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    requests_.push_back(std::move(request));
+}
+
+std::string LoopService::takeError() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::exchange(error_, {});
+}
+
+void LoopService::reportError(const std::string& error) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = error;
+}
+
+void LoopService::runRequests() {
+    std::vector<Request> pending;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        pending.swap(requests_);
+    }
+    for (auto& request : pending) {
+        try {
+            request(*loop_);
+        } catch (const std::exception& e) {
+            reportError(e.what());
+        }
+    }
+}
+
+void LoopService::replaceFailedFeed(const std::string& why) {
+    reportError(why);
+    try {
+        loop_->setFeed(fallback_ ? fallback_() : nullptr);
+    } catch (const std::exception& e) {
+        reportError(why + "; the fallback failed too: " + e.what());
+        loop_->setFeed(nullptr);
+    }
+}
+
+void LoopService::run() {
+    running_ = true;
+    while (!stop_) {
+        runRequests();
+        try {
+            std::optional<LoopSnapshot> snapshot = loop_->tick(settings_.get());
+            if (snapshot) {
+                ++ticks_;
+                snapshots_.post(std::move(*snapshot));
+            } else if (loop_->hasFeed()) {
+                replaceFailedFeed(loop_->feedName() + " ended");
+            } else {
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));  // nothing to watch
+            }
+        } catch (const std::exception& e) {
+            replaceFailedFeed(e.what());
+        }
+    }
+    runRequests();
+    try {
+        loop_->levelAndStop();
+    } catch (const std::exception& e) {
+        reportError(e.what());
+    }
+    running_ = false;
+}
+
+}  // namespace ballplate::pipeline

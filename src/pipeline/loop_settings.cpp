@@ -1,0 +1,39 @@
+#include "ballplate/pipeline/loop_settings.hpp"
+
+#include <cmath>
+
+namespace ballplate::pipeline {
+namespace {
+
+constexpr double kMaxTrimUs = 200.0;  // beyond this the horn is on the wrong spline tooth
+
+}  // namespace
+
+std::string LoopSettings::validate() const {
+    if (auto problem = ball.validate(); !problem.empty())
+        return "ball detection: " + problem;
+    if (auto problem = gains.validate(); !problem.empty())
+        return "gains: " + problem;
+    if (!std::isfinite(manualTilt.alphaRad) || !std::isfinite(manualTilt.betaRad))
+        return "manual tilt is not a number";
+    for (int leg = 0; leg < 3; ++leg) {
+        if (!std::isfinite(trimUs[leg]) || std::abs(trimUs[leg]) > kMaxTrimUs)
+            return "servo " + std::to_string(leg + 1) + " trim must be within ±200 µs";
+    }
+    if (!std::isfinite(target.point.xM) || !std::isfinite(target.point.yM))
+        return "setpoint is not a number";
+    if (target.trajectory) {
+        if (auto problem = target.trajectory->validate(); !problem.empty())
+            return "path: " + problem;
+    }
+    for (const auto& p : target.drawnPath) {
+        if (!std::isfinite(p.xM) || !std::isfinite(p.yM))
+            return "drawn path has a point that is not a number";
+    }
+    if (!target.drawnPath.empty() &&
+        !(target.drawnPathSpeedMps > 0.0 && target.drawnPathSpeedMps <= 1.0))
+        return "drawn path speed must be in (0, 1] m/s";
+    return {};
+}
+
+}  // namespace ballplate::pipeline
