@@ -51,6 +51,8 @@ add_library(ballplate_core STATIC
   pipeline/control_loop.cpp
   pipeline/loop_service.cpp
   pipeline/twin_setup.cpp
+  pipeline/profile.cpp
+  pipeline/telemetry_recorder.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)

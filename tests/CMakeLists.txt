@@ -51,6 +51,11 @@ ballplate_test(twin_tests
   twin/scenario_test.cpp
   twin/closed_loop_test.cpp
 )
+ballplate_test(pipeline_tests
+  pipeline/control_loop_test.cpp
+  pipeline/loop_service_test.cpp
+  pipeline/profile_and_recorder_test.cpp
+)
 
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)

@@ -69,6 +69,7 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       balls_(std::make_unique<vision::BallDetector>(board, camera, ballSettings_)),
       controller_(reach_, control::defaultControllerGains()),
       planner_(rig) {
+    primePlanner();
     ballSettings_.ballRadiusM = rig.ballRadiusM;
     balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
     setFeed(std::move(feed));
@@ -91,14 +92,24 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
 void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
     detachRig();
     attached_ = std::move(rig);
-    planner_.reset();  // the real servos are wherever the firmware put them
+    primePlanner();
+}
+
+void ControlLoop::primePlanner() {
+    // The planner takes its first plan as where the servos rest; the twin starts level and the
+    // firmware boots to level, so that is the first plan. (Without it, a first command of 7°
+    // was taken as already reached and the play was never led: the plate stopped 0.5° short.)
+    planner_.reset();
+    if (const auto level = reach_.solve({}))
+        (void)planner_.plan(level.value());
+    lastSentTilt_ = {};
 }
 
 void ControlLoop::detachRig() {
     if (attached_)
         attached_->deactivate();
     attached_.reset();
-    planner_.reset();
+    primePlanner();
 }
 
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
@@ -190,6 +201,12 @@ ControlLoop::Command ControlLoop::decide(const LoopSettings& settings,
         case LoopMode::Level:
             controller_.disable();
             break;
+    }
+    const double magnitude = std::hypot(command.tilt.alphaRad, command.tilt.betaRad);
+    if (magnitude > settings.tiltLimitRad) {
+        command.tilt.alphaRad *= settings.tiltLimitRad / magnitude;
+        command.tilt.betaRad *= settings.tiltLimitRad / magnitude;
+        command.saturated = true;
     }
     return command;
 }

@@ -14,6 +14,11 @@ void LoopService::post(Request request) {
     requests_.push_back(std::move(request));
 }
 
+void LoopService::setRecorder(std::shared_ptr<TelemetryRecorder> recorder) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    recorder_ = std::move(recorder);
+}
+
 std::string LoopService::takeError() {
     std::lock_guard<std::mutex> lock(mutex_);
     return std::exchange(error_, {});
@@ -57,6 +62,13 @@ void LoopService::run() {
             std::optional<LoopSnapshot> snapshot = loop_->tick(settings_.get());
             if (snapshot) {
                 ++ticks_;
+                std::shared_ptr<TelemetryRecorder> recorder;
+                {
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    recorder = recorder_;
+                }
+                if (recorder)
+                    recorder->record(*snapshot);
                 snapshots_.post(std::move(*snapshot));
             } else if (loop_->hasFeed()) {
                 replaceFailedFeed(loop_->feedName() + " ended");

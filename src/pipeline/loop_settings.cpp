@@ -16,6 +16,8 @@ std::string LoopSettings::validate() const {
         return "gains: " + problem;
     if (!std::isfinite(manualTilt.alphaRad) || !std::isfinite(manualTilt.betaRad))
         return "manual tilt is not a number";
+    if (!(tiltLimitRad > 0.0) || tiltLimitRad > 0.35)
+        return "tilt limit must be in (0, 20] degrees";
     for (int leg = 0; leg < 3; ++leg) {
         if (!std::isfinite(trimUs[leg]) || std::abs(trimUs[leg]) > kMaxTrimUs)
             return "servo " + std::to_string(leg + 1) + " trim must be within ±200 µs";

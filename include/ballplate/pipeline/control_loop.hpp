@@ -49,6 +49,8 @@ class ControlLoop {
     TwinFeed* twinFeed() { return twin_; }
     rig::Rig* attachedRig() { return attached_.get(); }
     const vision::CameraCalibration& calibration() const { return camera_; }
+    /// The gains the controller runs with now.
+    const control::ControllerGains& gains() const { return controller_.gains(); }
 
   private:
     struct Command {
@@ -65,6 +67,7 @@ class ControlLoop {
     void drawOverlay(const vision::PlateObservation& plate, const LoopSettings& settings,
                      LoopSnapshot* snapshot) const;
     std::vector<rig::Rig*> rigs();
+    void primePlanner();
 
     config::RigConfig rig_;
     vision::PlateBoard board_;

@@ -9,6 +9,7 @@
 
 #include "ballplate/common/latest_mailbox.hpp"
 #include "ballplate/pipeline/control_loop.hpp"
+#include "ballplate/pipeline/telemetry_recorder.hpp"
 
 namespace ballplate::pipeline {
 
@@ -37,6 +38,8 @@ class LoopService {
     LatestMailbox<LoopSnapshot>& snapshots() { return snapshots_; }
     /// Runs `request` on the loop's thread before the next tick.
     void post(Request request);
+    /// Records every tick from now on (null: stop recording).
+    void setRecorder(std::shared_ptr<TelemetryRecorder> recorder);
     /// The most recent feed or request failure, and clears it.
     std::string takeError();
     unsigned long long ticks() const { return ticks_; }
@@ -53,6 +56,7 @@ class LoopService {
     std::mutex mutex_;
     std::vector<Request> requests_;
     std::string error_;
+    std::shared_ptr<TelemetryRecorder> recorder_;
     std::atomic<bool> stop_{false};
     std::atomic<bool> running_{false};
     std::atomic<unsigned long long> ticks_{0};

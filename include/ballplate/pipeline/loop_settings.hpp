@@ -30,6 +30,8 @@ struct LoopSettings {
     control::ControllerGains gains = control::defaultControllerGains();
     LoopMode mode = LoopMode::Balance;
     kinematics::Tilt manualTilt;  ///< used in Manual mode
+    /// The operator's tilt limit (magnitude), inside the rig's reachable set.
+    double tiltLimitRad = 0.3490658503988659;  // 20°
     TargetSettings target;
     std::array<double, 3> trimUs{0.0, 0.0, 0.0};  ///< added to each servo's pulse
     bool wantMask = false;                        ///< the ball mask costs time; only on request

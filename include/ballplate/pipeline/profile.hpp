@@ -1,0 +1,37 @@
+#pragma once
+
+#include <string>
+
+#include "ballplate/pipeline/loop_settings.hpp"
+
+namespace ballplate::pipeline {
+
+/// Which camera the operator chose.
+struct CameraChoice {
+    std::string source = "twin";  ///< "twin", "camera" or "video"
+    int index = 0;                ///< camera index
+    int width = 640, height = 480;
+    double fps = 30.0;
+    std::string videoPath;
+};
+
+/// An operator's saved setup: ball detection, gains, limits, trims, camera and calibration.
+struct Profile {
+    static constexpr int kSchemaVersion = 1;
+    LoopSettings settings;
+    CameraChoice camera;
+    std::string calibrationFile;  ///< empty: the shipped one for the chosen camera
+
+    /// Empty when usable, otherwise the first problem.
+    std::string validate() const;
+};
+
+/// The profile as JSON text (operator units: degrees, cm).
+std::string profileToJson(const Profile& profile);
+/// Reads a profile; throws config::ConfigError naming the file and the field when it is
+/// malformed, of another schema version, or out of range.
+Profile loadProfile(const std::string& path);
+/// Writes a profile atomically (a crash leaves the old file or the new one, never half).
+void saveProfile(const std::string& path, const Profile& profile);
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <thread>
+
+#include "ballplate/pipeline/loop_snapshot.hpp"
+
+namespace ballplate::pipeline {
+
+/// Records every tick of the loop to CSV (time, ball, setpoint, tilt, servo pulses, stage
+/// timings) and optionally the raw camera frames to a video. record() only queues; a thread of
+/// its own writes, so a slow disk never stalls the loop (a full queue drops and counts).
+class TelemetryRecorder {
+  public:
+    /// Opens `csvPath` (and `videoPath` unless empty: MJPG frames of `frameSize` at `fps`);
+    /// throws config::ConfigError if either cannot be created.
+    TelemetryRecorder(const std::string& csvPath, const std::string& videoPath, double fps,
+                      const cv::Size& frameSize);
+    /// Writes what is queued and closes the files.
+    ~TelemetryRecorder();
+
+    /// Queues one tick (called on the loop's thread).
+    void record(const LoopSnapshot& snapshot);
+    /// Rows and frames dropped because the writer fell behind.
+    unsigned long long dropped() const;
+    unsigned long long written() const;
+
+    /// The CSV header line (without newline).
+    static std::string header();
+
+  private:
+    struct Entry {
+        std::string row;
+        cv::Mat frame;
+    };
+    void writeLoop();
+
+    std::ofstream csv_;
+    cv::VideoWriter video_;
+    cv::Size frameSize_;
+    mutable std::mutex mutex_;
+    std::condition_variable wake_;
+    std::deque<Entry> queue_;
+    bool stop_ = false;
+    unsigned long long dropped_ = 0;
+    unsigned long long written_ = 0;
+    std::thread writer_;
+};
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,132 @@
+#include "ballplate/pipeline/profile.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::pipeline {
+namespace {
+
+nlohmann::json axisJson(const control::PidGains& g) {
+    return {{"kp_deg_per_cm", g.kpDegPerCm()},
+            {"ki_deg_per_cm_s", g.kiDegPerCmS()},
+            {"kd_deg_s_per_cm", g.kdDegSPerCm()}};
+}
+
+control::PidGains axisFrom(const config::JsonFields& f, double filterS) {
+    const auto g =
+        control::PidGains::fromOperatorUnits(f.number("kp_deg_per_cm"), f.number("ki_deg_per_cm_s"),
+                                             f.number("kd_deg_s_per_cm"), filterS);
+    f.rejectUnknownKeys();
+    return g;
+}
+
+}  // namespace
+
+std::string Profile::validate() const {
+    if (auto problem = settings.validate(); !problem.empty())
+        return problem;
+    if (camera.source != "twin" && camera.source != "camera" && camera.source != "video")
+        return "camera source must be twin, camera or video";
+    if (camera.index < 0 || camera.width < 0 || camera.height < 0 || !(camera.fps >= 0.0))
+        return "camera index, size and fps must not be negative";
+    if (camera.source == "video" && camera.videoPath.empty())
+        return "a video source needs a file";
+    return {};
+}
+
+std::string profileToJson(const Profile& p) {
+    const auto& s = p.settings;
+    const auto& h = s.ball.hsv;
+    nlohmann::json j = {{"schema_version", Profile::kSchemaVersion},
+                        {"ball",
+                         {{"hue_min", h.hueMin},
+                          {"hue_max", h.hueMax},
+                          {"sat_min", h.satMin},
+                          {"sat_max", h.satMax},
+                          {"val_min", h.valMin},
+                          {"val_max", h.valMax},
+                          {"erode", s.ball.erodeIterations},
+                          {"dilate", s.ball.dilateIterations},
+                          {"min_radius_px", s.ball.minRadiusPx},
+                          {"max_radius_px", s.ball.maxRadiusPx}}},
+                        {"gains",
+                         {{"x", axisJson(s.gains.x)},
+                          {"y", axisJson(s.gains.y)},
+                          {"derivative_filter_s", s.gains.x.derivativeFilterS}}},
+                        {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
+                        {"trims_us", s.trimUs},
+                        {"camera",
+                         {{"source", p.camera.source},
+                          {"index", p.camera.index},
+                          {"width", p.camera.width},
+                          {"height", p.camera.height},
+                          {"fps", p.camera.fps},
+                          {"video", p.camera.videoPath}}},
+                        {"calibration_file", p.calibrationFile}};
+    return j.dump(2) + "\n";
+}
+
+Profile loadProfile(const std::string& path) {
+    const nlohmann::json json = config::readJsonFile(path);
+    if (!json.is_object())
+        throw config::ConfigError(path + ": a profile must be a JSON object");
+    const config::JsonFields root(json, path);
+    root.requireSchemaVersion(Profile::kSchemaVersion);
+    Profile p;
+    auto& s = p.settings;
+    {
+        const auto b = root.object("ball");
+        s.ball.hsv = {b.integer("hue_min"), b.integer("hue_max"), b.integer("sat_min"),
+                      b.integer("sat_max"), b.integer("val_min"), b.integer("val_max")};
+        s.ball.erodeIterations = b.integer("erode");
+        s.ball.dilateIterations = b.integer("dilate");
+        s.ball.minRadiusPx = b.number("min_radius_px");
+        s.ball.maxRadiusPx = b.number("max_radius_px");
+        b.rejectUnknownKeys();
+    }
+    {
+        const auto g = root.object("gains");
+        const double filterS = g.number("derivative_filter_s");
+        s.gains.x = axisFrom(g.object("x"), filterS);
+        s.gains.y = axisFrom(g.object("y"), filterS);
+        g.rejectUnknownKeys();
+    }
+    {
+        const auto l = root.object("limits");
+        const double limitDeg = l.positive("tilt_limit_deg");
+        if (limitDeg > 20.0)
+            l.fail("tilt_limit_deg", "must be at most 20 (the rig's mechanical limit)");
+        s.tiltLimitRad = degToRad(limitDeg);
+        l.rejectUnknownKeys();
+    }
+    const auto trims = root.numbers("trims_us");
+    if (trims.size() != 3)
+        root.fail("trims_us", "needs three values, one per servo");
+    for (int i = 0; i < 3; ++i)
+        s.trimUs[i] = trims[i];
+    {
+        const auto c = root.object("camera");
+        p.camera.source = c.text("source");
+        p.camera.index = c.integer("index");
+        p.camera.width = c.integer("width");
+        p.camera.height = c.integer("height");
+        p.camera.fps = c.number("fps");
+        p.camera.videoPath = c.textOr("video", "");
+        c.rejectUnknownKeys();
+    }
+    p.calibrationFile = root.textOr("calibration_file", "");
+    root.rejectUnknownKeys();
+    if (const std::string problem = p.validate(); !problem.empty())
+        throw config::ConfigError(path + ": " + problem);
+    return p;
+}
+
+void saveProfile(const std::string& path, const Profile& profile) {
+    if (const std::string problem = profile.validate(); !problem.empty())
+        throw config::ConfigError("profile not saved: " + problem);
+    config::writeFileAtomically(path, profileToJson(profile));
+}
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,116 @@
+#include "ballplate/pipeline/telemetry_recorder.hpp"
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "ballplate/config/json_fields.hpp"
+
+namespace ballplate::pipeline {
+namespace {
+
+constexpr std::size_t kMaxQueued = 512;  // about 17 s of frames at 30 fps
+
+const char* modeName(LoopMode mode) {
+    switch (mode) {
+        case LoopMode::Balance:
+            return "balance";
+        case LoopMode::Manual:
+            return "manual";
+        case LoopMode::Level:
+            break;
+    }
+    return "level";
+}
+
+std::string rowOf(const LoopSnapshot& s) {
+    char row[512];
+    const auto& t = s.timings;
+    std::snprintf(
+        row, sizeof row,
+        "%.6f,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.2f,%.2f,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+        "%.6f,%.6f\n",
+        s.timeS, modeName(s.mode), s.ballFound ? 1 : 0, s.ballXM, s.ballYM, s.setpoint.xM,
+        s.setpoint.yM, s.commandTilt.alphaRad, s.commandTilt.betaRad, s.pulsesUs[0], s.pulsesUs[1],
+        s.pulsesUs[2], t.captureS, t.plateS, t.ballS, t.controlS, t.sendS, t.totalS, t.endToEndS);
+    return row;
+}
+
+}  // namespace
+
+std::string TelemetryRecorder::header() {
+    return "time_s,mode,ball_found,ball_x_m,ball_y_m,setpoint_x_m,setpoint_y_m,tilt_alpha_rad,"
+           "tilt_beta_rad,pulse1_us,pulse2_us,pulse3_us,capture_s,plate_s,ball_s,control_s,send_s,"
+           "total_s,end_to_end_s";
+}
+
+TelemetryRecorder::TelemetryRecorder(const std::string& csvPath, const std::string& videoPath,
+                                     double fps, const cv::Size& frameSize)
+    : csv_(csvPath), frameSize_(frameSize) {
+    if (!csv_)
+        throw config::ConfigError(csvPath + ": cannot create the telemetry file");
+    if (!videoPath.empty()) {
+        if (frameSize.area() <= 0 ||
+            !video_.open(videoPath, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                         fps > 0 ? fps : 30.0, frameSize))
+            throw config::ConfigError(videoPath + ": cannot create the video file");
+    }
+    csv_ << header() << "\n";
+    writer_ = std::thread([this] { writeLoop(); });
+}
+
+TelemetryRecorder::~TelemetryRecorder() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stop_ = true;
+    }
+    wake_.notify_one();
+    writer_.join();
+}
+
+void TelemetryRecorder::record(const LoopSnapshot& snapshot) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (queue_.size() >= kMaxQueued) {
+            ++dropped_;
+            return;
+        }
+        queue_.push_back({rowOf(snapshot), video_.isOpened() ? snapshot.frame : cv::Mat()});
+    }
+    wake_.notify_one();
+}
+
+unsigned long long TelemetryRecorder::dropped() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return dropped_;
+}
+
+unsigned long long TelemetryRecorder::written() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return written_;
+}
+
+void TelemetryRecorder::writeLoop() {
+    while (true) {
+        Entry entry;
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+            if (queue_.empty())
+                break;  // stopping, and everything is written
+            entry = std::move(queue_.front());
+            queue_.pop_front();
+        }
+        csv_ << entry.row;
+        if (!entry.frame.empty()) {
+            if (entry.frame.size() != frameSize_)  // the source changed while recording
+                cv::resize(entry.frame, entry.frame, frameSize_);
+            video_.write(entry.frame);
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++written_;
+    }
+    csv_.flush();
+    video_.release();
+}
+
+}  // namespace ballplate::pipeline

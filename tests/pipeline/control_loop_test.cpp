@@ -1,0 +1,145 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ballplate/control/trajectory.hpp"
+#include "loop_fixture.hpp"
+
+namespace ballplate::pipeline {
+namespace {
+
+using namespace testing_support;
+
+// The whole live pipeline on rendered frames: the ball dropped 7 cm off-centre comes to the
+// centre and stays within a millimetre and a half (the vision issue measured 0.4 mm holds).
+TEST(ControlLoop, BalancesTheTwinsBallThroughRenderedFrames) {
+    auto loop = twinLoop();
+    LoopSettings settings;  // balance, setpoint at the centre
+    double sumSquares = 0.0;
+    int n = 0;
+    for (int i = 0; i < 300; ++i) {  // 10 s at 30 fps
+        const LoopSnapshot s = loop->tick(settings).value();
+        ASSERT_TRUE(s.twinBallOnPlate) << "fell at tick " << i;
+        EXPECT_TRUE(s.plateFound) << s.plateProblem;
+        for (double p : s.pulsesUs)
+            ASSERT_TRUE(std::isfinite(p));
+        if (s.timeS > 6.0) {
+            sumSquares += s.twinBallXM * s.twinBallXM + s.twinBallYM * s.twinBallYM;
+            ++n;
+        }
+    }
+    const double rmsMm = 1000.0 * std::sqrt(sumSquares / n);
+    std::printf("hold after 6 s: %.2f mm RMS\n", rmsMm);
+    EXPECT_LT(rmsMm, 1.5);
+}
+
+// Within half a degree: one PCA9685 tick turns a horn 0.44°, and a servo stops up to half its
+// 5 µs dead band short of a new pulse.
+TEST(ControlLoop, ManualTiltMovesTheTwinsPlateAndIsClampedToTheLimit) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    settings.mode = LoopMode::Manual;
+    settings.manualTilt = {degToRad(6.0), degToRad(-3.0)};
+    LoopSnapshot s = runTicks(*loop, settings, 30);
+    EXPECT_NEAR(radToDeg(s.twinPlateTilt.alphaRad), 6.0, 0.5);
+    EXPECT_NEAR(radToDeg(s.twinPlateTilt.betaRad), -3.0, 0.5);
+    EXPECT_FALSE(s.commandSaturated);
+
+    settings.manualTilt = {degToRad(15.0), 0.0};
+    settings.tiltLimitRad = degToRad(8.0);
+    s = runTicks(*loop, settings, 30);
+    EXPECT_TRUE(s.commandSaturated);
+    EXPECT_NEAR(tiltDeg(s.commandTilt), 8.0, 1e-9);
+    EXPECT_NEAR(radToDeg(s.twinPlateTilt.alphaRad), 8.0, 0.5);
+}
+
+TEST(ControlLoop, GainChangesReachTheController) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    settings.gains.x = control::PidGains::fromOperatorUnits(0.9, 0.05, 0.5, 0.01);
+    runTicks(*loop, settings, 2);
+    EXPECT_NEAR(loop->gains().x.kpDegPerCm(), 0.9, 1e-12);
+    EXPECT_NEAR(loop->gains().x.kiDegPerCmS(), 0.05, 1e-12);
+    EXPECT_NEAR(loop->gains().y.kpDegPerCm(), control::defaultControllerGains().y.kpDegPerCm(),
+                1e-12);
+}
+
+TEST(ControlLoop, RefusesBadSettingsAndKeepsTheLastGoodOnes) {
+    auto loop = twinLoop();
+    LoopSettings good;
+    good.gains.x = control::PidGains::fromOperatorUnits(1.1, 0.0, 0.6, 0.01);
+    runTicks(*loop, good, 2);
+    LoopSettings bad = good;
+    bad.ball.hsv.hueMin = 200;
+    bad.gains.x.kpRadPerM = -1.0;
+    const LoopSnapshot s = runTicks(*loop, bad, 3);
+    EXPECT_NE(s.settingsProblem.find("hue"), std::string::npos) << s.settingsProblem;
+    EXPECT_TRUE(s.ballFound) << s.ballProblem;  // the old colour window still finds it
+    EXPECT_NEAR(loop->gains().x.kpDegPerCm(), 1.1, 1e-12);
+}
+
+TEST(ControlLoop, TrimsShiftEachServosPulse) {
+    auto plain = twinLoop();
+    auto trimmed = twinLoop();
+    LoopSettings settings;
+    settings.mode = LoopMode::Level;
+    const LoopSnapshot a = runTicks(*plain, settings, 3);
+    settings.trimUs = {12.0, 0.0, -7.5};
+    const LoopSnapshot b = runTicks(*trimmed, settings, 3);
+    EXPECT_NEAR(b.pulsesUs[0] - a.pulsesUs[0], 12.0, 1e-9);
+    EXPECT_NEAR(b.pulsesUs[1] - a.pulsesUs[1], 0.0, 1e-9);
+    EXPECT_NEAR(b.pulsesUs[2] - a.pulsesUs[2], -7.5, 1e-9);
+}
+
+// The overlay's setpoint is projected through the measured plate pose: with the ball resting
+// at the plate's centre (straight under the camera, so no parallax) both land together.
+TEST(ControlLoop, OverlayPutsTheSetpointWhereTheBallIs) {
+    auto loop = twinLoop();
+    loop->twinFeed()->placeBall(0.0, 0.0);
+    LoopSettings settings;
+    settings.mode = LoopMode::Level;
+    const LoopSnapshot s = runTicks(*loop, settings, 5);
+    ASSERT_TRUE(s.overlay.ballFound && s.overlay.setpointValid);
+    EXPECT_LT(cv::norm(s.overlay.ballCentre - s.overlay.setpoint), 2.0);
+    EXPECT_EQ(s.overlay.plateOutline.size(), 72u);
+    // The outline is a circle of the plate's 15 cm radius: 1100 px × 0.15 m / 0.5 m ≈ 330 px.
+    const double r = cv::norm(s.overlay.plateOutline[0] - s.overlay.axes[0]);
+    EXPECT_NEAR(r, 1100.0 * 0.15 / 0.5, 15.0);
+}
+
+TEST(ControlLoop, FollowsADrawnPath) {
+    auto loop = twinLoop();
+    loop->twinFeed()->placeBall(0.0, 0.0);
+    LoopSettings settings;
+    settings.target.drawnPath = {{-0.04, -0.04}, {0.04, -0.04}, {0.04, 0.04}, {-0.04, 0.04}};
+    settings.target.drawnPathSpeedMps = 0.04;  // one lap in 8 s
+    double worst = 0.0;
+    for (int i = 0; i < 450; ++i) {
+        const LoopSnapshot s = loop->tick(settings).value();
+        ASSERT_TRUE(s.twinBallOnPlate);
+        if (s.timeS > 5.0)
+            worst = std::max(
+                worst, std::hypot(s.twinBallXM - s.setpoint.xM, s.twinBallYM - s.setpoint.yM));
+    }
+    std::printf("drawn square at 4 cm/s: worst error %.1f mm\n", worst * 1000);
+    EXPECT_LT(worst, 0.012);  // corners are sharp turns; the ball cuts them
+}
+
+TEST(DrawnPath, MovesAlongThePolylineAtTheGivenSpeedAndLoops) {
+    const std::vector<control::PathPoint> path = {{0, 0}, {0.1, 0}, {0.1, 0.1}};
+    const auto a = control::drawnPathSetpoint(path, 0.05, 1.0);  // 5 cm along the first leg
+    EXPECT_NEAR(a.xM, 0.05, 1e-12);
+    EXPECT_NEAR(a.yM, 0.0, 1e-12);
+    EXPECT_NEAR(a.vxMps, 0.05, 1e-12);
+    const auto b = control::drawnPathSetpoint(path, 0.05, 3.0);  // 5 cm up the second leg
+    EXPECT_NEAR(b.xM, 0.1, 1e-12);
+    EXPECT_NEAR(b.yM, 0.05, 1e-12);
+    EXPECT_NEAR(b.vyMps, 0.05, 1e-12);
+    const double lap = (0.2 + std::hypot(0.1, 0.1)) / 0.05;
+    const auto c = control::drawnPathSetpoint(path, 0.05, lap + 1.0);
+    EXPECT_NEAR(c.xM, a.xM, 1e-9);
+    EXPECT_EQ(control::drawnPathSetpoint({{0.02, 0.03}}, 0.05, 7.0).xM, 0.02);
+}
+
+}  // namespace
+}  // namespace ballplate::pipeline

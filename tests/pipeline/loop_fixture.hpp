@@ -1,0 +1,43 @@
+#pragma once
+
+#include <cmath>
+#include <memory>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/pipeline/control_loop.hpp"
+#include "ballplate/pipeline/twin_setup.hpp"
+
+namespace ballplate::pipeline::testing_support {
+
+inline config::RigConfig shippedRig() {
+    return config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
+}
+
+inline TwinAssets shippedAssets() {
+    return {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
+            vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml"))};
+}
+
+/// A loop on the twin's rendered camera, free-running (twin time is not tied to the wall).
+inline std::unique_ptr<ControlLoop> twinLoop() {
+    const auto rig = shippedRig();
+    const auto assets = shippedAssets();
+    return std::make_unique<ControlLoop>(rig, assets.board, assets.camera,
+                                         makeTwinFeed(rig, assets, 0.0));
+}
+
+/// Runs `ticks` ticks with `settings`; returns the last snapshot.
+inline LoopSnapshot runTicks(ControlLoop& loop, const LoopSettings& settings, int ticks) {
+    LoopSnapshot last;
+    for (int i = 0; i < ticks; ++i)
+        last = loop.tick(settings).value();
+    return last;
+}
+
+inline double tiltDeg(const kinematics::Tilt& t) {
+    return radToDeg(std::hypot(t.alphaRad, t.betaRad));
+}
+
+}  // namespace ballplate::pipeline::testing_support

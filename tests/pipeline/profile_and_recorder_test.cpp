@@ -1,0 +1,160 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/profile.hpp"
+#include "ballplate/pipeline/telemetry_recorder.hpp"
+#include "loop_fixture.hpp"
+
+namespace ballplate::pipeline {
+namespace {
+
+using namespace testing_support;
+namespace fs = std::filesystem;
+
+fs::path tempFile(const std::string& name) {
+    return fs::temp_directory_path() / ("ballplate_" + name);
+}
+
+Profile sampleProfile() {
+    Profile p;
+    p.settings.ball.hsv = {170, 12, 100, 250, 40, 240};
+    p.settings.ball.erodeIterations = 2;
+    p.settings.ball.minRadiusPx = 9;
+    p.settings.gains.x = control::PidGains::fromOperatorUnits(1.2, 0.1, 0.6, 0.02);
+    p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
+    p.settings.tiltLimitRad = degToRad(12.0);
+    p.settings.trimUs = {5.0, -3.0, 0.0};
+    p.camera = {"camera", 1, 1280, 720, 60.0, ""};
+    p.calibrationFile = "calib/c270.yml";
+    return p;
+}
+
+TEST(Profile, RoundTripsEverySetting) {
+    const fs::path file = tempFile("profile.json");
+    saveProfile(file.string(), sampleProfile());
+    const Profile p = loadProfile(file.string());
+    EXPECT_EQ(p.settings.ball.hsv.hueMin, 170);
+    EXPECT_EQ(p.settings.ball.hsv.hueMax, 12);
+    EXPECT_EQ(p.settings.ball.hsv.valMax, 240);
+    EXPECT_EQ(p.settings.ball.erodeIterations, 2);
+    EXPECT_DOUBLE_EQ(p.settings.ball.minRadiusPx, 9.0);
+    EXPECT_NEAR(p.settings.gains.x.kpDegPerCm(), 1.2, 1e-12);
+    EXPECT_NEAR(p.settings.gains.x.kiDegPerCmS(), 0.1, 1e-12);
+    EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
+    EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
+    EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
+    EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);
+    EXPECT_EQ(p.camera.source, "camera");
+    EXPECT_EQ(p.camera.width, 1280);
+    EXPECT_DOUBLE_EQ(p.camera.fps, 60.0);
+    EXPECT_EQ(p.calibrationFile, "calib/c270.yml");
+    fs::remove(file);
+}
+
+// Each kind of bad file is refused with a message naming the field, never half-applied.
+TEST(Profile, RefusesBadFilesNamingTheProblem) {
+    const std::string good = profileToJson(sampleProfile());
+    auto refused = [&](const std::string& text) {
+        const fs::path file = tempFile("bad_profile.json");
+        std::ofstream(file) << text;
+        try {
+            loadProfile(file.string());
+        } catch (const config::ConfigError& e) {
+            fs::remove(file);
+            return std::string(e.what());
+        }
+        fs::remove(file);
+        return std::string("accepted");
+    };
+    auto replaced = [&](const std::string& from, const std::string& to) {
+        std::string text = good;
+        const auto at = text.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        return text.replace(at, from.size(), to);
+    };
+    EXPECT_NE(refused("{ not json").find("bad_profile.json"), std::string::npos);
+    EXPECT_NE(
+        refused(replaced("\"schema_version\": 1", "\"schema_version\": 2")).find("schema_version"),
+        std::string::npos);
+    EXPECT_NE(refused(replaced("\"hue_min\": 170", "\"hue_min\": 300")).find("hue"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"erode\"", "\"erosion\"")).find("ball.erode"), std::string::npos);
+    EXPECT_NE(refused(replaced("\"tilt_limit_deg\": 12.0", "\"tilt_limit_deg\": 35"))
+                  .find("tilt_limit_deg"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": -1")).find("gains"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"source\": \"camera\"", "\"source\": \"webcam\"")).find("source"),
+              std::string::npos);
+}
+
+TEST(Profile, SaveReplacesTheFileWhole) {
+    const fs::path file = tempFile("atomic_profile.json");
+    std::ofstream(file) << "old";
+    saveProfile(file.string(), sampleProfile());
+    EXPECT_NO_THROW(loadProfile(file.string()));
+    for (const auto& entry : fs::directory_iterator(file.parent_path()))
+        EXPECT_EQ(entry.path().string().find("atomic_profile.json."), std::string::npos)
+            << "temporary left behind: " << entry.path();
+    Profile broken = sampleProfile();
+    broken.settings.ball.hsv.satMin = 999;
+    EXPECT_THROW(saveProfile(file.string(), broken), config::ConfigError);
+    EXPECT_EQ(loadProfile(file.string()).settings.ball.hsv.satMin, 100);  // untouched
+    fs::remove(file);
+}
+
+// Every tick is a row with the snapshot's values; the raw video has every frame.
+TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
+    const fs::path csv = tempFile("telemetry.csv");
+    const fs::path video = tempFile("telemetry.avi");
+    auto loop = twinLoop();
+    std::vector<LoopSnapshot> seen;
+    {
+        TelemetryRecorder recorder(csv.string(), video.string(), 30.0, cv::Size(1280, 720));
+        for (int i = 0; i < 20; ++i) {
+            seen.push_back(loop->tick(LoopSettings{}).value());
+            recorder.record(seen.back());
+        }
+    }
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, TelemetryRecorder::header());
+    int rows = 0;
+    while (std::getline(in, line)) {
+        std::stringstream fields(line);
+        std::string timeS, mode, found, x;
+        std::getline(fields, timeS, ',');
+        std::getline(fields, mode, ',');
+        std::getline(fields, found, ',');
+        std::getline(fields, x, ',');
+        EXPECT_NEAR(std::stod(timeS), seen[rows].timeS, 1e-6);
+        EXPECT_EQ(mode, "balance");
+        EXPECT_NEAR(std::stod(x), seen[rows].ballXM, 1e-6);
+        ++rows;
+    }
+    EXPECT_EQ(rows, 20);
+    cv::VideoCapture capture(video.string());
+    ASSERT_TRUE(capture.isOpened());
+    int frames = 0;
+    cv::Mat frame;
+    while (capture.read(frame)) {
+        EXPECT_EQ(frame.size(), cv::Size(1280, 720));
+        ++frames;
+    }
+    EXPECT_EQ(frames, 20);
+    fs::remove(csv);
+    fs::remove(video);
+}
+
+TEST(TelemetryRecorder, RefusesAPlaceItCannotWrite) {
+    EXPECT_THROW(TelemetryRecorder("/nonexistent/dir/t.csv", "", 30.0, {}), config::ConfigError);
+}
+
+}  // namespace
+}  // namespace ballplate::pipeline
