@@ -19,15 +19,16 @@ cv::Mat renderTopView(const cv::Mat& image, const PlateObservation& plate, const
                       const CameraCalibration& camera) {
     if (!plate.found)
         return cv::Mat(kTopViewSidePx, kTopViewSidePx, image.type(), cv::Scalar::all(0));
-    // For every top-view pixel, the camera pixel that sees that plate point (lens distortion
-    // included), then one remap.
-    cv::Mat mapX(kTopViewSidePx, kTopViewSidePx, CV_32F),
-        mapY(kTopViewSidePx, kTopViewSidePx, CV_32F);
+    // The camera pixel that sees each plate point (lens distortion included), projected on a
+    // grid every kGridPx and interpolated in between: the lens mapping is smooth, and this keeps
+    // a 25 Hz display repaint cheap (projecting all 360,000 pixels took most of a core).
+    constexpr int kGridPx = 10;
+    constexpr int kGrid = kTopViewSidePx / kGridPx + 1;
     std::vector<cv::Point3f> points;
-    points.reserve(kTopViewSidePx * kTopViewSidePx);
-    for (int v = 0; v < kTopViewSidePx; ++v) {
-        for (int u = 0; u < kTopViewSidePx; ++u) {
-            const cv::Point2d p = topViewToPlate({u + 0.5, v + 0.5});
+    points.reserve(kGrid * kGrid);
+    for (int j = 0; j < kGrid; ++j) {
+        for (int i = 0; i < kGrid; ++i) {
+            const cv::Point2d p = topViewToPlate({i * kGridPx + 0.5, j * kGridPx + 0.5});
             // Plate (+y up) → board (+y down on the print).
             points.emplace_back(static_cast<float>(p.x + board.plateCentreInBoardM.x),
                                 static_cast<float>(board.plateCentreInBoardM.y - p.y), 0.0f);
@@ -36,10 +37,30 @@ cv::Mat renderTopView(const cv::Mat& image, const PlateObservation& plate, const
     std::vector<cv::Point2f> pixels;
     cv::projectPoints(points, plate.rvec, plate.tvec, cv::Mat(camera.cameraMatrix),
                       cv::Mat(camera.distortion), pixels);
-    for (int v = 0, i = 0; v < kTopViewSidePx; ++v) {
-        for (int u = 0; u < kTopViewSidePx; ++u, ++i) {
-            mapX.at<float>(v, u) = pixels[static_cast<std::size_t>(i)].x;
-            mapY.at<float>(v, u) = pixels[static_cast<std::size_t>(i)].y;
+    cv::Mat gridX(kGrid, kGrid, CV_32F), gridY(kGrid, kGrid, CV_32F);
+    for (int j = 0, k = 0; j < kGrid; ++j) {
+        for (int i = 0; i < kGrid; ++i, ++k) {
+            gridX.at<float>(j, i) = pixels[static_cast<std::size_t>(k)].x;
+            gridY.at<float>(j, i) = pixels[static_cast<std::size_t>(k)].y;
+        }
+    }
+    // Bilinear between the four nodes around each pixel (node n is pixel n·kGridPx).
+    cv::Mat mapX(kTopViewSidePx, kTopViewSidePx, CV_32F),
+        mapY(kTopViewSidePx, kTopViewSidePx, CV_32F);
+    for (int v = 0; v < kTopViewSidePx; ++v) {
+        const int j = v / kGridPx;
+        const float fy = static_cast<float>(v % kGridPx) / kGridPx;
+        for (int u = 0; u < kTopViewSidePx; ++u) {
+            const int i = u / kGridPx;
+            const float fx = static_cast<float>(u % kGridPx) / kGridPx;
+            auto blend = [&](const cv::Mat& g) {
+                const float top = g.at<float>(j, i) * (1 - fx) + g.at<float>(j, i + 1) * fx;
+                const float bottom =
+                    g.at<float>(j + 1, i) * (1 - fx) + g.at<float>(j + 1, i + 1) * fx;
+                return top * (1 - fy) + bottom * fy;
+            };
+            mapX.at<float>(v, u) = blend(gridX);
+            mapY.at<float>(v, u) = blend(gridY);
         }
     }
     cv::Mat top;

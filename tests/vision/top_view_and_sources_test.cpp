@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
+
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
@@ -37,6 +39,44 @@ TEST(TopView, ShowsTheBallWhereThePlateHasIt) {
     EXPECT_NEAR(centroid.y, expected.y, 12.0);
     EXPECT_GT(centroid.x, 300);  // +x right
     EXPECT_LT(centroid.y, 300);  // +y up
+}
+
+// The display interpolates the lens mapping between grid nodes 10 px apart; against projecting
+// every pixel exactly, the picture may differ only by interpolation noise.
+TEST(TopView, InterpolatedLensMappingMatchesTheExactOne) {
+    const twin::CameraRenderer renderer = twinRenderer();
+    const PlateBoard board = plateBoard();
+    const PlateDetector detector(board, renderer.camera());
+    const cv::Mat image =
+        renderer.render({degToRad(12), degToRad(9), 0, 0, 0, 0.10}, {0.05, -0.07}, 0.02);
+    const PlateObservation plate = detector.detect(image);
+    ASSERT_TRUE(plate.found);
+    const cv::Mat top = renderTopView(image, plate, board, renderer.camera());
+    std::vector<cv::Point3f> points;
+    for (int v = 0; v < kTopViewSidePx; ++v) {
+        for (int u = 0; u < kTopViewSidePx; ++u) {
+            const cv::Point2d p = topViewToPlate({u + 0.5, v + 0.5});
+            points.emplace_back(static_cast<float>(p.x + board.plateCentreInBoardM.x),
+                                static_cast<float>(board.plateCentreInBoardM.y - p.y), 0.0f);
+        }
+    }
+    std::vector<cv::Point2f> pixels;
+    const auto& camera = renderer.camera();
+    cv::projectPoints(points, plate.rvec, plate.tvec, cv::Mat(camera.cameraMatrix),
+                      cv::Mat(camera.distortion), pixels);
+    cv::Mat mapX(kTopViewSidePx, kTopViewSidePx, CV_32F),
+        mapY(kTopViewSidePx, kTopViewSidePx, CV_32F);
+    for (int i = 0; i < kTopViewSidePx * kTopViewSidePx; ++i) {
+        mapX.at<float>(i / kTopViewSidePx, i % kTopViewSidePx) = pixels[i].x;
+        mapY.at<float>(i / kTopViewSidePx, i % kTopViewSidePx) = pixels[i].y;
+    }
+    cv::Mat exact;
+    cv::remap(image, exact, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    cv::Mat difference;
+    cv::absdiff(top, exact, difference);
+    const double meanLevels = cv::mean(difference)[0];
+    std::printf("top view: mean difference %.3f levels\n", meanLevels);
+    EXPECT_LT(meanLevels, 1.0);
 }
 
 TEST(TopView, PixelsAndPlatePointsRoundTrip) {
