@@ -194,6 +194,12 @@ void FirmwareLink::collectReplies(std::chrono::milliseconds wait,
         const auto line = port_->readLine(left);
         if (!line)
             continue;
+        // A push is handled once, whether or not replies are awaited (it used to be dropped
+        // with none outstanding, and counted once per outstanding reply otherwise).
+        if (outstanding_.empty() || line->front() == '!') {
+            handleLine(*line, std::nullopt, nullptr);
+            continue;
+        }
         for (auto it = outstanding_.begin(); it != outstanding_.end(); ++it) {
             Reply reply;
             if (!handleLine(*line, it->seq, &reply))

@@ -122,6 +122,11 @@ void SerialRig::run() {
                     std::lock_guard<std::mutex> lock(mutex_);
                     setpoint = latest_;
                 }
+                if (clearRequested_.exchange(false)) {
+                    firmware->request("CLEAR", options_.replyTimeout);
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    health_.alarm = firmware->lastAlarm();
+                }
                 if (setpoint)
                     firmware->sendSetpoint(*setpoint);
                 next += period;

@@ -56,6 +56,28 @@ TEST(SerialRig, StreamsTheLatestSetpointAndKeepsTheWatchdogFed) {
     EXPECT_NEAR(uno.pca().pulseUs(1), 1400.0, kTickUs / 2);
 }
 
+// Setpoints at 2 Hz starve the 250 ms watchdog: the firmware raises its alarm, the rig reports
+// it, and the operator's clear reaches the firmware (until the starved watchdog trips again).
+TEST(SerialRig, ReportsTheAlarmAndClearsIt) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    rig::SerialRigOptions options = quickOptions();
+    options.rateHz = 2.0;
+    rig::SerialRig plate(uno.portPath(), options);
+    ASSERT_TRUE(plate.activate());
+    plate.write({1300, 1400, 1500}, 0.0);
+    auto waitFor = [&](auto done) {
+        for (int i = 0; i < 600 && !done(); ++i)
+            std::this_thread::sleep_for(5ms);
+        return done();
+    };
+    const bool alarmed = waitFor([&] { return plate.health().alarm != 0; });
+    ASSERT_TRUE(alarmed) << "sent " << plate.health().setpointsSent << " missed "
+                         << plate.health().misses << " error '" << plate.health().lastError
+                         << "' pca " << uno.pca().pulseUs(0);
+    plate.clearAlarm();
+    EXPECT_TRUE(waitFor([&] { return plate.health().alarm == 0; }));
+}
+
 TEST(SerialRig, NewerSetpointsReplaceOlderOnesNotYetSent) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
     rig::SerialRig plate(uno.portPath(), quickOptions());

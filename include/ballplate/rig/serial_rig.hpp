@@ -41,6 +41,8 @@ class SerialRig : public Rig {
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
     RigHealth health() const override;
     std::string name() const override { return port_; }
+    /// Asks the link thread to send CLEAR (the operator acknowledged the alarm).
+    void clearAlarm() { clearRequested_ = true; }
 
   private:
     void run();
@@ -54,6 +56,7 @@ class SerialRig : public Rig {
     bool connectedOnce_ = false;
     std::atomic<bool> stop_{false};
     std::atomic<bool> levelOnStop_{false};
+    std::atomic<bool> clearRequested_{false};
     std::thread thread_;
 };
 
