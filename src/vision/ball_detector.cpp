@@ -1,8 +1,10 @@
 #include "ballplate/vision/ball_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace ballplate::vision {
 
@@ -107,6 +109,47 @@ cv::Mat ballMask(const cv::Mat& bgr, const BallDetectorSettings& settings) {
 }
 
 }  // namespace
+
+std::optional<HsvRange> hsvRangeAround(const cv::Mat& bgr, const cv::Point& pixel, int radiusPx) {
+    const cv::Rect area =
+        cv::Rect(pixel.x - radiusPx, pixel.y - radiusPx, 2 * radiusPx + 1, 2 * radiusPx + 1) &
+        cv::Rect(0, 0, bgr.cols, bgr.rows);
+    if (bgr.empty() || !area.contains(pixel))
+        return std::nullopt;
+    cv::Mat hsv;
+    cv::cvtColor(bgr(area), hsv, cv::COLOR_BGR2HSV);
+    std::vector<int> hues, sats, vals;
+    for (int y = 0; y < hsv.rows; ++y) {
+        for (int x = 0; x < hsv.cols; ++x) {
+            const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+            hues.push_back(p[0]);
+            sats.push_back(p[1]);
+            vals.push_back(p[2]);
+        }
+    }
+    auto median = [](std::vector<int>& v) {
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+    };
+    // Hue is circular: take the median of the hues turned so the patch's first hue sits at 90,
+    // away from the wrap.
+    const int shift = 90 - hues.front();
+    for (int& h : hues)
+        h = (h + shift + 180) % 180;
+    const int hue = (median(hues) - shift + 180) % 180;
+    const int sat = median(sats);
+    const int val = median(vals);
+    if (sat < 60)
+        return std::nullopt;  // white, grey or black: no hue to pick
+    HsvRange range;
+    range.hueMin = (hue - 12 + 180) % 180;
+    range.hueMax = (hue + 12) % 180;
+    range.satMin = std::max(40, sat - 90);
+    range.satMax = 255;
+    range.valMin = std::max(30, val - 150);
+    range.valMax = 255;
+    return range;
+}
 
 cv::Mat BallDetector::mask(const cv::Mat& bgr) const {
     return ballMask(bgr, settings_);

@@ -87,6 +87,27 @@ TEST_F(Ball, NoBallIsReported) {
     EXPECT_EQ(seen.reason, "no ball-coloured blob");
 }
 
+// The operator's click on the ball picks a window that finds it as well as the shipped one;
+// a click on the white plate or off the image picks nothing.
+TEST_F(Ball, AClickOnTheBallPicksAWorkingColourWindow) {
+    const kinematics::PlatePose level{0, 0, degToRad(4), 0, 0, 0.10};
+    const cv::Mat image = renderer.render(level, {-0.05, 0.06}, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    const BallObservation shipped = balls.detect(image, plate);
+    ASSERT_TRUE(shipped.found);
+    const auto picked = hsvRangeAround(image, cv::Point(shipped.imageCentre), 4);
+    ASSERT_TRUE(picked.has_value());
+    EXPECT_TRUE(picked->validate().empty()) << picked->validate();
+    BallDetectorSettings settings;
+    settings.hsv = *picked;
+    const BallObservation seen = BallDetector(board, camera, settings).detect(image, plate);
+    ASSERT_TRUE(seen.found) << seen.reason;
+    EXPECT_LT(1000 * cv::norm(seen.plateM - shipped.plateM), 0.3);
+
+    EXPECT_FALSE(hsvRangeAround(image, {40, 40}, 4).has_value());
+    EXPECT_FALSE(hsvRangeAround(image, {-5, 10}, 4).has_value());
+}
+
 TEST_F(Ball, AnOrangeBlobOfTheWrongSizeIsIgnored) {
     const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
     cv::Mat image = renderer.render(level, {0.04, -0.03}, kBallRadiusM);

@@ -19,6 +19,8 @@ class CaptureFeed : public FrameFeed {
 
     bool next(Frame* frame) override;
     std::string name() const override { return name_; }
+    /// The frame size the source really delivers.
+    cv::Size obtainedSize() const { return source_->obtainedSize(); }
 
   private:
     std::unique_ptr<vision::FrameSource> source_;

@@ -21,6 +21,12 @@ struct HsvRange {
     std::string validate() const;
 };
 
+/// A colour window around what `bgr` shows within `radiusPx` of `pixel` (a click on the
+/// ball): the median hue ± 12 (wrapping through red), and saturation and value down to well
+/// below the median so the shaded side still counts. Nothing if the pixel is off the image or
+/// the patch has too little colour to pick (white plate, black marker).
+std::optional<HsvRange> hsvRangeAround(const cv::Mat& bgr, const cv::Point& pixel, int radiusPx);
+
 /// How a ball candidate must look.
 struct BallDetectorSettings {
     HsvRange hsv;
