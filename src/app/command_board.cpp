@@ -33,15 +33,9 @@ int runBoardCommand(int argc, char** argv) {
         throw UsageError("--dpi must be a whole number 72..1200");
     const vision::PlateBoard board = vision::loadPlateBoard(
         args.text("--board", config::findDataFile("calib/plate_board.json", executablePath())));
-    const std::string png = dir + "/plate_sticker.png";
-    const std::string svg = dir + "/plate_sticker.svg";
-    const cv::Mat sticker = vision::renderPlateSticker(board, static_cast<int>(dpi));
-    // PNG's pHYs chunk is not written by OpenCV, so the size in print is stated here instead.
-    if (!cv::imwrite(png, sticker))
-        throw config::ConfigError(png + ": cannot write");
-    config::writeFileAtomically(svg, vision::plateStickerSvg(board));
-    std::cout << "{\"png\": \"" << png << "\", \"svg\": \"" << svg
-              << "\", \"pixels\": " << sticker.cols << ", \"dpi\": " << dpi
+    const auto files = vision::exportPlateSticker(board, dir, static_cast<int>(dpi));
+    std::cout << "{\"png\": \"" << files.png << "\", \"svg\": \"" << files.svg
+              << "\", \"pixels\": " << files.pixels << ", \"dpi\": " << dpi
               << ", \"diameter_mm\": " << board.plateRadiusM * 2000 << "}\n";
     return 0;
 }

@@ -64,6 +64,7 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
     : rig_(rig),
       board_(board),
       camera_(camera),
+      sharedCamera_(std::make_shared<const vision::CameraCalibration>(camera)),
       reach_(rig.reachableTilt()),
       plates_(board, camera),
       balls_(std::make_unique<vision::BallDetector>(board, camera, ballSettings_)),
@@ -114,6 +115,7 @@ void ControlLoop::detachRig() {
 
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
     camera_ = camera;
+    sharedCamera_ = std::make_shared<const vision::CameraCalibration>(camera);
     plates_ = vision::PlateDetector(board_, camera_);
     balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
     lastPlate_ = {};
@@ -358,6 +360,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     lastTickS_ = wallS;
     s.fps = fps_;
     s.frame = frame.image;
+    s.camera = sharedCamera_;
     s.source = feed_->name();
     rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
     if (active) {

@@ -22,6 +22,30 @@ control::PidGains axisFrom(const config::JsonFields& f, double filterS) {
     return g;
 }
 
+nlohmann::json ballJson(const vision::BallDetectorSettings& b) {
+    const auto& h = b.hsv;
+    return {{"hue_min", h.hueMin},
+            {"hue_max", h.hueMax},
+            {"sat_min", h.satMin},
+            {"sat_max", h.satMax},
+            {"val_min", h.valMin},
+            {"val_max", h.valMax},
+            {"erode", b.erodeIterations},
+            {"dilate", b.dilateIterations},
+            {"min_radius_px", b.minRadiusPx},
+            {"max_radius_px", b.maxRadiusPx}};
+}
+
+void ballFrom(const config::JsonFields& b, vision::BallDetectorSettings* out) {
+    out->hsv = {b.integer("hue_min"), b.integer("hue_max"), b.integer("sat_min"),
+                b.integer("sat_max"), b.integer("val_min"), b.integer("val_max")};
+    out->erodeIterations = b.integer("erode");
+    out->dilateIterations = b.integer("dilate");
+    out->minRadiusPx = b.number("min_radius_px");
+    out->maxRadiusPx = b.number("max_radius_px");
+    b.rejectUnknownKeys();
+}
+
 }  // namespace
 
 std::string Profile::validate() const {
@@ -38,19 +62,8 @@ std::string Profile::validate() const {
 
 std::string profileToJson(const Profile& p) {
     const auto& s = p.settings;
-    const auto& h = s.ball.hsv;
     nlohmann::json j = {{"schema_version", Profile::kSchemaVersion},
-                        {"ball",
-                         {{"hue_min", h.hueMin},
-                          {"hue_max", h.hueMax},
-                          {"sat_min", h.satMin},
-                          {"sat_max", h.satMax},
-                          {"val_min", h.valMin},
-                          {"val_max", h.valMax},
-                          {"erode", s.ball.erodeIterations},
-                          {"dilate", s.ball.dilateIterations},
-                          {"min_radius_px", s.ball.minRadiusPx},
-                          {"max_radius_px", s.ball.maxRadiusPx}}},
+                        {"ball", ballJson(s.ball)},
                         {"gains",
                          {{"x", axisJson(s.gains.x)},
                           {"y", axisJson(s.gains.y)},
@@ -76,16 +89,7 @@ Profile loadProfile(const std::string& path) {
     root.requireSchemaVersion(Profile::kSchemaVersion);
     Profile p;
     auto& s = p.settings;
-    {
-        const auto b = root.object("ball");
-        s.ball.hsv = {b.integer("hue_min"), b.integer("hue_max"), b.integer("sat_min"),
-                      b.integer("sat_max"), b.integer("val_min"), b.integer("val_max")};
-        s.ball.erodeIterations = b.integer("erode");
-        s.ball.dilateIterations = b.integer("dilate");
-        s.ball.minRadiusPx = b.number("min_radius_px");
-        s.ball.maxRadiusPx = b.number("max_radius_px");
-        b.rejectUnknownKeys();
-    }
+    ballFrom(root.object("ball"), &s.ball);
     {
         const auto g = root.object("gains");
         const double filterS = g.number("derivative_filter_s");
@@ -127,6 +131,28 @@ void saveProfile(const std::string& path, const Profile& profile) {
     if (const std::string problem = profile.validate(); !problem.empty())
         throw config::ConfigError("profile not saved: " + problem);
     config::writeFileAtomically(path, profileToJson(profile));
+}
+
+vision::BallDetectorSettings loadBallSettings(const std::string& path) {
+    const nlohmann::json json = config::readJsonFile(path);
+    if (!json.is_object())
+        throw config::ConfigError(path + ": ball settings must be a JSON object");
+    const config::JsonFields root(json, path);
+    root.requireSchemaVersion(Profile::kSchemaVersion);
+    vision::BallDetectorSettings settings;
+    ballFrom(root.object("ball"), &settings);
+    root.rejectUnknownKeys();
+    if (const std::string problem = settings.validate(); !problem.empty())
+        throw config::ConfigError(path + ": " + problem);
+    return settings;
+}
+
+void saveBallSettings(const std::string& path, const vision::BallDetectorSettings& settings) {
+    if (const std::string problem = settings.validate(); !problem.empty())
+        throw config::ConfigError("ball settings not saved: " + problem);
+    const nlohmann::json j = {{"schema_version", Profile::kSchemaVersion},
+                              {"ball", ballJson(settings)}};
+    config::writeFileAtomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace ballplate::pipeline

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -128,6 +129,17 @@ std::string plateStickerSvg(const PlateBoard& board) {
         << "<path d=\"M" << r - 4 << " " << r << "h8M" << r << " " << r - 4
         << "v8\" stroke=\"gray\" stroke-width=\"0.5\"/>\n</svg>\n";
     return svg.str();
+}
+
+StickerFiles exportPlateSticker(const PlateBoard& board, const std::string& dir, int dpi) {
+    StickerFiles files{dir + "/plate_sticker.png", dir + "/plate_sticker.svg", 0};
+    const cv::Mat sticker = renderPlateSticker(board, dpi);
+    // PNG's pHYs chunk is not written by OpenCV, so the print size is stated by the caller.
+    if (!cv::imwrite(files.png, sticker))
+        throw config::ConfigError(files.png + ": cannot write");
+    config::writeFileAtomically(files.svg, plateStickerSvg(board));
+    files.pixels = sticker.cols;
+    return files;
 }
 
 }  // namespace ballplate::vision

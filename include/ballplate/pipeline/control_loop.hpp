@@ -72,6 +72,7 @@ class ControlLoop {
     config::RigConfig rig_;
     vision::PlateBoard board_;
     vision::CameraCalibration camera_;
+    std::shared_ptr<const vision::CameraCalibration> sharedCamera_;  // for snapshots
     kinematics::ReachableTilt reach_;
     std::unique_ptr<FrameFeed> feed_;
     TwinFeed* twin_ = nullptr;

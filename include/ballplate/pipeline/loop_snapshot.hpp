@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "ballplate/kinematics/plate_pose.hpp"
 #include "ballplate/pipeline/loop_settings.hpp"
 #include "ballplate/rig/rig.hpp"
+#include "ballplate/vision/camera_calibration.hpp"
 
 namespace ballplate::pipeline {
 
@@ -42,7 +44,8 @@ struct LoopSnapshot {
     unsigned long long tick = 0;
     double timeS = 0.0;  ///< the loop's clock when the pulses went out
     cv::Mat frame;       ///< the camera image (BGR), shared, never written after posting
-    cv::Mat mask;        ///< the ball mask, when asked for
+    std::shared_ptr<const vision::CameraCalibration> camera;  ///< the calibration in use
+    cv::Mat mask;                                             ///< the ball mask, when asked for
     ImageOverlay overlay;
     std::string source;
     bool plateFound = false;

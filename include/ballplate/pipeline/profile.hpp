@@ -34,4 +34,8 @@ Profile loadProfile(const std::string& path);
 /// Writes a profile atomically (a crash leaves the old file or the new one, never half).
 void saveProfile(const std::string& path, const Profile& profile);
 
+/// The ball-detection part alone (the detection panel's save and load), same checks.
+vision::BallDetectorSettings loadBallSettings(const std::string& path);
+void saveBallSettings(const std::string& path, const vision::BallDetectorSettings& settings);
+
 }  // namespace ballplate::pipeline

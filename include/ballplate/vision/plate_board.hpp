@@ -35,4 +35,14 @@ cv::Mat renderPlateSticker(const PlateBoard& board, int dpi);
 /// The same sticker as SVG, in millimetres (exact at any printer resolution).
 std::string plateStickerSvg(const PlateBoard& board);
 
+/// The files exportPlateSticker wrote.
+struct StickerFiles {
+    std::string png, svg;
+    int pixels = 0;  ///< the PNG's side
+};
+
+/// Writes DIR/plate_sticker.png (at `dpi`) and DIR/plate_sticker.svg, the sticker to print at
+/// 100 %. Throws config::ConfigError if either cannot be written.
+StickerFiles exportPlateSticker(const PlateBoard& board, const std::string& dir, int dpi);
+
 }  // namespace ballplate::vision
