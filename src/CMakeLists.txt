@@ -62,7 +62,36 @@ target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohman
   Boost::system Threads::Threads ${OpenCV_LIBS})
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The operator's program: command line now, the Qt GUI joins it later.
+# The operator's GUI: Qt Widgets panels over the core's loop. Forms live in ui/.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Charts)
+add_library(ballplate_gui STATIC
+  gui/image_view.cpp
+  gui/image_convert.cpp
+  gui/loop_host.cpp
+  gui/source_panel.cpp
+  gui/camera_panel.cpp
+  gui/top_view_panel.cpp
+  gui/detection_panel.cpp
+  gui/manual_panel.cpp
+  gui/control_panel.cpp
+  gui/plots_panel.cpp
+  gui/calibration_wizard.cpp
+  gui/main_window.cpp
+  gui/gui_main.cpp
+  ${PROJECT_SOURCE_DIR}/ui/source_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/camera_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/top_view_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/detection_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/manual_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/control_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/plots_panel.ui
+)
+set_target_properties(ballplate_gui PROPERTIES AUTOMOC ON AUTOUIC ON
+  AUTOUIC_SEARCH_PATHS ${PROJECT_SOURCE_DIR}/ui)
+target_include_directories(ballplate_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gui)
+target_link_libraries(ballplate_gui PUBLIC ballplate_core Qt5::Widgets Qt5::Charts)
+
+# The operator's program: the GUI, or with a command the command-line tools.
 add_executable(ballplate
   app/main.cpp
   app/cli_args.cpp
@@ -75,5 +104,5 @@ add_executable(ballplate
   app/sim_report.cpp
   app/command_live.cpp
 )
-target_link_libraries(ballplate PRIVATE ballplate_core)
+target_link_libraries(ballplate PRIVATE ballplate_core ballplate_gui)
 set_target_properties(ballplate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -57,6 +57,24 @@ ballplate_test(pipeline_tests
   pipeline/profile_and_recorder_test.cpp
 )
 
+# The operator's window, under Qt's offscreen platform.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+add_executable(gui_tests gui/gui_test.cpp)
+set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
+target_link_libraries(gui_tests PRIVATE ballplate_gui Qt5::Test)
+target_compile_definitions(gui_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
+        manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
+        wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
+        closingLevelsThePlate guiDoesNotSlowTheLoop writesPanelScreenshots)
+  add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
+  set_tests_properties(Gui.${gui_case} PROPERTIES
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime"
+    TIMEOUT 120)
+endforeach()
+# Measures real-time rates: must not share the cores with the other tests.
+set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
+
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)

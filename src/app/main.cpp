@@ -4,13 +4,16 @@
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "commands.hpp"
+#include "gui_main.hpp"
 
 namespace {
 
 constexpr const char* kUsage = R"(usage: ballplate [COMMAND] [OPTIONS]
 
-With no command, runs the digital twin headless and prints how it balances.
+With no command, opens the operator's window on the digital twin when a display is present;
+without one, runs the twin headless and prints how it balances.
 Commands (each takes --help):
+  gui    the operator's window (--twin-speed X: the twin's clock against the wall, default 1)
   ik     servo angles for a plate tilt
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
@@ -22,6 +25,18 @@ Commands (each takes --help):
   vision run the plate and ball pipeline on a video or image folder, as CSV
 )";
 
+int runGuiCommand(int argc, char** argv, int first) {
+    using namespace ballplate::app;
+    CliArgs args;
+    args.option("--twin-speed", 1);
+    args.parse(argc, argv, first);
+    const double speed = args.has("--twin-speed") ? args.number("--twin-speed") : 1.0;
+    if (!(speed >= 0.0))
+        throw UsageError("--twin-speed must be >= 0");
+    int qtArgc = 1;  // Qt sees only the program name; our options are parsed above
+    return ballplate::gui::runGui(qtArgc, argv, speed);
+}
+
 int dispatch(int argc, char** argv) {
     using namespace ballplate::app;
     if (argc < 2 || std::string(argv[1]).rfind("--", 0) == 0) {
@@ -29,8 +44,12 @@ int dispatch(int argc, char** argv) {
             std::cout << kUsage;
             return 0;
         }
+        if (ballplate::gui::displayAvailable())
+            return runGuiCommand(argc, argv, 1);
         return runHeadlessDemo(argc, argv);
     }
+    if (std::string(argv[1]) == "gui")
+        return runGuiCommand(argc, argv, 2);
     const std::string command = argv[1];
     if (command == "ik")
         return runIkCommand(argc, argv);

@@ -353,12 +353,13 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.timeS = nowS;
     // The rate on the wall clock: what the operator sees, and what a busy GUI would slow.
     const double wallS = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+    // Smoothing the interval, not its inverse: the mean of 1/dt is biased high by jitter.
     if (lastTickS_ >= 0.0 && wallS > lastTickS_) {
-        const double rate = 1.0 / (wallS - lastTickS_);
-        fps_ = fps_ > 0.0 ? 0.9 * fps_ + 0.1 * rate : rate;
+        const double interval = wallS - lastTickS_;
+        meanIntervalS_ = meanIntervalS_ > 0.0 ? 0.95 * meanIntervalS_ + 0.05 * interval : interval;
     }
     lastTickS_ = wallS;
-    s.fps = fps_;
+    s.fps = meanIntervalS_ > 0.0 ? 1.0 / meanIntervalS_ : 0.0;
     s.frame = frame.image;
     s.camera = sharedCamera_;
     s.source = feed_->name();

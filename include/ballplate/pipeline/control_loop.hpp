@@ -90,7 +90,7 @@ class ControlLoop {
     double targetStartS_ = 0.0;
     unsigned long long ticks_ = 0;
     double lastTickS_ = -1.0;
-    double fps_ = 0.0;
+    double meanIntervalS_ = 0.0;
     double lastGoodNowS_ = 0.0;
 };
 

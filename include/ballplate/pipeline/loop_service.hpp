@@ -43,6 +43,8 @@ class LoopService {
     /// The most recent feed or request failure, and clears it.
     std::string takeError();
     unsigned long long ticks() const { return ticks_; }
+    /// The loop itself, only while run() is not running (before start or after stop).
+    ControlLoop& loop() { return *loop_; }
 
   private:
     void runRequests();

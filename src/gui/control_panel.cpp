@@ -1,0 +1,154 @@
+#include "control_panel.hpp"
+
+#include <cmath>
+
+#include "ballplate/common/units.hpp"
+#include "ui_control_panel.h"
+
+namespace ballplate::gui {
+namespace {
+
+constexpr double kPushMps = 0.15;
+const control::TrajectoryKind kKinds[] = {
+    control::TrajectoryKind::Hold, control::TrajectoryKind::Circle,
+    control::TrajectoryKind::FigureEight, control::TrajectoryKind::Square};
+
+}  // namespace
+
+ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
+    : QWidget(parent), host_(host), ui_(std::make_unique<Ui::ControlPanel>()) {
+    ui_->setupUi(this);
+    connect(ui_->enable, &QCheckBox::toggled, this, [this](bool on) {
+        if (refreshing_)
+            return;
+        host_.changeSettings([on](pipeline::LoopSettings& s) {
+            s.mode = on ? pipeline::LoopMode::Balance : pipeline::LoopMode::Level;
+            s.manualTilt = {};
+        });
+    });
+    for (QDoubleSpinBox* spin : {ui_->kpX, ui_->kiX, ui_->kdX, ui_->kpY, ui_->kiY, ui_->kdY})
+        connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+                [this] { pushGains(); });
+    for (QDoubleSpinBox* spin : {ui_->setpointX, ui_->setpointY, ui_->pathRadius, ui_->pathPeriod})
+        connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+                [this] { pushTarget(); });
+    connect(ui_->pathKind, qOverload<int>(&QComboBox::currentIndexChanged), this,
+            [this] { pushTarget(); });
+    connect(ui_->tiltLimit, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+            [this](double deg) {
+                if (!refreshing_)
+                    host_.changeSettings(
+                        [deg](pipeline::LoopSettings& s) { s.tiltLimitRad = degToRad(deg); });
+            });
+    connect(ui_->stepButton, &QPushButton::clicked, this, &ControlPanel::step);
+    connect(ui_->pushButton, &QPushButton::clicked, this, &ControlPanel::pushBall);
+    connect(ui_->dropButton, &QPushButton::clicked, this, &ControlPanel::dropBall);
+    connect(&host_, &LoopHost::settingsEdited, this, &ControlPanel::refresh);
+    connect(&host_, &LoopHost::snapshotReady, this, &ControlPanel::showSnapshot);
+    refresh();
+}
+
+ControlPanel::~ControlPanel() = default;
+
+void ControlPanel::pushGains() {
+    if (refreshing_)
+        return;
+    const double filterS = host_.settings().gains.x.derivativeFilterS;
+    const QString problem = host_.changeSettings([&](pipeline::LoopSettings& s) {
+        s.gains.x = control::PidGains::fromOperatorUnits(ui_->kpX->value(), ui_->kiX->value(),
+                                                         ui_->kdX->value(), filterS);
+        s.gains.y = control::PidGains::fromOperatorUnits(ui_->kpY->value(), ui_->kiY->value(),
+                                                         ui_->kdY->value(), filterS);
+    });
+    if (!problem.isEmpty())
+        ui_->state->setText(tr("Gains not applied: %1").arg(problem));
+}
+
+void ControlPanel::pushTarget() {
+    if (refreshing_)
+        return;
+    const control::TrajectoryKind kind = kKinds[std::max(0, ui_->pathKind->currentIndex())];
+    const double xM = cmToM(ui_->setpointX->value()), yM = cmToM(ui_->setpointY->value());
+    const double radiusM = cmToM(ui_->pathRadius->value()), periodS = ui_->pathPeriod->value();
+    const QString problem = host_.changeSettings([&](pipeline::LoopSettings& s) {
+        s.target.point.xM = xM;
+        s.target.point.yM = yM;
+        s.target.drawnPath.clear();
+        s.target.trajectory.reset();
+        if (kind != control::TrajectoryKind::Hold)
+            s.target.trajectory = control::TrajectorySpec{kind, xM, yM, radiusM, periodS};
+    });
+    if (!problem.isEmpty())
+        ui_->state->setText(tr("Path not applied: %1").arg(problem));
+}
+
+void ControlPanel::step() {
+    const double nextXM = host_.settings().target.point.xM > 0.0 ? -0.05 : 0.05;
+    host_.changeSettings([nextXM](pipeline::LoopSettings& s) {
+        s.target = {};
+        s.target.point.xM = nextXM;
+    });
+}
+
+void ControlPanel::pushBall() {
+    std::uniform_real_distribution<double> angle(0.0, 2.0 * kPi);
+    const double a = angle(random_);
+    host_.post([a](pipeline::ControlLoop& loop) {
+        if (auto* twin = loop.twinFeed())
+            twin->pushBall(kPushMps * std::cos(a), kPushMps * std::sin(a));
+    });
+}
+
+void ControlPanel::dropBall() {
+    std::uniform_real_distribution<double> where(-0.07, 0.07);
+    const double x = where(random_), y = where(random_);
+    host_.post([x, y](pipeline::ControlLoop& loop) {
+        if (auto* twin = loop.twinFeed())
+            twin->placeBall(x, y);
+    });
+}
+
+void ControlPanel::refresh() {
+    refreshing_ = true;
+    const auto& s = host_.settings();
+    ui_->enable->setChecked(s.mode == pipeline::LoopMode::Balance);
+    ui_->tiltLimit->setValue(radToDeg(s.tiltLimitRad));
+    ui_->kpX->setValue(s.gains.x.kpDegPerCm());
+    ui_->kiX->setValue(s.gains.x.kiDegPerCmS());
+    ui_->kdX->setValue(s.gains.x.kdDegSPerCm());
+    ui_->kpY->setValue(s.gains.y.kpDegPerCm());
+    ui_->kiY->setValue(s.gains.y.kiDegPerCmS());
+    ui_->kdY->setValue(s.gains.y.kdDegSPerCm());
+    ui_->setpointX->setValue(mToCm(s.target.point.xM));
+    ui_->setpointY->setValue(mToCm(s.target.point.yM));
+    int kind = 0;
+    if (s.target.trajectory) {
+        for (int i = 0; i < 4; ++i) {
+            if (kKinds[i] == s.target.trajectory->kind)
+                kind = i;
+        }
+        ui_->pathRadius->setValue(mToCm(s.target.trajectory->radiusM));
+        ui_->pathPeriod->setValue(s.target.trajectory->periodS);
+    }
+    ui_->pathKind->setCurrentIndex(kind);
+    refreshing_ = false;
+}
+
+void ControlPanel::showSnapshot(const SnapshotPtr& s) {
+    if (!isVisible())
+        return;
+    ui_->twinGroup->setEnabled(s->source == "digital twin");
+    if (!s->ballFound) {
+        ui_->state->setText(tr("No ball: %1").arg(QString::fromStdString(s->ballProblem)));
+        return;
+    }
+    const double errorMm =
+        1000.0 * std::hypot(s->ballXM - s->setpoint.xM, s->ballYM - s->setpoint.yM);
+    ui_->state->setText(tr("Ball at (%1, %2) cm, %3 mm from the setpoint%4")
+                            .arg(mToCm(s->ballXM), 0, 'f', 1)
+                            .arg(mToCm(s->ballYM), 0, 'f', 1)
+                            .arg(errorMm, 0, 'f', 1)
+                            .arg(s->commandSaturated ? tr(", tilt at its limit") : QString()));
+}
+
+}  // namespace ballplate::gui

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <QWidget>
+#include <memory>
+#include <random>
+
+#include "loop_host.hpp"
+
+namespace Ui {
+class ControlPanel;
+}
+
+namespace ballplate::gui {
+
+/// The controller: on and off, per-axis gains in deg/cm units, the tilt limit, the setpoint,
+/// the path generator, and step and push buttons for testing a tuning on the twin.
+class ControlPanel : public QWidget {
+    Q_OBJECT
+  public:
+    explicit ControlPanel(LoopHost& host, QWidget* parent = nullptr);
+    ~ControlPanel() override;
+
+    /// A 10 cm step of the setpoint along x (−5 cm ↔ +5 cm).
+    void step();
+    /// Flicks the twin's ball (a random direction, 15 cm/s).
+    void pushBall();
+    /// Places a new ball on the twin at a random spot.
+    void dropBall();
+
+  private:
+    void pushGains();
+    void pushTarget();
+    void refresh();
+    void showSnapshot(const SnapshotPtr& snapshot);
+
+    LoopHost& host_;
+    std::unique_ptr<Ui::ControlPanel> ui_;
+    bool refreshing_ = false;
+    std::mt19937 random_{12345};
+};
+
+}  // namespace ballplate::gui

@@ -1,0 +1,137 @@
+#include "detection_panel.hpp"
+
+#include <QFileDialog>
+#include <QMessageBox>
+
+#include "ballplate/pipeline/profile.hpp"
+#include "image_convert.hpp"
+#include "ui_detection_panel.h"
+
+namespace ballplate::gui {
+
+DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
+    : QWidget(parent), host_(host), ui_(std::make_unique<Ui::DetectionPanel>()) {
+    ui_->setupUi(this);
+    pair(ui_->hueMinSlider, ui_->hueMin);
+    pair(ui_->hueMaxSlider, ui_->hueMax);
+    pair(ui_->satMinSlider, ui_->satMin);
+    pair(ui_->satMaxSlider, ui_->satMax);
+    pair(ui_->valMinSlider, ui_->valMin);
+    pair(ui_->valMaxSlider, ui_->valMax);
+    for (QSpinBox* spin : {ui_->erode, ui_->dilate})
+        connect(spin, qOverload<int>(&QSpinBox::valueChanged), this, [this] { push(); });
+    for (QDoubleSpinBox* spin : {ui_->minRadius, ui_->maxRadius})
+        connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { push(); });
+    connect(ui_->saveSettings, &QPushButton::clicked, this, [this] {
+        const QString file = QFileDialog::getSaveFileName(this, tr("Save ball detection"),
+                                                          "ball.json", tr("JSON (*.json)"));
+        if (file.isEmpty())
+            return;
+        try {
+            pipeline::saveBallSettings(file.toStdString(), host_.settings().ball);
+        } catch (const std::exception& e) {
+            QMessageBox::warning(this, tr("Not saved"), QString::fromUtf8(e.what()));
+        }
+    });
+    connect(ui_->loadSettings, &QPushButton::clicked, this, [this] {
+        const QString file =
+            QFileDialog::getOpenFileName(this, tr("Load ball detection"), {}, tr("JSON (*.json)"));
+        if (file.isEmpty())
+            return;
+        try {
+            const auto ball = pipeline::loadBallSettings(file.toStdString());
+            host_.changeSettings([&](pipeline::LoopSettings& s) { s.ball = ball; });
+            refresh();
+        } catch (const std::exception& e) {
+            QMessageBox::warning(this, tr("Not loaded"), QString::fromUtf8(e.what()));
+        }
+    });
+    connect(&host_, &LoopHost::snapshotReady, this, &DetectionPanel::showSnapshot);
+    connect(&host_, &LoopHost::settingsReplaced, this, &DetectionPanel::refresh);
+    refresh();
+}
+
+DetectionPanel::~DetectionPanel() = default;
+
+void DetectionPanel::pair(QSlider* slider, QSpinBox* spin) {
+    connect(slider, &QSlider::valueChanged, spin, &QSpinBox::setValue);
+    connect(spin, qOverload<int>(&QSpinBox::valueChanged), slider, &QSlider::setValue);
+    connect(spin, qOverload<int>(&QSpinBox::valueChanged), this, [this] { push(); });
+}
+
+void DetectionPanel::refresh() {
+    refreshing_ = true;
+    const auto& b = host_.settings().ball;
+    ui_->hueMin->setValue(b.hsv.hueMin);
+    ui_->hueMax->setValue(b.hsv.hueMax);
+    ui_->satMin->setValue(b.hsv.satMin);
+    ui_->satMax->setValue(b.hsv.satMax);
+    ui_->valMin->setValue(b.hsv.valMin);
+    ui_->valMax->setValue(b.hsv.valMax);
+    ui_->erode->setValue(b.erodeIterations);
+    ui_->dilate->setValue(b.dilateIterations);
+    ui_->minRadius->setValue(b.minRadiusPx);
+    ui_->maxRadius->setValue(b.maxRadiusPx);
+    refreshing_ = false;
+}
+
+void DetectionPanel::push() {
+    if (refreshing_)
+        return;
+    const QString problem = host_.changeSettings([this](pipeline::LoopSettings& s) {
+        s.ball.hsv = {ui_->hueMin->value(), ui_->hueMax->value(), ui_->satMin->value(),
+                      ui_->satMax->value(), ui_->valMin->value(), ui_->valMax->value()};
+        s.ball.erodeIterations = ui_->erode->value();
+        s.ball.dilateIterations = ui_->dilate->value();
+        s.ball.minRadiusPx = ui_->minRadius->value();
+        s.ball.maxRadiusPx = ui_->maxRadius->value();
+    });
+    if (!problem.isEmpty())
+        ui_->state->setText(tr("Not applied: %1").arg(problem));
+}
+
+void DetectionPanel::pickColour(QPointF imagePx, const SnapshotPtr& shown) {
+    if (!ui_->pickColour->isChecked() || !shown)
+        return;
+    ui_->pickColour->setChecked(false);
+    const auto range = vision::hsvRangeAround(
+        shown->frame, cv::Point(qRound(imagePx.x()), qRound(imagePx.y())), 4);
+    if (!range) {
+        ui_->state->setText(tr("That spot has no colour to pick; click the ball."));
+        return;
+    }
+    host_.changeSettings([&](pipeline::LoopSettings& s) { s.ball.hsv = *range; });
+    refresh();
+    ui_->state->setText(tr("Picked H %1–%2, S ≥ %3, V ≥ %4")
+                            .arg(range->hueMin)
+                            .arg(range->hueMax)
+                            .arg(range->satMin)
+                            .arg(range->valMin));
+}
+
+void DetectionPanel::showEvent(QShowEvent* event) {
+    QWidget::showEvent(event);
+    host_.changeSettings([](pipeline::LoopSettings& s) { s.wantMask = true; });
+}
+
+void DetectionPanel::hideEvent(QHideEvent* event) {
+    QWidget::hideEvent(event);
+    host_.changeSettings([](pipeline::LoopSettings& s) { s.wantMask = false; });
+}
+
+void DetectionPanel::showSnapshot(const SnapshotPtr& s) {
+    if (!isVisible())
+        return;
+    if (!s->mask.empty())
+        ui_->mask->setImage(toQImage(s->mask));
+    if (!s->settingsProblem.empty()) {
+        ui_->state->setText(
+            tr("Loop kept its last settings: %1").arg(QString::fromStdString(s->settingsProblem)));
+    } else if (!ui_->state->text().startsWith(tr("Picked"))) {
+        ui_->state->setText(
+            s->ballFound ? tr("ball found, r = %1 px").arg(s->overlay.ballRadiusPx, 0, 'f', 1)
+                         : tr("no ball: %1").arg(QString::fromStdString(s->ballProblem)));
+    }
+}
+
+}  // namespace ballplate::gui

@@ -1,0 +1,91 @@
+#include "loop_host.hpp"
+
+namespace ballplate::gui {
+
+constexpr int kRepaintIntervalMs = 40;
+
+LoopHost::LoopHost(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
+                   double twinSpeed, QObject* parent)
+    : QObject(parent), rig_(rig), assets_(assets), twinSpeed_(twinSpeed) {
+    auto loop = std::make_unique<pipeline::ControlLoop>(
+        rig_, assets_.board, assets_.camera, pipeline::makeTwinFeed(rig_, assets_, twinSpeed_));
+    service_ = std::make_unique<pipeline::LoopService>(std::move(loop), settings_, [this] {
+        return pipeline::makeTwinFeed(rig_, assets_, twinSpeed_);
+    });
+    timer_.setInterval(kRepaintIntervalMs);
+    connect(&timer_, &QTimer::timeout, this, &LoopHost::poll);
+}
+
+LoopHost::~LoopHost() {
+    shutdown();
+}
+
+void LoopHost::start() {
+    if (worker_)
+        return;
+    worker_ = new LoopWorker(*service_);
+    worker_->moveToThread(&thread_);
+    connect(&thread_, &QThread::started, worker_, &LoopWorker::run);
+    connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
+    thread_.setObjectName("control loop");
+    thread_.start(QThread::HighPriority);
+    timer_.start();
+}
+
+void LoopHost::shutdown() {
+    timer_.stop();
+    for (auto& job : background_)
+        job.wait();
+    background_.clear();
+    if (!worker_)
+        return;
+    service_->stop();
+    thread_.quit();  // run() returns once the plate is level; then the thread's loop ends
+    thread_.wait();
+    worker_ = nullptr;
+}
+
+QString LoopHost::changeSettings(const std::function<void(pipeline::LoopSettings&)>& edit) {
+    pipeline::LoopSettings next = settings_;
+    edit(next);
+    if (const std::string problem = next.validate(); !problem.empty())
+        return QString::fromStdString(problem);
+    settings_ = next;
+    service_->settings().set(settings_);
+    emit settingsEdited();
+    return {};
+}
+
+QString LoopHost::replaceSettings(const pipeline::LoopSettings& settings) {
+    if (const std::string problem = settings.validate(); !problem.empty())
+        return QString::fromStdString(problem);
+    settings_ = settings;
+    service_->settings().set(settings_);
+    emit settingsReplaced();
+    emit settingsEdited();
+    return {};
+}
+
+void LoopHost::post(pipeline::LoopService::Request request) {
+    service_->post(std::move(request));
+}
+
+void LoopHost::runInBackground(std::function<pipeline::LoopService::Request()> work) {
+    pipeline::LoopService* service = service_.get();
+    background_.push_back(std::async(std::launch::async, [service, work = std::move(work)] {
+        if (auto request = work())
+            service->post(std::move(request));
+    }));
+}
+
+void LoopHost::poll() {
+    if (std::string error = service_->takeError(); !error.empty())
+        emit loopError(QString::fromStdString(error));
+    auto snapshot = service_->snapshots().take();
+    if (!snapshot)
+        return;
+    latest_ = std::make_shared<const pipeline::LoopSnapshot>(std::move(*snapshot));
+    emit snapshotReady(latest_);
+}
+
+}  // namespace ballplate::gui

@@ -1,0 +1,273 @@
+#include "main_window.hpp"
+
+#include <QCloseEvent>
+#include <QDir>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStandardPaths>
+#include <QStatusBar>
+
+#include "ballplate/common/units.hpp"
+#include "calibration_wizard.hpp"
+#include "camera_panel.hpp"
+#include "control_panel.hpp"
+#include "detection_panel.hpp"
+#include "manual_panel.hpp"
+#include "plots_panel.hpp"
+#include "source_panel.hpp"
+#include "top_view_panel.hpp"
+
+namespace ballplate::gui {
+namespace {
+
+QDockWidget* dock(QMainWindow* window, QWidget* panel, const QString& title, const QString& name,
+                  Qt::DockWidgetArea area) {
+    auto* d = new QDockWidget(title, window);
+    d->setObjectName(name);  // QSettings keys the layout by object name
+    d->setWidget(panel);
+    window->addDockWidget(area, d);
+    return d;
+}
+
+}  // namespace
+
+MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
+                       const GuiOptions& options, QWidget* parent)
+    : QMainWindow(parent),
+      options_(options),
+      host_(std::make_unique<LoopHost>(rig, assets, options.twinSpeed)) {
+    setWindowTitle(tr("ballplate"));
+    camera_ = new CameraPanel(*host_);
+    setCentralWidget(camera_);
+    source_ = new SourcePanel(*host_);
+    topView_ = new TopViewPanel(*host_);
+    detection_ = new DetectionPanel(*host_);
+    manual_ = new ManualPanel(*host_);
+    control_ = new ControlPanel(*host_);
+    plots_ = new PlotsPanel(*host_);
+    QDockWidget* sourceDock = dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
+    QDockWidget* controlDock =
+        dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
+    QDockWidget* manualDock =
+        dock(this, manual_, tr("Manual tilt"), "manual", Qt::LeftDockWidgetArea);
+    tabifyDockWidget(sourceDock, manualDock);
+    controlDock->raise();
+    QDockWidget* topDock = dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
+    QDockWidget* detectionDock =
+        dock(this, detection_, tr("Ball detection"), "detection", Qt::RightDockWidgetArea);
+    tabifyDockWidget(topDock, detectionDock);
+    topDock->raise();
+    dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
+
+    connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
+    connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });
+    connect(host_.get(), &LoopHost::loopError, this, [this](QString m) { tell(m, true); });
+    connect(host_.get(), &LoopHost::snapshotReady, this, &MainWindow::showStatus);
+
+    fpsLabel_ = new QLabel;
+    latencyLabel_ = new QLabel;
+    ballLabel_ = new QLabel;
+    plateLabel_ = new QLabel;
+    linkLabel_ = new QLabel;
+    recordLabel_ = new QLabel;
+    for (QLabel* label :
+         {fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_, recordLabel_})
+        statusBar()->addPermanentWidget(label);
+    buildMenus();
+
+    QSettings layout;
+    restoreGeometry(layout.value("window/geometry").toByteArray());
+    restoreState(layout.value("window/state").toByteArray());
+    if (options_.restoreSession && QFile::exists(sessionFile()))
+        loadProfileFile(sessionFile());
+    host_->start();
+}
+
+MainWindow::~MainWindow() {
+    if (!closed_)
+        close();
+}
+
+QString MainWindow::sessionFile() const {
+    if (!options_.sessionFile.isEmpty())
+        return options_.sessionFile;
+    return QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) +
+           "/last_session.json";
+}
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->addAction(
+        tr("&Open profile…"), this,
+        [this] {
+            const QString path =
+                QFileDialog::getOpenFileName(this, tr("Open profile"), {}, tr("Profiles (*.json)"));
+            if (!path.isEmpty())
+                loadProfileFile(path);
+        },
+        QKeySequence::Open);
+    file->addAction(
+        tr("&Save profile as…"), this,
+        [this] {
+            const QString path = QFileDialog::getSaveFileName(
+                this, tr("Save profile"), "profile.json", tr("Profiles (*.json)"));
+            if (!path.isEmpty())
+                saveProfileFile(path);
+        },
+        QKeySequence::SaveAs);
+    file->addSeparator();
+    file->addAction(tr("&Quit"), this, &QWidget::close, QKeySequence::Quit);
+
+    QMenu* record = menuBar()->addMenu(tr("&Record"));
+    record->addAction(tr("Record &telemetry…"), this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, tr("Telemetry CSV"),
+                                                          "telemetry.csv", tr("CSV (*.csv)"));
+        if (!path.isEmpty())
+            startRecording(path, {});
+    });
+    record->addAction(tr("Record telemetry and &video…"), this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, tr("Telemetry CSV"),
+                                                          "telemetry.csv", tr("CSV (*.csv)"));
+        if (!path.isEmpty())
+            startRecording(
+                path, QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".avi");
+    });
+    record->addAction(tr("&Stop recording"), this, &MainWindow::stopRecording);
+
+    QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+    tools->addAction(tr("&Calibrate the camera…"), this, [this] { openCalibrationWizard(); });
+    tools->addAction(tr("&Level the plate"), this, [this] { manual_->level(); });
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    for (QDockWidget* d : findChildren<QDockWidget*>())
+        view->addAction(d->toggleViewAction());
+}
+
+pipeline::Profile MainWindow::currentProfile() const {
+    pipeline::Profile p;
+    p.settings = host_->settings();
+    p.settings.wantMask = false;
+    p.settings.mode = pipeline::LoopMode::Balance;  // a profile is a tuning, not a moment
+    p.settings.manualTilt = {};
+    p.camera = source_->cameraChoice();
+    p.calibrationFile = source_->calibrationFile().toStdString();
+    return p;
+}
+
+bool MainWindow::loadProfileFile(const QString& path) {
+    pipeline::Profile profile;
+    try {
+        profile = pipeline::loadProfile(path.toStdString());
+    } catch (const std::exception& e) {
+        tell(tr("Profile refused, settings unchanged: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    pipeline::LoopSettings next = profile.settings;
+    next.mode = host_->settings().mode;  // loading never starts or stops the controller
+    next.manualTilt = host_->settings().manualTilt;
+    next.target = host_->settings().target;
+    next.wantMask = host_->settings().wantMask;
+    if (const QString problem = host_->replaceSettings(next); !problem.isEmpty()) {
+        tell(tr("Profile refused, settings unchanged: %1").arg(problem), true);
+        return false;
+    }
+    const pipeline::CameraChoice before = source_->cameraChoice();
+    source_->setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
+    if (before.source != profile.camera.source || profile.camera.source != "twin")
+        source_->applySource();
+    tell(tr("Profile %1 loaded").arg(path), false);
+    return true;
+}
+
+bool MainWindow::saveProfileFile(const QString& path) {
+    try {
+        QDir().mkpath(QFileInfo(path).path());
+        pipeline::saveProfile(path.toStdString(), currentProfile());
+    } catch (const std::exception& e) {
+        tell(tr("Profile not saved: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    return true;
+}
+
+bool MainWindow::startRecording(const QString& csvPath, const QString& videoPath) {
+    stopRecording();
+    const SnapshotPtr latest = host_->latest();
+    const cv::Size frameSize = latest ? latest->frame.size() : cv::Size();
+    const double fps = host_->twinSpeed() > 0 && latest && latest->source == "digital twin"
+                           ? 30.0
+                           : (latest && latest->fps > 0 ? latest->fps : 30.0);
+    try {
+        recorder_ = std::make_shared<pipeline::TelemetryRecorder>(
+            csvPath.toStdString(), videoPath.toStdString(), fps, frameSize);
+    } catch (const std::exception& e) {
+        tell(tr("Not recording: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    host_->service().setRecorder(recorder_);
+    recordLabel_->setText(tr("● recording"));
+    tell(tr("Recording to %1").arg(csvPath), false);
+    return true;
+}
+
+void MainWindow::stopRecording() {
+    if (!recorder_)
+        return;
+    host_->service().setRecorder(nullptr);
+    const auto dropped = recorder_->dropped();
+    recorder_.reset();  // writes what is queued, closes the files
+    recordLabel_->clear();
+    tell(dropped ? tr("Recording stopped (%1 ticks dropped: the disk was too slow)").arg(dropped)
+                 : tr("Recording stopped"),
+         dropped > 0);
+}
+
+CalibrationWizard* MainWindow::openCalibrationWizard() {
+    auto* wizard = new CalibrationWizard(*host_, this);
+    wizard->setAttribute(Qt::WA_DeleteOnClose);
+    wizard->show();
+    return wizard;
+}
+
+void MainWindow::tell(const QString& message, bool warn) {
+    lastMessage_ = message;
+    statusBar()->showMessage(message, warn ? 15000 : 5000);
+    if (warn) {
+        auto* box =
+            new QMessageBox(QMessageBox::Warning, tr("ballplate"), message, QMessageBox::Ok, this);
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        box->open();  // not exec(): nothing waits for the operator to read it
+    }
+}
+
+void MainWindow::showStatus(const SnapshotPtr& s) {
+    fpsLabel_->setText(tr("%1 fps").arg(s->fps, 0, 'f', 1));
+    latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
+    ballLabel_->setText(s->ballFound ? tr("ball ✔") : tr("ball ✘"));
+    plateLabel_->setText(s->plateFound ? tr("plate ✔") : tr("plate ✘"));
+    if (s->rigName == "digital twin" || s->rigName.empty()) {
+        linkLabel_->setText(tr("twin"));
+    } else {
+        linkLabel_->setText(s->link.alarm       ? tr("link: ALARM %1").arg(s->link.alarm)
+                            : s->link.connected ? tr("link ok")
+                                                : tr("link down"));
+    }
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (!closed_) {
+        closed_ = true;
+        stopRecording();
+        saveProfileFile(sessionFile());
+        QSettings layout;
+        layout.setValue("window/geometry", saveGeometry());
+        layout.setValue("window/state", saveState());
+        host_->shutdown();  // levels the plate, stops the link and the camera
+    }
+    event->accept();
+}
+
+}  // namespace ballplate::gui

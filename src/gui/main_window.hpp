@@ -1,0 +1,89 @@
+#pragma once
+
+#include <QLabel>
+#include <QMainWindow>
+#include <memory>
+
+#include "ballplate/pipeline/profile.hpp"
+#include "ballplate/pipeline/telemetry_recorder.hpp"
+#include "loop_host.hpp"
+
+namespace ballplate::gui {
+
+class SourcePanel;
+class CameraPanel;
+class TopViewPanel;
+class DetectionPanel;
+class ManualPanel;
+class ControlPanel;
+class PlotsPanel;
+
+/// How the window starts.
+struct GuiOptions {
+    double twinSpeed = 1.0;  ///< 1 real time; tests run faster
+    QString sessionFile;     ///< the last session's profile (empty: the user's config folder)
+    bool restoreSession = true;
+};
+
+/// The operator's window: assembles the panels around the loop host, the menus (profiles,
+/// recording, calibration), and the status bar. Closing levels the plate, stops the link and
+/// the camera, and saves the session.
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+  public:
+    MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
+               const GuiOptions& options, QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    LoopHost& host() { return *host_; }
+    SourcePanel* sourcePanel() const { return source_; }
+    CameraPanel* cameraPanel() const { return camera_; }
+    TopViewPanel* topViewPanel() const { return topView_; }
+    DetectionPanel* detectionPanel() const { return detection_; }
+    ManualPanel* manualPanel() const { return manual_; }
+    ControlPanel* controlPanel() const { return control_; }
+    PlotsPanel* plotsPanel() const { return plots_; }
+
+    /// The profile of everything on show now.
+    pipeline::Profile currentProfile() const;
+    /// Loads a profile; on a bad file shows why, keeps the current settings and returns false.
+    bool loadProfileFile(const QString& path);
+    bool saveProfileFile(const QString& path);
+    /// Starts recording telemetry to `csvPath` (and the raw frames to `videoPath` if not empty).
+    bool startRecording(const QString& csvPath, const QString& videoPath);
+    void stopRecording();
+    /// Opens the calibration wizard (non-modal); returns it.
+    class CalibrationWizard* openCalibrationWizard();
+    /// The last message shown to the operator (for tests and the log).
+    QString lastMessage() const { return lastMessage_; }
+
+  protected:
+    void closeEvent(QCloseEvent* event) override;
+
+  private:
+    void buildMenus();
+    void showStatus(const SnapshotPtr& snapshot);
+    void tell(const QString& message, bool warn);
+    QString sessionFile() const;
+
+    GuiOptions options_;
+    std::unique_ptr<LoopHost> host_;
+    SourcePanel* source_ = nullptr;
+    CameraPanel* camera_ = nullptr;
+    TopViewPanel* topView_ = nullptr;
+    DetectionPanel* detection_ = nullptr;
+    ManualPanel* manual_ = nullptr;
+    ControlPanel* control_ = nullptr;
+    PlotsPanel* plots_ = nullptr;
+    QLabel* fpsLabel_ = nullptr;
+    QLabel* latencyLabel_ = nullptr;
+    QLabel* ballLabel_ = nullptr;
+    QLabel* plateLabel_ = nullptr;
+    QLabel* linkLabel_ = nullptr;
+    QLabel* recordLabel_ = nullptr;
+    std::shared_ptr<pipeline::TelemetryRecorder> recorder_;
+    QString lastMessage_;
+    bool closed_ = false;
+};
+
+}  // namespace ballplate::gui

@@ -1,0 +1,207 @@
+#include "source_panel.hpp"
+
+#include <QFileDialog>
+
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/link/serial_port.hpp"
+#include "ballplate/pipeline/capture_feed.hpp"
+#include "ballplate/rig/serial_rig.hpp"
+#include "ui_source_panel.h"
+
+namespace ballplate::gui {
+namespace {
+
+const QSize kResolutions[] = {{640, 480}, {1280, 720}, {1920, 1080}};
+
+// A request that reports `message` as the loop's error (from a helper thread).
+pipeline::LoopService::Request failure(const std::string& message) {
+    return [message](pipeline::ControlLoop&) { throw std::runtime_error(message); };
+}
+
+}  // namespace
+
+SourcePanel::SourcePanel(LoopHost& host, QWidget* parent)
+    : QWidget(parent), host_(host), ui_(std::make_unique<Ui::SourcePanel>()) {
+    ui_->setupUi(this);
+    connect(ui_->applySource, &QPushButton::clicked, this, &SourcePanel::applySource);
+    connect(ui_->browseVideo, &QPushButton::clicked, this, [this] {
+        const QString file = QFileDialog::getOpenFileName(this, tr("Recorded video"), {},
+                                                          tr("Video (*.avi *.mp4 *.mkv)"));
+        if (!file.isEmpty()) {
+            ui_->videoPath->setText(file);
+            ui_->videoRadio->setChecked(true);
+        }
+    });
+    connect(ui_->browseCalibration, &QPushButton::clicked, this, [this] {
+        const QString file = QFileDialog::getOpenFileName(this, tr("Camera calibration"), {},
+                                                          tr("OpenCV YAML (*.yml *.yaml)"));
+        if (!file.isEmpty())
+            ui_->calibrationPath->setText(file);
+    });
+    connect(ui_->refreshPorts, &QPushButton::clicked, this, &SourcePanel::refreshPorts);
+    connect(ui_->connectButton, &QPushButton::clicked, this,
+            [this] { connectSerial(ui_->ports->currentText()); });
+    connect(ui_->disconnectButton, &QPushButton::clicked, this, &SourcePanel::disconnectSerial);
+    connect(ui_->clearAlarm, &QPushButton::clicked, this, [this] {
+        host_.post([](pipeline::ControlLoop& loop) {
+            if (auto* serial = dynamic_cast<rig::SerialRig*>(loop.attachedRig()))
+                serial->clearAlarm();
+        });
+    });
+    connect(&host_, &LoopHost::snapshotReady, this, &SourcePanel::showSnapshot);
+    refreshPorts();
+}
+
+SourcePanel::~SourcePanel() = default;
+
+void SourcePanel::refreshPorts() {
+    const QString current = ui_->ports->currentText();
+    ui_->ports->clear();
+    for (const auto& port : link::listSerialPorts())
+        ui_->ports->addItem(QString::fromStdString(port));
+    if (!current.isEmpty())
+        ui_->ports->setCurrentText(current);
+}
+
+pipeline::CameraChoice SourcePanel::cameraChoice() const {
+    pipeline::CameraChoice c;
+    c.source = ui_->cameraRadio->isChecked()  ? "camera"
+               : ui_->videoRadio->isChecked() ? "video"
+                                              : "twin";
+    c.index = ui_->cameraIndex->value();
+    const QSize size = kResolutions[std::max(0, ui_->resolution->currentIndex())];
+    c.width = size.width();
+    c.height = size.height();
+    c.fps = ui_->fps->value();
+    c.videoPath = ui_->videoPath->text().toStdString();
+    return c;
+}
+
+QString SourcePanel::calibrationFile() const {
+    return ui_->calibrationPath->text();
+}
+
+void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString& calibration) {
+    ui_->twinRadio->setChecked(c.source == "twin");
+    ui_->cameraRadio->setChecked(c.source == "camera");
+    ui_->videoRadio->setChecked(c.source == "video");
+    ui_->cameraIndex->setValue(c.index);
+    for (int i = 0; i < 3; ++i) {
+        if (kResolutions[i] == QSize(c.width, c.height))
+            ui_->resolution->setCurrentIndex(i);
+    }
+    ui_->fps->setValue(static_cast<int>(c.fps));
+    ui_->videoPath->setText(QString::fromStdString(c.videoPath));
+    ui_->calibrationPath->setText(calibration);
+}
+
+void SourcePanel::applySource() {
+    const pipeline::CameraChoice choice = cameraChoice();
+    if (choice.source == "twin") {
+        const config::RigConfig rig = host_.rig();
+        const pipeline::TwinAssets assets = host_.assets();
+        const double speed = host_.twinSpeed();
+        host_.post([rig, assets, speed](pipeline::ControlLoop& loop) {
+            loop.setFeed(pipeline::makeTwinFeed(rig, assets, speed));
+            loop.setCalibration(assets.camera);
+        });
+        ui_->sourceState->setText(tr("digital twin"));
+        return;
+    }
+    std::string calibrationPath = ui_->calibrationPath->text().toStdString();
+    if (calibrationPath.empty())
+        calibrationPath = choice.source == "camera" ? "calib/c270.yml" : "calib/twin_camera.yml";
+    ui_->sourceState->setText(tr("opening…"));
+    // A camera can take seconds to open: neither the GUI nor the loop waits for it.
+    host_.runInBackground([choice, calibrationPath]() -> pipeline::LoopService::Request {
+        try {
+            auto calibration = vision::loadCameraCalibration(config::findDataFile(calibrationPath));
+            std::unique_ptr<pipeline::CaptureFeed> feed;
+            if (choice.source == "camera") {
+                feed = std::make_unique<pipeline::CaptureFeed>(
+                    "camera:" + std::to_string(choice.index), choice.width, choice.height,
+                    choice.fps);
+            } else {
+                feed = std::make_unique<pipeline::CaptureFeed>(choice.videoPath);
+            }
+            if (feed->obtainedSize().area() > 0)
+                calibration = calibration.scaledTo(feed->obtainedSize());
+            // A request must be copyable; the feed moves into the loop exactly once.
+            auto holder = std::make_shared<std::unique_ptr<pipeline::CaptureFeed>>(std::move(feed));
+            return [holder, calibration](pipeline::ControlLoop& loop) {
+                loop.setCalibration(calibration);
+                loop.setFeed(std::move(*holder));
+            };
+        } catch (const std::exception& e) {
+            return failure(e.what());
+        }
+    });
+}
+
+void SourcePanel::connectSerial(const QString& port) {
+    if (port.isEmpty()) {
+        emit problem(tr("Choose a serial port first (Refresh lists them)."));
+        return;
+    }
+    rig::SerialRigOptions options;
+    const auto servos = host_.rig().servoMap();
+    options.expectedChannels =
+        std::array<int, 3>{servos.calibration(0).channel, servos.calibration(1).channel,
+                           servos.calibration(2).channel};
+    ui_->linkState->setText(tr("connecting to %1…").arg(port));
+    ui_->connectButton->setEnabled(false);
+    serialWanted_ = true;
+    const std::string name = port.toStdString();
+    host_.runInBackground([name, options]() -> pipeline::LoopService::Request {
+        auto serial = std::make_unique<rig::SerialRig>(name, options);
+        if (!serial->activate()) {
+            const std::string why = serial->health().lastError;
+            serial->deactivate();
+            return failure("cannot connect to " + name + ": " + why);
+        }
+        auto holder = std::make_shared<std::unique_ptr<rig::Rig>>(std::move(serial));
+        return [holder](pipeline::ControlLoop& loop) { loop.attachRig(std::move(*holder)); };
+    });
+}
+
+void SourcePanel::disconnectSerial() {
+    serialWanted_ = false;
+    host_.post([](pipeline::ControlLoop& loop) { loop.detachRig(); });
+    ui_->connectButton->setEnabled(true);
+    ui_->disconnectButton->setEnabled(false);
+}
+
+void SourcePanel::showSnapshot(const SnapshotPtr& s) {
+    ui_->sourceState->setText(QString::fromStdString(s->source));
+    const bool serial = s->rigName != "digital twin" && !s->rigName.empty();
+    if (!serial) {
+        if (!serialWanted_ || ui_->connectButton->isEnabled()) {
+            ui_->linkState->setText(tr("not connected (driving the twin)"));
+        } else if (serialWanted_) {
+            ui_->connectButton->setEnabled(true);  // the attempt failed (reported separately)
+            serialWanted_ = false;
+        }
+        ui_->disconnectButton->setEnabled(false);
+        ui_->clearAlarm->setEnabled(false);
+        ui_->firmwareVersion->setText("–");
+        ui_->alarmState->setText(tr("none"));
+        ui_->roundTrip->setText("–");
+        return;
+    }
+    const rig::RigHealth& h = s->link;
+    ui_->connectButton->setEnabled(false);
+    ui_->disconnectButton->setEnabled(true);
+    ui_->linkState->setText(h.connected ? tr("%1: connected, %2 sent, %3 missed")
+                                              .arg(QString::fromStdString(s->rigName))
+                                              .arg(h.setpointsSent)
+                                              .arg(h.misses)
+                                        : tr("%1: %2 (retrying)")
+                                              .arg(QString::fromStdString(s->rigName),
+                                                   QString::fromStdString(h.lastError)));
+    ui_->firmwareVersion->setText(QString::fromStdString(h.firmwareVersion));
+    ui_->alarmState->setText(h.alarm ? tr("alarm %1").arg(h.alarm) : tr("none"));
+    ui_->clearAlarm->setEnabled(h.alarm != 0);
+    ui_->roundTrip->setText(tr("%1 ms").arg(h.roundTripS * 1000.0, 0, 'f', 1));
+}
+
+}  // namespace ballplate::gui

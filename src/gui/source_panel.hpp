@@ -1,0 +1,46 @@
+#pragma once
+
+#include <QWidget>
+#include <memory>
+
+#include "ballplate/pipeline/profile.hpp"
+#include "loop_host.hpp"
+
+namespace Ui {
+class SourcePanel;
+}
+
+namespace ballplate::gui {
+
+/// Where frames come from (twin, camera, video) and the serial link to the firmware.
+class SourcePanel : public QWidget {
+    Q_OBJECT
+  public:
+    SourcePanel(LoopHost& host, QWidget* parent = nullptr);
+    ~SourcePanel() override;
+
+    /// The camera choice and calibration file, for profiles.
+    pipeline::CameraChoice cameraChoice() const;
+    QString calibrationFile() const;
+    /// Shows a choice from a profile (and uses it if it differs from the running one).
+    void setCameraChoice(const pipeline::CameraChoice& choice, const QString& calibrationFile);
+    /// Switches the loop to the chosen source (opening a camera happens off both threads).
+    void applySource();
+    /// Opens the serial rig on the chosen port in the background, then hands it to the loop.
+    void connectSerial(const QString& port);
+    void disconnectSerial();
+
+  signals:
+    /// A choice of source failed, with the reason.
+    void problem(QString message);
+
+  private:
+    void showSnapshot(const SnapshotPtr& snapshot);
+    void refreshPorts();
+
+    LoopHost& host_;
+    std::unique_ptr<Ui::SourcePanel> ui_;
+    bool serialWanted_ = false;
+};
+
+}  // namespace ballplate::gui

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <QWidget>
+#include <memory>
+#include <vector>
+
+#include "loop_host.hpp"
+
+namespace Ui {
+class TopViewPanel;
+}
+
+namespace ballplate::gui {
+
+class ImageView;
+
+/// The plate seen from straight above (600 × 600, 2 px/mm, display only) with the ball, the
+/// setpoint and the path. A click sets the setpoint; a drag draws a path for the ball to follow.
+class TopViewPanel : public QWidget {
+    Q_OBJECT
+  public:
+    explicit TopViewPanel(LoopHost& host, QWidget* parent = nullptr);
+    ~TopViewPanel() override;
+    ImageView* view() const;
+
+  signals:
+    /// The operator moved the target (so the control panel can show it).
+    void targetChanged();
+
+  private:
+    void showSnapshot(const SnapshotPtr& snapshot);
+    void paintOverlay(QPainter& painter) const;
+    void finishStroke(QPointF lastPx);
+
+    LoopHost& host_;
+    std::unique_ptr<Ui::TopViewPanel> ui_;
+    SnapshotPtr shown_;
+    std::vector<QPointF> stroke_;  // top-view pixels of the drag in progress
+};
+
+}  // namespace ballplate::gui

@@ -1,0 +1,362 @@
+// The operator's window under Qt's offscreen platform, on the digital twin, end to end.
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QMessageBox>
+#include <QSlider>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/pipeline/loop_service.hpp"
+#include "ballplate/vision/top_view.hpp"
+#include "calibration_wizard.hpp"
+#include "camera_panel.hpp"
+#include "control_panel.hpp"
+#include "detection_panel.hpp"
+#include "image_view.hpp"
+#include "main_window.hpp"
+#include "manual_panel.hpp"
+#include "plots_panel.hpp"
+#include "source_panel.hpp"
+#include "top_view_panel.hpp"
+
+using namespace ballplate;
+using namespace ballplate::gui;
+
+namespace {
+
+config::RigConfig shippedRig() {
+    return config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
+}
+
+pipeline::TwinAssets shippedAssets() {
+    return {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
+            vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml"))};
+}
+
+// Runs the event loop until `done` or `seconds` pass; returns `done()`.
+template <typename Predicate>
+bool spinUntil(Predicate done, double seconds) {
+    QElapsedTimer timer;
+    timer.start();
+    while (!done() && timer.elapsed() < seconds * 1000)
+        QTest::qWait(10);
+    return done();
+}
+
+// A value read on the loop's thread (the loop's own state, not the GUI's copy of it).
+template <typename T>
+T readOnLoop(LoopHost& host, std::function<T(pipeline::ControlLoop&)> read) {
+    auto promise = std::make_shared<std::promise<T>>();
+    auto future = promise->get_future();
+    host.post([promise, read](pipeline::ControlLoop& loop) { promise->set_value(read(loop)); });
+    while (future.wait_for(std::chrono::milliseconds(0)) != std::future_status::ready)
+        QTest::qWait(5);
+    return future.get();
+}
+
+template <typename T>
+T* child(QWidget* panel, const char* name) {
+    T* widget = panel->findChild<T*>(name);
+    if (!widget)
+        qFatal("no widget %s", name);
+    return widget;
+}
+
+}  // namespace
+
+class GuiTest : public QObject {
+    Q_OBJECT
+
+  private:
+    QTemporaryDir dir_;
+    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) {
+        GuiOptions options;
+        options.twinSpeed = twinSpeed;
+        options.sessionFile = dir_.filePath("session.json");
+        options.restoreSession = false;
+        auto window = std::make_unique<MainWindow>(shippedRig(), shippedAssets(), options);
+        window->resize(1500, 950);
+        window->show();
+        return window;
+    }
+
+  private slots:
+    void initTestCase() { QVERIFY(dir_.isValid()); }
+
+    // The app starts on the twin and balances: the ball, dropped off-centre, stays on the plate
+    // for 20 s of real time and comes to the centre.
+    void startsOnTheTwinAndBalances() {
+        auto window = open(1.0);
+        bool onPlate = true;
+        double lastErrorMm = 1e9;
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            onPlate = onPlate && s->twinBallOnPlate;
+            lastErrorMm = 1000 * std::hypot(s->twinBallXM, s->twinBallYM);
+            last = s;
+        });
+        QVERIFY(spinUntil([&] { return last && last->timeS >= 20.0; }, 40.0));
+        QVERIFY(onPlate);
+        QVERIFY2(lastErrorMm < 3.0, qPrintable(QString("ball %1 mm off").arg(lastErrorMm)));
+        QVERIFY(last->plateFound);
+        QCOMPARE(QString::fromStdString(last->source), QString("digital twin"));
+        QVERIFY(!window->cameraPanel()->view()->image().isNull());
+        QVERIFY(window->plotsPanel()->stats().rmsErrorMm < 10.0);
+    }
+
+    // Typing a gain in the control panel changes the gain the loop itself runs with.
+    void gainChangeReachesTheLoop() {
+        auto window = open();
+        child<QDoubleSpinBox>(window->controlPanel(), "kpX")->setValue(0.9);
+        child<QDoubleSpinBox>(window->controlPanel(), "kdY")->setValue(0.55);
+        QTest::qWait(100);
+        const auto gains = readOnLoop<control::ControllerGains>(
+            window->host(), [](pipeline::ControlLoop& l) { return l.gains(); });
+        QCOMPARE(gains.x.kpDegPerCm(), 0.9);
+        QCOMPARE(gains.y.kdDegSPerCm(), 0.55);
+        QCOMPARE(gains.y.kpDegPerCm(), control::defaultControllerGains().y.kpDegPerCm());
+    }
+
+    // Manual tilt is refused while the controller runs; with it off, the twin's plate follows.
+    void manualTiltMovesThePlateOnlyWithTheControllerOff() {
+        auto window = open();
+        ManualPanel* manual = window->manualPanel();
+        QVERIFY(!manual->requestTilt(6.0, -2.0));
+        QVERIFY(window->host().settings().mode == pipeline::LoopMode::Balance);
+        QVERIFY(!child<QSlider>(manual, "alphaSlider")->isEnabled());
+
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(child<QSlider>(manual, "alphaSlider")->isEnabled());
+        QVERIFY(manual->requestTilt(6.0, -2.0));
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        // Within half a degree: one PCA9685 tick turns a horn 0.44°.
+        QVERIFY(spinUntil(
+            [&] {
+                return last && std::abs(radToDeg(last->twinPlateTilt.alphaRad) - 6.0) < 0.5 &&
+                       std::abs(radToDeg(last->twinPlateTilt.betaRad) + 2.0) < 0.5;
+            },
+            10.0));
+        // Keyboard jogging: one step up in α.
+        const double stepDeg = child<QDoubleSpinBox>(manual, "jogStep")->value();
+        manual->setFocus();
+        QTest::keyClick(manual, Qt::Key_Up);
+        QCOMPARE(radToDeg(window->host().settings().manualTilt.alphaRad), 6.0 + stepDeg);
+    }
+
+    // A click on the top view moves the setpoint to the plate point under the cursor; a drag
+    // draws a path.
+    void topViewClickMovesTheSetpoint() {
+        auto window = open();
+        ImageView* view = window->topViewPanel()->view();
+        const cv::Point2d target = vision::topViewPixel({0.04, -0.03});
+        const QPoint at = view->imageToWidget().map(QPointF(target.x, target.y)).toPoint();
+        QTest::mouseClick(view, Qt::LeftButton, {}, at);
+        const auto& point = window->host().settings().target.point;
+        // One widget pixel is at most a millimetre of plate here.
+        QVERIFY2(std::abs(point.xM - 0.04) < 0.001 && std::abs(point.yM + 0.03) < 0.001,
+                 qPrintable(QString("setpoint %1, %2").arg(point.xM).arg(point.yM)));
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(
+            spinUntil([&] { return last && std::abs(last->setpoint.xM - point.xM) < 1e-9; }, 5.0));
+
+        QTest::mousePress(view, Qt::LeftButton, {}, at);
+        for (int i = 1; i <= 20; ++i) {
+            QMouseEvent move(QEvent::MouseMove, at + QPoint(0, -5 * i), Qt::NoButton,
+                             Qt::LeftButton, Qt::NoModifier);
+            QApplication::sendEvent(view, &move);
+        }
+        QTest::mouseRelease(view, Qt::LeftButton, {}, at + QPoint(0, -100));
+        QVERIFY(window->host().settings().target.drawnPath.size() > 3);
+    }
+
+    // The wizard captures the twin's hand-held board by itself, computes, drops the worst view,
+    // saves, and the running pipeline takes the new calibration.
+    void wizardCalibratesOnRenderedViews() {
+        auto window = open(4.0);
+        QTest::qWait(300);
+        CalibrationWizard* wizard = window->openCalibrationWizard();
+        wizard->next();
+        QCOMPARE(wizard->currentId(), int(CalibrationWizard::CapturePage));
+        QVERIFY(spinUntil(
+            [&] { return wizard->session() && wizard->session()->views().size() >= 12; }, 60.0));
+        wizard->next();
+        QCOMPARE(wizard->currentId(), int(CalibrationWizard::ResultPage));
+        QVERIFY(wizard->result().has_value());
+        const std::size_t before = wizard->session()->views().size();
+        wizard->removeWorst();
+        QCOMPARE(wizard->session()->views().size(), before - 1);
+        const auto& k = wizard->result()->cameraMatrix;
+        qInfo("fx %.1f fy %.1f cx %.1f cy %.1f rms %.3f px from %zu views", k(0, 0), k(1, 1),
+              k(0, 2), k(1, 2), wizard->result()->reprojectionErrorPx, before - 1);
+        // The twin's camera is fx = fy = 1100, centre (639.5, 359.5): within 1 %, as the
+        // vision issue's bound for rendered views is 0.5 % with hand-picked ones.
+        QVERIFY(std::abs(k(0, 0) - 1100) < 11 && std::abs(k(1, 1) - 1100) < 11);
+        QVERIFY(std::abs(k(0, 2) - 639.5) < 6.4 && std::abs(k(1, 2) - 359.5) < 3.6);
+        QVERIFY(wizard->result()->reprojectionErrorPx < 0.5);
+        const double fx = k(0, 0);
+        wizard->next();
+        const QString file = dir_.filePath("camera_test.yml");
+        wizard->setSavePath(file);
+        wizard->accept();
+        QVERIFY(QFile::exists(file));
+        QCOMPARE(vision::loadCameraCalibration(file.toStdString()).cameraMatrix(0, 0), fx);
+        const double used = readOnLoop<double>(window->host(), [](pipeline::ControlLoop& l) {
+            return l.calibration().cameraMatrix(0, 0);
+        });
+        QCOMPARE(used, fx);
+        const bool handHeld = readOnLoop<bool>(window->host(), [](pipeline::ControlLoop& l) {
+            return l.twinFeed() && l.twinFeed()->handHeldBoard();
+        });
+        QVERIFY(!handHeld);
+    }
+
+    // A bad profile is refused with a message and changes nothing; a good one applies.
+    void badProfileIsRefusedWithAMessage() {
+        auto window = open();
+        const QString bad = dir_.filePath("bad.json");
+        {
+            std::ofstream(bad.toStdString())
+                << R"({"schema_version": 1, "ball": {"hue_min": 400}})";
+        }
+        const double kpBefore = window->host().settings().gains.x.kpDegPerCm();
+        QVERIFY(!window->loadProfileFile(bad));
+        QVERIFY(window->lastMessage().contains("refused"));
+        QVERIFY(window->lastMessage().contains("bad.json"));
+        bool boxShown = false;
+        for (QWidget* w : QApplication::topLevelWidgets())
+            boxShown = boxShown || (qobject_cast<QMessageBox*>(w) && w->isVisible());
+        QVERIFY(boxShown);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), kpBefore);
+
+        pipeline::Profile good = window->currentProfile();
+        good.settings.gains.x = control::PidGains::fromOperatorUnits(1.1, 0.0, 0.6, 0.01);
+        good.settings.ball.hsv.satMin = 100;
+        const QString goodFile = dir_.filePath("good.json");
+        pipeline::saveProfile(goodFile.toStdString(), good);
+        QVERIFY(window->loadProfileFile(goodFile));
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 1.1);
+        QCOMPARE(child<QDoubleSpinBox>(window->controlPanel(), "kpX")->value(), 1.1);
+        QCOMPARE(child<QSpinBox>(window->detectionPanel(), "satMin")->value(), 100);
+    }
+
+    // Telemetry goes to CSV, one row per tick.
+    void recordsTelemetry() {
+        auto window = open();
+        QTest::qWait(300);
+        const QString csv = dir_.filePath("telemetry.csv");
+        QVERIFY(window->startRecording(csv, dir_.filePath("raw.avi")));
+        const auto ticksBefore = window->host().loopTicks();
+        QTest::qWait(1500);
+        window->stopRecording();
+        const auto ticks = window->host().loopTicks() - ticksBefore;
+        std::ifstream in(csv.toStdString());
+        int lines = 0;
+        for (std::string line; std::getline(in, line);)
+            ++lines;
+        QVERIFY2(std::abs((lines - 1) - static_cast<long>(ticks)) <= 2,
+                 qPrintable(QString("%1 rows for %2 ticks").arg(lines - 1).arg(ticks)));
+        QVERIFY(QFileInfo(dir_.filePath("raw.avi")).size() > 10000);
+    }
+
+    // Closing levels the plate, stops the loop and saves the session.
+    void closingLevelsThePlate() {
+        auto window = open();
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(window->manualPanel()->requestTilt(9.0, 0.0));
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(
+            spinUntil([&] { return last && radToDeg(last->twinPlateTilt.alphaRad) > 8.0; }, 10.0));
+        window->close();
+        QVERIFY(!window->host().running());
+        const auto& pose = window->host().service().loop().twinFeed()->twin().platePose();
+        QVERIFY(radToDeg(std::hypot(pose.alphaRad, pose.betaRad)) < 0.5);
+        QVERIFY(QFile::exists(dir_.filePath("session.json")));
+        QVERIFY(
+            pipeline::loadProfile(dir_.filePath("session.json").toStdString()).validate().empty());
+    }
+
+    // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the
+    // window open stays within 5 % of the same loop headless, measured in this run.
+    void guiDoesNotSlowTheLoop() {
+        const auto rig = shippedRig();
+        const auto assets = shippedAssets();
+        double headlessHz = 0.0;
+        {
+            pipeline::LoopService service(
+                std::make_unique<pipeline::ControlLoop>(rig, assets.board, assets.camera,
+                                                        pipeline::makeTwinFeed(rig, assets, 1.0)),
+                pipeline::LoopSettings{});
+            std::thread worker([&] { service.run(); });
+            std::this_thread::sleep_for(std::chrono::milliseconds(500));
+            const auto start = service.ticks();
+            QElapsedTimer timer;
+            timer.start();
+            std::this_thread::sleep_for(std::chrono::seconds(4));
+            headlessHz = (service.ticks() - start) / (timer.elapsed() / 1000.0);
+            service.stop();
+            worker.join();
+        }
+        auto window = open(1.0);
+        QTest::qWait(500);
+        const auto start = window->host().loopTicks();
+        QElapsedTimer timer;
+        timer.start();
+        QTest::qWait(4000);
+        const double guiHz = (window->host().loopTicks() - start) / (timer.elapsed() / 1000.0);
+        qInfo("loop rate: headless %.2f Hz, with the GUI %.2f Hz (%.1f %%)", headlessHz, guiHz,
+              100.0 * guiHz / headlessHz);
+        QVERIFY(guiHz >= 0.95 * headlessHz);
+    }
+
+    // A picture of each panel, for the README (written to BALLPLATE_SCREENSHOTS or the build).
+    void writesPanelScreenshots() {
+        auto window = open(1.0);
+        window->controlPanel()->step();
+        QTest::qWait(3000);
+        const QString out = qEnvironmentVariableIsSet("BALLPLATE_SCREENSHOTS")
+                                ? qEnvironmentVariable("BALLPLATE_SCREENSHOTS")
+                                : QDir::currentPath() + "/screenshots";
+        QDir().mkpath(out);
+        const std::pair<const char*, QWidget*> panels[] = {{"window", window.get()},
+                                                           {"source", window->sourcePanel()},
+                                                           {"camera", window->cameraPanel()},
+                                                           {"top_view", window->topViewPanel()},
+                                                           {"detection", window->detectionPanel()},
+                                                           {"manual", window->manualPanel()},
+                                                           {"control", window->controlPanel()},
+                                                           {"plots", window->plotsPanel()}};
+        for (const auto& [name, widget] : panels) {
+            widget->show();
+            widget->raise();
+        }
+        // Tabbed docks hide their other pages; show each on its own to take its picture.
+        for (const auto& [name, widget] : panels) {
+            const QImage image = widget->grab().toImage();
+            const QString file = out + "/" + name + ".png";
+            QVERIFY(image.save(file));
+            // A real picture, not a blank: several distinct colours.
+            QSet<QRgb> colours;
+            for (int y = 0; y < image.height(); y += 7)
+                for (int x = 0; x < image.width(); x += 7)
+                    colours.insert(image.pixel(x, y));
+            QVERIFY2(colours.size() > 3, name);
+        }
+    }
+};
+
+QTEST_MAIN(GuiTest)
+#include "gui_test.moc"
