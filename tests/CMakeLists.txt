@@ -66,7 +66,8 @@ target_compile_definitions(gui_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOU
 foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
         manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
-        closingLevelsThePlate guiDoesNotSlowTheLoop writesPanelScreenshots)
+        closingLevelsThePlate restoresTheLastSession playsARecordedVideoBack guiDoesNotSlowTheLoop
+        writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime"
@@ -115,6 +116,16 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
     BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
   add_dependencies(hil_tests firmware ballplate)
+
+  add_executable(gui_hil_tests gui/gui_hil_test.cpp)
+  set_target_properties(gui_hil_tests PROPERTIES AUTOMOC ON)
+  target_link_libraries(gui_hil_tests PRIVATE ballplate_gui Qt5::Test simulated_uno)
+  target_compile_definitions(gui_hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
+  add_dependencies(gui_hil_tests firmware)
+  add_test(NAME GuiHil.connectsDrivesAndDisconnects COMMAND gui_hil_tests)
+  set_tests_properties(GuiHil.connectsDrivesAndDisconnects PROPERTIES RUN_SERIAL TRUE TIMEOUT 120
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
 
   add_executable(link_bench bench/link_bench.cpp)
   target_link_libraries(link_bench PRIVATE ballplate_core simulated_uno)

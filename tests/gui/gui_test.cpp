@@ -3,7 +3,9 @@
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QMessageBox>
+#include <QSettings>
 #include <QSlider>
+#include <QSpinBox>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <atomic>
@@ -89,7 +91,11 @@ class GuiTest : public QObject {
     }
 
   private slots:
-    void initTestCase() { QVERIFY(dir_.isValid()); }
+    void initTestCase() {
+        QVERIFY(dir_.isValid());
+        QCoreApplication::setOrganizationName("ballplate-tests");
+        QCoreApplication::setApplicationName("gui_tests");
+    }
 
     // The app starts on the twin and balances: the ball, dropped off-centre, stays on the plate
     // for 20 s of real time and comes to the centre.
@@ -287,6 +293,58 @@ class GuiTest : public QObject {
         QVERIFY(QFile::exists(dir_.filePath("session.json")));
         QVERIFY(
             pipeline::loadProfile(dir_.filePath("session.json").toStdString()).validate().empty());
+    }
+
+    // What the operator set is there again at the next start, and so is the window layout.
+    void restoresTheLastSession() {
+        const QString session = dir_.filePath("restore_session.json");
+        GuiOptions options;
+        options.sessionFile = session;
+        options.restoreSession = false;
+        {
+            MainWindow first(shippedRig(), shippedAssets(), options);
+            first.show();
+            child<QDoubleSpinBox>(first.controlPanel(), "kpX")->setValue(1.25);
+            child<QSpinBox>(first.detectionPanel(), "hueMax")->setValue(20);
+            first.close();
+        }
+        QVERIFY(QSettings().contains("window/state"));
+        options.restoreSession = true;
+        MainWindow second(shippedRig(), shippedAssets(), options);
+        QCOMPARE(second.host().settings().gains.x.kpDegPerCm(), 1.25);
+        QCOMPARE(second.host().settings().ball.hsv.hueMax, 20);
+        QCOMPARE(child<QSpinBox>(second.detectionPanel(), "hueMax")->value(), 20);
+        second.close();
+    }
+
+    // A recorded video plays back through the whole pipeline; when it ends the twin takes over.
+    void playsARecordedVideoBack() {
+        auto window = open(1.0);
+        QTest::qWait(300);
+        const QString video = dir_.filePath("playback.avi");
+        QVERIFY(window->startRecording(dir_.filePath("playback.csv"), video));
+        QTest::qWait(2000);
+        window->stopRecording();
+        pipeline::CameraChoice choice;
+        choice.source = "video";
+        choice.videoPath = video.toStdString();
+        window->sourcePanel()->setCameraChoice(
+            choice,
+            QString::fromStdString(ballplate::testing::sourcePath("calib/twin_camera.yml")));
+        window->sourcePanel()->applySource();
+        int played = 0, withBall = 0;
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            if (s->source == choice.videoPath) {
+                ++played;
+                withBall += s->ballFound && s->plateFound;
+            }
+        });
+        QVERIFY(spinUntil([&] { return played > 0 && last->source == "digital twin"; }, 15.0));
+        QVERIFY2(played > 20 && withBall >= played - 1,
+                 qPrintable(QString("%1 shown, %2 with plate and ball").arg(played).arg(withBall)));
+        QVERIFY(window->lastMessage().contains("ended"));
     }
 
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the

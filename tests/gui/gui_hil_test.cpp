@@ -1,0 +1,103 @@
+// The operator's window driving the real firmware on a simulated Uno over a pty.
+#include <QLabel>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <cmath>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "main_window.hpp"
+#include "manual_panel.hpp"
+#include "simulated_uno.hpp"
+#include "source_panel.hpp"
+
+using namespace ballplate;
+using namespace ballplate::gui;
+
+namespace {
+
+constexpr double kTickUs = 1e6 * 122 / 25e6;
+
+template <typename Predicate>
+bool spinUntil(Predicate done, double seconds) {
+    QElapsedTimer timer;
+    timer.start();
+    while (!done() && timer.elapsed() < seconds * 1000)
+        QTest::qWait(10);
+    return done();
+}
+
+}  // namespace
+
+class GuiHilTest : public QObject {
+    Q_OBJECT
+  private slots:
+    // Connect from the source panel: the loop drives the firmware (and the twin it watches),
+    // the panel shows the firmware and the link; disconnecting levels the real plate.
+    void connectsDrivesAndDisconnects() {
+        hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+        QTemporaryDir dir;
+        GuiOptions options;
+        options.sessionFile = dir.filePath("session.json");
+        options.restoreSession = false;
+        const auto rig = config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
+        MainWindow window(
+            rig,
+            {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
+             vision::loadCameraCalibration(
+                 ballplate::testing::sourcePath("calib/twin_camera.yml"))},
+            options);
+        window.show();
+        SnapshotPtr last;
+        QObject::connect(&window.host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        const std::string port = uno.portPath();
+        window.sourcePanel()->connectSerial(QString::fromStdString(port));
+        QVERIFY(
+            spinUntil([&] { return last && last->rigName == port && last->link.connected; }, 15.0));
+        QVERIFY(spinUntil(
+            [&] {
+                return window.sourcePanel()->findChild<QLabel*>("firmwareVersion")->text() ==
+                       "1.0.0";
+            },
+            2.0));
+
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.mode = pipeline::LoopMode::Manual;
+            s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
+        });
+        QTest::qWait(1500);
+        QVERIFY(last->link.connected);
+        QCOMPARE(last->link.alarm, 0);
+        for (int leg = 0; leg < 3; ++leg) {
+            const int channel = rig.servoMap().calibration(leg).channel;
+            QVERIFY2(std::abs(uno.pca().pulseUs(channel) - last->pulsesUs[leg]) < kTickUs,
+                     qPrintable(QString("servo %1: firmware %2 µs, loop %3 µs")
+                                    .arg(leg + 1)
+                                    .arg(uno.pca().pulseUs(channel))
+                                    .arg(last->pulsesUs[leg])));
+        }
+        // The twin watched by the camera got the same pulses.
+        QVERIFY(std::abs(radToDeg(last->twinPlateTilt.alphaRad) - 5.0) < 0.5);
+        QVERIFY(last->link.roundTripS > 0.0 && last->link.roundTripS < 0.1);
+
+        const double tiltedUs = last->pulsesUs[0];
+        window.sourcePanel()->disconnectSerial();
+        QVERIFY(spinUntil([&] { return last && last->rigName == "digital twin"; }, 5.0));
+        QTest::qWait(500);  // LEVEL eases the servos at about 1000 µs/s
+        // The firmware's neutral is the rig file's level pose.
+        const auto level = rig.reachableTilt().solve({});
+        QVERIFY(level.ok());
+        const double levelUs = rig.servoMap().pulseUsFor(0, level.value().servoRad[0]).value();
+        const double nowUs = uno.pca().pulseUs(rig.servoMap().calibration(0).channel);
+        QVERIFY2(std::abs(nowUs - levelUs) < 2 * kTickUs && std::abs(tiltedUs - levelUs) > 30,
+                 qPrintable(QString("servo 1 at %1 µs, level %2 µs, was %3 µs")
+                                .arg(nowUs)
+                                .arg(levelUs)
+                                .arg(tiltedUs)));
+        window.close();
+    }
+};
+
+QTEST_MAIN(GuiHilTest)
+#include "gui_hil_test.moc"
