@@ -92,6 +92,10 @@ add_executable(vision_bench bench/vision_bench.cpp)
 target_link_libraries(vision_bench PRIVATE ballplate_core benchmark::benchmark)
 set_target_properties(vision_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
+add_executable(gui_rate_bench bench/gui_rate_bench.cpp)
+target_link_libraries(gui_rate_bench PRIVATE ballplate_gui Qt5::Test)
+set_target_properties(gui_rate_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
 # CI must run exactly the README's test command.
 add_test(NAME ReadmeTestCommandIsWhatCiRuns
   COMMAND sh -c "grep -Fx \"$(tail -n 1 .ci/run)\" README.md"

@@ -74,6 +74,7 @@ std::string calibDirectory() {
 CalibrationWizard::CalibrationWizard(LoopHost& host, QWidget* parent)
     : QWizard(parent), host_(host), settingsBefore_(host.settings()) {
     setWindowTitle(tr("Camera calibration"));
+    resize(900, 620);
     setPage(BoardPage, makeBoardPage());
     setPage(CapturePage, makeCapturePage());
     setPage(ResultPage, makeResultPage());
@@ -177,6 +178,7 @@ QWizardPage* CalibrationWizard::makeResultPage() {
     views_ = new QTableWidget(0, 2);
     views_->setHorizontalHeaderLabels({tr("view"), tr("error (px)")});
     views_->horizontalHeader()->setStretchLastSection(true);
+    views_->verticalHeader()->hide();
     layout->addWidget(views_);
     auto* buttons = new QHBoxLayout;
     auto* removeButton = new QPushButton(tr("Remove the worst view"));

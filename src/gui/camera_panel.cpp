@@ -34,10 +34,11 @@ ImageView* CameraPanel::view() const {
 }
 
 void CameraPanel::showSnapshot(const SnapshotPtr& snapshot) {
-    if (!isVisible())
-        return;  // a hidden panel costs nothing
+    if (visibleRegion().isEmpty())
+        return;  // a hidden panel (or a tab behind another) costs nothing
     shown_ = snapshot;
-    ui_->view->setImage(toQImage(snapshot->frame));
+    const QSize full(snapshot->frame.cols, snapshot->frame.rows);
+    ui_->view->setImage(toQImage(snapshot->frame, ui_->view->size() * devicePixelRatioF()), full);
 }
 
 void CameraPanel::paintOverlay(QPainter& p) const {

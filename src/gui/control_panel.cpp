@@ -135,8 +135,8 @@ void ControlPanel::refresh() {
 }
 
 void ControlPanel::showSnapshot(const SnapshotPtr& s) {
-    if (!isVisible())
-        return;
+    if (visibleRegion().isEmpty())
+        return;  // hidden, or a tab behind another
     ui_->twinGroup->setEnabled(s->source == "digital twin");
     if (!s->ballFound) {
         ui_->state->setText(tr("No ball: %1").arg(QString::fromStdString(s->ballProblem)));

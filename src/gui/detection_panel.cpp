@@ -109,19 +109,14 @@ void DetectionPanel::pickColour(QPointF imagePx, const SnapshotPtr& shown) {
                             .arg(range->valMin));
 }
 
-void DetectionPanel::showEvent(QShowEvent* event) {
-    QWidget::showEvent(event);
-    host_.changeSettings([](pipeline::LoopSettings& s) { s.wantMask = true; });
-}
-
-void DetectionPanel::hideEvent(QHideEvent* event) {
-    QWidget::hideEvent(event);
-    host_.changeSettings([](pipeline::LoopSettings& s) { s.wantMask = false; });
+void DetectionPanel::setMaskWanted(bool wanted) {
+    if (host_.settings().wantMask != wanted)
+        host_.changeSettings([wanted](pipeline::LoopSettings& s) { s.wantMask = wanted; });
 }
 
 void DetectionPanel::showSnapshot(const SnapshotPtr& s) {
-    if (!isVisible())
-        return;
+    if (visibleRegion().isEmpty())
+        return;  // hidden, or a tab behind another
     if (!s->mask.empty())
         ui_->mask->setImage(toQImage(s->mask));
     if (!s->settingsProblem.empty()) {

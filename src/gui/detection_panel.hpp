@@ -26,10 +26,8 @@ class DetectionPanel : public QWidget {
     void pickColour(QPointF imagePx, const SnapshotPtr& shown);
     /// Shows the loop's current detection settings.
     void refresh();
-
-  protected:
-    void showEvent(QShowEvent* event) override;
-    void hideEvent(QHideEvent* event) override;
+    /// Asks the loop for the ball mask (it costs the loop time) only while it can be seen.
+    void setMaskWanted(bool wanted);
 
   private:
     void push();

@@ -12,7 +12,12 @@ ImageView::ImageView(QWidget* parent) : QWidget(parent) {
 }
 
 void ImageView::setImage(const QImage& image) {
+    setImage(image, image.size());
+}
+
+void ImageView::setImage(const QImage& image, const QSize& fullSize) {
     image_ = image;
+    fullSize_ = fullSize;
     update();
 }
 
@@ -20,9 +25,9 @@ QTransform ImageView::imageToWidget() const {
     if (image_.isNull())
         return {};
     const double scale =
-        std::min(width() / double(image_.width()), height() / double(image_.height()));
-    const double dx = (width() - image_.width() * scale) / 2.0;
-    const double dy = (height() - image_.height() * scale) / 2.0;
+        std::min(width() / double(fullSize_.width()), height() / double(fullSize_.height()));
+    const double dx = (width() - fullSize_.width() * scale) / 2.0;
+    const double dy = (height() - fullSize_.height() * scale) / 2.0;
     return QTransform(scale, 0, 0, scale, dx, dy);
 }
 
@@ -40,7 +45,7 @@ void ImageView::paintEvent(QPaintEvent*) {
     }
     painter.setRenderHint(QPainter::SmoothPixmapTransform);
     painter.setTransform(imageToWidget());
-    painter.drawImage(QPointF(0, 0), image_);
+    painter.drawImage(QRectF(QPointF(0, 0), QSizeF(fullSize_)), image_);
     if (overlay_) {
         painter.setRenderHint(QPainter::Antialiasing);
         overlay_(painter);

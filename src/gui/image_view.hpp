@@ -18,6 +18,11 @@ class ImageView : public QWidget {
 
     /// The picture to show (shared, not copied).
     void setImage(const QImage& image);
+    /// A picture scaled down for display from one of `fullSize`: overlays, clicks and
+    /// imageToWidget() stay in the full image's pixels.
+    void setImage(const QImage& image, const QSize& fullSize);
+    /// The image's size in the pixels overlays and clicks use.
+    QSize fullSize() const { return fullSize_; }
     const QImage& image() const { return image_; }
     /// Draws over the image; the painter is already in image pixel coordinates.
     void setOverlayPainter(OverlayPainter painter) { overlay_ = std::move(painter); }
@@ -40,6 +45,7 @@ class ImageView : public QWidget {
     QPointF toImage(const QPointF& widgetPx) const;
 
     QImage image_;
+    QSize fullSize_;
     OverlayPainter overlay_;
 };
 

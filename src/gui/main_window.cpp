@@ -60,6 +60,8 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
         dock(this, detection_, tr("Ball detection"), "detection", Qt::RightDockWidgetArea);
     tabifyDockWidget(topDock, detectionDock);
     topDock->raise();
+    connect(detectionDock, &QDockWidget::visibilityChanged, detection_,
+            &DetectionPanel::setMaskWanted);
     dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
 
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);

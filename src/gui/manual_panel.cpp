@@ -125,8 +125,8 @@ void ManualPanel::refresh() {
 }
 
 void ManualPanel::showSnapshot(const SnapshotPtr& s) {
-    if (!isVisible())
-        return;
+    if (visibleRegion().isEmpty())
+        return;  // hidden, or a tab behind another
     QLabel* angles[] = {ui_->angle1, ui_->angle2, ui_->angle3};
     QLabel* pulses[] = {ui_->pulse1, ui_->pulse2, ui_->pulse3};
     for (int i = 0; i < 3; ++i) {

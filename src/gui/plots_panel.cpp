@@ -87,7 +87,7 @@ void PlotsPanel::add(const SnapshotPtr& s) {
     while (!samples_.empty() && samples_.front().t < s->timeS - keepS)
         samples_.pop_front();
     updateStats(*s);
-    if (!ui_->pause->isChecked() && isVisible())
+    if (!ui_->pause->isChecked() && !visibleRegion().isEmpty())
         redraw();
 }
 

@@ -104,8 +104,8 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
 }
 
 void TopViewPanel::showSnapshot(const SnapshotPtr& s) {
-    if (!isVisible())
-        return;
+    if (visibleRegion().isEmpty())
+        return;  // hidden, or a tab behind another
     shown_ = s;
     if (s->plateFound && s->camera && !s->frame.empty()) {
         vision::PlateObservation plate;

@@ -64,6 +64,15 @@ T readOnLoop(LoopHost& host, std::function<T(pipeline::ControlLoop&)> read) {
     return future.get();
 }
 
+// Where panel pictures for the README go.
+QString screenshotDir() {
+    const QString out = qEnvironmentVariableIsSet("BALLPLATE_SCREENSHOTS")
+                            ? qEnvironmentVariable("BALLPLATE_SCREENSHOTS")
+                            : QDir::currentPath() + "/screenshots";
+    QDir().mkpath(out);
+    return out;
+}
+
 template <typename T>
 T* child(QWidget* panel, const char* name) {
     T* widget = panel->findChild<T*>(name);
@@ -197,6 +206,7 @@ class GuiTest : public QObject {
         QCOMPARE(wizard->currentId(), int(CalibrationWizard::CapturePage));
         QVERIFY(spinUntil(
             [&] { return wizard->session() && wizard->session()->views().size() >= 12; }, 60.0));
+        QVERIFY(wizard->grab().save(screenshotDir() + "/wizard_capture.png"));
         wizard->next();
         QCOMPARE(wizard->currentId(), int(CalibrationWizard::ResultPage));
         QVERIFY(wizard->result().has_value());
@@ -212,6 +222,7 @@ class GuiTest : public QObject {
         QVERIFY(std::abs(k(0, 2) - 639.5) < 6.4 && std::abs(k(1, 2) - 359.5) < 3.6);
         QVERIFY(wizard->result()->reprojectionErrorPx < 0.5);
         const double fx = k(0, 0);
+        QVERIFY(wizard->grab().save(screenshotDir() + "/wizard_result.png"));
         wizard->next();
         const QString file = dir_.filePath("camera_test.yml");
         wizard->setSavePath(file);
@@ -385,10 +396,7 @@ class GuiTest : public QObject {
         auto window = open(1.0);
         window->controlPanel()->step();
         QTest::qWait(3000);
-        const QString out = qEnvironmentVariableIsSet("BALLPLATE_SCREENSHOTS")
-                                ? qEnvironmentVariable("BALLPLATE_SCREENSHOTS")
-                                : QDir::currentPath() + "/screenshots";
-        QDir().mkpath(out);
+        const QString out = screenshotDir();
         const std::pair<const char*, QWidget*> panels[] = {{"window", window.get()},
                                                            {"source", window->sourcePanel()},
                                                            {"camera", window->cameraPanel()},
