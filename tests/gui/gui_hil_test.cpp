@@ -6,6 +6,7 @@
 
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
+#include "gui_test_support.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
 #include "simulated_uno.hpp"
@@ -13,19 +14,11 @@
 
 using namespace ballplate;
 using namespace ballplate::gui;
+using ballplate::gui::testing_support::spinUntil;
 
 namespace {
 
 constexpr double kTickUs = 1e6 * 122 / 25e6;
-
-template <typename Predicate>
-bool spinUntil(Predicate done, double seconds) {
-    QElapsedTimer timer;
-    timer.start();
-    while (!done() && timer.elapsed() < seconds * 1000)
-        QTest::qWait(10);
-    return done();
-}
 
 }  // namespace
 

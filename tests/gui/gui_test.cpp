@@ -22,6 +22,7 @@
 #include "camera_panel.hpp"
 #include "control_panel.hpp"
 #include "detection_panel.hpp"
+#include "gui_test_support.hpp"
 #include "image_view.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
@@ -31,6 +32,7 @@
 
 using namespace ballplate;
 using namespace ballplate::gui;
+using ballplate::gui::testing_support::spinUntil;
 
 namespace {
 
@@ -41,16 +43,6 @@ config::RigConfig shippedRig() {
 pipeline::TwinAssets shippedAssets() {
     return {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
             vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml"))};
-}
-
-// Runs the event loop until `done` or `seconds` pass; returns `done()`.
-template <typename Predicate>
-bool spinUntil(Predicate done, double seconds) {
-    QElapsedTimer timer;
-    timer.start();
-    while (!done() && timer.elapsed() < seconds * 1000)
-        QTest::qWait(10);
-    return done();
 }
 
 // A value read on the loop's thread (the loop's own state, not the GUI's copy of it).
