@@ -66,7 +66,8 @@ target_compile_definitions(gui_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOU
 foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
         manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
-        closingLevelsThePlate restoresTheLastSession playsARecordedVideoBack guiDoesNotSlowTheLoop
+        closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
+        stepAndPushTestATuning playsARecordedVideoBack guiDoesNotSlowTheLoop
         writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES

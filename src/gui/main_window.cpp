@@ -250,7 +250,9 @@ void MainWindow::showStatus(const SnapshotPtr& s) {
     latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
     ballLabel_->setText(s->ballFound ? tr("ball ✔") : tr("ball ✘"));
     plateLabel_->setText(s->plateFound ? tr("plate ✔") : tr("plate ✘"));
-    if (s->rigName == "digital twin" || s->rigName.empty()) {
+    if (s->rigName.empty()) {
+        linkLabel_->setText(tr("no rig"));  // a real camera and no serial link
+    } else if (s->rigName == "digital twin") {
         linkLabel_->setText(tr("twin"));
     } else {
         linkLabel_->setText(s->link.alarm       ? tr("link: ALARM %1").arg(s->link.alarm)

@@ -176,7 +176,8 @@ void SourcePanel::showSnapshot(const SnapshotPtr& s) {
     const bool serial = s->rigName != "digital twin" && !s->rigName.empty();
     if (!serial) {
         if (!serialWanted_ || ui_->connectButton->isEnabled()) {
-            ui_->linkState->setText(tr("not connected (driving the twin)"));
+            ui_->linkState->setText(s->rigName.empty() ? tr("not connected")
+                                                       : tr("not connected (driving the twin)"));
         } else if (serialWanted_) {
             ui_->connectButton->setEnabled(true);  // the attempt failed (reported separately)
             serialWanted_ = false;

@@ -231,6 +231,42 @@ class GuiTest : public QObject {
         QVERIFY(!handHeld);
     }
 
+    // A camera that is not there is reported, and the loop carries on with the twin.
+    void aMissingCameraIsReportedAndTheTwinCarriesOn() {
+        auto window = open();
+        pipeline::CameraChoice choice;
+        choice.source = "camera";
+        choice.index = 9;
+        window->sourcePanel()->setCameraChoice(choice, {});
+        window->sourcePanel()->applySource();
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("camera"); }, 15.0));
+        qInfo("%s", qPrintable(window->lastMessage()));
+        const auto ticks = window->host().loopTicks();
+        QTest::qWait(500);
+        QVERIFY(window->host().loopTicks() > ticks + 5);
+        QCOMPARE(QString::fromStdString(window->host().latest()->source), QString("digital twin"));
+    }
+
+    // The twin's step and push buttons, for trying a tuning: the setpoint jumps 10 cm, and a push
+    // knocks the ball away, after which it comes back.
+    void stepAndPushTestATuning() {
+        auto window = open(2.0);
+        window->controlPanel()->step();
+        QCOMPARE(window->host().settings().target.point.xM, 0.05);
+        window->controlPanel()->step();
+        QCOMPARE(window->host().settings().target.point.xM, -0.05);
+        double worstMm = 0.0, lastMm = 1e9;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            lastMm =
+                1000 * std::hypot(s->twinBallXM - s->setpoint.xM, s->twinBallYM - s->setpoint.yM);
+        });
+        QVERIFY(spinUntil([&] { return lastMm < 2.0; }, 15.0));
+        window->controlPanel()->pushBall();
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr) { worstMm = std::max(worstMm, lastMm); });
+        QVERIFY(spinUntil([&] { return worstMm > 10.0 && lastMm < 3.0; }, 15.0));
+    }
+
     // A bad profile is refused with a message and changes nothing; a good one applies.
     void badProfileIsRefusedWithAMessage() {
         auto window = open();
