@@ -54,6 +54,9 @@ void CameraPanel::paintOverlay(QPainter& p) const {
                 polygon << qt(c);
             p.drawPolygon(polygon);
         }
+        p.setPen(QPen(QColor(255, 140, 0), line));
+        for (const auto& c : o.boardCorners)
+            p.drawEllipse(qt(c), 3 * line, 3 * line);
     }
     if (ui_->showOutline->isChecked() && !o.plateOutline.empty()) {
         p.setPen(QPen(QColor(60, 220, 60), line));

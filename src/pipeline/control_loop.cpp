@@ -253,6 +253,7 @@ void ControlLoop::drawOverlay(const vision::PlateObservation& plate, const LoopS
                               LoopSnapshot* snapshot) const {
     ImageOverlay& o = snapshot->overlay;
     o.markerCorners = plate.markerPixels;
+    o.boardCorners = plate.cornerPixels;
     if (!plate.found)
         return;
     const cv::Point2d c = board_.plateCentreInBoardM;
@@ -311,6 +312,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     vision::PlateObservation usable = plate.pose;
     usable.found = plate.usable();
     usable.markerPixels = seen.markerPixels;
+    usable.cornerPixels = seen.cornerPixels;
     s.plateFound = usable.found;
     s.plateProblem = plate.usable() ? plate.rejected : (seen.found ? plate.rejected : seen.reason);
     s.plateRvec = usable.rvec;

@@ -102,6 +102,7 @@ TEST(ControlLoop, OverlayPutsTheSetpointWhereTheBallIs) {
     ASSERT_TRUE(s.overlay.ballFound && s.overlay.setpointValid);
     EXPECT_LT(cv::norm(s.overlay.ballCentre - s.overlay.setpoint), 2.0);
     EXPECT_EQ(s.overlay.plateOutline.size(), 72u);
+    EXPECT_GE(s.overlay.boardCorners.size(), 12u);  // of 16; the ball may hide a few
     // The outline is a circle of the plate's 15 cm radius: 1100 px × 0.15 m / 0.5 m ≈ 330 px.
     const double r = cv::norm(s.overlay.plateOutline[0] - s.overlay.axes[0]);
     EXPECT_NEAR(r, 1100.0 * 0.15 / 0.5, 15.0);

@@ -27,8 +27,9 @@ struct StageTimings {
 
 /// What the camera view draws over the image, already in image pixels.
 struct ImageOverlay {
-    std::vector<std::vector<cv::Point2f>> markerCorners;
-    std::array<cv::Point2f, 4> axes{};  ///< origin, +x, +y, +z tips of the plate's axes
+    std::vector<std::vector<cv::Point2f>> markerCorners;  ///< when markers were searched for
+    std::vector<cv::Point2f> boardCorners;  ///< the ChArUco corners the pose came from
+    std::array<cv::Point2f, 4> axes{};      ///< origin, +x, +y, +z tips of the plate's axes
     bool axesValid = false;
     std::vector<cv::Point2f> plateOutline;
     bool ballFound = false;
