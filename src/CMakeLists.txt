@@ -76,6 +76,8 @@ add_library(ballplate_gui STATIC
   gui/control_panel.cpp
   gui/plots_panel.cpp
   gui/calibration_wizard.cpp
+  gui/profile_actions.cpp
+  gui/recording_control.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
   ${PROJECT_SOURCE_DIR}/ui/source_panel.ui

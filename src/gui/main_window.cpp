@@ -10,13 +10,14 @@
 #include <QStandardPaths>
 #include <QStatusBar>
 
-#include "ballplate/common/units.hpp"
 #include "calibration_wizard.hpp"
 #include "camera_panel.hpp"
 #include "control_panel.hpp"
 #include "detection_panel.hpp"
 #include "manual_panel.hpp"
 #include "plots_panel.hpp"
+#include "profile_actions.hpp"
+#include "recording_control.hpp"
 #include "source_panel.hpp"
 #include "top_view_panel.hpp"
 
@@ -64,6 +65,8 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
             &DetectionPanel::setMaskWanted);
     dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
 
+    profiles_ = std::make_unique<ProfileActions>(*host_, *source_);
+    recording_ = std::make_unique<RecordingControl>(*host_);
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::loopError, this, [this](QString m) { tell(m, true); });
@@ -149,78 +152,40 @@ void MainWindow::buildMenus() {
 }
 
 pipeline::Profile MainWindow::currentProfile() const {
-    pipeline::Profile p;
-    p.settings = host_->settings();
-    p.settings.wantMask = false;
-    p.settings.mode = pipeline::LoopMode::Balance;  // a profile is a tuning, not a moment
-    p.settings.manualTilt = {};
-    p.camera = source_->cameraChoice();
-    p.calibrationFile = source_->calibrationFile().toStdString();
-    return p;
+    return profiles_->current();
 }
 
 bool MainWindow::loadProfileFile(const QString& path) {
-    pipeline::Profile profile;
-    try {
-        profile = pipeline::loadProfile(path.toStdString());
-    } catch (const std::exception& e) {
-        tell(tr("Profile refused, settings unchanged: %1").arg(QString::fromUtf8(e.what())), true);
-        return false;
-    }
-    pipeline::LoopSettings next = profile.settings;
-    next.mode = host_->settings().mode;  // loading never starts or stops the controller
-    next.manualTilt = host_->settings().manualTilt;
-    next.target = host_->settings().target;
-    next.wantMask = host_->settings().wantMask;
-    if (const QString problem = host_->replaceSettings(next); !problem.isEmpty()) {
+    if (const QString problem = profiles_->load(path); !problem.isEmpty()) {
         tell(tr("Profile refused, settings unchanged: %1").arg(problem), true);
         return false;
     }
-    const pipeline::CameraChoice before = source_->cameraChoice();
-    source_->setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
-    if (before.source != profile.camera.source || profile.camera.source != "twin")
-        source_->applySource();
     tell(tr("Profile %1 loaded").arg(path), false);
     return true;
 }
 
 bool MainWindow::saveProfileFile(const QString& path) {
-    try {
-        QDir().mkpath(QFileInfo(path).path());
-        pipeline::saveProfile(path.toStdString(), currentProfile());
-    } catch (const std::exception& e) {
-        tell(tr("Profile not saved: %1").arg(QString::fromUtf8(e.what())), true);
+    if (const QString problem = profiles_->save(path); !problem.isEmpty()) {
+        tell(tr("Profile not saved: %1").arg(problem), true);
         return false;
     }
     return true;
 }
 
 bool MainWindow::startRecording(const QString& csvPath, const QString& videoPath) {
-    stopRecording();
-    const SnapshotPtr latest = host_->latest();
-    const cv::Size frameSize = latest ? latest->frame.size() : cv::Size();
-    const double fps = host_->twinSpeed() > 0 && latest && latest->source == "digital twin"
-                           ? 30.0
-                           : (latest && latest->fps > 0 ? latest->fps : 30.0);
-    try {
-        recorder_ = std::make_shared<pipeline::TelemetryRecorder>(
-            csvPath.toStdString(), videoPath.toStdString(), fps, frameSize);
-    } catch (const std::exception& e) {
-        tell(tr("Not recording: %1").arg(QString::fromUtf8(e.what())), true);
+    if (const QString problem = recording_->start(csvPath, videoPath); !problem.isEmpty()) {
+        tell(tr("Not recording: %1").arg(problem), true);
         return false;
     }
-    host_->service().setRecorder(recorder_);
     recordLabel_->setText(tr("● recording"));
     tell(tr("Recording to %1").arg(csvPath), false);
     return true;
 }
 
 void MainWindow::stopRecording() {
-    if (!recorder_)
+    if (!recording_->active())
         return;
-    host_->service().setRecorder(nullptr);
-    const auto dropped = recorder_->dropped();
-    recorder_.reset();  // writes what is queued, closes the files
+    const auto dropped = recording_->stop();
     recordLabel_->clear();
     tell(dropped ? tr("Recording stopped (%1 ticks dropped: the disk was too slow)").arg(dropped)
                  : tr("Recording stopped"),

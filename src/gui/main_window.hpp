@@ -5,7 +5,6 @@
 #include <memory>
 
 #include "ballplate/pipeline/profile.hpp"
-#include "ballplate/pipeline/telemetry_recorder.hpp"
 #include "loop_host.hpp"
 
 namespace ballplate::gui {
@@ -17,6 +16,8 @@ class DetectionPanel;
 class ManualPanel;
 class ControlPanel;
 class PlotsPanel;
+class ProfileActions;
+class RecordingControl;
 
 /// How the window starts.
 struct GuiOptions {
@@ -81,7 +82,8 @@ class MainWindow : public QMainWindow {
     QLabel* plateLabel_ = nullptr;
     QLabel* linkLabel_ = nullptr;
     QLabel* recordLabel_ = nullptr;
-    std::shared_ptr<pipeline::TelemetryRecorder> recorder_;
+    std::unique_ptr<ProfileActions> profiles_;
+    std::unique_ptr<RecordingControl> recording_;
     QString lastMessage_;
     bool closed_ = false;
 };

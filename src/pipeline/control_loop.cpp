@@ -133,12 +133,16 @@ std::vector<rig::Rig*> ControlLoop::rigs() {
 
 void ControlLoop::levelAndStop() {
     controller_.disable();
+    LoopSettings level;
+    level.trimUs = lastTrimUs_;  // level as the operator trimmed it
     LoopSnapshot ignored;
-    send({}, LoopSettings{}, lastGoodNowS_, &ignored);
+    send({}, level, lastGoodNowS_, &ignored);
     if (twin_) {  // let the twin's servos get there, so "closed" means "level"
         Frame frame;
         for (int i = 0; i < 10; ++i)
             twin_->next(&frame);
+    } else {
+        feed_.reset();  // releases the camera
     }
     detachRig();
 }
@@ -156,6 +160,7 @@ void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snap
     }
     if (!sameGains(settings.gains, controller_.gains()))
         controller_.setGains(settings.gains);
+    lastTrimUs_ = settings.trimUs;
 }
 
 control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double nowS) {

@@ -40,7 +40,8 @@ class ControlLoop {
     void detachRig();
     /// Uses a new camera calibration from the next frame on (from the wizard).
     void setCalibration(const vision::CameraCalibration& camera);
-    /// Levels the plate on every rig and waits until the twin's servos are there; for shutdown.
+    /// For shutdown: levels the plate on every rig (with the operator's trims), waits until the
+    /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
 
     bool hasFeed() const { return feed_ != nullptr; }
@@ -92,6 +93,7 @@ class ControlLoop {
     double lastTickS_ = -1.0;
     double meanIntervalS_ = 0.0;
     double lastGoodNowS_ = 0.0;
+    std::array<double, 3> lastTrimUs_{};
 };
 
 }  // namespace ballplate::pipeline

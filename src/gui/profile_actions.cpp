@@ -1,0 +1,54 @@
+#include "profile_actions.hpp"
+
+#include <QDir>
+#include <QFileInfo>
+
+#include "source_panel.hpp"
+
+namespace ballplate::gui {
+
+pipeline::Profile ProfileActions::current() const {
+    pipeline::Profile p;
+    p.settings = host_.settings();
+    p.settings.wantMask = false;
+    p.settings.mode = pipeline::LoopMode::Balance;  // a profile is a tuning, not a moment
+    p.settings.manualTilt = {};
+    p.settings.target = {};
+    p.camera = source_.cameraChoice();
+    p.calibrationFile = source_.calibrationFile().toStdString();
+    return p;
+}
+
+QString ProfileActions::load(const QString& path) {
+    pipeline::Profile profile;
+    try {
+        profile = pipeline::loadProfile(path.toStdString());
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
+    pipeline::LoopSettings next = profile.settings;
+    const pipeline::LoopSettings& now = host_.settings();
+    next.mode = now.mode;  // loading never starts or stops the controller, nor moves the target
+    next.manualTilt = now.manualTilt;
+    next.target = now.target;
+    next.wantMask = now.wantMask;
+    if (const QString problem = host_.replaceSettings(next); !problem.isEmpty())
+        return problem;
+    const pipeline::CameraChoice before = source_.cameraChoice();
+    source_.setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
+    if (before.source != profile.camera.source || profile.camera.source != "twin")
+        source_.applySource();
+    return {};
+}
+
+QString ProfileActions::save(const QString& path) const {
+    try {
+        QDir().mkpath(QFileInfo(path).path());
+        pipeline::saveProfile(path.toStdString(), current());
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
+    return {};
+}
+
+}  // namespace ballplate::gui

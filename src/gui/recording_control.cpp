@@ -1,0 +1,31 @@
+#include "recording_control.hpp"
+
+namespace ballplate::gui {
+
+QString RecordingControl::start(const QString& csvPath, const QString& videoPath) {
+    stop();
+    const SnapshotPtr latest = host_.latest();
+    const cv::Size frameSize = latest ? latest->frame.size() : cv::Size();
+    // The twin's camera runs at 30 fps on its own clock; a real one at what it delivers.
+    const double fps =
+        !latest || latest->source == "digital twin" || latest->fps <= 0 ? 30.0 : latest->fps;
+    try {
+        recorder_ = std::make_shared<pipeline::TelemetryRecorder>(
+            csvPath.toStdString(), videoPath.toStdString(), fps, frameSize);
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
+    host_.service().setRecorder(recorder_);
+    return {};
+}
+
+unsigned long long RecordingControl::stop() {
+    if (!recorder_)
+        return 0;
+    host_.service().setRecorder(nullptr);
+    const auto dropped = recorder_->dropped();
+    recorder_.reset();  // the loop lets go of its copy at its next tick; the files then close
+    return dropped;
+}
+
+}  // namespace ballplate::gui
