@@ -67,7 +67,7 @@ foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
         manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
         closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
-        stepAndPushTestATuning playsARecordedVideoBack guiDoesNotSlowTheLoop
+        stepAndPushTestATuning aMissingSerialPortIsReported playsARecordedVideoBack guiDoesNotSlowTheLoop
         writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES

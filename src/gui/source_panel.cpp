@@ -150,22 +150,30 @@ void SourcePanel::connectSerial(const QString& port) {
                            servos.calibration(2).channel};
     ui_->linkState->setText(tr("connecting to %1…").arg(port));
     ui_->connectButton->setEnabled(false);
-    serialWanted_ = true;
+    connecting_->store(true);
     const std::string name = port.toStdString();
-    host_.runInBackground([name, options]() -> pipeline::LoopService::Request {
+    auto connecting = connecting_;
+    // Opening waits for the Uno's reset (seconds): neither the GUI nor the loop waits for it.
+    host_.runInBackground([name, options, connecting]() -> pipeline::LoopService::Request {
         auto serial = std::make_unique<rig::SerialRig>(name, options);
         if (!serial->activate()) {
             const std::string why = serial->health().lastError;
             serial->deactivate();
-            return failure("cannot connect to " + name + ": " + why);
+            return [connecting,
+                    message = "cannot connect to " + name + ": " + why](pipeline::ControlLoop&) {
+                connecting->store(false);
+                throw std::runtime_error(message);
+            };
         }
         auto holder = std::make_shared<std::unique_ptr<rig::Rig>>(std::move(serial));
-        return [holder](pipeline::ControlLoop& loop) { loop.attachRig(std::move(*holder)); };
+        return [holder, connecting](pipeline::ControlLoop& loop) {
+            loop.attachRig(std::move(*holder));
+            connecting->store(false);  // the next snapshot shows the serial rig
+        };
     });
 }
 
 void SourcePanel::disconnectSerial() {
-    serialWanted_ = false;
     host_.post([](pipeline::ControlLoop& loop) { loop.detachRig(); });
     ui_->connectButton->setEnabled(true);
     ui_->disconnectButton->setEnabled(false);
@@ -175,13 +183,12 @@ void SourcePanel::showSnapshot(const SnapshotPtr& s) {
     ui_->sourceState->setText(QString::fromStdString(s->source));
     const bool serial = s->rigName != "digital twin" && !s->rigName.empty();
     if (!serial) {
-        if (!serialWanted_ || ui_->connectButton->isEnabled()) {
+        const bool connecting = connecting_->load();
+        if (!connecting) {
             ui_->linkState->setText(s->rigName.empty() ? tr("not connected")
                                                        : tr("not connected (driving the twin)"));
-        } else if (serialWanted_) {
-            ui_->connectButton->setEnabled(true);  // the attempt failed (reported separately)
-            serialWanted_ = false;
         }
+        ui_->connectButton->setEnabled(!connecting);
         ui_->disconnectButton->setEnabled(false);
         ui_->clearAlarm->setEnabled(false);
         ui_->firmwareVersion->setText("–");

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <QWidget>
+#include <atomic>
 #include <memory>
 
 #include "ballplate/pipeline/profile.hpp"
@@ -40,7 +41,9 @@ class SourcePanel : public QWidget {
 
     LoopHost& host_;
     std::unique_ptr<Ui::SourcePanel> ui_;
-    bool serialWanted_ = false;
+    // Set while a port is being opened in the background; cleared on the loop's thread once
+    // the rig is attached or the attempt failed.
+    std::shared_ptr<std::atomic<bool>> connecting_ = std::make_shared<std::atomic<bool>>(false);
 };
 
 }  // namespace ballplate::gui

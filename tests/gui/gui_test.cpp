@@ -3,6 +3,7 @@
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QMessageBox>
+#include <QPushButton>
 #include <QSettings>
 #include <QSlider>
 #include <QSpinBox>
@@ -245,6 +246,18 @@ class GuiTest : public QObject {
         QTest::qWait(500);
         QVERIFY(window->host().loopTicks() > ticks + 5);
         QCOMPARE(QString::fromStdString(window->host().latest()->source), QString("digital twin"));
+    }
+
+    // A serial port that is not there is reported; Connect can be tried again.
+    void aMissingSerialPortIsReported() {
+        auto window = open();
+        window->sourcePanel()->connectSerial("/dev/ttyACM-not-here");
+        auto* connect = child<QPushButton>(window->sourcePanel(), "connectButton");
+        QVERIFY(!connect->isEnabled());
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("cannot connect"); }, 15.0));
+        qInfo("%s", qPrintable(window->lastMessage()));
+        QVERIFY(spinUntil([&] { return connect->isEnabled(); }, 2.0));
+        QCOMPARE(QString::fromStdString(window->host().latest()->rigName), QString("digital twin"));
     }
 
     // The twin's step and push buttons, for trying a tuning: the setpoint jumps 10 cm, and a push
