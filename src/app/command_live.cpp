@@ -36,21 +36,7 @@ double median(std::vector<double> values) {
 
 }  // namespace
 
-int runLiveCommand(int argc, char** argv) {
-    if (wantsHelp(argc, argv)) {
-        std::cout << kLiveHelp;
-        return 0;
-    }
-    CliArgs args;
-    args.option("--seconds", 1).option("--speed", 1);
-    declareRigOption(args);
-    args.parse(argc, argv, 2);
-    const config::RigConfig rig = loadRigFromArgs(args);
-    const double seconds = args.has("--seconds") ? args.number("--seconds") : 10.0;
-    const double speed = args.has("--speed") ? args.number("--speed") : 1.0;
-    if (!(seconds > 0.0) || !(speed >= 0.0))
-        throw UsageError("--seconds must be > 0 and --speed >= 0");
-
+LiveRun runLive(const config::RigConfig& rig, double seconds, double speed) {
     const pipeline::TwinAssets assets = pipeline::loadTwinAssets(executablePath());
     auto loop = std::make_unique<pipeline::ControlLoop>(rig, assets.board, assets.camera,
                                                         pipeline::makeTwinFeed(rig, assets, speed));
@@ -77,31 +63,57 @@ int runLiveCommand(int argc, char** argv) {
             errors.push_back(std::hypot(snapshot->twinBallXM - snapshot->setpoint.xM,
                                         snapshot->twinBallYM - snapshot->setpoint.yM));
     }
-    const unsigned long long ticks = service.ticks();
-    const double wallS =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    LiveRun run;
+    run.ticks = service.ticks();
+    run.wallS = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     service.stop();
     worker.join();
     double sumSquares = 0.0;
     for (double e : errors)
         sumSquares += e * e;
+    run.rateHz = run.ticks / run.wallS;
+    run.twinS = lastTimeS;
+    run.plateS = median(plate);
+    run.ballS = median(ball);
+    run.controlS = median(control);
+    run.sendS = median(send);
+    run.totalS = median(total);
+    run.rmsM = errors.empty() ? 0.0 : std::sqrt(sumSquares / errors.size());
+    run.fell = fell;
+    return run;
+}
+
+int runLiveCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::cout << kLiveHelp;
+        return 0;
+    }
+    CliArgs args;
+    args.option("--seconds", 1).option("--speed", 1);
+    declareRigOption(args);
+    args.parse(argc, argv, 2);
+    const config::RigConfig rig = loadRigFromArgs(args);
+    const double seconds = args.has("--seconds") ? args.number("--seconds") : 10.0;
+    const double speed = args.has("--speed") ? args.number("--speed") : 1.0;
+    if (!(seconds > 0.0) || !(speed >= 0.0))
+        throw UsageError("--seconds must be > 0 and --speed >= 0");
+
+    const LiveRun run = runLive(rig, seconds, speed);
     auto ms = [](double s) { return std::round(s * 1e5) / 100.0; };
-    nlohmann::json out = {
-        {"ticks", ticks},
-        {"wall_s", std::round(wallS * 1000) / 1000},
-        {"rate_hz", std::round(ticks / wallS * 100) / 100},
-        {"twin_s", lastTimeS},
-        {"stage_ms",
-         {{"plate", ms(median(plate))},
-          {"ball", ms(median(ball))},
-          {"control", ms(median(control))},
-          {"send", ms(median(send))},
-          {"total", ms(median(total))}}},
-        {"rms_mm",
-         errors.empty() ? 0.0 : std::round(std::sqrt(sumSquares / errors.size()) * 1e5) / 100},
-        {"fell", fell}};
+    nlohmann::json out = {{"ticks", run.ticks},
+                          {"wall_s", std::round(run.wallS * 1000) / 1000},
+                          {"rate_hz", std::round(run.rateHz * 100) / 100},
+                          {"twin_s", run.twinS},
+                          {"stage_ms",
+                           {{"plate", ms(run.plateS)},
+                            {"ball", ms(run.ballS)},
+                            {"control", ms(run.controlS)},
+                            {"send", ms(run.sendS)},
+                            {"total", ms(run.totalS)}}},
+                          {"rms_mm", std::round(run.rmsM * 1e5) / 100},
+                          {"fell", run.fell}};
     std::cout << out.dump(2) << "\n";
-    return fell ? 1 : 0;
+    return run.fell ? 1 : 0;
 }
 
 }  // namespace ballplate::app

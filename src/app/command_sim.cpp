@@ -91,7 +91,17 @@ int runHeadlessDemo(int argc, char** argv) {
                     show(m.overshootPct).c_str(), show(m.rmsMm).c_str(), m.maxTiltDeg,
                     m.fell ? "yes" : "no");
     }
-    std::cout << "\nSee `ballplate sim --help` to run one scenario with other gains.\n";
+    const LiveRun live = runLive(rig, 10.0, 0.0);
+    std::printf(
+        "\nThe live pipeline (rendered camera, ChArUco pose, HSV ball, controller, IK, pulse\n"
+        "planner), as the window runs it, for 10 s of twin time from a ball 7 cm off-centre:\n"
+        "  held within %.2f mm RMS over the last 5 s%s; %.0f frames/s free-running,\n"
+        "  %.2f ms of vision and control per frame (plate %.2f, ball %.2f)\n",
+        live.rmsM * 1000, live.fell ? " (the ball fell)" : "", live.rateHz, live.totalS * 1000,
+        live.plateS * 1000, live.ballS * 1000);
+    std::cout
+        << "\nSee `ballplate sim --help` to run one scenario with other gains, and `ballplate\n"
+           "live --help` for the live pipeline. With a display, `ballplate` opens the window.\n";
     return 0;
 }
 

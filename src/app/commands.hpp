@@ -23,6 +23,16 @@ int runBoardCommand(int argc, char** argv);
 int runVisionCommand(int argc, char** argv);
 /// `ballplate render --scenario S --out DIR`: the twin's camera frames and their ground truth.
 int runRenderCommand(int argc, char** argv);
+/// What a headless run of the live pipeline measured.
+struct LiveRun {
+    unsigned long long ticks = 0;
+    double wallS = 0.0, rateHz = 0.0, twinS = 0.0;
+    double plateS = 0.0, ballS = 0.0, controlS = 0.0, sendS = 0.0, totalS = 0.0;  ///< medians
+    double rmsM = 0.0;  ///< ball error over the second half
+    bool fell = false;
+};
+/// The GUI's loop on the twin's rendered camera for `seconds` of twin time, holding the centre.
+LiveRun runLive(const config::RigConfig& rig, double seconds, double speed);
 /// `ballplate live`: the GUI's pipeline on the twin, headless, with its rate and timings.
 int runLiveCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.

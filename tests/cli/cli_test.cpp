@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,8 +19,9 @@ struct Outcome {
     std::string out;  // stdout and stderr together
 };
 
-Outcome runBallplate(const std::string& arguments) {
-    const std::string command = std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1";
+Outcome runBallplate(const std::string& arguments, const std::string& environment = "") {
+    const std::string command =
+        environment + " " + std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1";
     Outcome outcome;
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe)
@@ -186,12 +188,28 @@ TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {
     EXPECT_NE(o.out.find("/nonexistent/"), std::string::npos) << o.out;
 }
 
+// Without a display (whatever the machine running the tests has), no command is the headless
+// demo: the scenarios, then the live pipeline through rendered frames holding the ball.
 TEST(Cli, NoCommandRunsTheTwinHeadless) {
-    const Outcome o = runBallplate("");
+    const Outcome o = runBallplate("", "env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM");
     EXPECT_EQ(o.exitCode, 0) << o.out;
     for (const char* name : {"step", "push", "circle", "figure8"}) {
         EXPECT_NE(o.out.find(name), std::string::npos) << name;
     }
+    std::smatch held;
+    ASSERT_TRUE(std::regex_search(o.out, held, std::regex("held within ([0-9.]+) mm RMS")))
+        << o.out;
+    EXPECT_LT(std::stod(held[1]), 1.5);
+    EXPECT_EQ(o.out.find("the ball fell"), std::string::npos);
+}
+
+TEST(Cli, LiveRunsTheWindowsPipelineHeadless) {
+    const nlohmann::json j = runJson("live --seconds 6 --speed 0");
+    EXPECT_EQ(j["fell"], false);
+    EXPECT_LT(j["rms_mm"].get<double>(), 1.5);
+    EXPECT_NEAR(j["twin_s"].get<double>(), 6.0, 0.1);
+    EXPECT_NEAR(j["ticks"].get<double>(), 180.0, 20.0);  // 30 fps camera, whatever the speed
+    EXPECT_GT(j["stage_ms"]["plate"].get<double>(), 0.0);
 }
 
 }  // namespace

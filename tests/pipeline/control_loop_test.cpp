@@ -1,14 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ballplate/control/trajectory.hpp"
+#include "ballplate/pipeline/capture_feed.hpp"
 #include "loop_fixture.hpp"
 
 namespace ballplate::pipeline {
 namespace {
 
 using namespace testing_support;
+namespace fs = std::filesystem;
 
 // The whole live pipeline on rendered frames: the ball dropped 7 cm off-centre comes to the
 // centre and stays within a millimetre and a half (the vision issue measured 0.4 mm holds).
@@ -124,6 +128,44 @@ TEST(ControlLoop, FollowsADrawnPath) {
     }
     std::printf("drawn square at 4 cm/s: worst error %.1f mm\n", worst * 1000);
     EXPECT_LT(worst, 0.012);  // corners are sharp turns; the ball cuts them
+}
+
+// A ball knocked off the plate: the loop says so and levels the plate.
+TEST(ControlLoop, ALostBallLevelsThePlate) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    runTicks(*loop, settings, 30);
+    loop->twinFeed()->pushBall(1.5, 0.0);
+    const LoopSnapshot s = runTicks(*loop, settings, 60);
+    EXPECT_FALSE(s.twinBallOnPlate);
+    EXPECT_FALSE(s.ballFound);
+    EXPECT_FALSE(s.ballProblem.empty());
+    EXPECT_LT(tiltDeg(s.commandTilt), 0.01);
+}
+
+// Frames with no board in them (a hand over the lens): no plate, no ball, a level plate, and
+// nothing that is not a number.
+TEST(ControlLoop, AHiddenBoardIsReportedAndThePlateStaysLevel) {
+    const fs::path folder = fs::temp_directory_path() / "ballplate_blank_frames";
+    fs::create_directories(folder);
+    for (int i = 0; i < 5; ++i)
+        cv::imwrite((folder / ("f" + std::to_string(i) + ".png")).string(),
+                    cv::Mat(720, 1280, CV_8UC3, cv::Scalar(20, 20, 20)));
+    const auto rig = shippedRig();
+    const auto assets = shippedAssets();
+    ControlLoop loop(rig, assets.board, assets.camera,
+                     std::make_unique<CaptureFeed>(folder.string(), 0, 0, 0, 500.0));
+    for (int i = 0; i < 5; ++i) {
+        const LoopSnapshot s = loop.tick(LoopSettings{}).value();
+        EXPECT_FALSE(s.plateFound);
+        EXPECT_EQ(s.plateProblem, "no markers");
+        EXPECT_FALSE(s.ballFound);
+        EXPECT_LT(tiltDeg(s.commandTilt), 1e-9);
+        for (double p : s.pulsesUs)
+            EXPECT_TRUE(std::isfinite(p));
+    }
+    EXPECT_FALSE(loop.tick(LoopSettings{}).has_value());  // the folder has ended
+    fs::remove_all(folder);
 }
 
 TEST(DrawnPath, MovesAlongThePolylineAtTheGivenSpeedAndLoops) {
