@@ -44,11 +44,15 @@ class ControlLoop {
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
 
+    /// Whether there is a frame source (none after one failed without a fallback).
     bool hasFeed() const { return feed_ != nullptr; }
+    /// The frame source, for people.
     std::string feedName() const { return feed_ ? feed_->name() : std::string("no source"); }
     /// The twin, if the feed is one (for the twin's push and place buttons), else null.
     TwinFeed* twinFeed() { return twin_; }
+    /// The serial rig, if one is attached, else null.
     rig::Rig* attachedRig() { return attached_.get(); }
+    /// The camera calibration the detectors use now.
     const vision::CameraCalibration& calibration() const { return camera_; }
     /// The gains the controller runs with now.
     const control::ControllerGains& gains() const { return controller_.gains(); }

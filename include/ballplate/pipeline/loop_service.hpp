@@ -32,9 +32,12 @@ class LoopService {
     void run();
     /// Asks run() to finish after the current tick.
     void stop() { stop_ = true; }
+    /// True while run() is ticking.
     bool running() const { return running_; }
 
+    /// Where the operator's settings go (copied by the loop once per tick).
     ParameterBox<LoopSettings>& settings() { return settings_; }
+    /// Where each tick's snapshot comes out (latest wins).
     LatestMailbox<LoopSnapshot>& snapshots() { return snapshots_; }
     /// Runs `request` on the loop's thread before the next tick.
     void post(Request request);
@@ -42,6 +45,7 @@ class LoopService {
     void setRecorder(std::shared_ptr<TelemetryRecorder> recorder);
     /// The most recent feed or request failure, and clears it.
     std::string takeError();
+    /// Ticks run so far.
     unsigned long long ticks() const { return ticks_; }
     /// The loop itself, only while run() is not running (before start or after stop).
     ControlLoop& loop() { return *loop_; }

@@ -36,6 +36,7 @@ void saveProfile(const std::string& path, const Profile& profile);
 
 /// The ball-detection part alone (the detection panel's save and load), same checks.
 vision::BallDetectorSettings loadBallSettings(const std::string& path);
+/// Writes the ball-detection settings atomically; throws config::ConfigError if invalid.
 void saveBallSettings(const std::string& path, const vision::BallDetectorSettings& settings);
 
 }  // namespace ballplate::pipeline

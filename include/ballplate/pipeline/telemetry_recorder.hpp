@@ -28,6 +28,7 @@ class TelemetryRecorder {
     void record(const LoopSnapshot& snapshot);
     /// Rows and frames dropped because the writer fell behind.
     unsigned long long dropped() const;
+    /// Rows written so far.
     unsigned long long written() const;
 
     /// The CSV header line (without newline).

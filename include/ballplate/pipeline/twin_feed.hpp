@@ -26,6 +26,7 @@ class TwinFeed : public FrameFeed {
 
     /// The Rig seam into the twin (pulses arrive after the link latency).
     rig::TwinRig& rig() { return rig_; }
+    /// The twin itself (its true ball and plate, for tests and the twin's truth in snapshots).
     const twin::DigitalTwin& twin() const { return twin_; }
     /// A finger flick: adds this velocity to the ball.
     void pushBall(double dvxMps, double dvyMps) { twin_.pushBall(dvxMps, dvyMps); }
@@ -34,7 +35,10 @@ class TwinFeed : public FrameFeed {
     /// Calibration: the camera sees the printed board moved by hand through a sequence of held
     /// poses instead of the plate (and no ball), as an operator would do in front of a camera.
     void setHandHeldBoard(bool on);
+    /// Whether the camera is being shown the hand-held board.
     bool handHeldBoard() const { return handHeld_; }
+    /// The twin clock's pace against the wall (1 real time, 0 unpaced); throws
+    /// std::invalid_argument if negative or not finite.
     void setSpeed(double speed);
 
   private:
