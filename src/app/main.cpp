@@ -13,7 +13,8 @@ constexpr const char* kUsage = R"(usage: ballplate [COMMAND] [OPTIONS]
 With no command, opens the operator's window on the digital twin when a display is present;
 without one, runs the twin headless and prints how it balances.
 Commands (each takes --help):
-  gui    the operator's window (--twin-speed X: the twin's clock against the wall, default 1)
+  gui    the operator's window (--twin-speed X: the twin's clock against the wall, default 1;
+         --rig FILE)
   ik     servo angles for a plate tilt
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
@@ -29,12 +30,14 @@ int runGuiCommand(int argc, char** argv, int first) {
     using namespace ballplate::app;
     CliArgs args;
     args.option("--twin-speed", 1);
+    declareRigOption(args);
     args.parse(argc, argv, first);
+    const ballplate::config::RigConfig rig = loadRigFromArgs(args);
     const double speed = args.has("--twin-speed") ? args.number("--twin-speed") : 1.0;
     if (!(speed >= 0.0))
         throw UsageError("--twin-speed must be >= 0");
     int qtArgc = 1;  // Qt sees only the program name; our options are parsed above
-    return ballplate::gui::runGui(qtArgc, argv, speed);
+    return ballplate::gui::runGui(qtArgc, argv, rig, speed);
 }
 
 int dispatch(int argc, char** argv) {

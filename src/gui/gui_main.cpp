@@ -6,8 +6,6 @@
 #include <csignal>
 #include <cstdlib>
 
-#include "ballplate/config/data_paths.hpp"
-#include "ballplate/config/rig_config.hpp"
 #include "main_window.hpp"
 
 namespace ballplate::gui {
@@ -30,13 +28,11 @@ bool displayAvailable() {
     return false;
 }
 
-int runGui(int argc, char** argv, double twinSpeed) {
+int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed) {
     QApplication app(argc, argv);
     QApplication::setOrganizationName("ballplate");
     QApplication::setApplicationName("ballplate");
     const std::string exe = argc > 0 ? argv[0] : "";
-    const config::RigConfig rig =
-        config::loadRigConfig(config::findDataFile("calib/rig.json", exe));
     GuiOptions options;
     options.twinSpeed = twinSpeed;
     MainWindow window(rig, pipeline::loadTwinAssets(exe), options);
