@@ -71,7 +71,7 @@ foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
         writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime"
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
     TIMEOUT 120)
 endforeach()
 # Measures real-time rates: must not share the cores with the other tests.
