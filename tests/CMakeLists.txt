@@ -67,7 +67,8 @@ foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
         manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
         closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
-        stepAndPushTestATuning aMissingSerialPortIsReported playsARecordedVideoBack guiDoesNotSlowTheLoop
+        stepAndPushTestATuning aMissingSerialPortIsReported pathGeneratorDrivesTheSetpoint
+        plotsScrollPauseAndTimeAStep playsARecordedVideoBack guiDoesNotSlowTheLoop
         writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES

@@ -20,7 +20,7 @@ class ControlPanel : public QWidget {
     explicit ControlPanel(LoopHost& host, QWidget* parent = nullptr);
     ~ControlPanel() override;
 
-    /// A 10 cm step of the setpoint along x (−5 cm ↔ +5 cm).
+    /// A step of the setpoint along x between −5 cm and +5 cm (10 cm once it is at one side).
     void step();
     /// Flicks the twin's ball (a random direction, 15 cm/s).
     void pushBall();

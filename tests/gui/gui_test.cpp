@@ -1,5 +1,6 @@
 // The operator's window under Qt's offscreen platform, on the digital twin, end to end.
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QMessageBox>
@@ -8,6 +9,8 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QTemporaryDir>
+#include <QtCharts/QChartView>
+#include <QtCharts/QValueAxis>
 #include <QtTest>
 #include <atomic>
 #include <cmath>
@@ -278,6 +281,50 @@ class GuiTest : public QObject {
         QObject::connect(&window->host(), &LoopHost::snapshotReady,
                          [&](SnapshotPtr) { worstMm = std::max(worstMm, lastMm); });
         QVERIFY(spinUntil([&] { return worstMm > 10.0 && lastMm < 3.0; }, 15.0));
+    }
+
+    // The path generator: choosing a circle makes the loop's setpoint go round it.
+    void pathGeneratorDrivesTheSetpoint() {
+        auto window = open(2.0);
+        child<QDoubleSpinBox>(window->controlPanel(), "pathRadius")->setValue(4.0);
+        child<QComboBox>(window->controlPanel(), "pathKind")->setCurrentIndex(1);  // circle
+        const auto& target = window->host().settings().target;
+        QVERIFY(target.trajectory && target.trajectory->kind == control::TrajectoryKind::Circle);
+        QCOMPARE(target.trajectory->radiusM, 0.04);
+        double minAngle = 10, maxAngle = -10;
+        bool onCircle = true;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            onCircle =
+                onCircle && std::abs(std::hypot(s->setpoint.xM, s->setpoint.yM) - 0.04) < 1e-6;
+            const double a = std::atan2(s->setpoint.yM, s->setpoint.xM);
+            minAngle = std::min(minAngle, a);
+            maxAngle = std::max(maxAngle, a);
+        });
+        QVERIFY(spinUntil([&] { return maxAngle - minAngle > 3.0; }, 15.0));
+        QVERIFY(onCircle);
+    }
+
+    // The plots scroll with the loop and stand still while paused; the stats box times a step.
+    void plotsScrollPauseAndTimeAStep() {
+        auto window = open(2.0);
+        PlotsPanel* plots = window->plotsPanel();
+        auto* view = child<QtCharts::QChartView>(plots, "positionChart");
+        auto timeAxis = [&] {
+            return static_cast<QtCharts::QValueAxis*>(view->chart()->axes(Qt::Horizontal).front());
+        };
+        QTest::qWait(1000);
+        window->controlPanel()->step();
+        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
+        qInfo("settling after the step: %.2f s, RMS over the window %.1f mm",
+              *plots->stats().settlingS, plots->stats().rmsErrorMm);
+        QVERIFY(*plots->stats().settlingS > 0.5 && *plots->stats().settlingS < 2.0);
+        const double before = timeAxis()->max();
+        QVERIFY(before > 2.0);
+        child<QCheckBox>(plots, "pause")->setChecked(true);
+        QTest::qWait(800);
+        QCOMPARE(timeAxis()->max(), before);
+        child<QCheckBox>(plots, "pause")->setChecked(false);
+        QVERIFY(spinUntil([&] { return timeAxis()->max() > before + 0.5; }, 5.0));
     }
 
     // A bad profile is refused with a message and changes nothing; a good one applies.
