@@ -29,6 +29,9 @@ ManualPanel::ManualPanel(LoopHost& host, QWidget* parent)
             requestTilt(ui_->alpha->value(), deg);
     });
     connect(ui_->levelButton, &QPushButton::clicked, this, &ManualPanel::level);
+    connect(ui_->captureLevel, &QPushButton::clicked, this, [this] {
+        host_.post([](pipeline::ControlLoop& loop) { loop.captureLevelReference(); });
+    });
     for (QDoubleSpinBox* trim : {ui_->trim1, ui_->trim2, ui_->trim3})
         connect(trim, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
                 [this] { pushTrims(); });
@@ -133,6 +136,11 @@ void ManualPanel::showSnapshot(const SnapshotPtr& s) {
         angles[i]->setText(QString::fromUtf8("%1°").arg(s->servoDeg[i], 0, 'f', 2));
         pulses[i]->setText(QString::fromUtf8("%1 µs").arg(s->pulsesUs[i], 0, 'f', 1));
     }
+    ui_->measured->setText(s->measuredTiltValid
+                               ? QString::fromUtf8("%1°, %2°")
+                                     .arg(radToDeg(s->measuredTilt.alphaRad), 0, 'f', 2)
+                                     .arg(radToDeg(s->measuredTilt.betaRad), 0, 'f', 2)
+                               : tr("no level reference or no plate"));
     if (!ui_->state->text().startsWith(tr("Refused"))) {
         QString text = s->mode == pipeline::LoopMode::Balance
                            ? tr("The controller is on; switch it off to jog.")

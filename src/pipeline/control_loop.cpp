@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <stdexcept>
 
 #include "ballplate/common/units.hpp"
 
@@ -82,6 +83,12 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
     feed_ = std::move(feed);
     twin_ = dynamic_cast<TwinFeed*>(feed_.get());
     lastPlate_ = {};
+    lastUsablePlate_ = {};
+    // Another camera, another view of level. The twin knows its own exactly; on the rig the
+    // operator captures it with the plate levelled.
+    level_.reset();
+    if (twin_)
+        level_ = twin_->levelReference();
     tracker_ = vision::PlateTracker();
     lastBallPx_.reset();
     lastTickS_ = -1.0;
@@ -119,7 +126,15 @@ void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
     plates_ = vision::PlateDetector(board_, camera_);
     balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
     lastPlate_ = {};
+    lastUsablePlate_ = {};
+    level_.reset();
     tracker_ = vision::PlateTracker();
+}
+
+void ControlLoop::captureLevelReference() {
+    if (!lastUsablePlate_.found)
+        throw std::runtime_error("no plate in sight to take as level");
+    level_ = vision::LevelReference::capture(lastUsablePlate_);
 }
 
 std::vector<rig::Rig*> ControlLoop::rigs() {
@@ -322,6 +337,11 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.plateProblem = plate.usable() ? plate.rejected : (seen.found ? plate.rejected : seen.reason);
     s.plateRvec = usable.rvec;
     s.plateTvec = usable.tvec;
+    lastUsablePlate_ = usable;
+    if (level_ && usable.found) {
+        s.measuredTiltValid = true;
+        s.measuredTilt = level_->tiltOf(usable);
+    }
     s.timings.plateS = secondsSince(work);
 
     const auto ballStart = Clock::now();

@@ -88,6 +88,16 @@ kinematics::PlatePose TwinFeed::handHeldPose(double timeS) const {
             mix(3),           mix(4),           neutralHeightM_ + mix(5)};
 }
 
+vision::LevelReference TwinFeed::levelReference() const {
+    // Board axes in the level plate's frame: x along +x, y down the print (−y), z into it (−z);
+    // the level plate's frame is the base frame, which the camera pose maps into the camera.
+    const cv::Matx33d boardToPlate(1, 0, 0, 0, -1, 0, 0, 0, -1);
+    vision::LevelReference reference;
+    reference.boardToCamera = renderer_.pose().rotation * boardToPlate;
+    reference.date = "digital twin";
+    return reference;
+}
+
 cv::Mat TwinFeed::renderNow() const {
     if (handHeld_)
         return renderer_.render(handHeldPose(twin_.timeS()));

@@ -3,6 +3,7 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSettings>
@@ -157,6 +158,17 @@ class GuiTest : public QObject {
                        std::abs(radToDeg(last->twinPlateTilt.betaRad) + 2.0) < 0.5;
             },
             10.0));
+        // The panel shows the tilt the camera measures (against the twin's level).
+        auto* measured = child<QLabel>(manual, "measured");
+        QVERIFY2(spinUntil(
+                     [&] {
+                         bool ok = false;
+                         const double alpha =
+                             measured->text().section(QChar(0xB0), 0, 0).toDouble(&ok);
+                         return ok && std::abs(alpha - 6.0) < 0.5;
+                     },
+                     2.0),
+                 qPrintable(measured->text()));
         // Keyboard jogging: one step up in α.
         const double stepDeg = child<QDoubleSpinBox>(manual, "jogStep")->value();
         manual->setFocus();

@@ -48,6 +48,11 @@ TEST(ControlLoop, ManualTiltMovesTheTwinsPlateAndIsClampedToTheLimit) {
     EXPECT_NEAR(radToDeg(s.twinPlateTilt.alphaRad), 6.0, 0.5);
     EXPECT_NEAR(radToDeg(s.twinPlateTilt.betaRad), -3.0, 0.5);
     EXPECT_FALSE(s.commandSaturated);
+    // The tilt measured from the image against the level the twin started at (vision's bound
+    // for the plate normal is 0.5° at p95; this is one frame).
+    ASSERT_TRUE(s.measuredTiltValid);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.alphaRad), radToDeg(s.twinPlateTilt.alphaRad), 0.3);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.betaRad), radToDeg(s.twinPlateTilt.betaRad), 0.3);
 
     settings.manualTilt = {degToRad(15.0), 0.0};
     settings.tiltLimitRad = degToRad(8.0);
@@ -55,6 +60,22 @@ TEST(ControlLoop, ManualTiltMovesTheTwinsPlateAndIsClampedToTheLimit) {
     EXPECT_TRUE(s.commandSaturated);
     EXPECT_NEAR(tiltDeg(s.commandTilt), 8.0, 1e-9);
     EXPECT_NEAR(radToDeg(s.twinPlateTilt.alphaRad), 8.0, 0.5);
+}
+
+// On the rig the operator levels the plate and captures the reference; tilts are then measured
+// against it (here off by no more than the level's own tick rounding and the vision error).
+TEST(ControlLoop, ACapturedLevelReferenceMeasuresTiltsAgainstIt) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    settings.mode = LoopMode::Level;
+    runTicks(*loop, settings, 30);
+    loop->captureLevelReference();
+    settings.mode = LoopMode::Manual;
+    settings.manualTilt = {degToRad(-4.0), degToRad(5.0)};
+    const LoopSnapshot s = runTicks(*loop, settings, 30);
+    ASSERT_TRUE(s.measuredTiltValid);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.alphaRad), radToDeg(s.twinPlateTilt.alphaRad), 0.3);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.betaRad), radToDeg(s.twinPlateTilt.betaRad), 0.3);
 }
 
 TEST(ControlLoop, GainChangesReachTheController) {

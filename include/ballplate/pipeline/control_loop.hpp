@@ -11,6 +11,7 @@
 #include "ballplate/pipeline/loop_snapshot.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "ballplate/vision/plate_tracker.hpp"
 
@@ -40,6 +41,9 @@ class ControlLoop {
     void detachRig();
     /// Uses a new camera calibration from the next frame on (from the wizard).
     void setCalibration(const vision::CameraCalibration& camera);
+    /// Takes the plate's pose now as level, for measuring its tilt from the image; throws
+    /// std::runtime_error if no plate is in sight. The twin's is taken by itself at the start.
+    void captureLevelReference();
     /// For shutdown: levels the plate on every rig (with the operator's trims), waits until the
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
@@ -85,6 +89,8 @@ class ControlLoop {
     vision::PlateDetector plates_;
     vision::PlateTracker tracker_;
     vision::PlateObservation lastPlate_;
+    vision::PlateObservation lastUsablePlate_;
+    std::optional<vision::LevelReference> level_;
     vision::BallDetectorSettings ballSettings_;
     std::unique_ptr<vision::BallDetector> balls_;
     std::optional<cv::Point2d> lastBallPx_;

@@ -52,6 +52,8 @@ struct LoopSnapshot {
     bool plateFound = false;
     std::string plateProblem;
     cv::Vec3d plateRvec, plateTvec;
+    bool measuredTiltValid = false;  ///< a level reference exists and the plate is in sight
+    kinematics::Tilt measuredTilt;   ///< the plate's tilt from the image, against level
     bool ballFound = false;
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;

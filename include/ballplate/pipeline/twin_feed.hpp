@@ -8,6 +8,7 @@
 #include "ballplate/rig/twin_rig.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/digital_twin.hpp"
+#include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::pipeline {
 
@@ -40,6 +41,9 @@ class TwinFeed : public FrameFeed {
     /// The twin clock's pace against the wall (1 real time, 0 unpaced); throws
     /// std::invalid_argument if negative or not finite.
     void setSpeed(double speed);
+    /// How the twin's camera sees a truly level plate (its servos at neutral ticks are not
+    /// quite level, so a captured reference would be off by their rounding).
+    vision::LevelReference levelReference() const;
 
   private:
     cv::Mat renderNow() const;
