@@ -118,7 +118,8 @@ void DetectionPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     if (!s->mask.empty())
-        ui_->mask->setImage(toQImage(s->mask));
+        ui_->mask->setImage(toQImage(s->mask, ui_->mask->size() * devicePixelRatioF()),
+                            QSize(s->mask.cols, s->mask.rows));
     if (!s->settingsProblem.empty()) {
         ui_->state->setText(
             tr("Loop kept its last settings: %1").arg(QString::fromStdString(s->settingsProblem)));
