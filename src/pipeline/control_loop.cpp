@@ -95,6 +95,8 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
     lastGoodNowS_ = 0.0;
     target_.reset();  // a new clock: paths start again
     controller_.disable();
+    if (twin_ && !attached_)
+        primePlanner();  // a new twin's servos rest at level
 }
 
 void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
@@ -127,7 +129,11 @@ void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
     balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
     lastPlate_ = {};
     lastUsablePlate_ = {};
+    // A new lens model moves the measured pose a little: the rig's level is captured again. The
+    // twin's comes from where its camera is, not from the lens.
     level_.reset();
+    if (twin_)
+        level_ = twin_->levelReference();
     tracker_ = vision::PlateTracker();
 }
 

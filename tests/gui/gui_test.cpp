@@ -245,6 +245,12 @@ class GuiTest : public QObject {
             return l.twinFeed() && l.twinFeed()->handHeldBoard();
         });
         QVERIFY(!handHeld);
+        // The plate is found through the new calibration, and its tilt still measured.
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(
+            spinUntil([&] { return last && last->plateFound && last->measuredTiltValid; }, 5.0));
     }
 
     // A camera that is not there is reported, and the loop carries on with the twin.
