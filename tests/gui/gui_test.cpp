@@ -129,10 +129,15 @@ class GuiTest : public QObject {
         auto window = open();
         child<QDoubleSpinBox>(window->controlPanel(), "kpX")->setValue(0.9);
         child<QDoubleSpinBox>(window->controlPanel(), "kdY")->setValue(0.55);
-        QTest::qWait(100);
-        const auto gains = readOnLoop<control::ControllerGains>(
-            window->host(), [](pipeline::ControlLoop& l) { return l.gains(); });
-        QCOMPARE(gains.x.kpDegPerCm(), 0.9);
+        // The loop takes new settings at its next tick; requests run just before a tick.
+        control::ControllerGains gains;
+        QVERIFY(spinUntil(
+            [&] {
+                gains = readOnLoop<control::ControllerGains>(
+                    window->host(), [](pipeline::ControlLoop& l) { return l.gains(); });
+                return gains.x.kpDegPerCm() == 0.9;
+            },
+            5.0));
         QCOMPARE(gains.y.kdDegSPerCm(), 0.55);
         QCOMPARE(gains.y.kpDegPerCm(), control::defaultControllerGains().y.kpDegPerCm());
     }
@@ -310,10 +315,14 @@ class GuiTest : public QObject {
         QVERIFY(target.trajectory && target.trajectory->kind == control::TrajectoryKind::Circle);
         QCOMPARE(target.trajectory->radiusM, 0.04);
         double minAngle = 10, maxAngle = -10;
-        bool onCircle = true;
+        bool started = false, onCircle = true;
         QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
-            onCircle =
-                onCircle && std::abs(std::hypot(s->setpoint.xM, s->setpoint.yM) - 0.04) < 1e-6;
+            // A tick already under way when the path was chosen still holds the old point.
+            const bool here = std::abs(std::hypot(s->setpoint.xM, s->setpoint.yM) - 0.04) < 1e-6;
+            started = started || here;
+            if (!started)
+                return;
+            onCircle = onCircle && here;
             const double a = std::atan2(s->setpoint.yM, s->setpoint.xM);
             minAngle = std::min(minAngle, a);
             maxAngle = std::max(maxAngle, a);
