@@ -135,7 +135,7 @@ class GuiTest : public QObject {
             [&] {
                 gains = readOnLoop<control::ControllerGains>(
                     window->host(), [](pipeline::ControlLoop& l) { return l.gains(); });
-                return gains.x.kpDegPerCm() == 0.9;
+                return std::abs(gains.x.kpDegPerCm() - 0.9) < 1e-9;
             },
             5.0));
         QCOMPARE(gains.y.kdDegSPerCm(), 0.55);
