@@ -23,8 +23,9 @@ unsigned long long RecordingControl::stop() {
     if (!recorder_)
         return 0;
     host_.service().setRecorder(nullptr);
+    recorder_->finish();  // complete on disk when this returns, even if the loop still holds it
     const auto dropped = recorder_->dropped();
-    recorder_.reset();  // the loop lets go of its copy at its next tick; the files then close
+    recorder_.reset();
     return dropped;
 }
 

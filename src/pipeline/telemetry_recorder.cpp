@@ -59,17 +59,25 @@ TelemetryRecorder::TelemetryRecorder(const std::string& csvPath, const std::stri
 }
 
 TelemetryRecorder::~TelemetryRecorder() {
+    finish();
+}
+
+void TelemetryRecorder::finish() {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stop_ = true;
     }
     wake_.notify_one();
-    writer_.join();
+    std::lock_guard<std::mutex> joining(finishMutex_);
+    if (writer_.joinable())
+        writer_.join();
 }
 
 void TelemetryRecorder::record(const LoopSnapshot& snapshot) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
+        if (stop_)
+            return;
         if (queue_.size() >= kMaxQueued) {
             ++dropped_;
             return;
@@ -109,7 +117,7 @@ void TelemetryRecorder::writeLoop() {
         std::lock_guard<std::mutex> lock(mutex_);
         ++written_;
     }
-    csv_.flush();
+    csv_.close();
     video_.release();
 }
 

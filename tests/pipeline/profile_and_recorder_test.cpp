@@ -120,6 +120,11 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
             seen.push_back(loop->tick(LoopSettings{}).value());
             recorder.record(seen.back());
         }
+        // Finished means complete on disk, even with the recorder still held (as the loop may
+        // hold it for a moment), and later ticks are not written.
+        recorder.finish();
+        recorder.record(seen.back());
+        EXPECT_EQ(recorder.written(), 20u);
     }
     std::ifstream in(csv);
     std::string line;

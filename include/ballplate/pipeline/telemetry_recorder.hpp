@@ -21,11 +21,14 @@ class TelemetryRecorder {
     /// throws config::ConfigError if either cannot be created.
     TelemetryRecorder(const std::string& csvPath, const std::string& videoPath, double fps,
                       const cv::Size& frameSize);
-    /// Writes what is queued and closes the files.
+    /// Finishes (see finish()).
     ~TelemetryRecorder();
 
-    /// Queues one tick (called on the loop's thread).
+    /// Queues one tick (called on the loop's thread); ignored once finished.
     void record(const LoopSnapshot& snapshot);
+    /// Stops taking ticks, writes everything queued and closes the files; returns when they
+    /// are complete on disk. Safe while the loop is inside record().
+    void finish();
     /// Rows and frames dropped because the writer fell behind.
     unsigned long long dropped() const;
     /// Rows written so far.
@@ -45,6 +48,7 @@ class TelemetryRecorder {
     cv::VideoWriter video_;
     cv::Size frameSize_;
     mutable std::mutex mutex_;
+    std::mutex finishMutex_;  // one finish() joins the writer, a second one waits for it
     std::condition_variable wake_;
     std::deque<Entry> queue_;
     bool stop_ = false;
