@@ -63,7 +63,7 @@ add_executable(gui_tests gui/gui_test.cpp)
 set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
 target_link_libraries(gui_tests PRIVATE ballplate_gui Qt5::Test)
 target_compile_definitions(gui_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(gui_case startsOnTheTwinAndBalances gainChangeReachesTheLoop
+foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesTheLoop
         manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
         closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn

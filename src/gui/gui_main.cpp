@@ -1,6 +1,7 @@
 #include "gui_main.hpp"
 
 #include <QApplication>
+#include <QScreen>
 #include <QTimer>
 #include <atomic>
 #include <csignal>
@@ -36,7 +37,10 @@ int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed
     GuiOptions options;
     options.twinSpeed = twinSpeed;
     MainWindow window(rig, pipeline::loadTwinAssets(exe), options);
-    window.resize(1500, 950);
+    // Most of the screen, whatever its size: the panels scroll when squeezed.
+    const QRect screen = QApplication::primaryScreen()->availableGeometry();
+    window.resize(std::min(1600, screen.width() * 9 / 10),
+                  std::min(1000, screen.height() * 9 / 10));
     window.show();
     // Ctrl-C or a kill closes the window properly: the plate is levelled, the session saved.
     std::signal(SIGINT, onInterrupt);

@@ -6,6 +6,7 @@
 #include <QFileDialog>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QScrollArea>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -28,7 +29,12 @@ QDockWidget* dock(QMainWindow* window, QWidget* panel, const QString& title, con
                   Qt::DockWidgetArea area) {
     auto* d = new QDockWidget(title, window);
     d->setObjectName(name);  // QSettings keys the layout by object name
-    d->setWidget(panel);
+    // A panel may be squeezed below its natural size (a laptop screen) and scrolls instead.
+    auto* scroll = new QScrollArea;
+    scroll->setWidget(panel);
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    d->setWidget(scroll);
     window->addDockWidget(area, d);
     return d;
 }
@@ -63,7 +69,11 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     topDock->raise();
     connect(detectionDock, &QDockWidget::visibilityChanged, detection_,
             &DetectionPanel::setMaskWanted);
-    dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
+    QDockWidget* plotsDock = dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
+    // A first layout that shows the panels whole on a 1600 × 1000 window; the operator's own
+    // layout, once saved, replaces it.
+    resizeDocks({controlDock, topDock}, {470, 470}, Qt::Horizontal);
+    resizeDocks({plotsDock}, {250}, Qt::Vertical);
 
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_);
     recording_ = std::make_unique<RecordingControl>(*host_);

@@ -69,7 +69,7 @@ PlotsPanel::PlotsPanel(LoopHost& host, QWidget* parent)
     position_[3]->setPen(QPen(position_[1]->pen().color(), 1, Qt::DashLine));
     for (QtCharts::QChartView* view : {ui_->positionChart, ui_->tiltChart, ui_->timingChart}) {
         view->setRenderHint(QPainter::Antialiasing, false);
-        view->setMinimumHeight(170);
+        view->setMinimumSize(260, 170);
     }
     connect(&host, &LoopHost::snapshotReady, this, &PlotsPanel::add);
 }

@@ -63,7 +63,7 @@ Rate withGui(const config::RigConfig& rig, const pipeline::TwinAssets& assets, d
     options.sessionFile = dir.filePath("session.json");
     options.restoreSession = false;
     gui::MainWindow window(rig, assets, options);
-    window.resize(1500, 950);
+    window.resize(1600, 1000);
     window.show();
     std::vector<double> ticks;
     QObject::connect(&window.host(), &gui::LoopHost::snapshotReady,

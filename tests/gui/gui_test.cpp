@@ -91,7 +91,7 @@ class GuiTest : public QObject {
         options.sessionFile = dir_.filePath("session.json");
         options.restoreSession = false;
         auto window = std::make_unique<MainWindow>(shippedRig(), shippedAssets(), options);
-        window->resize(1500, 950);
+        window->resize(1600, 1000);
         window->show();
         return window;
     }
@@ -122,6 +122,17 @@ class GuiTest : public QObject {
         QCOMPARE(QString::fromStdString(last->source), QString("digital twin"));
         QVERIFY(!window->cameraPanel()->view()->image().isNull());
         QVERIFY(window->plotsPanel()->stats().rmsErrorMm < 10.0);
+    }
+
+    // The window fits a 1280 × 800 laptop screen: panels scroll rather than push it larger.
+    void fitsALaptopScreen() {
+        auto window = open();
+        const QSize least = window->minimumSizeHint();
+        QVERIFY2(least.width() <= 1280 && least.height() <= 800,
+                 qPrintable(QString("%1 x %2").arg(least.width()).arg(least.height())));
+        window->resize(1280, 800);
+        QTest::qWait(100);
+        QCOMPARE(window->size(), QSize(1280, 800));
     }
 
     // Typing a gain in the control panel changes the gain the loop itself runs with.
