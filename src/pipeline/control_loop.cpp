@@ -82,14 +82,7 @@ ControlLoop::~ControlLoop() = default;
 void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
     feed_ = std::move(feed);
     twin_ = dynamic_cast<TwinFeed*>(feed_.get());
-    lastPlate_ = {};
-    lastUsablePlate_ = {};
-    // Another camera, another view of level. The twin knows its own exactly; on the rig the
-    // operator captures it with the plate levelled.
-    level_.reset();
-    if (twin_)
-        level_ = twin_->levelReference();
-    tracker_ = vision::PlateTracker();
+    forgetPlate();
     lastBallPx_.reset();
     lastTickS_ = -1.0;
     lastGoodNowS_ = 0.0;
@@ -127,14 +120,18 @@ void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
     sharedCamera_ = std::make_shared<const vision::CameraCalibration>(camera);
     plates_ = vision::PlateDetector(board_, camera_);
     balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+    forgetPlate();
+}
+
+void ControlLoop::forgetPlate() {
     lastPlate_ = {};
     lastUsablePlate_ = {};
-    // A new lens model moves the measured pose a little: the rig's level is captured again. The
-    // twin's comes from where its camera is, not from the lens.
+    tracker_ = vision::PlateTracker();
+    // Another camera or lens model, another view of level: on the rig the operator captures it
+    // again with the plate levelled. The twin knows its own from where its camera is.
     level_.reset();
     if (twin_)
         level_ = twin_->levelReference();
-    tracker_ = vision::PlateTracker();
 }
 
 void ControlLoop::captureLevelReference() {

@@ -77,6 +77,7 @@ class ControlLoop {
                      LoopSnapshot* snapshot) const;
     std::vector<rig::Rig*> rigs();
     void primePlanner();
+    void forgetPlate();
 
     config::RigConfig rig_;
     vision::PlateBoard board_;
