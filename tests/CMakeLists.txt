@@ -68,7 +68,7 @@ foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesT
         wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
         closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
         stepAndPushTestATuning aMissingSerialPortIsReported pathGeneratorDrivesTheSetpoint
-        plotsScrollPauseAndTimeAStep playsARecordedVideoBack guiDoesNotSlowTheLoop
+        plotsScrollPauseAndTimeAStep aProfileBringsItsLevelReferenceToTheCamera playsARecordedVideoBack guiDoesNotSlowTheLoop
         writesPanelScreenshots)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES

@@ -16,6 +16,8 @@ pipeline::Profile ProfileActions::current() const {
     p.settings.target = {};
     p.camera = source_.cameraChoice();
     p.calibrationFile = source_.calibrationFile().toStdString();
+    if (const SnapshotPtr latest = host_.latest())
+        p.levelReference = latest->savedLevel;
     return p;
 }
 
@@ -37,7 +39,7 @@ QString ProfileActions::load(const QString& path) {
     const pipeline::CameraChoice before = source_.cameraChoice();
     source_.setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
     if (before.source != profile.camera.source || profile.camera.source != "twin")
-        source_.applySource();
+        source_.applySource(profile.levelReference);
     return {};
 }
 

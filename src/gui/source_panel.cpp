@@ -23,7 +23,7 @@ pipeline::LoopService::Request failure(const std::string& message) {
 SourcePanel::SourcePanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::SourcePanel>()) {
     ui_->setupUi(this);
-    connect(ui_->applySource, &QPushButton::clicked, this, &SourcePanel::applySource);
+    connect(ui_->applySource, &QPushButton::clicked, this, [this] { applySource(); });
     connect(ui_->browseVideo, &QPushButton::clicked, this, [this] {
         const QString file = QFileDialog::getOpenFileName(this, tr("Recorded video"), {},
                                                           tr("Video (*.avi *.mp4 *.mkv)"));
@@ -95,7 +95,7 @@ void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString
     ui_->calibrationPath->setText(calibration);
 }
 
-void SourcePanel::applySource() {
+void SourcePanel::applySource(const std::optional<vision::LevelReference>& level) {
     const pipeline::CameraChoice choice = cameraChoice();
     if (choice.source == "twin") {
         const config::RigConfig rig = host_.rig();
@@ -113,7 +113,7 @@ void SourcePanel::applySource() {
         calibrationPath = choice.source == "camera" ? "calib/c270.yml" : "calib/twin_camera.yml";
     ui_->sourceState->setText(tr("opening…"));
     // A camera can take seconds to open: neither the GUI nor the loop waits for it.
-    host_.runInBackground([choice, calibrationPath]() -> pipeline::LoopService::Request {
+    host_.runInBackground([choice, calibrationPath, level]() -> pipeline::LoopService::Request {
         try {
             auto calibration = vision::loadCameraCalibration(config::findDataFile(calibrationPath));
             std::unique_ptr<pipeline::CaptureFeed> feed;
@@ -128,9 +128,11 @@ void SourcePanel::applySource() {
                 calibration = calibration.scaledTo(feed->obtainedSize());
             // A request must be copyable; the feed moves into the loop exactly once.
             auto holder = std::make_shared<std::unique_ptr<pipeline::CaptureFeed>>(std::move(feed));
-            return [holder, calibration](pipeline::ControlLoop& loop) {
+            return [holder, calibration, level](pipeline::ControlLoop& loop) {
                 loop.setCalibration(calibration);
                 loop.setFeed(std::move(*holder));
+                if (level)
+                    loop.setLevelReference(*level);
             };
         } catch (const std::exception& e) {
             return failure(e.what());

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "ballplate/pipeline/profile.hpp"
+#include "ballplate/vision/level_reference.hpp"
 #include "loop_host.hpp"
 
 namespace Ui {
@@ -25,8 +26,9 @@ class SourcePanel : public QWidget {
     QString calibrationFile() const;
     /// Shows a choice from a profile (and uses it if it differs from the running one).
     void setCameraChoice(const pipeline::CameraChoice& choice, const QString& calibrationFile);
-    /// Switches the loop to the chosen source (opening a camera happens off both threads).
-    void applySource();
+    /// Switches the loop to the chosen source (opening a camera happens off both threads), with
+    /// the level reference saved for that camera if there is one.
+    void applySource(const std::optional<vision::LevelReference>& level = std::nullopt);
     /// Opens the serial rig on the chosen port in the background, then hands it to the loop.
     void connectSerial(const QString& port);
     void disconnectSerial();

@@ -341,6 +341,8 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.plateRvec = usable.rvec;
     s.plateTvec = usable.tvec;
     lastUsablePlate_ = usable;
+    if (level_ && !twin_)
+        s.savedLevel = level_;
     if (level_ && usable.found) {
         s.measuredTiltValid = true;
         s.measuredTilt = level_->tiltOf(usable);

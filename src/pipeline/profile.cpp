@@ -78,6 +78,12 @@ std::string profileToJson(const Profile& p) {
                           {"fps", p.camera.fps},
                           {"video", p.camera.videoPath}}},
                         {"calibration_file", p.calibrationFile}};
+    if (p.levelReference) {
+        std::vector<double> rotation;
+        for (int i = 0; i < 9; ++i)
+            rotation.push_back(p.levelReference->boardToCamera.val[i]);
+        j["level_reference"] = {{"board_to_camera", rotation}, {"date", p.levelReference->date}};
+    }
     return j.dump(2) + "\n";
 }
 
@@ -121,6 +127,20 @@ Profile loadProfile(const std::string& path) {
         c.rejectUnknownKeys();
     }
     p.calibrationFile = root.textOr("calibration_file", "");
+    if (root.has("level_reference")) {
+        const auto l = root.object("level_reference");
+        const auto rotation = l.numbers("board_to_camera");
+        if (rotation.size() != 9)
+            l.fail("board_to_camera", "needs 9 values (a 3x3 rotation, row by row)");
+        vision::LevelReference level;
+        for (int i = 0; i < 9; ++i)
+            level.boardToCamera.val[i] = rotation[i];
+        if (const std::string problem = level.validate(); !problem.empty())
+            l.fail("board_to_camera", problem);
+        level.date = l.textOr("date", "");
+        l.rejectUnknownKeys();
+        p.levelReference = level;
+    }
     root.rejectUnknownKeys();
     if (const std::string problem = p.validate(); !problem.empty())
         throw config::ConfigError(path + ": " + problem);

@@ -34,6 +34,15 @@ kinematics::Tilt LevelReference::tiltOf(const PlateObservation& plate) const {
     return kinematics::tiltFromNormal({normalPlate[0], normalPlate[1], normalPlate[2]});
 }
 
+std::string LevelReference::validate() const {
+    // A rotation: orthonormal, determinant +1, or the values were edited by hand.
+    const cv::Matx33d shouldBeIdentity = boardToCamera.t() * boardToCamera;
+    if (cv::norm(shouldBeIdentity - cv::Matx33d::eye()) > 1e-6 ||
+        cv::determinant(boardToCamera) < 0)
+        return "not a rotation";
+    return {};
+}
+
 void saveLevelReference(const std::string& path, const LevelReference& reference) {
     cv::FileStorage fs(
         ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -52,12 +61,8 @@ LevelReference loadLevelReference(const std::string& path) {
     r.convertTo(r, CV_64F);
     LevelReference reference;
     reference.boardToCamera = cv::Matx33d(r);
-    // A rotation: orthonormal, determinant +1, or the file was edited by hand.
-    const cv::Matx33d shouldBeIdentity = reference.boardToCamera.t() * reference.boardToCamera;
-    if (cv::norm(shouldBeIdentity - cv::Matx33d::eye()) > 1e-6 ||
-        cv::determinant(reference.boardToCamera) < 0) {
-        throw config::ConfigError(path + ": board_to_camera: not a rotation");
-    }
+    if (const std::string problem = reference.validate(); !problem.empty())
+        throw config::ConfigError(path + ": board_to_camera: " + problem);
     if (!fs["date"].empty())
         reference.date = static_cast<std::string>(fs["date"]);
     return reference;

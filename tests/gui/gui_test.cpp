@@ -484,6 +484,51 @@ class GuiTest : public QObject {
         QVERIFY(window->lastMessage().contains("ended"));
     }
 
+    // A profile keeps a camera's level reference: loaded with a recording of the twin, the loop
+    // measures the recorded plate's tilt against it, and saving the profile keeps it.
+    void aProfileBringsItsLevelReferenceToTheCamera() {
+        auto window = open(2.0);
+        QTest::qWait(2000);  // the dropped ball has come to the centre: the plate is near level
+        const QString video = dir_.filePath("level.avi");
+        QVERIFY(window->startRecording(dir_.filePath("level.csv"), video));
+        QTest::qWait(1500);
+        window->stopRecording();
+        pipeline::Profile profile = window->currentProfile();
+        QVERIFY(!profile.levelReference);  // the twin's own level is not the profile's
+        profile.camera.source = "video";
+        profile.camera.videoPath = video.toStdString();
+        profile.calibrationFile = ballplate::testing::sourcePath("calib/twin_camera.yml");
+        // The twin's true level turned 5° about the board's x: a plate near level then measures
+        // about 5°, which only the loaded reference can explain.
+        const double a = degToRad(5.0);
+        profile.levelReference =
+            pipeline::makeTwinFeed(shippedRig(), shippedAssets(), 0.0)->levelReference();
+        profile.levelReference->boardToCamera =
+            profile.levelReference->boardToCamera *
+            cv::Matx33d(1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a));
+        const QString file = dir_.filePath("camera_profile.json");
+        pipeline::saveProfile(file.toStdString(), profile);
+        QVERIFY(window->loadProfileFile(file));
+        int measured = 0;
+        double lowDeg = 90.0, highDeg = 0.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            if (s->source != profile.camera.videoPath || !s->measuredTiltValid)
+                return;
+            ++measured;
+            const double deg =
+                radToDeg(std::hypot(s->measuredTilt.alphaRad, s->measuredTilt.betaRad));
+            lowDeg = std::min(lowDeg, deg);
+            highDeg = std::max(highDeg, deg);
+        });
+        QVERIFY(spinUntil([&] { return measured > 10; }, 10.0));
+        // 5° give or take the plate's own small tilts while it holds the ball.
+        QVERIFY2(lowDeg > 4.0 && highDeg < 6.0,
+                 qPrintable(QString("%1 to %2 deg").arg(lowDeg).arg(highDeg)));
+        const auto kept = window->currentProfile().levelReference;
+        QVERIFY(kept.has_value());
+        QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
+    }
+
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the
     // window open stays within 5 % of the same loop headless, measured in this run.
     void guiDoesNotSlowTheLoop() {

@@ -31,6 +31,10 @@ Profile sampleProfile() {
     p.settings.trimUs = {5.0, -3.0, 0.0};
     p.camera = {"camera", 1, 1280, 720, 60.0, ""};
     p.calibrationFile = "calib/c270.yml";
+    vision::LevelReference level;
+    level.boardToCamera = cv::Matx33d(1, 0, 0, 0, 0.8, -0.6, 0, 0.6, 0.8);  // 37° about x
+    level.date = "2026-12-12";
+    p.levelReference = level;
     return p;
 }
 
@@ -53,6 +57,11 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_EQ(p.camera.width, 1280);
     EXPECT_DOUBLE_EQ(p.camera.fps, 60.0);
     EXPECT_EQ(p.calibrationFile, "calib/c270.yml");
+    ASSERT_TRUE(p.levelReference.has_value());
+    EXPECT_LT(
+        cv::norm(p.levelReference->boardToCamera - cv::Matx33d(1, 0, 0, 0, 0.8, -0.6, 0, 0.6, 0.8)),
+        1e-12);
+    EXPECT_EQ(p.levelReference->date, "2026-12-12");
     fs::remove(file);
 }
 
@@ -90,6 +99,8 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
     EXPECT_NE(refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": -1")).find("gains"),
               std::string::npos);
     EXPECT_NE(refused(replaced("\"source\": \"camera\"", "\"source\": \"webcam\"")).find("source"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("0.8,", "0.9,")).find("level_reference.board_to_camera"),
               std::string::npos);
 }
 

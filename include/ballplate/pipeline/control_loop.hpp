@@ -44,6 +44,10 @@ class ControlLoop {
     /// Takes the plate's pose now as level, for measuring its tilt from the image; throws
     /// std::runtime_error if no plate is in sight. The twin's is taken by itself at the start.
     void captureLevelReference();
+    /// Uses a level reference saved earlier for this camera (kept until the camera changes).
+    void setLevelReference(const vision::LevelReference& level) { level_ = level; }
+    /// The level reference in use, if any.
+    const std::optional<vision::LevelReference>& levelReference() const { return level_; }
     /// For shutdown: levels the plate on every rig (with the operator's trims), waits until the
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();

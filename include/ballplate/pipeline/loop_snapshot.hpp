@@ -11,6 +11,7 @@
 #include "ballplate/pipeline/loop_settings.hpp"
 #include "ballplate/rig/rig.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::pipeline {
 
@@ -54,6 +55,9 @@ struct LoopSnapshot {
     cv::Vec3d plateRvec, plateTvec;
     bool measuredTiltValid = false;  ///< a level reference exists and the plate is in sight
     kinematics::Tilt measuredTilt;   ///< the plate's tilt from the image, against level
+    /// The level reference in use when the operator captured or loaded it (not the twin's own),
+    /// so a profile can keep it.
+    std::optional<vision::LevelReference> savedLevel;
     bool ballFound = false;
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;

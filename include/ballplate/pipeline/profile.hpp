@@ -1,8 +1,10 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "ballplate/pipeline/loop_settings.hpp"
+#include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::pipeline {
 
@@ -21,6 +23,8 @@ struct Profile {
     LoopSettings settings;
     CameraChoice camera;
     std::string calibrationFile;  ///< empty: the shipped one for the chosen camera
+    /// The plate's level as this camera sees it (a camera's, never the twin's).
+    std::optional<vision::LevelReference> levelReference;
 
     /// Empty when usable, otherwise the first problem.
     std::string validate() const;

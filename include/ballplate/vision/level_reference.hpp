@@ -18,6 +18,8 @@ struct LevelReference {
     static LevelReference capture(const PlateObservation& levelPlate);
     /// The tilt (thesis convention, plate frame) of `plate` relative to this reference.
     kinematics::Tilt tiltOf(const PlateObservation& plate) const;
+    /// Empty when boardToCamera is a rotation, otherwise what is wrong.
+    std::string validate() const;
 };
 
 /// Writes the reference as OpenCV YAML (atomically).
