@@ -1,5 +1,8 @@
 // The operator's window driving the real firmware on a simulated Uno over a pty.
+#include <fcntl.h>
+#include <unistd.h>
 #include <QLabel>
+#include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
@@ -73,6 +76,24 @@ class GuiHilTest : public QObject {
         // The twin watched by the camera got the same pulses.
         QVERIFY(std::abs(radToDeg(last->twinPlateTilt.alphaRad) - 5.0) < 0.5);
         QVERIFY(last->link.roundTripS > 0.0 && last->link.roundTripS < 0.1);
+
+        // A stop byte from somewhere else on the wire (an e-stop box) raises the firmware's
+        // alarm: the panel shows it and its Clear button ends it.
+        {
+            const int wire = ::open(port.c_str(), O_WRONLY | O_NOCTTY);
+            QVERIFY(wire >= 0);
+            const char stop = 0x18;
+            QCOMPARE(::write(wire, &stop, 1), ssize_t(1));
+            ::close(wire);
+        }
+        auto* clear = window.sourcePanel()->findChild<QPushButton*>("clearAlarm");
+        QVERIFY(spinUntil([&] { return last->link.alarm == 2 && clear->isEnabled(); }, 5.0));
+        QVERIFY(window.sourcePanel()->findChild<QLabel*>("alarmState")->text().contains("2"));
+        QTest::mouseClick(clear, Qt::LeftButton);
+        QVERIFY(spinUntil([&] { return last->link.alarm == 0 && !clear->isEnabled(); }, 5.0));
+        QTest::qWait(500);  // streaming again: the servos go back to the command
+        QVERIFY(std::abs(uno.pca().pulseUs(rig.servoMap().calibration(0).channel) -
+                         last->pulsesUs[0]) < kTickUs);
 
         const double tiltedUs = last->pulsesUs[0];
         window.sourcePanel()->disconnectSerial();
