@@ -42,6 +42,7 @@ add_library(ballplate_core STATIC
   vision/frame_source.cpp
   vision/ball_detector.cpp
   vision/calibration_session.cpp
+  vision/frame_tracker.cpp
   twin/camera_renderer.cpp
   twin/rendered_eye.cpp
   rig/serial_rig.cpp

@@ -58,6 +58,13 @@ bool sameTarget(const TargetSettings& a, const TargetSettings& b) {
     return true;
 }
 
+// The detector's defaults, for the rig's ball.
+vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
+    vision::BallDetectorSettings settings;
+    settings.ballRadiusM = rig.ballRadiusM;
+    return settings;
+}
+
 }  // namespace
 
 ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard& board,
@@ -67,13 +74,11 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       camera_(camera),
       sharedCamera_(std::make_shared<const vision::CameraCalibration>(camera)),
       reach_(rig.reachableTilt()),
-      plates_(board, camera),
-      balls_(std::make_unique<vision::BallDetector>(board, camera, ballSettings_)),
+      ballSettings_(ballSettingsFor(rig)),
+      eye_(board, camera, ballSettings_),
       controller_(reach_, control::defaultControllerGains()),
       planner_(rig) {
     primePlanner();
-    ballSettings_.ballRadiusM = rig.ballRadiusM;
-    balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
     setFeed(std::move(feed));
 }
 
@@ -83,7 +88,6 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
     feed_ = std::move(feed);
     twin_ = dynamic_cast<TwinFeed*>(feed_.get());
     forgetPlate();
-    lastBallPx_.reset();
     lastTickS_ = -1.0;
     lastGoodNowS_ = 0.0;
     target_.reset();  // a new clock: paths start again
@@ -118,15 +122,13 @@ void ControlLoop::detachRig() {
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
     camera_ = camera;
     sharedCamera_ = std::make_shared<const vision::CameraCalibration>(camera);
-    plates_ = vision::PlateDetector(board_, camera_);
-    balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+    eye_.setCamera(camera_);
     forgetPlate();
 }
 
 void ControlLoop::forgetPlate() {
-    lastPlate_ = {};
+    eye_.reset();
     lastUsablePlate_ = {};
-    tracker_ = vision::PlateTracker();
     // Another camera or lens model, another view of level: on the rig the operator captures it
     // again with the plate levelled. The twin knows its own from where its camera is.
     level_.reset();
@@ -174,7 +176,7 @@ void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snap
     ball.ballRadiusM = rig_.ballRadiusM;  // the rig's ball, not the operator's to change
     if (!sameBallSettings(ball, ballSettings_)) {
         ballSettings_ = ball;
-        balls_ = std::make_unique<vision::BallDetector>(board_, camera_, ballSettings_);
+        eye_.setBallSettings(ballSettings_);
     }
     if (!sameGains(settings.gains, controller_.gains()))
         controller_.setGains(settings.gains);
@@ -327,17 +329,10 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     const double nowS = frame.availableS;
     lastGoodNowS_ = nowS;
 
-    vision::PlateObservation seen =
-        lastPlate_.found ? plates_.detect(frame.image, lastPlate_) : plates_.detect(frame.image);
-    const vision::TrackedPlate plate = tracker_.update(seen, frame.exposureS);
-    lastPlate_ =
-        plate.state == vision::TrackedPlate::State::Fresh ? seen : vision::PlateObservation{};
-    vision::PlateObservation usable = plate.pose;
-    usable.found = plate.usable();
-    usable.markerPixels = seen.markerPixels;
-    usable.cornerPixels = seen.cornerPixels;
+    const vision::PlateInFrame plate = eye_.plate(frame.image, frame.exposureS);
+    const vision::PlateObservation& usable = plate.usable;
     s.plateFound = usable.found;
-    s.plateProblem = plate.usable() ? plate.rejected : (seen.found ? plate.rejected : seen.reason);
+    s.plateProblem = plate.problem;
     s.plateRvec = usable.rvec;
     s.plateTvec = usable.tvec;
     lastUsablePlate_ = usable;
@@ -350,13 +345,9 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.timings.plateS = secondsSince(work);
 
     const auto ballStart = Clock::now();
-    const vision::BallObservation ball = balls_->detect(frame.image, usable, lastBallPx_);
-    if (ball.found)
-        lastBallPx_ = ball.imageCentre;
-    else
-        lastBallPx_.reset();
+    const vision::BallObservation ball = eye_.ball(frame.image, usable);
     if (settings.wantMask)
-        s.mask = balls_->mask(frame.image);
+        s.mask = eye_.ballMask(frame.image);
     s.ballFound = ball.found;
     s.ballProblem = ball.reason;
     s.ballXM = ball.plateM.x;

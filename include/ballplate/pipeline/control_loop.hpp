@@ -10,10 +10,8 @@
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
-#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/level_reference.hpp"
-#include "ballplate/vision/plate_detector.hpp"
-#include "ballplate/vision/plate_tracker.hpp"
 
 namespace ballplate::pipeline {
 
@@ -91,14 +89,10 @@ class ControlLoop {
     std::unique_ptr<FrameFeed> feed_;
     TwinFeed* twin_ = nullptr;
     std::unique_ptr<rig::Rig> attached_;
-    vision::PlateDetector plates_;
-    vision::PlateTracker tracker_;
-    vision::PlateObservation lastPlate_;
+    vision::BallDetectorSettings ballSettings_;  // what eye_ looks for, to spot a change
+    vision::FrameTracker eye_;
     vision::PlateObservation lastUsablePlate_;
     std::optional<vision::LevelReference> level_;
-    vision::BallDetectorSettings ballSettings_;
-    std::unique_ptr<vision::BallDetector> balls_;
-    std::optional<cv::Point2d> lastBallPx_;
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;

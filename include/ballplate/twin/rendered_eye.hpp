@@ -5,9 +5,7 @@
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/digital_twin.hpp"
-#include "ballplate/vision/ball_detector.hpp"
-#include "ballplate/vision/plate_detector.hpp"
-#include "ballplate/vision/plate_tracker.hpp"
+#include "ballplate/vision/frame_tracker.hpp"
 
 namespace ballplate::twin {
 
@@ -24,12 +22,8 @@ class RenderedEye {
 
   private:
     CameraRenderer renderer_;
-    vision::PlateDetector plates_;
-    vision::BallDetector balls_;
-    vision::PlateTracker tracker_;
+    vision::FrameTracker eye_;
     double ballRadiusM_;
-    std::optional<cv::Point2d> lastBallPx_;
-    vision::PlateObservation lastPlate_;  // what the fast path tracks from
 };
 
 }  // namespace ballplate::twin

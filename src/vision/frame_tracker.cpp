@@ -1,0 +1,55 @@
+#include "ballplate/vision/frame_tracker.hpp"
+
+namespace ballplate::vision {
+
+FrameTracker::FrameTracker(const PlateBoard& board, const CameraCalibration& camera,
+                           const BallDetectorSettings& ball)
+    : board_(board),
+      camera_(camera),
+      ballSettings_(ball),
+      plates_(board, camera),
+      balls_(board, camera, ball) {}
+
+PlateInFrame FrameTracker::plate(const cv::Mat& image, double timeS) {
+    PlateInFrame out;
+    out.seen = lastFresh_.found ? plates_.detect(image, lastFresh_) : plates_.detect(image);
+    out.tracked = tracker_.update(out.seen, timeS);
+    // A hidden or implausible plate keeps its last good pose for a moment, so the ball can still
+    // be placed; only a fresh pose is tracked from.
+    lastFresh_ = out.tracked.state == TrackedPlate::State::Fresh ? out.seen : PlateObservation{};
+    out.usable = out.tracked.pose;
+    out.usable.found = out.tracked.usable();
+    out.usable.markerPixels = out.seen.markerPixels;
+    out.usable.cornerPixels = out.seen.cornerPixels;
+    out.problem = out.tracked.usable() || out.seen.found ? out.tracked.rejected : out.seen.reason;
+    return out;
+}
+
+BallObservation FrameTracker::ball(const cv::Mat& image, const PlateObservation& plate) {
+    const BallObservation ball = balls_.detect(image, plate, lastBallPx_);
+    if (ball.found)
+        lastBallPx_ = ball.imageCentre;
+    else
+        lastBallPx_.reset();
+    return ball;
+}
+
+void FrameTracker::setBallSettings(const BallDetectorSettings& ball) {
+    ballSettings_ = ball;
+    balls_ = BallDetector(board_, camera_, ballSettings_);
+}
+
+void FrameTracker::setCamera(const CameraCalibration& camera) {
+    camera_ = camera;
+    plates_ = PlateDetector(board_, camera_);
+    balls_ = BallDetector(board_, camera_, ballSettings_);
+    reset();
+}
+
+void FrameTracker::reset() {
+    tracker_ = PlateTracker();
+    lastFresh_ = {};
+    lastBallPx_.reset();
+}
+
+}  // namespace ballplate::vision
