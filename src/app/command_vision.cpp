@@ -147,7 +147,7 @@ int runRenderCommand(int argc, char** argv) {
 
     const twin::SimRun run = twin::runClosedLoop(rig, scenario, control::defaultControllerGains());
     const twin::CameraRenderer renderer(
-        camera, twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM), board);
+        camera, twin::CameraPose::twinCamera(rig.geometry.neutralHeightM), board);
     std::ofstream truth(dir + "/truth.csv");
     if (!truth)
         throw config::ConfigError(dir + "/truth.csv: cannot write");

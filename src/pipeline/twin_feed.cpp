@@ -9,8 +9,6 @@
 namespace ballplate::pipeline {
 namespace {
 
-constexpr double kCameraAbovePlateM = 0.5;  // as the rendered eye: calib/twin_camera.yml's rig
-
 // Held poses of the hand-held board: tilted every way, turned, off-centre, nearer and farther,
 // the variety a camera calibration needs. α°, β°, yaw°, x m, y m, height offset m.
 constexpr double kHandHeldPoses[][6] = {{0, 0, 0, 0, 0, 0.0},
@@ -42,9 +40,7 @@ TwinFeed::TwinFeed(const config::RigConfig& rig, const twin::TwinParams& params,
                    double speed)
     : twin_(rig, params),
       rig_(twin_),
-      renderer_(camera,
-                twin::CameraPose::lookingDown(kCameraAbovePlateM, rig.geometry.neutralHeightM),
-                board),
+      renderer_(camera, twin::CameraPose::twinCamera(rig.geometry.neutralHeightM), board),
       ballRadiusM_(rig.ballRadiusM),
       neutralHeightM_(rig.geometry.neutralHeightM),
       frameS_(1.0 / params.cameraFps),

@@ -35,6 +35,10 @@ cv::Mat pixelGridToUndistorted(const vision::CameraCalibration& camera, cv::Mat*
 
 }  // namespace
 
+CameraPose CameraPose::twinCamera(double plateNeutralHeightM) {
+    return lookingDown(0.5, plateNeutralHeightM);
+}
+
 CameraPose CameraPose::lookingDown(double heightM, double plateCentreHeightM) {
     CameraPose pose;
     // Camera axes in the base frame: x_c = +x, y_c = −y, z_c = −z (looking down).

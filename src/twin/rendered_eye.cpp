@@ -9,14 +9,11 @@ vision::BallDetectorSettings ballSettings(double ballRadiusM) {
     return s;
 }
 
-// The twin's camera hangs this far above the level plate.
-constexpr double kCameraAbovePlateM = 0.5;
-
 }  // namespace
 
 RenderedEye::RenderedEye(const vision::PlateBoard& board, const vision::CameraCalibration& camera,
                          double plateNeutralHeightM, double ballRadiusM)
-    : renderer_(camera, CameraPose::lookingDown(kCameraAbovePlateM, plateNeutralHeightM), board),
+    : renderer_(camera, CameraPose::twinCamera(plateNeutralHeightM), board),
       eye_(board, camera, ballSettings(ballRadiusM)),
       ballRadiusM_(ballRadiusM) {}
 

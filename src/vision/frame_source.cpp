@@ -45,7 +45,7 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
             twin::runClosedLoop(rig, scenario, control::defaultControllerGains()));
         renderer_ = std::make_unique<twin::CameraRenderer>(
             loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
-            twin::CameraPose::lookingDown(0.5, rig.geometry.neutralHeightM),
+            twin::CameraPose::twinCamera(rig.geometry.neutralHeightM),
             loadPlateBoard(config::findDataFile("calib/plate_board.json")));
         frames_ = twin::cameraFrames(*run_, scenario.twin.cameraFps);
         ballRadiusM_ = rig.ballRadiusM;

@@ -18,6 +18,9 @@ struct CameraPose {
     /// A camera `heightM` above the plate centre looking straight down, its image x along the
     /// plate's +x and image y along the plate's −y (so the image shows the top view upright).
     static CameraPose lookingDown(double heightM, double plateCentreHeightM);
+    /// The digital twin's camera (calib/twin_camera.yml): half a metre above the level plate,
+    /// looking straight down.
+    static CameraPose twinCamera(double plateNeutralHeightM);
 };
 
 /// How the exposure differs from an ideal one.
