@@ -18,6 +18,7 @@ ballplate_test(kinematics_tests
 ballplate_test(config_tests
   config/rig_config_test.cpp
   common/latest_mailbox_test.cpp
+  common/median_test.cpp
 )
 ballplate_test(protocol_tests
   protocol/protocol_test.cpp

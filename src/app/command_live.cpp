@@ -6,6 +6,7 @@
 #include <thread>
 #include <vector>
 
+#include "ballplate/common/median.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 #include "commands.hpp"
@@ -26,13 +27,6 @@ planner, holding the ball at the centre. Prints JSON:
 --seconds is twin time (default 10). --speed 1 runs in real time (the camera's 30 fps),
 0 as fast as the computer allows (default 1).
 )";
-
-double median(std::vector<double> values) {
-    if (values.empty())
-        return 0.0;
-    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-    return values[values.size() / 2];
-}
 
 }  // namespace
 

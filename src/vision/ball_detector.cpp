@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "ballplate/common/median.hpp"
+
 namespace ballplate::vision {
 
 std::string HsvRange::validate() const {
@@ -127,10 +129,6 @@ std::optional<HsvRange> hsvRangeAround(const cv::Mat& bgr, const cv::Point& pixe
             vals.push_back(p[2]);
         }
     }
-    auto median = [](std::vector<int>& v) {
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        return v[v.size() / 2];
-    };
     // Hue is circular: take the median of the hues turned so the patch's first hue sits at 90,
     // away from the wrap.
     const int shift = 90 - hues.front();

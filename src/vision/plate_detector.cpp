@@ -5,6 +5,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ballplate/common/median.hpp"
+
 namespace ballplate::vision {
 namespace {
 
@@ -21,9 +23,7 @@ constexpr double kMaxTrackedReprojectionPx = 0.8;
 // none would go or fewer than `minimum` would stay: then the pose at hand stands.
 bool dropUnexplained(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
                      const std::vector<double>& residuals, int minimum) {
-    std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double limit = std::max(kOutlierFloorPx, 3.0 * sorted[sorted.size() / 2]);
+    const double limit = std::max(kOutlierFloorPx, 3.0 * median(residuals));
     std::vector<cv::Point2f> keptCorners;
     std::vector<int> keptIds;
     for (std::size_t i = 0; i < corners.size(); ++i) {

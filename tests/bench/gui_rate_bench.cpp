@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "ballplate/common/median.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "main_window.hpp"
@@ -24,13 +25,6 @@ struct Rate {
     double hz = 0.0;
     double medianTickMs = 0.0;
 };
-
-double median(std::vector<double> v) {
-    if (v.empty())
-        return 0.0;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-}
 
 Rate headless(const config::RigConfig& rig, const pipeline::TwinAssets& assets, double speed,
               double seconds) {
