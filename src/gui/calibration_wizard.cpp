@@ -234,29 +234,25 @@ void CalibrationWizard::showSnapshot(const SnapshotPtr& s) {
         return;
     lastTick_ = s->tick;
     lastFrame_ = s;
-    live_->setImage(toQImage(s->frame));
-    if (!session_)
+    live_->setImage(toQImage(s->frame, live_->size() * devicePixelRatioF()),
+                    QSize(s->frame.cols, s->frame.rows));
+    if (!session_)  // the first frame says the image size
         session_ =
             std::make_unique<vision::CalibrationSession>(host_.assets().board, s->frame.size());
-    if (!autoCapture_->isChecked())
-        return;
-    const vision::CaptureVerdict verdict = session_->offer(s->frame);
+    if (autoCapture_->isChecked())
+        report(session_->offer(s->frame));
+}
+
+void CalibrationWizard::captureNow() {
+    if (lastFrame_)  // a frame shown means a session started
+        report(session_->add(lastFrame_->frame));
+}
+
+void CalibrationWizard::report(vision::CaptureVerdict verdict) {
     captureState_->setText(
         tr("%1 views kept — %2").arg(session_->views().size()).arg(verdictText(verdict)));
     if (verdict == vision::CaptureVerdict::Kept)
         showCoverage();
-}
-
-void CalibrationWizard::captureNow() {
-    if (!lastFrame_)
-        return;
-    if (!session_)
-        session_ = std::make_unique<vision::CalibrationSession>(host_.assets().board,
-                                                                lastFrame_->frame.size());
-    const vision::CaptureVerdict verdict = session_->add(lastFrame_->frame);
-    captureState_->setText(
-        tr("%1 views kept — %2").arg(session_->views().size()).arg(verdictText(verdict)));
-    showCoverage();
 }
 
 void CalibrationWizard::showCoverage() {

@@ -51,6 +51,7 @@ class CalibrationWizard : public QWizard {
     QWizardPage* makeResultPage();
     QWizardPage* makeSavePage();
     void showSnapshot(const SnapshotPtr& snapshot);
+    void report(vision::CaptureVerdict verdict);
     void showCoverage();
     void showResult();
     bool save();
