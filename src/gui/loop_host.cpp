@@ -48,20 +48,20 @@ void LoopHost::shutdown() {
 QString LoopHost::changeSettings(const std::function<void(pipeline::LoopSettings&)>& edit) {
     pipeline::LoopSettings next = settings_;
     edit(next);
+    return apply(next, false);
+}
+
+QString LoopHost::replaceSettings(const pipeline::LoopSettings& settings) {
+    return apply(settings, true);
+}
+
+QString LoopHost::apply(const pipeline::LoopSettings& next, bool whole) {
     if (const std::string problem = next.validate(); !problem.empty())
         return QString::fromStdString(problem);
     settings_ = next;
     service_->settings().set(settings_);
-    emit settingsEdited();
-    return {};
-}
-
-QString LoopHost::replaceSettings(const pipeline::LoopSettings& settings) {
-    if (const std::string problem = settings.validate(); !problem.empty())
-        return QString::fromStdString(problem);
-    settings_ = settings;
-    service_->settings().set(settings_);
-    emit settingsReplaced();
+    if (whole)
+        emit settingsReplaced();
     emit settingsEdited();
     return {};
 }

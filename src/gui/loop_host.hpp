@@ -75,6 +75,8 @@ class LoopHost : public QObject {
 
   private:
     void poll();
+    // Validates and hands `next` to the loop; `whole` when it replaced everything.
+    QString apply(const pipeline::LoopSettings& next, bool whole);
 
     config::RigConfig rig_;
     pipeline::TwinAssets assets_;

@@ -126,14 +126,7 @@ void TopViewPanel::paintOverlay(QPainter& p) const {
     p.drawEllipse(centre, radiusPx, radiusPx);
     const auto& target = host_.settings().target;
     QPolygonF path;
-    if (target.trajectory) {
-        for (int i = 0; i < 96; ++i) {
-            const auto sp = control::trajectorySetpoint(*target.trajectory,
-                                                        target.trajectory->periodS * i / 96.0);
-            path << topPixel(sp.xM, sp.yM);
-        }
-    }
-    for (const auto& point : target.drawnPath)
+    for (const auto& point : target.outline())
         path << topPixel(point.xM, point.yM);
     if (path.size() > 1) {
         p.setPen(QPen(QColor(255, 255, 0), 2, Qt::DashLine));

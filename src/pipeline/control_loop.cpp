@@ -296,14 +296,7 @@ void ControlLoop::drawOverlay(const vision::PlateObservation& plate, const LoopS
             board(board_.plateRadiusM * std::cos(a), board_.plateRadiusM * std::sin(a), 0));
     }
     points.push_back(board(snapshot->setpoint.xM, snapshot->setpoint.yM, 0));
-    std::vector<control::PathPoint> path = settings.target.drawnPath;
-    if (settings.target.trajectory) {
-        const auto& spec = *settings.target.trajectory;
-        for (int i = 0; i < 96; ++i) {
-            const auto sp = control::trajectorySetpoint(spec, spec.periodS * i / 96.0);
-            path.push_back({sp.xM, sp.yM});
-        }
-    }
+    const std::vector<control::PathPoint> path = settings.target.outline();
     for (const auto& p : path)
         points.push_back(board(p.xM, p.yM, 0));
     std::vector<cv::Point2f> pixels;

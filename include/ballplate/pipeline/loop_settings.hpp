@@ -22,6 +22,10 @@ struct TargetSettings {
     std::optional<control::TrajectorySpec> trajectory;  ///< a generated path
     std::vector<control::PathPoint> drawnPath;          ///< followed round and round
     double drawnPathSpeedMps = 0.05;
+
+    /// The path to draw for people: the drawn one, and the generated one sampled around a lap
+    /// (empty for a fixed point).
+    std::vector<control::PathPoint> outline() const;
 };
 
 /// Everything the operator tunes, copied by the loop once per tick as one value.
