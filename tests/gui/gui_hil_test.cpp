@@ -7,6 +7,7 @@
 #include <QtTest>
 #include <cmath>
 
+#include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "gui_test_support.hpp"
@@ -36,13 +37,8 @@ class GuiHilTest : public QObject {
         GuiOptions options;
         options.sessionFile = dir.filePath("session.json");
         options.restoreSession = false;
-        const auto rig = config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
-        MainWindow window(
-            rig,
-            {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
-             vision::loadCameraCalibration(
-                 ballplate::testing::sourcePath("calib/twin_camera.yml"))},
-            options);
+        const auto rig = pipeline::testing_support::shippedRig();
+        MainWindow window(rig, pipeline::testing_support::shippedAssets(), options);
         window.show();
         SnapshotPtr last;
         QObject::connect(&window.host(), &LoopHost::snapshotReady,

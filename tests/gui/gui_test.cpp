@@ -19,6 +19,7 @@
 #include <future>
 #include <thread>
 
+#include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
@@ -38,17 +39,10 @@
 using namespace ballplate;
 using namespace ballplate::gui;
 using ballplate::gui::testing_support::spinUntil;
+using ballplate::pipeline::testing_support::shippedAssets;
+using ballplate::pipeline::testing_support::shippedRig;
 
 namespace {
-
-config::RigConfig shippedRig() {
-    return config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
-}
-
-pipeline::TwinAssets shippedAssets() {
-    return {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
-            vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml"))};
-}
 
 // A value read on the loop's thread (the loop's own state, not the GUI's copy of it).
 template <typename T>
