@@ -46,6 +46,7 @@ add_library(ballplate_core STATIC
   twin/camera_renderer.cpp
   twin/rendered_eye.cpp
   rig/serial_rig.cpp
+  rig/firmware_settings.cpp
   pipeline/loop_settings.cpp
   pipeline/twin_feed.cpp
   pipeline/capture_feed.cpp

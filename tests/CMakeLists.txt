@@ -116,7 +116,8 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
     Threads::Threads util)
   # A simulated Uno runs in real time: it must not share the two cores with other tests, or
   # it falls behind the host's clock and replies come late (RUN_SERIAL).
-  add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp)
+  add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp
+    hil/loop_safety_test.cpp)
   target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE)

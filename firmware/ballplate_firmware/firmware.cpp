@@ -39,8 +39,10 @@ void Firmware::begin() {
     }
     if (settings_.bootMode == 0) {
         uint32_t neutral[3];
-        for (uint8_t i = 0; i < 3; ++i) neutral[i] = 100UL * settings_.servo[i].neutralUs;
-        if (!output(neutral)) raiseAlarm(BP_ALARM_I2C);
+        for (uint8_t i = 0; i < 3; ++i)
+            neutral[i] = 100UL * settings_.servo[i].neutralUs;
+        if (!output(neutral))
+            raiseAlarm(BP_ALARM_I2C);
     } else {
         pwm_.allOff();
     }
@@ -101,7 +103,8 @@ void Firmware::execute(const bp_command& c) {
         case BP_VERB_SET: {
             uint32_t pulses[3];
             uint8_t clamped = 0;
-            for (uint8_t i = 0; i < 3; ++i) pulses[i] = physicalCentiUs(i, c.values[i], &clamped);
+            for (uint8_t i = 0; i < 3; ++i)
+                pulses[i] = physicalCentiUs(i, c.values[i], &clamped);
             easing_ = false;
             if (!output(pulses)) {
                 replyError(BP_ERR_I2C, 1, c.seq);
@@ -128,13 +131,14 @@ void Firmware::execute(const bp_command& c) {
         case BP_VERB_STATUS: {
             static const char* const kStates[] = {"boot", "run", "alarm"};
             snprintf(text, sizeof(text), "st=%s al=%u p=%lu,%lu,%lu up=%lu bad=%u ps=%u proc=%u",
-                     kStates[state_], alarm_, pulseCentiUs_[0], pulseCentiUs_[1],
-                     pulseCentiUs_[2], millis(), badLines_, pwm_.prescale(), setProcessUs_);
+                     kStates[state_], alarm_, pulseCentiUs_[0], pulseCentiUs_[1], pulseCentiUs_[2],
+                     millis(), badLines_, pwm_.prescale(), setProcessUs_);
             replyOk(c.seq, text);
             return;
         }
         case BP_VERB_CLEAR:
-            if (state_ == STATE_ALARM) state_ = STATE_RUN;
+            if (state_ == STATE_ALARM)
+                state_ = STATE_RUN;
             alarm_ = BP_ALARM_NONE;
             watchdogArmed_ = false;
             replyOk(c.seq, nullptr);
@@ -177,11 +181,19 @@ void Firmware::execute(const bp_command& c) {
             return;
         case BP_VERB_DEFAULTS:
             settingsDefaults(settings_);
-            pwm_.setFrequency(settings_.pwmHz, settings_.oscillatorHz);
+            // Setting the frequency sleeps the PCA9685, which stops every output until its
+            // registers are written again: write the held pulses back (on the default channels).
+            if (!(pwm_.setFrequency(settings_.pwmHz, settings_.oscillatorHz) &&
+                  (!powered_ || output(pulseCentiUs_)))) {
+                replyError(BP_ERR_I2C, 1, c.seq);
+                raiseAlarm(BP_ALARM_I2C);
+                return;
+            }
             replyOk(c.seq, nullptr);
             return;
         case BP_VERB_HELLO:
-            snprintf(text, sizeof(text), "fw=%s proto=%d", BP_FIRMWARE_VERSION, BP_PROTOCOL_VERSION);
+            snprintf(text, sizeof(text), "fw=%s proto=%d", BP_FIRMWARE_VERSION,
+                     BP_PROTOCOL_VERSION);
             replyOk(c.seq, text);
             return;
         default:  // BP_VERB_PING
@@ -212,8 +224,10 @@ bool Firmware::output(const uint32_t centiUs[3]) {
         channels[i] = settings_.servo[i].channel;
         ticks[i] = pwm_.ticksFor(centiUs[i]);
     }
-    if (!pwm_.writeTicks(channels, ticks)) return false;
-    for (uint8_t i = 0; i < 3; ++i) pulseCentiUs_[i] = centiUs[i];
+    if (!pwm_.writeTicks(channels, ticks))
+        return false;
+    for (uint8_t i = 0; i < 3; ++i)
+        pulseCentiUs_[i] = centiUs[i];
     powered_ = true;
     return true;
 }
@@ -223,7 +237,8 @@ void Firmware::startEasingToNeutral() {
     lastEaseMs_ = millis();
     if (!powered_) {  // unpowered servos have no position to ease from: go straight there
         uint32_t neutral[3];
-        for (uint8_t i = 0; i < 3; ++i) neutral[i] = 100UL * settings_.servo[i].neutralUs;
+        for (uint8_t i = 0; i < 3; ++i)
+            neutral[i] = 100UL * settings_.servo[i].neutralUs;
         output(neutral);
     }
     ease();  // the first step at once: the plate starts back the moment the alarm is raised
@@ -247,10 +262,12 @@ void Firmware::ease() {
     }
     if (!output(next)) {
         easing_ = false;
-        if (alarm_ != BP_ALARM_I2C) raiseAlarm(BP_ALARM_I2C);
+        if (alarm_ != BP_ALARM_I2C)
+            raiseAlarm(BP_ALARM_I2C);
         return;
     }
-    if (arrived) easing_ = false;
+    if (arrived)
+        easing_ = false;
 }
 
 void Firmware::raiseAlarm(uint8_t code) {
@@ -260,13 +277,15 @@ void Firmware::raiseAlarm(uint8_t code) {
     char text[24];
     snprintf(text, sizeof(text), "!alarm:%u", code);
     reply(text);
-    if (code != BP_ALARM_I2C) startEasingToNeutral();
+    if (code != BP_ALARM_I2C)
+        startEasingToNeutral();
 }
 
 void Firmware::reply(const char* text) {
     char line[BP_MAX_REPLY + 8];
     uint8_t n = (uint8_t)strlen(text);
-    if (n > BP_MAX_REPLY - 7) n = BP_MAX_REPLY - 7;
+    if (n > BP_MAX_REPLY - 7)
+        n = BP_MAX_REPLY - 7;
     memcpy(line, text, n);
     n = bp_seal_line(line, n);
     Serial.write((const uint8_t*)line, n);
@@ -286,7 +305,8 @@ void Firmware::replyError(uint8_t code, uint8_t hasSeq, uint16_t seq) {
     // An error for an unnumbered line answers no command the host could be waiting for; when
     // the transmit buffer is full, waiting to send it would let noise crowd out real commands.
     const uint8_t kErrorReplyBytes = 16;
-    if (!hasSeq && Serial.availableForWrite() < kErrorReplyBytes) return;
+    if (!hasSeq && Serial.availableForWrite() < kErrorReplyBytes)
+        return;
     char text[24];
     if (hasSeq) {
         snprintf(text, sizeof(text), "error:%u %u", code, seq);

@@ -32,7 +32,7 @@ PulsePlanner::PulsePlanner(const config::RigConfig& rig)
 PulsePlanner::ServoBelief PulsePlanner::predict(int leg, const ServoBelief& belief,
                                                 double pulseUs) const {
     const auto& servo = servos_.calibration(leg);
-    const double target = servos_.servoRadFor(leg, pulseUs);
+    const double target = servos_.servoRadFor(leg, pulseUs - trimUs_[leg]);
     if (!known_)
         return {target, target};  // at rest there, horn centred in its play
     ServoBelief next = belief;
@@ -63,7 +63,8 @@ Result<PulsePlan> PulsePlanner::plan(const kinematics::IkSolution& solution) {
         if (known_ && want < horn)
             motorTarget = want - lead;
         const auto pulse = servos_.pulseUsFor(leg, motorTarget);
-        const double exactTicks = (pulse ? pulse.value() : inRange.value()[leg]) / timing_.tickUs();
+        const double exactTicks =
+            ((pulse ? pulse.value() : inRange.value()[leg]) + trimUs_[leg]) / timing_.tickUs();
         options[leg] = {std::floor(exactTicks) * timing_.tickUs(),
                         std::ceil(exactTicks) * timing_.tickUs()};
     }
@@ -103,7 +104,8 @@ Result<PulsePlan> PulsePlanner::plan(const kinematics::IkSolution& solution) {
         }
     }
     if (!std::isfinite(bestCost)) {
-        return Result<PulsePlan>::failure("no tick combination stays inside the pulse range");
+        return Result<PulsePlan>::failure(
+            "no tick combination stays inside the pulse range (with the trims)");
     }
     belief_ = bestBelief;
     known_ = true;

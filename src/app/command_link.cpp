@@ -1,8 +1,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/firmware_link.hpp"
+#include "ballplate/rig/firmware_settings.hpp"
+#include "bp_codes.h"
 #include "commands.hpp"
 
 namespace ballplate::app {
@@ -16,9 +20,14 @@ Talks to the ballplate firmware, for bench bring-up. ACTION is one of:
   status               state, alarm, pulses, uptime
   level                ease the servos to neutral
   clear                clear an alarm
+  stop                 send the realtime stop byte at once, without a handshake: the
+                       firmware raises alarm 2 and eases the plate to neutral
   set S1 S2 S3         send three pulses in us (servo 1 to 3)
   settings             list every firmware setting
   settings KEY=VALUE…  change settings and store them in EEPROM
+  settings --from-rig  write what the rig file implies (channels, pulse ranges, level
+                       neutral pulses; direction +1, no trim) and store it; --rig FILE
+                       names the rig file (default calib/rig.json)
 Each prints JSON; a refused command or a silent firmware exits non-zero.
 )";
 
@@ -40,6 +49,25 @@ nlohmann::json replyJson(const link::Reply& reply) {
 int finish(const nlohmann::json& out, bool ok) {
     std::cout << out.dump(2) << "\n";
     return ok ? 0 : 3;
+}
+
+int settingsFromRig(link::FirmwareLink& firmware, const config::RigConfig& rig) {
+    const auto expected = rig::firmwareSettingsFor(rig);
+    nlohmann::json out;
+    out["differed"] = rig::compareFirmwareSettings(firmware, expected);
+    rig::writeFirmwareSettings(firmware, expected);
+    out["still_differ"] = rig::compareFirmwareSettings(firmware, expected);
+    for (const auto& [key, value] : expected)
+        out["written"][key] = value;
+    out["saved"] = true;
+    return finish(out, out["still_differ"].empty());
+}
+
+// The stop byte on the wire now: no banner, no HELLO, so it works on a firmware in any state.
+int stopAction(const std::string& port) {
+    link::SerialPort wire(port, 115200);
+    wire.writeUrgentByte(static_cast<char>(BP_STOP_BYTE));
+    return finish({{"port", port}, {"sent", "stop"}}, true);
 }
 
 int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>& assignments) {
@@ -90,8 +118,24 @@ int runLinkCommand(int argc, char** argv) {
     const std::string port = argv[3];
     const std::string action = argv[4];
     std::vector<std::string> rest(argv + 5, argv + argc);
+    if (action == "stop") {
+        if (!rest.empty())
+            throw UsageError("stop takes no arguments");
+        return stopAction(port);
+    }
+    std::optional<config::RigConfig> rigFromFile;
+    if (action == "settings" && !rest.empty() && rest.front() == "--from-rig") {
+        std::string rigPath = config::findDataFile("calib/rig.json", executablePath());
+        if (rest.size() == 3 && rest[1] == "--rig")
+            rigPath = rest[2];
+        else if (rest.size() != 1)
+            throw UsageError("settings --from-rig takes only --rig FILE");
+        rigFromFile = config::loadRigConfig(rigPath);
+    }
 
     link::FirmwareLink firmware(port);
+    if (rigFromFile)
+        return settingsFromRig(firmware, *rigFromFile);
     nlohmann::json out{{"port", port},
                        {"firmware", firmware.banner().firmwareVersion},
                        {"protocol", firmware.banner().protocolVersion}};

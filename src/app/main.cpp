@@ -26,8 +26,28 @@ Commands (each takes --help):
   vision run the plate and ball pipeline on a video or image folder, as CSV
 )";
 
+constexpr const char* kGuiHelp = R"(usage: ballplate gui [--twin-speed X] [--rig FILE]
+
+Opens the operator's window, on the digital twin until a camera or a serial rig is chosen.
+Needs a display (X11 or Wayland; QT_QPA_PLATFORM=offscreen also counts as one).
+  --twin-speed X  the twin's clock against the wall: 1 real time (default), 0 as fast as it goes
+  --rig FILE      the rig file (default calib/rig.json)
+Esc or Space stops the plate at any time.
+)";
+
 int runGuiCommand(int argc, char** argv, int first) {
     using namespace ballplate::app;
+    if (wantsHelp(argc, argv, first)) {
+        std::cout << kGuiHelp;
+        return 0;
+    }
+    if (!ballplate::gui::displayAvailable()) {
+        std::cerr << "ballplate gui: no display to open a window on (DISPLAY and WAYLAND_DISPLAY "
+                     "reach none); "
+                     "run under a desktop, set QT_QPA_PLATFORM=offscreen, or use `ballplate "
+                     "live` for a headless run\n";
+        return 69;
+    }
     CliArgs args;
     args.option("--twin-speed", 1);
     declareRigOption(args);

@@ -5,16 +5,20 @@
 #include <stdexcept>
 
 #include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/control/tilt_limit.hpp"
 
 namespace ballplate::control {
 namespace {
 
-// The tilt that gives a path its acceleration; it may use at most half the tilt budget so the
-// feedback loop always keeps room to correct.
-double feedforwardTilt(double accelerationMps2, double limitRad) {
-    const double tilt =
-        std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
-    return std::clamp(tilt, -0.5 * limitRad, 0.5 * limitRad);
+// The tilt that gives the ball an acceleration.
+double tiltForAcceleration(double accelerationMps2) {
+    return std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
+}
+
+// Feedforward (path and bias together) may use at most half the tilt budget, so the feedback
+// loop always keeps room to correct.
+double limitFeedforward(double tiltRad, double limitRad) {
+    return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
 }
 
 }  // namespace
@@ -38,6 +42,12 @@ void BallController::setGains(const ControllerGains& gains) {
     x_.setGains(gains.x);
     y_.setGains(gains.y);
     gains_ = gains;
+}
+
+void BallController::setTiltLimit(double limitRad) {
+    if (!(limitRad > 0.0) || !std::isfinite(limitRad))
+        throw std::invalid_argument("tilt limit must be positive");
+    tiltLimitRad_ = limitRad;
 }
 
 void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
@@ -73,9 +83,10 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     if (!enabled_)
         return out;
 
-    // Per-axis limits from the reachable set; the joint clamp below handles the diagonals.
-    const double limitX = limitXRad_;
-    const double limitY = limitYRad_;
+    // Per-axis limits from the reachable set and the operator's limit; the joint clamps below
+    // handle the diagonals.
+    const double limitX = std::min(limitXRad_, tiltLimitRad_);
+    const double limitY = std::min(limitYRad_, tiltLimitRad_);
     double ux = 0.0;
     double uy = 0.0;
     double ffX = 0.0;
@@ -83,8 +94,8 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     if (ball.seen) {
         out.dtS = haveLastTime_ ? ball.timeS - lastTimeS_ : 0.0;
         if (gains_.accelerationFeedforward) {
-            ffX = feedforwardTilt(setpoint.axMps2, limitX);
-            ffY = feedforwardTilt(setpoint.ayMps2, limitY);
+            ffX = tiltForAcceleration(setpoint.axMps2);
+            ffY = tiltForAcceleration(setpoint.ayMps2);
         }
         // With the estimator the loops act on the ball as it will be when this command lands.
         double xM = ball.xM, yM = ball.yM;
@@ -98,10 +109,12 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
             vyMps = predicted.vyMps;
             if (estimator_.params().cancelBias) {
                 // Tilt against the offset the plate adds by itself (disturbance observer).
-                ffX += feedforwardTilt(-predicted.biasXMps2, limitX);
-                ffY += feedforwardTilt(-predicted.biasYMps2, limitY);
+                ffX += tiltForAcceleration(-predicted.biasXMps2);
+                ffY += tiltForAcceleration(-predicted.biasYMps2);
             }
         }
+        ffX = limitFeedforward(ffX, limitX);
+        ffY = limitFeedforward(ffY, limitY);
         ux = ffX +
              x_.update(setpoint.xM, setpoint.vxMps, xM, out.dtS, limitX - std::abs(ffX), vxMps);
         uy = ffY +
@@ -115,7 +128,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     }
 
     const kinematics::Tilt wanted{-uy, ux};
-    out.tilt = reach_.clamp(wanted);
+    out.tilt = reach_.clamp(limitMagnitude(wanted, tiltLimitRad_));
     out.saturated = std::abs(out.tilt.alphaRad - wanted.alphaRad) > 1e-12 ||
                     std::abs(out.tilt.betaRad - wanted.betaRad) > 1e-12;
     x_.applied(out.tilt.betaRad - ffX);

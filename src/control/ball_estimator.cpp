@@ -48,6 +48,10 @@ void BallEstimator::reset() {
 
 void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {
     commands_.push_back({sentS + params_.actuationDelayS, ballAcceleration(tilt)});
+    // While the ball is unseen nothing prunes in measure(); a measurement this much later
+    // starts afresh anyway, so older commands can go.
+    while (commands_.size() > 1 && commands_[1].effectiveS <= sentS - kMaxCoastS)
+        commands_.pop_front();
 }
 
 void BallEstimator::replaceLastCommand(const kinematics::Tilt& tilt) {

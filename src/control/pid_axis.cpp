@@ -20,14 +20,23 @@ PidAxis::PidAxis(const PidGains& gains) : gains_(gains) {
 
 void PidAxis::setGains(const PidGains& gains) {
     requireValid(gains);
-    // The integral is held in output units, so a new Ki only changes how fast it grows.
-    if (gains.kiRadPerMS == 0.0)
+    // The integral is held in output units, so a new Ki only changes how fast it grows. A new
+    // Kp or Kd would change the output at once for the same error and rate: the difference
+    // goes into the fading transfer term instead, and so does the integral when Ki goes to 0.
+    if (havePrevious_) {
+        transfer_ += (gains_.kpRadPerM - gains.kpRadPerM) * lastError_ +
+                     (gains_.kdRadSPerM - gains.kdRadSPerM) * filteredRate_;
+    }
+    if (gains.kiRadPerMS == 0.0) {
+        transfer_ += integral_;
         integral_ = 0.0;
+    }
     gains_ = gains;
 }
 
 void PidAxis::reset() {
     integral_ = 0.0;
+    lastError_ = 0.0;
     filteredRate_ = 0.0;
     havePrevious_ = false;
     lastIncrement_ = 0.0;
@@ -54,6 +63,7 @@ double PidAxis::update(double setpoint, double setpointRate, double measurement,
     if (!restart && (!(dtS > 0.0) || !std::isfinite(dtS)))
         return lastOutput_;
     const double error = setpoint - measurement;
+    lastError_ = error;
     if (restart) {
         filteredRate_ = 0.0;
     } else {

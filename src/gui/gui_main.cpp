@@ -1,11 +1,13 @@
 #include "gui_main.hpp"
 
 #include <QApplication>
+#include <QFileInfo>
 #include <QScreen>
 #include <QTimer>
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
+#include <string>
 
 #include "main_window.hpp"
 
@@ -20,13 +22,36 @@ void onInterrupt(int) {
 
 }  // namespace
 
-bool displayAvailable() {
-    for (const char* name : {"DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM"}) {
-        const char* value = std::getenv(name);
-        if (value && *value)
+namespace {
+
+std::string environment(const char* name) {
+    const char* value = std::getenv(name);
+    return value ? value : "";
+}
+
+// Qt aborts the process when its platform cannot connect; look before it tries. A local X
+// display ":N" has its socket in /tmp/.X11-unix; a Wayland one in XDG_RUNTIME_DIR.
+bool reachable(const std::string& x11, const std::string& wayland) {
+    if (!wayland.empty()) {
+        const std::string dir = environment("XDG_RUNTIME_DIR");
+        if (wayland.front() == '/' ? QFileInfo::exists(QString::fromStdString(wayland))
+                                   : QFileInfo::exists(QString::fromStdString(dir + "/" + wayland)))
             return true;
     }
-    return false;
+    if (x11.empty())
+        return false;
+    if (x11.front() != ':')
+        return true;  // a remote display: only Qt can tell
+    const std::string number = x11.substr(1, x11.find('.') - 1);
+    return QFileInfo::exists(QString::fromStdString("/tmp/.X11-unix/X" + number));
+}
+
+}  // namespace
+
+bool displayAvailable() {
+    if (!environment("QT_QPA_PLATFORM").empty())
+        return true;
+    return reachable(environment("DISPLAY"), environment("WAYLAND_DISPLAY"));
 }
 
 int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed) {

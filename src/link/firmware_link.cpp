@@ -11,7 +11,13 @@ namespace {
 constexpr unsigned kBaud = 115200;
 
 std::string sealed(const std::string& body) {
-    char line[BP_MAX_REPLY + 8];
+    // The firmware answers a longer body with error:3; refusing it here names the command.
+    if (body.size() > BP_MAX_LINE) {
+        throw LinkError("command too long for the firmware (" + std::to_string(body.size()) +
+                        " bytes, at most " + std::to_string(BP_MAX_LINE) +
+                        "): " + body.substr(0, 24) + "…");
+    }
+    char line[BP_MAX_LINE + 8];
     const auto n = static_cast<std::uint8_t>(body.copy(line, BP_MAX_LINE));
     return std::string(line, bp_seal_line(line, n));
 }
@@ -194,9 +200,8 @@ void FirmwareLink::collectReplies(std::chrono::milliseconds wait,
         const auto line = port_->readLine(left);
         if (!line)
             continue;
-        // A push is handled once, whether or not replies are awaited (it used to be dropped
-        // with none outstanding, and counted once per outstanding reply otherwise).
-        if (outstanding_.empty() || line->front() == '!') {
+        // A push is handled once, whether or not replies are awaited.
+        if (outstanding_.empty() || line->empty() || line->front() == '!') {
             handleLine(*line, std::nullopt, nullptr);
             continue;
         }
@@ -205,10 +210,13 @@ void FirmwareLink::collectReplies(std::chrono::milliseconds wait,
             if (!handleLine(*line, it->seq, &reply))
                 continue;
             health_.lastRoundTripS = std::chrono::duration<double>(Clock::now() - it->sent).count();
-            if (reply.ok)
+            if (reply.ok) {
                 ++health_.streamedOk;
-            else
+            } else {
                 ++health_.errors;
+                if (reply.errorCode == BP_ERR_ALARM)
+                    ++health_.refusedInAlarm;
+            }
             outstanding_.erase(outstanding_.begin(), it + 1);
             break;
         }
@@ -216,7 +224,7 @@ void FirmwareLink::collectReplies(std::chrono::milliseconds wait,
 }
 
 void FirmwareLink::sendStop() {
-    port_->write(std::string(1, static_cast<char>(BP_STOP_BYTE)));
+    port_->writeUrgentByte(static_cast<char>(BP_STOP_BYTE));
 }
 
 void FirmwareLink::pollPushes(std::chrono::milliseconds wait) {

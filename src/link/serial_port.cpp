@@ -1,6 +1,7 @@
 #include "ballplate/link/serial_port.hpp"
 
 #include <termios.h>
+#include <unistd.h>
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/write.hpp>
 #include <boost/system/error_code.hpp>
@@ -84,7 +85,20 @@ std::optional<std::string> SerialPort::readLine(std::chrono::milliseconds timeou
         if (error)
             throw LinkError(path_ + ": read failed: " + error.message());
         pending_.append(buffer, received);
+        // A flood without newlines is noise, not a line: drop it, and say so with an empty line
+        // (which no parser accepts), rather than let the buffer grow without end.
+        if (pending_.size() > kMaxPendingBytes && pending_.find('\n') == std::string::npos) {
+            pending_.clear();
+            return std::string();
+        }
     }
+}
+
+void SerialPort::writeUrgentByte(char byte) {
+    // write(2) on the descriptor is safe beside the owner's own reads and writes; a tty takes
+    // one byte whole, so it lands between the bytes of any line being written.
+    if (::write(port_.native_handle(), &byte, 1) != 1)
+        throw LinkError(path_ + ": write failed");
 }
 
 void SerialPort::discardInput() {

@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/control/tilt_limit.hpp"
+#include "ballplate/rig/alarm.hpp"
 
 namespace ballplate::pipeline {
 namespace {
@@ -14,48 +16,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-bool sameHsv(const vision::HsvRange& a, const vision::HsvRange& b) {
-    return a.hueMin == b.hueMin && a.hueMax == b.hueMax && a.satMin == b.satMin &&
-           a.satMax == b.satMax && a.valMin == b.valMin && a.valMax == b.valMax;
-}
-
-bool sameBallSettings(const vision::BallDetectorSettings& a,
-                      const vision::BallDetectorSettings& b) {
-    return sameHsv(a.hsv, b.hsv) && a.erodeIterations == b.erodeIterations &&
-           a.dilateIterations == b.dilateIterations && a.minRadiusPx == b.minRadiusPx &&
-           a.maxRadiusPx == b.maxRadiusPx && a.minRoundness == b.minRoundness &&
-           a.ballRadiusM == b.ballRadiusM && a.searchWindowPx == b.searchWindowPx;
-}
-
-bool samePid(const control::PidGains& a, const control::PidGains& b) {
-    return a.kpRadPerM == b.kpRadPerM && a.kiRadPerMS == b.kiRadPerMS &&
-           a.kdRadSPerM == b.kdRadSPerM && a.derivativeFilterS == b.derivativeFilterS;
-}
-
-bool sameGains(const control::ControllerGains& a, const control::ControllerGains& b) {
-    return samePid(a.x, b.x) && samePid(a.y, b.y) &&
-           a.accelerationFeedforward == b.accelerationFeedforward;
-}
-
-bool sameTarget(const TargetSettings& a, const TargetSettings& b) {
-    auto samePoint = [](const control::Setpoint& p, const control::Setpoint& q) {
-        return p.xM == q.xM && p.yM == q.yM;
-    };
-    auto sameSpec = [](const control::TrajectorySpec& p, const control::TrajectorySpec& q) {
-        return p.kind == q.kind && p.centreXM == q.centreXM && p.centreYM == q.centreYM &&
-               p.radiusM == q.radiusM && p.periodS == q.periodS;
-    };
-    if (!samePoint(a.point, b.point) || a.trajectory.has_value() != b.trajectory.has_value() ||
-        (a.trajectory && !sameSpec(*a.trajectory, *b.trajectory)) ||
-        a.drawnPath.size() != b.drawnPath.size() || a.drawnPathSpeedMps != b.drawnPathSpeedMps)
-        return false;
-    for (std::size_t i = 0; i < a.drawnPath.size(); ++i) {
-        if (a.drawnPath[i].xM != b.drawnPath[i].xM || a.drawnPath[i].yM != b.drawnPath[i].yM)
-            return false;
-    }
-    return true;
 }
 
 // The detector's defaults, for the rig's ball.
@@ -77,7 +37,9 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       ballSettings_(ballSettingsFor(rig)),
       eye_(board, camera, ballSettings_),
       controller_(reach_, control::defaultControllerGains()),
-      planner_(rig) {
+      planner_(rig),
+      good_(LoopSettings::forRig(rig)) {
+    controller_.setTiltLimit(good_.tiltLimitRad);
     primePlanner();
     setFeed(std::move(feed));
 }
@@ -99,6 +61,11 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
 void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
     detachRig();
     attached_ = std::move(rig);
+    lastResets_ = attached_->health().resets;
+    {
+        std::lock_guard<std::mutex> lock(stopMutex_);
+        stopTarget_ = attached_;
+    }
     primePlanner();
 }
 
@@ -113,10 +80,71 @@ void ControlLoop::primePlanner() {
 }
 
 void ControlLoop::detachRig() {
+    {
+        std::lock_guard<std::mutex> lock(stopMutex_);
+        stopTarget_.reset();
+    }
     if (attached_)
         attached_->deactivate();
     attached_.reset();
     primePlanner();
+}
+
+void ControlLoop::emergencyStop() {
+    stopRequested_ = true;
+    std::shared_ptr<rig::Rig> target;
+    {
+        std::lock_guard<std::mutex> lock(stopMutex_);
+        target = stopTarget_;
+    }
+    if (target)
+        target->emergencyStop();
+}
+
+void ControlLoop::raiseFault(const std::string& why) {
+    if (!fault_)
+        fault_ = why;  // the first cause is the one to tell
+    needsRearm_ = true;
+    controller_.disable();
+}
+
+void ControlLoop::clearFault() {
+    fault_.reset();
+    if (attached_ && attached_->health().alarm != 0) {
+        attached_->clearAlarm();
+        alarmClearDeadlineS_ = lastGoodNowS_ + 1.0;
+    }
+}
+
+void ControlLoop::holdLevel() {
+    LoopSnapshot ignored;
+    send({}, lastGoodNowS_, &ignored);
+}
+
+void ControlLoop::watchRig(double nowS) {
+    if (stopRequested_.exchange(false))
+        raiseFault("stopped by the operator (E-stop)");
+    if (!attached_)
+        return;
+    const rig::RigHealth health = attached_->health();
+    if (health.resets > lastResets_) {
+        lastResets_ = health.resets;
+        // The firmware booted to neutral: plan from there, and let the operator decide.
+        primePlanner();
+        raiseFault("the firmware restarted (a reset or a power dip); the plate went to neutral");
+    }
+    if (health.alarm == 0) {
+        alarmClearDeadlineS_ = -1.0;
+    } else if (nowS > alarmClearDeadlineS_) {
+        raiseFault("firmware alarm " + std::to_string(health.alarm) + ": " +
+                   rig::alarmMeaning(health.alarm));
+    }
+}
+
+LoopMode ControlLoop::effectiveMode() {
+    if (!fault_ && good_.mode == LoopMode::Level)
+        needsRearm_ = false;
+    return fault_ || needsRearm_ ? LoopMode::Level : good_.mode;
 }
 
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
@@ -153,10 +181,8 @@ std::vector<rig::Rig*> ControlLoop::rigs() {
 
 void ControlLoop::levelAndStop() {
     controller_.disable();
-    LoopSettings level;
-    level.trimUs = lastTrimUs_;  // level as the operator trimmed it
     LoopSnapshot ignored;
-    send({}, level, lastGoodNowS_, &ignored);
+    send({}, lastGoodNowS_, &ignored);  // level as the operator trimmed it
     if (twin_) {  // let the twin's servos get there, so "closed" means "level"
         Frame frame;
         for (int i = 0; i < 10; ++i)
@@ -168,23 +194,29 @@ void ControlLoop::levelAndStop() {
 }
 
 void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snapshot) {
-    if (const std::string problem = settings.validate(); !problem.empty()) {
-        snapshot->settingsProblem = problem;
+    std::string problem = settings.validate();
+    if (problem.empty() && settings.tiltLimitRad > rig_.tiltLimitRad + 1e-12)
+        problem = "tilt limit is above the rig's " +
+                  std::to_string(radToDeg(rig_.tiltLimitRad)).substr(0, 4) + " degrees";
+    if (!problem.empty()) {
+        snapshot->settingsProblem = problem;  // the last good settings drive this tick
         return;
     }
     vision::BallDetectorSettings ball = settings.ball;
     ball.ballRadiusM = rig_.ballRadiusM;  // the rig's ball, not the operator's to change
-    if (!sameBallSettings(ball, ballSettings_)) {
+    if (!(ball == ballSettings_)) {
         ballSettings_ = ball;
         eye_.setBallSettings(ballSettings_);
     }
-    if (!sameGains(settings.gains, controller_.gains()))
+    if (!(settings.gains == controller_.gains()))
         controller_.setGains(settings.gains);
-    lastTrimUs_ = settings.trimUs;
+    controller_.setTiltLimit(settings.tiltLimitRad);
+    planner_.setTrimsUs(settings.trimUs);
+    good_ = settings;
 }
 
 control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double nowS) {
-    if (!target_ || !sameTarget(*target_, target)) {
+    if (!target_ || !(*target_ == target)) {
         target_ = target;
         targetStartS_ = nowS;
     }
@@ -205,11 +237,11 @@ control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double now
     return sp;
 }
 
-ControlLoop::Command ControlLoop::decide(const LoopSettings& settings,
-                                         const control::BallMeasurement& ball,
+ControlLoop::Command ControlLoop::decide(LoopMode mode, const control::BallMeasurement& ball,
                                          const control::Setpoint& setpoint, double nowS) {
+    const LoopSettings& settings = good_;
     Command command;
-    switch (settings.mode) {
+    switch (mode) {
         case LoopMode::Balance: {
             if (!controller_.enabled())
                 controller_.enable(lastSentTilt_, ball, setpoint);
@@ -220,7 +252,8 @@ ControlLoop::Command ControlLoop::decide(const LoopSettings& settings,
         }
         case LoopMode::Manual: {
             controller_.disable();
-            command.tilt = reach_.clamp(settings.manualTilt);
+            command.tilt =
+                reach_.clamp(control::limitMagnitude(settings.manualTilt, settings.tiltLimitRad));
             command.saturated = command.tilt.alphaRad != settings.manualTilt.alphaRad ||
                                 command.tilt.betaRad != settings.manualTilt.betaRad;
             break;
@@ -229,17 +262,10 @@ ControlLoop::Command ControlLoop::decide(const LoopSettings& settings,
             controller_.disable();
             break;
     }
-    const double magnitude = std::hypot(command.tilt.alphaRad, command.tilt.betaRad);
-    if (magnitude > settings.tiltLimitRad) {
-        command.tilt.alphaRad *= settings.tiltLimitRad / magnitude;
-        command.tilt.betaRad *= settings.tiltLimitRad / magnitude;
-        command.saturated = true;
-    }
     return command;
 }
 
-void ControlLoop::send(const Command& command, const LoopSettings& settings, double nowS,
-                       LoopSnapshot* snapshot) {
+void ControlLoop::send(const Command& command, double nowS, LoopSnapshot* snapshot) {
     snapshot->commandTilt = command.tilt;
     snapshot->commandSaturated = command.saturated;
     const auto ik = reach_.solve(command.tilt);
@@ -252,14 +278,13 @@ void ControlLoop::send(const Command& command, const LoopSettings& settings, dou
         snapshot->commandProblem = plan.error();
         return;
     }
-    std::array<double, 3> pulses = plan.value().pulsesUs;
-    const auto servos = rig_.servoMap();
+    // The planner has trimmed, ticked and range-checked these; this is the last guard.
+    const std::array<double, 3> pulses = plan.value().pulsesUs;
     for (int leg = 0; leg < 3; ++leg) {
-        const auto& servo = servos.calibration(leg);
-        pulses[leg] =
-            std::clamp(pulses[leg] + settings.trimUs[leg], servo.pulseMinUs, servo.pulseMaxUs);
-        if (!std::isfinite(pulses[leg])) {
-            snapshot->commandProblem = "servo " + std::to_string(leg + 1) + " pulse not finite";
+        const auto& servo = reach_.servos().calibration(leg);
+        if (!std::isfinite(pulses[leg]) || pulses[leg] < servo.pulseMinUs ||
+            pulses[leg] > servo.pulseMaxUs) {
+            snapshot->commandProblem = "servo " + std::to_string(leg + 1) + " pulse out of range";
             return;
         }
         snapshot->servoDeg[leg] = radToDeg(ik.value().servoRad[leg]);
@@ -310,6 +335,69 @@ void ControlLoop::drawOverlay(const vision::PlateObservation& plate, const LoopS
     o.path.assign(pixels.begin() + 5 + outlineSteps, pixels.end());
 }
 
+void ControlLoop::perceive(const Frame& frame, LoopSnapshot* s, vision::BallObservation* ball) {
+    const auto work = Clock::now();
+    const vision::PlateInFrame plate = eye_.plate(frame.image, frame.exposureS);
+    const vision::PlateObservation& usable = plate.usable;
+    s->plateFound = usable.found;
+    s->plateProblem = plate.problem;
+    s->plateRvec = usable.rvec;
+    s->plateTvec = usable.tvec;
+    lastUsablePlate_ = usable;
+    if (level_ && !twin_)
+        s->savedLevel = level_;
+    if (level_ && usable.found) {
+        s->measuredTiltValid = true;
+        s->measuredTilt = level_->tiltOf(usable);
+    }
+    s->timings.plateS = secondsSince(work);
+
+    const auto ballStart = Clock::now();
+    *ball = eye_.ball(frame.image, usable);
+    if (good_.wantMask)
+        s->mask = eye_.ballMask(frame.image);
+    s->ballFound = ball->found;
+    s->ballProblem = ball->reason;
+    s->ballXM = ball->plateM.x;
+    s->ballYM = ball->plateM.y;
+    s->overlay.ballFound = ball->found;
+    s->overlay.ballCentre = cv::Point2f(ball->imageCentre);
+    s->overlay.ballRadiusPx = static_cast<float>(ball->radiusPx);
+    s->timings.ballS = secondsSince(ballStart);
+}
+
+void ControlLoop::describe(const Frame& frame, LoopSnapshot* s) {
+    drawOverlay(lastUsablePlate_, good_, s);
+    s->tick = ++ticks_;
+    s->timeS = frame.availableS;
+    // The rate on the wall clock: what the operator sees, and what a busy GUI would slow.
+    const double wallS = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+    // Smoothing the interval, not its inverse: the mean of 1/dt is biased high by jitter.
+    if (lastTickS_ >= 0.0 && wallS > lastTickS_) {
+        const double interval = wallS - lastTickS_;
+        meanIntervalS_ = meanIntervalS_ > 0.0 ? 0.95 * meanIntervalS_ + 0.05 * interval : interval;
+    }
+    lastTickS_ = wallS;
+    s->fps = meanIntervalS_ > 0.0 ? 1.0 / meanIntervalS_ : 0.0;
+    s->frame = frame.image;
+    s->camera = sharedCamera_;
+    s->source = feed_->name();
+    s->fault = fault_.value_or(std::string());
+    s->stopped = fault_.has_value() || needsRearm_;
+    rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
+    if (active) {
+        s->link = active->health();
+        s->rigName = active->name();
+    }
+    if (twin_) {
+        const auto& t = twin_->twin();
+        s->twinBallOnPlate = t.ballOnPlate();
+        s->twinBallXM = t.ball().xM;
+        s->twinBallYM = t.ball().yM;
+        s->twinPlateTilt = {t.platePose().alphaRad, t.platePose().betaRad};
+    }
+}
+
 std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     LoopSnapshot s;
     applySettings(settings, &s);
@@ -321,34 +409,10 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.timings.captureS = std::chrono::duration<double>(work - start).count();
     const double nowS = frame.availableS;
     lastGoodNowS_ = nowS;
+    watchRig(nowS);
 
-    const vision::PlateInFrame plate = eye_.plate(frame.image, frame.exposureS);
-    const vision::PlateObservation& usable = plate.usable;
-    s.plateFound = usable.found;
-    s.plateProblem = plate.problem;
-    s.plateRvec = usable.rvec;
-    s.plateTvec = usable.tvec;
-    lastUsablePlate_ = usable;
-    if (level_ && !twin_)
-        s.savedLevel = level_;
-    if (level_ && usable.found) {
-        s.measuredTiltValid = true;
-        s.measuredTilt = level_->tiltOf(usable);
-    }
-    s.timings.plateS = secondsSince(work);
-
-    const auto ballStart = Clock::now();
-    const vision::BallObservation ball = eye_.ball(frame.image, usable);
-    if (settings.wantMask)
-        s.mask = eye_.ballMask(frame.image);
-    s.ballFound = ball.found;
-    s.ballProblem = ball.reason;
-    s.ballXM = ball.plateM.x;
-    s.ballYM = ball.plateM.y;
-    s.overlay.ballFound = ball.found;
-    s.overlay.ballCentre = cv::Point2f(ball.imageCentre);
-    s.overlay.ballRadiusPx = static_cast<float>(ball.radiusPx);
-    s.timings.ballS = secondsSince(ballStart);
+    vision::BallObservation ball;
+    perceive(frame, &s, &ball);
 
     const auto controlStart = Clock::now();
     control::BallMeasurement measurement;
@@ -356,41 +420,13 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.xM = ball.plateM.x;
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
-    s.setpoint = targetAt(settings.target, nowS);
-    s.mode = settings.mode;
-    const Command command = decide(settings, measurement, s.setpoint, nowS);
-    send(command, settings, nowS, &s);
+    s.setpoint = targetAt(good_.target, nowS);
+    s.mode = effectiveMode();
+    send(decide(s.mode, measurement, s.setpoint, nowS), nowS, &s);
     s.timings.controlS = secondsSince(controlStart) - s.timings.sendS;
     s.timings.totalS = secondsSince(work);
     s.timings.endToEndS = nowS - frame.exposureS + s.timings.totalS;
-
-    drawOverlay(usable, settings, &s);
-    s.tick = ++ticks_;
-    s.timeS = nowS;
-    // The rate on the wall clock: what the operator sees, and what a busy GUI would slow.
-    const double wallS = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-    // Smoothing the interval, not its inverse: the mean of 1/dt is biased high by jitter.
-    if (lastTickS_ >= 0.0 && wallS > lastTickS_) {
-        const double interval = wallS - lastTickS_;
-        meanIntervalS_ = meanIntervalS_ > 0.0 ? 0.95 * meanIntervalS_ + 0.05 * interval : interval;
-    }
-    lastTickS_ = wallS;
-    s.fps = meanIntervalS_ > 0.0 ? 1.0 / meanIntervalS_ : 0.0;
-    s.frame = frame.image;
-    s.camera = sharedCamera_;
-    s.source = feed_->name();
-    rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
-    if (active) {
-        s.link = active->health();
-        s.rigName = active->name();
-    }
-    if (twin_) {
-        const auto& t = twin_->twin();
-        s.twinBallOnPlate = t.ballOnPlate();
-        s.twinBallXM = t.ball().xM;
-        s.twinBallYM = t.ball().yM;
-        s.twinPlateTilt = {t.platePose().alphaRad, t.platePose().betaRad};
-    }
+    describe(frame, &s);
     return s;
 }
 

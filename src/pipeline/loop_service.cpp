@@ -45,6 +45,16 @@ void LoopService::runRequests() {
 }
 
 void LoopService::replaceFailedFeed(const std::string& why) {
+    if (loop_->attachedRig()) {
+        // A real plate must never balance the twin's ball: stop it, level and hold it.
+        const std::string fault =
+            why + ": the real plate is levelled and held, the controller is off";
+        reportError(fault);
+        loop_->raiseFault(fault);
+        loop_->setFeed(nullptr);
+        loop_->holdLevel();
+        return;
+    }
     reportError(why);
     try {
         loop_->setFeed(fallback_ ? fallback_() : nullptr);
@@ -73,7 +83,8 @@ void LoopService::run() {
             } else if (loop_->hasFeed()) {
                 replaceFailedFeed(loop_->feedName() + " ended");
             } else {
-                std::this_thread::sleep_for(std::chrono::milliseconds(20));  // nothing to watch
+                loop_->holdLevel();  // nothing to watch: a real plate stays level, fed
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
             }
         } catch (const std::exception& e) {
             replaceFailedFeed(e.what());

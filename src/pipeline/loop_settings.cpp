@@ -23,6 +23,12 @@ std::vector<control::PathPoint> TargetSettings::outline() const {
     return path;
 }
 
+LoopSettings LoopSettings::forRig(const config::RigConfig& rig) {
+    LoopSettings settings;
+    settings.tiltLimitRad = rig.tiltLimitRad;
+    return settings;
+}
+
 std::string LoopSettings::validate() const {
     if (auto problem = ball.validate(); !problem.empty())
         return "ball detection: " + problem;

@@ -95,5 +95,36 @@ TEST_F(Planner, RefusesPosesOutsideThePulseRange) {
     EXPECT_NE(plan.error().find("servo 3"), std::string::npos) << plan.error();
 }
 
+// Trims are inside the plan: the pulse sent is the trimmed one, a whole number of ticks, and
+// one that a trim would push past the servo's range is refused rather than clamped.
+TEST_F(Planner, TrimsAreRoundedAndRangeCheckedWithThePulse) {
+    const auto level = reach.solve({});
+    ASSERT_TRUE(level.ok());
+    PulsePlanner plain(rig);
+    const auto untrimmed = plain.plan(level.value());
+    ASSERT_TRUE(untrimmed.ok());
+    PulsePlanner trimmed(rig);
+    trimmed.setTrimsUs({30.0, 0.0, 0.0});
+    const auto plan = trimmed.plan(level.value());
+    ASSERT_TRUE(plan.ok());
+    const double tickUs = plan.value().pulsesUs[0] / plan.value().ticks[0];
+    EXPECT_NEAR(plan.value().pulsesUs[0] - untrimmed.value().pulsesUs[0], 30.0, tickUs);
+    // The trim corrects a horn that sits off: the tilt the plan expects is still level.
+    EXPECT_LT(std::hypot(plan.value().expectedTilt.alphaRad, plan.value().expectedTilt.betaRad),
+              degToRad(0.15));
+
+    const auto& servo = rig.servoMap().calibration(0);
+    const auto edge = reach.solve({degToRad(-15.0), 0.0});
+    ASSERT_TRUE(edge.ok());
+    const double pulse = rig.servoMap().pulseUsFor(0, edge.value().servoRad[0]).value();
+    PulsePlanner pushed(rig);
+    const double trimUs = pulse < 0.5 * (servo.pulseMinUs + servo.pulseMaxUs)
+                              ? servo.pulseMinUs - pulse - 20.0
+                              : servo.pulseMaxUs - pulse + 20.0;
+    pushed.setTrimsUs({trimUs, 0.0, 0.0});
+    const auto refused = pushed.plan(edge.value());
+    EXPECT_FALSE(refused.ok());
+}
+
 }  // namespace
 }  // namespace ballplate::actuation

@@ -55,6 +55,29 @@ TEST_F(Firmware, PulsesArriveWithinOneTickOfTheCommand) {
     }
 }
 
+// DEFAULTS sets the PWM frequency again, which puts the PCA9685 to sleep; the chip's outputs
+// stay off after it wakes until they are written again (the model follows the datasheet).
+TEST_F(Firmware, DefaultsLeavesAllThreeOutputsDriven) {
+    ASSERT_TRUE(host->setPulses({1200, 1300, 1400}).ok);
+    ASSERT_TRUE(host->request("DEFAULTS").ok);
+    EXPECT_NEAR(outputUs(0), 1200.0, kTickUs / 2);
+    EXPECT_NEAR(outputUs(1), 1300.0, kTickUs / 2);
+    EXPECT_NEAR(outputUs(2), 1400.0, kTickUs / 2);
+    ASSERT_TRUE(host->request("LEVEL").ok);
+    std::this_thread::sleep_for(600ms);  // easing at about 1000 µs/s
+    for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR(outputUs(ch), kNeutralUs[ch], kTickUs / 2) << "channel " << ch;
+}
+
+// The model itself: a frequency change (PUT freq) sleeps the chip and the firmware rewrites
+// the outputs, as DEFAULTS must.
+TEST_F(Firmware, FrequencyChangeKeepsTheOutputsDriven) {
+    ASSERT_TRUE(host->setPulses({1200, 1300, 1400}).ok);
+    ASSERT_TRUE(host->request("PUT freq 60").ok);
+    for (int ch = 0; ch < 3; ++ch)
+        EXPECT_GT(outputUs(ch), 1000.0) << "channel " << ch;
+}
+
 TEST_F(Firmware, AllThreeChannelsChangeInOneI2cTransaction) {
     const std::size_t before = changeCount();
     for (int k = 0; k < 10; ++k) {

@@ -14,6 +14,7 @@ constexpr int kAllLed = 0xFA;
 constexpr int kPreScale = 0xFE;
 constexpr std::uint8_t kSleep = 0x10;
 constexpr std::uint8_t kAutoIncrement = 0x20;
+constexpr std::uint8_t kRestart = 0x80;
 
 const char* kIrqNames[2] = {"8>pca9685.in", "32<pca9685.out"};
 
@@ -74,6 +75,8 @@ void Pca9685Model::handle(std::uint32_t value) {
                 }
             }
             pending_ = registers_;
+            halted_ &= static_cast<std::uint16_t>(~touched_);
+            touched_ = 0;
             for (int ch = 0; ch < 16; ++ch) {
                 const int base = kLed0 + 4 * ch;
                 change.ticks[ch] =
@@ -108,6 +111,18 @@ void Pca9685Model::handle(std::uint32_t value) {
         }
         if (isLedRegister(pointer_)) {
             pending_[pointer_] = data;
+            if (pointer_ >= kAllLed)
+                touched_ = 0xFFFF;
+            else
+                touched_ |= static_cast<std::uint16_t>(1u << ((pointer_ - kLed0) / 4));
+        } else if (pointer_ == kMode1) {
+            // Datasheet 7.3.1.1: sleep stops every output; waking does not restart them. Only
+            // RESTART (bit 7, once awake) or a fresh write of a channel's registers does.
+            registers_[kMode1] = pending_[kMode1] = data;
+            if (data & kSleep)
+                halted_ = 0xFFFF;
+            else if (data & kRestart)
+                halted_ = 0;
         } else if (pointer_ == kPreScale) {
             // Datasheet: PRE_SCALE can only be set while the chip sleeps.
             if (registers_[kMode1] & kSleep)
@@ -143,7 +158,7 @@ double Pca9685Model::pulseUs(int channel) const {
     std::lock_guard<std::mutex> lock(mutex_);
     const int base = kLed0 + 4 * channel;
     const int on = ((registers_[base + 1] & 0x0F) << 8) | registers_[base];
-    if ((registers_[kMode1] & kSleep) || ticks == 0)
+    if ((registers_[kMode1] & kSleep) || (halted_ & (1u << channel)) || ticks == 0)
         return 0.0;
     return (ticks - on) * tickUs();
 }

@@ -49,6 +49,8 @@ class Pca9685Model {
     mutable std::mutex mutex_;
     std::array<std::uint8_t, 256> registers_{};  // what the chip uses
     std::array<std::uint8_t, 256> pending_{};    // LED writes waiting for STOP
+    std::uint16_t halted_ = 0;   // channels stopped by a sleep and not restarted since
+    std::uint16_t touched_ = 0;  // channels whose registers this transaction wrote
     bool selected_ = false;
     std::uint64_t startCycle_ = 0;
     bool haveRegister_ = false;

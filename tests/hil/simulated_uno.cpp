@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -69,6 +70,12 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
     avr_init(avr_);
     avr_->log = 0;
     avr_load_firmware(avr_, &firmware);
+    // avr_load_firmware copies the image into the MCU; the buffers elf_read_firmware
+    // allocated are ours to free.
+    std::free(firmware.flash);
+    std::free(firmware.eeprom);
+    std::free(firmware.fuse);
+    std::free(firmware.lockbits);
     avr_->frequency = static_cast<std::uint32_t>(kClockHz);
     if (eeprom) {
         avr_eeprom_desc_t desc{const_cast<std::uint8_t*>(eeprom->data()), 0,
@@ -97,10 +104,12 @@ std::uint64_t SimulatedUno::feedByte(avr_t* avr, std::uint64_t when, void* param
     if (!self->rxConnected_)
         self->input_.clear();
     if (self->xon_ && !self->input_.empty()) {
-        avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT),
-                      self->input_.front());
+        const std::uint8_t byte = self->input_.front();
+        avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT), byte);
         self->input_.pop_front();
         self->lastRxCycle_ = self->cycleOffset_ + avr->cycle;
+        if (byte == kStopByte)
+            self->stopByteCycle_ = self->lastRxCycle_.load();
     }
     return when + kCyclesPerByte;
 }

@@ -37,6 +37,8 @@ class SimulatedUno {
     std::uint64_t cycles() const { return cycles_.load(); }
     /// Cycles at which the last byte from the host entered the UART.
     std::uint64_t lastRxCycle() const { return lastRxCycle_.load(); }
+    /// Cycles at which the last stop byte (0x18) entered the UART; 0 if none yet.
+    std::uint64_t stopByteCycle() const { return stopByteCycle_.load(); }
     /// Cuts (false) or restores the wire from the host to the Uno; bytes sent meanwhile are lost.
     void setHostToUnoConnected(bool connected) { rxConnected_ = connected; }
     /// Presses reset: the MCU restarts, EEPROM and the PCA9685 keep their contents.
@@ -71,6 +73,8 @@ class SimulatedUno {
     std::atomic<bool> rxConnected_{true};
     std::atomic<std::uint64_t> cycles_{0};
     std::atomic<std::uint64_t> lastRxCycle_{0};
+    std::atomic<std::uint64_t> stopByteCycle_{0};
+    static constexpr std::uint8_t kStopByte = 0x18;
     std::uint64_t cycleOffset_ = 0;  // cycles of earlier MCU instances (power cycles)
     std::deque<std::uint8_t> input_;
 };

@@ -111,9 +111,18 @@ TEST(ControlLoop, TrimsShiftEachServosPulse) {
     const LoopSnapshot a = runTicks(*plain, settings, 3);
     settings.trimUs = {12.0, 0.0, -7.5};
     const LoopSnapshot b = runTicks(*trimmed, settings, 3);
-    EXPECT_NEAR(b.pulsesUs[0] - a.pulsesUs[0], 12.0, 1e-9);
-    EXPECT_NEAR(b.pulsesUs[1] - a.pulsesUs[1], 0.0, 1e-9);
-    EXPECT_NEAR(b.pulsesUs[2] - a.pulsesUs[2], -7.5, 1e-9);
+    // The planner trims before it rounds to the PCA9685's ticks, so each pulse is a whole
+    // number of ticks (4.88 µs). Trimmed or not it aims at the same horn angles, each plan
+    // taking the floor or the ceiling tick of its exact pulse (whichever gives the closer
+    // tilt), so each pulse less its trim is within two ticks of the untrimmed one.
+    const double tickUs = 1e6 * 122 / 25e6;
+    const std::array<double, 3> trims{12.0, 0.0, -7.5};
+    for (int leg = 0; leg < 3; ++leg) {
+        EXPECT_NEAR(b.pulsesUs[leg] - trims[leg], a.pulsesUs[leg], 2.0 * tickUs)
+            << "servo " << leg + 1;
+        const double ticks = b.pulsesUs[leg] / tickUs;
+        EXPECT_NEAR(ticks, std::round(ticks), 1e-6) << "servo " << leg + 1;
+    }
 }
 
 // The overlay's setpoint is projected through the measured plate pose: with the ball resting

@@ -33,6 +33,11 @@ class PulsePlanner {
     /// The best tick combination for `solution`; fails if no combination stays in the pulse
     /// range. Updates the servo model with what the chosen ticks will do.
     Result<PulsePlan> plan(const kinematics::IkSolution& solution);
+    /// The operator's per-servo trims (µs), added to each pulse before it is rounded to ticks
+    /// and checked against the pulse range. A trim corrects a horn that sits off its nominal
+    /// angle, so the servo model takes the trimmed pulse as putting the horn where the
+    /// untrimmed one should.
+    void setTrimsUs(const std::array<double, 3>& trimUs) { trimUs_ = trimUs; }
     /// Forgets the servo model (e.g. after a firmware reset moved the servos to neutral).
     void reset() { known_ = false; }
     const Pca9685Timing& timing() const { return timing_; }
@@ -49,6 +54,7 @@ class PulsePlanner {
     kinematics::ServoMap servos_;
     Pca9685Timing timing_;
     std::array<ServoBelief, 3> belief_{};
+    std::array<double, 3> trimUs_{};
     bool known_ = false;
 };
 

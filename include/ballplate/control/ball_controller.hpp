@@ -28,6 +28,10 @@ class BallController {
     /// Swaps gains without a jump (throws std::invalid_argument if invalid).
     void setGains(const ControllerGains& gains);
     const ControllerGains& gains() const { return gains_; }
+    /// The operator's limit on the tilt magnitude, applied before the PID and the estimator
+    /// are told what was commanded (throws std::invalid_argument unless positive).
+    void setTiltLimit(double limitRad);
+    double tiltLimitRad() const { return tiltLimitRad_; }
 
     /// Enables from the tilt the plate has now, so the switch does not move it.
     void enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
@@ -48,6 +52,7 @@ class BallController {
     kinematics::ReachableTilt reach_;
     double limitXRad_;  // per-axis limits from the reachable set: fixed by the rig, found once
     double limitYRad_;
+    double tiltLimitRad_ = 1e9;  // none until set
     ControllerGains gains_;
     PidAxis x_;
     PidAxis y_;

@@ -51,6 +51,8 @@ class BallEstimator {
     void commandSent(double sentS, const kinematics::Tilt& tilt);
     /// Replaces the tilt of the most recent command (e.g. with what its rounded ticks give).
     void replaceLastCommand(const kinematics::Tilt& tilt);
+    /// Commands kept for propagation (bounded: about half a second of them).
+    std::size_t commandsKept() const { return commands_.size(); }
     /// Fuses a measurement (ignored if not seen; the estimate then coasts).
     void measure(const BallMeasurement& measurement);
     /// The state predicted at `timeS` (not before the last measurement) from commands so far.

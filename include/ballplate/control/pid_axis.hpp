@@ -14,7 +14,9 @@ class PidAxis {
     /// A loop with validated `gains` (throws std::invalid_argument otherwise).
     explicit PidAxis(const PidGains& gains);
 
-    /// Swaps gains without a jump in the output (throws std::invalid_argument if invalid).
+    /// Swaps gains without a jump in the output: for the same error and rate the next output
+    /// is unchanged and the difference fades out over kTransferFadeS (throws
+    /// std::invalid_argument if invalid).
     void setGains(const PidGains& gains);
     const PidGains& gains() const { return gains_; }
 
@@ -52,6 +54,7 @@ class PidAxis {
     double integral_ = 0.0;      // in output units
     double filteredRate_ = 0.0;  // d(error)/dt estimate, filtered
     double previousMeasurement_ = 0.0;
+    double lastError_ = 0.0;
     bool havePrevious_ = false;
     double lastIncrement_ = 0.0;
     double lastOutput_ = 0.0;

@@ -21,6 +21,8 @@ struct PidGains {
 
     /// Empty when usable, otherwise what is wrong (negative, not finite, filter out of range).
     std::string validate() const;
+
+    bool operator==(const PidGains&) const = default;
 };
 
 /// The gains of both axes and whether the trajectory's acceleration is fed forward.
@@ -31,6 +33,8 @@ struct ControllerGains {
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;
+
+    bool operator==(const ControllerGains&) const = default;
 };
 
 /// The defaults tuned on the digital twin (see README: `ballplate sim --scenario step`).

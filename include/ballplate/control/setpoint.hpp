@@ -11,6 +11,8 @@ struct Setpoint {
     double vyMps = 0.0;
     double axMps2 = 0.0;
     double ayMps2 = 0.0;
+
+    bool operator==(const Setpoint&) const = default;
 };
 
 /// One ball observation on the plate, stamped with the time the image was exposed.

@@ -18,6 +18,8 @@ struct TrajectorySpec {
     double radiusM = 0.05;  ///< circle radius, figure-eight half-width, square half-side
     double periodS = 8.0;
 
+    bool operator==(const TrajectorySpec&) const = default;
+
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
 };
@@ -29,6 +31,8 @@ Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS);
 struct PathPoint {
     double xM = 0.0;
     double yM = 0.0;
+
+    bool operator==(const PathPoint&) const = default;
 };
 
 /// The setpoint `tS` seconds along a drawn path followed at `speedMps` and round again (the

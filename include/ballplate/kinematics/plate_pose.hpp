@@ -8,6 +8,8 @@ namespace ballplate::kinematics {
 struct Tilt {
     double alphaRad = 0.0;  ///< about x
     double betaRad = 0.0;   ///< about y
+
+    bool operator==(const Tilt&) const = default;
 };
 
 /// The plate's full pose: tilt, centre position and the parasitic spin about its normal.

@@ -36,9 +36,10 @@ struct LinkHealth {
     std::uint64_t badLines = 0;  ///< received lines that failed their CRC or grammar
     std::uint64_t resets = 0;    ///< boot banners seen after the first
     std::uint64_t alarms = 0;
-    std::uint64_t streamed = 0;    ///< SETs sent by sendSetpoint
-    std::uint64_t streamedOk = 0;  ///< of those, answered "ok"
-    std::uint64_t misses = 0;      ///< of those, not answered within the timeout
+    std::uint64_t streamed = 0;        ///< SETs sent by sendSetpoint
+    std::uint64_t streamedOk = 0;      ///< of those, answered "ok"
+    std::uint64_t misses = 0;          ///< of those, not answered within the timeout
+    std::uint64_t refusedInAlarm = 0;  ///< of those, refused with error:8 (alarm)
     double lastRoundTripS = 0.0;
 };
 
@@ -67,7 +68,8 @@ class FirmwareLink {
                         std::chrono::milliseconds timeout = std::chrono::milliseconds(200));
     /// Streamed SETs still waiting for their reply.
     std::size_t outstanding() const { return outstanding_.size(); }
-    /// Sends the realtime stop byte: the firmware alarms and eases to neutral at once.
+    /// Sends the realtime stop byte: the firmware alarms and eases to neutral at once. Unlike
+    /// everything else here it may be called from another thread, while the link lives.
     void sendStop();
     /// Reads pushes for up to `wait` (e.g. to see an alarm while idle).
     void pollPushes(std::chrono::milliseconds wait);

@@ -27,9 +27,15 @@ class SerialPort {
 
     /// Writes all of `bytes`; throws LinkError if the port failed.
     void write(const std::string& bytes);
-    /// The next line (without '\n'), or nothing if none arrives within `timeout`.
+    /// The next line (without '\n'), or nothing if none arrives within `timeout`; an empty
+    /// line stands for kMaxPendingBytes of input dropped for want of a newline.
     /// Throws LinkError if the port failed.
     std::optional<std::string> readLine(std::chrono::milliseconds timeout);
+    /// Writes one byte at once from any thread, ahead of nothing (the realtime stop byte);
+    /// throws LinkError if the port failed.
+    void writeUrgentByte(char byte);
+    /// Bytes kept while waiting for a newline; more than this without one is dropped.
+    static constexpr std::size_t kMaxPendingBytes = 1024;
     /// Drops anything received but not read yet.
     void discardInput();
     const std::string& path() const { return path_; }

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "ballplate/actuation/pulse_planner.hpp"
@@ -50,6 +52,20 @@ class ControlLoop {
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
 
+    /// The E-stop, from any thread: the rig's fastest stop (the firmware's stop byte) goes out
+    /// now; the next tick turns the controller off and holds the plate level until cleared.
+    void emergencyStop();
+    /// Stops the plate for `why`: controller off, plate level, until the operator clears it
+    /// and then chooses Level (so a Balance left on does not restart by itself).
+    void raiseFault(const std::string& why);
+    /// The operator acknowledged the fault: clears it and the firmware's alarm.
+    void clearFault();
+    /// The fault in force, empty if none.
+    std::string fault() const { return fault_.value_or(std::string()); }
+    /// With no frame source: sends level to the attached rig, so it is held, not left to the
+    /// firmware's watchdog.
+    void holdLevel();
+
     /// Whether there is a frame source (none after one failed without a fallback).
     bool hasFeed() const { return feed_ != nullptr; }
     /// The frame source, for people.
@@ -58,6 +74,8 @@ class ControlLoop {
     TwinFeed* twinFeed() { return twin_; }
     /// The serial rig, if one is attached, else null.
     rig::Rig* attachedRig() { return attached_.get(); }
+    /// The settings the loop runs on: the last valid ones it was given.
+    const LoopSettings& settingsInForce() const { return good_; }
     /// The camera calibration the detectors use now.
     const vision::CameraCalibration& calibration() const { return camera_; }
     /// The gains the controller runs with now.
@@ -69,12 +87,15 @@ class ControlLoop {
         bool saturated = false;
         std::string problem;
     };
-    Command decide(const LoopSettings& settings, const control::BallMeasurement& ball,
+    Command decide(LoopMode mode, const control::BallMeasurement& ball,
                    const control::Setpoint& setpoint, double nowS);
     control::Setpoint targetAt(const TargetSettings& target, double nowS);
-    void send(const Command& command, const LoopSettings& settings, double nowS,
-              LoopSnapshot* snapshot);
+    void send(const Command& command, double nowS, LoopSnapshot* snapshot);
     void applySettings(const LoopSettings& settings, LoopSnapshot* snapshot);
+    void watchRig(double nowS);
+    LoopMode effectiveMode();
+    void perceive(const Frame& frame, LoopSnapshot* snapshot, vision::BallObservation* ball);
+    void describe(const Frame& frame, LoopSnapshot* snapshot);
     void drawOverlay(const vision::PlateObservation& plate, const LoopSettings& settings,
                      LoopSnapshot* snapshot) const;
     std::vector<rig::Rig*> rigs();
@@ -88,7 +109,15 @@ class ControlLoop {
     kinematics::ReachableTilt reach_;
     std::unique_ptr<FrameFeed> feed_;
     TwinFeed* twin_ = nullptr;
-    std::unique_ptr<rig::Rig> attached_;
+    std::shared_ptr<rig::Rig> attached_;
+    std::mutex stopMutex_;  // guards stopTarget_ between emergencyStop() and the loop
+    std::shared_ptr<rig::Rig> stopTarget_;  // attached_, for emergencyStop() from other threads
+    std::atomic<bool> stopRequested_{false};
+    std::optional<std::string> fault_;
+    bool needsRearm_ = false;
+    unsigned long long lastResets_ = 0;
+    double alarmClearDeadlineS_ = -1.0;  // a cleared alarm may take this long to go
+    LoopSettings good_;
     vision::BallDetectorSettings ballSettings_;  // what eye_ looks for, to spot a change
     vision::FrameTracker eye_;
     vision::PlateObservation lastUsablePlate_;
@@ -102,7 +131,6 @@ class ControlLoop {
     double lastTickS_ = -1.0;
     double meanIntervalS_ = 0.0;
     double lastGoodNowS_ = 0.0;
-    std::array<double, 3> lastTrimUs_{};
 };
 
 }  // namespace ballplate::pipeline

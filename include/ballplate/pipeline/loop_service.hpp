@@ -28,8 +28,13 @@ class LoopService {
                 FeedFactory fallback = {});
 
     /// Ticks until stop(): then levels the plate and stops the rigs. A feed that fails or ends
-    /// is reported (takeError) and replaced by the fallback; the loop itself never ends early.
+    /// is reported (takeError) and replaced by the fallback, unless a real rig is attached:
+    /// then the loop raises a fault, levels that plate and holds it, with no feed. The loop
+    /// itself never ends early.
     void run();
+    /// The E-stop, from any thread: the rig's stop goes out now, and the loop holds the plate
+    /// level from its next tick until the fault is cleared.
+    void emergencyStop() { loop_->emergencyStop(); }
     /// Asks run() to finish after the current tick.
     void stop() { stop_ = true; }
     /// True while run() is ticking.

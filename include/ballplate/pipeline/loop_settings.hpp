@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/pid_gains.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/control/trajectory.hpp"
@@ -26,6 +27,8 @@ struct TargetSettings {
     /// The path to draw for people: the drawn one, and the generated one sampled around a lap
     /// (empty for a fixed point).
     std::vector<control::PathPoint> outline() const;
+
+    bool operator==(const TargetSettings&) const = default;
 };
 
 /// Everything the operator tunes, copied by the loop once per tick as one value.
@@ -34,7 +37,8 @@ struct LoopSettings {
     control::ControllerGains gains = control::defaultControllerGains();
     LoopMode mode = LoopMode::Balance;
     kinematics::Tilt manualTilt;  ///< used in Manual mode
-    /// The operator's tilt limit (magnitude), inside the rig's reachable set.
+    /// The operator's tilt limit (magnitude), inside the rig's reachable set; at most the rig
+    /// file's limit (forRig starts there).
     double tiltLimitRad = 0.3490658503988659;  // 20°
     TargetSettings target;
     std::array<double, 3> trimUs{0.0, 0.0, 0.0};  ///< added to each servo's pulse
@@ -42,6 +46,9 @@ struct LoopSettings {
 
     /// Empty when the loop can use these settings, otherwise the first problem.
     std::string validate() const;
+
+    /// The defaults for this rig: its own tilt limit.
+    static LoopSettings forRig(const config::RigConfig& rig);
 };
 
 }  // namespace ballplate::pipeline

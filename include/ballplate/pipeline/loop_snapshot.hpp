@@ -62,7 +62,13 @@ struct LoopSnapshot {
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;
     control::Setpoint setpoint;
-    LoopMode mode = LoopMode::Level;
+    LoopMode mode = LoopMode::Level;  ///< the mode the loop ran (Level while stopped)
+    /// Why the loop stopped the plate (E-stop, a firmware alarm or reset, a failed camera);
+    /// empty when it runs. The plate is held level until the operator clears it.
+    std::string fault;
+    /// True from a fault until the operator has chosen Level again: only then does Balance or
+    /// Manual move the plate.
+    bool stopped = false;
     kinematics::Tilt commandTilt;
     bool commandSaturated = false;
     std::string commandProblem;   ///< why the last command was not sent, if it was not

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace ballplate::rig {
 
@@ -16,6 +17,10 @@ struct RigHealth {
     unsigned long long misses = 0;  ///< setpoints with no reply in time
     unsigned long long resets = 0;  ///< firmware restarts seen
     unsigned long long reconnects = 0;
+    unsigned long long refused = 0;  ///< setpoints the firmware refused for its alarm (error:8)
+    bool streaming = false;          ///< a fresh setpoint is being re-sent (false: stale or none)
+    /// Where the firmware's settings differ from the rig file, one line each (empty: agree).
+    std::vector<std::string> settingsMismatch;
 };
 
 /// The seam between the controller and a plate: the digital twin or the real rig through the
@@ -34,6 +39,11 @@ class Rig {
     virtual void write(const std::array<double, 3>& pulsesUs, double nowS) = 0;
     /// A snapshot of the rig's health.
     virtual RigHealth health() const = 0;
+    /// The emergency stop, callable from any thread: stops the plate at once by the fastest
+    /// means the rig has. False if it has none (the twin: the loop levels it).
+    virtual bool emergencyStop() { return false; }
+    /// The operator acknowledged an alarm: the rig may move again when told to.
+    virtual void clearAlarm() {}
     /// What this rig is, for people ("digital twin", "/dev/ttyACM0").
     virtual std::string name() const = 0;
 };

@@ -7,14 +7,23 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
 
+#include "ballplate/rig/firmware_settings.hpp"
 #include "ballplate/rig/rig.hpp"
+
+namespace ballplate::link {
+class FirmwareLink;
+}
 
 namespace ballplate::rig {
 
 /// How the serial rig talks to the firmware.
 struct SerialRigOptions {
-    double rateHz = 100.0;  ///< setpoints per second (the latest is re-sent, feeding the watchdog)
+    double rateHz = 100.0;  ///< setpoints per second (a fresh one is re-sent, feeding the watchdog)
+    /// A setpoint older than this is no longer re-sent: a loop that stalls then lets the
+    /// firmware's watchdog level the plate instead of holding it at its last tilt.
+    std::chrono::milliseconds freshness{100};
     std::chrono::milliseconds replyTimeout{200};
     std::chrono::milliseconds firstBackoff{250};  ///< after a failure, wait this long …
     std::chrono::milliseconds maxBackoff{4000};   ///< … doubling up to this
@@ -22,12 +31,15 @@ struct SerialRigOptions {
     /// The PCA9685 channels of servos 1..3 as calib/rig.json has them; if set, a firmware whose
     /// channel settings differ is refused (it would drive the wrong servos).
     std::optional<std::array<int, 3>> expectedChannels;
+    /// The firmware settings the rig file implies (firmwareSettingsFor); if set, they are
+    /// compared on every connection and the differences reported in health().
+    std::optional<std::vector<FirmwareSetting>> expectedSettings;
 };
 
 /// The real plate through the firmware on a serial port. Its own thread owns the link: it
 /// connects (and reconnects with back-off after an unplug), sends the latest setpoint at a
-/// fixed rate, matches the replies, and records the link's health. write() only swaps a
-/// mailbox, so the control loop never waits on the serial port.
+/// fixed rate while it is fresh, matches the replies, and records the link's health. write()
+/// only swaps a mailbox, so the control loop never waits on the serial port.
 class SerialRig : public Rig {
   public:
     SerialRig(std::string port, SerialRigOptions options = {});
@@ -41,22 +53,35 @@ class SerialRig : public Rig {
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
     RigHealth health() const override;
     std::string name() const override { return port_; }
+    /// From any thread: the realtime stop byte goes on the wire now, ahead of any setpoint, and
+    /// no setpoint is sent until clearAlarm(). False if no link is up to carry it.
+    bool emergencyStop() override;
     /// Asks the link thread to send CLEAR (the operator acknowledged the alarm).
-    void clearAlarm() { clearRequested_ = true; }
+    void clearAlarm() override;
+    /// Asks the link thread to write the expected settings to the firmware and store them
+    /// (the operator agreed to make the firmware match the rig file).
+    void writeExpectedSettings() { writeSettingsRequested_ = true; }
 
   private:
     void run();
+    void serve(link::FirmwareLink& firmware, const RigHealth& base);
 
+    using Clock = std::chrono::steady_clock;
     std::string port_;
     SerialRigOptions options_;
     mutable std::mutex mutex_;
     std::condition_variable changed_;
     std::optional<std::array<double, 3>> latest_;  // the mailbox
+    Clock::time_point latestAt_{};
     RigHealth health_;
     bool connectedOnce_ = false;
+    std::mutex liveMutex_;  // guards live_ between the link thread and emergencyStop()
+    link::FirmwareLink* live_ = nullptr;
     std::atomic<bool> stop_{false};
     std::atomic<bool> levelOnStop_{false};
     std::atomic<bool> clearRequested_{false};
+    std::atomic<bool> stopped_{false};  // the operator's stop: no setpoints until a clear
+    std::atomic<bool> writeSettingsRequested_{false};
     std::thread thread_;
 };
 

@@ -19,6 +19,8 @@ struct HsvRange {
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
+
+    bool operator==(const HsvRange&) const = default;
 };
 
 /// A colour window around what `bgr` shows within `radiusPx` of `pixel` (a click on the
@@ -39,6 +41,8 @@ struct BallDetectorSettings {
     int searchWindowPx = 120;  ///< with a prediction, threshold only this far around it first
 
     std::string validate() const;
+
+    bool operator==(const BallDetectorSettings&) const = default;
 };
 
 /// The ball in one frame.

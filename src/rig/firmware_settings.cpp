@@ -1,0 +1,88 @@
+#include "ballplate/rig/firmware_settings.hpp"
+
+#include <cmath>
+
+namespace ballplate::rig {
+namespace {
+
+long readSetting(link::FirmwareLink& firmware, const std::string& key) {
+    const link::Reply reply = firmware.request("GET " + key);
+    const auto equals = reply.payload.find('=');
+    if (!reply.ok || equals == std::string::npos)
+        throw link::LinkError(firmware.port() + ": cannot read the firmware setting " + key);
+    return std::stol(reply.payload.substr(equals + 1));
+}
+
+}  // namespace
+
+std::vector<FirmwareSetting> firmwareSettingsFor(const config::RigConfig& rig) {
+    const auto servos = rig.servoMap();
+    const auto level = rig.reachableTilt().solve({});
+    std::vector<FirmwareSetting> out;
+    for (int leg = 0; leg < 3; ++leg) {
+        const std::string n = std::to_string(leg + 1);
+        const auto& servo = servos.calibration(leg);
+        out.emplace_back("ch" + n, servo.channel);
+        out.emplace_back("dir" + n, 1);
+        out.emplace_back("trim" + n, 0);
+        out.emplace_back("min" + n, std::lround(std::ceil(servo.pulseMinUs)));
+        out.emplace_back("max" + n, std::lround(std::floor(servo.pulseMaxUs)));
+        if (level) {
+            const auto pulse = servos.pulseUsFor(leg, level.value().servoRad[leg]);
+            if (pulse)
+                out.emplace_back("neu" + n, std::lround(pulse.value()));
+        }
+    }
+    return out;
+}
+
+std::vector<std::string> compareFirmwareSettings(link::FirmwareLink& firmware,
+                                                 const std::vector<FirmwareSetting>& expected) {
+    std::vector<std::string> differences;
+    for (const auto& [key, value] : expected) {
+        const long actual = readSetting(firmware, key);
+        if (actual != value) {
+            differences.push_back(key + ": firmware " + std::to_string(actual) + ", rig file " +
+                                  std::to_string(value));
+        }
+    }
+    return differences;
+}
+
+void writeFirmwareSettings(link::FirmwareLink& firmware,
+                           const std::vector<FirmwareSetting>& settings) {
+    // The firmware checks the whole block on every PUT (no two servos on one channel, each
+    // neutral inside its range), so one order cannot suit every change: a value refused now
+    // may be taken once another has moved. Retry until nothing more goes in.
+    std::vector<FirmwareSetting> pending = settings;
+    for (int pass = 0; pass < 4 && !pending.empty(); ++pass) {
+        std::vector<FirmwareSetting> refused;
+        for (const auto& [key, value] : pending) {
+            if (!firmware.request("PUT " + key + " " + std::to_string(value)).ok)
+                refused.emplace_back(key, value);
+        }
+        if (refused.size() == pending.size() && !refused.empty()) {
+            // A swap of channels: park one servo on a free channel next to the others.
+            for (const auto& [key, value] : refused) {
+                if (key.rfind("ch", 0) == 0) {
+                    const long current = readSetting(firmware, key);
+                    for (int free = 0; free < 16; ++free) {
+                        if (free != current && free != value &&
+                            firmware.request("PUT " + key + " " + std::to_string(free)).ok)
+                            break;
+                    }
+                    break;
+                }
+            }
+        }
+        pending = std::move(refused);
+    }
+    if (!pending.empty()) {
+        throw link::LinkError(firmware.port() + ": the firmware refused " + pending.front().first +
+                              "=" + std::to_string(pending.front().second));
+    }
+    if (!firmware.request("SAVE", std::chrono::milliseconds(500)).ok)
+        throw link::LinkError(firmware.port() + ": the firmware could not store its settings");
+}
+
+}  // namespace ballplate::rig

@@ -1,0 +1,242 @@
+// The loop's safety paths against the real firmware on the simulated Uno: whatever fails, the
+// real plate ends level with the controller off and the reason told.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
+#include "../pipeline/loop_fixture.hpp"
+#include "ballplate/pipeline/capture_feed.hpp"
+#include "ballplate/pipeline/loop_service.hpp"
+#include "ballplate/rig/serial_rig.hpp"
+#include "simulated_uno.hpp"
+
+namespace ballplate::hil {
+namespace {
+
+using namespace std::chrono_literals;
+using namespace pipeline;
+using namespace pipeline::testing_support;
+namespace fs = std::filesystem;
+constexpr double kTickUs = 1e6 * 122 / 25e6;
+
+// Polls every 5 ms until `done()`, for at most `limitS` of the simulated Uno's own time.
+template <typename Done>
+bool waitOnUno(SimulatedUno& uno, double limitS, Done done) {
+    const double until = uno.timeS() + limitS;
+    while (!done() && uno.timeS() < until)
+        std::this_thread::sleep_for(5ms);
+    return done();
+}
+
+// The firmware's level pulse of servo `leg` (its neutral, from the rig file).
+double levelUs(const config::RigConfig& rig, int leg) {
+    const auto level = rig.reachableTilt().solve({});
+    return rig.servoMap().pulseUsFor(leg, level.value().servoRad[leg]).value();
+}
+
+std::unique_ptr<rig::SerialRig> connectedRig(SimulatedUno& uno) {
+    rig::SerialRigOptions options;
+    options.bootWait = 1000ms;
+    auto serial = std::make_unique<rig::SerialRig>(uno.portPath(), options);
+    if (!serial->activate())
+        throw std::runtime_error("no link: " + serial->health().lastError);
+    return serial;
+}
+
+// A service on its own thread, stopped and joined however the test ends.
+class RunningService {
+  public:
+    explicit RunningService(std::unique_ptr<LoopService> service)
+        : service_(std::move(service)), thread_([this] { service_->run(); }) {}
+    ~RunningService() {
+        service_->stop();
+        thread_.join();
+    }
+    LoopService& operator*() { return *service_; }
+    LoopService* operator->() { return service_.get(); }
+
+  private:
+    std::unique_ptr<LoopService> service_;
+    std::thread thread_;
+};
+
+LoopSettings manualTilt(double alphaDeg) {
+    LoopSettings s = LoopSettings::forRig(shippedRig());
+    s.mode = LoopMode::Manual;
+    s.manualTilt = {degToRad(alphaDeg), 0.0};
+    return s;
+}
+
+// The latest snapshot the service posted, kept across polls.
+struct Watcher {
+    LoopService& service;
+    std::optional<LoopSnapshot> last;
+    const LoopSnapshot* poll() {
+        if (auto s = service.snapshots().take())
+            last = std::move(*s);
+        return last ? &*last : nullptr;
+    }
+};
+
+// A recording that ends (as a camera that fails would) while the real plate is tilted: the
+// twin does not take over, the plate is levelled and held level (fed, so no watchdog alarm),
+// and the error says why.
+TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    const fs::path folder =
+        fs::temp_directory_path() / ("ballplate_safety_" + std::to_string(getpid()));
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    {
+        auto source = twinLoop();
+        for (int i = 0; i < 60; ++i) {
+            const auto s = source->tick(LoopSettings{}).value();
+            cv::imwrite((folder / cv::format("f%03d.png", i)).string(), s.frame);
+        }
+    }
+    const auto rig = shippedRig();
+    const auto assets = shippedAssets();
+    auto loop = std::make_unique<ControlLoop>(
+        rig, assets.board, assets.camera,
+        std::make_unique<CaptureFeed>(folder.string(), 0, 0, 0, 20.0));  // 3 s of frames
+    loop->attachRig(connectedRig(uno));
+    std::atomic<int> fallbacks{0};
+    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(8.0), [&] {
+        ++fallbacks;
+        return makeTwinFeed(rig, assets, 0.0);
+    }));
+    const int channel = rig.servoMap().calibration(0).channel;
+    ASSERT_TRUE(
+        waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 40; }))
+        << "servo 1 at " << uno.pca().pulseUs(channel);
+    std::string error;
+    ASSERT_TRUE(waitOnUno(uno, 10.0, [&] {
+        if (error.empty())
+            error = service->takeError();
+        return !error.empty();
+    }));
+    EXPECT_NE(error.find("ended"), std::string::npos) << error;
+    EXPECT_NE(error.find("levelled"), std::string::npos) << error;
+    EXPECT_TRUE(waitOnUno(
+        uno, 1.0,
+        [&] { return std::abs(uno.pca().pulseUs(channel) - levelUs(rig, 0)) < 2 * kTickUs; }))
+        << "servo 1 at " << uno.pca().pulseUs(channel);
+    std::this_thread::sleep_for(600ms);  // more than the watchdog: still held, not alarmed
+    const double heldAt = uno.timeS();
+    EXPECT_TRUE(waitOnUno(uno, 0.1, [&] { return uno.timeS() > heldAt + 0.05; }));
+    EXPECT_NEAR(uno.pca().pulseUs(channel), levelUs(rig, 0), 2 * kTickUs);
+    service->post([](ControlLoop& l) {
+        EXPECT_FALSE(l.hasFeed());
+        EXPECT_NE(l.fault().find("levelled"), std::string::npos);
+        ASSERT_NE(l.attachedRig(), nullptr);
+        EXPECT_EQ(l.attachedRig()->health().alarm, 0);
+    });
+    std::this_thread::sleep_for(100ms);
+    EXPECT_EQ(fallbacks.load(), 0);
+    fs::remove_all(folder);
+}
+
+// The firmware restarts mid-session (a reset, a brown-out): the loop sees its boot, turns the
+// controller off, plans from neutral, and moves again only once the operator has cleared the
+// fault and chosen a mode again.
+TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    auto loop = twinLoop();
+    loop->attachRig(connectedRig(uno));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
+    Watcher watch{*service};
+    const auto rig = shippedRig();
+    const int channel = rig.servoMap().calibration(0).channel;
+    ASSERT_TRUE(
+        waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
+    uno.reset();
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->fault.find("restarted") != std::string::npos;
+    }));
+    EXPECT_EQ(watch.last->mode, LoopMode::Level);
+    EXPECT_TRUE(watch.last->stopped);
+    // Manual is still what the settings say, but nothing moves while stopped.
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        return std::abs(uno.pca().pulseUs(channel) - levelUs(rig, 0)) < 2 * kTickUs;
+    }));
+    service->post([](ControlLoop& l) { l.clearFault(); });
+    std::this_thread::sleep_for(300ms);
+    EXPECT_NEAR(uno.pca().pulseUs(channel), levelUs(rig, 0), 2 * kTickUs);  // not re-armed yet
+    LoopSettings level = manualTilt(0.0);
+    level.mode = LoopMode::Level;
+    service->settings().set(level);
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && !s->stopped && s->fault.empty();
+    }));
+    service->settings().set(manualTilt(6.0));
+    EXPECT_TRUE(
+        waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
+}
+
+// The E-stop from another thread: the stop byte reaches the Uno within 20 ms of simulated time;
+// the firmware's alarm is shown as the fault, and the loop stops streaming.
+TEST(LoopSafety, TheEmergencyStopGoesOutAtOnceAndStopsTheLoop) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    auto loop = twinLoop();
+    loop->attachRig(connectedRig(uno));
+    LoopSettings balance = LoopSettings::forRig(shippedRig());
+    RunningService service(std::make_unique<LoopService>(std::move(loop), balance));
+    Watcher watch{*service};
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
+    }));
+    const double pressedAt = uno.timeS();
+    service->emergencyStop();
+    ASSERT_TRUE(waitOnUno(uno, 1.0, [&] { return uno.stopByteCycle() != 0; }));
+    EXPECT_LT(uno.stopByteCycle() / 16e6 - pressedAt, 0.020);
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->link.alarm == 2 && s->stopped;
+    }));
+    EXPECT_NE(watch.last->fault.find("E-stop"), std::string::npos) << watch.last->fault;
+    EXPECT_EQ(watch.last->mode, LoopMode::Level);
+}
+
+// A stop byte from elsewhere on the wire (an e-stop box): the firmware refuses the stream with
+// error:8; the loop raises the alarm as its fault and turns the controller off, so the
+// estimator is not told tilts the firmware refused.
+TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    auto loop = twinLoop();
+    loop->attachRig(connectedRig(uno));
+    RunningService service(
+        std::make_unique<LoopService>(std::move(loop), LoopSettings::forRig(shippedRig())));
+    Watcher watch{*service};
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
+    }));
+    {
+        const int wire = ::open(uno.portPath().c_str(), O_WRONLY | O_NOCTTY);
+        ASSERT_GE(wire, 0);
+        const char stop = 0x18;
+        ASSERT_EQ(::write(wire, &stop, 1), 1);
+        ::close(wire);
+    }
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->fault.find("alarm 2") != std::string::npos;
+    }));
+    EXPECT_EQ(watch.last->mode, LoopMode::Level);
+    EXPECT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->link.refused > 0;
+    }));
+}
+
+}  // namespace
+}  // namespace ballplate::hil
