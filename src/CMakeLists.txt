@@ -35,6 +35,7 @@ add_library(ballplate_core STATIC
   vision/camera_calibration.cpp
   vision/file_helpers.cpp
   vision/plate_board.cpp
+  vision/corner_strength.cpp
   vision/plate_detector.cpp
   vision/plate_tracker.cpp
   vision/level_reference.cpp

@@ -342,9 +342,13 @@ bool CalibrationWizard::save() {
 void CalibrationWizard::done(int result) {
     if (result == QDialog::Accepted && !save())
         return;  // stay open: the operator can fix the path
+    // The pose tracked last was the board in hand: without forgetting it, the loop would
+    // track the plate from there (and its speed gate would hold the wrong pose a moment).
     host_.post([](pipeline::ControlLoop& loop) {
-        if (auto* twin = loop.twinFeed())
+        if (auto* twin = loop.twinFeed()) {
             twin->setHandHeldBoard(false);
+            loop.resetVision();
+        }
     });
     host_.replaceSettings(settingsBefore_);
     QWizard::done(result);

@@ -68,6 +68,8 @@ void TwinFeed::placeBall(double xM, double yM) {
 void TwinFeed::setHandHeldBoard(bool on) {
     if (on && !handHeld_)
         handHeldStartS_ = twin_.timeS();
+    if (!on && handHeld_)
+        inFlight_.clear();  // frames of the board in hand would follow; the plate comes next
     handHeld_ = on;
 }
 

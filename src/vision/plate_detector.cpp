@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ballplate/common/median.hpp"
+#include "corner_strength.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -18,6 +19,10 @@ constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an ou
 // residual that says every corner is on its own saddle.
 constexpr int kMinimumTrackedCorners = 8;
 constexpr double kMaxTrackedReprojectionPx = 0.8;
+// The structure tensor's smaller eigenvalue (grey levels² / px²) a tracked corner needs: the
+// board's saddles give 1000–2800 on the twin's frames and about 240 on the darkest frame the
+// tests use (gain 0.35); a blank patch gives under 20 even with σ = 6 sensor noise.
+constexpr double kMinCornerStrength = 60.0;
 
 // Drops the corners a pose cannot explain (residual over max(floor, 3 × median)). False when
 // none would go or fewer than `minimum` would stay: then the pose at hand stands.
@@ -148,6 +153,21 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         return out;
     cv::cornerSubPix(gray, corners, {5, 5}, {-1, -1},
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 20, 0.01));
+    // Where the board is not (it moved, or another scene), refinement finds no saddle and
+    // leaves a corner where it was predicted; the pose would then confirm itself. Keep only
+    // corners with a real saddle under them.
+    std::vector<cv::Point2f> saddles;
+    std::vector<int> saddleIds;
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+        if (detail::cornerStrength(gray, corners[i]) >= kMinCornerStrength) {
+            saddles.push_back(corners[i]);
+            saddleIds.push_back(ids[i]);
+        }
+    }
+    if (static_cast<int>(saddleIds.size()) < kMinimumTrackedCorners)
+        return out;
+    corners = std::move(saddles);
+    ids = std::move(saddleIds);
     out.rvec = previous.rvec;
     out.tvec = previous.tvec;
     std::vector<double> residuals;

@@ -255,12 +255,30 @@ class GuiTest : public QObject {
             return l.twinFeed() && l.twinFeed()->handHeldBoard();
         });
         QVERIFY(!handHeld);
-        // The plate is found through the new calibration, and its tilt still measured.
+        // The plate is found through the new calibration, its tilt still measured, and that
+        // tilt is the twin's own (the wizard held it level) within 0.3° in every snapshot
+        // over a second of twin time: no pose left over from the board in hand.
         SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
-        QVERIFY(
-            spinUntil([&] { return last && last->plateFound && last->measuredTiltValid; }, 5.0));
+        double worstDeg = 0.0;
+        int measured = 0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            if (!s->plateFound || !s->measuredTiltValid)
+                return;
+            ++measured;
+            worstDeg = std::max(
+                {worstDeg, std::abs(radToDeg(s->measuredTilt.alphaRad - s->twinPlateTilt.alphaRad)),
+                 std::abs(radToDeg(s->measuredTilt.betaRad - s->twinPlateTilt.betaRad))});
+        });
+        QVERIFY(spinUntil([&] { return last != nullptr; }, 5.0));
+        const double untilS = last->timeS + 1.0;
+        QVERIFY(spinUntil([&] { return last->timeS >= untilS; }, 20.0));
+        qInfo(
+            "after the wizard: %d snapshots with a measured tilt, worst %.3f deg off the "
+            "twin's truth",
+            measured, worstDeg);
+        QVERIFY(measured > 3);
+        QVERIFY2(worstDeg < 0.3, qPrintable(QString("%1 deg off").arg(worstDeg)));
     }
 
     // A camera that is not there is reported, and the loop carries on with the twin.

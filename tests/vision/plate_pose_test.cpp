@@ -91,6 +91,23 @@ TEST_F(PlatePose, TrackingAMovingPlateStaysWithinTheIssuesBounds) {
     EXPECT_LE(percentile(errors, 0.95), 0.5);
 }
 
+// The board held up in front of the camera (30° tilted, turned, nearer) is taken away and the
+// level plate is seen again. Where the old pose puts the corners there is blank plate: the
+// tracker must not keep confirming its own prediction there (it did: sub-pixel refinement of a
+// blank patch leaves the corner in place, and the pose fits itself), but find the plate anew.
+TEST_F(PlatePose, TrackingDoesNotConfirmAPoseWhereThereIsNoBoard) {
+    const kinematics::PlatePose held{0.0, degToRad(30), degToRad(20), 0.0, 0.05, 0.15};
+    PlateObservation previous = detector.detect(renderer.render(held));
+    ASSERT_TRUE(previous.found);
+    previous = detector.detect(renderer.render(held), previous);  // tracked, as the loop does
+    ASSERT_TRUE(previous.found);
+    const kinematics::PlatePose level{0.0, 0.0, 0.0, 0.0, 0.0, 0.10};
+    const PlateObservation seen =
+        detector.detect(renderer.render(level, {0.03, -0.02}, 0.02), previous);
+    ASSERT_TRUE(seen.found);
+    EXPECT_LT(normalErrorDeg(level, seen), 0.3);
+}
+
 TEST_F(PlatePose, HalfTheBoardCoveredStillGivesAPose) {
     const kinematics::PlatePose truth{degToRad(5), degToRad(-4), 0.0, 0.0, 0.0, 0.10};
     cv::Mat image = renderer.render(truth);

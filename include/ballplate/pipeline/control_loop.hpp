@@ -44,6 +44,12 @@ class ControlLoop {
     /// Takes the plate's pose now as level, for measuring its tilt from the image; throws
     /// std::runtime_error if no plate is in sight. The twin's is taken by itself at the start.
     void captureLevelReference();
+    /// Forgets the plate's pose and the ball (the scene changed: a board held in front of the
+    /// camera was taken away), so the next frame is searched afresh.
+    void resetVision() {
+        eye_.reset();
+        lastUsablePlate_ = {};
+    }
     /// Uses a level reference saved earlier for this camera (kept until the camera changes).
     void setLevelReference(const vision::LevelReference& level) { level_ = level; }
     /// The level reference in use, if any.
