@@ -81,6 +81,7 @@ add_library(ballplate_gui STATIC
   gui/calibration_wizard.cpp
   gui/profile_actions.cpp
   gui/recording_control.cpp
+  gui/operator_habits.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
   ${PROJECT_SOURCE_DIR}/ui/source_panel.ui

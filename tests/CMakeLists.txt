@@ -24,10 +24,17 @@ ballplate_test(protocol_tests
   protocol/protocol_test.cpp
 )
 if(BALLPLATE_FUZZ)
-  add_executable(protocol_fuzz protocol/protocol_fuzz.cpp)
-  target_link_libraries(protocol_fuzz PRIVATE bp_protocol)
-  target_compile_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
-  target_link_options(protocol_fuzz PRIVATE -fsanitize=fuzzer,address)
+  # The parser itself carries the fuzzer's coverage instrumentation, not only the harness:
+  # otherwise libFuzzer sees a handful of edges and mutates blind (tools/fuzz.sh runs these).
+  add_library(bp_protocol_fuzzed STATIC ${PROJECT_SOURCE_DIR}/firmware/ballplate_firmware/bp_protocol.c)
+  target_include_directories(bp_protocol_fuzzed PUBLIC ${PROJECT_SOURCE_DIR}/firmware/ballplate_firmware)
+  target_compile_options(bp_protocol_fuzzed PRIVATE -fsanitize=fuzzer-no-link,address,undefined -O1 -g)
+  foreach(harness protocol_fuzz sealed_line_fuzz)
+    add_executable(${harness} protocol/${harness}.cpp)
+    target_link_libraries(${harness} PRIVATE bp_protocol_fuzzed)
+    target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined -O1 -g)
+    target_link_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
 endif()
 ballplate_test(vision_tests
   vision/camera_calibration_test.cpp
@@ -70,7 +77,9 @@ foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesT
         closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
         stepAndPushTestATuning aMissingSerialPortIsReported pathGeneratorDrivesTheSetpoint
         plotsScrollPauseAndTimeAStep aProfileBringsItsLevelReferenceToTheCamera playsARecordedVideoBack guiDoesNotSlowTheLoop
-        writesPanelScreenshots)
+        writesPanelScreenshots escapeStopsThePlateUntilCleared spinBoxesApplyOnEnterOnly
+        theWheelChangesNothingWithoutFocus aBallThatFallsOffIsAnnounced
+        settlingStartsAfreshWithANewSource)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
@@ -82,7 +91,8 @@ set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
+target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>"
+  BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests ballplate)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 30)
 

@@ -1,5 +1,8 @@
 #include "cli_args.hpp"
 
+#include <regex>
+#include <sstream>
+
 #include <cmath>
 #include <cstdlib>
 
@@ -58,12 +61,29 @@ bool wantsHelp(int argc, char** argv, int first) {
 }
 
 double parseNumber(const std::string& text, const std::string& what) {
+    // Decimal only: strtod would also take hex ("0x10"), "inf", "nan" and leading blanks.
+    static const std::regex decimal(R"([+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?)");
     char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-        throw UsageError(what + ": '" + text + "' is not a number");
+    const double value =
+        std::regex_match(text, decimal) ? std::strtod(text.c_str(), &end) : std::nan("");
+    if (text.empty() || !std::isfinite(value))
+        throw UsageError(what + ": '" + text + "' is not a decimal number");
+    return value;
+}
+
+double CliArgs::numberIn(const std::string& name, double low, double high, int index) const {
+    const double value = number(name, index);
+    if (value < low || value > high) {
+        throw UsageError(name + ": " + values(name).at(index) + " is out of range [" +
+                         formatNumber(low) + ", " + formatNumber(high) + "]");
     }
     return value;
+}
+
+std::string formatNumber(double value) {
+    std::ostringstream out;
+    out << value;
+    return out.str();
 }
 
 }  // namespace ballplate::app

@@ -28,6 +28,8 @@ class CliArgs {
     std::string text(const std::string& name, const std::string& fallback) const;
     /// The option's value number `index` as a finite number (UsageError otherwise).
     double number(const std::string& name, int index = 0) const;
+    /// number(), refused as a usage error outside [low, high].
+    double numberIn(const std::string& name, double low, double high, int index = 0) const;
     /// The option's single value as a number, or `fallback` when absent.
     double numberOr(const std::string& name, double fallback) const;
 
@@ -38,6 +40,8 @@ class CliArgs {
 
 /// True when argv[first..argc) asks for --help or -h.
 bool wantsHelp(int argc, char** argv, int first = 2);
+/// A number as people read it ("0.5", "20").
+std::string formatNumber(double value);
 
 /// A finite number from `text`, or UsageError naming `what`.
 double parseNumber(const std::string& text, const std::string& what);

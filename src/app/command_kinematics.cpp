@@ -47,8 +47,11 @@ int runIkCommand(int argc, char** argv) {
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const config::RigConfig rig = loadRigFromArgs(args);
-    const kinematics::Tilt tilt{degToRad(args.number("--alpha")), degToRad(args.number("--beta"))};
-    const double heightM = cmToM(args.numberOr("--height", mToCm(rig.geometry.neutralHeightM)));
+    const kinematics::Tilt tilt{degToRad(args.numberIn("--alpha", -90.0, 90.0)),
+                                degToRad(args.numberIn("--beta", -90.0, 90.0))};
+    // Above the base and within a metre; whether the linkage reaches it is the IK's answer.
+    const double heightM = cmToM(args.has("--height") ? args.numberIn("--height", 0.1, 100.0)
+                                                      : mToCm(rig.geometry.neutralHeightM));
     const std::string method = args.text("--method", "exact");
     if (method != "exact" && method != "thesis") {
         throw UsageError("--method must be exact or thesis");
@@ -97,7 +100,7 @@ int runFkCommand(int argc, char** argv) {
     const config::RigConfig rig = loadRigFromArgs(args);
     kinematics::ServoAngles angles{};
     for (int i = 0; i < 3; ++i)
-        angles[i] = degToRad(args.number("--servo", i));
+        angles[i] = degToRad(args.numberIn("--servo", -180.0, 180.0, i));
     const auto fk = kinematics::solveFk(rig.geometry, angles);
     if (!fk) {
         std::cerr << "ballplate fk: " << fk.error() << "\n";

@@ -1,21 +1,72 @@
 #include "ballplate/config/json_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace ballplate::config {
 
+namespace {
+
+// Deeper than any file of ours; a deeper one is an attack or an accident, not a setting.
+constexpr int kMaxJsonDepth = 32;
+
+std::string joined(const std::vector<std::string>& keys) {
+    std::string path;
+    for (const auto& key : keys) {
+        if (key.empty())
+            continue;
+        path += (path.empty() ? "" : ".") + key;
+    }
+    return path;
+}
+
+}  // namespace
+
 nlohmann::json parseJsonText(const std::string& text, const std::string& sourceName) {
+    // The keys on the way to where the parser is, so an error can name its field.
+    std::vector<std::string> keys;
+    auto watch = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& value) {
+        if (depth > kMaxJsonDepth)
+            throw ConfigError(sourceName + ": nested more than " + std::to_string(kMaxJsonDepth) +
+                              " levels deep");
+        if (event == nlohmann::json::parse_event_t::key) {
+            keys.resize(static_cast<std::size_t>(std::max(depth, 1)));
+            keys.back() = value.get<std::string>();
+        } else if (event == nlohmann::json::parse_event_t::object_end ||
+                   event == nlohmann::json::parse_event_t::array_end) {
+            keys.resize(static_cast<std::size_t>(std::max(depth, 0)));
+        }
+        return true;
+    };
     try {
-        return nlohmann::json::parse(text);
+        return nlohmann::json::parse(text, watch);
     } catch (const nlohmann::json::parse_error& e) {
-        throw ConfigError(sourceName + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+        const std::string where = joined(keys);
+        throw ConfigError(sourceName + ": not valid JSON (byte " + std::to_string(e.byte) + ")" +
+                          (where.empty() ? "" : " after " + where));
+    } catch (const nlohmann::json::out_of_range&) {
+        const std::string where = joined(keys);
+        throw ConfigError(sourceName + ": " + (where.empty() ? "a number" : where) +
+                          ": number too large for a double");
     }
 }
 
 nlohmann::json readJsonFile(const std::string& path) {
+    std::error_code error;
+    const auto status = std::filesystem::status(path, error);
+    if (error || !std::filesystem::exists(status))
+        throw ConfigError(path + ": cannot open file (no such file)");
+    if (!std::filesystem::is_regular_file(status))
+        throw ConfigError(path + ": not a regular file (a directory or a device)");
+    const auto size = std::filesystem::file_size(path, error);
+    if (error || size > kMaxConfigFileBytes) {
+        throw ConfigError(path + ": too large for a settings file (" + std::to_string(size) +
+                          " bytes, at most " + std::to_string(kMaxConfigFileBytes) + ")");
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw ConfigError(path + ": cannot open file");

@@ -108,6 +108,14 @@ QWizardPage* CalibrationWizard::makeBoardPage() {
     auto* about = new QLabel(QString::fromStdString(host_.assets().board.describe()));
     about->setWordWrap(true);
     layout->addWidget(about);
+    auto* held = new QLabel(
+        tr("While this wizard is open the controller is off and the plate is held level: take "
+           "the ball off the plate. The controller comes back as it was when the wizard "
+           "closes."));
+    held->setObjectName("controllerOffNotice");
+    held->setWordWrap(true);
+    held->setStyleSheet("QLabel { color: #b71c1c; font-weight: bold; }");
+    layout->addWidget(held);
     auto* exportButton = new QPushButton(tr("Export the board (PNG and SVG, true scale)…"));
     layout->addWidget(exportButton);
     connect(exportButton, &QPushButton::clicked, this, [this] {

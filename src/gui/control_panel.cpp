@@ -97,6 +97,7 @@ void ControlPanel::pushBall() {
         if (auto* twin = loop.twinFeed())
             twin->pushBall(kPushMps * std::cos(a), kPushMps * std::sin(a));
     });
+    emit disturbed();
 }
 
 void ControlPanel::dropBall() {
@@ -106,6 +107,7 @@ void ControlPanel::dropBall() {
         if (auto* twin = loop.twinFeed())
             twin->placeBall(x, y);
     });
+    emit disturbed();
 }
 
 void ControlPanel::refresh() {

@@ -27,6 +27,10 @@ class ControlPanel : public QWidget {
     /// Places a new ball on the twin at a random spot.
     void dropBall();
 
+  signals:
+    /// The operator disturbed the ball on purpose (push, new ball): settling counts anew.
+    void disturbed();
+
   private:
     void pushGains();
     void pushTarget();

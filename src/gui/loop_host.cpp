@@ -66,6 +66,18 @@ QString LoopHost::apply(const pipeline::LoopSettings& next, bool whole) {
     return {};
 }
 
+void LoopHost::emergencyStop() {
+    service_->emergencyStop();
+    changeSettings([](pipeline::LoopSettings& s) {
+        s.mode = pipeline::LoopMode::Level;
+        s.manualTilt = {};
+    });
+}
+
+void LoopHost::clearFault() {
+    post([](pipeline::ControlLoop& loop) { loop.clearFault(); });
+}
+
 void LoopHost::post(pipeline::LoopService::Request request) {
     service_->post(std::move(request));
 }

@@ -49,6 +49,12 @@ class LoopHost : public QObject {
     QString changeSettings(const std::function<void(pipeline::LoopSettings&)>& edit);
     /// Replaces all settings (a loaded profile) and tells the panels to show them.
     QString replaceSettings(const pipeline::LoopSettings& settings);
+    /// The E-stop: the rig's stop goes out now from this thread (the firmware's stop byte), the
+    /// loop holds the plate level from its next tick, and the settings go to Level so nothing
+    /// restarts by itself.
+    void emergencyStop();
+    /// The operator acknowledged the fault: the loop clears it and the firmware's alarm.
+    void clearFault();
     /// Runs `request` on the loop's thread before its next tick.
     void post(pipeline::LoopService::Request request);
     /// Runs `work` on a helper thread (a serial port that takes seconds to open), then `done`

@@ -1,15 +1,22 @@
 #include "main_window.hpp"
 
+#include <QApplication>
 #include <QCloseEvent>
 #include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QKeyEvent>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QScrollArea>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QToolBar>
+#include <QToolButton>
+
+#include "ballplate/rig/alarm.hpp"
+#include "operator_habits.hpp"
 
 #include "calibration_wizard.hpp"
 #include "camera_panel.hpp"
@@ -78,6 +85,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_);
     recording_ = std::make_unique<RecordingControl>(*host_);
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
+    connect(control_, &ControlPanel::disturbed, plots_, &PlotsPanel::restartSettling);
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::loopError, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::snapshotReady, this, &MainWindow::showStatus);
@@ -85,13 +93,19 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     fpsLabel_ = new QLabel;
     latencyLabel_ = new QLabel;
     ballLabel_ = new QLabel;
+    ballLabel_->setObjectName("ballState");
     plateLabel_ = new QLabel;
     linkLabel_ = new QLabel;
     recordLabel_ = new QLabel;
+    modeLabel_ = new QLabel;
+    modeLabel_->setObjectName("modeLabel");
     for (QLabel* label :
-         {fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_, recordLabel_})
+         {modeLabel_, fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_, recordLabel_})
         statusBar()->addPermanentWidget(label);
+    buildSafetyBar();
     buildMenus();
+    guardOperatorInputs(this);
+    qApp->installEventFilter(this);
 
     QSettings layout;
     restoreGeometry(layout.value("window/geometry").toByteArray());
@@ -102,8 +116,75 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
 }
 
 MainWindow::~MainWindow() {
+    qApp->removeEventFilter(this);
     if (!closed_)
         close();
+}
+
+void MainWindow::buildSafetyBar() {
+    auto* bar = new QToolBar(tr("Safety"), this);
+    bar->setObjectName("safety");
+    bar->setMovable(false);
+    bar->setFloatable(false);
+    bar->toggleViewAction()->setVisible(false);  // it cannot be hidden
+    addToolBar(Qt::TopToolBarArea, bar);
+    stopAction_ = new QAction(tr("STOP"), this);
+    stopAction_->setObjectName("stopAction");
+    stopAction_->setToolTip(tr("Stop the plate now: level, controller off (Esc or Space)"));
+    stopAction_->setShortcuts({QKeySequence(Qt::Key_Escape), QKeySequence(Qt::Key_Space)});
+    stopAction_->setShortcutContext(Qt::ApplicationShortcut);
+    connect(stopAction_, &QAction::triggered, this, &MainWindow::emergencyStop);
+    bar->addAction(stopAction_);
+    if (auto* button = qobject_cast<QToolButton*>(bar->widgetForAction(stopAction_))) {
+        button->setObjectName("stopButton");
+        button->setFocusPolicy(Qt::NoFocus);
+        button->setMinimumSize(110, 40);
+        button->setStyleSheet(
+            "QToolButton { background: #c62828; color: white; font-weight: bold; font-size: 16px;"
+            " border-radius: 4px; padding: 4px 14px; }"
+            "QToolButton:pressed { background: #8e0000; }");
+    }
+    bar->addSeparator();
+    faultBanner_ = new QLabel;
+    faultBanner_->setObjectName("faultBanner");
+    faultBanner_->setStyleSheet(
+        "QLabel { background: #b71c1c; color: white; font-weight: bold; padding: 6px 10px; }");
+    faultBanner_->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
+    faultBanner_->setWordWrap(true);
+    bar->addWidget(faultBanner_);
+    clearAction_ = bar->addAction(tr("Clear"), this, [this] { host_->clearFault(); });
+    clearAction_->setObjectName("clearFaultAction");
+    clearAction_->setToolTip(
+        tr("Acknowledge: clears the stop and the firmware's alarm; the plate stays level until "
+           "you choose Balance or Manual again"));
+    faultBanner_->setVisible(false);
+    clearAction_->setVisible(false);
+}
+
+void MainWindow::emergencyStop() {
+    host_->emergencyStop();
+    tell(tr("STOP: the plate is levelled and the controller is off"), false);
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    const bool key = event->type() == QEvent::KeyPress || event->type() == QEvent::ShortcutOverride;
+    if (!key || closed_)
+        return QMainWindow::eventFilter(watched, event);
+    auto* keyEvent = static_cast<QKeyEvent*>(event);
+    const bool stopKey = (keyEvent->key() == Qt::Key_Escape || keyEvent->key() == Qt::Key_Space) &&
+                         (keyEvent->modifiers() & ~Qt::KeypadModifier) == Qt::NoModifier;
+    auto* widget = qobject_cast<QWidget*>(watched);
+    // This window and its own dialogs (the wizard, message boxes), not other applications'.
+    const bool ours = widget && (widget->window() == this || widget->window()->parent() == this);
+    if (!stopKey || !ours)
+        return QMainWindow::eventFilter(watched, event);
+    if (event->type() == QEvent::ShortcutOverride) {
+        event->accept();  // deliver it as a key press, which the next branch takes
+        return true;
+    }
+    if (!keyEvent->isAutoRepeat())
+        stopAction_->trigger();
+    return true;
 }
 
 QString MainWindow::sessionFile() const {
@@ -153,6 +234,8 @@ void MainWindow::buildMenus() {
     record->addAction(tr("&Stop recording"), this, &MainWindow::stopRecording);
 
     QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+    tools->addAction(stopAction_);
+    tools->addSeparator();
     tools->addAction(tr("&Calibrate the camera…"), this, [this] { openCalibrationWizard(); });
     tools->addAction(tr("&Level the plate"), this, [this] { manual_->level(); });
 
@@ -205,6 +288,9 @@ void MainWindow::stopRecording() {
 CalibrationWizard* MainWindow::openCalibrationWizard() {
     auto* wizard = new CalibrationWizard(*host_, this);
     wizard->setAttribute(Qt::WA_DeleteOnClose);
+    guardOperatorInputs(wizard);
+    tell(tr("Calibrating: the controller is off and the plate level until the wizard closes"),
+         false);
     wizard->show();
     return wizard;
 }
@@ -220,10 +306,67 @@ void MainWindow::tell(const QString& message, bool warn) {
     }
 }
 
+QString MainWindow::modeText() const {
+    return modeLabel_->text();
+}
+
+QString MainWindow::faultText() const {
+    return faultBanner_->isVisible() ? faultBanner_->text() : QString();
+}
+
+void MainWindow::showFault(const SnapshotPtr& s) {
+    QString banner;
+    if (s->link.alarm != 0) {
+        banner = tr("ALARM %1: %2")
+                     .arg(s->link.alarm)
+                     .arg(QString::fromStdString(rig::alarmMeaning(s->link.alarm)));
+    } else if (!s->fault.empty()) {
+        banner = tr("STOPPED: %1").arg(QString::fromStdString(s->fault));
+    }
+    if (!s->fault.empty() && s->fault != shownFault_) {
+        // A new fault: the settings go to Level, so the operator chooses to restart.
+        host_->changeSettings([](pipeline::LoopSettings& settings) {
+            settings.mode = pipeline::LoopMode::Level;
+            settings.manualTilt = {};
+        });
+        tell(tr("Stopped: %1").arg(QString::fromStdString(s->fault)), false);
+    }
+    shownFault_ = s->fault;
+    if (banner.isEmpty() && s->stopped)
+        banner = tr("Stopped: choose Balance or Manual to move the plate again");
+    const bool show = !banner.isEmpty();
+    faultBanner_->setText(banner);
+    faultBanner_->setVisible(show);
+    clearAction_->setVisible(show && (s->link.alarm != 0 || !s->fault.empty()));
+    QString mode = s->link.alarm != 0                       ? tr("Alarm")
+                   : s->stopped                             ? tr("Stopped")
+                   : s->mode == pipeline::LoopMode::Balance ? tr("Balance")
+                   : s->mode == pipeline::LoopMode::Manual  ? tr("Manual")
+                                                            : tr("Level");
+    modeLabel_->setText(tr("mode: %1").arg(mode));
+    modeLabel_->setStyleSheet(s->link.alarm != 0 || s->stopped
+                                  ? "QLabel { color: white; background: #b71c1c; padding: 0 4px; }"
+                                  : QString());
+}
+
+void MainWindow::announceBall(const SnapshotPtr& s) {
+    if (ballWasOnPlate_ && !s->twinBallOnPlate)
+        tell(tr("The ball fell off the plate"), false);
+    else if (ballWasFound_ && !s->ballFound && s->twinBallOnPlate)
+        tell(tr("Ball lost: %1").arg(QString::fromStdString(s->ballProblem)), false);
+    ballWasFound_ = s->ballFound;
+    ballWasOnPlate_ = s->twinBallOnPlate;
+    // The camera may still show a ball the twin knows has gone over the edge (latency).
+    ballLabel_->setText(!s->twinBallOnPlate ? tr("ball fell off")
+                        : s->ballFound      ? tr("ball ✔")
+                                            : tr("ball lost"));
+}
+
 void MainWindow::showStatus(const SnapshotPtr& s) {
+    showFault(s);
+    announceBall(s);
     fpsLabel_->setText(tr("%1 fps").arg(s->fps, 0, 'f', 1));
     latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
-    ballLabel_->setText(s->ballFound ? tr("ball ✔") : tr("ball ✘"));
     plateLabel_->setText(s->plateFound ? tr("plate ✔") : tr("plate ✘"));
     if (s->rigName.empty()) {
         linkLabel_->setText(tr("no rig"));  // a real camera and no serial link

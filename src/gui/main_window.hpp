@@ -57,12 +57,24 @@ class MainWindow : public QMainWindow {
     class CalibrationWizard* openCalibrationWizard();
     /// The last message shown to the operator (for tests and the log).
     QString lastMessage() const { return lastMessage_; }
+    /// The E-stop (the toolbar's Stop, Esc, Space, Tools → Stop the plate).
+    void emergencyStop();
+    /// What the status bar says the loop is doing: Level, Manual, Balance, Stopped or Alarm.
+    QString modeText() const;
+    /// The banner's text while a fault or alarm holds the plate (empty when hidden).
+    QString faultText() const;
 
   protected:
     void closeEvent(QCloseEvent* event) override;
+    // Esc and Space stop the plate whatever has the focus (a button or spin box would take
+    // Space for itself).
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
   private:
     void buildMenus();
+    void buildSafetyBar();
+    void showFault(const SnapshotPtr& snapshot);
+    void announceBall(const SnapshotPtr& snapshot);
     void showStatus(const SnapshotPtr& snapshot);
     void tell(const QString& message, bool warn);
     QString sessionFile() const;
@@ -82,6 +94,13 @@ class MainWindow : public QMainWindow {
     QLabel* plateLabel_ = nullptr;
     QLabel* linkLabel_ = nullptr;
     QLabel* recordLabel_ = nullptr;
+    QLabel* modeLabel_ = nullptr;
+    QLabel* faultBanner_ = nullptr;
+    QAction* stopAction_ = nullptr;
+    QAction* clearAction_ = nullptr;
+    std::string shownFault_;
+    bool ballWasFound_ = false;
+    bool ballWasOnPlate_ = true;
     std::unique_ptr<ProfileActions> profiles_;
     std::unique_ptr<RecordingControl> recording_;
     QString lastMessage_;

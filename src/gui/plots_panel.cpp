@@ -5,6 +5,7 @@
 #include <QtCharts/QValueAxis>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "ballplate/common/units.hpp"
 #include "ui_plots_panel.h"
@@ -30,7 +31,7 @@ QChart* makeChart(const QString& title, const QStringList& names, QLineSeries** 
     (*timeAxis)->setTickCount(6);
     *valueAxis = new QValueAxis();
     (*valueAxis)->setTitleText(unit);
-    (*valueAxis)->setLabelFormat("%.0f");
+    (*valueAxis)->setLabelFormat("%.1f");  // a ±1° range would read "1, 1, 0, −1, −1"
     (*valueAxis)->setTickCount(5);
     for (QValueAxis* axis : {*timeAxis, *valueAxis}) {
         axis->setLabelsFont(small);
@@ -77,8 +78,11 @@ PlotsPanel::PlotsPanel(LoopHost& host, QWidget* parent)
 PlotsPanel::~PlotsPanel() = default;
 
 void PlotsPanel::add(const SnapshotPtr& s) {
-    if (!samples_.empty() && s->timeS < samples_.back().t)
-        samples_.clear();  // a new source restarted the clock
+    if (!samples_.empty() && s->timeS < samples_.back().t) {
+        samples_.clear();  // a new source restarted the clock: nothing before it counts
+        lastStepS_.reset();
+        lastOutsideS_ = s->timeS;
+    }
     samples_.push_back({s->timeS, mToCm(s->ballXM), mToCm(s->ballYM), mToCm(s->setpoint.xM),
                         mToCm(s->setpoint.yM), radToDeg(s->commandTilt.alphaRad),
                         radToDeg(s->commandTilt.betaRad), 1000 * s->timings.plateS,
@@ -102,8 +106,11 @@ void PlotsPanel::updateStats(const pipeline::LoopSnapshot& s) {
         sum += e * e;
         ++n;
     }
-    stats_.rmsErrorMm = n ? std::sqrt(sum / n) : 0.0;
-    if (std::hypot(s.setpoint.xM - lastSetX_, s.setpoint.yM - lastSetY_) > kStepM) {
+    stats_.rmsErrorMm.reset();
+    if (n > 0)
+        stats_.rmsErrorMm = std::sqrt(sum / n);
+    if (std::hypot(s.setpoint.xM - lastSetX_, s.setpoint.yM - lastSetY_) > kStepM ||
+        std::exchange(restartSettling_, false)) {
         lastStepS_ = s.timeS;
         lastOutsideS_ = s.timeS;
     }
@@ -120,12 +127,14 @@ void PlotsPanel::updateStats(const pipeline::LoopSnapshot& s) {
     stats_.ballMs = 1000 * s.timings.ballS;
     stats_.controlMs = 1000 * (s.timings.controlS + s.timings.sendS);
     stats_.endToEndMs = 1000 * s.timings.endToEndS;
+    const QString rms =
+        stats_.rmsErrorMm ? tr("%1 mm").arg(*stats_.rmsErrorMm, 0, 'f', 2) : tr("– (no ball)");
     QString settling = !lastStepS_        ? tr("no step yet")
                        : stats_.settlingS ? tr("%1 s").arg(*stats_.settlingS, 0, 'f', 2)
                                           : tr("settling…");
-    ui_->stats->setText(tr("RMS error  %1 mm\nsettling   %2\nrate       %3 fps\nplate      %4 ms\n"
+    ui_->stats->setText(tr("RMS error  %1\nsettling   %2\nrate       %3 fps\nplate      %4 ms\n"
                            "ball       %5 ms\ncontrol    %6 ms\nend to end %7 ms")
-                            .arg(stats_.rmsErrorMm, 0, 'f', 2)
+                            .arg(rms)
                             .arg(settling)
                             .arg(stats_.fps, 0, 'f', 1)
                             .arg(stats_.plateMs, 0, 'f', 2)

@@ -29,12 +29,14 @@ class PlotsPanel : public QWidget {
 
     /// The stats box's numbers, for the status bar and tests.
     struct Stats {
-        double rmsErrorMm = 0.0;          ///< over the window
-        std::optional<double> settlingS;  ///< after the last step, once within 5 mm
+        std::optional<double> rmsErrorMm;  ///< over the window; none without a ball seen
+        std::optional<double> settlingS;   ///< after the last step, once within 5 mm
         double fps = 0.0;
         double plateMs = 0.0, ballMs = 0.0, controlMs = 0.0, endToEndMs = 0.0;
     };
     Stats stats() const { return stats_; }
+    /// Settling is timed from now (the ball was pushed or dropped on purpose).
+    void restartSettling() { restartSettling_ = true; }
 
   private:
     struct Sample {
@@ -56,6 +58,7 @@ class PlotsPanel : public QWidget {
     std::optional<double> lastStepS_;
     double lastSetX_ = 0.0, lastSetY_ = 0.0;
     double lastOutsideS_ = 0.0;
+    bool restartSettling_ = false;
 };
 
 }  // namespace ballplate::gui

@@ -1,6 +1,7 @@
 #include "source_panel.hpp"
 
 #include <QFileDialog>
+#include <QMessageBox>
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/serial_port.hpp"
@@ -42,12 +43,7 @@ SourcePanel::SourcePanel(LoopHost& host, QWidget* parent)
     connect(ui_->connectButton, &QPushButton::clicked, this,
             [this] { connectSerial(ui_->ports->currentText()); });
     connect(ui_->disconnectButton, &QPushButton::clicked, this, &SourcePanel::disconnectSerial);
-    connect(ui_->clearAlarm, &QPushButton::clicked, this, [this] {
-        host_.post([](pipeline::ControlLoop& loop) {
-            if (auto* serial = dynamic_cast<rig::SerialRig*>(loop.attachedRig()))
-                serial->clearAlarm();
-        });
-    });
+    connect(ui_->clearAlarm, &QPushButton::clicked, this, [this] { host_.clearFault(); });
     connect(&host_, &LoopHost::snapshotReady, this, &SourcePanel::showSnapshot);
     refreshPorts();
 }
@@ -150,6 +146,8 @@ void SourcePanel::connectSerial(const QString& port) {
     options.expectedChannels =
         std::array<int, 3>{servos.calibration(0).channel, servos.calibration(1).channel,
                            servos.calibration(2).channel};
+    options.expectedSettings = rig::firmwareSettingsFor(host_.rig());
+    offeredMismatch_.clear();
     ui_->linkState->setText(tr("connecting to %1…").arg(port));
     ui_->connectButton->setEnabled(false);
     connecting_->store(true);
@@ -212,6 +210,32 @@ void SourcePanel::showSnapshot(const SnapshotPtr& s) {
     ui_->alarmState->setText(h.alarm ? tr("alarm %1").arg(h.alarm) : tr("none"));
     ui_->clearAlarm->setEnabled(h.alarm != 0);
     ui_->roundTrip->setText(tr("%1 ms").arg(h.roundTripS * 1000.0, 0, 'f', 1));
+    if (!h.settingsMismatch.empty() && h.settingsMismatch != offeredMismatch_)
+        offerSettingsWrite(h.settingsMismatch);
+}
+
+void SourcePanel::offerSettingsWrite(const std::vector<std::string>& mismatch) {
+    offeredMismatch_ = mismatch;
+    QStringList lines;
+    for (const auto& line : mismatch)
+        lines << QString::fromStdString(line);
+    auto* box = new QMessageBox(
+        QMessageBox::Question, tr("Firmware settings"),
+        tr("The firmware's settings differ from the rig file:\n%1\n\nWrite the rig file's "
+           "values to the firmware and store them?")
+            .arg(lines.join("\n")),
+        QMessageBox::Yes | QMessageBox::No, this);
+    box->setObjectName("firmwareSettingsQuestion");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    connect(box, &QMessageBox::finished, this, [this](int answer) {
+        if (answer != QMessageBox::Yes)
+            return;
+        host_.post([](pipeline::ControlLoop& loop) {
+            if (auto* serial = dynamic_cast<rig::SerialRig*>(loop.attachedRig()))
+                serial->writeExpectedSettings();
+        });
+    });
+    box->open();  // nothing waits for the answer
 }
 
 }  // namespace ballplate::gui

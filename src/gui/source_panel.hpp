@@ -46,6 +46,10 @@ class SourcePanel : public QWidget {
     // Set while a port is being opened in the background; cleared on the loop's thread once
     // the rig is attached or the attempt failed.
     std::shared_ptr<std::atomic<bool>> connecting_ = std::make_shared<std::atomic<bool>>(false);
+    // The firmware settings that differ from the rig file, as last offered to the operator
+    // (so each difference is asked about once per connection).
+    std::vector<std::string> offeredMismatch_;
+    void offerSettingsWrite(const std::vector<std::string>& mismatch);
 };
 
 }  // namespace ballplate::gui

@@ -37,8 +37,8 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       ballSettings_(ballSettingsFor(rig)),
       eye_(board, camera, ballSettings_),
       controller_(reach_, control::defaultControllerGains()),
-      planner_(rig),
-      good_(LoopSettings::forRig(rig)) {
+      planner_(rig) {
+    good_ = LoopSettings::forRig(rig);
     controller_.setTiltLimit(good_.tiltLimitRad);
     primePlanner();
     setFeed(std::move(feed));
@@ -162,12 +162,21 @@ void ControlLoop::forgetPlate() {
     level_.reset();
     if (twin_)
         level_ = twin_->levelReference();
+    tellEyeTheLevel();
+}
+
+void ControlLoop::tellEyeTheLevel() {
+    std::optional<cv::Vec3d> normal;
+    if (level_)  // the print faces out along the board's −z
+        normal = level_->boardToCamera * cv::Vec3d(0, 0, -1);
+    eye_.setLevelNormal(normal);
 }
 
 void ControlLoop::captureLevelReference() {
     if (!lastUsablePlate_.found)
         throw std::runtime_error("no plate in sight to take as level");
     level_ = vision::LevelReference::capture(lastUsablePlate_);
+    tellEyeTheLevel();
 }
 
 std::vector<rig::Rig*> ControlLoop::rigs() {

@@ -45,15 +45,14 @@ std::string TelemetryRecorder::header() {
 
 TelemetryRecorder::TelemetryRecorder(const std::string& csvPath, const std::string& videoPath,
                                      double fps, const cv::Size& frameSize)
-    : csv_(csvPath), frameSize_(frameSize) {
+    : csv_(csvPath), frameSize_(frameSize), videoPath_(videoPath), fps_(fps > 0 ? fps : 30.0) {
     if (!csv_)
         throw config::ConfigError(csvPath + ": cannot create the telemetry file");
-    if (!videoPath.empty()) {
-        if (frameSize.area() <= 0 ||
-            !video_.open(videoPath, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                         fps > 0 ? fps : 30.0, frameSize))
-            throw config::ConfigError(videoPath + ": cannot create the video file");
-    }
+    // Recording could be asked for before the first frame (a loaded machine): then the size
+    // comes with that frame.
+    if (!videoPath_.empty() && frameSize_.area() > 0 &&
+        !video_.open(videoPath_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_, frameSize_))
+        throw config::ConfigError(videoPath_ + ": cannot create the video file");
     csv_ << header() << "\n";
     writer_ = std::thread([this] { writeLoop(); });
 }
@@ -82,7 +81,7 @@ void TelemetryRecorder::record(const LoopSnapshot& snapshot) {
             ++dropped_;
             return;
         }
-        queue_.push_back({rowOf(snapshot), video_.isOpened() ? snapshot.frame : cv::Mat()});
+        queue_.push_back({rowOf(snapshot), videoPath_.empty() ? cv::Mat() : snapshot.frame});
     }
     wake_.notify_one();
 }
@@ -90,6 +89,11 @@ void TelemetryRecorder::record(const LoopSnapshot& snapshot) {
 unsigned long long TelemetryRecorder::dropped() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return dropped_;
+}
+
+std::string TelemetryRecorder::videoProblem() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return videoProblem_;
 }
 
 unsigned long long TelemetryRecorder::written() const {
@@ -109,7 +113,15 @@ void TelemetryRecorder::writeLoop() {
             queue_.pop_front();
         }
         csv_ << entry.row;
-        if (!entry.frame.empty()) {
+        if (!entry.frame.empty() && !video_.isOpened() && videoProblem().empty()) {
+            frameSize_ = entry.frame.size();
+            if (!video_.open(videoPath_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
+                             frameSize_)) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                videoProblem_ = videoPath_ + ": cannot create the video file";
+            }
+        }
+        if (!entry.frame.empty() && video_.isOpened()) {
             if (entry.frame.size() != frameSize_)  // the source changed while recording
                 cv::resize(entry.frame, entry.frame, frameSize_);
             video_.write(entry.frame);

@@ -128,6 +128,12 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
         root.fail("sensor", "must be \"model\" or \"rendered\"");
     }
     s.renderedCamera = sensor == "rendered";
+    // Bound a run's work, whatever mix of duration and step asks for it (about a minute).
+    constexpr double kMaxPhysicsSteps = 2.4e6;
+    if (s.durationS / s.twin.physicsStepS > kMaxPhysicsSteps) {
+        root.fail("duration_s", "with physics_step_s " + std::to_string(s.twin.physicsStepS) +
+                                    " s this run needs more than 2.4 million physics steps");
+    }
     root.rejectUnknownKeys();
     return s;
 }

@@ -9,8 +9,9 @@ namespace ballplate::twin {
 std::string TwinParams::validate() const {
     auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
     auto nonNegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-    if (!positive(physicsStepS) || physicsStepS > 0.005)
-        return "physics_step_s must be in (0, 0.005]";
+    // Below 50 µs a run costs more than it tells (the servos' PWM frame is 20 ms).
+    if (!(physicsStepS >= 5e-5) || physicsStepS > 0.005)
+        return "physics_step_s must be in [0.00005, 0.005]";
     if (!nonNegative(rollingDampingPerS))
         return "rolling_damping_per_s must be >= 0";
     if (!positive(servoSpeedDegPerS))

@@ -42,8 +42,9 @@ BallDetector::BallDetector(const PlateBoard& board, const CameraCalibration& cam
         throw std::invalid_argument(problem);
 }
 
-cv::Point2d BallDetector::pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
-                                       double heightM) const {
+std::optional<cv::Point2d> BallDetector::pixelToPlate(const cv::Point2d& pixel,
+                                                      const PlateObservation& plate,
+                                                      double heightM) const {
     // The ray through the pixel, in the camera frame.
     std::vector<cv::Point2d> in{pixel}, normalised;
     cv::undistortPoints(in, normalised, cv::Mat(camera_.cameraMatrix), cv::Mat(camera_.distortion));
@@ -54,10 +55,15 @@ cv::Point2d BallDetector::pixelToPlate(const cv::Point2d& pixel, const PlateObse
     cv::Rodrigues(plate.rvec, r);
     const cv::Vec3d origin = r.t() * (-plate.tvec);
     const cv::Vec3d direction = r.t() * ray;
+    if (std::abs(direction[2]) < 1e-9)
+        return std::nullopt;  // the ray runs along the plate
     const double s = (-heightM - origin[2]) / direction[2];
+    if (!(s > 0.0) || !std::isfinite(s))
+        return std::nullopt;  // the plane is behind the camera
     const cv::Vec3d hit = origin + s * direction;
     // Board (x right, y down on the print) → plate (centre origin, +y up on the print).
-    return {hit[0] - board_.plateCentreInBoardM.x, -(hit[1] - board_.plateCentreInBoardM.y)};
+    return cv::Point2d(hit[0] - board_.plateCentreInBoardM.x,
+                       -(hit[1] - board_.plateCentreInBoardM.y));
 }
 
 BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation& plate,
@@ -75,8 +81,9 @@ BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation&
                                          static_cast<int>(predictedPx->y) - r, 2 * r, 2 * r) &
                                 frame;
         if (window.area() > 0) {
-            const BallObservation fast = detectIn(bgr, window, plate, predictedPx);
-            if (fast.found)
+            bool clipped = false;
+            const BallObservation fast = detectIn(bgr, window, plate, predictedPx, &clipped);
+            if (fast.found && !clipped)
                 return fast;
         }
     }
@@ -155,7 +162,8 @@ cv::Mat BallDetector::mask(const cv::Mat& bgr) const {
 
 BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& window,
                                        const PlateObservation& plate,
-                                       std::optional<cv::Point2d> predictedPx) const {
+                                       std::optional<cv::Point2d> predictedPx,
+                                       bool* clipped) const {
     BallObservation out;
     const cv::Mat bgr = fullBgr(window);
     cv::Mat mask = ballMask(bgr, settings_);
@@ -163,6 +171,8 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
 
     double bestScore = -1.0;
+    bool offPlate = false;
+    cv::Rect bestBox;
     for (const auto& contour : contours) {
         cv::Point2f centre;
         float radius = 0;
@@ -173,6 +183,12 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
         const double roundness = cv::contourArea(contour) / (CV_PI * radius * radius);
         if (roundness < settings_.minRoundness)
             continue;
+        // An orange thing beside the rig is not the ball: it must sit on the plate.
+        const auto onPlate = pixelToPlate(centre, plate, settings_.ballRadiusM);
+        if (!onPlate || std::hypot(onPlate->x, onPlate->y) > board_.plateRadiusM) {
+            offPlate = true;
+            continue;
+        }
         // Nearest to the prediction wins; without one, the largest.
         const double score =
             predictedPx ? 1.0 / (1.0 + cv::norm(cv::Point2d(centre) - *predictedPx)) : radius;
@@ -181,13 +197,24 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
             out.imageCentre = centre;
             out.radiusPx = radius;
             out.roundness = roundness;
+            out.plateM = *onPlate;
+            bestBox = cv::boundingRect(contour);
         }
     }
     if (bestScore < 0) {
-        out.reason = contours.empty() ? "no ball-coloured blob" : "no blob of ball size and shape";
+        out.reason = contours.empty() ? "no ball-coloured blob"
+                     : offPlate       ? "no ball-coloured blob on the plate"
+                                      : "no blob of ball size and shape";
         return out;
     }
-    out.plateM = pixelToPlate(out.imageCentre, plate, settings_.ballRadiusM);
+    if (clipped) {
+        // Touching an edge of the window that is not the frame's own edge.
+        const cv::Rect frame(0, 0, fullBgr.cols, fullBgr.rows);
+        *clipped = (bestBox.x <= 0 && window.x > frame.x) ||
+                   (bestBox.y <= 0 && window.y > frame.y) ||
+                   (bestBox.br().x >= window.width && window.br().x < frame.br().x) ||
+                   (bestBox.br().y >= window.height && window.br().y < frame.br().y);
+    }
     out.found = true;
     return out;
 }

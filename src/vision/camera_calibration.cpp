@@ -70,7 +70,8 @@ CameraCalibration CameraCalibration::scaledTo(const cv::Size& size) const {
     const double aspect = static_cast<double>(imageSize.width) / imageSize.height;
     const double wanted = static_cast<double>(size.width) / size.height;
     if (size.width <= 0 || size.height <= 0 || std::abs(aspect - wanted) > 1.0 / size.height) {
-        throw config::ConfigError("calibration made at " + std::to_string(imageSize.width) + "x" +
+        throw config::ConfigError((file.empty() ? std::string("a calibration") : file) +
+                                  ": made at " + std::to_string(imageSize.width) + "x" +
                                   std::to_string(imageSize.height) + " cannot serve " +
                                   std::to_string(size.width) + "x" + std::to_string(size.height) +
                                   ": another aspect ratio is a crop, calibrate again");
@@ -110,6 +111,7 @@ CameraCalibration loadCameraCalibration(const std::string& path) {
         c.board = static_cast<std::string>(fs["board"]);
     if (!fs["date"].empty())
         c.date = static_cast<std::string>(fs["date"]);
+    c.file = path;
     return c;
 }
 

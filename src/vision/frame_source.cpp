@@ -92,7 +92,14 @@ bool FrameSource::next(cv::Mat* frame) {
     }
     if (index_ >= files_.size())
         return false;
-    *frame = cv::imread(files_[index_], cv::IMREAD_COLOR);
+    try {
+        *frame = cv::imread(files_[index_], cv::IMREAD_COLOR);
+    } catch (const cv::Exception&) {
+        // OpenCV refuses a header claiming more than its pixel limit (2^30) with an assertion.
+        throw config::ConfigError(files_[index_] +
+                                  ": not a readable image (its header claims an image too large "
+                                  "to decode)");
+    }
     if (frame->empty())
         throw config::ConfigError(files_[index_] + ": not a readable image");
     obtainedSize_ = frame->size();

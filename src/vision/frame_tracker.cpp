@@ -1,6 +1,15 @@
 #include "ballplate/vision/frame_tracker.hpp"
 
 namespace ballplate::vision {
+namespace {
+
+PlateTrackerSettings trackerSettings(const PlateBoard& board) {
+    PlateTrackerSettings settings;
+    settings.plateCentreInBoardM = {board.plateCentreInBoardM.x, board.plateCentreInBoardM.y, 0.0};
+    return settings;
+}
+
+}  // namespace
 
 FrameTracker::FrameTracker(const PlateBoard& board, const CameraCalibration& camera,
                            const BallDetectorSettings& ball)
@@ -8,15 +17,19 @@ FrameTracker::FrameTracker(const PlateBoard& board, const CameraCalibration& cam
       camera_(camera),
       ballSettings_(ball),
       plates_(board, camera),
-      balls_(board, camera, ball) {}
+      balls_(board, camera, ball),
+      tracker_(trackerSettings(board)) {}
 
 PlateInFrame FrameTracker::plate(const cv::Mat& image, double timeS) {
     PlateInFrame out;
+    plates_.setExpectedNormal(lastNormal_ ? lastNormal_ : levelNormal_);
     out.seen = lastFresh_.found ? plates_.detect(image, lastFresh_) : plates_.detect(image);
     out.tracked = tracker_.update(out.seen, timeS);
     // A hidden or implausible plate keeps its last good pose for a moment, so the ball can still
     // be placed; only a fresh pose is tracked from.
     lastFresh_ = out.tracked.state == TrackedPlate::State::Fresh ? out.seen : PlateObservation{};
+    if (lastFresh_.found)
+        lastNormal_ = lastFresh_.normalInCamera();
     out.usable = out.tracked.pose;
     out.usable.found = out.tracked.usable();
     out.usable.markerPixels = out.seen.markerPixels;
@@ -47,8 +60,9 @@ void FrameTracker::setCamera(const CameraCalibration& camera) {
 }
 
 void FrameTracker::reset() {
-    tracker_ = PlateTracker();
+    tracker_ = PlateTracker(trackerSettings(board_));
     lastFresh_ = {};
+    lastNormal_.reset();
     lastBallPx_.reset();
 }
 

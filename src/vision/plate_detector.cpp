@@ -23,6 +23,9 @@ constexpr double kMaxTrackedReprojectionPx = 0.8;
 // board's saddles give 1000–2800 on the twin's frames and about 240 on the darkest frame the
 // tests use (gain 0.35); a blank patch gives under 20 even with σ = 6 sensor noise.
 constexpr double kMinCornerStrength = 60.0;
+// The two planar solutions count as ambiguous when the worse fits within this of the better.
+constexpr double kAmbiguousErrorRatio = 2.0;
+constexpr double kAmbiguousErrorFloorPx = 0.3;
 
 // Drops the corners a pose cannot explain (residual over max(floor, 3 × median)). False when
 // none would go or fewer than `minimum` would stay: then the pose at hand stands.
@@ -67,25 +70,70 @@ PlateObservation PlateDetector::poseFromMarkers(
     std::vector<cv::Point2f> imagePoints;
     cv::aruco::getBoardObjectAndImagePoints(board, markerCorners, markerIds, objectPoints,
                                             imagePoints);
-    // IPPE is made for planar targets and returns both solutions of the planar ambiguity;
-    // keep the one the points agree with best.
-    std::vector<cv::Mat> rvecs, tvecs;
-    std::vector<double> errors;
-    cv::solvePnPGeneric(objectPoints, imagePoints, cv::Mat(camera_.cameraMatrix),
-                        cv::Mat(camera_.distortion), rvecs, tvecs, false, cv::SOLVEPNP_IPPE,
-                        cv::noArray(), cv::noArray(), errors);
-    if (rvecs.empty()) {
+    if (!solvePlanar(objectPoints, imagePoints, &out.rvec, &out.tvec, &out.reprojectionPx)) {
         out.reason = "pose estimation failed";
         return out;
     }
-    const std::size_t best =
-        static_cast<std::size_t>(std::min_element(errors.begin(), errors.end()) - errors.begin());
-    out.rvec = cv::Vec3d(rvecs[best]);
-    out.tvec = cv::Vec3d(tvecs[best]);
-    out.reprojectionPx = errors[best];
     out.fromMarkers = true;
     out.found = true;
     return out;
+}
+
+bool PlateDetector::solvePlanar(const std::vector<cv::Point3f>& objectPoints,
+                                const std::vector<cv::Point2f>& imagePoints, cv::Vec3d* rvec,
+                                cv::Vec3d* tvec, double* errorPx) const {
+    // IPPE is made for planar targets and returns both solutions of the planar ambiguity.
+    std::vector<cv::Mat> rvecs, tvecs;
+    std::vector<double> errors;
+    const cv::Mat k(camera_.cameraMatrix);
+    const cv::Mat dist(camera_.distortion);
+    try {
+        cv::solvePnPGeneric(objectPoints, imagePoints, k, dist, rvecs, tvecs, false,
+                            cv::SOLVEPNP_IPPE, cv::noArray(), cv::noArray(), errors);
+    } catch (const cv::Exception&) {
+        return false;  // degenerate points (all collinear)
+    }
+    if (rvecs.empty())
+        return false;
+    std::size_t best =
+        static_cast<std::size_t>(std::min_element(errors.begin(), errors.end()) - errors.begin());
+    if (rvecs.size() == 2 && expectedNormal_) {
+        // When the points cannot tell the two apart, the one nearer the expected orientation.
+        const std::size_t other = 1 - best;
+        auto normalOf = [&](std::size_t i) {
+            PlateObservation o;
+            o.rvec = cv::Vec3d(rvecs[i]);
+            return o.normalInCamera();
+        };
+        if (errors[other] < kAmbiguousErrorRatio * errors[best] + kAmbiguousErrorFloorPx &&
+            normalOf(other).dot(*expectedNormal_) > normalOf(best).dot(*expectedNormal_))
+            best = other;
+    }
+    auto rmsOf = [&](const cv::Vec3d& r, const cv::Vec3d& t) {
+        std::vector<cv::Point2f> projected;
+        cv::projectPoints(objectPoints, r, t, k, dist, projected);
+        double sum = 0.0;
+        for (std::size_t i = 0; i < projected.size(); ++i) {
+            const double d = cv::norm(projected[i] - imagePoints[i]);
+            sum += d * d;
+        }
+        return std::sqrt(sum / static_cast<double>(projected.size()));
+    };
+    *rvec = cv::Vec3d(rvecs[best]);
+    *tvec = cv::Vec3d(tvecs[best]);
+    *errorPx = rmsOf(*rvec, *tvec);
+    // IPPE is closed-form; the iterative solver polishes it, kept only where it fits better
+    // (on a weak, half-hidden board it can slide into the other solution's basin).
+    cv::Vec3d refinedR = *rvec, refinedT = *tvec;
+    cv::solvePnP(objectPoints, imagePoints, k, dist, refinedR, refinedT, true,
+                 cv::SOLVEPNP_ITERATIVE);
+    const double refinedError = rmsOf(refinedR, refinedT);
+    if (refinedError < *errorPx) {
+        *rvec = refinedR;
+        *tvec = refinedT;
+        *errorPx = refinedError;
+    }
+    return std::isfinite(*errorPx);
 }
 
 std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point2f>& corners,
@@ -252,17 +300,20 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
         c += offset;
     out.markerPixels = markerCorners;
     out.corners = static_cast<int>(cornerIds.size());
-    if (out.corners < kMinimumCorners ||
-        !cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,
-                                             out.tvec)) {
+    auto cornerPose = [&] {
+        std::vector<cv::Point3f> objectPoints;
+        for (int id : cornerIds)
+            objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+        double errorPx = 0.0;
+        return solvePlanar(objectPoints, corners, &out.rvec, &out.tvec, &errorPx);
+    };
+    if (out.corners < kMinimumCorners || !cornerPose())
         return poseFromMarkers(markerCorners, markerIds, out);
-    }
     // Pose, then once more without the corners it cannot explain (a corner refined onto the
     // wrong edge, a marker half hidden).
     std::vector<double> residuals;
     for (int pass = 0; pass < 2; ++pass) {
-        if (!cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco_, k, dist, out.rvec,
-                                                 out.tvec)) {
+        if (pass > 0 && !cornerPose()) {
             out.reason = "pose estimation failed";
             return out;
         }

@@ -1,10 +1,18 @@
 #include "ballplate/vision/plate_tracker.hpp"
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 namespace ballplate::vision {
 
 PlateTracker::PlateTracker(const PlateTrackerSettings& settings) : settings_(settings) {}
+
+cv::Vec3d PlateTracker::centreOf(const PlateObservation& o) const {
+    cv::Matx33d r;
+    cv::Rodrigues(o.rvec, r);
+    const cv::Point3d& c = settings_.plateCentreInBoardM;
+    return r * cv::Vec3d(c.x, c.y, c.z) + o.tvec;
+}
 
 std::string PlateTracker::implausible(const PlateObservation& o, double timeS) const {
     if (!o.found)
@@ -24,7 +32,7 @@ std::string PlateTracker::implausible(const PlateObservation& o, double timeS) c
         std::acos(std::min(1.0, a.dot(b) / (cv::norm(a) * cv::norm(b)))) * 180.0 / CV_PI;
     if (turnDeg / dt > settings_.maxTurnDegPerS)
         return "the plate cannot turn that fast";
-    if (cv::norm(o.tvec - lastGood_->tvec) / dt > settings_.maxShiftMPerS)
+    if (cv::norm(centreOf(o) - centreOf(*lastGood_)) / dt > settings_.maxShiftMPerS)
         return "the plate cannot move that fast";
     return {};
 }

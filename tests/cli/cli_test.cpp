@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -113,9 +114,86 @@ TEST(Cli, BadArgumentsFailWithAMessage) {
     }
 }
 
+// Numbers are decimal and in range; files are regular, sane in size and nesting, and every
+// refusal names the file and, where there is one, the field.
+TEST(Cli, BadInputIsRefusedNamingWhatIsWrong) {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / "ballplate_bad_input";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "text_png");
+    fs::create_directories(dir / "huge_png");
+    auto write = [&](const fs::path& path, const std::string& text) {
+        std::ofstream(path, std::ios::binary) << text;
+        return path.string();
+    };
+    const std::string overflow =
+        write(dir / "overflow.json", R"({"schema_version": 1, "name": "x", "duration_s": 1e309})");
+    const std::string tinyStep = write(
+        dir / "step.json",
+        R"({"schema_version": 1, "name": "x", "duration_s": 8, "twin": {"physics_step_s": 1e-12}})");
+    const std::string deep =
+        write(dir / "deep.json", std::string(100000, '[') + std::string(100000, ']'));
+    const std::string big = write(dir / "big.json", "[" + std::string(2 << 20, ' ') + "]");
+    write(dir / "text_png" / "a.png", "not an image at all");
+    // A PNG whose header claims 60000 × 60000 pixels (its chunks' CRCs right, so only the
+    // size is wrong).
+    auto chunk = [](const std::string& type, const std::string& data) {
+        const std::string body = type + data;
+        std::uint32_t crc = 0xFFFFFFFFu;
+        for (unsigned char byte : body) {
+            crc ^= byte;
+            for (int k = 0; k < 8; ++k)
+                crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+        }
+        crc = ~crc;
+        std::string out;
+        for (std::uint32_t v : {static_cast<std::uint32_t>(data.size()), crc}) {
+            std::string word;
+            for (int shift = 24; shift >= 0; shift -= 8)
+                word += static_cast<char>((v >> shift) & 0xFF);
+            out += out.empty() ? word + body : word;
+        }
+        return out;
+    };
+    const std::string png =
+        std::string("\x89PNG\r\n\x1a\n", 8) +
+        chunk("IHDR", std::string("\0\0\xea\x60\0\0\xea\x60\x08\x02\0\0\0", 13)) +
+        chunk("IDAT", std::string("\x78\x9c\x03\0\0\0\0\x01", 8)) + chunk("IEND", "");
+    write(dir / "huge_png" / "a.png", png);
+    const std::string calib = std::string(BALLPLATE_SOURCE_DIR) + "/calib/twin_camera.yml";
+    const struct {
+        std::string args;
+        int exitCode;
+        std::string says;
+    } cases[] = {
+        {"ik --alpha 0x10 --beta 0", 64, "not a decimal number"},
+        {"ik --alpha nan --beta 0", 64, "not a decimal number"},
+        {"ik --alpha 5 --beta 0 --height -5", 64, "--height: -5 is out of range"},
+        {"ik --alpha 95 --beta 0", 64, "--alpha: 95 is out of range"},
+        {"fk --servo 1e300 0 0", 64, "--servo: 1e300 is out of range"},
+        {"sim --scenario step --rig /dev/zero", 65, "/dev/zero: not a regular file"},
+        {"sim --scenario step --rig /tmp", 65, "/tmp: not a regular file"},
+        {"sim --scenario step --rig " + big, 65, "too large for a settings file"},
+        {"sim --scenario " + overflow, 65, "duration_s: number too large"},
+        {"sim --scenario " + tinyStep, 65, "physics_step_s must be in"},
+        {"sim --scenario " + deep, 65, "nested more than 32 levels"},
+        {"vision --source " + (dir / "text_png").string() + " --calib " + calib, 65,
+         "a.png: not a readable image"},
+        {"vision --source " + (dir / "huge_png").string() + " --calib " + calib, 65,
+         "a.png: not a readable image (its header claims an image too large"},
+    };
+    for (const auto& c : cases) {
+        const Outcome o = runBallplate(c.args);
+        EXPECT_EQ(o.exitCode, c.exitCode) << c.args << ": " << o.out;
+        EXPECT_NE(o.out.find(c.says), std::string::npos) << c.args << ": " << o.out;
+    }
+    fs::remove_all(dir);
+}
+
 TEST(Cli, EveryCommandHasHelp) {
-    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help", "board --help",
-                                "vision --help", "render --help", "link --help"}) {
+    for (const char* command :
+         {"--help", "ik --help", "fk --help", "sim --help", "board --help", "vision --help",
+          "render --help", "link --help", "gui --help", "live --help", "ports --help"}) {
         const Outcome o = runBallplate(command);
         EXPECT_EQ(o.exitCode, 0) << command;
         EXPECT_NE(o.out.find("usage"), std::string::npos) << command;
@@ -190,6 +268,17 @@ TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {
 
 // Without a display (whatever the machine running the tests has), no command is the headless
 // demo: the scenarios, then the live pipeline through rendered frames holding the ball.
+// Without a display the window cannot open: say so and exit normally (Qt itself would abort).
+TEST(Cli, GuiWithoutADisplayFailsWithAMessage) {
+    const Outcome o = runBallplate("gui", "env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM");
+    EXPECT_EQ(o.exitCode, 69) << o.out;
+    EXPECT_NE(o.out.find("no display"), std::string::npos) << o.out;
+    // A DISPLAY naming an X server that is not there counts as none.
+    const Outcome gone =
+        runBallplate("gui", "env -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM DISPLAY=:93");
+    EXPECT_EQ(gone.exitCode, 69) << gone.out;
+}
+
 TEST(Cli, NoCommandRunsTheTwinHeadless) {
     const Outcome o = runBallplate("", "env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM");
     EXPECT_EQ(o.exitCode, 0) << o.out;

@@ -1,7 +1,9 @@
 // The operator's window driving the real firmware on a simulated Uno over a pty.
 #include <fcntl.h>
 #include <unistd.h>
+#include <QDoubleSpinBox>
 #include <QLabel>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -10,6 +12,7 @@
 #include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
+#include "control_panel.hpp"
 #include "gui_test_support.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
@@ -73,8 +76,13 @@ class GuiHilTest : public QObject {
         QVERIFY(std::abs(radToDeg(last->twinPlateTilt.alphaRad) - 5.0) < 0.5);
         QVERIFY(last->link.roundTripS > 0.0 && last->link.roundTripS < 0.1);
 
+        // The firmware agrees with the rig file, so nothing is offered to write.
+        QVERIFY(last->link.settingsMismatch.empty());
+        QVERIFY(!window.findChild<QMessageBox*>("firmwareSettingsQuestion"));
+
         // A stop byte from somewhere else on the wire (an e-stop box) raises the firmware's
-        // alarm: the panel shows it and its Clear button ends it.
+        // alarm: the panel and the banner show it, the controller settings go to Level, and
+        // Clear ends it; the plate moves again only when the operator asks.
         {
             const int wire = ::open(port.c_str(), O_WRONLY | O_NOCTTY);
             QVERIFY(wire >= 0);
@@ -85,20 +93,55 @@ class GuiHilTest : public QObject {
         auto* clear = window.sourcePanel()->findChild<QPushButton*>("clearAlarm");
         QVERIFY(spinUntil([&] { return last->link.alarm == 2 && clear->isEnabled(); }, 5.0));
         QVERIFY(window.sourcePanel()->findChild<QLabel*>("alarmState")->text().contains("2"));
+        QVERIFY(spinUntil([&] { return window.faultText().startsWith("ALARM 2"); }, 2.0));
+        QCOMPARE(window.modeText(), QString("mode: Alarm"));
+        QVERIFY(window.host().settings().mode == pipeline::LoopMode::Level);
         QTest::mouseClick(clear, Qt::LeftButton);
         QVERIFY(spinUntil([&] { return last->link.alarm == 0 && !clear->isEnabled(); }, 5.0));
-        QTest::qWait(500);  // streaming again: the servos go back to the command
-        QVERIFY(std::abs(uno.pca().pulseUs(rig.servoMap().calibration(0).channel) -
-                         last->pulsesUs[0]) < kTickUs);
+        QVERIFY(spinUntil([&] { return window.faultText().isEmpty(); }, 2.0));
+        const int channel0 = rig.servoMap().calibration(0).channel;
+        const auto level = rig.reachableTilt().solve({});
+        QVERIFY(level.ok());
+        const double levelUs = rig.servoMap().pulseUsFor(0, level.value().servoRad[0]).value();
+        QVERIFY(std::abs(uno.pca().pulseUs(channel0) - levelUs) < 2 * kTickUs);
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.mode = pipeline::LoopMode::Manual;
+            s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
+        });
+        QVERIFY(
+            spinUntil([&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }, 3.0));
 
+        // The E-stop by key, with a gain spin box holding the focus (Space would step it):
+        // the stop byte is on the wire within 20 ms of simulated time, the banner shows it.
+        auto* kp = window.controlPanel()->findChild<QDoubleSpinBox*>("kpX");
+        const double kpBefore = kp->value();
+        window.activateWindow();
+        kp->setFocus();
+        const auto earlierStop = uno.stopByteCycle();
+        const double pressedAt = uno.timeS();
+        QTest::keyClick(kp, Qt::Key_Space);
+        QVERIFY(spinUntil([&] { return uno.stopByteCycle() != earlierStop; }, 2.0));
+        const double wireMs = 1000.0 * (uno.stopByteCycle() / 16e6 - pressedAt);
+        qInfo("key press to stop byte in the Uno's UART: %.1f ms of simulated time", wireMs);
+        QVERIFY2(wireMs < 20.0, qPrintable(QString("%1 ms").arg(wireMs)));
+        QCOMPARE(kp->value(), kpBefore);
+        QVERIFY(spinUntil([&] { return last->link.alarm == 2 && last->stopped; }, 3.0));
+        QVERIFY(window.faultText().contains("ALARM 2"));
+        QVERIFY(std::abs(uno.pca().pulseUs(channel0) - levelUs) < 30);  // easing back to level
+        QTest::mouseClick(clear, Qt::LeftButton);
+        QVERIFY(spinUntil([&] { return last->link.alarm == 0 && !last->stopped; }, 5.0));
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.mode = pipeline::LoopMode::Manual;
+            s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
+        });
+        QVERIFY(
+            spinUntil([&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }, 3.0));
+        QTest::qWait(300);
         const double tiltedUs = last->pulsesUs[0];
         window.sourcePanel()->disconnectSerial();
         QVERIFY(spinUntil([&] { return last && last->rigName == "digital twin"; }, 5.0));
         QTest::qWait(500);  // LEVEL eases the servos at about 1000 µs/s
         // The firmware's neutral is the rig file's level pose.
-        const auto level = rig.reachableTilt().solve({});
-        QVERIFY(level.ok());
-        const double levelUs = rig.servoMap().pulseUsFor(0, level.value().servoRad[0]).value();
         const double nowUs = uno.pca().pulseUs(rig.servoMap().calibration(0).channel);
         QVERIFY2(std::abs(nowUs - levelUs) < 2 * kTickUs && std::abs(tiltedUs - levelUs) > 30,
                  qPrintable(QString("servo 1 at %1 µs, level %2 µs, was %3 µs")

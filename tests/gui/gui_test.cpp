@@ -10,6 +10,8 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QTemporaryDir>
+#include <QToolBar>
+#include <QWheelEvent>
 #include <QtCharts/QChartView>
 #include <QtCharts/QValueAxis>
 #include <QtTest>
@@ -115,7 +117,7 @@ class GuiTest : public QObject {
         QVERIFY(last->plateFound);
         QCOMPARE(QString::fromStdString(last->source), QString("digital twin"));
         QVERIFY(!window->cameraPanel()->view()->image().isNull());
-        QVERIFY(window->plotsPanel()->stats().rmsErrorMm < 10.0);
+        QVERIFY(window->plotsPanel()->stats().rmsErrorMm.value_or(1e9) < 10.0);
     }
 
     // The window fits a 1280 × 800 laptop screen: panels scroll rather than push it larger.
@@ -281,6 +283,108 @@ class GuiTest : public QObject {
         QVERIFY2(worstDeg < 0.3, qPrintable(QString("%1 deg off").arg(worstDeg)));
     }
 
+    // Esc stops the plate wherever the focus is; the banner and the mode say so until the
+    // operator clears it, and the controller comes back only when asked.
+    void escapeStopsThePlateUntilCleared() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        window->controlPanel()->step();  // the plate tilts to move the ball
+        QVERIFY(spinUntil(
+            [&] { return last && pipeline::testing_support::tiltDeg(last->twinPlateTilt) > 2.0; },
+            10.0));
+        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
+        window->activateWindow();
+        kp->setFocus();
+        QTest::keyClick(kp, Qt::Key_Escape);
+        QVERIFY(spinUntil([&] { return last->stopped && !last->fault.empty(); }, 5.0));
+        QVERIFY(window->faultText().contains("E-stop"));
+        QCOMPARE(window->modeText(), QString("mode: Stopped"));
+        QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
+        QVERIFY(spinUntil(
+            [&] { return pipeline::testing_support::tiltDeg(last->twinPlateTilt) < 0.5; }, 5.0));
+        // The stop is in the Tools menu too, and its toolbar cannot be hidden.
+        auto* stop = window->findChild<QAction*>("stopAction");
+        QVERIFY(stop && !stop->associatedWidgets().isEmpty());
+        QVERIFY(!window->findChild<QToolBar*>("safety")->toggleViewAction()->isVisible());
+        window->findChild<QAction*>("clearFaultAction")->trigger();
+        QVERIFY(spinUntil([&] { return !last->stopped && window->faultText().isEmpty(); }, 5.0));
+        QCOMPARE(window->modeText(), QString("mode: Level"));
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(true);
+        QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Balance; }, 5.0));
+    }
+
+    // A value that reaches the loop applies on Enter, not per keystroke: typing "2.5" over a
+    // selected 1.400 passes through "2" and "2." on the way.
+    void spinBoxesApplyOnEnterOnly() {
+        auto window = open();
+        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
+        window->activateWindow();
+        kp->setFocus();
+        kp->selectAll();
+        QTest::keyClicks(kp, "2.5");
+        QTest::qWait(200);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(),
+                 control::defaultControllerGains().x.kpDegPerCm());
+        QTest::keyClick(kp, Qt::Key_Return);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 2.5);
+    }
+
+    // The mouse wheel over a combo box without focus scrolls the panel, and changes nothing.
+    void theWheelChangesNothingWithoutFocus() {
+        auto window = open();
+        auto* path = child<QComboBox>(window->controlPanel(), "pathKind");
+        auto* tilt = child<QDoubleSpinBox>(window->controlPanel(), "tiltLimit");
+        window->activateWindow();
+        child<QCheckBox>(window->controlPanel(), "enable")->setFocus();
+        const int before = path->currentIndex();
+        const double limitBefore = tilt->value();
+        for (QWidget* w : {static_cast<QWidget*>(path), static_cast<QWidget*>(tilt)}) {
+            const QPoint at = w->rect().center();
+            QWheelEvent wheel(at, w->mapToGlobal(at), QPoint(), QPoint(0, -120), Qt::NoButton,
+                              Qt::NoModifier, Qt::NoScrollPhase, false);
+            QApplication::sendEvent(w, &wheel);
+        }
+        QCOMPARE(path->currentIndex(), before);
+        QCOMPARE(tilt->value(), limitBefore);
+        QVERIFY(!window->host().settings().target.trajectory.has_value());
+    }
+
+    // A ball that falls off is announced, not only marked; with none seen the RMS is no number.
+    void aBallThatFallsOffIsAnnounced() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(spinUntil([&] { return last && last->ballFound; }, 5.0));
+        window->host().post([](pipeline::ControlLoop& loop) {
+            loop.twinFeed()->placeBall(0.149, 0.0);
+            loop.twinFeed()->pushBall(0.6, 0.0);
+        });
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("fell off"); }, 10.0));
+        QVERIFY(child<QLabel>(window.get(), "ballState")->text().contains("fell off"));
+        // The stats window is 10 s long by default: once it holds no ball, there is no RMS.
+        QVERIFY(
+            spinUntil([&] { return !window->plotsPanel()->stats().rmsErrorMm.has_value(); }, 40.0));
+    }
+
+    // Settling is timed from a step on the current clock: a new source starts it afresh.
+    void settlingStartsAfreshWithANewSource() {
+        auto window = open(2.0);
+        PlotsPanel* plots = window->plotsPanel();
+        QTest::qWait(500);
+        window->controlPanel()->step();
+        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
+        window->sourcePanel()->applySource();  // the twin again: its clock restarts
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(spinUntil([&] { return last && last->timeS < 1.0; }, 10.0));
+        QVERIFY(spinUntil([&] { return last->timeS > 2.0; }, 10.0));
+        QVERIFY(!plots->stats().settlingS.has_value() || *plots->stats().settlingS >= 0.0);
+    }
+
     // A camera that is not there is reported, and the loop carries on with the twin.
     void aMissingCameraIsReportedAndTheTwinCarriesOn() {
         auto window = open();
@@ -366,7 +470,7 @@ class GuiTest : public QObject {
         window->controlPanel()->step();
         QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
         qInfo("settling after the step: %.2f s, RMS over the window %.1f mm",
-              *plots->stats().settlingS, plots->stats().rmsErrorMm);
+              *plots->stats().settlingS, plots->stats().rmsErrorMm.value_or(-1.0));
         QVERIFY(*plots->stats().settlingS > 0.5 && *plots->stats().settlingS < 2.0);
         const double before = timeAxis()->max();
         QVERIFY(before > 2.0);

@@ -70,6 +70,31 @@ TEST_F(LinkCommand, LevelAndClearAnswer) {
     EXPECT_TRUE(run("ping")["reply"]["ok"].get<bool>());
 }
 
+// `link stop` puts the stop byte on the wire without a handshake: the firmware alarms (2).
+TEST_F(LinkCommand, StopSendsTheStopByteWithoutAHandshake) {
+    const Outcome o = ballplate("link --port " + uno.portPath() + " stop");
+    EXPECT_EQ(o.exitCode, 0) << o.out;
+    const auto status = run("status");  // a session of its own, after the stop arrived
+    EXPECT_NE(uno.stopByteCycle(), 0u);
+    EXPECT_NE(status["reply"]["payload"].get<std::string>().find("al=2"), std::string::npos)
+        << status.dump();
+}
+
+// `settings --from-rig` writes what the rig file implies and stores it: a firmware whose
+// neutral pulses were changed by hand gets the rig file's back, through a power cycle.
+TEST_F(LinkCommand, SettingsFromTheRigFileAreWrittenAndStored) {
+    run("settings neu1=1100 ch1=5");
+    const auto written =
+        run("settings --from-rig --rig " + std::string(BALLPLATE_SOURCE_DIR) + "/calib/rig.json");
+    EXPECT_EQ(written["differed"].size(), 2u) << written.dump();
+    EXPECT_TRUE(written["still_differ"].empty());
+    EXPECT_EQ(written["written"]["neu1"].get<int>(), 1086);
+    uno.powerCycle();
+    const auto all = run("settings");
+    EXPECT_EQ(all["neu1"].get<int>(), 1086);
+    EXPECT_EQ(all["ch1"].get<int>(), 0);
+}
+
 TEST(PortsCommand, ListsPortsAsJson) {
     const Outcome o = ballplate("ports");
     ASSERT_EQ(o.exitCode, 0);

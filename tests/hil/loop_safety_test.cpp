@@ -150,7 +150,7 @@ TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
     auto loop = twinLoop();
     loop->attachRig(connectedRig(uno));
     RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
-    Watcher watch{*service};
+    Watcher watch{*service, {}};
     const auto rig = shippedRig();
     const int channel = rig.servoMap().calibration(0).channel;
     ASSERT_TRUE(
@@ -189,7 +189,7 @@ TEST(LoopSafety, TheEmergencyStopGoesOutAtOnceAndStopsTheLoop) {
     loop->attachRig(connectedRig(uno));
     LoopSettings balance = LoopSettings::forRig(shippedRig());
     RunningService service(std::make_unique<LoopService>(std::move(loop), balance));
-    Watcher watch{*service};
+    Watcher watch{*service, {}};
     ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
         const LoopSnapshot* s = watch.poll();
         return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
@@ -215,7 +215,7 @@ TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
     loop->attachRig(connectedRig(uno));
     RunningService service(
         std::make_unique<LoopService>(std::move(loop), LoopSettings::forRig(shippedRig())));
-    Watcher watch{*service};
+    Watcher watch{*service, {}};
     ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
         const LoopSnapshot* s = watch.poll();
         return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;

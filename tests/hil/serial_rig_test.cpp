@@ -162,11 +162,7 @@ TEST(SerialRig, ReportsTheAlarmAndClearsIt) {
     rig::SerialRig plate(uno.portPath(), options);
     ASSERT_TRUE(plate.activate());
     plate.write({1300, 1400, 1500}, 0.0);
-    auto waitFor = [&](auto done) {
-        for (int i = 0; i < 600 && !done(); ++i)
-            std::this_thread::sleep_for(5ms);
-        return done();
-    };
+    auto waitFor = [&](auto done) { return waitOnUno(uno, 3.0, done); };
     const bool alarmed = waitFor([&] { return plate.health().alarm != 0; });
     ASSERT_TRUE(alarmed) << "sent " << plate.health().setpointsSent << " missed "
                          << plate.health().misses << " error '" << plate.health().lastError
@@ -238,10 +234,10 @@ TEST(SerialRig, ReconnectsAfterAnUnplugAndCarriesOn) {
 
     uno = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);  // plugged in again
     port.pointAt(uno->portPath());
-    for (int k = 0; k < 200 && !plate.health().connected; ++k) {
+    waitOnUno(*uno, 2.0, [&] {
         plate.write({1350, 1350, 1350}, 0.0);  // the loop carries on writing meanwhile
-        std::this_thread::sleep_for(10ms);
-    }
+        return plate.health().connected;
+    });
     ASSERT_TRUE(plate.health().connected) << plate.health().lastError;
     EXPECT_EQ(plate.health().reconnects, 1u);
     for (int k = 0; k < 20; ++k) {

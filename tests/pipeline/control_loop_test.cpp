@@ -179,7 +179,7 @@ TEST(ControlLoop, AHiddenBoardIsReportedAndThePlateStaysLevel) {
     const fs::path folder = fs::temp_directory_path() / "ballplate_blank_frames";
     fs::create_directories(folder);
     for (int i = 0; i < 5; ++i)
-        cv::imwrite((folder / ("f" + std::to_string(i) + ".png")).string(),
+        cv::imwrite((folder / cv::format("f%d.png", i)).string(),
                     cv::Mat(720, 1280, CV_8UC3, cv::Scalar(20, 20, 20)));
     const auto rig = shippedRig();
     const auto assets = shippedAssets();

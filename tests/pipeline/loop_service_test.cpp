@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "../test_time.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "loop_fixture.hpp"
@@ -17,7 +18,8 @@ namespace fs = std::filesystem;
 
 template <typename Predicate>
 bool waitFor(Predicate done, double seconds) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::duration<double>(seconds * ballplate::testing::timeScale());
     while (std::chrono::steady_clock::now() < until) {
         if (done())
             return true;
@@ -68,7 +70,7 @@ TEST(LoopService, FallsBackToTheTwinWhenTheFeedEnds) {
         auto source = twinLoop();
         for (int i = 0; i < 3; ++i) {
             const auto s = source->tick(LoopSettings{}).value();
-            cv::imwrite((folder / ("f" + std::to_string(i) + ".png")).string(), s.frame);
+            cv::imwrite((folder / cv::format("f%d.png", i)).string(), s.frame);
         }
     }
     const auto rig = shippedRig();

@@ -168,6 +168,32 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
     fs::remove(video);
 }
 
+// Recording asked for before the first frame has been seen (the window on a loaded machine):
+// the video takes the first frame's size. (It used to refuse to start: "cannot create".)
+TEST(TelemetryRecorder, StartedBeforeAnyFrameTakesTheFirstFramesSize) {
+    const fs::path csv = tempFile("early.csv");
+    const fs::path video = tempFile("early.avi");
+    auto loop = twinLoop();
+    {
+        TelemetryRecorder recorder(csv.string(), video.string(), 30.0, cv::Size());
+        for (int i = 0; i < 5; ++i)
+            recorder.record(loop->tick(LoopSettings{}).value());
+        recorder.finish();
+        EXPECT_EQ(recorder.videoProblem(), "");
+    }
+    cv::VideoCapture capture(video.string());
+    ASSERT_TRUE(capture.isOpened());
+    cv::Mat frame;
+    int frames = 0;
+    while (capture.read(frame)) {
+        EXPECT_EQ(frame.size(), cv::Size(1280, 720));
+        ++frames;
+    }
+    EXPECT_EQ(frames, 5);
+    fs::remove(csv);
+    fs::remove(video);
+}
+
 TEST(TelemetryRecorder, RefusesAPlaceItCannotWrite) {
     EXPECT_THROW(TelemetryRecorder("/nonexistent/dir/t.csv", "", 30.0, {}), config::ConfigError);
 }

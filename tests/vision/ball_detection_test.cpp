@@ -75,7 +75,8 @@ TEST_F(Ball, IgnoringTheBallsHeightWouldBeMillimetresOff) {
     const BallObservation seen = balls.detect(image, plate);
     ASSERT_TRUE(seen.found);
     const double corrected = 1000 * cv::norm(seen.plateM - ball);
-    const double naive = 1000 * cv::norm(balls.pixelToPlate(seen.imageCentre, plate, 0.0) - ball);
+    const double naive =
+        1000 * cv::norm(balls.pixelToPlate(seen.imageCentre, plate, 0.0).value() - ball);
     EXPECT_LT(corrected, 0.5);
     EXPECT_GT(naive, 3.0);  // r·(offset/height) = 20 mm × 117 mm / 500 mm ≈ 4.7 mm
 }
@@ -203,6 +204,48 @@ TEST_F(Ball, SettingsAreValidated) {
     EXPECT_NE(s.validate(), "");
     HsvRange red{170, 10, 100, 255, 100, 255};  // wraps through 0
     EXPECT_EQ(red.validate(), "");
+}
+
+// With no prediction the largest blob used to win wherever it was: a bigger orange thing
+// beside the rig (here a disc drawn off the plate's edge) must lose to the ball on the plate.
+TEST_F(Ball, ABlobOffThePlateIsNotTheBall) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    const cv::Point2d ball(0.04, 0.02);
+    cv::Mat image = renderer.render(level, ball, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    ASSERT_TRUE(plate.found);
+    // 1100 px × 0.15 m / 0.5 m ≈ 330 px from the centre is the rim; 420 px is well off it.
+    const cv::Point centre(640 + 420, 360);
+    cv::circle(image, centre, 70, cv::Scalar(0, 110, 255), cv::FILLED);
+    const BallObservation seen = balls.detect(image, plate);
+    ASSERT_TRUE(seen.found) << seen.reason;
+    EXPECT_LT(1000 * cv::norm(seen.plateM - ball), 1.5);
+    // Alone, the blob off the plate is refused and said to be so.
+    cv::Mat onlyBlob = renderer.render(level);
+    cv::circle(onlyBlob, centre, 70, cv::Scalar(0, 110, 255), cv::FILLED);
+    const BallObservation none = balls.detect(onlyBlob, plates.detect(onlyBlob));
+    EXPECT_FALSE(none.found);
+    EXPECT_EQ(none.reason, "no ball-coloured blob on the plate");
+}
+
+// A prediction that puts the ball at the edge of the search window: the part inside the window
+// is not taken for the ball (its centre would be off); the whole frame is searched again.
+TEST_F(Ball, ABallClippedByTheSearchWindowIsSearchedAgain) {
+    const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};
+    const cv::Point2d ball(-0.05, 0.03);
+    const cv::Mat image = renderer.render(level, ball, kBallRadiusM);
+    const PlateObservation plate = plates.detect(image);
+    ASSERT_TRUE(plate.found);
+    const BallObservation whole = balls.detect(image, plate);
+    ASSERT_TRUE(whole.found);
+    const int window = BallDetectorSettings{}.searchWindowPx;
+    // The window's right edge runs through the ball, a third of its radius from its centre.
+    const cv::Point2d predicted(whole.imageCentre.x - window + whole.radiusPx / 3.0,
+                                whole.imageCentre.y);
+    const BallObservation seen = balls.detect(image, plate, predicted);
+    ASSERT_TRUE(seen.found);
+    EXPECT_LT(cv::norm(seen.imageCentre - whole.imageCentre), 0.5);
+    EXPECT_LT(1000 * cv::norm(seen.plateM - ball), 1.5);
 }
 
 }  // namespace

@@ -116,11 +116,52 @@ TEST_F(PlatePose, HalfTheBoardCoveredStillGivesAPose) {
     ASSERT_TRUE(seen.found) << seen.reason << " markers " << seen.markers;
     EXPECT_LT(seen.markers, 12);
     EXPECT_TRUE(seen.fromMarkers);  // the visible ChArUco corners are collinear here
-    EXPECT_LT(seen.reprojectionPx, 1.0);
+    // RMS of each marker corner's distance to its reprojection, as for the ChArUco corners
+    // (OpenCV's own figure divides by √2 more: per coordinate).
+    EXPECT_LT(seen.reprojectionPx, 1.5);
     // Half the board is a 9 cm patch seen from 0.5 m: its tilt shows only weakly in the
     // perspective (3.7° measured), so a marker-only pose is flagged and must not be trusted
     // for tilt; the full board gives the 0.2° above.
     EXPECT_LT(normalErrorDeg(truth, seen), 5.0);
+}
+
+// A small patch of board seen face-on fits two poses almost equally (the planar ambiguity:
+// mirror images about the line of sight). Told the orientation to expect (the last pose, or
+// the level reference), the detector keeps the one nearer it.
+// A planar target small in the image fits two poses almost equally: mirror images about the
+// line of sight. Seen from 2.5 m by a camera 30° off the vertical, the fit alone takes the
+// wrong one for some tilts (the normal off by tens of degrees); told the orientation to expect
+// (the level reference, or the last pose), the detector keeps the one nearer it.
+TEST_F(PlatePose, ThePlanarAmbiguityIsResolvedByTheExpectedOrientation) {
+    const double distanceM = 2.5, lean = degToRad(30.0);
+    twin::CameraPose oblique = twin::CameraPose::lookingDown(distanceM, 0.10);
+    const cv::Matx33d tilt(1, 0, 0, 0, std::cos(lean), -std::sin(lean), 0, std::sin(lean),
+                           std::cos(lean));
+    oblique.rotation = tilt * oblique.rotation;
+    oblique.translation = cv::Vec3d(0, 0, distanceM) - oblique.rotation * cv::Vec3d(0, 0, 0.10);
+    const twin::CameraRenderer far(renderer.camera(), oblique, board);
+    const Eigen::Vector3d up = kinematics::PlatePose{}.normal();
+    const cv::Vec3d levelNormal = oblique.rotation * cv::Vec3d(up.x(), up.y(), up.z());
+    std::vector<double> plainDeg, toldDeg;
+    for (double a : {-6.0, 0.0, 6.0}) {
+        for (double b : {-6.0, 0.0, 6.0}) {
+            const kinematics::PlatePose truth{degToRad(a), degToRad(b), 0.0, 0.0, 0.0, 0.10};
+            const cv::Mat image = far.render(truth);
+            const PlateObservation guessed = PlateDetector(board, renderer.camera()).detect(image);
+            PlateDetector told{board, renderer.camera()};
+            told.setExpectedNormal(levelNormal);
+            const PlateObservation chosen = told.detect(image);
+            ASSERT_TRUE(guessed.found && chosen.found) << a << " " << b;
+            plainDeg.push_back(testing_support::normalErrorDeg(far, truth, guessed));
+            toldDeg.push_back(testing_support::normalErrorDeg(far, truth, chosen));
+        }
+    }
+    std::printf(
+        "board 2.5 m away, camera 30 deg oblique: worst normal error %.2f deg by the fit "
+        "alone, %.2f deg told the level orientation\n",
+        percentile(plainDeg, 1.0), percentile(toldDeg, 1.0));
+    EXPECT_GT(percentile(plainDeg, 1.0), 30.0);  // the flip happens here
+    EXPECT_LT(percentile(toldDeg, 1.0), 10.0);   // a weak pose (40 px of board), not a flip
 }
 
 TEST_F(PlatePose, AHiddenBoardIsReportedNotGuessed) {

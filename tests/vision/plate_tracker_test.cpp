@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
+
 #include "ballplate/vision/plate_tracker.hpp"
 
 namespace ballplate::vision {
@@ -59,6 +61,33 @@ TEST(PlateTracker, AHiddenBoardIsHeldForABoundedTimeThenLost) {
     EXPECT_EQ(lost.rejected, "no markers");
     // Seen again, at any angle: there is no last pose left to compare with.
     EXPECT_EQ(tracker.update(pose(20.0), 0.3).state, TrackedPlate::State::Fresh);
+}
+
+// The plate turns about its centre; the board's origin, a corner 12.7 cm away, swings with it.
+// At 250°/s (within what the servos can do) the origin moves 0.55 m/s, over the 0.5 m/s gate:
+// the gate must follow the plate's centre, which stays put.
+TEST(PlateTracker, TheShiftGateFollowsThePlatesCentreNotTheBoardsCorner) {
+    PlateTrackerSettings settings;
+    settings.plateCentreInBoardM = {0.09, 0.09, 0.0};
+    PlateTracker tracker(settings);
+    const cv::Vec3d centreInCamera(0.0, 0.0, 0.5);
+    auto turned = [&](double tiltDeg) {
+        PlateObservation o = pose(0.0);
+        // About the board's in-plane axis square to the centre → corner line: the whole lever.
+        o.rvec = tiltDeg * CV_PI / 180.0 * cv::Vec3d(1, -1, 0) / std::sqrt(2.0);
+        cv::Matx33d r;
+        cv::Rodrigues(o.rvec, r);
+        o.tvec = centreInCamera - r * cv::Vec3d(0.09, 0.09, 0.0);
+        return o;
+    };
+    const double rateDegPerS = 250.0, dt = 1.0 / 30.0;
+    for (int k = 0; k < 6; ++k) {
+        const TrackedPlate t = tracker.update(turned(rateDegPerS * dt * k), dt * k);
+        EXPECT_EQ(t.state, TrackedPlate::State::Fresh) << k << ": " << t.rejected;
+    }
+    // The old gate on the board's origin would have refused it.
+    const double originSpeed = cv::norm(turned(rateDegPerS * dt).tvec - turned(0.0).tvec) / dt;
+    EXPECT_GT(originSpeed, 0.5);
 }
 
 TEST(PlateTracker, NothingBeforeTheFirstPoseIsLost) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
@@ -14,10 +15,16 @@ class ConfigError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// Parses a whole JSON file; throws ConfigError naming the file on I/O or syntax errors.
+/// The largest settings file read (rig, profile, scenario, board): ours are a few KiB.
+inline constexpr std::uintmax_t kMaxConfigFileBytes = 1 << 20;
+
+/// Parses a whole JSON file; throws ConfigError naming the file on I/O or syntax errors, and
+/// before reading anything if it is not a regular file or is over kMaxConfigFileBytes.
 nlohmann::json readJsonFile(const std::string& path);
 
-/// Parses JSON text that came from `sourceName`; throws ConfigError naming it on syntax errors.
+/// Parses JSON text that came from `sourceName`; throws ConfigError naming it (and the field
+/// where it could tell) on syntax errors, numbers too large for a double, or nesting deeper
+/// than 32 levels.
 nlohmann::json parseJsonText(const std::string& text, const std::string& sourceName);
 
 /// Writes `content` to `path` through a temporary file and a rename, so readers never see half.

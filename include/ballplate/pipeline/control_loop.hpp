@@ -51,7 +51,10 @@ class ControlLoop {
         lastUsablePlate_ = {};
     }
     /// Uses a level reference saved earlier for this camera (kept until the camera changes).
-    void setLevelReference(const vision::LevelReference& level) { level_ = level; }
+    void setLevelReference(const vision::LevelReference& level) {
+        level_ = level;
+        tellEyeTheLevel();
+    }
     /// The level reference in use, if any.
     const std::optional<vision::LevelReference>& levelReference() const { return level_; }
     /// For shutdown: levels the plate on every rig (with the operator's trims), waits until the
@@ -107,6 +110,7 @@ class ControlLoop {
     std::vector<rig::Rig*> rigs();
     void primePlanner();
     void forgetPlate();
+    void tellEyeTheLevel();
 
     config::RigConfig rig_;
     vision::PlateBoard board_;

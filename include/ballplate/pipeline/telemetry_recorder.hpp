@@ -18,7 +18,9 @@ namespace ballplate::pipeline {
 class TelemetryRecorder {
   public:
     /// Opens `csvPath` (and `videoPath` unless empty: MJPG frames of `frameSize` at `fps`);
-    /// throws config::ConfigError if either cannot be created.
+    /// throws config::ConfigError if either cannot be created. With `frameSize` empty (no
+    /// frame seen yet) the video is opened at the first frame's size (videoProblem() says if
+    /// that failed).
     TelemetryRecorder(const std::string& csvPath, const std::string& videoPath, double fps,
                       const cv::Size& frameSize);
     /// Finishes (see finish()).
@@ -33,6 +35,8 @@ class TelemetryRecorder {
     unsigned long long dropped() const;
     /// Rows written so far.
     unsigned long long written() const;
+    /// Why the video could not be written, empty if it could (or none was asked for).
+    std::string videoProblem() const;
 
     /// The CSV header line (without newline).
     static std::string header();
@@ -45,8 +49,11 @@ class TelemetryRecorder {
     void writeLoop();
 
     std::ofstream csv_;
-    cv::VideoWriter video_;
+    cv::VideoWriter video_;  // the writer thread's, once opened
     cv::Size frameSize_;
+    std::string videoPath_;
+    double fps_ = 30.0;
+    std::string videoProblem_;
     mutable std::mutex mutex_;
     std::mutex finishMutex_;  // one finish() joins the writer, a second one waits for it
     std::condition_variable wake_;

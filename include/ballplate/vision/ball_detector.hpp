@@ -68,14 +68,17 @@ class BallDetector {
                            std::optional<cv::Point2d> predictedPx = std::nullopt) const;
     /// The cleaned colour mask of a whole frame (255 where the ball's colour is), for display.
     cv::Mat mask(const cv::Mat& bgr) const;
-    /// The pixel → plate mapping alone (ray meets the plane `heightM` above the plate).
-    cv::Point2d pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
-                             double heightM) const;
+    /// The pixel → plate mapping alone (ray meets the plane `heightM` above the plate); nothing
+    /// if the ray never meets that plane in front of the camera.
+    std::optional<cv::Point2d> pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
+                                            double heightM) const;
 
   private:
+    // `clipped` is set when the winner touches the window's edge inside the frame (the ball
+    // may be cut off there: look again in the whole frame).
     BallObservation detectIn(const cv::Mat& bgr, const cv::Rect& window,
-                             const PlateObservation& plate,
-                             std::optional<cv::Point2d> predictedPx) const;
+                             const PlateObservation& plate, std::optional<cv::Point2d> predictedPx,
+                             bool* clipped = nullptr) const;
 
     PlateBoard board_;
     CameraCalibration camera_;

@@ -13,6 +13,7 @@ struct CameraCalibration {
     double reprojectionErrorPx = 0.0;               ///< RMS over the calibration views
     std::string board;                              ///< the board it was measured with
     std::string date;                               ///< ISO date of the calibration
+    std::string file;  ///< where it was loaded from, for messages (empty if made in memory)
 
     /// The same camera at `size`: focal lengths and centre scale with the resolution. Throws
     /// config::ConfigError if `size` has another aspect ratio (a crop, not a scaling).

@@ -39,6 +39,11 @@ class FrameTracker {
     void setCamera(const CameraCalibration& camera);
     /// Forgets the plate and the ball (a new camera, a new scene).
     void reset();
+    /// The board normal (camera frame) of the level plate, if known: with no recent pose it
+    /// decides between the two planar solutions of a fresh search.
+    void setLevelNormal(const std::optional<cv::Vec3d>& normalInCamera) {
+        levelNormal_ = normalInCamera;
+    }
 
   private:
     PlateBoard board_;
@@ -47,7 +52,9 @@ class FrameTracker {
     PlateDetector plates_;
     BallDetector balls_;
     PlateTracker tracker_;
-    PlateObservation lastFresh_;  // what the fast path tracks from
+    PlateObservation lastFresh_;           // what the fast path tracks from
+    std::optional<cv::Vec3d> lastNormal_;  // of the last fresh pose, kept across a loss
+    std::optional<cv::Vec3d> levelNormal_;
     std::optional<cv::Point2d> lastBallPx_;
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,18 @@ class PlateDetector {
     /// refinement and the previous pose as the extrinsic guess, no marker search); if tracking
     /// fails, searches markers in a window around the board, then in the whole frame.
     PlateObservation detect(const cv::Mat& image, const PlateObservation& previous) const;
+    /// The board normal (camera frame) a fresh search should prefer: a planar target has two
+    /// poses that fit its corners almost equally when it is small in the image or seen
+    /// face-on, and the one nearer the plate's last known or level orientation is the plate.
+    void setExpectedNormal(const std::optional<cv::Vec3d>& normalInCamera) {
+        expectedNormal_ = normalInCamera;
+    }
 
   private:
+    // Of the two planar solutions (IPPE) for these points, the one to keep, refined.
+    bool solvePlanar(const std::vector<cv::Point3f>& objectPoints,
+                     const std::vector<cv::Point2f>& imagePoints, cv::Vec3d* rvec, cv::Vec3d* tvec,
+                     double* errorPx) const;
     PlateObservation detectIn(const cv::Mat& gray, const cv::Rect& window) const;
     PlateObservation track(const cv::Mat& gray, const PlateObservation& previous) const;
     PlateObservation poseFromMarkers(const std::vector<std::vector<cv::Point2f>>& markerCorners,
@@ -49,6 +60,7 @@ class PlateDetector {
     CameraCalibration camera_;
     cv::Ptr<cv::aruco::CharucoBoard> charuco_;
     cv::Ptr<cv::aruco::DetectorParameters> parameters_;
+    std::optional<cv::Vec3d> expectedNormal_;
 };
 
 }  // namespace ballplate::vision

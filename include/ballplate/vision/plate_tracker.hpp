@@ -13,7 +13,10 @@ struct PlateTrackerSettings {
     double maxReprojectionPx = 2.0;
     double maxTurnDegPerS = 300.0;  ///< MG996R servos turn the plate at about 200°/s at most
     double maxShiftMPerS = 0.5;     ///< the plate's centre barely moves at all
-    double holdS = 0.2;             ///< how long a hidden board's last pose is trusted
+    /// Where the plate's centre is in the board's frame: the shift gate follows the centre,
+    /// since the board's origin (a corner, 12.7 cm off) swings with every tilt.
+    cv::Point3d plateCentreInBoardM{0.0, 0.0, 0.0};
+    double holdS = 0.2;  ///< how long a hidden board's last pose is trusted
 };
 
 /// What the tracker makes of one frame.
@@ -37,6 +40,7 @@ class PlateTracker {
 
   private:
     std::string implausible(const PlateObservation& observation, double timeS) const;
+    cv::Vec3d centreOf(const PlateObservation& observation) const;
 
     PlateTrackerSettings settings_;
     std::optional<PlateObservation> lastGood_;

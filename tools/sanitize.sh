@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Builds and runs the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+# (build-asan/), or the threaded tests under ThreadSanitizer (--thread, build-tsan/).
+# Sanitized code runs 5–10 times slower: the tests wait on events and on twin time, and
+# BALLPLATE_TIME_SCALE stretches the few wall-clock ceilings they keep.
+# Usage: bash tools/sanitize.sh [--thread] [extra ctest arguments]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=address
+if [ "${1:-}" = "--thread" ]; then
+  mode=thread
+  shift
+fi
+if [ "$mode" = address ]; then
+  build=build-asan
+  flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+  export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  tests=()
+else
+  build=build-tsan
+  flags="-fsanitize=thread -fno-omit-frame-pointer"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp"
+  # The threaded parts: the mailbox and parameter box, the loop service, the serial rig's link
+  # thread, and the window with its loop thread.
+  tests=(-R "LatestMailbox|ParameterBox|LoopService|LoopSafety|SerialRig|Gui")
+fi
+export BALLPLATE_TIME_SCALE="${BALLPLATE_TIME_SCALE:-8}"
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" > "$build.configure.log"
+cmake --build "$build"
+ctest --test-dir "$build" --output-on-failure -j2 --timeout 900 "${tests[@]}" "$@"
