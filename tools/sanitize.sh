@@ -18,6 +18,7 @@ if [ "$mode" = address ]; then
   export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   tests=()
+  targets=()
 else
   build=build-tsan
   flags="-fsanitize=thread -fno-omit-frame-pointer"
@@ -25,10 +26,11 @@ else
   # The threaded parts: the mailbox and parameter box, the loop service, the serial rig's link
   # thread, and the window with its loop thread.
   tests=(-R "LatestMailbox|ParameterBox|LoopService|LoopSafety|SerialRig|Gui")
+  targets=(--target config_tests pipeline_tests hil_tests gui_tests gui_hil_tests ballplate firmware)
 fi
 export BALLPLATE_TIME_SCALE="${BALLPLATE_TIME_SCALE:-8}"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" > "$build.configure.log"
-cmake --build "$build"
+cmake --build "$build" "${targets[@]}"
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 900 "${tests[@]}" "$@"

@@ -199,10 +199,12 @@ void SourcePanel::showSnapshot(const SnapshotPtr& s) {
     const rig::RigHealth& h = s->link;
     ui_->connectButton->setEnabled(false);
     ui_->disconnectButton->setEnabled(true);
-    ui_->linkState->setText(h.connected ? tr("%1: connected, %2 sent, %3 missed")
+    ui_->linkState->setText(h.connected ? tr("%1: connected, %2 sent, %3 missed, %4 refused in "
+                                             "alarm")
                                               .arg(QString::fromStdString(s->rigName))
                                               .arg(h.setpointsSent)
                                               .arg(h.misses)
+                                              .arg(h.refused)
                                         : tr("%1: %2 (retrying)")
                                               .arg(QString::fromStdString(s->rigName),
                                                    QString::fromStdString(h.lastError)));

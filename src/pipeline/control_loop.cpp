@@ -175,6 +175,10 @@ void ControlLoop::tellEyeTheLevel() {
 void ControlLoop::captureLevelReference() {
     if (!lastUsablePlate_.found)
         throw std::runtime_error("no plate in sight to take as level");
+    if (lastUsablePlate_.fromMarkers)
+        throw std::runtime_error(
+            "too little of the board in sight to take as level (a pose from the markers alone "
+            "is degrees off in tilt): uncover the plate");
     level_ = vision::LevelReference::capture(lastUsablePlate_);
     tellEyeTheLevel();
 }

@@ -120,6 +120,28 @@ TEST_F(Controller, LostBallHoldsTheIntegralTiltOnly) {
     EXPECT_DOUBLE_EQ(lost.tilt.betaRad, stillLost.tilt.betaRad);
 }
 
+// The operator's limit bites inside the controller (so the PID's anti-windup and the
+// estimator are told the tilt really sent): the output never exceeds it.
+TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
+    BallController c(reach, {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true},
+                     EstimatorParams{});
+    c.setTiltLimit(degToRad(5.0));
+    c.enable({}, {}, {});
+    ControlOutput out;
+    for (int k = 0; k < 90; ++k)  // 3 s far off the setpoint, on both axes
+        out = c.update({true, 0.12, 0.10, k / 30.0}, {}, k / 30.0 + 0.05);
+    EXPECT_LE(std::hypot(out.tilt.alphaRad, out.tilt.betaRad), degToRad(5.0) + 1e-9);
+    EXPECT_TRUE(out.saturated);
+    // Without the operator's limit the same ball asks for far more (the rig's own 20°).
+    BallController free(reach, {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true},
+                        EstimatorParams{});
+    free.enable({}, {}, {});
+    ControlOutput unlimited;
+    for (int k = 0; k < 90; ++k)
+        unlimited = free.update({true, 0.12, 0.10, k / 30.0}, {}, k / 30.0 + 0.05);
+    EXPECT_GT(std::hypot(unlimited.tilt.alphaRad, unlimited.tilt.betaRad), degToRad(15.0));
+}
+
 TEST_F(Controller, ThesisGainsAreEnterableInOperatorUnits) {
     const ControllerGains thesis = thesisControllerGains();
     EXPECT_NEAR(thesis.x.kpDegPerCm(), 0.32, 1e-12);

@@ -89,6 +89,16 @@ TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
     EXPECT_DOUBLE_EQ(at.xM, 0.02);
 }
 
+// Commands keep coming while the ball is unseen; what is kept for propagation stays bounded
+// (it grew without end).
+TEST(BallEstimator, CommandsKeptWhileTheBallIsUnseenAreBounded) {
+    BallEstimator estimator{EstimatorParams{}};
+    estimator.measure({true, 0.0, 0.0, 0.0});
+    for (int k = 1; k <= 30 * 60; ++k)  // a minute at 30 Hz, ball never seen again
+        estimator.commandSent(k / 30.0, {0.01, 0.0});
+    EXPECT_LE(estimator.commandsKept(), 20u);  // about half a second of them
+}
+
 TEST(BallEstimator, InvalidParamsAreRefused) {
     EstimatorParams p;
     p.measurementNoiseM = 0.0;

@@ -128,6 +128,37 @@ TEST(PidAxis, GainChangeDoesNotJumpTheOutput) {
     EXPECT_NEAR(next - out, 5.0 * (-0.02) * 0.033, 1e-12);
 }
 
+// A new Kp or Kd would change the output at once for the same error; the difference fades
+// instead (over kTransferFadeS), so the plate does not jump when the operator tunes.
+TEST(PidAxis, ProportionalAndDerivativeGainChangesAreBumplessToo) {
+    PidAxis pid(gains(2.0, 0.0, 0.3));
+    double out = 0.0;
+    for (int k = 0; k < 30; ++k)
+        out = pid.update(0.0, 0.0, 0.02 + 0.001 * k, 0.033, kNoLimit);
+    pid.setGains(gains(4.0, 0.0, 0.9));
+    // The same measurement again (no new rate): what the next step adds is only the fading.
+    const double next = pid.update(0.0, 0.0, 0.02 + 0.001 * 30, 0.033, kNoLimit);
+    EXPECT_NEAR(next, out, 0.01 * std::abs(out) + 0.004);
+    // And the difference is gone two seconds later (eight fade times): the new gains rule.
+    double later = 0.0;
+    for (int k = 0; k < 60; ++k)
+        later = pid.update(0.0, 0.0, 0.05, 0.033, kNoLimit);
+    EXPECT_NEAR(later, -4.0 * 0.05, 1e-3);
+}
+
+// Ki set to 0 used to zero the integral at once; now it fades out like any other change.
+TEST(PidAxis, SettingKiToZeroDoesNotDropTheIntegral) {
+    PidAxis pid(gains(1.0, 2.0, 0.0));
+    double out = 0.0;
+    for (int k = 0; k < 60; ++k)
+        out = pid.update(0.0, 0.0, 0.02, 0.033, kNoLimit);
+    ASSERT_LT(pid.integralTerm(), -0.01);
+    pid.setGains(gains(1.0, 0.0, 0.0));
+    const double next = pid.update(0.0, 0.0, 0.02, 0.033, kNoLimit);
+    EXPECT_NEAR(next, out, 0.2 * std::abs(out - (-0.02)));  // within the first fade step
+    EXPECT_DOUBLE_EQ(pid.integralTerm(), 0.0);
+}
+
 TEST(PidAxis, IntegratorFreezesWhileTheBallIsNotSeen) {
     PidAxis pid(gains(2.0, 0.5, 1.0));
     pid.update(0.0, 0.0, 0.02, 0.033, kNoLimit);

@@ -222,6 +222,9 @@ class GuiTest : public QObject {
         auto window = open(4.0);
         QTest::qWait(300);
         CalibrationWizard* wizard = window->openCalibrationWizard();
+        // Opening it turns the controller off: it says so, in the window and on its first page.
+        QVERIFY(window->lastMessage().contains("controller is off"));
+        QVERIFY(wizard->findChild<QLabel*>("controllerOffNotice"));
         wizard->next();
         QCOMPARE(wizard->currentId(), int(CalibrationWizard::CapturePage));
         QVERIFY(spinUntil(
@@ -383,6 +386,18 @@ class GuiTest : public QObject {
         QVERIFY(spinUntil([&] { return last && last->timeS < 1.0; }, 10.0));
         QVERIFY(spinUntil([&] { return last->timeS > 2.0; }, 10.0));
         QVERIFY(!plots->stats().settlingS.has_value() || *plots->stats().settlingS >= 0.0);
+        // A push on purpose times settling from the push, not from the last step.
+        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0) ||
+                !plots->stats().settlingS.has_value());
+        window->controlPanel()->pushBall();
+        const double pushedAt = last->timeS;
+        QVERIFY(spinUntil([&] { return last->timeS > pushedAt + 0.2; }, 5.0));
+        QVERIFY(!plots->stats().settlingS.has_value());
+        // Value axes keep a decimal: a ±1° range would otherwise read "1, 1, 0, −1, −1".
+        auto* tilt = child<QtCharts::QChartView>(plots, "tiltChart");
+        QCOMPARE(static_cast<QtCharts::QValueAxis*>(tilt->chart()->axes(Qt::Vertical).front())
+                     ->labelFormat(),
+                 QString("%.1f"));
     }
 
     // A camera that is not there is reported, and the loop carries on with the twin.

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
+#include "ballplate/twin/camera_renderer.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -171,6 +175,39 @@ TEST(ControlLoop, ALostBallLevelsThePlate) {
     EXPECT_FALSE(s.ballFound);
     EXPECT_FALSE(s.ballProblem.empty());
     EXPECT_LT(tiltDeg(s.commandTilt), 0.01);
+}
+
+// Half the board under a hand: the pose comes from the markers alone, which is degrees off in
+// tilt, so it is not taken as the level reference.
+TEST(ControlLoop, AMarkerOnlyPoseIsNotTakenAsLevel) {
+    const fs::path folder = fs::temp_directory_path() / "ballplate_half_board";
+    fs::create_directories(folder);
+    const auto rig = shippedRig();
+    const auto assets = shippedAssets();
+    {
+        const twin::CameraRenderer renderer(
+            assets.camera, twin::CameraPose::twinCamera(rig.geometry.neutralHeightM), assets.board);
+        kinematics::PlatePose level;
+        level.heightM = rig.geometry.neutralHeightM;
+        cv::Mat frame = renderer.render(level);
+        cv::rectangle(frame, cv::Rect(0, 0, 720, 720), cv::Scalar(200, 120, 40), cv::FILLED);
+        for (int i = 0; i < 3; ++i)
+            cv::imwrite((folder / cv::format("f%d.png", i)).string(), frame);
+    }
+    ControlLoop loop(rig, assets.board, assets.camera,
+                     std::make_unique<CaptureFeed>(folder.string(), 0, 0, 0, 500.0));
+    LoopSettings level;
+    level.mode = LoopMode::Level;
+    const LoopSnapshot seen = loop.tick(level).value();
+    ASSERT_TRUE(seen.plateFound) << seen.plateProblem;
+    try {
+        loop.captureLevelReference();
+        ADD_FAILURE() << "a marker-only pose was taken as level";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("too little of the board"), std::string::npos);
+    }
+    EXPECT_FALSE(loop.levelReference().has_value());
+    fs::remove_all(folder);
 }
 
 // Frames with no board in them (a hand over the lens): no plate, no ball, a level plate, and
