@@ -1,5 +1,6 @@
 # Builds the ballplate firmware for an Arduino Uno (ATmega328P, 16 MHz) with Debian's avr-gcc
 # and Arduino core, without the IDE:   make [BUILD=dir]   →   $(BUILD)/ballplate_firmware.hex
+# and flashes it through the Uno's bootloader:   make upload PORT=/dev/ttyACM0
 ARDUINO_DIR ?= /usr/share/arduino/hardware/arduino/avr
 BUILD ?= build
 SKETCH := ballplate_firmware
@@ -29,7 +30,13 @@ vpath %.c $(CORE) $(WIRE) $(WIRE)/utility $(SKETCH)
 vpath %.cpp $(CORE) $(WIRE) $(SKETCH)
 vpath %.S $(CORE)
 
-.PHONY: all size clean
+PORT ?= /dev/ttyACM0
+PROGRAMMER ?= arduino
+# The Uno's optiboot: the "arduino" (STK500v1) protocol at 115200 baud; -D keeps the chip
+# erase to the pages written, as the bootloader does.
+AVRDUDE_FLAGS := -p $(MCU) -c $(PROGRAMMER) -b 115200 -D
+
+.PHONY: all size clean upload
 all: $(BUILD)/$(SKETCH).hex size
 
 $(BUILD)/core/%.c.o: %.c | $(BUILD)/core
@@ -58,6 +65,9 @@ size: $(BUILD)/$(SKETCH).elf
 
 $(BUILD)/core $(BUILD)/sketch:
 	mkdir -p $@
+
+upload: $(BUILD)/$(SKETCH).hex
+	avrdude $(AVRDUDE_FLAGS) -P $(PORT) -U flash:w:$<:i
 
 clean:
 	rm -rf $(BUILD)

@@ -56,6 +56,7 @@ add_library(ballplate_core STATIC
   pipeline/twin_setup.cpp
   pipeline/profile.cpp
   pipeline/telemetry_recorder.cpp
+  pipeline/telemetry_stream.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)

@@ -63,7 +63,12 @@ ballplate_test(pipeline_tests
   pipeline/control_loop_test.cpp
   pipeline/loop_service_test.cpp
   pipeline/profile_and_recorder_test.cpp
+  pipeline/telemetry_stream_test.cpp
 )
+
+# Sanitized builds run several times slower (tools/sanitize.sh): per-test time-outs scale.
+set(BALLPLATE_TEST_TIMEOUT_SCALE 1 CACHE STRING "multiplies the per-test time-outs")
+math(EXPR BALLPLATE_GUI_TIMEOUT "120 * ${BALLPLATE_TEST_TIMEOUT_SCALE}")
 
 # The operator's window, under Qt's offscreen platform.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
@@ -79,11 +84,11 @@ foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesT
         plotsScrollPauseAndTimeAStep aProfileBringsItsLevelReferenceToTheCamera playsARecordedVideoBack guiDoesNotSlowTheLoop
         writesPanelScreenshots escapeStopsThePlateUntilCleared spinBoxesApplyOnEnterOnly
         theWheelChangesNothingWithoutFocus aBallThatFallsOffIsAnnounced
-        settlingStartsAfreshWithANewSource)
+        settlingStartsAfreshWithANewSource streamsTelemetryOverUdp)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
-    TIMEOUT 120)
+    TIMEOUT ${BALLPLATE_GUI_TIMEOUT})
 endforeach()
 # Measures real-time rates: must not share the cores with the other tests.
 set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
@@ -104,6 +109,11 @@ set_target_properties(kinematics_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PRO
 add_executable(vision_bench bench/vision_bench.cpp)
 target_link_libraries(vision_bench PRIVATE ballplate_core benchmark::benchmark)
 set_target_properties(vision_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(telemetry_bench bench/telemetry_bench.cpp)
+target_link_libraries(telemetry_bench PRIVATE ballplate_core benchmark::benchmark)
+target_compile_definitions(telemetry_bench PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(telemetry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
 add_executable(gui_rate_bench bench/gui_rate_bench.cpp)
 target_link_libraries(gui_rate_bench PRIVATE ballplate_gui Qt5::Test)
@@ -142,7 +152,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
     BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
   add_dependencies(gui_hil_tests firmware)
   add_test(NAME GuiHil.connectsDrivesAndDisconnects COMMAND gui_hil_tests)
-  set_tests_properties(GuiHil.connectsDrivesAndDisconnects PROPERTIES RUN_SERIAL TRUE TIMEOUT 120
+  set_tests_properties(GuiHil.connectsDrivesAndDisconnects PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
 
   add_executable(link_bench bench/link_bench.cpp)

@@ -31,6 +31,7 @@ fi
 export BALLPLATE_TIME_SCALE="${BALLPLATE_TIME_SCALE:-8}"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
-  -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" > "$build.configure.log"
+  -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" \
+  -DBALLPLATE_TEST_TIMEOUT_SCALE="$BALLPLATE_TIME_SCALE" > "$build.configure.log"
 cmake --build "$build" "${targets[@]}"
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 900 "${tests[@]}" "$@"

@@ -27,7 +27,7 @@ constexpr const char* kVisionHelp =
 Runs the plate and ball pipeline on a video file or a folder of images (read in file-name order)
 and writes one CSV row per frame:
   frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm
-plate and ball are 1 or 0; x and y are the ball's contact point on the plate (SPEC.md frame:
+plate and ball are 1 or 0; x and y are the ball's contact point on the plate (the plate frame of calib/README.md:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
 by --level (the plate's pose captured while commanded level), or else to a camera looking
 straight down. --capture-level FILE stores the first frame's plate pose as the level reference

@@ -5,6 +5,7 @@
 #include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QInputDialog>
 #include <QKeyEvent>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -99,8 +100,9 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     recordLabel_ = new QLabel;
     modeLabel_ = new QLabel;
     modeLabel_->setObjectName("modeLabel");
-    for (QLabel* label :
-         {modeLabel_, fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_, recordLabel_})
+    streamLabel_ = new QLabel;
+    for (QLabel* label : {modeLabel_, fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_,
+                          recordLabel_, streamLabel_})
         statusBar()->addPermanentWidget(label);
     buildSafetyBar();
     buildMenus();
@@ -232,6 +234,17 @@ void MainWindow::buildMenus() {
                 path, QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".avi");
     });
     record->addAction(tr("&Stop recording"), this, &MainWindow::stopRecording);
+    record->addSeparator();
+    record->addAction(tr("Stream telemetry over &UDP…"), this, [this] {
+        bool ok = false;
+        const QString target = QInputDialog::getText(
+            this, tr("Stream telemetry"),
+            tr("Every tick as JSON over UDP to (PlotJuggler: UDP server, JSON, port 9870):"),
+            QLineEdit::Normal, streamTarget_, &ok);
+        if (ok)
+            startStreaming(target);
+    });
+    record->addAction(tr("Stop &streaming"), this, &MainWindow::stopStreaming);
 
     QMenu* tools = menuBar()->addMenu(tr("&Tools"));
     tools->addAction(stopAction_);
@@ -283,6 +296,26 @@ void MainWindow::stopRecording() {
     tell(dropped ? tr("Recording stopped (%1 ticks dropped: the disk was too slow)").arg(dropped)
                  : tr("Recording stopped"),
          dropped > 0);
+}
+
+bool MainWindow::startStreaming(const QString& target) {
+    try {
+        auto stream = std::make_shared<pipeline::TelemetryStream>(
+            pipeline::StreamTarget::parse(target.trimmed().toStdString()));
+        host_->service().setStream(stream);
+    } catch (const std::exception& e) {
+        tell(tr("Not streaming: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    streamTarget_ = target.trimmed();
+    streamLabel_->setText(tr("⇢ UDP %1").arg(streamTarget_));
+    tell(tr("Streaming telemetry to %1").arg(streamTarget_), false);
+    return true;
+}
+
+void MainWindow::stopStreaming() {
+    host_->service().setStream(nullptr);
+    streamLabel_->clear();
 }
 
 CalibrationWizard* MainWindow::openCalibrationWizard() {

@@ -53,6 +53,10 @@ class MainWindow : public QMainWindow {
     /// Starts recording telemetry to `csvPath` (and the raw frames to `videoPath` if not empty).
     bool startRecording(const QString& csvPath, const QString& videoPath);
     void stopRecording();
+    /// Streams every tick as JSON over UDP to "host:port" (PlotJuggler's UDP server); false,
+    /// with the reason shown, if the target is not one.
+    bool startStreaming(const QString& target);
+    void stopStreaming();
     /// Opens the calibration wizard (non-modal); returns it.
     class CalibrationWizard* openCalibrationWizard();
     /// The last message shown to the operator (for tests and the log).
@@ -94,6 +98,8 @@ class MainWindow : public QMainWindow {
     QLabel* plateLabel_ = nullptr;
     QLabel* linkLabel_ = nullptr;
     QLabel* recordLabel_ = nullptr;
+    QLabel* streamLabel_ = nullptr;
+    QString streamTarget_ = "127.0.0.1:9870";
     QLabel* modeLabel_ = nullptr;
     QLabel* faultBanner_ = nullptr;
     QAction* stopAction_ = nullptr;

@@ -19,6 +19,11 @@ void LoopService::setRecorder(std::shared_ptr<TelemetryRecorder> recorder) {
     recorder_ = std::move(recorder);
 }
 
+void LoopService::setStream(std::shared_ptr<TelemetryStream> stream) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stream_ = std::move(stream);
+}
+
 std::string LoopService::takeError() {
     std::lock_guard<std::mutex> lock(mutex_);
     return std::exchange(error_, {});
@@ -73,12 +78,16 @@ void LoopService::run() {
             if (snapshot) {
                 ++ticks_;
                 std::shared_ptr<TelemetryRecorder> recorder;
+                std::shared_ptr<TelemetryStream> stream;
                 {
                     std::lock_guard<std::mutex> lock(mutex_);
                     recorder = recorder_;
+                    stream = stream_;
                 }
                 if (recorder)
                     recorder->record(*snapshot);
+                if (stream)
+                    stream->send(*snapshot);
                 snapshots_.post(std::move(*snapshot));
             } else if (loop_->hasFeed()) {
                 replaceFailedFeed(loop_->feedName() + " ended");

@@ -22,7 +22,9 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
         } catch (const std::exception&) {
             throw config::ConfigError(source + ": a camera is named camera:N with N its index");
         }
-        if (!capture_.open(index, cv::CAP_V4L2) && !capture_.open(index)) {
+        // A USB camera on Linux is a V4L2 device; any other backend would be asked too (the
+        // gPhoto2 one scans the USB bus for still cameras, slowly, and leaks while it does).
+        if (!capture_.open(index, cv::CAP_V4L2)) {
             throw config::ConfigError(source + ": cannot open camera " + std::to_string(index) +
                                       " (unplugged, or in use by another program?)");
         }

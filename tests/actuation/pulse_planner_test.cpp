@@ -113,10 +113,11 @@ TEST_F(Planner, TrimsAreRoundedAndRangeCheckedWithThePulse) {
     EXPECT_LT(std::hypot(plan.value().expectedTilt.alphaRad, plan.value().expectedTilt.betaRad),
               degToRad(0.15));
 
-    const auto& servo = rig.servoMap().calibration(0);
+    const kinematics::ServoMap map = rig.servoMap();
+    const auto& servo = map.calibration(0);
     const auto edge = reach.solve({degToRad(-15.0), 0.0});
     ASSERT_TRUE(edge.ok());
-    const double pulse = rig.servoMap().pulseUsFor(0, edge.value().servoRad[0]).value();
+    const double pulse = map.pulseUsFor(0, edge.value().servoRad[0]).value();
     PulsePlanner pushed(rig);
     const double trimUs = pulse < 0.5 * (servo.pulseMinUs + servo.pulseMaxUs)
                               ? servo.pulseMinUs - pulse - 20.0

@@ -42,8 +42,9 @@ const Frames& frames() {
     return f;
 }
 
-// SPEC.md's old pipeline: a new detector per frame, full-frame detection, the board pose, a full
-// 600×600 warp of the plate square, and thresholding the warp with its default HSV window.
+// The old Python program's pipeline: a new detector per frame, full-frame detection, the board
+// pose, a full 600×600 warp of the plate square, and thresholding the warp with its default HSV
+// window.
 void OldPipeline(benchmark::State& state) {
     cv::setNumThreads(1);
     const Frames& f = frames();

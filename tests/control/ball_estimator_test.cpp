@@ -89,8 +89,7 @@ TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
     EXPECT_DOUBLE_EQ(at.xM, 0.02);
 }
 
-// Commands keep coming while the ball is unseen; what is kept for propagation stays bounded
-// (it grew without end).
+// Commands keep coming while the ball is unseen; what is kept for propagation stays bounded.
 TEST(BallEstimator, CommandsKeptWhileTheBallIsUnseenAreBounded) {
     BallEstimator estimator{EstimatorParams{}};
     estimator.measure({true, 0.0, 0.0, 0.0});

@@ -146,7 +146,7 @@ TEST(PidAxis, ProportionalAndDerivativeGainChangesAreBumplessToo) {
     EXPECT_NEAR(later, -4.0 * 0.05, 1e-3);
 }
 
-// Ki set to 0 used to zero the integral at once; now it fades out like any other change.
+// Ki set to 0 does not drop the integral at once: it fades out like any other change.
 TEST(PidAxis, SettingKiToZeroDoesNotDropTheIntegral) {
     PidAxis pid(gains(1.0, 2.0, 0.0));
     double out = 0.0;

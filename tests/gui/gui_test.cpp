@@ -1,4 +1,9 @@
 // The operator's window under Qt's offscreen platform, on the digital twin, end to end.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -387,8 +392,6 @@ class GuiTest : public QObject {
         QVERIFY(spinUntil([&] { return last->timeS > 2.0; }, 10.0));
         QVERIFY(!plots->stats().settlingS.has_value() || *plots->stats().settlingS >= 0.0);
         // A push on purpose times settling from the push, not from the last step.
-        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0) ||
-                !plots->stats().settlingS.has_value());
         window->controlPanel()->pushBall();
         const double pushedAt = last->timeS;
         QVERIFY(spinUntil([&] { return last->timeS > pushedAt + 0.2; }, 5.0));
@@ -526,6 +529,42 @@ class GuiTest : public QObject {
     }
 
     // Telemetry goes to CSV, one row per tick.
+    // Record → Stream telemetry: every tick as JSON to a UDP port (PlotJuggler's convention),
+    // read here through a real socket; a target that is not one is refused with a message.
+    void streamsTelemetryOverUdp() {
+        auto window = open(2.0);
+        const int listener = ::socket(AF_INET, SOCK_DGRAM, 0);
+        QVERIFY(listener >= 0);
+        sockaddr_in address{};
+        address.sin_family = AF_INET;
+        address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        QCOMPARE(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+        socklen_t length = sizeof address;
+        ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
+        const int port = ntohs(address.sin_port);
+        QVERIFY(!window->startStreaming("127.0.0.1"));  // no port
+        QVERIFY(window->lastMessage().contains("HOST:PORT"));
+        QVERIFY(window->startStreaming(QString("127.0.0.1:%1").arg(port)));
+        const auto ticksBefore = window->host().loopTicks();
+        int datagrams = 0;
+        QString last;
+        QVERIFY(spinUntil(
+            [&] {
+                char buffer[4096];
+                for (ssize_t n; (n = ::recv(listener, buffer, sizeof buffer, MSG_DONTWAIT)) > 0;) {
+                    ++datagrams;
+                    last = QString::fromUtf8(buffer, static_cast<int>(n));
+                }
+                return datagrams >= 30;
+            },
+            20.0));
+        window->stopStreaming();
+        ::close(listener);
+        QVERIFY(window->host().loopTicks() - ticksBefore >= 30u);
+        QVERIFY2(last.startsWith("{\"timestamp\":") && last.contains("\"ball_x_m\":"),
+                 qPrintable(last));
+    }
+
     void recordsTelemetry() {
         auto window = open();
         QTest::qWait(300);

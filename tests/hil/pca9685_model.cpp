@@ -41,6 +41,19 @@ void Pca9685Model::attach(avr_t* avr) {
                     avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT));
 }
 
+void Pca9685Model::detach() {
+    if (!avr_ || !irq_)
+        return;
+    avr_irq_unregister_notify(irq_ + TWI_IRQ_OUTPUT, &Pca9685Model::onTwi, this);
+    avr_unconnect_irq(avr_io_getirq(avr_, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
+                      irq_ + TWI_IRQ_OUTPUT);
+    avr_unconnect_irq(irq_ + TWI_IRQ_INPUT,
+                      avr_io_getirq(avr_, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT));
+    avr_free_irq(irq_, 2);
+    irq_ = nullptr;
+    avr_ = nullptr;
+}
+
 void Pca9685Model::onTwi(avr_irq_t*, std::uint32_t value, void* self) {
     static_cast<Pca9685Model*>(self)->handle(value);
 }

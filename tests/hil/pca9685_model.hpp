@@ -26,6 +26,8 @@ class Pca9685Model {
     explicit Pca9685Model(std::uint8_t address = 0x40, double oscillatorHz = 25e6);
     /// Connects to the AVR's TWI; call once per AVR instance.
     void attach(avr_t* avr);
+    /// Takes the model off the bus and frees what attach() allocated (before the MCU goes).
+    void detach();
 
     /// The pulse a channel outputs, in µs (0 when off or never set).
     double pulseUs(int channel) const;

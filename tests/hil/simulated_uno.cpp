@@ -54,9 +54,16 @@ SimulatedUno::~SimulatedUno() {
     if (thread_.joinable())
         thread_.join();
     if (avr_)
-        avr_terminate(avr_);
+        terminate();
     close(master_);
     close(slave_);
+}
+
+void SimulatedUno::terminate() {
+    pca_->detach();
+    avr_terminate(avr_);  // frees the MCU's memories and I/O, but not the MCU itself
+    std::free(avr_);
+    avr_ = nullptr;
 }
 
 void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
@@ -76,6 +83,9 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
     std::free(firmware.eeprom);
     std::free(firmware.fuse);
     std::free(firmware.lockbits);
+    for (std::uint32_t i = 0; i < firmware.symbolcount; ++i)
+        std::free(firmware.symbol[i]);  // each a malloc of its own (address and inline name)
+    std::free(firmware.symbol);
     avr_->frequency = static_cast<std::uint32_t>(kClockHz);
     if (eeprom) {
         avr_eeprom_desc_t desc{const_cast<std::uint8_t*>(eeprom->data()), 0,
@@ -197,7 +207,7 @@ void SimulatedUno::powerCycle() {
     const std::vector<std::uint8_t> kept = eeprom();
     std::lock_guard<std::mutex> lock(avrMutex_);
     cycleOffset_ += avr_->cycle;
-    avr_terminate(avr_);
+    terminate();
     input_.clear();
     boot(&kept);
 }

@@ -52,6 +52,7 @@ class SimulatedUno {
 
   private:
     void boot(const std::vector<std::uint8_t>* eeprom);
+    void terminate();
     void run();
     void pumpInput();
     static std::uint64_t feedByte(avr_t* avr, std::uint64_t when, void* self);

@@ -19,7 +19,8 @@ double normalMissDeg(const RigGeometry& g, const Tilt& tilt) {
     return radToDeg(angleBetweenRad(fk.value().normal(), tiltNormal(tilt)));
 }
 
-// SPEC.md: 30.74° on all three servos at zero tilt, h = 10 cm (values quoted to 0.01°).
+// The thesis (calib/README.md): 30.74° on all three servos at zero tilt, h = 10 cm (values quoted
+// to 0.01°).
 TEST(ThesisIk, ReproducesTheNeutralAngle) {
     const auto ik = solveThesisIk(rigGeometry(), {}, 0.10);
     ASSERT_TRUE(ik.ok());
@@ -36,7 +37,7 @@ TEST(ThesisIk, ReproducesTheSpecAnglesAtAlphaTen) {
 }
 
 // Documents how far the planar method's real plate normal misses the commanded one
-// (SPEC.md quotes 0.4°, 0.9°, 1.5° and 1.0° to one decimal).
+// (the thesis figures, quoted 0.4°, 0.9°, 1.5° and 1.0° to one decimal).
 TEST(ThesisIk, PlateNormalMissesByTheAmountsInTheSpec) {
     const RigGeometry g = rigGeometry();
     EXPECT_NEAR(normalMissDeg(g, {degToRad(10.0), 0.0}), 0.4, 0.05);

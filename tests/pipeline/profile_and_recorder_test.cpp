@@ -169,7 +169,7 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
 }
 
 // Recording asked for before the first frame has been seen (the window on a loaded machine):
-// the video takes the first frame's size. (It used to refuse to start: "cannot create".)
+// the video takes the first frame's size.
 TEST(TelemetryRecorder, StartedBeforeAnyFrameTakesTheFirstFramesSize) {
     const fs::path csv = tempFile("early.csv");
     const fs::path video = tempFile("early.avi");

@@ -20,7 +20,8 @@ BallState rollFor(double seconds, const PlateMotion& plate, BallState ball = {})
     return ball;
 }
 
-// SPEC.md plant: a hollow ball on a still plate tilted by θ rolls as p = (3/10)·g·sin θ·t².
+// The thesis plant (calib/README.md): a hollow ball on a still plate tilted by θ rolls as p =
+// (3/10)·g·sin θ·t².
 TEST(BallPhysics, ConstantBetaRollsTheBallAlongPlusX) {
     const double beta = degToRad(4.0);
     PlateMotion plate;

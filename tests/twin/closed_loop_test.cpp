@@ -22,7 +22,7 @@ class ClosedLoop : public ::testing::Test {
     SimRun last;
 };
 
-// The foundation issue's acceptance: a 10 cm step with the default gains and the twin's SPEC
+// The foundation issue's acceptance: a 10 cm step with the default gains and the twin's default
 // defaults settles to ±5 mm within 1.5 s, overshoots at most 10 % and holds under 1 mm RMS.
 // Five seeds, so one lucky noise sequence cannot pass it.
 TEST_F(ClosedLoop, TenCentimetreStepSettlesFastAndHoldsUnderAMillimetre) {

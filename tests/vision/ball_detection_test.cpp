@@ -206,7 +206,7 @@ TEST_F(Ball, SettingsAreValidated) {
     EXPECT_EQ(red.validate(), "");
 }
 
-// With no prediction the largest blob used to win wherever it was: a bigger orange thing
+// With no prediction the largest candidate wins, but only on the plate: a bigger orange thing
 // beside the rig (here a disc drawn off the plate's edge) must lose to the ball on the plate.
 TEST_F(Ball, ABlobOffThePlateIsNotTheBall) {
     const kinematics::PlatePose level{0, 0, 0, 0, 0, 0.10};

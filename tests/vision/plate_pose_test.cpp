@@ -93,8 +93,8 @@ TEST_F(PlatePose, TrackingAMovingPlateStaysWithinTheIssuesBounds) {
 
 // The board held up in front of the camera (30° tilted, turned, nearer) is taken away and the
 // level plate is seen again. Where the old pose puts the corners there is blank plate: the
-// tracker must not keep confirming its own prediction there (it did: sub-pixel refinement of a
-// blank patch leaves the corner in place, and the pose fits itself), but find the plate anew.
+// tracker must not confirm its own prediction there (sub-pixel refinement of a blank patch
+// leaves a corner in place, and the pose fits itself), but find the plate anew.
 TEST_F(PlatePose, TrackingDoesNotConfirmAPoseWhereThereIsNoBoard) {
     const kinematics::PlatePose held{0.0, degToRad(30), degToRad(20), 0.0, 0.05, 0.15};
     PlateObservation previous = detector.detect(renderer.render(held));

@@ -85,7 +85,7 @@ TEST(PlateTracker, TheShiftGateFollowsThePlatesCentreNotTheBoardsCorner) {
         const TrackedPlate t = tracker.update(turned(rateDegPerS * dt * k), dt * k);
         EXPECT_EQ(t.state, TrackedPlate::State::Fresh) << k << ": " << t.rejected;
     }
-    // The old gate on the board's origin would have refused it.
+    // A gate on the board's origin would refuse it.
     const double originSpeed = cv::norm(turned(rateDegPerS * dt).tvec - turned(0.0).tvec) / dt;
     EXPECT_GT(originSpeed, 0.5);
 }

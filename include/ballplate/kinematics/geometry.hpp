@@ -5,7 +5,7 @@
 
 namespace ballplate::kinematics {
 
-/// The 3RRS rig's dimensions (SPEC.md), in metres.
+/// The 3RRS rig's dimensions (calib/README.md), in metres.
 struct RigGeometry {
     double baseJointRadiusM = 0.0;   ///< d_b: servo axis (J1) distance from the base centre
     double plateJointRadiusM = 0.0;  ///< d_s: ball joint (J3) distance from the plate centre

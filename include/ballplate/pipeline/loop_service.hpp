@@ -10,6 +10,7 @@
 #include "ballplate/common/latest_mailbox.hpp"
 #include "ballplate/pipeline/control_loop.hpp"
 #include "ballplate/pipeline/telemetry_recorder.hpp"
+#include "ballplate/pipeline/telemetry_stream.hpp"
 
 namespace ballplate::pipeline {
 
@@ -48,6 +49,8 @@ class LoopService {
     void post(Request request);
     /// Records every tick from now on (null: stop recording).
     void setRecorder(std::shared_ptr<TelemetryRecorder> recorder);
+    /// Streams every tick over UDP from now on (null: stop streaming).
+    void setStream(std::shared_ptr<TelemetryStream> stream);
     /// The most recent feed or request failure, and clears it.
     std::string takeError();
     /// Ticks run so far.
@@ -68,6 +71,7 @@ class LoopService {
     std::vector<Request> requests_;
     std::string error_;
     std::shared_ptr<TelemetryRecorder> recorder_;
+    std::shared_ptr<TelemetryStream> stream_;
     std::atomic<bool> stop_{false};
     std::atomic<bool> running_{false};
     std::atomic<unsigned long long> ticks_{0};

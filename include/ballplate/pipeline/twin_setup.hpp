@@ -19,7 +19,7 @@ struct TwinAssets {
 /// (next to `executablePath`, or in the source tree); throws config::ConfigError.
 TwinAssets loadTwinAssets(const std::string& executablePath = {});
 
-/// The twin as a live feed with the SPEC defaults, the ball dropped off-centre so there is
+/// The twin as a live feed with its default parameters, the ball dropped off-centre so there is
 /// something to balance.
 std::unique_ptr<TwinFeed> makeTwinFeed(const config::RigConfig& rig, const TwinAssets& assets,
                                        double speed = 1.0);

@@ -20,12 +20,13 @@ struct PlateMotion {
     Eigen::Vector3d centreAcceleration = Eigen::Vector3d::Zero();
 };
 
-/// A hollow ball (I = 2/3·m·r²) rolling without slip on the moving plate. SPEC.md's nonlinear
+/// A hollow ball (I = 2/3·m·r²) rolling without slip on the moving plate. The thesis's nonlinear
 /// plant generalised to the plate's full motion: gravity and the frame's inertial terms
 /// (translation, Euler, centrifugal, Coriolis) in the plate frame, scaled by m/(m + I/r²) = 3/5.
 class BallPhysics {
   public:
-    /// A ball of radius `ballRadiusM` with viscous rolling loss `dampingPerS` (0 in SPEC).
+    /// A ball of radius `ballRadiusM` with viscous rolling loss `dampingPerS` (0 in the thesis's
+    /// plant).
     BallPhysics(double ballRadiusM, double dampingPerS);
 
     /// The ball's acceleration along the plate (x, y) for `state` on a plate moving as `plate`.

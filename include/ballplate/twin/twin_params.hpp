@@ -9,10 +9,10 @@ class JsonFields;
 
 namespace ballplate::twin {
 
-/// The digital twin's physical limits; defaults are the real parts' figures from SPEC.md.
+/// The digital twin's physical limits; defaults are the real parts' figures (calib/README.md).
 struct TwinParams {
     double physicsStepS = 0.0005;            ///< fixed RK4 step for the ball
-    double rollingDampingPerS = 0.0;         ///< SPEC's plant has no friction
+    double rollingDampingPerS = 0.0;         ///< the thesis's plant has no friction
     double servoSpeedDegPerS = 60.0 / 0.17;  ///< MG996R: 0.17 s per 60°
     double servoResponseS = 0.015;           ///< servo's own position loop near the target
     double servoDeadBandUs = 5.0;            ///< MG996R dead band

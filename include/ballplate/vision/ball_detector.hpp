@@ -52,7 +52,8 @@ struct BallObservation {
     cv::Point2d imageCentre;  ///< enclosing-circle centre, pixels
     double radiusPx = 0.0;
     double roundness = 0.0;
-    cv::Point2d plateM;  ///< the ball's contact point in the plate frame (SPEC: +x right, +y up)
+    cv::Point2d
+        plateM;  ///< the ball's contact point in the plate frame (+x right, +y up in the top view)
 };
 
 /// Finds the orange ball and places it on the plate: the camera ray through its centre meets
