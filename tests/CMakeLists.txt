@@ -137,7 +137,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   # A simulated Uno runs in real time: it must not share the two cores with other tests, or
   # it falls behind the host's clock and replies come late (RUN_SERIAL).
   add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp
-    hil/loop_safety_test.cpp)
+    hil/loop_safety_test.cpp hil/link_robustness_test.cpp)
   target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE)
@@ -151,9 +151,11 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   target_compile_definitions(gui_hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
   add_dependencies(gui_hil_tests firmware)
-  add_test(NAME GuiHil.connectsDrivesAndDisconnects COMMAND gui_hil_tests)
-  set_tests_properties(GuiHil.connectsDrivesAndDisconnects PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
+  foreach(hil_case connectsDrivesAndDisconnects offersToWriteTheRigFilesSettings)
+    add_test(NAME GuiHil.${hil_case} COMMAND gui_hil_tests ${hil_case})
+    set_tests_properties(GuiHil.${hil_case} PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
+  endforeach()
 
   add_executable(link_bench bench/link_bench.cpp)
   target_link_libraries(link_bench PRIVATE ballplate_core simulated_uno)

@@ -12,6 +12,7 @@
 #include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/link/firmware_link.hpp"
 #include "control_panel.hpp"
 #include "gui_test_support.hpp"
 #include "main_window.hpp"
@@ -149,6 +150,45 @@ class GuiHilTest : public QObject {
                                 .arg(levelUs)
                                 .arg(tiltedUs)));
         window.close();
+    }
+
+    // A firmware whose neutral pulse was changed by hand: on connecting, the window lists the
+    // difference and offers to write the rig file's values; agreeing makes them match.
+    void offersToWriteTheRigFilesSettings() {
+        hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+        {
+            link::FirmwareLink bench(uno.portPath());
+            QVERIFY(bench.request("PUT neu1 1100").ok);
+            QVERIFY(bench.request("SAVE", std::chrono::milliseconds(500)).ok);
+        }
+        QTemporaryDir dir;
+        GuiOptions options;
+        options.sessionFile = dir.filePath("session.json");
+        options.restoreSession = false;
+        MainWindow window(pipeline::testing_support::shippedRig(),
+                          pipeline::testing_support::shippedAssets(), options);
+        window.show();
+        SnapshotPtr last;
+        QObject::connect(&window.host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        window.sourcePanel()->connectSerial(QString::fromStdString(uno.portPath()));
+        QMessageBox* question = nullptr;
+        QVERIFY(spinUntil(
+            [&] {
+                question = window.findChild<QMessageBox*>("firmwareSettingsQuestion");
+                return question != nullptr;
+            },
+            15.0));
+        QVERIFY2(question->text().contains("neu1: firmware 1100, rig file 1086"),
+                 qPrintable(question->text()));
+        question->button(QMessageBox::Yes)->click();
+        QVERIFY(spinUntil(
+            [&] { return last && last->link.connected && last->link.settingsMismatch.empty(); },
+            10.0));
+        window.close();
+        link::FirmwareLink check(uno.portPath());
+        const link::Reply neutral = check.request("GET neu1");
+        QVERIFY(neutral.ok && neutral.payload.find("1086") != std::string::npos);
     }
 };
 

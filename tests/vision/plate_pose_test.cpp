@@ -5,6 +5,7 @@
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "rendered_scene.hpp"
 
@@ -162,6 +163,28 @@ TEST_F(PlatePose, ThePlanarAmbiguityIsResolvedByTheExpectedOrientation) {
         percentile(plainDeg, 1.0), percentile(toldDeg, 1.0));
     EXPECT_GT(percentile(plainDeg, 1.0), 30.0);  // the flip happens here
     EXPECT_LT(percentile(toldDeg, 1.0), 10.0);   // a weak pose (40 px of board), not a flip
+
+    // The first pose after a loss: the frame tracker keeps the last fresh orientation across
+    // the loss (here with no level reference to fall back on) and decides by it.
+    std::vector<double> afterLossDeg;
+    for (double a : {-6.0, 0.0, 6.0}) {
+        for (double b : {-6.0, 0.0, 6.0}) {
+            const kinematics::PlatePose truth{degToRad(a), degToRad(b), 0.0, 0.0, 0.0, 0.10};
+            FrameTracker eye(board, renderer.camera(), BallDetectorSettings{});
+            eye.setLevelNormal(levelNormal);
+            ASSERT_TRUE(eye.plate(far.render(truth), 0.0).usable.found);
+            eye.setLevelNormal(std::nullopt);
+            const cv::Mat hidden(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
+            for (int k = 1; k <= 10; ++k)
+                eye.plate(hidden, k / 30.0);  // lost after 0.2 s
+            const PlateInFrame again = eye.plate(far.render(truth), 0.5);
+            ASSERT_TRUE(again.usable.found) << again.problem;
+            afterLossDeg.push_back(testing_support::normalErrorDeg(far, truth, again.usable));
+        }
+    }
+    std::printf("first pose after a loss: worst normal error %.2f deg\n",
+                percentile(afterLossDeg, 1.0));
+    EXPECT_LT(percentile(afterLossDeg, 1.0), 10.0);
 }
 
 TEST_F(PlatePose, AHiddenBoardIsReportedNotGuessed) {
