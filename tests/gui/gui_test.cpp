@@ -627,10 +627,11 @@ class GuiTest : public QObject {
     // A recorded video plays back through the whole pipeline; when it ends the twin takes over.
     void playsARecordedVideoBack() {
         auto window = open(1.0);
-        QTest::qWait(300);
         const QString video = dir_.filePath("playback.avi");
         QVERIFY(window->startRecording(dir_.filePath("playback.csv"), video));
-        QTest::qWait(2000);
+        // Sixty ticks of the loop (two seconds of the twin's camera), however slow the machine.
+        const auto startTicks = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 60; }, 20.0));
         window->stopRecording();
         pipeline::CameraChoice choice;
         choice.source = "video";
@@ -658,10 +659,15 @@ class GuiTest : public QObject {
     // measures the recorded plate's tilt against it, and saving the profile keeps it.
     void aProfileBringsItsLevelReferenceToTheCamera() {
         auto window = open(2.0);
-        QTest::qWait(2000);  // the dropped ball has come to the centre: the plate is near level
+        // Four seconds of twin time: the dropped ball has come to the centre, the plate is
+        // near level.
+        QVERIFY(spinUntil(
+            [&] { return window->host().latest() && window->host().latest()->timeS > 4.0; },
+            20.0));
         const QString video = dir_.filePath("level.avi");
         QVERIFY(window->startRecording(dir_.filePath("level.csv"), video));
-        QTest::qWait(1500);
+        const auto startTicks = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 45; }, 20.0));
         window->stopRecording();
         pipeline::Profile profile = window->currentProfile();
         QVERIFY(!profile.levelReference);  // the twin's own level is not the profile's

@@ -61,6 +61,12 @@ SimulatedUno::~SimulatedUno() {
 
 void SimulatedUno::terminate() {
     pca_->detach();
+    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                              &SimulatedUno::onUartOutput, this);
+    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                              &SimulatedUno::onXon, this);
+    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                              &SimulatedUno::onXoff, this);
     avr_terminate(avr_);  // frees the MCU's memories and I/O, but not the MCU itself
     std::free(avr_);
     avr_ = nullptr;
