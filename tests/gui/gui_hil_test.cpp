@@ -96,7 +96,9 @@ class GuiHilTest : public QObject {
         QVERIFY(window.sourcePanel()->findChild<QLabel*>("alarmState")->text().contains("2"));
         QVERIFY(spinUntil([&] { return window.faultText().startsWith("ALARM 2"); }, 2.0));
         QCOMPARE(window.modeText(), QString("mode: Alarm"));
-        QVERIFY(window.host().settings().mode == pipeline::LoopMode::Level);
+        // The loop raises the alarm as its fault on its next tick; the window then goes to Level.
+        QVERIFY(spinUntil(
+            [&] { return window.host().settings().mode == pipeline::LoopMode::Level; }, 3.0));
         QTest::mouseClick(clear, Qt::LeftButton);
         QVERIFY(spinUntil([&] { return last->link.alarm == 0 && !clear->isEnabled(); }, 5.0));
         QVERIFY(spinUntil([&] { return window.faultText().isEmpty(); }, 2.0));

@@ -490,8 +490,12 @@ class GuiTest : public QObject {
         qInfo("settling after the step: %.2f s, RMS over the window %.1f mm",
               *plots->stats().settlingS, plots->stats().rmsErrorMm.value_or(-1.0));
         QVERIFY(*plots->stats().settlingS > 0.5 && *plots->stats().settlingS < 2.0);
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(spinUntil([&] { return last && last->timeS > 2.5 && timeAxis()->max() > 2.0; },
+                          10.0));
         const double before = timeAxis()->max();
-        QVERIFY(before > 2.0);
         child<QCheckBox>(plots, "pause")->setChecked(true);
         QTest::qWait(800);
         QCOMPARE(timeAxis()->max(), before);
