@@ -23,6 +23,9 @@ else
   build=build-tsan
   flags="-fsanitize=thread -fno-omit-frame-pointer"
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp"
+  # OpenCV's own worker pool synchronises in code TSan does not see, so every parallel OpenCV
+  # call reads as a race; one OpenCV thread leaves TSan our threads to look at.
+  export OPENCV_FOR_THREADS_NUM=1
   # The threaded parts: the mailbox and parameter box, the loop service, the serial rig's link
   # thread, and the window with its loop thread.
   tests=(-R "LatestMailbox|ParameterBox|LoopService|LoopSafety|SerialRig|Gui")
