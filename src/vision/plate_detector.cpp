@@ -11,6 +11,16 @@
 namespace ballplate::vision {
 namespace {
 
+#if defined(__SANITIZE_THREAD__)
+// Under ThreadSanitizer (tools/sanitize.sh --thread) OpenCV runs its parallel loops on the
+// calling thread: its worker pool hands images over in code TSan cannot see, and every
+// parallel call would read as a race, hiding ours.
+const bool kOpenCvSerial = [] {
+    cv::setNumThreads(0);
+    return true;
+}();
+#endif
+
 // Four non-collinear coplanar points fix a pose (OpenCV's own minimum); the residual check
 // guards the result.
 constexpr int kMinimumCorners = 4;

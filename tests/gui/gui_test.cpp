@@ -493,8 +493,8 @@ class GuiTest : public QObject {
         SnapshotPtr last;
         QObject::connect(&window->host(), &LoopHost::snapshotReady,
                          [&](SnapshotPtr s) { last = s; });
-        QVERIFY(spinUntil([&] { return last && last->timeS > 2.5 && timeAxis()->max() > 2.0; },
-                          10.0));
+        QVERIFY(
+            spinUntil([&] { return last && last->timeS > 2.5 && timeAxis()->max() > 2.0; }, 10.0));
         const double before = timeAxis()->max();
         child<QCheckBox>(plots, "pause")->setChecked(true);
         QTest::qWait(800);
@@ -571,11 +571,10 @@ class GuiTest : public QObject {
 
     void recordsTelemetry() {
         auto window = open();
-        QTest::qWait(300);
         const QString csv = dir_.filePath("telemetry.csv");
         QVERIFY(window->startRecording(csv, dir_.filePath("raw.avi")));
         const auto ticksBefore = window->host().loopTicks();
-        QTest::qWait(1500);
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= ticksBefore + 40; }, 20.0));
         window->stopRecording();
         const auto ticks = window->host().loopTicks() - ticksBefore;
         std::ifstream in(csv.toStdString());
@@ -666,8 +665,7 @@ class GuiTest : public QObject {
         // Four seconds of twin time: the dropped ball has come to the centre, the plate is
         // near level.
         QVERIFY(spinUntil(
-            [&] { return window->host().latest() && window->host().latest()->timeS > 4.0; },
-            20.0));
+            [&] { return window->host().latest() && window->host().latest()->timeS > 4.0; }, 20.0));
         const QString video = dir_.filePath("level.avi");
         QVERIFY(window->startRecording(dir_.filePath("level.csv"), video));
         const auto startTicks = window->host().loopTicks();

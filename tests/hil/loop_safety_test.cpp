@@ -25,15 +25,6 @@ using namespace pipeline::testing_support;
 namespace fs = std::filesystem;
 constexpr double kTickUs = 1e6 * 122 / 25e6;
 
-// Polls every 5 ms until `done()`, for at most `limitS` of the simulated Uno's own time.
-template <typename Done>
-bool waitOnUno(SimulatedUno& uno, double limitS, Done done) {
-    const double until = uno.timeS() + limitS;
-    while (!done() && uno.timeS() < until)
-        std::this_thread::sleep_for(5ms);
-    return done();
-}
-
 // The firmware's level pulse of servo `leg` (its neutral, from the rig file).
 double levelUs(const config::RigConfig& rig, int leg) {
     const auto level = rig.reachableTilt().solve({});

@@ -45,15 +45,6 @@ rig::SerialRigOptions quickOptions() {
     return o;
 }
 
-// Waits (polling every 5 ms, up to `limitS` of the simulated Uno's time) until `done()`.
-template <typename Done>
-bool waitOnUno(SimulatedUno& uno, double limitS, Done done) {
-    const double until = uno.timeS() + limitS;
-    while (!done() && uno.timeS() < until)
-        std::this_thread::sleep_for(5ms);
-    return done();
-}
-
 // A loop writing at 50 Hz: the rig re-sends its fresh setpoint at 100 Hz and the watchdog
 // stays fed.
 TEST(SerialRig, StreamsFreshSetpointsAndKeepsTheWatchdogFed) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -79,5 +80,15 @@ class SimulatedUno {
     std::uint64_t cycleOffset_ = 0;  // cycles of earlier MCU instances (power cycles)
     std::deque<std::uint8_t> input_;
 };
+
+/// Polls every 5 ms until `done()`, for at most `limitS` of `uno`'s own simulated time (which
+/// slows down with the machine, so a loaded machine does not fail the wait); returns `done()`.
+template <typename Done>
+bool waitOnUno(SimulatedUno& uno, double limitS, Done done) {
+    const double until = uno.timeS() + limitS;
+    while (!done() && uno.timeS() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return done();
+}
 
 }  // namespace ballplate::hil
