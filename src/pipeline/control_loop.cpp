@@ -102,8 +102,11 @@ void ControlLoop::emergencyStop() {
 }
 
 void ControlLoop::raiseFault(const std::string& why) {
+    // The first cause leads; a different later one (a reset after an alarm) is told as well.
     if (!fault_)
-        fault_ = why;  // the first cause is the one to tell
+        fault_ = why;
+    else if (fault_->find(why) == std::string::npos && fault_->size() < 1000)
+        *fault_ += "; then " + why;
     needsRearm_ = true;
     controller_.disable();
 }

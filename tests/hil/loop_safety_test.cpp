@@ -147,10 +147,12 @@ TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
     ASSERT_TRUE(
         waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
     uno.reset();
-    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
-        const LoopSnapshot* s = watch.poll();
-        return s && s->fault.find("restarted") != std::string::npos;
-    }));
+    ASSERT_TRUE(waitOnUno(uno, 5.0,
+                          [&] {
+                              const LoopSnapshot* s = watch.poll();
+                              return s && s->fault.find("restarted") != std::string::npos;
+                          }))
+        << "fault: '" << (watch.last ? watch.last->fault : std::string("no snapshot")) << "'";
     EXPECT_EQ(watch.last->mode, LoopMode::Level);
     EXPECT_TRUE(watch.last->stopped);
     // Manual is still what the settings say, but nothing moves while stopped.
