@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# Logitech C270 at 640x480, from the thesis rig's ChArUco calibration (SPEC.md).
+# Logitech C270 at 640x480, from the thesis rig's ChArUco calibration (calib/README.md).
 image_width: 640
 image_height: 480
 camera_matrix: !!opencv-matrix

@@ -82,15 +82,7 @@ TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
     const fs::path folder =
         fs::temp_directory_path() / ("ballplate_safety_" + std::to_string(getpid()));
-    fs::remove_all(folder);
-    fs::create_directories(folder);
-    {
-        auto source = twinLoop();
-        for (int i = 0; i < 60; ++i) {
-            const auto s = source->tick(LoopSettings{}).value();
-            cv::imwrite((folder / cv::format("f%03d.png", i)).string(), s.frame);
-        }
-    }
+    writeTwinFrames(folder, 60);
     const auto rig = shippedRig();
     const auto assets = shippedAssets();
     auto loop = std::make_unique<ControlLoop>(

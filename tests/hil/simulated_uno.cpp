@@ -59,14 +59,17 @@ SimulatedUno::~SimulatedUno() {
     close(slave_);
 }
 
+// What the harness listens to on the UART: the bytes out, and the flow control (XON/XOFF).
+const SimulatedUno::UartHook SimulatedUno::kUartHooks[3] = {
+    {UART_IRQ_OUTPUT, &SimulatedUno::onUartOutput},
+    {UART_IRQ_OUT_XON, &SimulatedUno::onXon},
+    {UART_IRQ_OUT_XOFF, &SimulatedUno::onXoff}};
+
 void SimulatedUno::terminate() {
     pca_->detach();
-    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
-                              &SimulatedUno::onUartOutput, this);
-    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
-                              &SimulatedUno::onXon, this);
-    avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
-                              &SimulatedUno::onXoff, this);
+    for (const UartHook& hook : kUartHooks)
+        avr_irq_unregister_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), hook.irq),
+                                  hook.notify, this);
     avr_terminate(avr_);  // frees the MCU's memories and I/O, but not the MCU itself
     std::free(avr_);
     avr_ = nullptr;
@@ -105,12 +108,9 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
     avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
     flags &= ~AVR_UART_FLAG_STDIO;
     avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
-                            &SimulatedUno::onUartOutput, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
-                            &SimulatedUno::onXon, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
-                            &SimulatedUno::onXoff, this);
+    for (const UartHook& hook : kUartHooks)
+        avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), hook.irq),
+                                hook.notify, this);
     xon_ = false;
     avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
 }

@@ -60,6 +60,11 @@ class SimulatedUno {
     static void onUartOutput(struct avr_irq_t*, std::uint32_t value, void* self);
     static void onXon(struct avr_irq_t*, std::uint32_t value, void* self);
     static void onXoff(struct avr_irq_t*, std::uint32_t value, void* self);
+    struct UartHook {
+        int irq;
+        void (*notify)(struct avr_irq_t*, std::uint32_t, void*);
+    };
+    static const UartHook kUartHooks[3];
 
     std::string elfPath_;
     std::string portPath_;

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
@@ -34,6 +36,18 @@ inline LoopSnapshot runTicks(ControlLoop& loop, const LoopSettings& settings, in
     for (int i = 0; i < ticks; ++i)
         last = loop.tick(settings).value();
     return last;
+}
+
+/// A fresh `folder` holding `frames` of the twin's camera (f000.png, …), a recording for feeds
+/// that end.
+inline void writeTwinFrames(const std::filesystem::path& folder, int frames) {
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder);
+    auto source = twinLoop();
+    for (int i = 0; i < frames; ++i) {
+        const auto s = source->tick(LoopSettings{}).value();
+        cv::imwrite((folder / cv::format("f%03d.png", i)).string(), s.frame);
+    }
 }
 
 inline double tiltDeg(const kinematics::Tilt& t) {

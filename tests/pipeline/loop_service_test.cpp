@@ -64,15 +64,7 @@ TEST(LoopService, AppliesSettingsFromAnotherThreadAndLevelsOnStop) {
 // fallback feed instead of stopping.
 TEST(LoopService, FallsBackToTheTwinWhenTheFeedEnds) {
     const fs::path folder = fs::temp_directory_path() / "ballplate_feed_end";
-    fs::remove_all(folder);
-    fs::create_directories(folder);
-    {
-        auto source = twinLoop();
-        for (int i = 0; i < 3; ++i) {
-            const auto s = source->tick(LoopSettings{}).value();
-            cv::imwrite((folder / cv::format("f%d.png", i)).string(), s.frame);
-        }
-    }
+    writeTwinFrames(folder, 3);
     const auto rig = shippedRig();
     const auto assets = shippedAssets();
     auto loop = std::make_unique<ControlLoop>(

@@ -119,6 +119,21 @@ TEST(Profile, SaveReplacesTheFileWhole) {
     fs::remove(file);
 }
 
+// The frames in a recorded video, each checked to be the twin camera's 1280×720 (-1: the file
+// cannot be opened).
+int videoFramesOfTheTwinsSize(const fs::path& video) {
+    cv::VideoCapture capture(video.string());
+    if (!capture.isOpened())
+        return -1;
+    cv::Mat frame;
+    int frames = 0;
+    while (capture.read(frame)) {
+        EXPECT_EQ(frame.size(), cv::Size(1280, 720));
+        ++frames;
+    }
+    return frames;
+}
+
 // Every tick is a row with the snapshot's values; the raw video has every frame.
 TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
     const fs::path csv = tempFile("telemetry.csv");
@@ -155,15 +170,7 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
         ++rows;
     }
     EXPECT_EQ(rows, 20);
-    cv::VideoCapture capture(video.string());
-    ASSERT_TRUE(capture.isOpened());
-    int frames = 0;
-    cv::Mat frame;
-    while (capture.read(frame)) {
-        EXPECT_EQ(frame.size(), cv::Size(1280, 720));
-        ++frames;
-    }
-    EXPECT_EQ(frames, 20);
+    EXPECT_EQ(videoFramesOfTheTwinsSize(video), 20);
     fs::remove(csv);
     fs::remove(video);
 }
@@ -181,15 +188,7 @@ TEST(TelemetryRecorder, StartedBeforeAnyFrameTakesTheFirstFramesSize) {
         recorder.finish();
         EXPECT_EQ(recorder.videoProblem(), "");
     }
-    cv::VideoCapture capture(video.string());
-    ASSERT_TRUE(capture.isOpened());
-    cv::Mat frame;
-    int frames = 0;
-    while (capture.read(frame)) {
-        EXPECT_EQ(frame.size(), cv::Size(1280, 720));
-        ++frames;
-    }
-    EXPECT_EQ(frames, 5);
+    EXPECT_EQ(videoFramesOfTheTwinsSize(video), 5);
     fs::remove(csv);
     fs::remove(video);
 }
