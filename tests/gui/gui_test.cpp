@@ -296,12 +296,20 @@ class GuiTest : public QObject {
     void escapeStopsThePlateUntilCleared() {
         auto window = open(2.0);
         SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
-        window->controlPanel()->step();  // the plate tilts to move the ball
-        QVERIFY(spinUntil(
-            [&] { return last && pipeline::testing_support::tiltDeg(last->twinPlateTilt) > 2.0; },
-            10.0));
+        double steepestDeg = 0.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            steepestDeg =
+                std::max(steepestDeg, pipeline::testing_support::tiltDeg(s->twinPlateTilt));
+        });
+        QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
+        // A target on the far side of the plate from the ball, so the plate must tilt steeply.
+        const double farSideXM = last->twinBallXM > 0.0 ? -0.05 : 0.05;
+        window->host().changeSettings([farSideXM](pipeline::LoopSettings& s) {
+            s.target = {};
+            s.target.point.xM = farSideXM;
+        });
+        QVERIFY(spinUntil([&] { return steepestDeg > 2.0; }, 10.0));
         auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
         window->activateWindow();
         kp->setFocus();
