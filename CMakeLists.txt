@@ -36,6 +36,44 @@ if(AVR_GCC)
     USES_TERMINAL)
 endif()
 
+# Installed layout: the program in bin/, its shipped data in share/ballplate/ (found there by
+# config::findDataFile), a desktop entry and icon where desktops look for them.
+include(GNUInstallDirs)
+set(BALLPLATE_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/ballplate)
+install(TARGETS ballplate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES calib/rig.json calib/plate_board.json calib/twin_camera.yml calib/c270.yml
+  calib/README.md DESTINATION ${BALLPLATE_DATA_INSTALL_DIR}/calib)
+install(FILES assets/plate_sticker.png assets/plate_sticker.svg assets/wiring.svg
+  assets/ballplate.svg DESTINATION ${BALLPLATE_DATA_INSTALL_DIR}/assets)
+if(AVR_GCC)
+  install(FILES ${PROJECT_BINARY_DIR}/firmware/ballplate_firmware.hex
+    DESTINATION ${BALLPLATE_DATA_INSTALL_DIR}/firmware)
+endif()
+install(FILES firmware/README.md firmware/PROTOCOL.md
+  DESTINATION ${BALLPLATE_DATA_INSTALL_DIR}/firmware)
+install(FILES assets/ballplate.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
+install(FILES assets/ballplate.svg
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# `cpack -G DEB` in the build folder: a Debian package whose dependencies dpkg-shlibdeps reads
+# from the program's libraries; avrdude (for flashing) is recommended, not required.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME ballplate)
+set(CPACK_PACKAGE_VENDOR "ballplate developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "Ball-on-plate controller for a camera-watched 3RRS rig, with a digital twin")
+set(CPACK_PACKAGE_CONTACT "ballplate developers <ballplate@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# The window icon is an SVG: Qt reads it through a plugin no library check can see.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "avrdude")
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
+include(CPack)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -64,7 +64,8 @@ find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(Threads REQUIRED)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
   Boost::system Threads::Threads ${OpenCV_LIBS})
-target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BALLPLATE_BUILD_DIR="${PROJECT_BINARY_DIR}")
 
 # The operator's GUI: Qt Widgets panels over the core's loop. Forms live in ui/.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Charts)
@@ -85,6 +86,7 @@ add_library(ballplate_gui STATIC
   gui/operator_habits.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
+  gui/user_files.hpp
   ${PROJECT_SOURCE_DIR}/ui/source_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/camera_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/top_view_panel.ui
@@ -110,6 +112,7 @@ add_executable(ballplate
   app/command_vision.cpp
   app/sim_report.cpp
   app/command_live.cpp
+  app/command_paths.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core ballplate_gui)
 set_target_properties(ballplate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,12 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests never read or write the user's own files: their home (and so their XDG folders) is a
+# scratch one.
+set(BALLPLATE_TEST_HOME ${PROJECT_BINARY_DIR}/test-home)
+
 # One test executable per module keeps failures easy to place and builds parallel.
 function(ballplate_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ballplate_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+    PROPERTIES ENVIRONMENT "HOME=${BALLPLATE_TEST_HOME}")
 endfunction()
 
 ballplate_test(kinematics_tests
@@ -17,6 +22,7 @@ ballplate_test(kinematics_tests
 )
 ballplate_test(config_tests
   config/rig_config_test.cpp
+  config/data_paths_test.cpp
   common/latest_mailbox_test.cpp
   common/median_test.cpp
 )
@@ -87,7 +93,7 @@ foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesT
         settlingStartsAfreshWithANewSource streamsTelemetryOverUdp)
   add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
   set_tests_properties(Gui.${gui_case} PROPERTIES
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
     TIMEOUT ${BALLPLATE_GUI_TIMEOUT})
 endforeach()
 # Measures real-time rates: must not share the cores with the other tests.
@@ -99,7 +105,8 @@ target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohman
 target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>"
   BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests ballplate)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 30
+  PROPERTIES ENVIRONMENT "HOME=${BALLPLATE_TEST_HOME}")
 
 # Benchmarks: built with everything, run by hand (see README), never timed in unit tests.
 find_package(benchmark REQUIRED)
@@ -118,6 +125,13 @@ set_target_properties(telemetry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_executable(gui_rate_bench bench/gui_rate_bench.cpp)
 target_link_libraries(gui_rate_bench PRIVATE ballplate_gui Qt5::Test)
 set_target_properties(gui_rate_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The .deb installs and runs from a scratch root (needs the firmware's hex in the package).
+if(TARGET firmware)
+  add_test(NAME Package.InstallsAndRunsFromAScratchRoot
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+endif()
 
 # CI must run exactly the README's test command.
 add_test(NAME ReadmeTestCommandIsWhatCiRuns
@@ -140,7 +154,8 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
     hil/loop_safety_test.cpp hil/link_robustness_test.cpp)
   target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE)
+  gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE
+    ENVIRONMENT "HOME=${BALLPLATE_TEST_HOME}")
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
     BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
   add_dependencies(hil_tests firmware ballplate)
@@ -154,7 +169,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   foreach(hil_case connectsDrivesAndDisconnects offersToWriteTheRigFilesSettings)
     add_test(NAME GuiHil.${hil_case} COMMAND gui_hil_tests ${hil_case})
     set_tests_properties(GuiHil.${hil_case} PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
-      ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")
   endforeach()
 
   add_executable(link_bench bench/link_bench.cpp)

@@ -15,6 +15,8 @@ packages=(
   qtbase5-dev qtbase5-dev-tools libqt5charts5-dev libqt5svg5-dev xvfb xauth
   # firmware and hardware-in-the-loop tests
   gcc-avr avr-libc binutils-avr arduino-core-avr simavr libsimavr-dev libelf-dev socat avrdude
+  # the Debian package and its test
+  desktop-file-utils
   # fuzzing and sanitizers (tools/fuzz.sh, tools/sanitize.sh)
   clang libclang-rt-14-dev
 )

@@ -32,7 +32,7 @@ int runBoardCommand(int argc, char** argv) {
     if (dpi < 72 || dpi > 1200 || dpi != static_cast<int>(dpi))
         throw UsageError("--dpi must be a whole number 72..1200");
     const vision::PlateBoard board = vision::loadPlateBoard(
-        args.text("--board", config::findDataFile("calib/plate_board.json", executablePath())));
+        args.text("--board", config::findDataFile("calib/plate_board.json")));
     const auto files = vision::exportPlateSticker(board, dir, static_cast<int>(dpi));
     std::cout << "{\"png\": \"" << files.png << "\", \"svg\": \"" << files.svg
               << "\", \"pixels\": " << files.pixels << ", \"dpi\": " << dpi

@@ -3,18 +3,12 @@
 
 namespace ballplate::app {
 
-std::string& executablePath() {
-    static std::string path;
-    return path;
-}
-
 void declareRigOption(CliArgs& args) {
     args.option("--rig", 1);
 }
 
 config::RigConfig loadRigFromArgs(const CliArgs& args) {
-    const std::string path =
-        args.text("--rig", config::findDataFile("calib/rig.json", executablePath()));
+    const std::string path = args.text("--rig", config::findDataFile("calib/rig.json"));
     return config::loadRigConfig(path);
 }
 

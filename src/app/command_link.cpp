@@ -125,7 +125,7 @@ int runLinkCommand(int argc, char** argv) {
     }
     std::optional<config::RigConfig> rigFromFile;
     if (action == "settings" && !rest.empty() && rest.front() == "--from-rig") {
-        std::string rigPath = config::findDataFile("calib/rig.json", executablePath());
+        std::string rigPath = config::findDataFile("calib/rig.json");
         if (rest.size() == 3 && rest[1] == "--rig")
             rigPath = rest[2];
         else if (rest.size() != 1)

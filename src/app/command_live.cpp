@@ -31,7 +31,7 @@ planner, holding the ball at the centre. Prints JSON:
 }  // namespace
 
 LiveRun runLive(const config::RigConfig& rig, double seconds, double speed) {
-    const pipeline::TwinAssets assets = pipeline::loadTwinAssets(executablePath());
+    const pipeline::TwinAssets assets = pipeline::loadTwinAssets();
     auto loop = std::make_unique<pipeline::ControlLoop>(rig, assets.board, assets.camera,
                                                         pipeline::makeTwinFeed(rig, assets, speed));
     pipeline::LoopService service(std::move(loop), pipeline::LoopSettings{});

@@ -59,7 +59,7 @@ void writeRow(std::ostream& out, int frame, bool plate, const kinematics::Tilt& 
 
 vision::PlateBoard boardFrom(const CliArgs& args) {
     return vision::loadPlateBoard(
-        args.text("--board", config::findDataFile("calib/plate_board.json", executablePath())));
+        args.text("--board", config::findDataFile("calib/plate_board.json")));
 }
 
 }  // namespace
@@ -141,7 +141,7 @@ int runRenderCommand(int argc, char** argv) {
     const twin::Scenario scenario = twin::resolveScenario(args.values("--scenario").at(0));
     const vision::PlateBoard board = boardFrom(args);
     const vision::CameraCalibration camera = vision::loadCameraCalibration(
-        args.text("--calib", config::findDataFile("calib/twin_camera.yml", executablePath())));
+        args.text("--calib", config::findDataFile("calib/twin_camera.yml")));
     const std::string dir = args.values("--out").at(0);
     std::filesystem::create_directories(dir);
 

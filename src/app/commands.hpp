@@ -23,6 +23,8 @@ int runBoardCommand(int argc, char** argv);
 int runVisionCommand(int argc, char** argv);
 /// `ballplate render --scenario S --out DIR`: the twin's camera frames and their ground truth.
 int runRenderCommand(int argc, char** argv);
+/// `ballplate paths`: where shipped data and user files are, as JSON.
+int runPathsCommand(int argc, char** argv);
 /// What a headless run of the live pipeline measured.
 struct LiveRun {
     unsigned long long ticks = 0;
@@ -42,7 +44,5 @@ int runHeadlessDemo(int argc, char** argv);
 config::RigConfig loadRigFromArgs(const CliArgs& args);
 /// Declares the options every rig-using command takes.
 void declareRigOption(CliArgs& args);
-/// The path of the running executable, for finding shipped data.
-std::string& executablePath();
 
 }  // namespace ballplate::app

@@ -24,6 +24,7 @@ Commands (each takes --help):
   render render the twin's camera frames for a scenario, with ground truth
   live   run the live pipeline (rendered camera, vision, control) headless on the twin
   vision run the plate and ball pipeline on a video or image folder, as CSV
+  paths  where the shipped data and the user's files are
 )";
 
 constexpr const char* kGuiHelp = R"(usage: ballplate gui [--twin-speed X] [--rig FILE]
@@ -92,6 +93,8 @@ int dispatch(int argc, char** argv) {
         return runLiveCommand(argc, argv);
     if (command == "render")
         return runRenderCommand(argc, argv);
+    if (command == "paths")
+        return runPathsCommand(argc, argv);
     if (command == "help") {
         std::cout << kUsage;
         return 0;
@@ -102,7 +105,6 @@ int dispatch(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    ballplate::app::executablePath() = argv[0];
     try {
         return dispatch(argc, argv);
     } catch (const ballplate::app::UsageError& e) {

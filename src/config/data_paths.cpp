@@ -1,31 +1,79 @@
 #include "ballplate/config/data_paths.hpp"
 
+#include <algorithm>
 #include <cstdlib>
-#include <filesystem>
-#include <vector>
+
+#include "ballplate/config/json_fields.hpp"
 
 namespace ballplate::config {
+namespace fs = std::filesystem;
+namespace {
 
-std::string findDataFile(const std::string& relative, const std::string& executablePath) {
-    namespace fs = std::filesystem;
+// An XDG base folder: the variable if it holds an absolute path, else ~/`fallback`.
+fs::path xdgBase(const char* variable, const char* fallback) {
+    if (const char* value = std::getenv(variable); value && value[0] == '/')
+        return value;
+    const char* home = std::getenv("HOME");
+    return fs::path(home && home[0] ? home : "/tmp") / fallback;
+}
+
+bool isInside(const fs::path& path, const fs::path& folder) {
+    const auto [end, _] = std::mismatch(folder.begin(), folder.end(), path.begin(), path.end());
+    return end == folder.end();
+}
+
+// The program's own data: the trees it was built from when it runs from its build folder
+// (developers, tests), else the installed layout beside the executable.
+std::vector<fs::path> programRoots() {
+    std::error_code error;
+    const fs::path exe = fs::canonical("/proc/self/exe", error);
+    const fs::path build = fs::weakly_canonical(BALLPLATE_BUILD_DIR, error);
+    if (!exe.empty() && isInside(exe, build))
+        return {BALLPLATE_SOURCE_DIR, build};
+    return {exe.parent_path().parent_path() / "share" / "ballplate"};
+}
+
+}  // namespace
+
+std::vector<fs::path> dataRoots() {
     std::vector<fs::path> roots;
-    if (const char* dir = std::getenv("BALLPLATE_DATA_DIR"))
+    if (const char* dir = std::getenv("BALLPLATE_DATA_DIR"); dir && dir[0])
         roots.emplace_back(dir);
-    roots.emplace_back(fs::current_path());
-    if (!executablePath.empty()) {
-        std::error_code error;
-        const fs::path exe = fs::canonical(executablePath, error);
-        if (!error)
-            roots.push_back(exe.parent_path().parent_path());
-    }
-    roots.emplace_back(BALLPLATE_SOURCE_DIR);
-    for (const auto& root : roots) {
+    roots.push_back(userDataDir());
+    for (fs::path& root : programRoots())
+        roots.push_back(std::move(root));
+    return roots;
+}
+
+std::string findDataFile(const std::string& relative) {
+    for (const auto& root : dataRoots()) {
         const fs::path candidate = root / relative;
         std::error_code error;
         if (fs::is_regular_file(candidate, error))
             return candidate.string();
     }
     return relative;
+}
+
+fs::path userConfigDir() {
+    return xdgBase("XDG_CONFIG_HOME", ".config") / "ballplate";
+}
+
+fs::path userDataDir() {
+    return xdgBase("XDG_DATA_HOME", ".local/share") / "ballplate";
+}
+
+fs::path userDataFolder(const std::string& sub) {
+    const fs::path folder = userDataDir() / sub;
+    std::error_code error;
+    fs::create_directories(folder, error);
+    if (error)
+        throw ConfigError(folder.string() + ": cannot create the folder: " + error.message());
+    return folder;
+}
+
+fs::path programDataDir() {
+    return programRoots().front();
 }
 
 }  // namespace ballplate::config

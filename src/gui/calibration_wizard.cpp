@@ -18,6 +18,7 @@
 #include "ballplate/config/data_paths.hpp"
 #include "image_convert.hpp"
 #include "image_view.hpp"
+#include "user_files.hpp"
 
 namespace ballplate::gui {
 namespace {
@@ -63,10 +64,6 @@ QString verdictText(vision::CaptureVerdict v) {
             return QObject::tr("move the board somewhere new");
     }
     return {};
-}
-
-std::string calibDirectory() {
-    return std::filesystem::path(config::findDataFile("calib/rig.json")).parent_path().string();
 }
 
 }  // namespace
@@ -210,8 +207,7 @@ QWizardPage* CalibrationWizard::makeSavePage() {
     auto* layout = new QVBoxLayout(page);
     auto* row = new QHBoxLayout;
     savePath_ = new QLineEdit(
-        QString::fromStdString(calibDirectory() + "/camera_" +
-                               QDate::currentDate().toString("yyyyMMdd").toStdString() + ".yml"));
+        proposedUserFile("calib", "camera_" + QDate::currentDate().toString("yyyyMMdd") + ".yml"));
     auto* browse = new QPushButton(tr("Browse…"));
     row->addWidget(savePath_);
     row->addWidget(browse);

@@ -6,6 +6,7 @@
 #include "ballplate/pipeline/profile.hpp"
 #include "image_convert.hpp"
 #include "ui_detection_panel.h"
+#include "user_files.hpp"
 
 namespace ballplate::gui {
 
@@ -24,7 +25,8 @@ DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
         connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { push(); });
     connect(ui_->saveSettings, &QPushButton::clicked, this, [this] {
         const QString file = QFileDialog::getSaveFileName(this, tr("Save ball detection"),
-                                                          "ball.json", tr("JSON (*.json)"));
+                                                          proposedUserFile("profiles", "ball.json"),
+                                                          tr("JSON (*.json)"));
         if (file.isEmpty())
             return;
         try {

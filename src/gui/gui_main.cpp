@@ -2,6 +2,7 @@
 
 #include <QApplication>
 #include <QFileInfo>
+#include <QIcon>
 #include <QScreen>
 #include <QTimer>
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "ballplate/config/data_paths.hpp"
 #include "main_window.hpp"
 
 namespace ballplate::gui {
@@ -58,10 +60,12 @@ int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed
     QApplication app(argc, argv);
     QApplication::setOrganizationName("ballplate");
     QApplication::setApplicationName("ballplate");
-    const std::string exe = argc > 0 ? argv[0] : "";
+    QApplication::setDesktopFileName("ballplate");  // the installed .desktop entry
+    QApplication::setWindowIcon(
+        QIcon(QString::fromStdString(config::findDataFile("assets/ballplate.svg"))));
     GuiOptions options;
     options.twinSpeed = twinSpeed;
-    MainWindow window(rig, pipeline::loadTwinAssets(exe), options);
+    MainWindow window(rig, pipeline::loadTwinAssets(), options);
     // Most of the screen, whatever its size: the panels scroll when squeezed.
     const QRect screen = QApplication::primaryScreen()->availableGeometry();
     window.resize(std::min(1600, screen.width() * 9 / 10),

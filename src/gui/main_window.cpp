@@ -2,6 +2,7 @@
 
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDateTime>
 #include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
@@ -11,7 +12,6 @@
 #include <QMessageBox>
 #include <QScrollArea>
 #include <QSettings>
-#include <QStandardPaths>
 #include <QStatusBar>
 #include <QToolBar>
 #include <QToolButton>
@@ -29,9 +29,15 @@
 #include "recording_control.hpp"
 #include "source_panel.hpp"
 #include "top_view_panel.hpp"
+#include "user_files.hpp"
 
 namespace ballplate::gui {
 namespace {
+
+// A recording's proposed name: the time it starts, so recordings do not overwrite each other.
+QString recordingName() {
+    return "telemetry_" + QDateTime::currentDateTime().toString("yyyyMMdd_HHmmss") + ".csv";
+}
 
 QDockWidget* dock(QMainWindow* window, QWidget* panel, const QString& title, const QString& name,
                   Qt::DockWidgetArea area) {
@@ -192,8 +198,7 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
 QString MainWindow::sessionFile() const {
     if (!options_.sessionFile.isEmpty())
         return options_.sessionFile;
-    return QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) +
-           "/last_session.json";
+    return QString::fromStdString((config::userConfigDir() / "last_session.json").string());
 }
 
 void MainWindow::buildMenus() {
@@ -211,7 +216,8 @@ void MainWindow::buildMenus() {
         tr("&Save profile as…"), this,
         [this] {
             const QString path = QFileDialog::getSaveFileName(
-                this, tr("Save profile"), "profile.json", tr("Profiles (*.json)"));
+                this, tr("Save profile"), proposedUserFile("profiles", "profile.json"),
+                tr("Profiles (*.json)"));
             if (!path.isEmpty())
                 saveProfileFile(path);
         },
@@ -221,14 +227,16 @@ void MainWindow::buildMenus() {
 
     QMenu* record = menuBar()->addMenu(tr("&Record"));
     record->addAction(tr("Record &telemetry…"), this, [this] {
-        const QString path = QFileDialog::getSaveFileName(this, tr("Telemetry CSV"),
-                                                          "telemetry.csv", tr("CSV (*.csv)"));
+        const QString path = QFileDialog::getSaveFileName(
+            this, tr("Telemetry CSV"), proposedUserFile("recordings", recordingName()),
+            tr("CSV (*.csv)"));
         if (!path.isEmpty())
             startRecording(path, {});
     });
     record->addAction(tr("Record telemetry and &video…"), this, [this] {
-        const QString path = QFileDialog::getSaveFileName(this, tr("Telemetry CSV"),
-                                                          "telemetry.csv", tr("CSV (*.csv)"));
+        const QString path = QFileDialog::getSaveFileName(
+            this, tr("Telemetry CSV"), proposedUserFile("recordings", recordingName()),
+            tr("CSV (*.csv)"));
         if (!path.isEmpty())
             startRecording(
                 path, QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".avi");

@@ -4,10 +4,9 @@
 
 namespace ballplate::pipeline {
 
-TwinAssets loadTwinAssets(const std::string& executablePath) {
-    return {vision::loadPlateBoard(config::findDataFile("calib/plate_board.json", executablePath)),
-            vision::loadCameraCalibration(
-                config::findDataFile("calib/twin_camera.yml", executablePath))};
+TwinAssets loadTwinAssets() {
+    return {vision::loadPlateBoard(config::findDataFile("calib/plate_board.json")),
+            vision::loadCameraCalibration(config::findDataFile("calib/twin_camera.yml"))};
 }
 
 std::unique_ptr<TwinFeed> makeTwinFeed(const config::RigConfig& rig, const TwinAssets& assets,

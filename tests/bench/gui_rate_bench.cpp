@@ -80,8 +80,8 @@ int main(int argc, char** argv) {
         qputenv("QT_QPA_PLATFORM", "offscreen");
     QApplication app(argc, argv);
     const double seconds = argc > 1 ? std::atof(argv[1]) : 5.0;
-    const auto rig = config::loadRigConfig(config::findDataFile("calib/rig.json", argv[0]));
-    const auto assets = pipeline::loadTwinAssets(argv[0]);
+    const auto rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
+    const auto assets = pipeline::loadTwinAssets();
     std::printf("%-26s %12s %12s %10s %16s %16s\n", "twin pace", "headless Hz", "GUI Hz",
                 "GUI/headl.", "headless tick ms", "GUI tick ms");
     for (const auto& [name, speed] :

@@ -29,6 +29,7 @@
 #include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "ballplate/vision/top_view.hpp"
 #include "calibration_wizard.hpp"
@@ -252,6 +253,10 @@ class GuiTest : public QObject {
         const double fx = k(0, 0);
         QVERIFY(wizard->grab().save(screenshotDir() + "/wizard_result.png"));
         wizard->next();
+        // It proposes the user's data folder, never the program's own calib/.
+        const QString userCalib =
+            QString::fromStdString((config::userDataDir() / "calib").string()) + "/camera_";
+        QVERIFY2(wizard->savePath().startsWith(userCalib), qPrintable(wizard->savePath()));
         const QString file = dir_.filePath("camera_test.yml");
         wizard->setSavePath(file);
         wizard->accept();

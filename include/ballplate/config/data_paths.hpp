@@ -1,12 +1,31 @@
 #pragma once
 
+#include <filesystem>
 #include <string>
+#include <vector>
 
 namespace ballplate::config {
 
-/// Finds a shipped data file such as "calib/rig.json": in $BALLPLATE_DATA_DIR, the working
-/// directory, beside the executable's parent folder, then the source tree it was built from.
-/// Returns the first existing path, or `relative` unchanged so the caller's error names it.
-std::string findDataFile(const std::string& relative, const std::string& executablePath = "");
+/// The folders searched for shipped data ("calib/rig.json", "assets/…", "firmware/…"), in
+/// order: $BALLPLATE_DATA_DIR, the user's data folder, then the program's own data: the source
+/// and build trees when it runs from its build folder, `<prefix>/share/ballplate` when installed.
+std::vector<std::filesystem::path> dataRoots();
+
+/// The first existing `root/relative` over dataRoots(), or `relative` unchanged so the caller's
+/// error names it.
+std::string findDataFile(const std::string& relative);
+
+/// The user's settings folder: $XDG_CONFIG_HOME/ballplate (by default ~/.config/ballplate).
+std::filesystem::path userConfigDir();
+
+/// The user's files (calibrations, rig file copies, profiles, recordings):
+/// $XDG_DATA_HOME/ballplate (by default ~/.local/share/ballplate).
+std::filesystem::path userDataDir();
+
+/// `userDataDir() / sub`, created if missing; throws ConfigError if it cannot be.
+std::filesystem::path userDataFolder(const std::string& sub);
+
+/// The shipped data folder of this program (first of its own roots that exists), for messages.
+std::filesystem::path programDataDir();
 
 }  // namespace ballplate::config

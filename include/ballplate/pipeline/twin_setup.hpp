@@ -15,9 +15,9 @@ struct TwinAssets {
     vision::CameraCalibration camera;
 };
 
-/// calib/plate_board.json and calib/twin_camera.yml, found as config::findDataFile finds them
-/// (next to `executablePath`, or in the source tree); throws config::ConfigError.
-TwinAssets loadTwinAssets(const std::string& executablePath = {});
+/// calib/plate_board.json and calib/twin_camera.yml, found by config::findDataFile; throws
+/// config::ConfigError.
+TwinAssets loadTwinAssets();
 
 /// The twin as a live feed with its default parameters, the ball dropped off-centre so there is
 /// something to balance.
