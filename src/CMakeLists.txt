@@ -31,6 +31,8 @@ add_library(ballplate_core STATIC
   twin/metrics.cpp
   link/serial_port.cpp
   link/firmware_link.cpp
+  link/intel_hex.cpp
+  link/firmware_flasher.cpp
   rig/twin_rig.cpp
   vision/camera_calibration.cpp
   vision/file_helpers.cpp
@@ -64,7 +66,12 @@ find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(Threads REQUIRED)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
   Boost::system Threads::Threads ${OpenCV_LIBS})
+# The firmware version this build ships, read from the sketch so the two cannot drift.
+file(STRINGS ${BALLPLATE_FIRMWARE_DIR}/bp_codes.h BALLPLATE_FIRMWARE_VERSION_LINE
+  REGEX "#define BP_FIRMWARE_VERSION ")
+string(REGEX REPLACE ".*\"(.*)\".*" "\\1" BALLPLATE_FIRMWARE_VERSION "${BALLPLATE_FIRMWARE_VERSION_LINE}")
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BALLPLATE_FIRMWARE_VERSION="${BALLPLATE_FIRMWARE_VERSION}"
   BALLPLATE_BUILD_DIR="${PROJECT_BINARY_DIR}")
 
 # The operator's GUI: Qt Widgets panels over the core's loop. Forms live in ui/.
@@ -113,6 +120,7 @@ add_executable(ballplate
   app/sim_report.cpp
   app/command_live.cpp
   app/command_paths.cpp
+  app/command_flash.cpp
 )
 target_link_libraries(ballplate PRIVATE ballplate_core ballplate_gui)
 set_target_properties(ballplate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

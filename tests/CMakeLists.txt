@@ -28,6 +28,7 @@ ballplate_test(config_tests
 )
 ballplate_test(protocol_tests
   protocol/protocol_test.cpp
+  protocol/intel_hex_test.cpp
 )
 if(BALLPLATE_FUZZ)
   # The parser itself carries the fuzzer's coverage instrumentation, not only the harness:
@@ -146,19 +147,38 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   add_library(simulated_uno STATIC hil/simulated_uno.cpp hil/pca9685_model.cpp)
   target_include_directories(simulated_uno PUBLIC hil ${SIMAVR_INCLUDE})
   # `pkg-config simavr` is broken on Debian 12: link the libraries directly.
-  target_link_libraries(simulated_uno PUBLIC ${SIMAVR_PARTS_LIBRARY} ${SIMAVR_LIBRARY} elf
-    Threads::Threads util)
+  target_link_libraries(simulated_uno PUBLIC ballplate_core ${SIMAVR_PARTS_LIBRARY} ${SIMAVR_LIBRARY}
+    elf Threads::Threads util)
   # A simulated Uno runs in real time: it must not share the two cores with other tests, or
   # it falls behind the host's clock and replies come late (RUN_SERIAL).
+  # The Uno's bootloader, built from the optiboot source Debian's arduino-core-avr ships, with
+  # the Uno's settings (ATmega328P at 16 MHz, 115200 baud, the 512-byte boot section at 0x7E00)
+  # but no LED flashes at start: with them, Debian's avr-gcc 5.4 makes it 530 bytes, over the
+  # section (Debian's prebuilt optiboot_atmega328.hex spills past the flash for that reason).
+  find_file(OPTIBOOT_SOURCE optiboot.c
+    PATHS /usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot NO_DEFAULT_PATH)
+  set(BALLPLATE_OPTIBOOT_HEX ${PROJECT_BINARY_DIR}/firmware/optiboot_uno.hex)
+  add_custom_command(OUTPUT ${BALLPLATE_OPTIBOOT_HEX}
+    COMMAND ${AVR_GCC} -Os -fno-inline-small-functions -fno-split-wide-types -mshort-calls
+      -mmcu=atmega328p -DF_CPU=16000000L -DBAUD_RATE=115200 -DLED_START_FLASHES=0
+      -Wl,--section-start=.text=0x7e00 -Wl,--section-start=.version=0x7ffe -Wl,--relax
+      -Wl,--gc-sections -nostartfiles -nostdlib -o optiboot_uno.elf ${OPTIBOOT_SOURCE}
+    COMMAND avr-objcopy -O ihex -j .text -j .version optiboot_uno.elf optiboot_uno.hex
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/firmware
+    DEPENDS ${OPTIBOOT_SOURCE} firmware
+    COMMENT "Building the Uno's bootloader (optiboot) for the flashing tests")
+  add_custom_target(optiboot_uno DEPENDS ${BALLPLATE_OPTIBOOT_HEX})
+
   add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp
-    hil/loop_safety_test.cpp hil/link_robustness_test.cpp)
+    hil/loop_safety_test.cpp hil/link_robustness_test.cpp hil/flash_test.cpp)
   target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE
     ENVIRONMENT "HOME=${BALLPLATE_TEST_HOME}")
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}"
-    BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
-  add_dependencies(hil_tests firmware ballplate)
+    BALLPLATE_FIRMWARE_HEX="${PROJECT_BINARY_DIR}/firmware/ballplate_firmware.hex"
+    BALLPLATE_OPTIBOOT_HEX="${BALLPLATE_OPTIBOOT_HEX}" BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
+  add_dependencies(hil_tests firmware optiboot_uno ballplate)
 
   add_executable(gui_hil_tests gui/gui_hil_test.cpp)
   set_target_properties(gui_hil_tests PROPERTIES AUTOMOC ON)

@@ -63,9 +63,10 @@ int settingsFromRig(link::FirmwareLink& firmware, const config::RigConfig& rig) 
     return finish(out, out["still_differ"].empty());
 }
 
-// The stop byte on the wire now: no banner, no HELLO, so it works on a firmware in any state.
+// The stop byte on the wire now: no banner, no HELLO, so it works on a firmware in any state,
+// and no lock, so it gets through while the window holds the port.
 int stopAction(const std::string& port) {
-    link::SerialPort wire(port, 115200);
+    link::SerialPort wire(port, 115200, link::PortAccess::Shared);
     wire.writeUrgentByte(static_cast<char>(BP_STOP_BYTE));
     return finish({{"port", port}, {"sent", "stop"}}, true);
 }

@@ -23,6 +23,8 @@ int runBoardCommand(int argc, char** argv);
 int runVisionCommand(int argc, char** argv);
 /// `ballplate render --scenario S --out DIR`: the twin's camera frames and their ground truth.
 int runRenderCommand(int argc, char** argv);
+/// `ballplate flash --port P`: the firmware onto an Uno with avrdude, then its version checked.
+int runFlashCommand(int argc, char** argv);
 /// `ballplate paths`: where shipped data and user files are, as JSON.
 int runPathsCommand(int argc, char** argv);
 /// What a headless run of the live pipeline measured.

@@ -24,6 +24,7 @@ Commands (each takes --help):
   render render the twin's camera frames for a scenario, with ground truth
   live   run the live pipeline (rendered camera, vision, control) headless on the twin
   vision run the plate and ball pipeline on a video or image folder, as CSV
+  flash  put the firmware on an Uno (avrdude) and check its version
   paths  where the shipped data and the user's files are
 )";
 
@@ -93,6 +94,8 @@ int dispatch(int argc, char** argv) {
         return runLiveCommand(argc, argv);
     if (command == "render")
         return runRenderCommand(argc, argv);
+    if (command == "flash")
+        return runFlashCommand(argc, argv);
     if (command == "paths")
         return runPathsCommand(argc, argv);
     if (command == "help") {

@@ -1,31 +1,13 @@
 // `ballplate link` and `ballplate ports`, run as an operator would, against the simulated Uno.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "run_ballplate.hpp"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
 namespace {
-
-struct Outcome {
-    int exitCode = -1;
-    std::string out;
-};
-
-Outcome ballplate(const std::string& arguments) {
-    Outcome o;
-    FILE* pipe = popen((std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1").c_str(), "r");
-    std::array<char, 4096> buffer{};
-    while (fgets(buffer.data(), buffer.size(), pipe))
-        o.out += buffer.data();
-    const int status = pclose(pipe);
-    o.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return o;
-}
 
 class LinkCommand : public ::testing::Test {
   protected:

@@ -1,5 +1,7 @@
 #include "simulated_uno.hpp"
 
+#include "ballplate/link/intel_hex.hpp"
+
 #include <fcntl.h>
 #include <pty.h>
 #include <simavr/avr_eeprom.h>
@@ -12,6 +14,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -37,7 +40,8 @@ void makeRaw(int fd) {
 
 }  // namespace
 
-SimulatedUno::SimulatedUno(const std::string& elfPath) : elfPath_(elfPath) {
+SimulatedUno::SimulatedUno(const std::string& elfPath, const std::string& bootloaderHex)
+    : elfPath_(elfPath), bootloaderHex_(bootloaderHex) {
     char name[256] = {0};
     if (openpty(&master_, &slave_, name, nullptr, nullptr) != 0) {
         throw std::runtime_error("cannot open a pseudo-terminal");
@@ -75,9 +79,24 @@ void SimulatedUno::terminate() {
     avr_ = nullptr;
 }
 
+void SimulatedUno::loadBootloader() {
+    // Our own reader: simavr's refuses the start-address record Arduino's bootloaders carry.
+    const link::HexImage image = link::loadIntelHex(bootloaderHex_);
+    if (image.segments.empty() || image.end() > avr_->flashend + 1u)
+        throw std::runtime_error(bootloaderHex_ + ": empty or beyond the flash");
+    std::uint32_t start = avr_->flashend;
+    for (const link::HexSegment& segment : image.segments) {
+        std::memcpy(avr_->flash + segment.address, segment.bytes.data(), segment.bytes.size());
+        start = std::min(start, segment.address);
+    }
+    avr_->reset_pc = start;
+    avr_->pc = start;
+    avr_->codeend = avr_->flashend;
+}
+
 void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
     elf_firmware_t firmware{};
-    if (elf_read_firmware(elfPath_.c_str(), &firmware) != 0) {
+    if (!elfPath_.empty() && elf_read_firmware(elfPath_.c_str(), &firmware) != 0) {
         throw std::runtime_error("cannot read firmware " + elfPath_);
     }
     avr_ = avr_make_mcu_by_name("atmega328p");
@@ -85,7 +104,11 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
         throw std::runtime_error("simavr has no atmega328p");
     avr_init(avr_);
     avr_->log = 0;
-    avr_load_firmware(avr_, &firmware);
+    std::memset(avr_->flash, 0xff, avr_->flashend + 1);  // erased, as a new chip's flash
+    if (!elfPath_.empty())
+        avr_load_firmware(avr_, &firmware);
+    if (!bootloaderHex_.empty())
+        loadBootloader();
     // avr_load_firmware copies the image into the MCU; the buffers elf_read_firmware
     // allocated are ours to free.
     std::free(firmware.flash);
@@ -169,6 +192,10 @@ void SimulatedUno::run() {
                     break;
                 }
             }
+            // A reset from inside the MCU (a bootloader's watchdog) clears simavr's cycle
+            // timers, as reset() does: the wire from the host must keep delivering.
+            if (!crashed_ && avr_cycle_timer_status(avr_, &SimulatedUno::feedByte, this) == 0)
+                avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
             pumpInput();
             cycles_ = cycleOffset_ + avr_->cycle;
         }
@@ -188,6 +215,9 @@ double SimulatedUno::timeS() const {
 void SimulatedUno::reset() {
     std::lock_guard<std::mutex> lock(avrMutex_);
     avr_reset(avr_);  // also clears simavr's cycle timers: start feeding the UART again
+    constexpr std::uint16_t kMcusr = 0x54;
+    constexpr std::uint8_t kExternalReset = 1 << 1;  // EXTRF
+    avr_->data[kMcusr] |= kExternalReset;
     input_.clear();
     avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
 }
@@ -207,6 +237,13 @@ void SimulatedUno::writeEeprom(std::uint16_t offset, const std::vector<std::uint
     avr_eeprom_desc_t desc{const_cast<std::uint8_t*>(bytes.data()), offset,
                            static_cast<std::uint32_t>(bytes.size())};
     avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &desc);
+}
+
+std::vector<std::uint8_t> SimulatedUno::flash(std::uint32_t from, std::uint32_t size) {
+    std::lock_guard<std::mutex> lock(avrMutex_);
+    if (from + size > avr_->flashend + 1u)
+        throw std::out_of_range("beyond the simulated flash");
+    return {avr_->flash + from, avr_->flash + from + size};
 }
 
 void SimulatedUno::powerCycle() {

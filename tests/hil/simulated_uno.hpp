@@ -20,8 +20,10 @@ namespace ballplate::hil {
 /// own thread, its UART bridged to a pseudo-terminal and a PCA9685 model on its I²C bus.
 class SimulatedUno {
   public:
-    /// Loads `elfPath` and starts running; throws std::runtime_error if it cannot.
-    explicit SimulatedUno(const std::string& elfPath);
+    /// Loads `elfPath` (empty: an erased application section) and, if `bootloaderHex` is given,
+    /// that bootloader (Intel HEX) at its own addresses as the reset vector, as the BOOTRST fuse
+    /// of a real Uno does; then starts running. Throws std::runtime_error if it cannot.
+    explicit SimulatedUno(const std::string& elfPath, const std::string& bootloaderHex = {});
     ~SimulatedUno();
     SimulatedUno(const SimulatedUno&) = delete;
     SimulatedUno& operator=(const SimulatedUno&) = delete;
@@ -42,8 +44,11 @@ class SimulatedUno {
     std::uint64_t stopByteCycle() const { return stopByteCycle_.load(); }
     /// Cuts (false) or restores the wire from the host to the Uno; bytes sent meanwhile are lost.
     void setHostToUnoConnected(bool connected) { rxConnected_ = connected; }
-    /// Presses reset: the MCU restarts, EEPROM and the PCA9685 keep their contents.
+    /// Presses reset: the MCU restarts (MCUSR says external reset, which is what makes a
+    /// bootloader wait for an upload), EEPROM and the PCA9685 keep their contents.
     void reset();
+    /// `size` bytes of program flash from byte address `from`.
+    std::vector<std::uint8_t> flash(std::uint32_t from, std::uint32_t size);
     /// Cuts power and restores it: a new MCU and PCA9685, the EEPROM kept.
     void powerCycle();
     /// The EEPROM contents (1 KiB).
@@ -66,7 +71,10 @@ class SimulatedUno {
     };
     static const UartHook kUartHooks[3];
 
+    void loadBootloader();
+
     std::string elfPath_;
+    std::string bootloaderHex_;
     std::string portPath_;
     int master_ = -1;
     int slave_ = -1;

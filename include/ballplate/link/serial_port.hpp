@@ -16,14 +16,27 @@ class LinkError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// Thrown for a port that another program (or this one's loop) holds.
+class PortInUseError : public LinkError {
+  public:
+    using LinkError::LinkError;
+};
+
 /// The serial devices present that could be a rig (/dev/ttyACM*, /dev/ttyUSB*).
 std::vector<std::string> listSerialPorts();
+
+/// Whether a port is held against other programs while open.
+enum class PortAccess {
+    Exclusive,  ///< an advisory lock (flock) that other ballplate processes and the flasher see
+    Shared,     ///< no lock: the stop byte must get through whoever holds the port
+};
 
 /// A raw 8N1 serial port (a device, a pty, or COMn) with line reads that never wait unbounded.
 class SerialPort {
   public:
-    /// Opens `path` at `baud`; throws LinkError naming the port and the reason.
-    SerialPort(const std::string& path, unsigned baud);
+    /// Opens `path` at `baud`; throws LinkError naming the port and the reason (among them a
+    /// port another program holds, for PortAccess::Exclusive).
+    SerialPort(const std::string& path, unsigned baud, PortAccess access = PortAccess::Exclusive);
 
     /// Writes all of `bytes`; throws LinkError if the port failed.
     void write(const std::string& bytes);
