@@ -184,9 +184,10 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   set_target_properties(gui_hil_tests PROPERTIES AUTOMOC ON)
   target_link_libraries(gui_hil_tests PRIVATE ballplate_gui Qt5::Test simulated_uno)
   target_compile_definitions(gui_hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}")
-  add_dependencies(gui_hil_tests firmware)
-  foreach(hil_case connectsDrivesAndDisconnects offersToWriteTheRigFilesSettings)
+    BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}" BALLPLATE_OPTIBOOT_HEX="${BALLPLATE_OPTIBOOT_HEX}")
+  add_dependencies(gui_hil_tests firmware optiboot_uno)
+  foreach(hil_case connectsDrivesAndDisconnects offersToWriteTheRigFilesSettings
+      flashesWithProgressOffTheLoopsPort)
     add_test(NAME GuiHil.${hil_case} COMMAND gui_hil_tests ${hil_case})
     set_tests_properties(GuiHil.${hil_case} PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")

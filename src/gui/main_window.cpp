@@ -23,6 +23,7 @@
 #include "camera_panel.hpp"
 #include "control_panel.hpp"
 #include "detection_panel.hpp"
+#include "flash_dialog.hpp"
 #include "manual_panel.hpp"
 #include "plots_panel.hpp"
 #include "profile_actions.hpp"
@@ -259,6 +260,8 @@ void MainWindow::buildMenus() {
     tools->addSeparator();
     tools->addAction(tr("&Calibrate the camera…"), this, [this] { openCalibrationWizard(); });
     tools->addAction(tr("&Level the plate"), this, [this] { manual_->level(); });
+    tools->addSeparator();
+    tools->addAction(tr("&Flash firmware…"), this, [this] { openFlashDialog(); });
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* d : findChildren<QDockWidget*>())
@@ -334,6 +337,16 @@ CalibrationWizard* MainWindow::openCalibrationWizard() {
          false);
     wizard->show();
     return wizard;
+}
+
+FlashDialog* MainWindow::openFlashDialog() {
+    auto* dialog = new FlashDialog(*host_, this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    guardOperatorInputs(dialog);
+    connect(dialog, &FlashDialog::flashed, this,
+            [this](bool ok, const QString& message) { tell(message, !ok); });
+    dialog->show();
+    return dialog;
 }
 
 void MainWindow::tell(const QString& message, bool warn) {

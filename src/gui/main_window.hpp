@@ -59,6 +59,8 @@ class MainWindow : public QMainWindow {
     void stopStreaming();
     /// Opens the calibration wizard (non-modal); returns it.
     class CalibrationWizard* openCalibrationWizard();
+    /// Opens Tools → Flash firmware (non-modal); returns it.
+    class FlashDialog* openFlashDialog();
     /// The last message shown to the operator (for tests and the log).
     QString lastMessage() const { return lastMessage_; }
     /// The E-stop (the toolbar's Stop, Esc, Space, Tools → Stop the plate).

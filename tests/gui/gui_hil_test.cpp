@@ -7,13 +7,16 @@
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/link/firmware_link.hpp"
 #include "control_panel.hpp"
+#include "flash_dialog.hpp"
 #include "gui_test_support.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
@@ -191,6 +194,54 @@ class GuiHilTest : public QObject {
         link::FirmwareLink check(uno.portPath());
         const link::Reply neutral = check.request("GET neu1");
         QVERIFY(neutral.ok && neutral.payload.find("1086") != std::string::npos);
+    }
+
+    // Tools → Flash firmware: refused on the loop's own port; once disconnected, avrdude
+    // uploads through the Uno's bootloader with the bar moving, and the new version is shown.
+    void flashesWithProgressOffTheLoopsPort() {
+        hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF, BALLPLATE_OPTIBOOT_HEX);
+        QTemporaryDir dir;
+        GuiOptions options;
+        options.sessionFile = dir.filePath("session.json");
+        options.restoreSession = false;
+        MainWindow window(pipeline::testing_support::shippedRig(),
+                          pipeline::testing_support::shippedAssets(), options);
+        window.show();
+        SnapshotPtr last;
+        QObject::connect(&window.host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        const QString port = QString::fromStdString(uno.portPath());
+        window.sourcePanel()->connectSerial(port);
+        QVERIFY(spinUntil(
+            [&] { return last && last->rigName == uno.portPath() && last->link.connected; }, 15.0));
+        FlashDialog* dialog = window.openFlashDialog();
+        const QString refusal = dialog->startFlash(port);
+        QVERIFY2(refusal.contains("disconnect it"), qPrintable(refusal));
+        QVERIFY(!dialog->busy());
+
+        window.sourcePanel()->disconnectSerial();
+        QVERIFY(spinUntil([&] { return last->rigName == "digital twin"; }, 5.0));
+        dialog->setSyncAttempts(2);
+        uno.reset();  // what avrdude's DTR pulse does to a real Uno
+        QVERIFY2(dialog->startFlash(port).isEmpty(), qPrintable(dialog->outcome()));
+        std::set<int> seen;
+        bool ended = false;
+        QObject::connect(dialog, &FlashDialog::flashed, [&] { ended = true; });
+        const double until = uno.timeS() + 60.0;  // the upload takes about 4 s of Uno time
+        while (!ended && uno.timeS() < until) {
+            seen.insert(dialog->progressPercent());
+            QTest::qWait(10);
+        }
+        QVERIFY2(ended, "flashing did not end");
+        QVERIFY2(dialog->outcome().startsWith(
+                     "Flashed firmware " + QString::fromStdString(link::shippedFirmwareVersion())),
+                 qPrintable(dialog->outcome()));
+        QCOMPARE(dialog->progressPercent(), 100);
+        const int between = static_cast<int>(
+            std::count_if(seen.begin(), seen.end(), [](int v) { return v > 0 && v < 100; }));
+        QVERIFY2(between >= 5, qPrintable(QString("%1 distinct values in between").arg(between)));
+        QVERIFY(window.lastMessage().startsWith("Flashed firmware"));
+        window.close();
     }
 };
 

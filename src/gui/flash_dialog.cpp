@@ -1,0 +1,173 @@
+#include "flash_dialog.hpp"
+
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/link/serial_port.hpp"
+
+namespace ballplate::gui {
+
+FlashDialog::FlashDialog(LoopHost& host, QWidget* parent) : QDialog(parent), host_(host) {
+    setWindowTitle(tr("Flash firmware"));
+    resize(640, 420);
+    auto* layout = new QVBoxLayout(this);
+    auto* form = new QFormLayout;
+    port_ = new QComboBox;
+    port_->setObjectName("flashPort");
+    port_->setEditable(true);
+    for (const std::string& p : link::listSerialPorts())
+        port_->addItem(QString::fromStdString(p));
+    form->addRow(tr("Port"), port_);
+    auto* hexRow = new QHBoxLayout;
+    hex_ = new QLineEdit(
+        QString::fromStdString(config::findDataFile("firmware/ballplate_firmware.hex")));
+    hex_->setObjectName("flashHex");
+    auto* browse = new QPushButton(tr("Browse…"));
+    hexRow->addWidget(hex_);
+    hexRow->addWidget(browse);
+    form->addRow(tr("Program"), hexRow);
+    layout->addLayout(form);
+    auto* note = new QLabel(
+        tr("Runs avrdude for an Uno (ATmega328P, its bootloader at 115200 baud), verifies, then "
+           "checks the version the new firmware announces (%1 for the shipped program). If the "
+           "board does not answer, press its reset button just before flashing.")
+            .arg(QString::fromStdString(link::shippedFirmwareVersion())));
+    note->setWordWrap(true);
+    layout->addWidget(note);
+    progress_ = new QProgressBar;
+    progress_->setObjectName("flashProgress");
+    progress_->setRange(0, 100);
+    progress_->setValue(0);
+    layout->addWidget(progress_);
+    status_ = new QLabel;
+    status_->setObjectName("flashStatus");
+    status_->setWordWrap(true);
+    layout->addWidget(status_);
+    log_ = new QPlainTextEdit;
+    log_->setReadOnly(true);
+    log_->setObjectName("flashLog");
+    layout->addWidget(log_, 1);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close);
+    flash_ = buttons->addButton(tr("&Flash"), QDialogButtonBox::ActionRole);
+    flash_->setObjectName("flashButton");
+    layout->addWidget(buttons);
+    connect(buttons, &QDialogButtonBox::rejected, this, &FlashDialog::reject);
+    connect(flash_, &QPushButton::clicked, this, [this] { startFlash(); });
+    connect(browse, &QPushButton::clicked, this, [this] {
+        const QString file = QFileDialog::getOpenFileName(this, tr("Firmware"), hex_->text(),
+                                                          tr("Intel HEX (*.hex)"));
+        if (!file.isEmpty())
+            hex_->setText(file);
+    });
+}
+
+FlashDialog::~FlashDialog() {
+    join();
+}
+
+void FlashDialog::join() {
+    if (worker_.joinable())
+        worker_.join();
+}
+
+QString FlashDialog::startFlash(const QString& requested) {
+    if (busy())
+        return tr("already flashing");
+    join();
+    const QString port = requested.isEmpty() ? port_->currentText().trimmed() : requested;
+    if (port.isEmpty())
+        return status_->text();
+    // The loop's own connection: say how to free it, rather than avrdude's "port busy".
+    if (const SnapshotPtr s = host_.latest(); s && s->rigName == port.toStdString()) {
+        const QString refusal =
+            tr("%1 is the loop's connection: disconnect it (Source → Disconnect) first").arg(port);
+        finish(false, refusal, {});
+        return refusal;
+    }
+    link::FlashRequest request;
+    request.port = port.toStdString();
+    request.hexPath = hex_->text().trimmed().toStdString();
+    request.syncAttempts = syncAttempts_;
+    request.expectedVersion =
+        request.hexPath == config::findDataFile("firmware/ballplate_firmware.hex")
+            ? link::shippedFirmwareVersion()
+            : std::string();
+    progress_->setValue(0);
+    log_->clear();
+    status_->setText(tr("Flashing %1…").arg(port));
+    flash_->setEnabled(false);
+    finished_ = false;
+    worker_ = std::thread([this, request] {
+        QString message, log;
+        bool ok = false;
+        try {
+            const link::FlashResult result =
+                link::flashFirmware(request, [this](const link::FlashProgress& p) {
+                    QMetaObject::invokeMethod(
+                        this, [this, p] { showProgress(p); }, Qt::QueuedConnection);
+                });
+            ok = true;
+            log = QString::fromStdString(result.log);
+            message = tr("Flashed firmware %1 (protocol %2), %3 bytes, in %4 s")
+                          .arg(QString::fromStdString(result.firmwareVersion))
+                          .arg(result.protocolVersion)
+                          .arg(result.bytes)
+                          .arg(result.seconds, 0, 'f', 1);
+        } catch (const std::exception& e) {
+            message = QString::fromUtf8(e.what());
+        }
+        QMetaObject::invokeMethod(
+            this, [this, ok, message, log] { finish(ok, message, log); }, Qt::QueuedConnection);
+    });
+    return {};
+}
+
+void FlashDialog::showProgress(const link::FlashProgress& p) {
+    // Writing is the first half of the bar, verifying the second.
+    const double base = p.phase == "verifying" ? 50.0 : 0.0;
+    progress_->setValue(static_cast<int>(base + 50.0 * p.fraction));
+    status_->setText(p.phase == "verifying" ? tr("Verifying…") : tr("Writing…"));
+}
+
+void FlashDialog::finish(bool ok, const QString& message, const QString& log) {
+    finished_ = true;
+    join();
+    if (ok)
+        progress_->setValue(100);
+    status_->setText(message);
+    status_->setStyleSheet(ok ? QString() : "color: #b00000; font-weight: bold;");
+    if (!log.isEmpty())
+        log_->setPlainText(log);
+    flash_->setEnabled(true);
+    emit flashed(ok, message);
+}
+
+QString FlashDialog::outcome() const {
+    return status_->text();
+}
+
+int FlashDialog::progressPercent() const {
+    return progress_->value();
+}
+
+void FlashDialog::reject() {
+    if (busy()) {
+        status_->setText(
+            tr("Flashing: wait until avrdude is done (interrupting it can leave the "
+               "board without a program)"));
+        return;
+    }
+    QDialog::reject();
+}
+
+}  // namespace ballplate::gui
