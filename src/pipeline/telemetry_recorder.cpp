@@ -10,16 +10,20 @@ namespace {
 
 constexpr std::size_t kMaxQueued = 512;  // about 17 s of frames at 30 fps
 
-const char* modeName(LoopMode mode) {
-    switch (mode) {
+// The mode as a number: CSV loaders such as PlotJuggler's plot numeric columns, and a text
+// column would come in as a string series at best. 0 level, 1 manual, 2 balance, 3 stopped.
+int modeCode(const LoopSnapshot& s) {
+    if (s.stopped)
+        return 3;
+    switch (s.mode) {
         case LoopMode::Balance:
-            return "balance";
+            return 2;
         case LoopMode::Manual:
-            return "manual";
+            return 1;
         case LoopMode::Level:
             break;
     }
-    return "level";
+    return 0;
 }
 
 std::string rowOf(const LoopSnapshot& s) {
@@ -27,9 +31,9 @@ std::string rowOf(const LoopSnapshot& s) {
     const auto& t = s.timings;
     std::snprintf(
         row, sizeof row,
-        "%.6f,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.2f,%.2f,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+        "%.6f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.2f,%.2f,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,"
         "%.6f,%.6f\n",
-        s.timeS, modeName(s.mode), s.ballFound ? 1 : 0, s.ballXM, s.ballYM, s.setpoint.xM,
+        s.timeS, modeCode(s), s.ballFound ? 1 : 0, s.ballXM, s.ballYM, s.setpoint.xM,
         s.setpoint.yM, s.commandTilt.alphaRad, s.commandTilt.betaRad, s.pulsesUs[0], s.pulsesUs[1],
         s.pulsesUs[2], t.captureS, t.plateS, t.ballS, t.controlS, t.sendS, t.totalS, t.endToEndS);
     return row;
@@ -38,7 +42,7 @@ std::string rowOf(const LoopSnapshot& s) {
 }  // namespace
 
 std::string TelemetryRecorder::header() {
-    return "time_s,mode,ball_found,ball_x_m,ball_y_m,setpoint_x_m,setpoint_y_m,tilt_alpha_rad,"
+    return "time_s,mode_code,ball_found,ball_x_m,ball_y_m,setpoint_x_m,setpoint_y_m,tilt_alpha_rad,"
            "tilt_beta_rad,pulse1_us,pulse2_us,pulse3_us,capture_s,plate_s,ball_s,control_s,send_s,"
            "total_s,end_to_end_s";
 }

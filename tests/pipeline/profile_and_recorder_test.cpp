@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/videoio.hpp>
+#include <set>
 #include <sstream>
 
 #include "ballplate/config/json_fields.hpp"
@@ -165,7 +168,7 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
         std::getline(fields, found, ',');
         std::getline(fields, x, ',');
         EXPECT_NEAR(std::stod(timeS), seen[rows].timeS, 1e-6);
-        EXPECT_EQ(mode, "balance");
+        EXPECT_EQ(mode, "2");  // balance
         EXPECT_NEAR(std::stod(x), seen[rows].ballXM, 1e-6);
         ++rows;
     }
@@ -173,6 +176,64 @@ TEST(TelemetryRecorder, WritesEveryTickAndTheRawVideo) {
     EXPECT_EQ(videoFramesOfTheTwinsSize(video), 20);
     fs::remove(csv);
     fs::remove(video);
+}
+
+// The rules PlotJuggler's CSV loader reads a file by (plugins/DataLoadCSV/csv_parser.cpp): one
+// delimiter, a header of names (not numbers) without duplicates, the same column count on every
+// row, values that parse as numbers (anything else becomes a string series), and a time column
+// that never goes back. Ours also puts the time first and a unit in every measured name.
+TEST(TelemetryRecorder, ItsCsvIsWhatPlotJugglersLoaderReadsAsNumbers) {
+    const fs::path csv = tempFile("plotjuggler.csv");
+    auto loop = twinLoop();
+    {
+        TelemetryRecorder recorder(csv.string(), "", 30.0, cv::Size());
+        LoopSettings manual;
+        manual.mode = LoopMode::Manual;
+        for (int i = 0; i < 30; ++i)
+            recorder.record(loop->tick(i < 15 ? LoopSettings{} : manual).value());
+    }
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    std::stringstream header(line);
+    for (std::string name; std::getline(header, name, ',');)
+        names.push_back(name);
+    ASSERT_GE(names.size(), 10u);
+    EXPECT_EQ(names.front(), "time_s");
+    const std::set<std::string> unique(names.begin(), names.end());
+    EXPECT_EQ(unique.size(), names.size()) << line;
+    const std::vector<std::string> units{"_s", "_m", "_rad", "_us"};
+    for (const std::string& name : names) {
+        char* end = nullptr;
+        std::strtod(name.c_str(), &end);
+        EXPECT_NE(end, name.c_str() + name.size()) << name << " reads as a number";
+        const bool hasUnit = std::any_of(units.begin(), units.end(), [&](const std::string& u) {
+            return name.size() > u.size() && name.compare(name.size() - u.size(), u.size(), u) == 0;
+        });
+        EXPECT_TRUE(hasUnit || name == "ball_found" || name == "mode_code") << name;
+    }
+    double lastTimeS = -1.0;
+    std::set<double> modes;
+    int rows = 0;
+    while (std::getline(in, line)) {
+        std::stringstream fields(line);
+        std::vector<double> values;
+        for (std::string cell; std::getline(fields, cell, ',');) {
+            char* end = nullptr;
+            values.push_back(std::strtod(cell.c_str(), &end));
+            EXPECT_TRUE(!cell.empty() && end == cell.c_str() + cell.size())
+                << "row " << rows << ": '" << cell << "' is not a number";
+        }
+        ASSERT_EQ(values.size(), names.size()) << "row " << rows;
+        EXPECT_GE(values[0], lastTimeS) << "time went back at row " << rows;
+        lastTimeS = values[0];
+        modes.insert(values[1]);
+        ++rows;
+    }
+    EXPECT_EQ(rows, 30);
+    EXPECT_EQ(modes, (std::set<double>{1.0, 2.0}));  // balance, then manual
+    fs::remove(csv);
 }
 
 // Recording asked for before the first frame has been seen (the window on a loaded machine):
