@@ -33,7 +33,7 @@ add_library(ballplate_core STATIC
   link/firmware_link.cpp
   link/intel_hex.cpp
   link/firmware_flasher.cpp
-  rig/twin_rig.cpp
+  twin/twin_rig.cpp
   vision/camera_calibration.cpp
   vision/file_helpers.cpp
   vision/plate_board.cpp
@@ -48,6 +48,7 @@ add_library(ballplate_core STATIC
   vision/frame_tracker.cpp
   twin/camera_renderer.cpp
   twin/rendered_eye.cpp
+  twin/scenario_camera.cpp
   rig/serial_rig.cpp
   rig/firmware_settings.cpp
   pipeline/loop_settings.cpp

@@ -65,6 +65,7 @@ ballplate_test(twin_tests
   twin/servo_model_test.cpp
   twin/scenario_test.cpp
   twin/closed_loop_test.cpp
+  twin/scenario_camera_test.cpp
 )
 ballplate_test(pipeline_tests
   pipeline/control_loop_test.cpp
@@ -133,6 +134,10 @@ if(TARGET firmware)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR}
       ${PROJECT_SOURCE_DIR})
 endif()
+
+# The core modules depend one way only (kinematics below control, vision below the twin, …).
+add_test(NAME ModuleGraphIsOneWay
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/module_graph.cmake)
 
 # CI must run exactly the README's test command.
 add_test(NAME ReadmeTestCommandIsWhatCiRuns

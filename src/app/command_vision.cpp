@@ -10,8 +10,10 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/scenario_camera.hpp"
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/frame_source.hpp"
 #include "ballplate/vision/level_reference.hpp"
@@ -22,10 +24,11 @@ namespace ballplate::app {
 namespace {
 
 constexpr const char* kVisionHelp =
-    R"(usage: ballplate vision --source PATH --calib FILE [--csv FILE] [--board FILE]
+    R"(usage: ballplate vision --source PATH --calib FILE [--csv FILE] [--board FILE] [--rig FILE]
 
-Runs the plate and ball pipeline on a video file or a folder of images (read in file-name order)
-and writes one CSV row per frame:
+Runs the plate and ball pipeline on a video file, a folder of images (read in file-name order),
+a camera (camera:N) or the twin's rendered camera running a scenario on the rig of --rig
+(twin:SCENARIO, a file or built-in name) and writes one CSV row per frame:
   frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (the plate frame of calib/README.md:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
@@ -62,6 +65,17 @@ vision::PlateBoard boardFrom(const CliArgs& args) {
         args.text("--board", config::findDataFile("calib/plate_board.json")));
 }
 
+// A camera, recording or folder; or "twin:SCENARIO", the twin's camera rendering that scenario
+// on the rig of --rig, seen with the twin's own calibration and the board of --board.
+std::unique_ptr<vision::FrameReader> openReader(const CliArgs& args) {
+    const std::string& source = args.values("--source").at(0);
+    if (source.rfind("twin:", 0) != 0)
+        return std::make_unique<vision::FrameSource>(source);
+    return std::make_unique<twin::ScenarioCamera>(
+        loadRigFromArgs(args), twin::resolveScenario(source.substr(5)),
+        pipeline::loadTwinAssets().camera, boardFrom(args));
+}
+
 }  // namespace
 
 int runVisionCommand(int argc, char** argv) {
@@ -76,6 +90,7 @@ int runVisionCommand(int argc, char** argv) {
         .option("--board", 1)
         .option("--level", 1)
         .option("--capture-level", 1);
+    declareRigOption(args);
     args.parse(argc, argv, 2);
     const vision::PlateBoard board = boardFrom(args);
     std::optional<vision::LevelReference> level;
@@ -83,7 +98,8 @@ int runVisionCommand(int argc, char** argv) {
         level = vision::loadLevelReference(args.values("--level").at(0));
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0));
-    vision::FrameSource source(args.values("--source").at(0));
+    const std::unique_ptr<vision::FrameReader> reader = openReader(args);
+    vision::FrameReader& source = *reader;
     std::ofstream file;
     if (args.has("--csv")) {
         file.open(args.values("--csv").at(0));

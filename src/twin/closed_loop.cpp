@@ -9,10 +9,10 @@
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/control/ball_controller.hpp"
-#include "ballplate/rig/twin_rig.hpp"
 #include "ballplate/twin/camera_model.hpp"
 #include "ballplate/twin/digital_twin.hpp"
 #include "ballplate/twin/rendered_eye.hpp"
+#include "ballplate/twin/twin_rig.hpp"
 
 namespace ballplate::twin {
 namespace {
@@ -49,7 +49,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     actuation::PulsePlanner planner(rig);
     DigitalTwin twin(rig, scenario.twin);
     twin.setBall(scenario.initialBall);
-    rig::TwinRig plate(twin);  // the same seam the real rig sits behind
+    twin::TwinRig plate(twin);  // the same seam the real rig sits behind
     plate.activate();
     CameraModel camera(scenario.twin, scenario.seed);
     std::shared_ptr<RenderedEye> eye;

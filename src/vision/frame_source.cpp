@@ -4,10 +4,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
-#include "ballplate/twin/camera_renderer.hpp"
-#include "ballplate/twin/closed_loop.hpp"
 
 namespace ballplate::vision {
 
@@ -37,22 +34,6 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
         obtainedSize_ = {static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
                          static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT))};
         obtainedFps_ = capture_.get(cv::CAP_PROP_FPS);
-        return;
-    }
-    if (source.rfind("twin:", 0) == 0) {
-        // The twin's camera: the scenario run on the twin, seen by its rendered camera.
-        const auto rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
-        const twin::Scenario scenario = twin::resolveScenario(source.substr(5));
-        run_ = std::make_unique<twin::SimRun>(
-            twin::runClosedLoop(rig, scenario, control::defaultControllerGains()));
-        renderer_ = std::make_unique<twin::CameraRenderer>(
-            loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
-            twin::CameraPose::twinCamera(rig.geometry.neutralHeightM),
-            loadPlateBoard(config::findDataFile("calib/plate_board.json")));
-        frames_ = twin::cameraFrames(*run_, scenario.twin.cameraFps);
-        ballRadiusM_ = rig.ballRadiusM;
-        obtainedSize_ = renderer_->camera().imageSize;
-        obtainedFps_ = scenario.twin.cameraFps;
         return;
     }
     if (fs::is_directory(source)) {
@@ -85,12 +66,6 @@ bool FrameSource::next(cv::Mat* frame) {
         if (camera_)
             throw config::ConfigError(source_ + ": the camera stopped delivering frames");
         return false;
-    }
-    if (renderer_) {  // the twin's camera
-        if (index_ >= frames_.size())
-            return false;
-        *frame = twin::renderFrame(*renderer_, frames_[index_++], ballRadiusM_);
-        return true;
     }
     if (index_ >= files_.size())
         return false;

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "../test_paths.hpp"
 
 namespace {
 
@@ -191,9 +192,9 @@ TEST(Cli, BadInputIsRefusedNamingWhatIsWrong) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-    for (const char* command :
-         {"--help", "ik --help", "fk --help", "sim --help", "board --help", "vision --help",
-          "render --help", "link --help", "gui --help", "live --help", "ports --help"}) {
+    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help", "board --help",
+                                "vision --help", "render --help", "link --help", "gui --help",
+                                "live --help", "ports --help", "flash --help", "paths --help"}) {
         const Outcome o = runBallplate(command);
         EXPECT_EQ(o.exitCode, 0) << command;
         EXPECT_NE(o.out.find("usage"), std::string::npos) << command;
@@ -257,6 +258,32 @@ TEST(Cli, VisionCapturesALevelReferenceFromTheFirstFrame) {
     ASSERT_FALSE(seen.empty());
     EXPECT_NEAR(seen[0][2], 0.0, 1e-6);  // the first frame is the reference itself
     EXPECT_NEAR(seen[0][3], 0.0, 1e-6);
+}
+
+// The twin's camera as a source renders the run on the rig of --rig: a rig that may tilt only
+// 0.3° barely moves the ball in the same half second.
+TEST(Cli, VisionOnTheTwinsCameraUsesTheRigItIsGiven) {
+    const std::string dir = ::testing::TempDir() + "ballplate_twin_source";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string scenario = dir + "/half_second.json";
+    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.5,
+        "ball": {"x_m": 0.05, "y_m": 0.0}, "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
+    nlohmann::json rig;
+    std::ifstream(ballplate::testing::sourcePath("calib/rig.json")) >> rig;
+    rig["limits"]["tilt_limit_deg"] = 0.3;
+    std::ofstream(dir + "/stiff_rig.json") << rig.dump(2);
+    const std::string calib = ballplate::testing::sourcePath("calib/twin_camera.yml");
+    auto lastBallXmm = [&](const std::string& rigOption, const std::string& csv) {
+        const Outcome o = runBallplate("vision --source twin:" + scenario + " --calib " + calib +
+                                       rigOption + " --csv " + csv);
+        EXPECT_EQ(o.exitCode, 0) << o.out;
+        const auto rows = readCsv(csv);
+        EXPECT_EQ(rows.size(), 16u);
+        return rows.empty() ? 0.0 : rows.back()[7];
+    };
+    EXPECT_LT(lastBallXmm("", dir + "/default.csv"), 45.0);
+    EXPECT_GT(lastBallXmm(" --rig " + dir + "/stiff_rig.json", dir + "/stiff.csv"), 48.0);
 }
 
 TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {

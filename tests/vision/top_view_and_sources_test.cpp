@@ -97,33 +97,6 @@ TEST(FrameSource, AMissingCameraIsAClearError) {
     EXPECT_THROW(FrameSource("/nonexistent/video.avi"), config::ConfigError);
 }
 
-TEST(FrameSource, TheTwinsCameraIsASourceLikeAnyOther) {
-    const std::string scenario = ::testing::TempDir() + "twin_source.json";
-    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.5,
-        "ball": {"x_m": 0.05, "y_m": 0.0}, "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
-    FrameSource source("twin:" + scenario);
-    EXPECT_EQ(source.obtainedSize(), cv::Size(1280, 720));
-    EXPECT_DOUBLE_EQ(source.obtainedFps(), 30.0);
-    const PlateBoard board = plateBoard();
-    const PlateDetector plates(board, twinCamera());
-    const BallDetector balls(board, twinCamera(), BallDetectorSettings{});
-    cv::Mat frame;
-    int frames = 0;
-    double firstX = 0.0, lastX = 0.0;
-    while (source.next(&frame)) {
-        const BallObservation ball = balls.detect(frame, plates.detect(frame));
-        ASSERT_TRUE(ball.found) << "frame " << frames;
-        if (frames == 0)
-            firstX = ball.plateM.x;
-        lastX = ball.plateM.x;
-        ++frames;
-    }
-    EXPECT_EQ(frames, 16);  // 0.5 s at 30 fps, frame 0 included
-    EXPECT_NEAR(firstX, 0.05, 0.0015);
-    EXPECT_LT(lastX, 0.045);  // the controller is already bringing it in
-    EXPECT_THROW(FrameSource("twin:no-such-scenario"), config::ConfigError);
-}
-
 TEST(Lighting, TheBallIsFoundWhateverSideTheLightComesFrom) {
     twin::CameraRenderer renderer = twinRenderer();
     const PlateBoard board = plateBoard();

@@ -5,9 +5,9 @@
 
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
-#include "ballplate/rig/twin_rig.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/digital_twin.hpp"
+#include "ballplate/twin/twin_rig.hpp"
 #include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::pipeline {
@@ -26,7 +26,7 @@ class TwinFeed : public FrameFeed {
     std::string name() const override { return "digital twin"; }
 
     /// The Rig seam into the twin (pulses arrive after the link latency).
-    rig::TwinRig& rig() { return rig_; }
+    twin::TwinRig& rig() { return rig_; }
     /// The twin itself (its true ball and plate, for tests and the twin's truth in snapshots).
     const twin::DigitalTwin& twin() const { return twin_; }
     /// A finger flick: adds this velocity to the ball.
@@ -51,7 +51,7 @@ class TwinFeed : public FrameFeed {
     void pace(double loopTimeS);
 
     twin::DigitalTwin twin_;
-    rig::TwinRig rig_;
+    twin::TwinRig rig_;
     twin::CameraRenderer renderer_;
     double ballRadiusM_;
     double neutralHeightM_;

@@ -1,24 +1,17 @@
 #pragma once
 
-#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
 
-namespace ballplate::twin {
-class CameraRenderer;
-struct SimRun;
-struct CameraFrame;
-}  // namespace ballplate::twin
+#include "ballplate/vision/frame_reader.hpp"
 
 namespace ballplate::vision {
 
-/// Camera frames from "camera:N" (a camera by index), "twin:SCENARIO" (the digital twin's
-/// rendered camera running a scenario file or built-in), a video file, or a folder of images
-/// (read in file-name order). Every failure is a config::ConfigError that says which source and
-/// why.
-class FrameSource {
+/// Camera frames from "camera:N" (a camera by index), a video file, or a folder of images (read
+/// in file-name order). Every failure is a config::ConfigError that says which source and why.
+class FrameSource : public FrameReader {
   public:
     /// Opens `source`; a camera is asked for `width` × `height` at `fps` (0: its defaults).
     explicit FrameSource(const std::string& source, int width = 0, int height = 0, double fps = 0);
@@ -26,10 +19,10 @@ class FrameSource {
 
     /// The next frame; false at the end of a file or folder. A camera that stops delivering is
     /// an error, not an end.
-    bool next(cv::Mat* frame);
+    bool next(cv::Mat* frame) override;
     /// What the camera actually gave (it may not honour the request).
-    cv::Size obtainedSize() const { return obtainedSize_; }
-    double obtainedFps() const { return obtainedFps_; }
+    cv::Size obtainedSize() const override { return obtainedSize_; }
+    double obtainedFps() const override { return obtainedFps_; }
     bool isCamera() const { return camera_; }
 
   private:
@@ -38,12 +31,6 @@ class FrameSource {
     cv::VideoCapture capture_;
     std::vector<std::string> files_;
     std::size_t index_ = 0;
-    // twin: the scenario's run and what its camera saw, each frame rendered when asked for (a
-    // whole run rendered up front would hold hundreds of megabytes)
-    std::unique_ptr<twin::SimRun> run_;
-    std::unique_ptr<twin::CameraRenderer> renderer_;
-    std::vector<twin::CameraFrame> frames_;
-    double ballRadiusM_ = 0.0;
     cv::Size obtainedSize_;
     double obtainedFps_ = 0.0;
 };

@@ -1,10 +1,10 @@
-#include "ballplate/rig/twin_rig.hpp"
+#include "ballplate/twin/twin_rig.hpp"
 
 #include "ballplate/kinematics/inverse_kinematics.hpp"
 
-namespace ballplate::rig {
+namespace ballplate::twin {
 
-TwinRig::TwinRig(twin::DigitalTwin& twin) : twin_(twin) {}
+TwinRig::TwinRig(DigitalTwin& twin) : twin_(twin) {}
 
 bool TwinRig::activate() {
     active_ = true;
@@ -36,8 +36,8 @@ void TwinRig::advanceTo(double timeS) {
     twin_.advanceTo(timeS);
 }
 
-RigHealth TwinRig::health() const {
-    RigHealth h;
+rig::RigHealth TwinRig::health() const {
+    rig::RigHealth h;
     h.connected = active_;
     h.firmwareVersion = "twin";
     h.setpointsSent = sent_;
@@ -45,4 +45,4 @@ RigHealth TwinRig::health() const {
     return h;
 }
 
-}  // namespace ballplate::rig
+}  // namespace ballplate::twin

@@ -5,18 +5,18 @@
 #include "ballplate/rig/rig.hpp"
 #include "ballplate/twin/digital_twin.hpp"
 
-namespace ballplate::rig {
+namespace ballplate::twin {
 
 /// The digital twin behind the Rig seam: pulses reach its PCA9685 after the link latency.
-class TwinRig : public Rig {
+class TwinRig : public rig::Rig {
   public:
     /// Drives `twin`, which the caller owns and advances (through advanceTo).
-    explicit TwinRig(twin::DigitalTwin& twin);
+    explicit TwinRig(DigitalTwin& twin);
 
     bool activate() override;
     void deactivate() override;
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
-    RigHealth health() const override;
+    rig::RigHealth health() const override;
     std::string name() const override { return "digital twin"; }
 
     /// Runs the twin to `timeS`, delivering each write when its latency has passed.
@@ -27,10 +27,10 @@ class TwinRig : public Rig {
         double atS;
         std::array<double, 3> pulsesUs;
     };
-    twin::DigitalTwin& twin_;
+    DigitalTwin& twin_;
     std::deque<Pending> pending_;
     unsigned long long sent_ = 0;
     bool active_ = false;
 };
 
-}  // namespace ballplate::rig
+}  // namespace ballplate::twin
