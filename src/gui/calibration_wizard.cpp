@@ -135,7 +135,7 @@ QWizardPage* CalibrationWizard::makeBoardPage() {
     handHeld_ =
         new QCheckBox(tr("On the twin: show a printed board moved by hand in front of the "
                          "camera"));
-    const bool onTwin = host_.latest() && host_.latest()->source == "digital twin";
+    const bool onTwin = host_.latest() && host_.latest()->feedKind == pipeline::FeedKind::Twin;
     handHeld_->setChecked(onTwin);
     handHeld_->setEnabled(onTwin);
     layout->addWidget(handHeld_);

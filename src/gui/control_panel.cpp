@@ -139,7 +139,7 @@ void ControlPanel::refresh() {
 void ControlPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
-    ui_->twinGroup->setEnabled(s->source == "digital twin");
+    ui_->twinGroup->setEnabled(s->feedKind == pipeline::FeedKind::Twin);
     if (!s->ballFound) {
         ui_->state->setText(tr("No ball: %1").arg(QString::fromStdString(s->ballProblem)));
         return;

@@ -88,7 +88,8 @@ QString FlashDialog::startFlash(const QString& requested) {
     if (port.isEmpty())
         return status_->text();
     // The loop's own connection: say how to free it, rather than avrdude's "port busy".
-    if (const SnapshotPtr s = host_.latest(); s && s->rigName == port.toStdString()) {
+    if (const SnapshotPtr s = host_.latest();
+        s && s->rigKind == rig::RigKind::Serial && s->rigName == port.toStdString()) {
         const QString refusal =
             tr("%1 is the loop's connection: disconnect it (Source → Disconnect) first").arg(port);
         finish(false, refusal, {});

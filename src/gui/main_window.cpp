@@ -422,9 +422,9 @@ void MainWindow::showStatus(const SnapshotPtr& s) {
     fpsLabel_->setText(tr("%1 fps").arg(s->fps, 0, 'f', 1));
     latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
     plateLabel_->setText(s->plateFound ? tr("plate ✔") : tr("plate ✘"));
-    if (s->rigName.empty()) {
+    if (!s->rigKind) {
         linkLabel_->setText(tr("no rig"));  // a real camera and no serial link
-    } else if (s->rigName == "digital twin") {
+    } else if (s->rigKind == rig::RigKind::Twin) {
         linkLabel_->setText(tr("twin"));
     } else {
         linkLabel_->setText(s->link.alarm       ? tr("link: ALARM %1").arg(s->link.alarm)

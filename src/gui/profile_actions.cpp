@@ -38,7 +38,7 @@ QString ProfileActions::load(const QString& path) {
         return problem;
     const pipeline::CameraChoice before = source_.cameraChoice();
     source_.setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
-    if (before.source != profile.camera.source || profile.camera.source != "twin")
+    if (before.source != profile.camera.source || profile.camera.source != pipeline::FeedKind::Twin)
         source_.applySource(profile.levelReference);
     return {};
 }

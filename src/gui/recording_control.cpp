@@ -7,8 +7,9 @@ QString RecordingControl::start(const QString& csvPath, const QString& videoPath
     const SnapshotPtr latest = host_.latest();
     const cv::Size frameSize = latest ? latest->frame.size() : cv::Size();
     // The twin's camera runs at 30 fps on its own clock; a real one at what it delivers.
-    const double fps =
-        !latest || latest->source == "digital twin" || latest->fps <= 0 ? 30.0 : latest->fps;
+    const double fps = !latest || latest->feedKind == pipeline::FeedKind::Twin || latest->fps <= 0
+                           ? 30.0
+                           : latest->fps;
     try {
         recorder_ = std::make_shared<pipeline::TelemetryRecorder>(
             csvPath.toStdString(), videoPath.toStdString(), fps, frameSize);

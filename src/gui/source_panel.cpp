@@ -61,9 +61,9 @@ void SourcePanel::refreshPorts() {
 
 pipeline::CameraChoice SourcePanel::cameraChoice() const {
     pipeline::CameraChoice c;
-    c.source = ui_->cameraRadio->isChecked()  ? "camera"
-               : ui_->videoRadio->isChecked() ? "video"
-                                              : "twin";
+    c.source = ui_->cameraRadio->isChecked()  ? pipeline::FeedKind::Camera
+               : ui_->videoRadio->isChecked() ? pipeline::FeedKind::Recording
+                                              : pipeline::FeedKind::Twin;
     c.index = ui_->cameraIndex->value();
     const QSize size = kResolutions[std::max(0, ui_->resolution->currentIndex())];
     c.width = size.width();
@@ -78,9 +78,9 @@ QString SourcePanel::calibrationFile() const {
 }
 
 void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString& calibration) {
-    ui_->twinRadio->setChecked(c.source == "twin");
-    ui_->cameraRadio->setChecked(c.source == "camera");
-    ui_->videoRadio->setChecked(c.source == "video");
+    ui_->twinRadio->setChecked(c.source == pipeline::FeedKind::Twin);
+    ui_->cameraRadio->setChecked(c.source == pipeline::FeedKind::Camera);
+    ui_->videoRadio->setChecked(c.source == pipeline::FeedKind::Recording);
     ui_->cameraIndex->setValue(c.index);
     for (int i = 0; i < 3; ++i) {
         if (kResolutions[i] == QSize(c.width, c.height))
@@ -93,7 +93,7 @@ void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString
 
 void SourcePanel::applySource(const std::optional<vision::LevelReference>& level) {
     const pipeline::CameraChoice choice = cameraChoice();
-    if (choice.source == "twin") {
+    if (choice.source == pipeline::FeedKind::Twin) {
         const config::RigConfig rig = host_.rig();
         const pipeline::TwinAssets assets = host_.assets();
         const double speed = host_.twinSpeed();
@@ -106,14 +106,15 @@ void SourcePanel::applySource(const std::optional<vision::LevelReference>& level
     }
     std::string calibrationPath = ui_->calibrationPath->text().toStdString();
     if (calibrationPath.empty())
-        calibrationPath = choice.source == "camera" ? "calib/c270.yml" : "calib/twin_camera.yml";
+        calibrationPath = choice.source == pipeline::FeedKind::Camera ? "calib/c270.yml"
+                                                                      : "calib/twin_camera.yml";
     ui_->sourceState->setText(tr("opening…"));
     // A camera can take seconds to open: neither the GUI nor the loop waits for it.
     host_.runInBackground([choice, calibrationPath, level]() -> pipeline::LoopService::Request {
         try {
             auto calibration = vision::loadCameraCalibration(config::findDataFile(calibrationPath));
             std::unique_ptr<pipeline::CaptureFeed> feed;
-            if (choice.source == "camera") {
+            if (choice.source == pipeline::FeedKind::Camera) {
                 feed = std::make_unique<pipeline::CaptureFeed>(
                     "camera:" + std::to_string(choice.index), choice.width, choice.height,
                     choice.fps);
@@ -181,7 +182,7 @@ void SourcePanel::disconnectSerial() {
 
 void SourcePanel::showSnapshot(const SnapshotPtr& s) {
     ui_->sourceState->setText(QString::fromStdString(s->source));
-    const bool serial = s->rigName != "digital twin" && !s->rigName.empty();
+    const bool serial = s->rigKind == rig::RigKind::Serial;
     if (!serial) {
         const bool connecting = connecting_->load();
         if (!connecting) {

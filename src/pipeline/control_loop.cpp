@@ -398,12 +398,14 @@ void ControlLoop::describe(const Frame& frame, LoopSnapshot* s) {
     s->frame = frame.image;
     s->camera = sharedCamera_;
     s->source = feed_->name();
+    s->feedKind = feed_->kind();
     s->fault = fault_.value_or(std::string());
     s->stopped = fault_.has_value() || needsRearm_;
     rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
     if (active) {
         s->link = active->health();
         s->rigName = active->name();
+        s->rigKind = active->kind();
     }
     if (twin_) {
         const auto& t = twin_->twin();

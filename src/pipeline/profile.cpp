@@ -46,16 +46,37 @@ void ballFrom(const config::JsonFields& b, vision::BallDetectorSettings* out) {
     b.rejectUnknownKeys();
 }
 
+// The profile's words for the kinds of source.
+const char* sourceName(FeedKind kind) {
+    switch (kind) {
+        case FeedKind::Camera:
+            return "camera";
+        case FeedKind::Recording:
+            return "video";
+        case FeedKind::Twin:
+            break;
+    }
+    return "twin";
+}
+
+bool sourceFromName(const std::string& name, FeedKind* kind) {
+    for (FeedKind k : {FeedKind::Twin, FeedKind::Camera, FeedKind::Recording}) {
+        if (name == sourceName(k)) {
+            *kind = k;
+            return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace
 
 std::string Profile::validate() const {
     if (auto problem = settings.validate(); !problem.empty())
         return problem;
-    if (camera.source != "twin" && camera.source != "camera" && camera.source != "video")
-        return "camera source must be twin, camera or video";
     if (camera.index < 0 || camera.width < 0 || camera.height < 0 || !(camera.fps >= 0.0))
         return "camera index, size and fps must not be negative";
-    if (camera.source == "video" && camera.videoPath.empty())
+    if (camera.source == FeedKind::Recording && camera.videoPath.empty())
         return "a video source needs a file";
     return {};
 }
@@ -71,7 +92,7 @@ std::string profileToJson(const Profile& p) {
                         {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
                         {"trims_us", s.trimUs},
                         {"camera",
-                         {{"source", p.camera.source},
+                         {{"source", sourceName(p.camera.source)},
                           {"index", p.camera.index},
                           {"width", p.camera.width},
                           {"height", p.camera.height},
@@ -118,7 +139,9 @@ Profile loadProfile(const std::string& path) {
         s.trimUs[i] = trims[i];
     {
         const auto c = root.object("camera");
-        p.camera.source = c.text("source");
+        const std::string source = c.text("source");
+        if (!sourceFromName(source, &p.camera.source))
+            c.fail("source", "must be twin, camera or video, not '" + source + "'");
         p.camera.index = c.integer("index");
         p.camera.width = c.integer("width");
         p.camera.height = c.integer("height");

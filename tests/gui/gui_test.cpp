@@ -420,7 +420,7 @@ class GuiTest : public QObject {
     void aMissingCameraIsReportedAndTheTwinCarriesOn() {
         auto window = open();
         pipeline::CameraChoice choice;
-        choice.source = "camera";
+        choice.source = pipeline::FeedKind::Camera;
         choice.index = 9;
         window->sourcePanel()->setCameraChoice(choice, {});
         window->sourcePanel()->applySource();
@@ -650,7 +650,7 @@ class GuiTest : public QObject {
         QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 60; }, 20.0));
         window->stopRecording();
         pipeline::CameraChoice choice;
-        choice.source = "video";
+        choice.source = pipeline::FeedKind::Recording;
         choice.videoPath = video.toStdString();
         window->sourcePanel()->setCameraChoice(
             choice,
@@ -686,7 +686,7 @@ class GuiTest : public QObject {
         window->stopRecording();
         pipeline::Profile profile = window->currentProfile();
         QVERIFY(!profile.levelReference);  // the twin's own level is not the profile's
-        profile.camera.source = "video";
+        profile.camera.source = pipeline::FeedKind::Recording;
         profile.camera.videoPath = video.toStdString();
         profile.calibrationFile = ballplate::testing::sourcePath("calib/twin_camera.yml");
         // The twin's true level turned 5° about the board's x: a plate near level then measures

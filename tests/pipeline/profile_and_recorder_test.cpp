@@ -32,7 +32,7 @@ Profile sampleProfile() {
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
     p.settings.tiltLimitRad = degToRad(12.0);
     p.settings.trimUs = {5.0, -3.0, 0.0};
-    p.camera = {"camera", 1, 1280, 720, 60.0, ""};
+    p.camera = {FeedKind::Camera, 1, 1280, 720, 60.0, ""};
     p.calibrationFile = "calib/c270.yml";
     vision::LevelReference level;
     level.boardToCamera = cv::Matx33d(1, 0, 0, 0, 0.8, -0.6, 0, 0.6, 0.8);  // 37° about x
@@ -56,7 +56,7 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);
-    EXPECT_EQ(p.camera.source, "camera");
+    EXPECT_EQ(p.camera.source, FeedKind::Camera);
     EXPECT_EQ(p.camera.width, 1280);
     EXPECT_DOUBLE_EQ(p.camera.fps, 60.0);
     EXPECT_EQ(p.calibrationFile, "calib/c270.yml");

@@ -19,6 +19,7 @@ class CaptureFeed : public FrameFeed {
 
     bool next(Frame* frame) override;
     std::string name() const override { return name_; }
+    FeedKind kind() const override { return camera_ ? FeedKind::Camera : FeedKind::Recording; }
     /// The frame size the source really delivers.
     cv::Size obtainedSize() const { return source_->obtainedSize(); }
 

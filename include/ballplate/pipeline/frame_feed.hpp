@@ -12,6 +12,13 @@ struct Frame {
     double availableS = 0.0;  ///< when the loop got it
 };
 
+/// What kind of source frames come from; also the operator's choice of source.
+enum class FeedKind {
+    Twin,       ///< the digital twin's rendered camera
+    Camera,     ///< a real camera
+    Recording,  ///< a video file or an image folder, played back
+};
+
 /// Where the loop's frames come from; next() paces the loop (it waits for the frame).
 class FrameFeed {
   public:
@@ -21,6 +28,8 @@ class FrameFeed {
     virtual bool next(Frame* frame) = 0;
     /// For people: "digital twin", "camera 0", a file name.
     virtual std::string name() const = 0;
+    /// For code: what the frames are.
+    virtual FeedKind kind() const = 0;
 };
 
 }  // namespace ballplate::pipeline

@@ -3,11 +3,13 @@
 #include <array>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/kinematics/plate_pose.hpp"
+#include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_settings.hpp"
 #include "ballplate/rig/rig.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
@@ -49,7 +51,8 @@ struct LoopSnapshot {
     std::shared_ptr<const vision::CameraCalibration> camera;  ///< the calibration in use
     cv::Mat mask;                                             ///< the ball mask, when asked for
     ImageOverlay overlay;
-    std::string source;
+    std::string source;  ///< the feed's name, for people
+    FeedKind feedKind = FeedKind::Twin;
     bool plateFound = false;
     std::string plateProblem;
     cv::Vec3d plateRvec, plateTvec;
@@ -78,8 +81,9 @@ struct LoopSnapshot {
     StageTimings timings;
     double fps = 0.0;  ///< ticks per second of loop clock, smoothed
     rig::RigHealth link;
-    std::string rigName;
-    bool twinBallOnPlate = true;  ///< the twin's truth (always true on the real rig)
+    std::string rigName;                  ///< empty: no rig attached
+    std::optional<rig::RigKind> rigKind;  ///< nothing: no rig attached
+    bool twinBallOnPlate = true;          ///< the twin's truth (always true on the real rig)
     double twinBallXM = 0.0, twinBallYM = 0.0;
     kinematics::Tilt twinPlateTilt;  ///< the tilt the twin's plate really has
 };

@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_settings.hpp"
 #include "ballplate/vision/level_reference.hpp"
 
@@ -10,8 +11,8 @@ namespace ballplate::pipeline {
 
 /// Which camera the operator chose.
 struct CameraChoice {
-    std::string source = "twin";  ///< "twin", "camera" or "video"
-    int index = 0;                ///< camera index
+    FeedKind source = FeedKind::Twin;  ///< "twin", "camera" or "video" in a profile
+    int index = 0;                     ///< camera index
     int width = 640, height = 480;
     double fps = 30.0;
     std::string videoPath;

@@ -24,6 +24,7 @@ class TwinFeed : public FrameFeed {
 
     bool next(Frame* frame) override;
     std::string name() const override { return "digital twin"; }
+    FeedKind kind() const override { return FeedKind::Twin; }
 
     /// The Rig seam into the twin (pulses arrive after the link latency).
     twin::TwinRig& rig() { return rig_; }

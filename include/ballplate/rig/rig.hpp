@@ -23,6 +23,12 @@ struct RigHealth {
     std::vector<std::string> settingsMismatch;
 };
 
+/// What stands behind a Rig.
+enum class RigKind {
+    Twin,    ///< the digital twin: nothing real moves
+    Serial,  ///< the firmware on a serial port: a real plate
+};
+
 /// The seam between the controller and a plate: the digital twin or the real rig through the
 /// firmware. The controller runs the same code on both.
 class Rig {
@@ -46,6 +52,8 @@ class Rig {
     virtual void clearAlarm() {}
     /// What this rig is, for people ("digital twin", "/dev/ttyACM0").
     virtual std::string name() const = 0;
+    /// What this rig is, for code.
+    virtual RigKind kind() const = 0;
 };
 
 }  // namespace ballplate::rig

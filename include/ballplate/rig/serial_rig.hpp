@@ -53,6 +53,7 @@ class SerialRig : public Rig {
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
     RigHealth health() const override;
     std::string name() const override { return port_; }
+    RigKind kind() const override { return RigKind::Serial; }
     /// From any thread: the realtime stop byte goes on the wire now, ahead of any setpoint, and
     /// no setpoint is sent until clearAlarm(). False if no link is up to carry it.
     bool emergencyStop() override;

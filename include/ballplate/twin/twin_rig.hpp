@@ -18,6 +18,7 @@ class TwinRig : public rig::Rig {
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
     rig::RigHealth health() const override;
     std::string name() const override { return "digital twin"; }
+    rig::RigKind kind() const override { return rig::RigKind::Twin; }
 
     /// Runs the twin to `timeS`, delivering each write when its latency has passed.
     void advanceTo(double timeS);
