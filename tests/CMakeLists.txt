@@ -29,6 +29,7 @@ ballplate_test(config_tests
 ballplate_test(protocol_tests
   protocol/protocol_test.cpp
   protocol/intel_hex_test.cpp
+  protocol/settings_table_test.cpp
 )
 if(BALLPLATE_FUZZ)
   # The parser itself carries the fuzzer's coverage instrumentation, not only the harness:

@@ -31,10 +31,6 @@ Talks to the ballplate firmware, for bench bring-up. ACTION is one of:
 Each prints JSON; a refused command or a silent firmware exits non-zero.
 )";
 
-const char* const kSettingKeys[] = {
-    "ch1",  "ch2",  "ch3",  "dir1", "dir2", "dir3", "trim1", "trim2", "trim3", "min1", "min2",
-    "min3", "max1", "max2", "max3", "neu1", "neu2", "neu3",  "wdt",   "freq",  "osc",  "boot"};
-
 nlohmann::json replyJson(const link::Reply& reply) {
     nlohmann::json out{{"answered", reply.answered}, {"ok", reply.ok}};
     if (!reply.ok && reply.answered)
@@ -74,8 +70,8 @@ int stopAction(const std::string& port) {
 int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>& assignments) {
     nlohmann::json out;
     if (assignments.empty()) {
-        for (const char* key : kSettingKeys) {
-            const link::Reply reply = firmware.request(std::string("GET ") + key);
+        for (const std::string& key : rig::firmwareSettingKeys()) {
+            const link::Reply reply = firmware.request("GET " + key);
             if (!reply.ok)
                 return finish({{"key", key}, {"reply", replyJson(reply)}}, false);
             out[key] = std::stol(reply.payload.substr(reply.payload.find('=') + 1));

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "bp_settings_table.h"
+
 namespace ballplate::rig {
 namespace {
 
@@ -14,6 +16,19 @@ long readSetting(link::FirmwareLink& firmware, const std::string& key) {
 }
 
 }  // namespace
+
+std::vector<std::string> firmwareSettingKeys() {
+    std::vector<std::string> keys;
+    for (const bp_setting_key& key : BP_SETTING_KEYS) {
+        if (!key.perServo) {
+            keys.emplace_back(key.name);
+            continue;
+        }
+        for (int servo = 1; servo <= 3; ++servo)
+            keys.push_back(key.name + std::to_string(servo));
+    }
+    return keys;
+}
 
 std::vector<FirmwareSetting> firmwareSettingsFor(const config::RigConfig& rig) {
     const auto servos = rig.servoMap();

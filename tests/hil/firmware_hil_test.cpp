@@ -9,7 +9,9 @@
 #include <thread>
 
 #include "ballplate/link/firmware_link.hpp"
+#include "ballplate/rig/firmware_settings.hpp"
 #include "bp_protocol.h"
+#include "bp_settings_table.h"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
@@ -291,6 +293,32 @@ TEST_F(Firmware, ACorruptedEepromBlockRestoresTheDefaults) {
     host = std::make_unique<link::FirmwareLink>(uno.portPath());
     EXPECT_TRUE(host->settingsWereRestored());
     EXPECT_EQ(host->request("GET wdt").payload, "wdt=250");
+}
+
+// Each value is checked against its own range (the firmware's table), one past either end is
+// refused and changes nothing, and the ends themselves are taken where no other rule forbids.
+TEST_F(Firmware, EverySettingRefusesOnePastItsRangeAndKeepsItsValue) {
+    int checked = 0;
+    for (const bp_setting_key& key : BP_SETTING_KEYS) {
+        for (int servo = 1; servo <= (key.perServo ? 3 : 1); ++servo) {
+            const std::string name = key.perServo ? key.name + std::to_string(servo) : key.name;
+            const std::string before = host->request("GET " + name).payload;
+            for (const long value :
+                 {static_cast<long>(key.min) - 1, static_cast<long>(key.max) + 1}) {
+                EXPECT_EQ(host->request("PUT " + name + " " + std::to_string(value)).errorCode,
+                          BP_ERR_OUT_OF_RANGE)
+                    << name << " = " << value;
+                EXPECT_EQ(host->request("GET " + name).payload, before) << name;
+            }
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, static_cast<int>(rig::firmwareSettingKeys().size()));
+    for (const char* edge : {"trim1 -300", "trim3 300", "wdt 20", "wdt 5000", "osc 23000000",
+                             "osc 27000000", "boot 1", "boot 0", "dir2 -1"})
+        EXPECT_TRUE(host->request(std::string("PUT ") + edge).ok) << edge;
+    EXPECT_EQ(host->request("PUT dir2 0").errorCode, BP_ERR_OUT_OF_RANGE);
+    EXPECT_EQ(host->request("GET trim3").payload, "trim3=300");
 }
 
 TEST_F(Firmware, AnOldSettingsBlockIsReplacedByTheDefaultsAndSaysWhy) {

@@ -12,6 +12,9 @@ namespace ballplate::rig {
 /// One firmware setting (its PROTOCOL.md key) and its value.
 using FirmwareSetting = std::pair<std::string, long>;
 
+/// Every firmware setting key ("ch1" … "ch3", …, "boot"), from the firmware's own table.
+std::vector<std::string> firmwareSettingKeys();
+
 /// The firmware's per-servo settings the host's pulses assume, from the rig file: each servo's
 /// channel, direction +1 and no trim (the host maps and trims), its pulse range, and as neutral
 /// the pulse of the level plate (where the firmware eases on LEVEL, an alarm or at boot).
