@@ -44,8 +44,8 @@ enum bp_alarm {
 /* Command verbs. */
 enum bp_verb {
     BP_VERB_PING = 1,
-    BP_VERB_SET = 2,      /* SET p1 p2 p3: servo 1..3 pulses in µs, up to 2 decimals */
-    BP_VERB_LEVEL = 3,    /* ease to the neutral pulses */
+    BP_VERB_SET = 2,   /* SET p1 p2 p3: servo 1..3 pulses in µs, up to 2 decimals */
+    BP_VERB_LEVEL = 3, /* ease to the neutral pulses */
     BP_VERB_STATUS = 4,
     BP_VERB_CLEAR = 5,    /* clear an alarm */
     BP_VERB_GET = 6,      /* GET key */

@@ -15,7 +15,8 @@ uint16_t bp_crc16_update(uint16_t crc, uint8_t byte) {
 
 uint16_t bp_crc16(const char* data, uint8_t len) {
     uint16_t crc = 0xFFFF;
-    for (uint8_t i = 0; i < len; ++i) crc = bp_crc16_update(crc, (uint8_t)data[i]);
+    for (uint8_t i = 0; i < len; ++i)
+        crc = bp_crc16_update(crc, (uint8_t)data[i]);
     return crc;
 }
 
@@ -31,7 +32,8 @@ void bp_line_reset(bp_line_buffer* b) {
 }
 
 bp_feed_result bp_line_feed(bp_line_buffer* b, uint8_t byte) {
-    if (b->complete) bp_line_reset(b);
+    if (b->complete)
+        bp_line_reset(b);
     if (byte == BP_STOP_BYTE) {
         bp_line_reset(b);
         return BP_FEED_STOP;
@@ -40,15 +42,20 @@ bp_feed_result bp_line_feed(bp_line_buffer* b, uint8_t byte) {
         const uint8_t overflow = b->overflow;
         const uint8_t bad = b->badByte;
         const uint8_t empty = b->len == 0;
-        if (overflow || bad || empty) bp_line_reset(b);
-        if (overflow) return BP_FEED_TOO_LONG;
-        if (bad) return BP_FEED_MALFORMED;
-        if (empty) return BP_FEED_NONE;
+        if (overflow || bad || empty)
+            bp_line_reset(b);
+        if (overflow)
+            return BP_FEED_TOO_LONG;
+        if (bad)
+            return BP_FEED_MALFORMED;
+        if (empty)
+            return BP_FEED_NONE;
         b->text[b->len] = '\0';
         b->complete = 1;
         return BP_FEED_LINE;
     }
-    if (byte == '\r') return BP_FEED_NONE;
+    if (byte == '\r')
+        return BP_FEED_NONE;
     if (byte < 0x20 || byte >= 0x7F) {
         b->badByte = 1;
         return BP_FEED_NONE;
@@ -67,25 +74,30 @@ bp_feed_result bp_line_feed(bp_line_buffer* b, uint8_t byte) {
 }
 
 static int8_t hexValue(char c) {
-    if (c >= '0' && c <= '9') return (int8_t)(c - '0');
+    if (c >= '0' && c <= '9')
+        return (int8_t)(c - '0');
     /* Upper case only: a flipped case bit must not pass as the same CRC. */
-    if (c >= 'A' && c <= 'F') return (int8_t)(c - 'A' + 10);
+    if (c >= 'A' && c <= 'F')
+        return (int8_t)(c - 'A' + 10);
     return -1;
 }
 
 /* Checks "body*XXXX" against `bodyCrc` (the CRC of the body, or computed here if null). */
 static uint8_t checkCrcWith(const char* line, uint8_t len, const uint16_t* bodyCrc,
                             uint8_t* bodyLen) {
-    if (len < 6 || line[len - 5] != '*') return BP_ERR_MALFORMED;
+    if (len < 6 || line[len - 5] != '*')
+        return BP_ERR_MALFORMED;
     uint16_t given = 0;
     for (uint8_t i = len - 4; i < len; ++i) {
         const int8_t v = hexValue(line[i]);
-        if (v < 0) return BP_ERR_MALFORMED;
+        if (v < 0)
+            return BP_ERR_MALFORMED;
         given = (uint16_t)((given << 4) | (uint16_t)v);
     }
     *bodyLen = (uint8_t)(len - 5);
     const uint16_t actual = bodyCrc ? *bodyCrc : bp_crc16(line, *bodyLen);
-    if (actual != given) return BP_ERR_CRC;
+    if (actual != given)
+        return BP_ERR_CRC;
     return BP_OK;
 }
 
@@ -99,7 +111,8 @@ static uint8_t readUnsigned(const char* s, uint8_t end, uint8_t* pos, uint8_t ma
     uint8_t digits = 0;
     uint32_t v = 0;
     while (*pos < end && s[*pos] >= '0' && s[*pos] <= '9') {
-        if (++digits > maxDigits) return 0;
+        if (++digits > maxDigits)
+            return 0;
         v = v * 10u + (uint32_t)(s[*pos] - '0');
         ++*pos;
     }
@@ -109,7 +122,8 @@ static uint8_t readUnsigned(const char* s, uint8_t end, uint8_t* pos, uint8_t ma
 
 /* Reads one space, which must be followed by something. */
 static uint8_t readSpace(const char* s, uint8_t end, uint8_t* pos) {
-    if (*pos + 1 >= end || s[*pos] != ' ') return 0;
+    if (*pos + 1 >= end || s[*pos] != ' ')
+        return 0;
     ++*pos;
     return 1;
 }
@@ -117,15 +131,19 @@ static uint8_t readSpace(const char* s, uint8_t end, uint8_t* pos) {
 /* A pulse "1500", "1500.2" or "1500.25" in hundredths of a µs. */
 static uint8_t readPulse(const char* s, uint8_t end, uint8_t* pos, int32_t* centi) {
     uint32_t whole = 0;
-    if (!readUnsigned(s, end, pos, 4, &whole)) return BP_ERR_BAD_ARGUMENT;
+    if (!readUnsigned(s, end, pos, 4, &whole))
+        return BP_ERR_BAD_ARGUMENT;
     uint32_t fraction = 0;
     if (*pos < end && s[*pos] == '.') {
         ++*pos;
         const uint8_t start = *pos;
-        if (!readUnsigned(s, end, pos, 2, &fraction)) return BP_ERR_BAD_ARGUMENT;
-        if (*pos - start == 1) fraction *= 10u;
+        if (!readUnsigned(s, end, pos, 2, &fraction))
+            return BP_ERR_BAD_ARGUMENT;
+        if (*pos - start == 1)
+            fraction *= 10u;
     }
-    if (*pos < end && s[*pos] != ' ') return BP_ERR_BAD_ARGUMENT; /* "15x0" is no number */
+    if (*pos < end && s[*pos] != ' ')
+        return BP_ERR_BAD_ARGUMENT; /* "15x0" is no number */
     if (whole < BP_PULSE_FLOOR_US || whole > BP_PULSE_CEIL_US ||
         (whole == BP_PULSE_CEIL_US && fraction > 0)) {
         return BP_ERR_OUT_OF_RANGE;
@@ -141,15 +159,18 @@ static uint8_t readInteger(const char* s, uint8_t end, uint8_t* pos, int32_t* va
         ++*pos;
     }
     uint32_t magnitude = 0;
-    if (!readUnsigned(s, end, pos, 9, &magnitude)) return BP_ERR_BAD_ARGUMENT;
+    if (!readUnsigned(s, end, pos, 9, &magnitude))
+        return BP_ERR_BAD_ARGUMENT;
     *value = negative ? -(int32_t)magnitude : (int32_t)magnitude;
     return BP_OK;
 }
 
 static uint8_t readKey(const char* s, uint8_t end, uint8_t* pos, char* key) {
     uint8_t n = 0;
-    while (*pos < end && ((s[*pos] >= 'a' && s[*pos] <= 'z') || (s[*pos] >= '0' && s[*pos] <= '9'))) {
-        if (n >= 7) return BP_ERR_BAD_ARGUMENT;
+    while (*pos < end &&
+           ((s[*pos] >= 'a' && s[*pos] <= 'z') || (s[*pos] >= '0' && s[*pos] <= '9'))) {
+        if (n >= 7)
+            return BP_ERR_BAD_ARGUMENT;
         key[n++] = s[(*pos)++];
     }
     key[n] = '\0';
@@ -166,9 +187,11 @@ static const struct {
 
 static uint8_t readVerb(const char* s, uint8_t end, uint8_t* pos, uint8_t* verb) {
     const uint8_t start = *pos;
-    while (*pos < end && s[*pos] >= 'A' && s[*pos] <= 'Z') ++*pos;
+    while (*pos < end && s[*pos] >= 'A' && s[*pos] <= 'Z')
+        ++*pos;
     const uint8_t n = (uint8_t)(*pos - start);
-    if (n == 0) return BP_ERR_MALFORMED;
+    if (n == 0)
+        return BP_ERR_MALFORMED;
     for (uint8_t i = 0; i < sizeof(kVerbs) / sizeof(kVerbs[0]); ++i) {
         if (strlen(kVerbs[i].name) == n && memcmp(kVerbs[i].name, s + start, n) == 0) {
             *verb = kVerbs[i].verb;
@@ -183,29 +206,36 @@ static uint8_t parseArguments(const char* s, uint8_t end, uint8_t* pos, bp_comma
     switch (out->verb) {
         case BP_VERB_SET:
             for (uint8_t i = 0; i < 3; ++i) {
-                if (!readSpace(s, end, pos)) return BP_ERR_BAD_ARGUMENT;
+                if (!readSpace(s, end, pos))
+                    return BP_ERR_BAD_ARGUMENT;
                 status = readPulse(s, end, pos, &out->values[i]);
-                if (status != BP_OK) return status;
+                if (status != BP_OK)
+                    return status;
             }
             out->argc = 3;
             break;
         case BP_VERB_GET:
-            if (!readSpace(s, end, pos)) return BP_ERR_BAD_ARGUMENT;
+            if (!readSpace(s, end, pos))
+                return BP_ERR_BAD_ARGUMENT;
             status = readKey(s, end, pos, out->key);
             out->argc = 1;
             break;
         case BP_VERB_PUT:
-            if (!readSpace(s, end, pos)) return BP_ERR_BAD_ARGUMENT;
+            if (!readSpace(s, end, pos))
+                return BP_ERR_BAD_ARGUMENT;
             status = readKey(s, end, pos, out->key);
-            if (status != BP_OK) return status;
-            if (!readSpace(s, end, pos)) return BP_ERR_BAD_ARGUMENT;
+            if (status != BP_OK)
+                return status;
+            if (!readSpace(s, end, pos))
+                return BP_ERR_BAD_ARGUMENT;
             status = readInteger(s, end, pos, &out->values[0]);
             out->argc = 2;
             break;
         default:
             break;
     }
-    if (status != BP_OK) return status;
+    if (status != BP_OK)
+        return status;
     return *pos == end ? BP_OK : BP_ERR_BAD_ARGUMENT;
 }
 
@@ -215,16 +245,21 @@ static uint8_t parseCommand(const char* line, uint8_t len, const uint16_t* bodyC
     *seqKnown = 0;
     uint8_t end = 0;
     const uint8_t crc = checkCrcWith(line, len, bodyCrc, &end);
-    if (crc != BP_OK) return crc;
-    if (end > BP_MAX_LINE) return BP_ERR_TOO_LONG;
+    if (crc != BP_OK)
+        return crc;
+    if (end > BP_MAX_LINE)
+        return BP_ERR_TOO_LONG;
     uint8_t pos = 0;
     uint32_t seq = 0;
-    if (!readUnsigned(line, end, &pos, 5, &seq) || seq > 65535u) return BP_ERR_MALFORMED;
+    if (!readUnsigned(line, end, &pos, 5, &seq) || seq > 65535u)
+        return BP_ERR_MALFORMED;
     out->seq = (uint16_t)seq;
     *seqKnown = 1;
-    if (!readSpace(line, end, &pos)) return BP_ERR_MALFORMED;
+    if (!readSpace(line, end, &pos))
+        return BP_ERR_MALFORMED;
     const uint8_t verb = readVerb(line, end, &pos, &out->verb);
-    if (verb != BP_OK) return verb;
+    if (verb != BP_OK)
+        return verb;
     return parseArguments(line, end, &pos, out);
 }
 
@@ -248,7 +283,8 @@ uint8_t bp_seal_line(char* line, uint8_t len) {
     static const char kHex[] = "0123456789ABCDEF";
     const uint16_t crc = bp_crc16(line, len);
     line[len++] = '*';
-    for (int8_t shift = 12; shift >= 0; shift -= 4) line[len++] = kHex[(crc >> shift) & 0xF];
+    for (int8_t shift = 12; shift >= 0; shift -= 4)
+        line[len++] = kHex[(crc >> shift) & 0xF];
     line[len++] = '\n';
     return len;
 }
@@ -257,7 +293,8 @@ uint8_t bp_parse_reply(const char* line, uint8_t len, bp_reply* out) {
     memset(out, 0, sizeof(*out));
     uint8_t end = 0;
     const uint8_t crc = checkCrc(line, len, &end);
-    if (crc != BP_OK) return crc;
+    if (crc != BP_OK)
+        return crc;
     uint8_t pos = 0;
     uint32_t number = 0;
     if (end >= 1 && line[0] == '!') {
@@ -276,16 +313,21 @@ uint8_t bp_parse_reply(const char* line, uint8_t len, bp_reply* out) {
             return BP_ERR_MALFORMED;
         }
         out->code = (uint8_t)number;
-        if (!readSpace(line, end, &pos)) return BP_ERR_MALFORMED;
-        if (line[pos] == '-' && pos + 1 == end) return BP_OK;  /* no sequence to echo */
+        if (!readSpace(line, end, &pos))
+            return BP_ERR_MALFORMED;
+        if (line[pos] == '-' && pos + 1 == end)
+            return BP_OK; /* no sequence to echo */
     } else {
         return BP_ERR_MALFORMED;
     }
-    if (!readUnsigned(line, end, &pos, 5, &number) || number > 65535u) return BP_ERR_MALFORMED;
+    if (!readUnsigned(line, end, &pos, 5, &number) || number > 65535u)
+        return BP_ERR_MALFORMED;
     out->seq = (uint16_t)number;
     out->hasSeq = 1;
-    if (pos == end) return BP_OK;
-    if (out->kind != BP_REPLY_OK || !readSpace(line, end, &pos)) return BP_ERR_MALFORMED;
+    if (pos == end)
+        return BP_OK;
+    if (out->kind != BP_REPLY_OK || !readSpace(line, end, &pos))
+        return BP_ERR_MALFORMED;
     out->payloadStart = pos;
     out->payloadLen = (uint8_t)(end - pos);
     return BP_OK;

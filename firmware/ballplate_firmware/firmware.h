@@ -9,13 +9,13 @@
 #include "settings.h"
 
 class Firmware {
-public:
+  public:
     // Loads settings, starts the PCA9685 with the servos at neutral (or off), sends the banner.
     void begin();
     // Reads serial input, runs the watchdog and the easing; call as often as possible.
     void poll();
 
-private:
+  private:
     enum State : uint8_t { STATE_BOOT, STATE_RUN, STATE_ALARM };
 
     void handleLine();
@@ -34,8 +34,8 @@ private:
     bp_line_buffer line_;
     State state_ = STATE_BOOT;
     uint8_t alarm_ = 0;
-    bool powered_ = false;       // pulses are being output
-    bool watchdogArmed_ = false; // a SET arrived; silence from now on is an alarm
+    bool powered_ = false;        // pulses are being output
+    bool watchdogArmed_ = false;  // a SET arrived; silence from now on is an alarm
     bool easing_ = false;
     bool haveSeq_ = false;
     uint16_t lastSeq_ = 0;
@@ -43,8 +43,8 @@ private:
     uint32_t lastEaseMs_ = 0;
     uint32_t pulseCentiUs_[3] = {0, 0, 0};  // what the PCA9685 outputs now (physical)
     uint16_t badLines_ = 0;
-    uint32_t lineDoneUs_ = 0;   // micros() when the current line's newline was read
-    uint16_t setProcessUs_ = 0; // newline to PCA9685 written, for the last SET
+    uint32_t lineDoneUs_ = 0;    // micros() when the current line's newline was read
+    uint16_t setProcessUs_ = 0;  // newline to PCA9685 written, for the last SET
 };
 
 #endif

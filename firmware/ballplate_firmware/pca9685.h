@@ -5,7 +5,7 @@
 #include <stdint.h>
 
 class Pca9685 {
-public:
+  public:
     // Wakes the chip at `address`, sets totem-pole outputs that change on the I2C STOP, and the
     // PWM frequency. False if the chip did not acknowledge.
     bool begin(uint8_t address, uint16_t frequencyHz, uint32_t oscillatorHz);
@@ -20,7 +20,7 @@ public:
     uint16_t ticksFor(uint32_t centiUs) const;
     uint8_t prescale() const { return prescale_; }
 
-private:
+  private:
     bool writeRegister(uint8_t reg, uint8_t value);
 
     uint8_t address_ = 0x40;

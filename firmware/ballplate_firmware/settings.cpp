@@ -15,7 +15,9 @@ namespace {
 uint8_t* const kEepromAddress = (uint8_t*)16;
 const uint8_t kCrcSpan = offsetof(Settings, crc);
 
-uint16_t crcOf(const Settings& s) { return bp_crc16((const char*)&s, kCrcSpan); }
+uint16_t crcOf(const Settings& s) {
+    return bp_crc16((const char*)&s, kCrcSpan);
+}
 
 // The table lives in flash: one entry copied out when needed.
 bp_setting_key entry(uint8_t index) {
@@ -48,16 +50,26 @@ bool findKey(const char* key, uint8_t* index, uint8_t* servo) {
 int32_t field(const Settings& s, uint8_t index, uint8_t servo) {
     const ServoSettings& v = s.servo[servo];
     switch (index) {
-        case BP_SET_CHANNEL: return v.channel;
-        case BP_SET_DIRECTION: return v.direction;
-        case BP_SET_TRIM: return v.trimUs;
-        case BP_SET_MIN: return v.minUs;
-        case BP_SET_MAX: return v.maxUs;
-        case BP_SET_NEUTRAL: return v.neutralUs;
-        case BP_SET_WATCHDOG: return s.watchdogMs;
-        case BP_SET_FREQUENCY: return s.pwmHz;
-        case BP_SET_OSCILLATOR: return (int32_t)s.oscillatorHz;
-        default: return s.bootMode;
+        case BP_SET_CHANNEL:
+            return v.channel;
+        case BP_SET_DIRECTION:
+            return v.direction;
+        case BP_SET_TRIM:
+            return v.trimUs;
+        case BP_SET_MIN:
+            return v.minUs;
+        case BP_SET_MAX:
+            return v.maxUs;
+        case BP_SET_NEUTRAL:
+            return v.neutralUs;
+        case BP_SET_WATCHDOG:
+            return s.watchdogMs;
+        case BP_SET_FREQUENCY:
+            return s.pwmHz;
+        case BP_SET_OSCILLATOR:
+            return (int32_t)s.oscillatorHz;
+        default:
+            return s.bootMode;
     }
 }
 
@@ -65,16 +77,36 @@ int32_t field(const Settings& s, uint8_t index, uint8_t servo) {
 void setField(Settings& s, uint8_t index, uint8_t servo, int32_t value) {
     ServoSettings& v = s.servo[servo];
     switch (index) {
-        case BP_SET_CHANNEL: v.channel = (uint8_t)value; break;
-        case BP_SET_DIRECTION: v.direction = (int8_t)value; break;
-        case BP_SET_TRIM: v.trimUs = (int16_t)value; break;
-        case BP_SET_MIN: v.minUs = (uint16_t)value; break;
-        case BP_SET_MAX: v.maxUs = (uint16_t)value; break;
-        case BP_SET_NEUTRAL: v.neutralUs = (uint16_t)value; break;
-        case BP_SET_WATCHDOG: s.watchdogMs = (uint16_t)value; break;
-        case BP_SET_FREQUENCY: s.pwmHz = (uint16_t)value; break;
-        case BP_SET_OSCILLATOR: s.oscillatorHz = (uint32_t)value; break;
-        default: s.bootMode = (uint8_t)value; break;
+        case BP_SET_CHANNEL:
+            v.channel = (uint8_t)value;
+            break;
+        case BP_SET_DIRECTION:
+            v.direction = (int8_t)value;
+            break;
+        case BP_SET_TRIM:
+            v.trimUs = (int16_t)value;
+            break;
+        case BP_SET_MIN:
+            v.minUs = (uint16_t)value;
+            break;
+        case BP_SET_MAX:
+            v.maxUs = (uint16_t)value;
+            break;
+        case BP_SET_NEUTRAL:
+            v.neutralUs = (uint16_t)value;
+            break;
+        case BP_SET_WATCHDOG:
+            s.watchdogMs = (uint16_t)value;
+            break;
+        case BP_SET_FREQUENCY:
+            s.pwmHz = (uint16_t)value;
+            break;
+        case BP_SET_OSCILLATOR:
+            s.oscillatorHz = (uint32_t)value;
+            break;
+        default:
+            s.bootMode = (uint8_t)value;
+            break;
     }
 }
 
@@ -99,7 +131,8 @@ SettingsLoad settingsLoad(Settings& s) {
     } else if (s.crc != crcOf(s) || settingsValidate(s) != BP_OK) {
         result = SETTINGS_BAD_CRC;
     }
-    if (result != SETTINGS_LOADED) settingsDefaults(s);
+    if (result != SETTINGS_LOADED)
+        settingsDefaults(s);
     return result;
 }
 
@@ -116,40 +149,51 @@ uint8_t settingsValidate(const Settings& s) {
         const bp_setting_key e = entry(i);
         for (uint8_t servo = 0; servo < (e.perServo ? 3 : 1); ++servo) {
             const int32_t value = field(s, i, servo);
-            if (value < e.min || value > e.max) return BP_ERR_OUT_OF_RANGE;
+            if (value < e.min || value > e.max)
+                return BP_ERR_OUT_OF_RANGE;
         }
     }
     uint8_t low = 15, high = 0;
     for (uint8_t i = 0; i < 3; ++i) {
         const ServoSettings& v = s.servo[i];
         for (uint8_t j = 0; j < i; ++j) {
-            if (s.servo[j].channel == v.channel) return BP_ERR_OUT_OF_RANGE;
+            if (s.servo[j].channel == v.channel)
+                return BP_ERR_OUT_OF_RANGE;
         }
-        if (v.channel < low) low = v.channel;
-        if (v.channel > high) high = v.channel;
-        if (v.direction == 0) return BP_ERR_OUT_OF_RANGE;
-        if (!(v.minUs < v.neutralUs && v.neutralUs < v.maxUs)) return BP_ERR_OUT_OF_RANGE;
+        if (v.channel < low)
+            low = v.channel;
+        if (v.channel > high)
+            high = v.channel;
+        if (v.direction == 0)
+            return BP_ERR_OUT_OF_RANGE;
+        if (!(v.minUs < v.neutralUs && v.neutralUs < v.maxUs))
+            return BP_ERR_OUT_OF_RANGE;
     }
-    if (high - low > 6) return BP_ERR_OUT_OF_RANGE;  // one I2C burst must hold them all
+    if (high - low > 6)
+        return BP_ERR_OUT_OF_RANGE;  // one I2C burst must hold them all
     return BP_OK;
 }
 
 uint8_t settingsGet(const Settings& s, const char* key, int32_t* value) {
     uint8_t index = 0, servo = 0;
-    if (!findKey(key, &index, &servo)) return BP_ERR_UNKNOWN_KEY;
+    if (!findKey(key, &index, &servo))
+        return BP_ERR_UNKNOWN_KEY;
     *value = field(s, index, servo);
     return BP_OK;
 }
 
 uint8_t settingsPut(Settings& s, const char* key, int32_t value) {
     uint8_t index = 0, servo = 0;
-    if (!findKey(key, &index, &servo)) return BP_ERR_UNKNOWN_KEY;
+    if (!findKey(key, &index, &servo))
+        return BP_ERR_UNKNOWN_KEY;
     const bp_setting_key e = entry(index);
-    if (value < e.min || value > e.max) return BP_ERR_OUT_OF_RANGE;
+    if (value < e.min || value > e.max)
+        return BP_ERR_OUT_OF_RANGE;
     Settings next = s;
     setField(next, index, servo, value);
     const uint8_t status = settingsValidate(next);
-    if (status != BP_OK) return status;
+    if (status != BP_OK)
+        return status;
     s = next;
     return BP_OK;
 }

@@ -7,10 +7,10 @@
 #define BP_SETTINGS_VERSION 1
 
 struct ServoSettings {
-    uint8_t channel;     // PCA9685 output
-    int8_t direction;    // 1, or −1 to mirror the pulse about neutral
-    int16_t trimUs;      // added after mirroring
-    uint16_t minUs;      // every pulse is clamped to min..max
+    uint8_t channel;   // PCA9685 output
+    int8_t direction;  // 1, or −1 to mirror the pulse about neutral
+    int16_t trimUs;    // added after mirroring
+    uint16_t minUs;    // every pulse is clamped to min..max
     uint16_t maxUs;
     uint16_t neutralUs;  // the level plate; boot and watchdog go here
 };

@@ -33,9 +33,9 @@ std::string rowOf(const LoopSnapshot& s) {
         row, sizeof row,
         "%.6f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.2f,%.2f,%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,"
         "%.6f,%.6f\n",
-        s.timeS, modeCode(s), s.ballFound ? 1 : 0, s.ballXM, s.ballYM, s.setpoint.xM,
-        s.setpoint.yM, s.commandTilt.alphaRad, s.commandTilt.betaRad, s.pulsesUs[0], s.pulsesUs[1],
-        s.pulsesUs[2], t.captureS, t.plateS, t.ballS, t.controlS, t.sendS, t.totalS, t.endToEndS);
+        s.timeS, modeCode(s), s.ballFound ? 1 : 0, s.ballXM, s.ballYM, s.setpoint.xM, s.setpoint.yM,
+        s.commandTilt.alphaRad, s.commandTilt.betaRad, s.pulsesUs[0], s.pulsesUs[1], s.pulsesUs[2],
+        t.captureS, t.plateS, t.ballS, t.controlS, t.sendS, t.totalS, t.endToEndS);
     return row;
 }
 
