@@ -71,8 +71,8 @@ void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
 
 void ControlLoop::primePlanner() {
     // The planner takes its first plan as where the servos rest; the twin starts level and the
-    // firmware boots to level, so that is the first plan. (Without it, a first command of 7°
-    // was taken as already reached and the play was never led: the plate stopped 0.5° short.)
+    // firmware boots to level, so that is the first plan. (Without it the planner takes a first
+    // command of 7° as already reached and never leads the play: the plate stops 0.5° short.)
     planner_.reset();
     if (const auto level = reach_.solve({}))
         (void)planner_.plan(level.value());

@@ -248,8 +248,8 @@ TEST_F(Firmware, CorruptedLinesAndRandomBytesNeverProduceAnUncommandedPulse) {
     }
 }
 
-// Regression: a second host session numbered from 1 again, and the firmware refused it as
-// stale until the count passed the first session's, so a restarted host could not connect.
+// A restarted host numbers from 1 again: HELLO starts its session, so the firmware does not
+// refuse its commands as stale until the count passes the first session's.
 TEST_F(Firmware, ANewHostSessionIsAcceptedWithoutAReset) {
     for (int k = 0; k < 30; ++k)
         ASSERT_TRUE(host->request("PING").ok);

@@ -107,7 +107,7 @@ TEST(LineBuffer, AssemblesLinesAndIgnoresCarriageReturns) {
     EXPECT_EQ(std::string(b.text, b.len), "1 PING*ABCD");
 }
 
-// Regression: after returning a line the buffer kept it, so the next line was appended to it.
+// A returned line leaves the buffer: the next line is not appended to it.
 TEST(LineBuffer, ConsecutiveLinesAreSeparate) {
     bp_line_buffer b;
     bp_line_reset(&b);
