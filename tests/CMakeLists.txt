@@ -79,26 +79,34 @@ ballplate_test(pipeline_tests
 set(BALLPLATE_TEST_TIMEOUT_SCALE 1 CACHE STRING "multiplies the per-test time-outs")
 math(EXPR BALLPLATE_GUI_TIMEOUT "120 * ${BALLPLATE_TEST_TIMEOUT_SCALE}")
 
-# The operator's window, under Qt's offscreen platform.
+# The operator's window, under Qt's offscreen platform: one executable per file, one CTest per
+# case (Gui.<case>), so a failure names its case and cases run in parallel.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
-add_executable(gui_tests gui/gui_test.cpp)
-set_target_properties(gui_tests PROPERTIES AUTOMOC ON)
-target_link_libraries(gui_tests PRIVATE ballplate_gui Qt5::Test)
-target_compile_definitions(gui_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(gui_case startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesTheLoop
-        manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
-        wizardCalibratesOnRenderedViews badProfileIsRefusedWithAMessage recordsTelemetry
-        closingLevelsThePlate restoresTheLastSession aMissingCameraIsReportedAndTheTwinCarriesOn
-        stepAndPushTestATuning aMissingSerialPortIsReported pathGeneratorDrivesTheSetpoint
-        plotsScrollPauseAndTimeAStep aProfileBringsItsLevelReferenceToTheCamera playsARecordedVideoBack guiDoesNotSlowTheLoop
-        writesPanelScreenshots escapeStopsThePlateUntilCleared spinBoxesApplyOnEnterOnly
-        theWheelChangesNothingWithoutFocus aBallThatFallsOffIsAnnounced
-        settlingStartsAfreshWithANewSource streamsTelemetryOverUdp)
-  add_test(NAME Gui.${gui_case} COMMAND gui_tests ${gui_case})
-  set_tests_properties(Gui.${gui_case} PROPERTIES
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
-    TIMEOUT ${BALLPLATE_GUI_TIMEOUT})
-endforeach()
+function(ballplate_gui_test name file)
+  add_executable(${name} ${file} gui/gui_fixture.hpp)
+  set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  target_link_libraries(${name} PRIVATE ballplate_gui Qt5::Test)
+  target_compile_definitions(${name} PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(gui_case ${ARGN})
+    add_test(NAME Gui.${gui_case} COMMAND ${name} ${gui_case})
+    set_tests_properties(Gui.${gui_case} PROPERTIES
+      ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime;BALLPLATE_SCREENSHOTS=${PROJECT_BINARY_DIR}/screenshots"
+      TIMEOUT ${BALLPLATE_GUI_TIMEOUT})
+  endforeach()
+endfunction()
+ballplate_gui_test(gui_tests gui/gui_test.cpp
+  startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesTheLoop
+  manualTiltMovesThePlateOnlyWithTheControllerOff topViewClickMovesTheSetpoint
+  wizardCalibratesOnRenderedViews stepAndPushTestATuning pathGeneratorDrivesTheSetpoint
+  plotsScrollPauseAndTimeAStep settlingStartsAfreshWithANewSource guiDoesNotSlowTheLoop
+  writesPanelScreenshots)
+ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
+  escapeStopsThePlateUntilCleared spinBoxesApplyOnEnterOnly theWheelChangesNothingWithoutFocus
+  aBallThatFallsOffIsAnnounced aMissingCameraIsReportedAndTheTwinCarriesOn
+  aMissingSerialPortIsReported closingLevelsThePlate)
+ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
+  badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
+  playsARecordedVideoBack aProfileBringsItsLevelReferenceToTheCamera)
 # Measures real-time rates: must not share the cores with the other tests.
 set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 

@@ -1,102 +1,19 @@
-// The operator's window under Qt's offscreen platform, on the digital twin, end to end.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <QCheckBox>
-#include <QComboBox>
-#include <QDoubleSpinBox>
-#include <QFile>
-#include <QLabel>
-#include <QMessageBox>
-#include <QPushButton>
-#include <QSettings>
-#include <QSlider>
-#include <QSpinBox>
-#include <QTemporaryDir>
-#include <QToolBar>
-#include <QWheelEvent>
-#include <QtCharts/QChartView>
-#include <QtCharts/QValueAxis>
-#include <QtTest>
-#include <atomic>
-#include <cmath>
-#include <fstream>
-#include <future>
-#include <thread>
-
-#include "../pipeline/loop_fixture.hpp"
-#include "../test_paths.hpp"
-#include "ballplate/common/units.hpp"
-#include "ballplate/config/data_paths.hpp"
-#include "ballplate/pipeline/loop_service.hpp"
-#include "ballplate/vision/top_view.hpp"
-#include "calibration_wizard.hpp"
-#include "camera_panel.hpp"
-#include "control_panel.hpp"
-#include "detection_panel.hpp"
-#include "gui_test_support.hpp"
-#include "image_view.hpp"
-#include "main_window.hpp"
-#include "manual_panel.hpp"
-#include "plots_panel.hpp"
-#include "source_panel.hpp"
-#include "top_view_panel.hpp"
+// The operator's window under Qt's offscreen platform, on the digital twin: it balances, its panels
+// reach the loop, its plots and pictures.
+#include "gui_fixture.hpp"
 
 using namespace ballplate;
 using namespace ballplate::gui;
-using ballplate::gui::testing_support::spinUntil;
+using namespace ballplate::gui::testing_support;
 using ballplate::pipeline::testing_support::shippedAssets;
 using ballplate::pipeline::testing_support::shippedRig;
-
-namespace {
-
-// A value read on the loop's thread (the loop's own state, not the GUI's copy of it).
-template <typename T>
-T readOnLoop(LoopHost& host, std::function<T(pipeline::ControlLoop&)> read) {
-    auto promise = std::make_shared<std::promise<T>>();
-    auto future = promise->get_future();
-    host.post([promise, read](pipeline::ControlLoop& loop) { promise->set_value(read(loop)); });
-    while (future.wait_for(std::chrono::milliseconds(0)) != std::future_status::ready)
-        QTest::qWait(5);
-    return future.get();
-}
-
-// Where panel pictures for the README go.
-QString screenshotDir() {
-    const QString out = qEnvironmentVariableIsSet("BALLPLATE_SCREENSHOTS")
-                            ? qEnvironmentVariable("BALLPLATE_SCREENSHOTS")
-                            : QDir::currentPath() + "/screenshots";
-    QDir().mkpath(out);
-    return out;
-}
-
-template <typename T>
-T* child(QWidget* panel, const char* name) {
-    T* widget = panel->findChild<T*>(name);
-    if (!widget)
-        qFatal("no widget %s", name);
-    return widget;
-}
-
-}  // namespace
 
 class GuiTest : public QObject {
     Q_OBJECT
 
   private:
     QTemporaryDir dir_;
-    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) {
-        GuiOptions options;
-        options.twinSpeed = twinSpeed;
-        options.sessionFile = dir_.filePath("session.json");
-        options.restoreSession = false;
-        auto window = std::make_unique<MainWindow>(shippedRig(), shippedAssets(), options);
-        window->resize(1600, 1000);
-        window->show();
-        return window;
-    }
+    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
 
   private slots:
     void initTestCase() {
@@ -296,154 +213,6 @@ class GuiTest : public QObject {
         QVERIFY2(worstDeg < 0.3, qPrintable(QString("%1 deg off").arg(worstDeg)));
     }
 
-    // Esc stops the plate wherever the focus is; the banner and the mode say so until the
-    // operator clears it, and the controller comes back only when asked.
-    void escapeStopsThePlateUntilCleared() {
-        auto window = open(2.0);
-        SnapshotPtr last;
-        double steepestDeg = 0.0;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
-            last = s;
-            steepestDeg =
-                std::max(steepestDeg, pipeline::testing_support::tiltDeg(s->twinPlateTilt));
-        });
-        QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
-        // A target on the far side of the plate from the ball, so the plate must tilt steeply.
-        const double farSideXM = last->twinBallXM > 0.0 ? -0.05 : 0.05;
-        window->host().changeSettings([farSideXM](pipeline::LoopSettings& s) {
-            s.target = {};
-            s.target.point.xM = farSideXM;
-        });
-        QVERIFY(spinUntil([&] { return steepestDeg > 2.0; }, 10.0));
-        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
-        window->activateWindow();
-        kp->setFocus();
-        QTest::keyClick(kp, Qt::Key_Escape);
-        QVERIFY(spinUntil([&] { return last->stopped && !last->fault.empty(); }, 5.0));
-        QVERIFY(window->faultText().contains("E-stop"));
-        QCOMPARE(window->modeText(), QString("mode: Stopped"));
-        QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
-        QVERIFY(spinUntil(
-            [&] { return pipeline::testing_support::tiltDeg(last->twinPlateTilt) < 0.5; }, 5.0));
-        // The stop is in the Tools menu too, and its toolbar cannot be hidden.
-        auto* stop = window->findChild<QAction*>("stopAction");
-        QVERIFY(stop && !stop->associatedWidgets().isEmpty());
-        QVERIFY(!window->findChild<QToolBar*>("safety")->toggleViewAction()->isVisible());
-        window->findChild<QAction*>("clearFaultAction")->trigger();
-        QVERIFY(spinUntil([&] { return !last->stopped && window->faultText().isEmpty(); }, 5.0));
-        QCOMPARE(window->modeText(), QString("mode: Level"));
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(true);
-        QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Balance; }, 5.0));
-    }
-
-    // A value that reaches the loop applies on Enter, not per keystroke: typing "2.5" over a
-    // selected 1.400 passes through "2" and "2." on the way.
-    void spinBoxesApplyOnEnterOnly() {
-        auto window = open();
-        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
-        window->activateWindow();
-        kp->setFocus();
-        kp->selectAll();
-        QTest::keyClicks(kp, "2.5");
-        QTest::qWait(200);
-        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(),
-                 control::defaultControllerGains().x.kpDegPerCm());
-        QTest::keyClick(kp, Qt::Key_Return);
-        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 2.5);
-    }
-
-    // The mouse wheel over a combo box without focus scrolls the panel, and changes nothing.
-    void theWheelChangesNothingWithoutFocus() {
-        auto window = open();
-        auto* path = child<QComboBox>(window->controlPanel(), "pathKind");
-        auto* tilt = child<QDoubleSpinBox>(window->controlPanel(), "tiltLimit");
-        window->activateWindow();
-        child<QCheckBox>(window->controlPanel(), "enable")->setFocus();
-        const int before = path->currentIndex();
-        const double limitBefore = tilt->value();
-        for (QWidget* w : {static_cast<QWidget*>(path), static_cast<QWidget*>(tilt)}) {
-            const QPoint at = w->rect().center();
-            QWheelEvent wheel(at, w->mapToGlobal(at), QPoint(), QPoint(0, -120), Qt::NoButton,
-                              Qt::NoModifier, Qt::NoScrollPhase, false);
-            QApplication::sendEvent(w, &wheel);
-        }
-        QCOMPARE(path->currentIndex(), before);
-        QCOMPARE(tilt->value(), limitBefore);
-        QVERIFY(!window->host().settings().target.trajectory.has_value());
-    }
-
-    // A ball that falls off is announced, not only marked; with none seen the RMS is no number.
-    void aBallThatFallsOffIsAnnounced() {
-        auto window = open(2.0);
-        SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
-        QVERIFY(spinUntil([&] { return last && last->ballFound; }, 5.0));
-        window->host().post([](pipeline::ControlLoop& loop) {
-            loop.twinFeed()->placeBall(0.149, 0.0);
-            loop.twinFeed()->pushBall(0.6, 0.0);
-        });
-        QVERIFY(spinUntil([&] { return window->lastMessage().contains("fell off"); }, 10.0));
-        QVERIFY(child<QLabel>(window.get(), "ballState")->text().contains("fell off"));
-        // The stats window is 10 s long by default: once it holds no ball, there is no RMS.
-        QVERIFY(
-            spinUntil([&] { return !window->plotsPanel()->stats().rmsErrorMm.has_value(); }, 40.0));
-    }
-
-    // Settling is timed from a step on the current clock: a new source starts it afresh.
-    void settlingStartsAfreshWithANewSource() {
-        auto window = open(2.0);
-        PlotsPanel* plots = window->plotsPanel();
-        QTest::qWait(500);
-        window->controlPanel()->step();
-        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
-        window->sourcePanel()->applySource();  // the twin again: its clock restarts
-        SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
-        QVERIFY(spinUntil([&] { return last && last->timeS < 1.0; }, 10.0));
-        QVERIFY(spinUntil([&] { return last->timeS > 2.0; }, 10.0));
-        QVERIFY(!plots->stats().settlingS.has_value() || *plots->stats().settlingS >= 0.0);
-        // A push on purpose times settling from the push, not from the last step.
-        window->controlPanel()->pushBall();
-        const double pushedAt = last->timeS;
-        QVERIFY(spinUntil([&] { return last->timeS > pushedAt + 0.2; }, 5.0));
-        QVERIFY(!plots->stats().settlingS.has_value());
-        // Value axes keep a decimal: a ±1° range would otherwise read "1, 1, 0, −1, −1".
-        auto* tilt = child<QtCharts::QChartView>(plots, "tiltChart");
-        QCOMPARE(static_cast<QtCharts::QValueAxis*>(tilt->chart()->axes(Qt::Vertical).front())
-                     ->labelFormat(),
-                 QString("%.1f"));
-    }
-
-    // A camera that is not there is reported, and the loop carries on with the twin.
-    void aMissingCameraIsReportedAndTheTwinCarriesOn() {
-        auto window = open();
-        pipeline::CameraChoice choice;
-        choice.source = pipeline::FeedKind::Camera;
-        choice.index = 9;
-        window->sourcePanel()->setCameraChoice(choice, {});
-        window->sourcePanel()->applySource();
-        QVERIFY(spinUntil([&] { return window->lastMessage().contains("camera"); }, 15.0));
-        qInfo("%s", qPrintable(window->lastMessage()));
-        const auto ticks = window->host().loopTicks();
-        QTest::qWait(500);
-        QVERIFY(window->host().loopTicks() > ticks + 5);
-        QCOMPARE(QString::fromStdString(window->host().latest()->source), QString("digital twin"));
-    }
-
-    // A serial port that is not there is reported; Connect can be tried again.
-    void aMissingSerialPortIsReported() {
-        auto window = open();
-        window->sourcePanel()->connectSerial("/dev/ttyACM-not-here");
-        auto* connect = child<QPushButton>(window->sourcePanel(), "connectButton");
-        QVERIFY(!connect->isEnabled());
-        QVERIFY(spinUntil([&] { return window->lastMessage().contains("cannot connect"); }, 15.0));
-        qInfo("%s", qPrintable(window->lastMessage()));
-        QVERIFY(spinUntil([&] { return connect->isEnabled(); }, 2.0));
-        QCOMPARE(QString::fromStdString(window->host().latest()->rigName), QString("digital twin"));
-    }
-
     // The twin's step and push buttons, for trying a tuning: the setpoint jumps 10 cm, and a push
     // knocks the ball away, after which it comes back.
     void stepAndPushTestATuning() {
@@ -516,208 +285,30 @@ class GuiTest : public QObject {
         QVERIFY(spinUntil([&] { return timeAxis()->max() > before + 0.5; }, 5.0));
     }
 
-    // A bad profile is refused with a message and changes nothing; a good one applies.
-    void badProfileIsRefusedWithAMessage() {
-        auto window = open();
-        const QString bad = dir_.filePath("bad.json");
-        {
-            std::ofstream(bad.toStdString())
-                << R"({"schema_version": 1, "ball": {"hue_min": 400}})";
-        }
-        const double kpBefore = window->host().settings().gains.x.kpDegPerCm();
-        QVERIFY(!window->loadProfileFile(bad));
-        QVERIFY(window->lastMessage().contains("refused"));
-        QVERIFY(window->lastMessage().contains("bad.json"));
-        bool boxShown = false;
-        for (QWidget* w : QApplication::topLevelWidgets())
-            boxShown = boxShown || (qobject_cast<QMessageBox*>(w) && w->isVisible());
-        QVERIFY(boxShown);
-        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), kpBefore);
-
-        pipeline::Profile good = window->currentProfile();
-        good.settings.gains.x = control::PidGains::fromOperatorUnits(1.1, 0.0, 0.6, 0.01);
-        good.settings.ball.hsv.satMin = 100;
-        const QString goodFile = dir_.filePath("good.json");
-        pipeline::saveProfile(goodFile.toStdString(), good);
-        QVERIFY(window->loadProfileFile(goodFile));
-        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 1.1);
-        QCOMPARE(child<QDoubleSpinBox>(window->controlPanel(), "kpX")->value(), 1.1);
-        QCOMPARE(child<QSpinBox>(window->detectionPanel(), "satMin")->value(), 100);
-    }
-
-    // Telemetry goes to CSV, one row per tick.
-    // Record → Stream telemetry: every tick as JSON to a UDP port (PlotJuggler's convention),
-    // read here through a real socket; a target that is not one is refused with a message.
-    void streamsTelemetryOverUdp() {
+    // Settling is timed from a step on the current clock: a new source starts it afresh.
+    void settlingStartsAfreshWithANewSource() {
         auto window = open(2.0);
-        const int listener = ::socket(AF_INET, SOCK_DGRAM, 0);
-        QVERIFY(listener >= 0);
-        sockaddr_in address{};
-        address.sin_family = AF_INET;
-        address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-        QCOMPARE(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-        socklen_t length = sizeof address;
-        ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
-        const int port = ntohs(address.sin_port);
-        QVERIFY(!window->startStreaming("127.0.0.1"));  // no port
-        QVERIFY(window->lastMessage().contains("HOST:PORT"));
-        QVERIFY(window->startStreaming(QString("127.0.0.1:%1").arg(port)));
-        const auto ticksBefore = window->host().loopTicks();
-        int datagrams = 0;
-        QString last;
-        QVERIFY(spinUntil(
-            [&] {
-                char buffer[4096];
-                for (ssize_t n; (n = ::recv(listener, buffer, sizeof buffer, MSG_DONTWAIT)) > 0;) {
-                    ++datagrams;
-                    last = QString::fromUtf8(buffer, static_cast<int>(n));
-                }
-                return datagrams >= 30;
-            },
-            20.0));
-        window->stopStreaming();
-        ::close(listener);
-        QVERIFY(window->host().loopTicks() - ticksBefore >= 30u);
-        QVERIFY2(last.startsWith("{\"timestamp\":") && last.contains("\"ball_x_m\":"),
-                 qPrintable(last));
-    }
-
-    void recordsTelemetry() {
-        auto window = open();
-        const QString csv = dir_.filePath("telemetry.csv");
-        QVERIFY(window->startRecording(csv, dir_.filePath("raw.avi")));
-        const auto ticksBefore = window->host().loopTicks();
-        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= ticksBefore + 40; }, 20.0));
-        window->stopRecording();
-        const auto ticks = window->host().loopTicks() - ticksBefore;
-        std::ifstream in(csv.toStdString());
-        int lines = 0;
-        for (std::string line; std::getline(in, line);)
-            ++lines;
-        QVERIFY2(std::abs((lines - 1) - static_cast<long>(ticks)) <= 2,
-                 qPrintable(QString("%1 rows for %2 ticks").arg(lines - 1).arg(ticks)));
-        QVERIFY(QFileInfo(dir_.filePath("raw.avi")).size() > 10000);
-    }
-
-    // Closing levels the plate, stops the loop and saves the session.
-    void closingLevelsThePlate() {
-        auto window = open();
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
-        QVERIFY(window->manualPanel()->requestTilt(9.0, 0.0));
+        PlotsPanel* plots = window->plotsPanel();
+        QTest::qWait(500);
+        window->controlPanel()->step();
+        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
+        window->sourcePanel()->applySource();  // the twin again: its clock restarts
         SnapshotPtr last;
         QObject::connect(&window->host(), &LoopHost::snapshotReady,
                          [&](SnapshotPtr s) { last = s; });
-        QVERIFY(
-            spinUntil([&] { return last && radToDeg(last->twinPlateTilt.alphaRad) > 8.0; }, 10.0));
-        window->close();
-        QVERIFY(!window->host().running());
-        const auto& pose = window->host().service().loop().twinFeed()->twin().platePose();
-        QVERIFY(radToDeg(std::hypot(pose.alphaRad, pose.betaRad)) < 0.5);
-        QVERIFY(QFile::exists(dir_.filePath("session.json")));
-        QVERIFY(
-            pipeline::loadProfile(dir_.filePath("session.json").toStdString()).validate().empty());
-    }
-
-    // What the operator set is there again at the next start, and so is the window layout.
-    void restoresTheLastSession() {
-        const QString session = dir_.filePath("restore_session.json");
-        GuiOptions options;
-        options.sessionFile = session;
-        options.restoreSession = false;
-        {
-            MainWindow first(shippedRig(), shippedAssets(), options);
-            first.show();
-            child<QDoubleSpinBox>(first.controlPanel(), "kpX")->setValue(1.25);
-            child<QSpinBox>(first.detectionPanel(), "hueMax")->setValue(20);
-            first.close();
-        }
-        QVERIFY(QSettings().contains("window/state"));
-        options.restoreSession = true;
-        MainWindow second(shippedRig(), shippedAssets(), options);
-        QCOMPARE(second.host().settings().gains.x.kpDegPerCm(), 1.25);
-        QCOMPARE(second.host().settings().ball.hsv.hueMax, 20);
-        QCOMPARE(child<QSpinBox>(second.detectionPanel(), "hueMax")->value(), 20);
-        second.close();
-    }
-
-    // A recorded video plays back through the whole pipeline; when it ends the twin takes over.
-    void playsARecordedVideoBack() {
-        auto window = open(1.0);
-        const QString video = dir_.filePath("playback.avi");
-        QVERIFY(window->startRecording(dir_.filePath("playback.csv"), video));
-        // Sixty ticks of the loop (two seconds of the twin's camera), however slow the machine.
-        const auto startTicks = window->host().loopTicks();
-        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 60; }, 20.0));
-        window->stopRecording();
-        pipeline::CameraChoice choice;
-        choice.source = pipeline::FeedKind::Recording;
-        choice.videoPath = video.toStdString();
-        window->sourcePanel()->setCameraChoice(
-            choice,
-            QString::fromStdString(ballplate::testing::sourcePath("calib/twin_camera.yml")));
-        window->sourcePanel()->applySource();
-        int played = 0, withBall = 0;
-        SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
-            last = s;
-            if (s->source == choice.videoPath) {
-                ++played;
-                withBall += s->ballFound && s->plateFound;
-            }
-        });
-        QVERIFY(spinUntil([&] { return played > 0 && last->source == "digital twin"; }, 15.0));
-        QVERIFY2(played > 20 && withBall >= played - 1,
-                 qPrintable(QString("%1 shown, %2 with plate and ball").arg(played).arg(withBall)));
-        QVERIFY(window->lastMessage().contains("ended"));
-    }
-
-    // A profile keeps a camera's level reference: loaded with a recording of the twin, the loop
-    // measures the recorded plate's tilt against it, and saving the profile keeps it.
-    void aProfileBringsItsLevelReferenceToTheCamera() {
-        auto window = open(2.0);
-        // Four seconds of twin time: the dropped ball has come to the centre, the plate is
-        // near level.
-        QVERIFY(spinUntil(
-            [&] { return window->host().latest() && window->host().latest()->timeS > 4.0; }, 20.0));
-        const QString video = dir_.filePath("level.avi");
-        QVERIFY(window->startRecording(dir_.filePath("level.csv"), video));
-        const auto startTicks = window->host().loopTicks();
-        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 45; }, 20.0));
-        window->stopRecording();
-        pipeline::Profile profile = window->currentProfile();
-        QVERIFY(!profile.levelReference);  // the twin's own level is not the profile's
-        profile.camera.source = pipeline::FeedKind::Recording;
-        profile.camera.videoPath = video.toStdString();
-        profile.calibrationFile = ballplate::testing::sourcePath("calib/twin_camera.yml");
-        // The twin's true level turned 5° about the board's x: a plate near level then measures
-        // about 5°, which only the loaded reference can explain.
-        const double a = degToRad(5.0);
-        profile.levelReference =
-            pipeline::makeTwinFeed(shippedRig(), shippedAssets(), 0.0)->levelReference();
-        profile.levelReference->boardToCamera =
-            profile.levelReference->boardToCamera *
-            cv::Matx33d(1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a));
-        const QString file = dir_.filePath("camera_profile.json");
-        pipeline::saveProfile(file.toStdString(), profile);
-        QVERIFY(window->loadProfileFile(file));
-        int measured = 0;
-        double lowDeg = 90.0, highDeg = 0.0;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
-            if (s->source != profile.camera.videoPath || !s->measuredTiltValid)
-                return;
-            ++measured;
-            const double deg =
-                radToDeg(std::hypot(s->measuredTilt.alphaRad, s->measuredTilt.betaRad));
-            lowDeg = std::min(lowDeg, deg);
-            highDeg = std::max(highDeg, deg);
-        });
-        QVERIFY(spinUntil([&] { return measured > 10; }, 10.0));
-        // 5° give or take the plate's own small tilts while it holds the ball.
-        QVERIFY2(lowDeg > 4.0 && highDeg < 6.0,
-                 qPrintable(QString("%1 to %2 deg").arg(lowDeg).arg(highDeg)));
-        const auto kept = window->currentProfile().levelReference;
-        QVERIFY(kept.has_value());
-        QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
+        QVERIFY(spinUntil([&] { return last && last->timeS < 1.0; }, 10.0));
+        QVERIFY(spinUntil([&] { return last->timeS > 2.0; }, 10.0));
+        QVERIFY(!plots->stats().settlingS.has_value() || *plots->stats().settlingS >= 0.0);
+        // A push on purpose times settling from the push, not from the last step.
+        window->controlPanel()->pushBall();
+        const double pushedAt = last->timeS;
+        QVERIFY(spinUntil([&] { return last->timeS > pushedAt + 0.2; }, 5.0));
+        QVERIFY(!plots->stats().settlingS.has_value());
+        // Value axes keep a decimal: a ±1° range would otherwise read "1, 1, 0, −1, −1".
+        auto* tilt = child<QtCharts::QChartView>(plots, "tiltChart");
+        QCOMPARE(static_cast<QtCharts::QValueAxis*>(tilt->chart()->axes(Qt::Vertical).front())
+                     ->labelFormat(),
+                 QString("%.1f"));
     }
 
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the

@@ -213,8 +213,9 @@ TEST(Parse, BufferedParsingAgreesWithWholeLineParsing) {
         const uint8_t c = bp_parse_buffered(&b, &buffered, &seqBuffered);
         ASSERT_EQ(a, c) << line;
         ASSERT_EQ(seqWhole, seqBuffered) << line;
-        if (a == BP_OK)
+        if (a == BP_OK) {
             ASSERT_EQ(whole.values[0], buffered.values[0]) << line;
+        }
     }
 }
 

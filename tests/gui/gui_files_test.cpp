@@ -1,0 +1,212 @@
+// The operator's window and its files: profiles, the last session, recordings, a video played back,
+// telemetry streamed.
+#include "gui_fixture.hpp"
+
+using namespace ballplate;
+using namespace ballplate::gui;
+using namespace ballplate::gui::testing_support;
+using ballplate::pipeline::testing_support::shippedAssets;
+using ballplate::pipeline::testing_support::shippedRig;
+
+class GuiFilesTest : public QObject {
+    Q_OBJECT
+
+  private:
+    QTemporaryDir dir_;
+    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
+
+  private slots:
+    void initTestCase() {
+        QVERIFY(dir_.isValid());
+        QCoreApplication::setOrganizationName("ballplate-tests");
+        QCoreApplication::setApplicationName("gui_tests");
+    }
+
+    // A bad profile is refused with a message and changes nothing; a good one applies.
+    void badProfileIsRefusedWithAMessage() {
+        auto window = open();
+        const QString bad = dir_.filePath("bad.json");
+        {
+            std::ofstream(bad.toStdString())
+                << R"({"schema_version": 1, "ball": {"hue_min": 400}})";
+        }
+        const double kpBefore = window->host().settings().gains.x.kpDegPerCm();
+        QVERIFY(!window->loadProfileFile(bad));
+        QVERIFY(window->lastMessage().contains("refused"));
+        QVERIFY(window->lastMessage().contains("bad.json"));
+        bool boxShown = false;
+        for (QWidget* w : QApplication::topLevelWidgets())
+            boxShown = boxShown || (qobject_cast<QMessageBox*>(w) && w->isVisible());
+        QVERIFY(boxShown);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), kpBefore);
+
+        pipeline::Profile good = window->currentProfile();
+        good.settings.gains.x = control::PidGains::fromOperatorUnits(1.1, 0.0, 0.6, 0.01);
+        good.settings.ball.hsv.satMin = 100;
+        const QString goodFile = dir_.filePath("good.json");
+        pipeline::saveProfile(goodFile.toStdString(), good);
+        QVERIFY(window->loadProfileFile(goodFile));
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 1.1);
+        QCOMPARE(child<QDoubleSpinBox>(window->controlPanel(), "kpX")->value(), 1.1);
+        QCOMPARE(child<QSpinBox>(window->detectionPanel(), "satMin")->value(), 100);
+    }
+
+    void recordsTelemetry() {
+        auto window = open();
+        const QString csv = dir_.filePath("telemetry.csv");
+        QVERIFY(window->startRecording(csv, dir_.filePath("raw.avi")));
+        const auto ticksBefore = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= ticksBefore + 40; }, 20.0));
+        window->stopRecording();
+        const auto ticks = window->host().loopTicks() - ticksBefore;
+        std::ifstream in(csv.toStdString());
+        int lines = 0;
+        for (std::string line; std::getline(in, line);)
+            ++lines;
+        QVERIFY2(std::abs((lines - 1) - static_cast<long>(ticks)) <= 2,
+                 qPrintable(QString("%1 rows for %2 ticks").arg(lines - 1).arg(ticks)));
+        QVERIFY(QFileInfo(dir_.filePath("raw.avi")).size() > 10000);
+    }
+
+    // Telemetry goes to CSV, one row per tick.
+    // Record → Stream telemetry: every tick as JSON to a UDP port (PlotJuggler's convention),
+    // read here through a real socket; a target that is not one is refused with a message.
+    void streamsTelemetryOverUdp() {
+        auto window = open(2.0);
+        const int listener = ::socket(AF_INET, SOCK_DGRAM, 0);
+        QVERIFY(listener >= 0);
+        sockaddr_in address{};
+        address.sin_family = AF_INET;
+        address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        QCOMPARE(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+        socklen_t length = sizeof address;
+        ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
+        const int port = ntohs(address.sin_port);
+        QVERIFY(!window->startStreaming("127.0.0.1"));  // no port
+        QVERIFY(window->lastMessage().contains("HOST:PORT"));
+        QVERIFY(window->startStreaming(QString("127.0.0.1:%1").arg(port)));
+        const auto ticksBefore = window->host().loopTicks();
+        int datagrams = 0;
+        QString last;
+        QVERIFY(spinUntil(
+            [&] {
+                char buffer[4096];
+                for (ssize_t n; (n = ::recv(listener, buffer, sizeof buffer, MSG_DONTWAIT)) > 0;) {
+                    ++datagrams;
+                    last = QString::fromUtf8(buffer, static_cast<int>(n));
+                }
+                return datagrams >= 30;
+            },
+            20.0));
+        window->stopStreaming();
+        ::close(listener);
+        QVERIFY(window->host().loopTicks() - ticksBefore >= 30u);
+        QVERIFY2(last.startsWith("{\"timestamp\":") && last.contains("\"ball_x_m\":"),
+                 qPrintable(last));
+    }
+
+    // What the operator set is there again at the next start, and so is the window layout.
+    void restoresTheLastSession() {
+        const QString session = dir_.filePath("restore_session.json");
+        GuiOptions options;
+        options.sessionFile = session;
+        options.restoreSession = false;
+        {
+            MainWindow first(shippedRig(), shippedAssets(), options);
+            first.show();
+            child<QDoubleSpinBox>(first.controlPanel(), "kpX")->setValue(1.25);
+            child<QSpinBox>(first.detectionPanel(), "hueMax")->setValue(20);
+            first.close();
+        }
+        QVERIFY(QSettings().contains("window/state"));
+        options.restoreSession = true;
+        MainWindow second(shippedRig(), shippedAssets(), options);
+        QCOMPARE(second.host().settings().gains.x.kpDegPerCm(), 1.25);
+        QCOMPARE(second.host().settings().ball.hsv.hueMax, 20);
+        QCOMPARE(child<QSpinBox>(second.detectionPanel(), "hueMax")->value(), 20);
+        second.close();
+    }
+
+    // A recorded video plays back through the whole pipeline; when it ends the twin takes over.
+    void playsARecordedVideoBack() {
+        auto window = open(1.0);
+        const QString video = dir_.filePath("playback.avi");
+        QVERIFY(window->startRecording(dir_.filePath("playback.csv"), video));
+        // Sixty ticks of the loop (two seconds of the twin's camera), however slow the machine.
+        const auto startTicks = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 60; }, 20.0));
+        window->stopRecording();
+        pipeline::CameraChoice choice;
+        choice.source = pipeline::FeedKind::Recording;
+        choice.videoPath = video.toStdString();
+        window->sourcePanel()->setCameraChoice(
+            choice,
+            QString::fromStdString(ballplate::testing::sourcePath("calib/twin_camera.yml")));
+        window->sourcePanel()->applySource();
+        int played = 0, withBall = 0;
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            if (s->source == choice.videoPath) {
+                ++played;
+                withBall += s->ballFound && s->plateFound;
+            }
+        });
+        QVERIFY(spinUntil([&] { return played > 0 && last->source == "digital twin"; }, 15.0));
+        QVERIFY2(played > 20 && withBall >= played - 1,
+                 qPrintable(QString("%1 shown, %2 with plate and ball").arg(played).arg(withBall)));
+        QVERIFY(window->lastMessage().contains("ended"));
+    }
+
+    // A profile keeps a camera's level reference: loaded with a recording of the twin, the loop
+    // measures the recorded plate's tilt against it, and saving the profile keeps it.
+    void aProfileBringsItsLevelReferenceToTheCamera() {
+        auto window = open(2.0);
+        // Four seconds of twin time: the dropped ball has come to the centre, the plate is
+        // near level.
+        QVERIFY(spinUntil(
+            [&] { return window->host().latest() && window->host().latest()->timeS > 4.0; }, 20.0));
+        const QString video = dir_.filePath("level.avi");
+        QVERIFY(window->startRecording(dir_.filePath("level.csv"), video));
+        const auto startTicks = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 45; }, 20.0));
+        window->stopRecording();
+        pipeline::Profile profile = window->currentProfile();
+        QVERIFY(!profile.levelReference);  // the twin's own level is not the profile's
+        profile.camera.source = pipeline::FeedKind::Recording;
+        profile.camera.videoPath = video.toStdString();
+        profile.calibrationFile = ballplate::testing::sourcePath("calib/twin_camera.yml");
+        // The twin's true level turned 5° about the board's x: a plate near level then measures
+        // about 5°, which only the loaded reference can explain.
+        const double a = degToRad(5.0);
+        profile.levelReference =
+            pipeline::makeTwinFeed(shippedRig(), shippedAssets(), 0.0)->levelReference();
+        profile.levelReference->boardToCamera =
+            profile.levelReference->boardToCamera *
+            cv::Matx33d(1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a));
+        const QString file = dir_.filePath("camera_profile.json");
+        pipeline::saveProfile(file.toStdString(), profile);
+        QVERIFY(window->loadProfileFile(file));
+        int measured = 0;
+        double lowDeg = 90.0, highDeg = 0.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            if (s->source != profile.camera.videoPath || !s->measuredTiltValid)
+                return;
+            ++measured;
+            const double deg =
+                radToDeg(std::hypot(s->measuredTilt.alphaRad, s->measuredTilt.betaRad));
+            lowDeg = std::min(lowDeg, deg);
+            highDeg = std::max(highDeg, deg);
+        });
+        QVERIFY(spinUntil([&] { return measured > 10; }, 10.0));
+        // 5° give or take the plate's own small tilts while it holds the ball.
+        QVERIFY2(lowDeg > 4.0 && highDeg < 6.0,
+                 qPrintable(QString("%1 to %2 deg").arg(lowDeg).arg(highDeg)));
+        const auto kept = window->currentProfile().levelReference;
+        QVERIFY(kept.has_value());
+        QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
+    }
+};
+
+QTEST_MAIN(GuiFilesTest)
+#include "gui_files_test.moc"

@@ -1,0 +1,91 @@
+#pragma once
+// What the window's tests share: the window on the twin, values read on the loop's thread,
+// widgets found by name, and where the README's pictures go.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QTemporaryDir>
+#include <QToolBar>
+#include <QWheelEvent>
+#include <QtCharts/QChartView>
+#include <QtCharts/QValueAxis>
+#include <QtTest>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <thread>
+#include "../pipeline/loop_fixture.hpp"
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/pipeline/loop_service.hpp"
+#include "ballplate/vision/top_view.hpp"
+#include "calibration_wizard.hpp"
+#include "camera_panel.hpp"
+#include "control_panel.hpp"
+#include "detection_panel.hpp"
+#include "gui_test_support.hpp"
+#include "image_view.hpp"
+#include "main_window.hpp"
+#include "manual_panel.hpp"
+#include "plots_panel.hpp"
+#include "source_panel.hpp"
+#include "top_view_panel.hpp"
+
+namespace ballplate::gui::testing_support {
+
+// A value read on the loop's thread (the loop's own state, not the GUI's copy of it).
+template <typename T>
+T readOnLoop(LoopHost& host, std::function<T(pipeline::ControlLoop&)> read) {
+    auto promise = std::make_shared<std::promise<T>>();
+    auto future = promise->get_future();
+    host.post([promise, read](pipeline::ControlLoop& loop) { promise->set_value(read(loop)); });
+    while (future.wait_for(std::chrono::milliseconds(0)) != std::future_status::ready)
+        QTest::qWait(5);
+    return future.get();
+}
+
+// Where panel pictures for the README go.
+inline QString screenshotDir() {
+    const QString out = qEnvironmentVariableIsSet("BALLPLATE_SCREENSHOTS")
+                            ? qEnvironmentVariable("BALLPLATE_SCREENSHOTS")
+                            : QDir::currentPath() + "/screenshots";
+    QDir().mkpath(out);
+    return out;
+}
+
+template <typename T>
+T* child(QWidget* panel, const char* name) {
+    T* widget = panel->findChild<T*>(name);
+    if (!widget)
+        qFatal("no widget %s", name);
+    return widget;
+}
+
+/// The window on the twin (its clock `twinSpeed` times the wall's), shown at 1600 × 1000, its
+/// session kept in `dir` and not restored.
+inline std::unique_ptr<MainWindow> openWindow(const QTemporaryDir& dir, double twinSpeed = 1.0) {
+    GuiOptions options;
+    options.twinSpeed = twinSpeed;
+    options.sessionFile = dir.filePath("session.json");
+    options.restoreSession = false;
+    auto window = std::make_unique<MainWindow>(pipeline::testing_support::shippedRig(),
+                                               pipeline::testing_support::shippedAssets(), options);
+    window->resize(1600, 1000);
+    window->show();
+    return window;
+}
+
+}  // namespace ballplate::gui::testing_support

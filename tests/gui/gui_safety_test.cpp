@@ -1,0 +1,168 @@
+// The operator's window stopping the plate and refusing input traps: Esc, Enter-only values, the
+// wheel, a ball lost, a missing camera or port, closing.
+#include "gui_fixture.hpp"
+
+using namespace ballplate;
+using namespace ballplate::gui;
+using namespace ballplate::gui::testing_support;
+using ballplate::pipeline::testing_support::shippedAssets;
+using ballplate::pipeline::testing_support::shippedRig;
+
+class GuiSafetyTest : public QObject {
+    Q_OBJECT
+
+  private:
+    QTemporaryDir dir_;
+    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
+
+  private slots:
+    void initTestCase() {
+        QVERIFY(dir_.isValid());
+        QCoreApplication::setOrganizationName("ballplate-tests");
+        QCoreApplication::setApplicationName("gui_tests");
+    }
+
+    // Esc stops the plate wherever the focus is; the banner and the mode say so until the
+    // operator clears it, and the controller comes back only when asked.
+    void escapeStopsThePlateUntilCleared() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        double steepestDeg = 0.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            steepestDeg =
+                std::max(steepestDeg, pipeline::testing_support::tiltDeg(s->twinPlateTilt));
+        });
+        QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
+        // A target on the far side of the plate from the ball, so the plate must tilt steeply.
+        const double farSideXM = last->twinBallXM > 0.0 ? -0.05 : 0.05;
+        window->host().changeSettings([farSideXM](pipeline::LoopSettings& s) {
+            s.target = {};
+            s.target.point.xM = farSideXM;
+        });
+        QVERIFY(spinUntil([&] { return steepestDeg > 2.0; }, 10.0));
+        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
+        window->activateWindow();
+        kp->setFocus();
+        QTest::keyClick(kp, Qt::Key_Escape);
+        QVERIFY(spinUntil([&] { return last->stopped && !last->fault.empty(); }, 5.0));
+        QVERIFY(window->faultText().contains("E-stop"));
+        QCOMPARE(window->modeText(), QString("mode: Stopped"));
+        QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
+        QVERIFY(spinUntil(
+            [&] { return pipeline::testing_support::tiltDeg(last->twinPlateTilt) < 0.5; }, 5.0));
+        // The stop is in the Tools menu too, and its toolbar cannot be hidden.
+        auto* stop = window->findChild<QAction*>("stopAction");
+        QVERIFY(stop && !stop->associatedWidgets().isEmpty());
+        QVERIFY(!window->findChild<QToolBar*>("safety")->toggleViewAction()->isVisible());
+        window->findChild<QAction*>("clearFaultAction")->trigger();
+        QVERIFY(spinUntil([&] { return !last->stopped && window->faultText().isEmpty(); }, 5.0));
+        QCOMPARE(window->modeText(), QString("mode: Level"));
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(true);
+        QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Balance; }, 5.0));
+    }
+
+    // A value that reaches the loop applies on Enter, not per keystroke: typing "2.5" over a
+    // selected 1.400 passes through "2" and "2." on the way.
+    void spinBoxesApplyOnEnterOnly() {
+        auto window = open();
+        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
+        window->activateWindow();
+        kp->setFocus();
+        kp->selectAll();
+        QTest::keyClicks(kp, "2.5");
+        QTest::qWait(200);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(),
+                 control::defaultControllerGains().x.kpDegPerCm());
+        QTest::keyClick(kp, Qt::Key_Return);
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 2.5);
+    }
+
+    // The mouse wheel over a combo box without focus scrolls the panel, and changes nothing.
+    void theWheelChangesNothingWithoutFocus() {
+        auto window = open();
+        auto* path = child<QComboBox>(window->controlPanel(), "pathKind");
+        auto* tilt = child<QDoubleSpinBox>(window->controlPanel(), "tiltLimit");
+        window->activateWindow();
+        child<QCheckBox>(window->controlPanel(), "enable")->setFocus();
+        const int before = path->currentIndex();
+        const double limitBefore = tilt->value();
+        for (QWidget* w : {static_cast<QWidget*>(path), static_cast<QWidget*>(tilt)}) {
+            const QPoint at = w->rect().center();
+            QWheelEvent wheel(at, w->mapToGlobal(at), QPoint(), QPoint(0, -120), Qt::NoButton,
+                              Qt::NoModifier, Qt::NoScrollPhase, false);
+            QApplication::sendEvent(w, &wheel);
+        }
+        QCOMPARE(path->currentIndex(), before);
+        QCOMPARE(tilt->value(), limitBefore);
+        QVERIFY(!window->host().settings().target.trajectory.has_value());
+    }
+
+    // A ball that falls off is announced, not only marked; with none seen the RMS is no number.
+    void aBallThatFallsOffIsAnnounced() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(spinUntil([&] { return last && last->ballFound; }, 5.0));
+        window->host().post([](pipeline::ControlLoop& loop) {
+            loop.twinFeed()->placeBall(0.149, 0.0);
+            loop.twinFeed()->pushBall(0.6, 0.0);
+        });
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("fell off"); }, 10.0));
+        QVERIFY(child<QLabel>(window.get(), "ballState")->text().contains("fell off"));
+        // The stats window is 10 s long by default: once it holds no ball, there is no RMS.
+        QVERIFY(
+            spinUntil([&] { return !window->plotsPanel()->stats().rmsErrorMm.has_value(); }, 40.0));
+    }
+
+    // A camera that is not there is reported, and the loop carries on with the twin.
+    void aMissingCameraIsReportedAndTheTwinCarriesOn() {
+        auto window = open();
+        pipeline::CameraChoice choice;
+        choice.source = pipeline::FeedKind::Camera;
+        choice.index = 9;
+        window->sourcePanel()->setCameraChoice(choice, {});
+        window->sourcePanel()->applySource();
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("camera"); }, 15.0));
+        qInfo("%s", qPrintable(window->lastMessage()));
+        const auto ticks = window->host().loopTicks();
+        QTest::qWait(500);
+        QVERIFY(window->host().loopTicks() > ticks + 5);
+        QCOMPARE(QString::fromStdString(window->host().latest()->source), QString("digital twin"));
+    }
+
+    // A serial port that is not there is reported; Connect can be tried again.
+    void aMissingSerialPortIsReported() {
+        auto window = open();
+        window->sourcePanel()->connectSerial("/dev/ttyACM-not-here");
+        auto* connect = child<QPushButton>(window->sourcePanel(), "connectButton");
+        QVERIFY(!connect->isEnabled());
+        QVERIFY(spinUntil([&] { return window->lastMessage().contains("cannot connect"); }, 15.0));
+        qInfo("%s", qPrintable(window->lastMessage()));
+        QVERIFY(spinUntil([&] { return connect->isEnabled(); }, 2.0));
+        QCOMPARE(QString::fromStdString(window->host().latest()->rigName), QString("digital twin"));
+    }
+
+    // Closing levels the plate, stops the loop and saves the session.
+    void closingLevelsThePlate() {
+        auto window = open();
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(window->manualPanel()->requestTilt(9.0, 0.0));
+        SnapshotPtr last;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady,
+                         [&](SnapshotPtr s) { last = s; });
+        QVERIFY(
+            spinUntil([&] { return last && radToDeg(last->twinPlateTilt.alphaRad) > 8.0; }, 10.0));
+        window->close();
+        QVERIFY(!window->host().running());
+        const auto& pose = window->host().service().loop().twinFeed()->twin().platePose();
+        QVERIFY(radToDeg(std::hypot(pose.alphaRad, pose.betaRad)) < 0.5);
+        QVERIFY(QFile::exists(dir_.filePath("session.json")));
+        QVERIFY(
+            pipeline::loadProfile(dir_.filePath("session.json").toStdString()).validate().empty());
+    }
+};
+
+QTEST_MAIN(GuiSafetyTest)
+#include "gui_safety_test.moc"
