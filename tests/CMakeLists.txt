@@ -194,7 +194,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
     BALLPLATE_OPTIBOOT_HEX="${BALLPLATE_OPTIBOOT_HEX}" BALLPLATE_EXE="$<TARGET_FILE:ballplate>")
   add_dependencies(hil_tests firmware optiboot_uno ballplate)
 
-  add_executable(gui_hil_tests gui/gui_hil_test.cpp)
+  add_executable(gui_hil_tests gui/gui_hil_test.cpp gui/gui_fixture.hpp)
   set_target_properties(gui_hil_tests PROPERTIES AUTOMOC ON)
   target_link_libraries(gui_hil_tests PRIVATE ballplate_gui Qt5::Test simulated_uno)
   target_compile_definitions(gui_hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -12,29 +12,13 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "../run_ballplate.hpp"
 #include "../test_paths.hpp"
 
 namespace {
 
-struct Outcome {
-    int exitCode = -1;
-    std::string out;  // stdout and stderr together
-};
-
-Outcome runBallplate(const std::string& arguments, const std::string& environment = "") {
-    const std::string command =
-        environment + " " + std::string(BALLPLATE_EXE) + " " + arguments + " 2>&1";
-    Outcome outcome;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe)
-        return outcome;
-    std::array<char, 4096> buffer{};
-    while (fgets(buffer.data(), buffer.size(), pipe))
-        outcome.out += buffer.data();
-    const int status = pclose(pipe);
-    outcome.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return outcome;
-}
+using ballplate::testing::Outcome;
+using ballplate::testing::runBallplate;
 
 nlohmann::json runJson(const std::string& arguments) {
     const Outcome o = runBallplate(arguments);

@@ -8,20 +8,10 @@ using namespace ballplate::gui::testing_support;
 using ballplate::pipeline::testing_support::shippedAssets;
 using ballplate::pipeline::testing_support::shippedRig;
 
-class GuiFilesTest : public QObject {
+class GuiFilesTest : public WindowTest {
     Q_OBJECT
 
-  private:
-    QTemporaryDir dir_;
-    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
-
   private slots:
-    void initTestCase() {
-        QVERIFY(dir_.isValid());
-        QCoreApplication::setOrganizationName("ballplate-tests");
-        QCoreApplication::setApplicationName("gui_tests");
-    }
-
     // A bad profile is refused with a message and changes nothing; a good one applies.
     void badProfileIsRefusedWithAMessage() {
         auto window = open();

@@ -88,4 +88,27 @@ inline std::unique_ptr<MainWindow> openWindow(const QTemporaryDir& dir, double t
     return window;
 }
 
+/// Keeps `last` the newest snapshot the window has seen.
+inline void keepLatest(MainWindow& window, SnapshotPtr& last) {
+    QObject::connect(&window.host(), &LoopHost::snapshotReady,
+                     [&last](SnapshotPtr s) { last = std::move(s); });
+}
+
+/// What every class of window tests starts from: a scratch folder for the sessions, open(),
+/// and an application name of its own so no test reads the operator's settings.
+class WindowTest : public QObject {
+    Q_OBJECT
+
+  protected:
+    QTemporaryDir dir_;
+    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
+
+  private slots:
+    void initTestCase() {
+        QVERIFY(dir_.isValid());
+        QCoreApplication::setOrganizationName("ballplate-tests");
+        QCoreApplication::setApplicationName("gui_tests");
+    }
+};
+
 }  // namespace ballplate::gui::testing_support

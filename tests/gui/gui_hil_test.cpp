@@ -17,7 +17,7 @@
 #include "ballplate/link/firmware_link.hpp"
 #include "control_panel.hpp"
 #include "flash_dialog.hpp"
-#include "gui_test_support.hpp"
+#include "gui_fixture.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
 #include "simulated_uno.hpp"
@@ -25,7 +25,7 @@
 
 using namespace ballplate;
 using namespace ballplate::gui;
-using ballplate::gui::testing_support::spinUntil;
+using namespace ballplate::gui::testing_support;
 
 namespace {
 
@@ -40,16 +40,12 @@ class GuiHilTest : public QObject {
     // the panel shows the firmware and the link; disconnecting levels the real plate.
     void connectsDrivesAndDisconnects() {
         hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
-        QTemporaryDir dir;
-        GuiOptions options;
-        options.sessionFile = dir.filePath("session.json");
-        options.restoreSession = false;
         const auto rig = pipeline::testing_support::shippedRig();
-        MainWindow window(rig, pipeline::testing_support::shippedAssets(), options);
-        window.show();
+        QTemporaryDir dir;
+        const auto opened = openWindow(dir);
+        MainWindow& window = *opened;
         SnapshotPtr last;
-        QObject::connect(&window.host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
+        keepLatest(window, last);
         const std::string port = uno.portPath();
         window.sourcePanel()->connectSerial(QString::fromStdString(port));
         QVERIFY(
@@ -167,15 +163,10 @@ class GuiHilTest : public QObject {
             QVERIFY(bench.request("SAVE", std::chrono::milliseconds(500)).ok);
         }
         QTemporaryDir dir;
-        GuiOptions options;
-        options.sessionFile = dir.filePath("session.json");
-        options.restoreSession = false;
-        MainWindow window(pipeline::testing_support::shippedRig(),
-                          pipeline::testing_support::shippedAssets(), options);
-        window.show();
+        const auto opened = openWindow(dir);
+        MainWindow& window = *opened;
         SnapshotPtr last;
-        QObject::connect(&window.host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
+        keepLatest(window, last);
         window.sourcePanel()->connectSerial(QString::fromStdString(uno.portPath()));
         QMessageBox* question = nullptr;
         QVERIFY(spinUntil(
@@ -201,15 +192,10 @@ class GuiHilTest : public QObject {
     void flashesWithProgressOffTheLoopsPort() {
         hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF, BALLPLATE_OPTIBOOT_HEX);
         QTemporaryDir dir;
-        GuiOptions options;
-        options.sessionFile = dir.filePath("session.json");
-        options.restoreSession = false;
-        MainWindow window(pipeline::testing_support::shippedRig(),
-                          pipeline::testing_support::shippedAssets(), options);
-        window.show();
+        const auto opened = openWindow(dir);
+        MainWindow& window = *opened;
         SnapshotPtr last;
-        QObject::connect(&window.host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
+        keepLatest(window, last);
         const QString port = QString::fromStdString(uno.portPath());
         window.sourcePanel()->connectSerial(port);
         QVERIFY(spinUntil(

@@ -5,23 +5,11 @@
 using namespace ballplate;
 using namespace ballplate::gui;
 using namespace ballplate::gui::testing_support;
-using ballplate::pipeline::testing_support::shippedAssets;
-using ballplate::pipeline::testing_support::shippedRig;
 
-class GuiSafetyTest : public QObject {
+class GuiSafetyTest : public WindowTest {
     Q_OBJECT
 
-  private:
-    QTemporaryDir dir_;
-    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
-
   private slots:
-    void initTestCase() {
-        QVERIFY(dir_.isValid());
-        QCoreApplication::setOrganizationName("ballplate-tests");
-        QCoreApplication::setApplicationName("gui_tests");
-    }
-
     // Esc stops the plate wherever the focus is; the banner and the mode say so until the
     // operator clears it, and the controller comes back only when asked.
     void escapeStopsThePlateUntilCleared() {

@@ -8,20 +8,10 @@ using namespace ballplate::gui::testing_support;
 using ballplate::pipeline::testing_support::shippedAssets;
 using ballplate::pipeline::testing_support::shippedRig;
 
-class GuiTest : public QObject {
+class GuiTest : public WindowTest {
     Q_OBJECT
 
-  private:
-    QTemporaryDir dir_;
-    std::unique_ptr<MainWindow> open(double twinSpeed = 1.0) { return openWindow(dir_, twinSpeed); }
-
   private slots:
-    void initTestCase() {
-        QVERIFY(dir_.isValid());
-        QCoreApplication::setOrganizationName("ballplate-tests");
-        QCoreApplication::setApplicationName("gui_tests");
-    }
-
     // The app starts on the twin and balances: the ball, dropped off-centre, stays on the plate
     // for 20 s of real time and comes to the centre.
     void startsOnTheTwinAndBalances() {

@@ -3,17 +3,20 @@
 
 #include <nlohmann/json.hpp>
 
-#include "run_ballplate.hpp"
+#include "../run_ballplate.hpp"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
 namespace {
 
+using testing::Outcome;
+using testing::runBallplate;
+
 class LinkCommand : public ::testing::Test {
   protected:
     SimulatedUno uno{BALLPLATE_FIRMWARE_ELF};
     nlohmann::json run(const std::string& action, int expectedExit = 0) {
-        const Outcome o = ballplate("link --port " + uno.portPath() + " " + action);
+        const Outcome o = runBallplate("link --port " + uno.portPath() + " " + action);
         EXPECT_EQ(o.exitCode, expectedExit) << o.out;
         return nlohmann::json::parse(o.out);
     }
@@ -54,7 +57,7 @@ TEST_F(LinkCommand, LevelAndClearAnswer) {
 
 // `link stop` puts the stop byte on the wire without a handshake: the firmware alarms (2).
 TEST_F(LinkCommand, StopSendsTheStopByteWithoutAHandshake) {
-    const Outcome o = ballplate("link --port " + uno.portPath() + " stop");
+    const Outcome o = runBallplate("link --port " + uno.portPath() + " stop");
     EXPECT_EQ(o.exitCode, 0) << o.out;
     const auto status = run("status");  // a session of its own, after the stop arrived
     EXPECT_NE(uno.stopByteCycle(), 0u);
@@ -78,7 +81,7 @@ TEST_F(LinkCommand, SettingsFromTheRigFileAreWrittenAndStored) {
 }
 
 TEST(PortsCommand, ListsPortsAsJson) {
-    const Outcome o = ballplate("ports");
+    const Outcome o = runBallplate("ports");
     ASSERT_EQ(o.exitCode, 0);
     EXPECT_TRUE(nlohmann::json::parse(o.out).is_array());
 }

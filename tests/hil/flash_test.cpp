@@ -7,13 +7,16 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../run_ballplate.hpp"
 #include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/intel_hex.hpp"
-#include "run_ballplate.hpp"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
 namespace {
+
+using testing::Outcome;
+using testing::runBallplate;
 
 namespace fs = std::filesystem;
 
@@ -79,7 +82,7 @@ class Flash : public ::testing::Test {
     // bootloader then listens for an upload for about a second.
     Outcome flash(const std::string& options) {
         uno.reset();
-        return ballplate("flash --port " + uno.portPath() + " " + options);
+        return runBallplate("flash --port " + uno.portPath() + " " + options);
     }
 };
 
@@ -139,7 +142,7 @@ TEST_F(Flash, AProgramTooBigForTheUnoIsRefusedBeforeAvrdudeRuns) {
 
 TEST_F(Flash, NoBootloaderAnsweringIsAClearFailure) {
     // No reset before avrdude: the board sits in its erased sketch, nothing answers.
-    const Outcome o = ballplate("flash --attempts 1 --port " + uno.portPath());
+    const Outcome o = runBallplate("flash --attempts 1 --port " + uno.portPath());
     EXPECT_NE(o.exitCode, 0) << o.out;
     EXPECT_NE(o.out.find("avrdude failed"), std::string::npos) << o.out;
     EXPECT_NE(o.out.find("press the Uno's reset"), std::string::npos) << o.out;
