@@ -53,6 +53,8 @@ ballplate_test(vision_tests
   vision/plate_tracker_test.cpp
   vision/level_reference_test.cpp
   vision/top_view_and_sources_test.cpp
+  vision/traced_scene.cpp
+  vision/independent_frames_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp

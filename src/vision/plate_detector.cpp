@@ -33,6 +33,14 @@ constexpr double kMaxTrackedReprojectionPx = 0.8;
 // board's saddles give 1000–2800 on the twin's frames and about 240 on the darkest frame the
 // tests use (gain 0.35); a blank patch gives under 20 even with σ = 6 sensor noise.
 constexpr double kMinCornerStrength = 60.0;
+// A corner's distance from where the markers' pose puts it that always counts as agreeing.
+constexpr double kMinCornerDriftPx = 1.5;
+// The corners' own localisation noise: the RMS residual of a good pose is 0.1–0.4 px on both
+// the twin's frames and the ray-traced ones (tests/vision), with noise, blur and dim light.
+constexpr double kCornerNoisePx = 0.5;
+// Leaving out a corner must cut the RMS by this factor to count as finding a dragging one.
+constexpr double kClearImprovement = 0.75;
+constexpr int kMaxCornersLeftOut = 3;
 // The two planar solutions count as ambiguous when the worse fits within this of the better.
 constexpr double kAmbiguousErrorRatio = 2.0;
 constexpr double kAmbiguousErrorFloorPx = 0.3;
@@ -309,6 +317,7 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     for (auto& c : corners)
         c += offset;
     out.markerPixels = markerCorners;
+    dropDriftedCorners(markerCorners, markerIds, corners, cornerIds);
     out.corners = static_cast<int>(cornerIds.size());
     auto cornerPose = [&] {
         std::vector<cv::Point3f> objectPoints;
@@ -331,11 +340,87 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
         if (!dropUnexplained(corners, cornerIds, residuals, kMinimumCorners))
             break;
     }
+    leaveOutDraggingCorners(corners, cornerIds, out, residuals);
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
     out.cornerPixels = corners;
     out.found = true;
     return out;
+}
+
+void PlateDetector::dropDriftedCorners(const std::vector<std::vector<cv::Point2f>>& markerCorners,
+                                       const std::vector<int>& markerIds,
+                                       std::vector<cv::Point2f>& corners,
+                                       std::vector<int>& ids) const {
+    // Sub-pixel refinement can walk from a chessboard corner onto a corner of a marker's white
+    // margin when that margin is a few pixels wide (a small or distant board): the corner then
+    // lands about a margin's diagonal off. The markers' own pose predicts every corner to about
+    // a pixel, so a corner that far from its prediction is dropped.
+    const PlateObservation fromMarkers = poseFromMarkers(markerCorners, markerIds, {});
+    if (!fromMarkers.found || ids.empty())
+        return;
+    double sidePx = 0.0;
+    for (const auto& m : markerCorners)
+        sidePx += cv::norm(m[0] - m[1]) + cv::norm(m[1] - m[2]);
+    sidePx /= 2.0 * static_cast<double>(markerCorners.size());
+    const double marginPx = sidePx * (charuco_->getSquareLength() - charuco_->getMarkerLength()) /
+                            (2.0 * charuco_->getMarkerLength());
+    const double limitPx = std::max(kMinCornerDriftPx, 0.5 * std::sqrt(2.0) * marginPx);
+    const std::vector<double> drift = residualsPx(corners, ids, fromMarkers.rvec, fromMarkers.tvec);
+    std::vector<cv::Point2f> keptCorners;
+    std::vector<int> keptIds;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (drift[i] <= limitPx) {
+            keptCorners.push_back(corners[i]);
+            keptIds.push_back(ids[i]);
+        }
+    }
+    if (static_cast<int>(keptIds.size()) >= kMinimumCorners) {
+        corners = std::move(keptCorners);
+        ids = std::move(keptIds);
+    }
+}
+
+void PlateDetector::leaveOutDraggingCorners(std::vector<cv::Point2f>& corners,
+                                            std::vector<int>& ids, PlateObservation& pose,
+                                            std::vector<double>& residuals) const {
+    // A corner refined onto the ball's outline or a blurred edge lands pixels off and drags the
+    // pose with it, spreading its error over the others so that no residual stands out. While
+    // the fit is worse than the corners' own noise, leave out the corner whose absence lets the
+    // rest fit best, as long as that helps clearly.
+    for (int left = 0; left < kMaxCornersLeftOut && rootMeanSquare(residuals) > kCornerNoisePx &&
+                       static_cast<int>(ids.size()) > kMinimumTrackedCorners;
+         ++left) {
+        double bestRms = rootMeanSquare(residuals);
+        std::size_t bestIndex = ids.size();
+        cv::Vec3d bestR, bestT;
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            std::vector<cv::Point3f> objectPoints;
+            std::vector<cv::Point2f> imagePoints;
+            for (std::size_t j = 0; j < ids.size(); ++j) {
+                if (j == i)
+                    continue;
+                objectPoints.push_back(
+                    charuco_->chessboardCorners[static_cast<std::size_t>(ids[j])]);
+                imagePoints.push_back(corners[j]);
+            }
+            cv::Vec3d r, t;
+            double rms = 0.0;
+            if (solvePlanar(objectPoints, imagePoints, &r, &t, &rms) && rms < bestRms) {
+                bestRms = rms;
+                bestIndex = i;
+                bestR = r;
+                bestT = t;
+            }
+        }
+        if (bestIndex == ids.size() || bestRms > kClearImprovement * rootMeanSquare(residuals))
+            return;
+        corners.erase(corners.begin() + static_cast<std::ptrdiff_t>(bestIndex));
+        ids.erase(ids.begin() + static_cast<std::ptrdiff_t>(bestIndex));
+        pose.rvec = bestR;
+        pose.tvec = bestT;
+        residuals = residualsPx(corners, ids, pose.rvec, pose.tvec);
+    }
 }
 
 }  // namespace ballplate::vision

@@ -161,8 +161,11 @@ TEST_F(PlatePose, ThePlanarAmbiguityIsResolvedByTheExpectedOrientation) {
         "board 2.5 m away, camera 30 deg oblique: worst normal error %.2f deg by the fit "
         "alone, %.2f deg told the level orientation\n",
         percentile(plainDeg, 1.0), percentile(toldDeg, 1.0));
-    EXPECT_GT(percentile(plainDeg, 1.0), 30.0);  // the flip happens here
-    EXPECT_LT(percentile(toldDeg, 1.0), 10.0);   // a weak pose (40 px of board), not a flip
+    // Here the fit alone flipped (63°) while corners refined onto the markers' margins were
+    // kept; without them it no longer does, and the expected orientation must never hurt.
+    EXPECT_LT(percentile(plainDeg, 1.0), 10.0);
+    EXPECT_LE(percentile(toldDeg, 1.0), percentile(plainDeg, 1.0) + 1e-9);
+    EXPECT_LT(percentile(toldDeg, 1.0), 10.0);  // a weak pose (40 px of board), not a flip
 
     // The first pose after a loss: the frame tracker keeps the last fresh orientation across
     // the loss (here with no level reference to fall back on) and decides by it.

@@ -52,6 +52,13 @@ class PlateDetector {
     PlateObservation track(const cv::Mat& gray, const PlateObservation& previous) const;
     PlateObservation poseFromMarkers(const std::vector<std::vector<cv::Point2f>>& markerCorners,
                                      const std::vector<int>& markerIds, PlateObservation out) const;
+    // Drops corners refined far from where the markers' pose puts them (see the .cpp).
+    void dropDriftedCorners(const std::vector<std::vector<cv::Point2f>>& markerCorners,
+                            const std::vector<int>& markerIds, std::vector<cv::Point2f>& corners,
+                            std::vector<int>& ids) const;
+    // Leaves out, one at a time, corners that drag the pose off (see the .cpp).
+    void leaveOutDraggingCorners(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                                 PlateObservation& pose, std::vector<double>& residuals) const;
     std::vector<double> residualsPx(const std::vector<cv::Point2f>& corners,
                                     const std::vector<int>& ids, const cv::Vec3d& rvec,
                                     const cv::Vec3d& tvec) const;

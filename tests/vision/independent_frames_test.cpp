@@ -1,0 +1,105 @@
+// The pipeline on frames it was not tuned on: ray-traced by traced_scene.hpp (not the twin's
+// renderer), other lenses and calibrations, cameras 0–30° oblique at 0.4–0.8 m, light, noise,
+// blur, and a ball on the board. The figures are printed beside the twin renderer's own
+// (plate_pose_test.cpp), so a change that helps one and hurts the other shows.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+#include "rendered_scene.hpp"
+#include "traced_scene.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+using namespace testing_support;
+
+double angleDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
+    return radToDeg(std::acos(std::min(1.0, a.dot(b) / cv::norm(a) / cv::norm(b))));
+}
+
+struct Figures {
+    std::vector<double> normalDeg, ballMm;
+    int frames = 0, plateRefused = 0, ballMissed = 0;
+};
+
+Figures measureTracedFrames() {
+    const PlateBoard board = plateBoard();
+    const Conditions conditions[] = {
+        {1.0, 0.0, 2.0, 0.0}, {0.6, 0.3, 3.0, 0.0}, {1.15, -0.2, 2.0, 0.8}, {0.8, 0.1, 4.0, 1.2}};
+    const double tilts[][2] = {{0.0, 0.0}, {8.0, -5.0}, {-12.0, 6.0}, {4.0, 10.0}};
+    Figures f;
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> spot(-0.08, 0.08);
+    for (double focal : {800.0, 1100.0, 1400.0}) {
+        DivisionLens lens;
+        lens.fx = lens.fy = focal;
+        lens.cx = 647.0;
+        lens.cy = 352.0;
+        lens.lambda = focal > 1200 ? -0.05 : -0.10;  // longer lenses bend less
+        const CameraCalibration calibration = lens.fittedCalibration();
+        const PlateDetector plates(board, calibration);
+        BallDetector balls(board, calibration, BallDetectorSettings{});
+        for (double distance : {0.4, 0.6, 0.8}) {
+            for (double oblique : {0.0, 10.0, 20.0, 30.0}) {
+                for (int k = 0; k < 2; ++k) {
+                    const int n = f.frames;
+                    const Placement where{distance, oblique, 45.0 * (n % 8)};
+                    const auto& tilt = tilts[n % 4];
+                    const cv::Point2d ball(spot(random), spot(random));
+                    TracedTruth truth;
+                    const cv::Mat image = traceScene(board, lens, where, tilt[0], tilt[1], ball,
+                                                     0.020, conditions[n % 4], n, &truth);
+                    ++f.frames;
+                    PlateDetector seeker = plates;
+                    seeker.setExpectedNormal(levelNormalInCamera(where));
+                    const PlateObservation plate = seeker.detect(image);
+                    if (!plate.found) {
+                        ++f.plateRefused;
+                        continue;
+                    }
+                    f.normalDeg.push_back(angleDeg(plate.normalInCamera(), truth.normalInCamera));
+                    const BallObservation seen = balls.detect(image, plate);
+                    if (!seen.found) {
+                        ++f.ballMissed;
+                        continue;
+                    }
+                    f.ballMm.push_back(1000 * std::hypot(seen.plateM.x - truth.ballM.x,
+                                                         seen.plateM.y - truth.ballM.y));
+                }
+            }
+        }
+    }
+    return f;
+}
+
+TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
+    const Figures f = measureTracedFrames();
+    ASSERT_FALSE(f.normalDeg.empty());
+    ASSERT_FALSE(f.ballMm.empty());
+    std::printf(
+        "ray-traced frames (not the twin's renderer): %d frames, plate refused %d (%.1f %%), "
+        "ball missed %d\n"
+        "  plate normal error: median %.3f deg, p95 %.3f deg, worst %.3f deg\n"
+        "  ball error: median %.2f mm, p95 %.2f mm, worst %.2f mm\n",
+        f.frames, f.plateRefused, 100.0 * f.plateRefused / f.frames, f.ballMissed,
+        percentile(f.normalDeg, 0.5), percentile(f.normalDeg, 0.95), percentile(f.normalDeg, 1.0),
+        percentile(f.ballMm, 0.5), percentile(f.ballMm, 0.95), percentile(f.ballMm, 1.0));
+    // The pose issue's targets where they are met today (median, refusals, ball), and for the
+    // p95 and worst normal error the figures reached (1.05° and 1.63°) with a margin: its p95
+    // target of 0.5° is not met on these frames yet.
+    EXPECT_LE(percentile(f.normalDeg, 0.5), 0.2);
+    EXPECT_LE(percentile(f.normalDeg, 0.95), 1.3);
+    EXPECT_LE(percentile(f.normalDeg, 1.0), 2.0);
+    EXPECT_LE(f.plateRefused, f.frames / 50);  // at most 2 %
+    EXPECT_LE(f.ballMissed, f.frames / 20);
+    EXPECT_LE(percentile(f.ballMm, 0.5), 0.5);
+    EXPECT_LE(percentile(f.ballMm, 0.95), 1.5);
+}
+
+}  // namespace
+}  // namespace ballplate::vision
