@@ -7,6 +7,12 @@
 #include "ui_manual_panel.h"
 
 namespace ballplate::gui {
+namespace {
+
+// Frames averaged into a level taken from the window: one second of a 30 fps camera.
+constexpr int kLevelFrames = 30;
+
+}  // namespace
 
 ManualPanel::ManualPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::ManualPanel>()) {
@@ -30,7 +36,7 @@ ManualPanel::ManualPanel(LoopHost& host, QWidget* parent)
     });
     connect(ui_->levelButton, &QPushButton::clicked, this, &ManualPanel::level);
     connect(ui_->captureLevel, &QPushButton::clicked, this, [this] {
-        host_.post([](pipeline::ControlLoop& loop) { loop.captureLevelReference(); });
+        host_.post([](pipeline::ControlLoop& loop) { loop.captureLevelReference(kLevelFrames); });
     });
     for (QDoubleSpinBox* trim : {ui_->trim1, ui_->trim2, ui_->trim3})
         connect(trim, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
@@ -141,6 +147,16 @@ void ManualPanel::showSnapshot(const SnapshotPtr& s) {
                                      .arg(radToDeg(s->measuredTilt.alphaRad), 0, 'f', 2)
                                      .arg(radToDeg(s->measuredTilt.betaRad), 0, 'f', 2)
                                : tr("no level reference or no plate"));
+    if (s->levelCaptureFrames > 0) {
+        ui_->levelState->setText(
+            tr("Taking the level: %1 of %2 frames…").arg(s->levelCaptureFrames).arg(kLevelFrames));
+    } else if (!s->levelCaptureProblem.empty()) {
+        ui_->levelState->setText(QString::fromStdString(s->levelCaptureProblem));
+    } else if (s->levelReference && s->levelReference->frames > 1) {
+        ui_->levelState->setText(QString::fromUtf8("Level from %1 frames, spread %2°")
+                                     .arg(s->levelReference->frames)
+                                     .arg(s->levelReference->spreadDeg, 0, 'f', 3));
+    }
     if (!ui_->state->text().startsWith(tr("Refused"))) {
         QString text = s->mode == pipeline::LoopMode::Balance
                            ? tr("The controller is on; switch it off to jog.")

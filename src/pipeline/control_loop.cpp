@@ -160,6 +160,8 @@ void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
 void ControlLoop::forgetPlate() {
     eye_.reset();
     lastUsablePlate_ = {};
+    levelWanted_ = 0;  // a capture under way saw the old camera
+    levelPoses_.clear();
     // Another camera or lens model, another view of level: on the rig the operator captures it
     // again with the plate levelled. The twin knows its own from where its camera is.
     level_.reset();
@@ -175,15 +177,46 @@ void ControlLoop::tellEyeTheLevel() {
     eye_.setLevelNormal(normal);
 }
 
-void ControlLoop::captureLevelReference() {
+void ControlLoop::captureLevelReference(int frames) {
     if (!lastUsablePlate_.found)
         throw std::runtime_error("no plate in sight to take as level");
     if (lastUsablePlate_.fromMarkers)
         throw std::runtime_error(
             "too little of the board in sight to take as level (a pose from the markers alone "
             "is degrees off in tilt): uncover the plate");
-    level_ = vision::LevelReference::capture(lastUsablePlate_);
-    tellEyeTheLevel();
+    levelProblem_.clear();
+    if (frames <= 1) {
+        level_ = vision::LevelReference::capture(lastUsablePlate_);
+        tellEyeTheLevel();
+        return;
+    }
+    levelPoses_ = {lastUsablePlate_};
+    levelWanted_ = frames;
+    levelHeldTilt_ = lastSentTilt_;
+}
+
+void ControlLoop::collectLevelPose(LoopSnapshot* s) {
+    // The frame was exposed under the previous command: it must be the one the capture began
+    // under, or the plate was moving.
+    const bool moved = std::abs(lastSentTilt_.alphaRad - levelHeldTilt_.alphaRad) > 1e-9 ||
+                       std::abs(lastSentTilt_.betaRad - levelHeldTilt_.betaRad) > 1e-9;
+    if (levelWanted_ > 0 && (moved || s->mode == LoopMode::Balance)) {
+        levelWanted_ = 0;
+        levelPoses_.clear();
+        levelProblem_ = "the level was not taken: the plate moved before enough frames were seen";
+    }
+    if (levelWanted_ > 0 && lastUsablePlate_.found && !lastUsablePlate_.fromMarkers)
+        levelPoses_.push_back(lastUsablePlate_);
+    if (levelWanted_ > 0 && static_cast<int>(levelPoses_.size()) >= levelWanted_) {
+        level_ = vision::LevelReference::average(levelPoses_);
+        levelWanted_ = 0;
+        levelPoses_.clear();
+        tellEyeTheLevel();
+    }
+    s->levelCaptureFrames = static_cast<int>(levelPoses_.size());
+    s->levelCaptureProblem = levelProblem_;
+    if (level_)
+        s->levelReference = level_;
 }
 
 std::vector<rig::Rig*> ControlLoop::rigs() {
@@ -440,6 +473,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.timeS = frame.exposureS;
     s.setpoint = targetAt(good_.target, nowS);
     s.mode = effectiveMode();
+    collectLevelPose(&s);
     send(decide(s.mode, measurement, s.setpoint, nowS), nowS, &s);
     s.timings.controlS = secondsSince(controlStart) - s.timings.sendS;
     s.timings.totalS = secondsSince(work);

@@ -1,8 +1,12 @@
 #include "ballplate/vision/level_reference.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/persistence.hpp>
+#include <stdexcept>
 
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "file_helpers.hpp"
 
@@ -27,6 +31,35 @@ LevelReference LevelReference::capture(const PlateObservation& levelPlate) {
     return reference;
 }
 
+LevelReference LevelReference::average(const std::vector<PlateObservation>& levelPlates) {
+    if (levelPlates.empty())
+        throw std::invalid_argument("no poses to average into a level reference");
+    // The rotation nearest the mean of the rotations (their sum projected back onto SO(3)).
+    cv::Matx33d sum = cv::Matx33d::zeros();
+    for (const PlateObservation& p : levelPlates)
+        sum += rotationOf(p);
+    cv::Mat w, u, vt;
+    cv::SVD::compute(cv::Mat(sum), w, u, vt);
+    cv::Matx33d mean(cv::Mat(u * vt));
+    if (cv::determinant(mean) < 0) {
+        const cv::Matx33d flip(1, 0, 0, 0, 1, 0, 0, 0, -1);
+        mean = cv::Matx33d(u) * flip * cv::Matx33d(vt);
+    }
+    LevelReference reference;
+    reference.boardToCamera = mean;
+    reference.date = detail::todayIso();
+    reference.frames = static_cast<int>(levelPlates.size());
+    const cv::Vec3d meanNormal = mean * cv::Vec3d(0, 0, -1);
+    double squares = 0.0;
+    for (const PlateObservation& p : levelPlates) {
+        const cv::Vec3d n = rotationOf(p) * cv::Vec3d(0, 0, -1);
+        const double angle = std::acos(std::clamp(n.dot(meanNormal), -1.0, 1.0));
+        squares += angle * angle;
+    }
+    reference.spreadDeg = radToDeg(std::sqrt(squares / static_cast<double>(levelPlates.size())));
+    return reference;
+}
+
 kinematics::Tilt LevelReference::tiltOf(const PlateObservation& plate) const {
     // The plate's normal, in the level plate's own frame.
     const cv::Vec3d normalBoard = boardToCamera.t() * (rotationOf(plate) * cv::Vec3d(0, 0, -1));
@@ -46,7 +79,8 @@ std::string LevelReference::validate() const {
 void saveLevelReference(const std::string& path, const LevelReference& reference) {
     cv::FileStorage fs(
         ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    fs << "board_to_camera" << cv::Mat(reference.boardToCamera) << "date" << reference.date;
+    fs << "board_to_camera" << cv::Mat(reference.boardToCamera) << "date" << reference.date
+       << "frames" << reference.frames << "spread_deg" << reference.spreadDeg;
     config::writeFileAtomically(path, fs.releaseAndGetString());
 }
 
@@ -65,6 +99,14 @@ LevelReference loadLevelReference(const std::string& path) {
         throw config::ConfigError(path + ": board_to_camera: " + problem);
     if (!fs["date"].empty())
         reference.date = static_cast<std::string>(fs["date"]);
+    if (!fs["frames"].empty())
+        reference.frames = static_cast<int>(fs["frames"]);
+    if (!fs["spread_deg"].empty())
+        reference.spreadDeg = static_cast<double>(fs["spread_deg"]);
+    if (reference.frames < 1 || !(reference.spreadDeg >= 0.0))
+        throw config::ConfigError(path +
+                                  ": frames and spread_deg: at least 1 frame, a spread "
+                                  "not below 0");
     return reference;
 }
 

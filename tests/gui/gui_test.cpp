@@ -101,6 +101,34 @@ class GuiTest : public WindowTest {
         QCOMPARE(radToDeg(window->host().settings().manualTilt.alphaRad), 6.0 + stepDeg);
     }
 
+    // "This is level" averages the still plate over 30 frames and says how many and how far
+    // they spread; with the controller on, the plate is not still, and the window says so.
+    void takesTheLevelOverFramesAndShowsItsSpread() {
+        auto window = open(2.0);
+        auto* state = child<QLabel>(window->manualPanel(), "levelState");
+        auto* capture = child<QPushButton>(window->manualPanel(), "captureLevel");
+        window->manualPanel()->show();
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));
+        capture->click();  // the controller is on: the plate moves
+        QVERIFY(spinUntil([&] { return !last->levelCaptureProblem.empty(); }, 10.0));
+        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Level; }, 5.0));
+        const double settledAtS = last->timeS + 1.0;  // the plate comes to rest at level
+        QVERIFY(spinUntil([&] { return last->timeS > settledAtS; }, 10.0));
+        capture->click();
+        QVERIFY(spinUntil([&] { return last->levelCaptureFrames > 0; }, 5.0));
+        QVERIFY2(spinUntil([&] { return state->text().startsWith("Level from 30 frames"); }, 15.0),
+                 qPrintable(state->text()));
+        QVERIFY(last->levelReference && last->levelReference->frames == 30);
+        qInfo("level from %d frames, spread %.4f deg", last->levelReference->frames,
+              last->levelReference->spreadDeg);
+        // The ball rolls on the still plate and hides other corners from frame to frame: the
+        // poses scatter, but within what one tracked frame is off at p95 (0.29°).
+        QVERIFY(last->levelReference->spreadDeg > 0.0 && last->levelReference->spreadDeg < 0.3);
+    }
+
     // A click on the top view moves the setpoint to the plate point under the cursor; a drag
     // draws a path.
     void topViewClickMovesTheSetpoint() {

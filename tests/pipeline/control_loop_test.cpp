@@ -82,6 +82,39 @@ TEST(ControlLoop, ACapturedLevelReferenceMeasuresTiltsAgainstIt) {
     EXPECT_NEAR(radToDeg(s.measuredTilt.betaRad), radToDeg(s.twinPlateTilt.betaRad), 0.3);
 }
 
+// A level taken over many frames of the still plate: their mean, with how many and how far they
+// spread; moving the plate before enough frames were seen drops the capture and says so.
+TEST(ControlLoop, ALevelCaptureAveragesFramesOfTheStillPlate) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    settings.mode = LoopMode::Level;
+    runTicks(*loop, settings, 30);
+    loop->captureLevelReference(20);
+    LoopSnapshot s = runTicks(*loop, settings, 10);
+    EXPECT_GT(s.levelCaptureFrames, 5);  // under way
+    s = runTicks(*loop, settings, 15);
+    EXPECT_EQ(s.levelCaptureFrames, 0);
+    EXPECT_TRUE(s.levelCaptureProblem.empty()) << s.levelCaptureProblem;
+    ASSERT_TRUE(loop->levelReference().has_value());
+    EXPECT_EQ(loop->levelReference()->frames, 20);
+    // The twin renders a still plate the same each frame: no spread to speak of (the vision
+    // tests measure it on noisy frames).
+    EXPECT_LT(loop->levelReference()->spreadDeg, 0.05);
+    ASSERT_TRUE(s.levelReference.has_value());
+    EXPECT_EQ(s.levelReference->frames, 20);
+    settings.mode = LoopMode::Manual;
+    settings.manualTilt = {degToRad(-4.0), degToRad(5.0)};
+    s = runTicks(*loop, settings, 30);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.alphaRad), radToDeg(s.twinPlateTilt.alphaRad), 0.3);
+    EXPECT_NEAR(radToDeg(s.measuredTilt.betaRad), radToDeg(s.twinPlateTilt.betaRad), 0.3);
+
+    loop->captureLevelReference(20);
+    settings.manualTilt = {degToRad(2.0), degToRad(5.0)};
+    s = runTicks(*loop, settings, 25);
+    EXPECT_NE(s.levelCaptureProblem.find("moved"), std::string::npos);
+    EXPECT_EQ(loop->levelReference()->frames, 20);  // the earlier one stands
+}
+
 TEST(ControlLoop, GainChangesReachTheController) {
     auto loop = twinLoop();
     LoopSettings settings;

@@ -9,6 +9,7 @@
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "rendered_scene.hpp"
 #include "traced_scene.hpp"
@@ -99,6 +100,43 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
     EXPECT_LE(f.ballMissed, f.frames / 20);
     EXPECT_LE(percentile(f.ballMm, 0.5), 0.5);
     EXPECT_LE(percentile(f.ballMm, 0.95), 1.5);
+}
+
+// A still plate seen by a weak camera (800 px focal length, 0.8 m, 20° oblique, noise σ 4): one
+// frame's pose can be half a degree off; the mean of 20 is nearer the truth than the typical
+// frame, and its spread says how far the frames scattered.
+TEST(IndependentFrames, AveragingAStillPlateNarrowsItsLevel) {
+    const PlateBoard board = plateBoard();
+    DivisionLens lens;
+    lens.fx = lens.fy = 800;
+    const CameraCalibration calibration = lens.fittedCalibration();
+    const Placement where{0.8, 20.0, 30.0};
+    PlateDetector detector(board, calibration);
+    detector.setExpectedNormal(levelNormalInCamera(where));
+    std::vector<PlateObservation> poses;
+    std::vector<double> singleDeg;
+    cv::Vec3d truthNormal;
+    for (int frame = 0; frame < 20; ++frame) {
+        TracedTruth truth;
+        const cv::Mat image = traceScene(board, lens, where, 0.0, 0.0, {0.3, 0.3}, 0.020,
+                                         {1.0, 0.0, 4.0, 0.6}, 1000 + frame, &truth);
+        const PlateObservation pose = detector.detect(image);
+        ASSERT_TRUE(pose.found) << pose.reason;
+        poses.push_back(pose);
+        singleDeg.push_back(angleDeg(pose.normalInCamera(), truth.normalInCamera));
+        truthNormal = truth.normalInCamera;
+    }
+    const LevelReference level = LevelReference::average(poses);
+    const double meanDeg = angleDeg(level.boardToCamera * cv::Vec3d(0, 0, -1), truthNormal);
+    std::printf(
+        "still plate, 20 noisy frames: one frame %.3f deg off (median), the mean %.3f deg "
+        "off, spread %.3f deg\n",
+        percentile(singleDeg, 0.5), meanDeg, level.spreadDeg);
+    EXPECT_EQ(level.frames, 20);
+    EXPECT_LT(meanDeg, percentile(singleDeg, 0.5));
+    // The spread is the scatter about the mean: no larger than the frames' own errors.
+    EXPECT_GT(level.spreadDeg, 0.0);
+    EXPECT_LE(level.spreadDeg, percentile(singleDeg, 1.0));
 }
 
 }  // namespace

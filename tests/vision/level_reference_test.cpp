@@ -48,11 +48,21 @@ TEST(LevelReference, SurvivesASaveAndLoad) {
     LevelReference reference;
     reference.boardToCamera = cv::Matx33d(1, 0, 0, 0, 0, -1, 0, 1, 0);
     reference.date = "2026-12-12";
+    reference.frames = 30;
+    reference.spreadDeg = 0.042;
     const std::string path = ::testing::TempDir() + "level.yml";
     saveLevelReference(path, reference);
     const LevelReference back = loadLevelReference(path);
     EXPECT_LT(cv::norm(back.boardToCamera - reference.boardToCamera), 1e-12);
     EXPECT_EQ(back.date, "2026-12-12");
+    EXPECT_EQ(back.frames, 30);
+    EXPECT_DOUBLE_EQ(back.spreadDeg, 0.042);
+    // A file from before frames and spread were kept reads as one frame.
+    std::ofstream(path)
+        << "%YAML:1.0\n---\nboard_to_camera: !!opencv-matrix\n   rows: 3\n"
+           "   cols: 3\n   dt: d\n   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n";
+    EXPECT_EQ(loadLevelReference(path).frames, 1);
+    EXPECT_EQ(loadLevelReference(path).spreadDeg, 0.0);
 }
 
 TEST(LevelReference, AFileThatIsNoRotationIsRefused) {

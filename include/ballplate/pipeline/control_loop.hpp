@@ -41,9 +41,12 @@ class ControlLoop {
     void detachRig();
     /// Uses a new camera calibration from the next frame on (from the wizard).
     void setCalibration(const vision::CameraCalibration& camera);
-    /// Takes the plate's pose now as level, for measuring its tilt from the image; throws
-    /// std::runtime_error if no plate is in sight. The twin's is taken by itself at the start.
-    void captureLevelReference();
+    /// Takes the plate's pose as level, for measuring its tilt from the image: this frame's for
+    /// `frames` 1, else the mean of the next `frames` whole-board poses while the plate is held
+    /// where it is (the same command, controller off), with their spread; the capture is
+    /// dropped, and says why, if the plate is moved first. Throws std::runtime_error if no plate is
+    /// in sight now. The twin's is taken by itself at the start.
+    void captureLevelReference(int frames = 1);
     /// Forgets the plate's pose and the ball (the scene changed: a board held in front of the
     /// camera was taken away), so the next frame is searched afresh.
     void resetVision() {
@@ -132,6 +135,12 @@ class ControlLoop {
     vision::FrameTracker eye_;
     vision::PlateObservation lastUsablePlate_;
     std::optional<vision::LevelReference> level_;
+    // A level capture under way: the poses so far and how many are wanted (0: none running).
+    std::vector<vision::PlateObservation> levelPoses_;
+    int levelWanted_ = 0;
+    kinematics::Tilt levelHeldTilt_;
+    std::string levelProblem_;
+    void collectLevelPose(LoopSnapshot* s);
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;

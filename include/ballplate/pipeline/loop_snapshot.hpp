@@ -61,6 +61,11 @@ struct LoopSnapshot {
     /// The level reference in use when the operator captured or loaded it (not the twin's own),
     /// so a profile can keep it.
     std::optional<vision::LevelReference> savedLevel;
+    /// The level reference in use (the twin's own included), with how many frames made it and
+    /// their spread.
+    std::optional<vision::LevelReference> levelReference;
+    int levelCaptureFrames = 0;       ///< poses collected by a level capture under way
+    std::string levelCaptureProblem;  ///< why the last level capture was dropped, if it was
     bool ballFound = false;
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;

@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "ballplate/kinematics/plate_pose.hpp"
 #include "ballplate/vision/plate_detector.hpp"
@@ -13,9 +14,15 @@ namespace ballplate::vision {
 struct LevelReference {
     cv::Matx33d boardToCamera = cv::Matx33d::eye();
     std::string date;
+    int frames = 1;          ///< poses averaged into it
+    double spreadDeg = 0.0;  ///< RMS angle of their normals about the mean (0 for one pose)
 
     /// Captures the reference from a pose seen while the plate was level.
     static LevelReference capture(const PlateObservation& levelPlate);
+    /// The mean orientation of a still, level plate seen over several frames, with the spread
+    /// of those frames, so a reading says how sure it is. Throws std::invalid_argument if
+    /// `levelPlates` is empty.
+    static LevelReference average(const std::vector<PlateObservation>& levelPlates);
     /// The tilt (thesis convention, plate frame) of `plate` relative to this reference.
     kinematics::Tilt tiltOf(const PlateObservation& plate) const;
     /// Empty when boardToCamera is a rotation, otherwise what is wrong.
