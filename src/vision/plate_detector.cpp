@@ -45,15 +45,14 @@ constexpr int kMaxCornersLeftOut = 3;
 constexpr double kAmbiguousErrorRatio = 2.0;
 constexpr double kAmbiguousErrorFloorPx = 0.3;
 
-// Drops the corners a pose cannot explain (residual over max(floor, 3 × median)). False when
-// none would go or fewer than `minimum` would stay: then the pose at hand stands.
-bool dropUnexplained(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
-                     const std::vector<double>& residuals, int minimum) {
-    const double limit = std::max(kOutlierFloorPx, 3.0 * median(residuals));
+// Keeps the corners whose `distancesPx` are within `limitPx`, if at least `minimum` are; true
+// when some went.
+bool keepWithin(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                const std::vector<double>& distancesPx, double limitPx, int minimum) {
     std::vector<cv::Point2f> keptCorners;
     std::vector<int> keptIds;
     for (std::size_t i = 0; i < corners.size(); ++i) {
-        if (residuals[i] <= limit) {
+        if (distancesPx[i] <= limitPx) {
             keptCorners.push_back(corners[i]);
             keptIds.push_back(ids[i]);
         }
@@ -63,6 +62,14 @@ bool dropUnexplained(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
     corners = std::move(keptCorners);
     ids = std::move(keptIds);
     return true;
+}
+
+// Drops the corners a pose cannot explain (residual over max(floor, 3 × median)). False when
+// none would go or fewer than `minimum` would stay: then the pose at hand stands.
+bool dropUnexplained(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                     const std::vector<double>& residuals, int minimum) {
+    return keepWithin(corners, ids, residuals, std::max(kOutlierFloorPx, 3.0 * median(residuals)),
+                      minimum);
 }
 
 double rootMeanSquare(const std::vector<double>& values) {
@@ -366,19 +373,8 @@ void PlateDetector::dropDriftedCorners(const std::vector<std::vector<cv::Point2f
     const double marginPx = sidePx * (charuco_->getSquareLength() - charuco_->getMarkerLength()) /
                             (2.0 * charuco_->getMarkerLength());
     const double limitPx = std::max(kMinCornerDriftPx, 0.5 * std::sqrt(2.0) * marginPx);
-    const std::vector<double> drift = residualsPx(corners, ids, fromMarkers.rvec, fromMarkers.tvec);
-    std::vector<cv::Point2f> keptCorners;
-    std::vector<int> keptIds;
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-        if (drift[i] <= limitPx) {
-            keptCorners.push_back(corners[i]);
-            keptIds.push_back(ids[i]);
-        }
-    }
-    if (static_cast<int>(keptIds.size()) >= kMinimumCorners) {
-        corners = std::move(keptCorners);
-        ids = std::move(keptIds);
-    }
+    keepWithin(corners, ids, residualsPx(corners, ids, fromMarkers.rvec, fromMarkers.tvec), limitPx,
+               kMinimumCorners);
 }
 
 void PlateDetector::leaveOutDraggingCorners(std::vector<cv::Point2f>& corners,
