@@ -62,6 +62,8 @@ void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
     detachRig();
     attached_ = std::move(rig);
     lastResets_ = attached_->health().resets;
+    lastReconnects_ = attached_->health().reconnects;
+    rigWasConnected_ = attached_->health().connected;
     {
         std::lock_guard<std::mutex> lock(stopMutex_);
         stopTarget_ = attached_;
@@ -130,6 +132,19 @@ void ControlLoop::watchRig(double nowS) {
     if (!attached_)
         return;
     const rig::RigHealth health = attached_->health();
+    // A lost link leaves the firmware to its watchdog, which levels the plate; one that comes
+    // back is a board in an unknown state (a power dip re-enumerates the USB port, and its boot
+    // banner then opens the new link rather than counting as a reset).
+    if (rigWasConnected_ && !health.connected) {
+        raiseFault("the link to the firmware was lost (" + health.lastError +
+                   "); its watchdog levels the plate");
+    }
+    rigWasConnected_ = health.connected;
+    if (health.reconnects > lastReconnects_) {
+        lastReconnects_ = health.reconnects;
+        primePlanner();
+        raiseFault("the link to the firmware came back after a loss; the plate is at neutral");
+    }
     if (health.resets > lastResets_) {
         lastResets_ = health.resets;
         // The firmware booted to neutral: plan from there, and let the operator decide.

@@ -15,6 +15,7 @@
 #include "ballplate/pipeline/loop_service.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "simulated_uno.hpp"
+#include "stable_port.hpp"
 
 namespace ballplate::hil {
 namespace {
@@ -164,6 +165,66 @@ TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
     service->settings().set(manualTilt(6.0));
     EXPECT_TRUE(
         waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
+}
+
+// The USB cable pulled mid-run, and a board plugged in again (or one whose power dipped, which
+// re-enumerates the port): the loss is told and the controller goes off; the board that comes
+// back is at neutral, and the loop keeps it there until the operator clears and restarts.
+TEST(LoopSafety, ALinkLostAndRegainedStopsTheControllerUntilTheOperatorRestarts) {
+    StablePort port;
+    auto uno = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);
+    port.pointAt(uno->portPath());
+    rig::SerialRigOptions options;
+    options.bootWait = 1000ms;
+    options.firstBackoff = 100ms;
+    options.maxBackoff = 400ms;
+    auto serial = std::make_unique<rig::SerialRig>(port.path(), options);
+    ASSERT_TRUE(serial->activate()) << serial->health().lastError;
+    auto loop = twinLoop();
+    loop->attachRig(std::move(serial));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
+    Watcher watch{*service, {}};
+    const auto rig = shippedRig();
+    const int channel = rig.servoMap().calibration(0).channel;
+    ASSERT_TRUE(
+        waitOnUno(*uno, 3.0, [&] { return uno->pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
+
+    port.unplug();
+    uno.reset();  // the board is gone: its pseudo-terminal closes under the link
+    auto again = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);  // not plugged in yet
+    ASSERT_TRUE(waitOnUno(*again, 5.0,
+                          [&] {
+                              const LoopSnapshot* s = watch.poll();
+                              return s && s->fault.find("link to the firmware was lost") !=
+                                              std::string::npos;
+                          }))
+        << "fault: '" << (watch.last ? watch.last->fault : std::string("no snapshot")) << "'";
+    EXPECT_TRUE(watch.last->stopped);
+    EXPECT_EQ(watch.last->mode, LoopMode::Level);
+
+    port.pointAt(again->portPath());
+    ASSERT_TRUE(waitOnUno(*again, 5.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->link.connected && s->link.reconnects == 1;
+    }));
+    // Connected again, and still stopped: the new board stays at neutral.
+    const double from = again->timeS();
+    EXPECT_TRUE(waitOnUno(*again, 1.0, [&] { return again->timeS() > from + 0.8; }));
+    EXPECT_NEAR(again->pca().pulseUs(channel), levelUs(rig, 0), 2 * kTickUs);
+    ASSERT_TRUE(watch.poll());
+    EXPECT_TRUE(watch.last->stopped);
+    // Clear, Level, then Manual: it moves again.
+    service->post([](ControlLoop& l) { l.clearFault(); });
+    LoopSettings level = manualTilt(0.0);
+    level.mode = LoopMode::Level;
+    service->settings().set(level);
+    ASSERT_TRUE(waitOnUno(*again, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && !s->stopped && s->fault.empty();
+    }));
+    service->settings().set(manualTilt(6.0));
+    EXPECT_TRUE(waitOnUno(*again, 3.0,
+                          [&] { return again->pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
 }
 
 // The E-stop from another thread: the stop byte reaches the Uno within 20 ms of simulated time;

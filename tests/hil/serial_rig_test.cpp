@@ -11,6 +11,7 @@
 #include "ballplate/link/firmware_link.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "simulated_uno.hpp"
+#include "stable_port.hpp"
 
 namespace ballplate::hil {
 namespace {
@@ -19,24 +20,6 @@ using namespace std::chrono_literals;
 constexpr double kTickUs = 1e6 * 122 / 25e6;
 
 // A stable device name in front of the pty, as udev gives a board: replugging re-points it.
-class StablePort {
-  public:
-    StablePort()
-        : dir_(std::filesystem::temp_directory_path() / ("ballplate-" + std::to_string(getpid()))) {
-        std::filesystem::create_directories(dir_);
-    }
-    ~StablePort() { std::filesystem::remove_all(dir_); }
-    std::string path() const { return (dir_ / "ttyACM-test").string(); }
-    void pointAt(const std::string& target) {
-        std::filesystem::remove(path());
-        std::filesystem::create_symlink(target, path());
-    }
-    void unplug() { std::filesystem::remove(path()); }
-
-  private:
-    std::filesystem::path dir_;
-};
-
 rig::SerialRigOptions quickOptions() {
     rig::SerialRigOptions o;
     o.bootWait = 1000ms;

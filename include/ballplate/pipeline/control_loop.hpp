@@ -129,6 +129,8 @@ class ControlLoop {
     std::optional<std::string> fault_;
     bool needsRearm_ = false;
     unsigned long long lastResets_ = 0;
+    unsigned long long lastReconnects_ = 0;
+    bool rigWasConnected_ = false;
     double alarmClearDeadlineS_ = -1.0;  // a cleared alarm may take this long to go
     LoopSettings good_;
     vision::BallDetectorSettings ballSettings_;  // what eye_ looks for, to spot a change
