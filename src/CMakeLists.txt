@@ -67,7 +67,9 @@ find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(Threads REQUIRED)
 target_link_libraries(ballplate_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json bp_protocol
   Boost::system Threads::Threads ${OpenCV_LIBS})
-# The firmware version this build ships, read from the sketch so the two cannot drift.
+# The firmware version this build ships, read from the sketch so the two cannot drift (and read
+# again whenever the sketch's codes change).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${BALLPLATE_FIRMWARE_DIR}/bp_codes.h)
 file(STRINGS ${BALLPLATE_FIRMWARE_DIR}/bp_codes.h BALLPLATE_FIRMWARE_VERSION_LINE
   REGEX "#define BP_FIRMWARE_VERSION ")
 string(REGEX REPLACE ".*\"(.*)\".*" "\\1" BALLPLATE_FIRMWARE_VERSION "${BALLPLATE_FIRMWARE_VERSION_LINE}")

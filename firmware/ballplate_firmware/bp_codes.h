@@ -3,7 +3,7 @@
 #define BP_CODES_H
 
 #define BP_PROTOCOL_VERSION 1
-#define BP_FIRMWARE_VERSION "1.0.0"
+#define BP_FIRMWARE_VERSION "1.0.1"
 
 /* A command line's body, before "*CRC\n", is at most this long. */
 #define BP_MAX_LINE 63

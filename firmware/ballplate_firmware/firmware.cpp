@@ -27,6 +27,9 @@ void Firmware::begin() {
     char text[BP_MAX_REPLY];
     snprintf(text, sizeof(text), "!boot fw=%s proto=%d reset=%02X", BP_FIRMWARE_VERSION,
              BP_PROTOCOL_VERSION, resetCause);
+    // A reset can cut a reply short mid-line: end whatever the host holds of it first, so the
+    // banner arrives as a line of its own and the host sees the restart.
+    Serial.write('\n');
     reply(text);
     if (loaded != SETTINGS_LOADED) {
         reply(loaded == SETTINGS_OLD_VERSION ? "!settings:defaults reason=version"

@@ -29,7 +29,7 @@ class FlashDialog : public QDialog {
     QString startFlash(const QString& port = {});
     /// True while avrdude or the version check runs.
     bool busy() const { return worker_.joinable() && !finished_; }
-    /// The last outcome shown ("Flashed firmware 1.0.0 …" or the error).
+    /// The last outcome shown ("Flashed firmware 1.0.1 …" or the error).
     QString outcome() const;
     /// The progress bar's value, 0–100.
     int progressPercent() const;

@@ -124,6 +124,11 @@ bool FirmwareLink::handleLine(const std::string& line, std::optional<std::uint16
     if (line.size() > 255 ||
         bp_parse_reply(line.data(), static_cast<std::uint8_t>(line.size()), &parsed) != BP_OK) {
         ++health_.badLines;
+        // A reply cut short by a reset runs into the boot banner on one line (a firmware before
+        // 1.0.1 sends no newline first): the push after the last '!' may still be whole.
+        const auto push = line.rfind('!');
+        if (push != std::string::npos && push > 0)
+            return handleLine(line.substr(push), awaited, reply);
         return false;
     }
     const std::string payload = line.substr(parsed.payloadStart, parsed.payloadLen);

@@ -14,6 +14,7 @@
 #include "../pipeline/loop_fixture.hpp"
 #include "../test_paths.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/firmware_link.hpp"
 #include "control_panel.hpp"
 #include "flash_dialog.hpp"
@@ -30,6 +31,16 @@ using namespace ballplate::gui::testing_support;
 namespace {
 
 constexpr double kTickUs = 1e6 * 122 / 25e6;
+
+// Runs the window's event loop until `done`, for at most `limitS` of the simulated Uno's own
+// time (which slows down with the machine, as the firmware does).
+template <typename Done>
+bool spinOnUno(hil::SimulatedUno& uno, double limitS, Done done) {
+    const double until = uno.timeS() + limitS;
+    while (!done() && uno.timeS() < until)
+        QTest::qWait(5);
+    return done();
+}
 
 }  // namespace
 
@@ -53,7 +64,7 @@ class GuiHilTest : public QObject {
         QVERIFY(spinUntil(
             [&] {
                 return window.sourcePanel()->findChild<QLabel*>("firmwareVersion")->text() ==
-                       "1.0.0";
+                       QString::fromStdString(link::shippedFirmwareVersion());
             },
             2.0));
 
@@ -110,8 +121,8 @@ class GuiHilTest : public QObject {
             s.mode = pipeline::LoopMode::Manual;
             s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
         });
-        QVERIFY(
-            spinUntil([&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }, 3.0));
+        QVERIFY(spinOnUno(uno, 3.0,
+                          [&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }));
 
         // The E-stop by key, with a gain spin box holding the focus (Space would step it):
         // the stop byte is on the wire within 20 ms of simulated time, the banner shows it.
@@ -129,15 +140,17 @@ class GuiHilTest : public QObject {
         QCOMPARE(kp->value(), kpBefore);
         QVERIFY(spinUntil([&] { return last->link.alarm == 2 && last->stopped; }, 3.0));
         QVERIFY(window.faultText().contains("ALARM 2"));
-        QVERIFY(std::abs(uno.pca().pulseUs(channel0) - levelUs) < 30);  // easing back to level
+        QVERIFY(spinOnUno(uno, 1.0, [&] {  // easing back to level at about 1000 µs/s
+            return std::abs(uno.pca().pulseUs(channel0) - levelUs) < 30;
+        }));
         QTest::mouseClick(clear, Qt::LeftButton);
         QVERIFY(spinUntil([&] { return last->link.alarm == 0 && !last->stopped; }, 5.0));
         window.host().changeSettings([](pipeline::LoopSettings& s) {
             s.mode = pipeline::LoopMode::Manual;
             s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
         });
-        QVERIFY(
-            spinUntil([&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }, 3.0));
+        QVERIFY(spinOnUno(uno, 3.0,
+                          [&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }));
         QTest::qWait(300);
         const double tiltedUs = last->pulsesUs[0];
         window.sourcePanel()->disconnectSerial();

@@ -271,6 +271,24 @@ TEST_F(Firmware, AResetMidRunIsSeenAndTheLinkCarriesOn) {
     EXPECT_NEAR(outputUs(1), 1400.0, kTickUs / 2);
 }
 
+// A reset that cuts a reply short: the host holds part of a line when the boot banner comes, and
+// must still see the restart (the firmware ends the cut line first; the host also finds a push
+// run into a partial line).
+TEST_F(Firmware, AResetInTheMiddleOfAReplyIsStillSeen) {
+    ASSERT_TRUE(host->setPulses({1500, 1500, 1500}).ok);
+    uno.resetMidLine();
+    const link::Reply cut = host->request("STATUS", 100ms);  // its reply is the one cut
+    EXPECT_FALSE(cut.answered);
+    EXPECT_TRUE(waitOnUno(uno, 1.0,
+                          [&] {
+                              host->pollPushes(10ms);
+                              return host->health().resets == 1;
+                          }))
+        << "bad lines " << host->health().badLines;
+    EXPECT_TRUE(host->takeResetFlag());
+    EXPECT_TRUE(host->setPulses({1400, 1400, 1400}).ok);
+}
+
 TEST_F(Firmware, SettingsSurviveAPowerCycle) {
     ASSERT_TRUE(host->request("PUT wdt 400").ok);
     ASSERT_TRUE(host->request("PUT neu2 1000").ok);

@@ -26,6 +26,13 @@ using namespace pipeline::testing_support;
 namespace fs = std::filesystem;
 constexpr double kTickUs = 1e6 * 122 / 25e6;
 
+// What a failing wait shows of the link.
+std::string describeLink(const rig::RigHealth& h) {
+    return "connected " + std::to_string(h.connected) + ", resets " + std::to_string(h.resets) +
+           ", reconnects " + std::to_string(h.reconnects) + ", misses " + std::to_string(h.misses) +
+           ", sent " + std::to_string(h.setpointsSent) + ", error '" + h.lastError + "'";
+}
+
 // The firmware's level pulse of servo `leg` (its neutral, from the rig file).
 double levelUs(const config::RigConfig& rig, int leg) {
     const auto level = rig.reachableTilt().solve({});
@@ -145,7 +152,8 @@ TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
                               const LoopSnapshot* s = watch.poll();
                               return s && s->fault.find("restarted") != std::string::npos;
                           }))
-        << "fault: '" << (watch.last ? watch.last->fault : std::string("no snapshot")) << "'";
+        << "fault: '" << (watch.last ? watch.last->fault : std::string("no snapshot"))
+        << "', link: " << (watch.last ? describeLink(watch.last->link) : std::string());
     EXPECT_EQ(watch.last->mode, LoopMode::Level);
     EXPECT_TRUE(watch.last->stopped);
     // Manual is still what the settings say, but nothing moves while stopped.

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/firmware_link.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "simulated_uno.hpp"
@@ -34,7 +35,7 @@ TEST(SerialRig, StreamsFreshSetpointsAndKeepsTheWatchdogFed) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
     rig::SerialRig plate(uno.portPath(), quickOptions());
     ASSERT_TRUE(plate.activate()) << plate.health().lastError;
-    EXPECT_EQ(plate.health().firmwareVersion, "1.0.0");
+    EXPECT_EQ(plate.health().firmwareVersion, link::shippedFirmwareVersion());
     const double start = uno.timeS();
     while (uno.timeS() < start + 1.0) {  // four watchdog periods
         plate.write({1300, 1400, 1500}, 0.0);

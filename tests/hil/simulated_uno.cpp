@@ -153,10 +153,13 @@ std::uint64_t SimulatedUno::feedByte(avr_t* avr, std::uint64_t when, void* param
     return when + kCyclesPerByte;
 }
 
-void SimulatedUno::onUartOutput(avr_irq_t*, std::uint32_t value, void* self) {
+void SimulatedUno::onUartOutput(avr_irq_t*, std::uint32_t value, void* param) {
+    auto* self = static_cast<SimulatedUno*>(param);
     const auto byte = static_cast<std::uint8_t>(value);
+    if (byte != '\n' && self->resetOnOutput_.exchange(false))
+        self->resetDue_ = true;  // not here: the MCU is mid-instruction
     // A host that is not reading loses bytes, as with a real USB serial buffer overflowing.
-    (void)!write(static_cast<SimulatedUno*>(self)->master_, &byte, 1);
+    (void)!write(self->master_, &byte, 1);
 }
 
 void SimulatedUno::onXon(avr_irq_t*, std::uint32_t, void* self) {
@@ -180,7 +183,7 @@ void SimulatedUno::run() {
     while (!stop_) {
         {
             std::lock_guard<std::mutex> lock(avrMutex_);
-            for (int i = 0; i < 2000; ++i) {
+            for (int i = 0; i < 2000 && !resetDue_; ++i) {
                 const int state = avr_run(avr_);
                 if (state == cpu_Done || state == cpu_Crashed) {
                     // A crashed firmware is a finding: say so, with where it was.
@@ -196,6 +199,10 @@ void SimulatedUno::run() {
             // timers, as reset() does: the wire from the host must keep delivering.
             if (!crashed_ && avr_cycle_timer_status(avr_, &SimulatedUno::feedByte, this) == 0)
                 avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
+            if (resetDue_) {
+                resetDue_ = false;
+                resetLocked();
+            }
             pumpInput();
             cycles_ = cycleOffset_ + avr_->cycle;
         }
@@ -214,6 +221,10 @@ double SimulatedUno::timeS() const {
 
 void SimulatedUno::reset() {
     std::lock_guard<std::mutex> lock(avrMutex_);
+    resetLocked();
+}
+
+void SimulatedUno::resetLocked() {
     avr_reset(avr_);  // also clears simavr's cycle timers: start feeding the UART again
     constexpr std::uint16_t kMcusr = 0x54;
     constexpr std::uint8_t kExternalReset = 1 << 1;  // EXTRF

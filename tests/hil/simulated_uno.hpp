@@ -47,6 +47,9 @@ class SimulatedUno {
     /// Presses reset: the MCU restarts (MCUSR says external reset, which is what makes a
     /// bootloader wait for an upload), EEPROM and the PCA9685 keep their contents.
     void reset();
+    /// Presses reset while the firmware is in the middle of sending a line (within two bytes of
+    /// the next one it sends), so the host holds part of a reply when the boot banner comes.
+    void resetMidLine() { resetOnOutput_ = true; }
     /// `size` bytes of program flash from byte address `from`.
     std::vector<std::uint8_t> flash(std::uint32_t from, std::uint32_t size);
     /// Cuts power and restores it: a new MCU and PCA9685, the EEPROM kept.
@@ -72,6 +75,7 @@ class SimulatedUno {
     static const UartHook kUartHooks[3];
 
     void loadBootloader();
+    void resetLocked();  // with avrMutex_ held
 
     std::string elfPath_;
     std::string bootloaderHex_;
@@ -86,6 +90,8 @@ class SimulatedUno {
     std::atomic<bool> xon_{false};
     std::atomic<bool> crashed_{false};
     std::atomic<bool> rxConnected_{true};
+    std::atomic<bool> resetOnOutput_{false};
+    bool resetDue_ = false;  // set by the UART hook inside avr_run, acted on after it
     std::atomic<std::uint64_t> cycles_{0};
     std::atomic<std::uint64_t> lastRxCycle_{0};
     std::atomic<std::uint64_t> stopByteCycle_{0};
