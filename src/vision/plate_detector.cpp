@@ -35,12 +35,6 @@ constexpr double kMaxTrackedReprojectionPx = 0.8;
 constexpr double kMinCornerStrength = 60.0;
 // A corner's distance from where the markers' pose puts it that always counts as agreeing.
 constexpr double kMinCornerDriftPx = 1.5;
-// The corners' own localisation noise: the RMS residual of a good pose is 0.1–0.4 px on both
-// the twin's frames and the ray-traced ones (tests/vision), with noise, blur and dim light.
-constexpr double kCornerNoisePx = 0.5;
-// Leaving out a corner must cut the RMS by this factor to count as finding a dragging one.
-constexpr double kClearImprovement = 0.75;
-constexpr int kMaxCornersLeftOut = 3;
 // The two planar solutions count as ambiguous when the worse fits within this of the better.
 constexpr double kAmbiguousErrorRatio = 2.0;
 constexpr double kAmbiguousErrorFloorPx = 0.3;
@@ -135,14 +129,7 @@ bool PlateDetector::solvePlanar(const std::vector<cv::Point3f>& objectPoints,
             best = other;
     }
     auto rmsOf = [&](const cv::Vec3d& r, const cv::Vec3d& t) {
-        std::vector<cv::Point2f> projected;
-        cv::projectPoints(objectPoints, r, t, k, dist, projected);
-        double sum = 0.0;
-        for (std::size_t i = 0; i < projected.size(); ++i) {
-            const double d = cv::norm(projected[i] - imagePoints[i]);
-            sum += d * d;
-        }
-        return std::sqrt(sum / static_cast<double>(projected.size()));
+        return rootMeanSquare(residualsPx(objectPoints, imagePoints, r, t));
     };
     *rvec = cv::Vec3d(rvecs[best]);
     *tvec = cv::Vec3d(tvecs[best]);
@@ -161,18 +148,22 @@ bool PlateDetector::solvePlanar(const std::vector<cv::Point3f>& objectPoints,
     return std::isfinite(*errorPx);
 }
 
-std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point2f>& corners,
-                                               const std::vector<int>& ids, const cv::Vec3d& rvec,
-                                               const cv::Vec3d& tvec) const {
+std::vector<cv::Point3f> PlateDetector::cornerObjectPoints(const std::vector<int>& ids) const {
     std::vector<cv::Point3f> objectPoints;
     for (int id : ids)
         objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+    return objectPoints;
+}
+
+std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point3f>& objectPoints,
+                                               const std::vector<cv::Point2f>& imagePoints,
+                                               const cv::Vec3d& rvec, const cv::Vec3d& tvec) const {
     std::vector<cv::Point2f> projected;
     cv::projectPoints(objectPoints, rvec, tvec, cv::Mat(camera_.cameraMatrix),
                       cv::Mat(camera_.distortion), projected);
     std::vector<double> residuals;
-    for (std::size_t i = 0; i < corners.size(); ++i)
-        residuals.push_back(cv::norm(projected[i] - corners[i]));
+    for (std::size_t i = 0; i < imagePoints.size(); ++i)
+        residuals.push_back(cv::norm(projected[i] - imagePoints[i]));
     return residuals;
 }
 
@@ -245,12 +236,10 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
     out.tvec = previous.tvec;
     std::vector<double> residuals;
     for (int pass = 0; pass < 2; ++pass) {
-        std::vector<cv::Point3f> objectPoints;
-        for (int id : ids)
-            objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+        const std::vector<cv::Point3f> objectPoints = cornerObjectPoints(ids);
         cv::solvePnP(objectPoints, corners, k, dist, out.rvec, out.tvec, true,
                      cv::SOLVEPNP_ITERATIVE);
-        residuals = residualsPx(corners, ids, out.rvec, out.tvec);
+        residuals = residualsPx(objectPoints, corners, out.rvec, out.tvec);
         if (!dropUnexplained(corners, ids, residuals, kMinimumTrackedCorners))
             break;
     }
@@ -327,11 +316,8 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     dropDriftedCorners(markerCorners, markerIds, corners, cornerIds);
     out.corners = static_cast<int>(cornerIds.size());
     auto cornerPose = [&] {
-        std::vector<cv::Point3f> objectPoints;
-        for (int id : cornerIds)
-            objectPoints.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
         double errorPx = 0.0;
-        return solvePlanar(objectPoints, corners, &out.rvec, &out.tvec, &errorPx);
+        return solvePlanar(cornerObjectPoints(cornerIds), corners, &out.rvec, &out.tvec, &errorPx);
     };
     if (out.corners < kMinimumCorners || !cornerPose())
         return poseFromMarkers(markerCorners, markerIds, out);
@@ -343,11 +329,10 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
             out.reason = "pose estimation failed";
             return out;
         }
-        residuals = residualsPx(corners, cornerIds, out.rvec, out.tvec);
+        residuals = residualsPx(cornerObjectPoints(cornerIds), corners, out.rvec, out.tvec);
         if (!dropUnexplained(corners, cornerIds, residuals, kMinimumCorners))
             break;
     }
-    leaveOutDraggingCorners(corners, cornerIds, out, residuals);
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
     out.cornerPixels = corners;
@@ -373,50 +358,9 @@ void PlateDetector::dropDriftedCorners(const std::vector<std::vector<cv::Point2f
     const double marginPx = sidePx * (charuco_->getSquareLength() - charuco_->getMarkerLength()) /
                             (2.0 * charuco_->getMarkerLength());
     const double limitPx = std::max(kMinCornerDriftPx, 0.5 * std::sqrt(2.0) * marginPx);
-    keepWithin(corners, ids, residualsPx(corners, ids, fromMarkers.rvec, fromMarkers.tvec), limitPx,
-               kMinimumCorners);
-}
-
-void PlateDetector::leaveOutDraggingCorners(std::vector<cv::Point2f>& corners,
-                                            std::vector<int>& ids, PlateObservation& pose,
-                                            std::vector<double>& residuals) const {
-    // A corner refined onto the ball's outline or a blurred edge lands pixels off and drags the
-    // pose with it, spreading its error over the others so that no residual stands out. While
-    // the fit is worse than the corners' own noise, leave out the corner whose absence lets the
-    // rest fit best, as long as that helps clearly.
-    for (int left = 0; left < kMaxCornersLeftOut && rootMeanSquare(residuals) > kCornerNoisePx &&
-                       static_cast<int>(ids.size()) > kMinimumTrackedCorners;
-         ++left) {
-        double bestRms = rootMeanSquare(residuals);
-        std::size_t bestIndex = ids.size();
-        cv::Vec3d bestR, bestT;
-        for (std::size_t i = 0; i < ids.size(); ++i) {
-            std::vector<cv::Point3f> objectPoints;
-            std::vector<cv::Point2f> imagePoints;
-            for (std::size_t j = 0; j < ids.size(); ++j) {
-                if (j == i)
-                    continue;
-                objectPoints.push_back(
-                    charuco_->chessboardCorners[static_cast<std::size_t>(ids[j])]);
-                imagePoints.push_back(corners[j]);
-            }
-            cv::Vec3d r, t;
-            double rms = 0.0;
-            if (solvePlanar(objectPoints, imagePoints, &r, &t, &rms) && rms < bestRms) {
-                bestRms = rms;
-                bestIndex = i;
-                bestR = r;
-                bestT = t;
-            }
-        }
-        if (bestIndex == ids.size() || bestRms > kClearImprovement * rootMeanSquare(residuals))
-            return;
-        corners.erase(corners.begin() + static_cast<std::ptrdiff_t>(bestIndex));
-        ids.erase(ids.begin() + static_cast<std::ptrdiff_t>(bestIndex));
-        pose.rvec = bestR;
-        pose.tvec = bestT;
-        residuals = residualsPx(corners, ids, pose.rvec, pose.tvec);
-    }
+    keepWithin(corners, ids,
+               residualsPx(cornerObjectPoints(ids), corners, fromMarkers.rvec, fromMarkers.tvec),
+               limitPx, kMinimumCorners);
 }
 
 }  // namespace ballplate::vision

@@ -56,12 +56,12 @@ class PlateDetector {
     void dropDriftedCorners(const std::vector<std::vector<cv::Point2f>>& markerCorners,
                             const std::vector<int>& markerIds, std::vector<cv::Point2f>& corners,
                             std::vector<int>& ids) const;
-    // Leaves out, one at a time, corners that drag the pose off (see the .cpp).
-    void leaveOutDraggingCorners(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
-                                 PlateObservation& pose, std::vector<double>& residuals) const;
-    std::vector<double> residualsPx(const std::vector<cv::Point2f>& corners,
-                                    const std::vector<int>& ids, const cv::Vec3d& rvec,
-                                    const cv::Vec3d& tvec) const;
+    // The board points of the ChArUco corners `ids`.
+    std::vector<cv::Point3f> cornerObjectPoints(const std::vector<int>& ids) const;
+    // How far each image point lies from where the pose projects its board point, in pixels.
+    std::vector<double> residualsPx(const std::vector<cv::Point3f>& objectPoints,
+                                    const std::vector<cv::Point2f>& imagePoints,
+                                    const cv::Vec3d& rvec, const cv::Vec3d& tvec) const;
 
     PlateBoard board_;
     CameraCalibration camera_;
