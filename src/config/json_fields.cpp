@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ballplate/common/small_file.hpp"
+
 namespace ballplate::config {
 
 namespace {
@@ -56,23 +58,22 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& sourceN
 }
 
 nlohmann::json readJsonFile(const std::string& path) {
-    std::error_code error;
-    const auto status = std::filesystem::status(path, error);
-    if (error || !std::filesystem::exists(status))
-        throw ConfigError(path + ": cannot open file (no such file)");
-    if (!std::filesystem::is_regular_file(status))
-        throw ConfigError(path + ": not a regular file (a directory or a device)");
-    const auto size = std::filesystem::file_size(path, error);
-    if (error || size > kMaxConfigFileBytes) {
-        throw ConfigError(path + ": too large for a settings file (" + std::to_string(size) +
-                          " bytes, at most " + std::to_string(kMaxConfigFileBytes) + ")");
+    const SmallFile file = readSmallFile(path, kMaxConfigFileBytes);
+    switch (file.problem) {
+        case SmallFile::Problem::Missing:
+            throw ConfigError(path + ": cannot open file (no such file)");
+        case SmallFile::Problem::NotRegular:
+            throw ConfigError(path + ": not a regular file (a directory or a device)");
+        case SmallFile::Problem::TooLarge:
+            throw ConfigError(path + ": too large for a settings file (" +
+                              std::to_string(file.bytes) + " bytes, at most " +
+                              std::to_string(kMaxConfigFileBytes) + ")");
+        case SmallFile::Problem::Unreadable:
+            throw ConfigError(path + ": cannot open file");
+        case SmallFile::Problem::None:
+            break;
     }
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw ConfigError(path + ": cannot open file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parseJsonText(text.str(), path);
+    return parseJsonText(file.text, path);
 }
 
 void writeFileAtomically(const std::string& path, const std::string& content) {

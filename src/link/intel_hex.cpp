@@ -1,9 +1,9 @@
 #include "ballplate/link/intel_hex.hpp"
 
 #include <algorithm>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
+
+#include "ballplate/common/small_file.hpp"
 
 namespace ballplate::link {
 namespace {
@@ -107,17 +107,20 @@ HexImage parseIntelHex(const std::string& text, const std::string& name) {
 }
 
 HexImage loadIntelHex(const std::string& path) {
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error))
-        throw HexError(path + ": no such file");
-    if (std::filesystem::file_size(path, error) > (1u << 20))
-        throw HexError(path + ": larger than 1 MiB, not a program for an Uno");
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw HexError(path + ": cannot open");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parseIntelHex(text.str(), path);
+    const SmallFile file = readSmallFile(path, 1u << 20);
+    switch (file.problem) {
+        case SmallFile::Problem::Missing:
+            throw HexError(path + ": no such file");
+        case SmallFile::Problem::NotRegular:
+            throw HexError(path + ": not a regular file (a directory or a device)");
+        case SmallFile::Problem::TooLarge:
+            throw HexError(path + ": larger than 1 MiB, not a program for an Uno");
+        case SmallFile::Problem::Unreadable:
+            throw HexError(path + ": cannot open");
+        case SmallFile::Problem::None:
+            break;
+    }
+    return parseIntelHex(file.text, path);
 }
 
 }  // namespace ballplate::link
