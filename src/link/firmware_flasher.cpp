@@ -4,7 +4,6 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,11 +31,11 @@ class PortHold {
         fd_ = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
         if (fd_ < 0)
             throw FlashError(port + ": cannot open: " + std::strerror(errno));
-        if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        try {
+            lockExclusively(fd_, port);
+        } catch (const PortInUseError& e) {
             ::close(fd_);
-            throw FlashError(port +
-                             ": in use by another connection (the window's loop or a "
-                             "`ballplate link`): disconnect it before flashing");
+            throw FlashError(e.what());
         }
     }
     ~PortHold() { ::close(fd_); }

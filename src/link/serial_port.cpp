@@ -25,17 +25,22 @@ std::vector<std::string> listSerialPorts() {
     return ports;
 }
 
+void lockExclusively(int fd, const std::string& path) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        throw PortInUseError(path +
+                             ": in use by another connection (the window's loop, a "
+                             "`ballplate link` or the flasher): disconnect it first");
+    }
+}
+
 SerialPort::SerialPort(const std::string& path, unsigned baud, PortAccess access)
     : path_(path), port_(io_) {
     boost::system::error_code error;
     port_.open(path, error);
     if (error)
         throw LinkError(path + ": cannot open: " + error.message());
-    if (access == PortAccess::Exclusive && ::flock(port_.native_handle(), LOCK_EX | LOCK_NB) != 0) {
-        throw PortInUseError(path +
-                             ": in use by another connection (the window's loop, a "
-                             "`ballplate link` or the flasher): disconnect it first");
-    }
+    if (access == PortAccess::Exclusive)
+        lockExclusively(port_.native_handle(), path);
     using boost::asio::serial_port_base;
     port_.set_option(serial_port_base::baud_rate(baud), error);
     if (!error)

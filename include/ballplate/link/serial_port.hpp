@@ -22,6 +22,10 @@ class PortInUseError : public LinkError {
     using LinkError::LinkError;
 };
 
+/// Takes the advisory lock (flock) on an open port's descriptor that every exclusive user of a
+/// port takes; throws PortInUseError if another holds it.
+void lockExclusively(int fd, const std::string& path);
+
 /// The serial devices present that could be a rig (/dev/ttyACM*, /dev/ttyUSB*).
 std::vector<std::string> listSerialPorts();
 
