@@ -43,7 +43,7 @@ int runFlashCommand(int argc, char** argv) {
     args.parse(argc, argv, 2);
     link::FlashRequest request;
     request.port = args.values("--port").front();
-    request.hexPath = args.text("--hex", config::findDataFile("firmware/ballplate_firmware.hex"));
+    request.hexPath = args.text("--hex", config::findDataFile(config::kShippedFirmwareHex));
     if (args.has("--baud"))
         request.baud = static_cast<unsigned>(args.numberIn("--baud", 1200, 2000000));
     if (args.has("--attempts"))

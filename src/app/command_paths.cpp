@@ -16,7 +16,7 @@ file each shipped name resolves to (a copy in the user's data folder comes first
 // The shipped files an operator most often asks about.
 constexpr const char* kShippedFiles[] = {"calib/rig.json", "calib/plate_board.json",
                                          "calib/twin_camera.yml", "assets/plate_sticker.png",
-                                         "firmware/ballplate_firmware.hex"};
+                                         config::kShippedFirmwareHex};
 
 }  // namespace
 

@@ -29,8 +29,7 @@ FlashDialog::FlashDialog(LoopHost& host, QWidget* parent) : QDialog(parent), hos
         port_->addItem(QString::fromStdString(p));
     form->addRow(tr("Port"), port_);
     auto* hexRow = new QHBoxLayout;
-    hex_ = new QLineEdit(
-        QString::fromStdString(config::findDataFile("firmware/ballplate_firmware.hex")));
+    hex_ = new QLineEdit(QString::fromStdString(config::findDataFile(config::kShippedFirmwareHex)));
     hex_->setObjectName("flashHex");
     auto* browse = new QPushButton(tr("Browse…"));
     hexRow->addWidget(hex_);
@@ -99,10 +98,9 @@ QString FlashDialog::startFlash(const QString& requested) {
     request.port = port.toStdString();
     request.hexPath = hex_->text().trimmed().toStdString();
     request.syncAttempts = syncAttempts_;
-    request.expectedVersion =
-        request.hexPath == config::findDataFile("firmware/ballplate_firmware.hex")
-            ? link::shippedFirmwareVersion()
-            : std::string();
+    request.expectedVersion = request.hexPath == config::findDataFile(config::kShippedFirmwareHex)
+                                  ? link::shippedFirmwareVersion()
+                                  : std::string();
     progress_->setValue(0);
     log_->clear();
     status_->setText(tr("Flashing %1…").arg(port));

@@ -11,6 +11,9 @@ namespace ballplate::config {
 /// and build trees when it runs from its build folder, `<prefix>/share/ballplate` when installed.
 std::vector<std::filesystem::path> dataRoots();
 
+/// The firmware image the program ships, as a name for findDataFile.
+inline constexpr const char* kShippedFirmwareHex = "firmware/ballplate_firmware.hex";
+
 /// The first existing `root/relative` over dataRoots(), or `relative` unchanged so the caller's
 /// error names it.
 std::string findDataFile(const std::string& relative);
