@@ -16,8 +16,10 @@ pipeline::Profile ProfileActions::current() const {
     p.settings.target = {};
     p.camera = source_.cameraChoice();
     p.calibrationFile = source_.calibrationFile().toStdString();
-    if (const SnapshotPtr latest = host_.latest())
-        p.levelReference = latest->savedLevel;
+    // The camera's level as the operator captured or loaded it; the twin's own is no tuning.
+    if (const SnapshotPtr latest = host_.latest();
+        latest && latest->feedKind != pipeline::FeedKind::Twin)
+        p.levelReference = latest->levelReference;
     return p;
 }
 

@@ -408,8 +408,6 @@ void ControlLoop::perceive(const Frame& frame, LoopSnapshot* s, vision::BallObse
     s->plateRvec = usable.rvec;
     s->plateTvec = usable.tvec;
     lastUsablePlate_ = usable;
-    if (level_ && !twin_)
-        s->savedLevel = level_;
     if (level_ && usable.found) {
         s->measuredTiltValid = true;
         s->measuredTilt = level_->tiltOf(usable);

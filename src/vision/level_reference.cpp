@@ -25,10 +25,7 @@ cv::Matx33d rotationOf(const PlateObservation& o) {
 }  // namespace
 
 LevelReference LevelReference::capture(const PlateObservation& levelPlate) {
-    LevelReference reference;
-    reference.boardToCamera = rotationOf(levelPlate);
-    reference.date = detail::todayIso();
-    return reference;
+    return average({levelPlate});
 }
 
 LevelReference LevelReference::average(const std::vector<PlateObservation>& levelPlates) {

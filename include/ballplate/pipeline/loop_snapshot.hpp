@@ -58,10 +58,7 @@ struct LoopSnapshot {
     cv::Vec3d plateRvec, plateTvec;
     bool measuredTiltValid = false;  ///< a level reference exists and the plate is in sight
     kinematics::Tilt measuredTilt;   ///< the plate's tilt from the image, against level
-    /// The level reference in use when the operator captured or loaded it (not the twin's own),
-    /// so a profile can keep it.
-    std::optional<vision::LevelReference> savedLevel;
-    /// The level reference in use (the twin's own included), with how many frames made it and
+    /// The level reference in use (on the twin its own), with how many frames made it and
     /// their spread.
     std::optional<vision::LevelReference> levelReference;
     int levelCaptureFrames = 0;       ///< poses collected by a level capture under way
