@@ -29,6 +29,9 @@ add_library(ballplate_core STATIC
   twin/scenario.cpp
   twin/closed_loop.cpp
   twin/metrics.cpp
+  tuning/performance.cpp
+  tuning/second_order_design.cpp
+  tuning/gain_tuner.cpp
   link/serial_port.cpp
   link/firmware_link.cpp
   link/intel_hex.cpp
@@ -118,6 +121,7 @@ add_executable(ballplate
   app/command_common.cpp
   app/command_kinematics.cpp
   app/command_sim.cpp
+  app/command_tune.cpp
   app/command_link.cpp
   app/command_board.cpp
   app/command_vision.cpp

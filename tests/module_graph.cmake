@@ -10,8 +10,9 @@ set(allowed_link common)
 set(allowed_rig common config kinematics link)
 set(allowed_vision common config kinematics)
 set(allowed_twin common config kinematics control actuation link rig vision)
+set(allowed_tuning common config kinematics control twin)
 set(allowed_pipeline common config kinematics control actuation link rig vision twin)
-set(modules common kinematics config control actuation link rig vision twin pipeline)
+set(modules common kinematics config control actuation link rig vision twin tuning pipeline)
 
 set(violations "")
 # The table itself is layered: a module may only use modules listed before it, so no cycle.

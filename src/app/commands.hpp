@@ -13,6 +13,8 @@ int runIkCommand(int argc, char** argv);
 int runFkCommand(int argc, char** argv);
 /// `ballplate sim`: one closed-loop scenario on the digital twin, metrics as JSON.
 int runSimCommand(int argc, char** argv);
+/// `ballplate tune`: controller gains designed for a settling time and overshoot, as JSON.
+int runTuneCommand(int argc, char** argv);
 /// `ballplate ports`: the serial ports present, as JSON.
 int runPortsCommand(int argc, char** argv);
 /// `ballplate link --port P ACTION`: talk to the firmware for bench bring-up.

@@ -18,6 +18,7 @@ Commands (each takes --help):
   ik     servo angles for a plate tilt
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
+  tune   design controller gains for a settling time and overshoot, on the twin
   ports  list the serial ports present
   link   talk to the firmware on a serial port (ping, status, set, settings, …)
   board  write the printable plate sticker (PNG and SVG)
@@ -82,6 +83,8 @@ int dispatch(int argc, char** argv) {
         return runFkCommand(argc, argv);
     if (command == "sim")
         return runSimCommand(argc, argv);
+    if (command == "tune")
+        return runTuneCommand(argc, argv);
     if (command == "ports")
         return runPortsCommand(argc, argv);
     if (command == "link")

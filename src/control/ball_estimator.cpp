@@ -20,6 +20,12 @@ Eigen::Vector2d ballAcceleration(const kinematics::Tilt& tilt) {
 
 }  // namespace
 
+std::string actuationDelayProblem(double actuationDelayS) {
+    if (!std::isfinite(actuationDelayS) || actuationDelayS < 0.0 || actuationDelayS > 0.5)
+        return "actuation delay must be 0..0.5 s";
+    return {};
+}
+
 std::string EstimatorParams::validate() const {
     if (!std::isfinite(measurementNoiseM) || measurementNoiseM <= 0.0) {
         return "measurement noise must be > 0";
@@ -27,18 +33,23 @@ std::string EstimatorParams::validate() const {
     if (!std::isfinite(accelerationNoiseMps2) || accelerationNoiseMps2 <= 0.0) {
         return "acceleration noise must be > 0";
     }
-    if (!std::isfinite(actuationDelayS) || actuationDelayS < 0.0 || actuationDelayS > 0.5) {
-        return "actuation delay must be 0..0.5 s";
-    }
     if (!std::isfinite(biasDriftMps2PerRootS) || biasDriftMps2PerRootS < 0.0) {
         return "bias drift must be >= 0";
     }
     return {};
 }
 
-BallEstimator::BallEstimator(const EstimatorParams& params) : params_(params) {
+BallEstimator::BallEstimator(const EstimatorParams& params, double actuationDelayS)
+    : params_(params), actuationDelayS_(0.0) {
     if (auto problem = params.validate(); !problem.empty())
         throw std::invalid_argument(problem);
+    setActuationDelay(actuationDelayS);
+}
+
+void BallEstimator::setActuationDelay(double actuationDelayS) {
+    if (auto problem = actuationDelayProblem(actuationDelayS); !problem.empty())
+        throw std::invalid_argument(problem);
+    actuationDelayS_ = actuationDelayS;
 }
 
 void BallEstimator::reset() {
@@ -47,7 +58,7 @@ void BallEstimator::reset() {
 }
 
 void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {
-    commands_.push_back({sentS + params_.actuationDelayS, ballAcceleration(tilt)});
+    commands_.push_back({sentS + actuationDelayS_, ballAcceleration(tilt)});
     // While the ball is unseen nothing prunes in measure(); a measurement this much later
     // starts afresh anyway, so older commands can go.
     while (commands_.size() > 1 && commands_[1].effectiveS <= sentS - kMaxCoastS)

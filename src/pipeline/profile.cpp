@@ -88,7 +88,8 @@ std::string profileToJson(const Profile& p) {
                         {"gains",
                          {{"x", axisJson(s.gains.x)},
                           {"y", axisJson(s.gains.y)},
-                          {"derivative_filter_s", s.gains.x.derivativeFilterS}}},
+                          {"derivative_filter_s", s.gains.x.derivativeFilterS},
+                          {"actuation_delay_s", s.gains.actuationDelayS}}},
                         {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
                         {"trims_us", s.trimUs},
                         {"camera",
@@ -122,6 +123,10 @@ Profile loadProfile(const std::string& path) {
         const double filterS = g.number("derivative_filter_s");
         s.gains.x = axisFrom(g.object("x"), filterS);
         s.gains.y = axisFrom(g.object("y"), filterS);
+        // Profiles written before the delay was tuned have none: the default then.
+        s.gains.actuationDelayS = g.numberOr("actuation_delay_s", s.gains.actuationDelayS);
+        if (!(s.gains.actuationDelayS >= 0.0 && s.gains.actuationDelayS <= 0.5))
+            g.fail("actuation_delay_s", "must be 0..0.5 s");
         g.rejectUnknownKeys();
     }
     {

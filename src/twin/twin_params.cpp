@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "ballplate/config/json_fields.hpp"
 
 namespace ballplate::twin {
@@ -65,6 +67,38 @@ void applyTwinOverrides(const config::JsonFields& o, TwinParams& p) {
     o.rejectUnknownKeys();
     if (auto problem = p.validate(); !problem.empty())
         o.fail("", problem);
+}
+
+TwinParams parseTwinParams(const nlohmann::json& json, const std::string& sourceName) {
+    const config::JsonFields root(json, sourceName);
+    root.requireSchemaVersion(kTwinFileSchemaVersion);
+    TwinParams params;
+    applyTwinOverrides(root.object("twin"), params);
+    root.rejectUnknownKeys();
+    return params;
+}
+
+TwinParams loadTwinParamsFile(const std::string& path) {
+    return parseTwinParams(config::readJsonFile(path), path);
+}
+
+nlohmann::json twinParamsJson(const TwinParams& p) {
+    const nlohmann::json twin = {
+        {"physics_step_s", p.physicsStepS},
+        {"rolling_damping_per_s", p.rollingDampingPerS},
+        {"servo_speed_deg_per_s", p.servoSpeedDegPerS},
+        {"servo_response_s", p.servoResponseS},
+        {"servo_dead_band_us", p.servoDeadBandUs},
+        {"servo_backlash_deg", p.servoBacklashDeg},
+        {"servo_trim_error_deg", p.servoTrimErrorDeg},
+        {"pwm_frequency_hz", p.pwmFrequencyHz},
+        {"pca9685_oscillator_hz", p.pca9685OscillatorHz},
+        {"camera_fps", p.cameraFps},
+        {"camera_latency_s", p.cameraLatencyS},
+        {"camera_noise_m", p.cameraNoiseM},
+        {"link_latency_s", p.linkLatencyS},
+    };
+    return {{"schema_version", kTwinFileSchemaVersion}, {"twin", twin}};
 }
 
 }  // namespace ballplate::twin

@@ -25,11 +25,13 @@ struct PidGains {
     bool operator==(const PidGains&) const = default;
 };
 
-/// The gains of both axes and whether the trajectory's acceleration is fed forward.
+/// The gains of both axes, whether the trajectory's acceleration is fed forward, and how far
+/// ahead the estimator predicts the ball (command sent → plate moved: link, PWM frame, servo).
 struct ControllerGains {
     PidGains x;
     PidGains y;
     bool accelerationFeedforward = true;
+    double actuationDelayS = 0.030;
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;

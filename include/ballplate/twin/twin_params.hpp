@@ -3,6 +3,8 @@
 #include <array>
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace ballplate::config {
 class JsonFields;
 }
@@ -32,5 +34,16 @@ struct TwinParams {
 /// Applies the overrides in a scenario's "twin" object (keys as in the JSON names above, in
 /// snake case with units); unknown keys or bad values throw config::ConfigError.
 void applyTwinOverrides(const config::JsonFields& overrides, TwinParams& params);
+
+/// The twin parameter file's schema version this build reads.
+inline constexpr int kTwinFileSchemaVersion = 1;
+
+/// Reads a twin parameter file: {"schema_version": 1, "twin": {…}}, the "twin" object as in a
+/// scenario, over the defaults; throws config::ConfigError naming the file and field.
+TwinParams loadTwinParamsFile(const std::string& path);
+/// The same from JSON text that came from `sourceName`.
+TwinParams parseTwinParams(const nlohmann::json& json, const std::string& sourceName);
+/// Every parameter of `params` as a twin parameter file.
+nlohmann::json twinParamsJson(const TwinParams& params);
 
 }  // namespace ballplate::twin

@@ -1,0 +1,58 @@
+#include "ballplate/tuning/performance.hpp"
+
+#include <algorithm>
+
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/metrics.hpp"
+
+namespace ballplate::tuning {
+namespace {
+
+twin::Scenario onTwin(twin::Scenario scenario, const twin::TwinParams& twin, std::uint64_t seed) {
+    scenario.twin = twin;
+    scenario.seed = seed;
+    return scenario;
+}
+
+}  // namespace
+
+// The same shapes as the shipped "step", "push" and "hold" scenarios, so a tuning's figures
+// and `ballplate sim`'s can be compared.
+twin::Scenario stepTest(const twin::TwinParams& twin, std::uint64_t seed, double durationS) {
+    twin::Scenario scenario = twin::builtinScenario("step");
+    scenario.durationS = durationS;
+    return onTwin(scenario, twin, seed);
+}
+
+twin::Scenario pushTest(const twin::TwinParams& twin, std::uint64_t seed) {
+    return onTwin(twin::builtinScenario("push"), twin, seed);
+}
+
+twin::Scenario holdTest(const twin::TwinParams& twin, std::uint64_t seed) {
+    return onTwin(twin::builtinScenario("hold"), twin, seed);
+}
+
+Performance measurePerformance(const config::RigConfig& rig, const twin::TwinParams& twin,
+                               const control::ControllerGains& gains, std::uint64_t seed,
+                               const Tests& tests, double stepDurationS) {
+    Performance performance;
+    auto run = [&](const twin::Scenario& scenario) {
+        const twin::SimRun simRun = twin::runClosedLoop(rig, scenario, gains);
+        const twin::RunMetrics metrics = twin::computeMetrics(simRun, scenario);
+        performance.maxTiltDeg = std::max(performance.maxTiltDeg, metrics.maxTiltDeg);
+        performance.fell = performance.fell || metrics.fell;
+        return metrics;
+    };
+    if (tests.step) {
+        const twin::RunMetrics m = run(stepTest(twin, seed, stepDurationS));
+        performance.stepSettlingS = m.settlingS;
+        performance.stepOvershootPct = m.overshootPct;
+    }
+    if (tests.push)
+        performance.pushSettlingS = run(pushTest(twin, seed)).settlingS;
+    if (tests.hold)
+        performance.holdRmsMm = run(holdTest(twin, seed)).rmsMm;
+    return performance;
+}
+
+}  // namespace ballplate::tuning
