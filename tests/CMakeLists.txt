@@ -70,6 +70,9 @@ ballplate_test(twin_tests
   twin/closed_loop_test.cpp
   twin/scenario_camera_test.cpp
 )
+ballplate_test(tuning_tests
+  tuning/tuning_test.cpp
+)
 ballplate_test(pipeline_tests
   pipeline/control_loop_test.cpp
   pipeline/loop_service_test.cpp

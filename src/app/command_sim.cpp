@@ -11,7 +11,7 @@ namespace {
 
 constexpr const char* kSimHelp =
     R"(usage: ballplate sim --scenario FILE|NAME [--gains KP KI KD] [--seed N]
-                     [--no-estimator] [--csv FILE] [--rig FILE]
+                     [--no-estimator] [--csv FILE] [--rig FILE] [--twin FILE]
 
 Runs the closed loop on the digital twin (camera model, controller, exact IK, servo map,
 PCA9685 ticks, servos with speed limit, dead band and backlash, ball physics) and prints JSON
@@ -23,6 +23,8 @@ metrics:
   fell           the ball left the plate (fell_at_s says when)
 Gains are per axis in operator units: KP deg/cm, KI deg/(cm*s), KD deg*s/cm.
 Built-in scenarios: step (10 cm step to the centre), push, circle, figure8, hold.
+--twin FILE runs the scenario on the twin of a twin parameter file (as `ballplate tune` takes)
+instead of the scenario's own.
 )";
 
 }  // namespace
@@ -34,11 +36,13 @@ int runSimCommand(int argc, char** argv) {
     }
     CliArgs args;
     args.option("--scenario", 1).option("--gains", 3).option("--csv", 1).option("--seed", 1);
-    args.option("--no-estimator", 0);
+    args.option("--no-estimator", 0).option("--twin", 1);
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const config::RigConfig rig = loadRigFromArgs(args);
     twin::Scenario scenario = twin::resolveScenario(args.values("--scenario").at(0));
+    if (args.has("--twin"))
+        scenario.twin = twin::loadTwinParamsFile(args.values("--twin").at(0));
     if (args.has("--seed")) {
         const double seed = args.number("--seed");
         if (seed < 0 || seed != static_cast<double>(static_cast<long>(seed))) {

@@ -88,6 +88,29 @@ TEST(Cli, SimTakesGainsInOperatorUnits) {
     EXPECT_NEAR(m["gains"]["kd_deg_s_per_cm"].get<double>(), 0.40, 1e-12);
 }
 
+TEST(Cli, TuneDesignsForATwinFileAndTheSimRunsThatTwin) {
+    const std::string file = ::testing::TempDir() + "fast_camera_twin.json";
+    std::ofstream(file) << R"({"schema_version": 1, "twin": {"camera_fps": 60,
+                                                          "camera_latency_s": 0.02}})";
+    const auto t = runJson("tune --settle 1.0 --overshoot 5 --twin " + file);
+    EXPECT_TRUE(t["met"].get<bool>());
+    EXPECT_NEAR(t["measured"]["step_settling_s"].get<double>(), 1.0, 0.2);
+    EXPECT_LE(t["measured"]["step_overshoot_pct"].get<double>(), 8.0);
+    // The tuned gains in `ballplate sim` on the same twin file give the figures tune predicted.
+    const auto& g = t["gains"];
+    const auto m = runJson("sim --scenario step --twin " + file + " --gains " +
+                           std::to_string(g["kp_deg_per_cm"].get<double>()) + " 0 " +
+                           std::to_string(g["kd_deg_s_per_cm"].get<double>()));
+    EXPECT_NEAR(m["settling_s"].get<double>(), 1.0, 0.2);
+    const Outcome refused = runBallplate("tune --settle 0.3");
+    EXPECT_EQ(refused.exitCode, 3) << refused.out;
+    EXPECT_NE(refused.out.find("cannot settle a 10 cm step in 0.3 s"), std::string::npos)
+        << refused.out;
+    const Outcome missing = runBallplate("tune --twin /nowhere/twin.json");
+    EXPECT_NE(missing.exitCode, 0);
+    EXPECT_NE(missing.out.find("/nowhere/twin.json"), std::string::npos) << missing.out;
+}
+
 TEST(Cli, BadArgumentsFailWithAMessage) {
     for (const char* args :
          {"ik --alpha ten --beta 0", "ik --alpha 1", "sim", "frobnicate",
@@ -176,9 +199,10 @@ TEST(Cli, BadInputIsRefusedNamingWhatIsWrong) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-    for (const char* command : {"--help", "ik --help", "fk --help", "sim --help", "board --help",
-                                "vision --help", "render --help", "link --help", "gui --help",
-                                "live --help", "ports --help", "flash --help", "paths --help"}) {
+    for (const char* command :
+         {"--help", "ik --help", "fk --help", "sim --help", "board --help", "vision --help",
+          "render --help", "link --help", "gui --help", "live --help", "ports --help",
+          "flash --help", "paths --help", "tune --help"}) {
         const Outcome o = runBallplate(command);
         EXPECT_EQ(o.exitCode, 0) << command;
         EXPECT_NE(o.out.find("usage"), std::string::npos) << command;
