@@ -92,6 +92,7 @@ add_library(ballplate_gui STATIC
   gui/detection_panel.cpp
   gui/manual_panel.cpp
   gui/control_panel.cpp
+  gui/tuning_panel.cpp
   gui/plots_panel.cpp
   gui/calibration_wizard.cpp
   gui/profile_actions.cpp
@@ -107,6 +108,7 @@ add_library(ballplate_gui STATIC
   ${PROJECT_SOURCE_DIR}/ui/detection_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/manual_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/control_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/tuning_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/plots_panel.ui
 )
 set_target_properties(ballplate_gui PROPERTIES AUTOMOC ON AUTOUIC ON

@@ -30,6 +30,7 @@
 #include "recording_control.hpp"
 #include "source_panel.hpp"
 #include "top_view_panel.hpp"
+#include "tuning_panel.hpp"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
@@ -69,13 +70,16 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     detection_ = new DetectionPanel(*host_);
     manual_ = new ManualPanel(*host_);
     control_ = new ControlPanel(*host_);
+    tuning_ = new TuningPanel(*host_);
     plots_ = new PlotsPanel(*host_);
     QDockWidget* sourceDock = dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
     QDockWidget* controlDock =
         dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
     QDockWidget* manualDock =
         dock(this, manual_, tr("Manual tilt"), "manual", Qt::LeftDockWidgetArea);
+    QDockWidget* tuningDock = dock(this, tuning_, tr("Tuning"), "tuning", Qt::LeftDockWidgetArea);
     tabifyDockWidget(sourceDock, manualDock);
+    tabifyDockWidget(manualDock, tuningDock);
     controlDock->raise();
     QDockWidget* topDock = dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
     QDockWidget* detectionDock =

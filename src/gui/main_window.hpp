@@ -15,6 +15,7 @@ class TopViewPanel;
 class DetectionPanel;
 class ManualPanel;
 class ControlPanel;
+class TuningPanel;
 class PlotsPanel;
 class ProfileActions;
 class RecordingControl;
@@ -93,6 +94,7 @@ class MainWindow : public QMainWindow {
     DetectionPanel* detection_ = nullptr;
     ManualPanel* manual_ = nullptr;
     ControlPanel* control_ = nullptr;
+    TuningPanel* tuning_ = nullptr;
     PlotsPanel* plots_ = nullptr;
     QLabel* fpsLabel_ = nullptr;
     QLabel* latencyLabel_ = nullptr;

@@ -47,9 +47,10 @@ double designSettlingOnGrid(int k) {
 
 // Runs `work(i)` for i in [0, count) on all cores; reports progress between `from` and `to`.
 template <typename Work>
-void forEachInParallel(int count, const Work& work, const TuneProgress& progress, double from,
-                       double to) {
-    const int workers = std::max(1u, std::thread::hardware_concurrency());
+void forEachInParallel(unsigned threads, int count, const Work& work, const TuneProgress& progress,
+                       double from, double to) {
+    const int workers =
+        static_cast<int>(threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency()));
     std::atomic<int> next{0};
     std::atomic<int> done{0};
     std::atomic<bool> cancelled{false};
@@ -173,8 +174,8 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
     auto runAll = [&](std::vector<Candidate>& candidates, const Tests& tests, double from,
                       double to) {
         forEachInParallel(
-            static_cast<int>(candidates.size()), [&](int i) { measure(candidates[i], tests); },
-            progress, from, to);
+            request.threads, static_cast<int>(candidates.size()),
+            [&](int i) { measure(candidates[i], tests); }, progress, from, to);
         const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold);
         result.twinRuns += static_cast<int>(candidates.size() * std::size(kDesignSeeds)) * perSeed;
     };

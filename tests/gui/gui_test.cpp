@@ -1,6 +1,9 @@
 // The operator's window under Qt's offscreen platform, on the digital twin: it balances, its panels
 // reach the loop, its plots and pictures.
+#include <QSignalSpy>
+#include <QtCharts/QLineSeries>
 #include "gui_fixture.hpp"
+#include "tuning_panel.hpp"
 
 using namespace ballplate;
 using namespace ballplate::gui;
@@ -392,6 +395,60 @@ class GuiTest : public WindowTest {
                     colours.insert(image.pixel(x, y));
             QVERIFY2(colours.size() > 3, name);
         }
+    }
+
+    // Tuning designs off the GUI thread, draws the proposed step beside the current one and
+    // changes nothing until Apply; Undo puts the previous gains back; an impossible request is
+    // refused and cannot be applied.
+    void tunesFromTheModelOnlyWhenApplied() {
+        auto window = open();
+        auto* panel = window->findChild<TuningPanel*>();
+        QVERIFY(panel);
+        const control::ControllerGains before = window->host().settings().gains;
+        child<QDoubleSpinBox>(panel, "settle")->setValue(1.2);
+        child<QDoubleSpinBox>(panel, "overshoot")->setValue(5.0);
+        QSignalSpy finished(panel, &TuningPanel::designFinished);
+        QVERIFY(!child<QPushButton>(panel, "applyButton")->isEnabled());
+        child<QPushButton>(panel, "designButton")->click();
+        // Wait on the design's own signal; the long guard only stops a hung run.
+        QVERIFY(spinUntil([&] { return finished.count() == 1; }, 300.0));
+        QVERIFY(panel->result() && panel->result()->met);
+        QVERIFY(window->host().settings().gains == before);  // nothing applied by itself
+
+        auto* view = child<QtCharts::QChartView>(panel, "responseChart");
+        const auto series = view->chart()->series();
+        QCOMPARE(series.size(), 2);
+        for (auto* s : series) {
+            auto* line = qobject_cast<QtCharts::QLineSeries*>(s);
+            QVERIFY(line && line->count() > 100);
+            QCOMPARE(line->at(0).y(), 10.0);  // both start from the 10 cm step
+            QVERIFY(std::abs(line->at(line->count() - 1).y()) < 0.5);  // and end settled
+        }
+        QVERIFY(child<QLabel>(panel, "figures")->text().contains("Proposed"));
+
+        const control::ControllerGains proposed = panel->result()->chosen.gains;
+        QVERIFY(!(proposed == before));
+        child<QPushButton>(panel, "applyButton")->click();
+        QVERIFY(window->host().settings().gains == proposed);
+        QVERIFY(spinUntil(
+            [&] {
+                return readOnLoop<control::ControllerGains>(
+                           window->host(), [](auto& l) { return l.gains(); }) == proposed;
+            },
+            5.0));
+        QCOMPARE(child<QDoubleSpinBox>(window->controlPanel(), "kpX")->value(),
+                 std::round(proposed.x.kpDegPerCm() * 1000) / 1000);
+        child<QPushButton>(panel, "undoButton")->click();
+        QVERIFY(window->host().settings().gains == before);
+        QVERIFY(!child<QPushButton>(panel, "undoButton")->isEnabled());
+
+        child<QDoubleSpinBox>(panel, "settle")->setValue(0.3);
+        child<QPushButton>(panel, "designButton")->click();
+        QVERIFY(spinUntil([&] { return finished.count() == 2; }, 300.0));
+        QVERIFY(!panel->result()->met);
+        QVERIFY(child<QLabel>(panel, "figures")->text().contains("Refused"));
+        QVERIFY(!child<QPushButton>(panel, "applyButton")->isEnabled());
+        QVERIFY(window->host().settings().gains == before);
     }
 };
 

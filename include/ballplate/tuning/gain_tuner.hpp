@@ -20,6 +20,8 @@ struct TuneRequest {
     /// The gains in use: among designs that meet the request, one at least as good as these on
     /// the step, the push and the hold is preferred.
     control::ControllerGains current = control::defaultControllerGains();
+    /// Threads the twin runs may use (0: one per core); the window leaves the loop a core.
+    unsigned threads = 0;
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
