@@ -47,10 +47,10 @@ double designSettlingOnGrid(int k) {
 
 // Runs `work(i)` for i in [0, count) on all cores; reports progress between `from` and `to`.
 template <typename Work>
-void forEachInParallel(unsigned threads, int count, const Work& work, const TuneProgress& progress,
-                       double from, double to) {
-    const int workers =
-        static_cast<int>(threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency()));
+void forEachInParallel(unsigned threadsWanted, int count, const Work& work,
+                       const TuneProgress& progress, double from, double to) {
+    const int workers = static_cast<int>(
+        threadsWanted > 0 ? threadsWanted : std::max(1u, std::thread::hardware_concurrency()));
     std::atomic<int> next{0};
     std::atomic<int> done{0};
     std::atomic<bool> cancelled{false};
