@@ -20,6 +20,7 @@ add_library(ballplate_core STATIC
   control/pid_axis.cpp
   control/ball_controller.cpp
   control/ball_estimator.cpp
+  control/estimator_tuning.cpp
   control/trajectory.cpp
   twin/twin_params.cpp
   twin/ball_physics.cpp

@@ -43,7 +43,9 @@ nlohmann::json gainsJson(const control::ControllerGains& g) {
             {"ki_deg_per_cm_s", g.x.kiDegPerCmS()},
             {"kd_deg_s_per_cm", g.x.kdDegSPerCm()},
             {"derivative_filter_s", g.x.derivativeFilterS},
-            {"actuation_delay_s", g.actuationDelayS}};
+            {"actuation_delay_s", g.estimator.actuationDelayS},
+            {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
+            {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS}};
 }
 
 nlohmann::json designJson(const tuning::SecondOrderDesign& d) {

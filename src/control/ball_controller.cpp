@@ -31,7 +31,7 @@ BallController::BallController(const kinematics::ReachableTilt& reach, const Con
       gains_(gains),
       x_(gains.x),
       y_(gains.y),
-      estimator_(estimator, gains.actuationDelayS) {
+      estimator_(estimator, gains.estimator) {
     if (auto problem = gains.validate(); !problem.empty())
         throw std::invalid_argument(problem);
 }
@@ -41,7 +41,7 @@ void BallController::setGains(const ControllerGains& gains) {
         throw std::invalid_argument(problem);
     x_.setGains(gains.x);
     y_.setGains(gains.y);
-    estimator_.setActuationDelay(gains.actuationDelayS);
+    estimator_.retune(gains.estimator);
     gains_ = gains;
 }
 

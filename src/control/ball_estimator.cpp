@@ -20,36 +20,24 @@ Eigen::Vector2d ballAcceleration(const kinematics::Tilt& tilt) {
 
 }  // namespace
 
-std::string actuationDelayProblem(double actuationDelayS) {
-    if (!std::isfinite(actuationDelayS) || actuationDelayS < 0.0 || actuationDelayS > 0.5)
-        return "actuation delay must be 0..0.5 s";
-    return {};
-}
-
 std::string EstimatorParams::validate() const {
     if (!std::isfinite(measurementNoiseM) || measurementNoiseM <= 0.0) {
         return "measurement noise must be > 0";
     }
-    if (!std::isfinite(accelerationNoiseMps2) || accelerationNoiseMps2 <= 0.0) {
-        return "acceleration noise must be > 0";
-    }
-    if (!std::isfinite(biasDriftMps2PerRootS) || biasDriftMps2PerRootS < 0.0) {
-        return "bias drift must be >= 0";
-    }
     return {};
 }
 
-BallEstimator::BallEstimator(const EstimatorParams& params, double actuationDelayS)
-    : params_(params), actuationDelayS_(0.0) {
+BallEstimator::BallEstimator(const EstimatorParams& params, const EstimatorTuning& tuning)
+    : params_(params) {
     if (auto problem = params.validate(); !problem.empty())
         throw std::invalid_argument(problem);
-    setActuationDelay(actuationDelayS);
+    retune(tuning);
 }
 
-void BallEstimator::setActuationDelay(double actuationDelayS) {
-    if (auto problem = actuationDelayProblem(actuationDelayS); !problem.empty())
+void BallEstimator::retune(const EstimatorTuning& tuning) {
+    if (auto problem = tuning.validate(); !problem.empty())
         throw std::invalid_argument(problem);
-    actuationDelayS_ = actuationDelayS;
+    tuning_ = tuning;
 }
 
 void BallEstimator::reset() {
@@ -58,7 +46,7 @@ void BallEstimator::reset() {
 }
 
 void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {
-    commands_.push_back({sentS + actuationDelayS_, ballAcceleration(tilt)});
+    commands_.push_back({sentS + tuning_.actuationDelayS, ballAcceleration(tilt)});
     // While the ball is unseen nothing prunes in measure(); a measurement this much later
     // starts afresh anyway, so older commands can go.
     while (commands_.size() > 1 && commands_[1].effectiveS <= sentS - kMaxCoastS)
@@ -119,8 +107,8 @@ void BallEstimator::measure(const BallMeasurement& m) {
         state_ = propagate(state_, stateTimeS_, m.timeS);
         Eigen::Matrix3d f;
         f << 1.0, dt, 0.5 * dt * dt, 0.0, 1.0, dt, 0.0, 0.0, 1.0;
-        const double qa = params_.accelerationNoiseMps2 * params_.accelerationNoiseMps2;
-        const double qb = params_.biasDriftMps2PerRootS * params_.biasDriftMps2PerRootS;
+        const double qa = tuning_.accelerationNoiseMps2 * tuning_.accelerationNoiseMps2;
+        const double qb = tuning_.biasDriftMps2PerRootS * tuning_.biasDriftMps2PerRootS;
         Eigen::Matrix3d noise = Eigen::Matrix3d::Zero();
         noise.topLeftCorner<2, 2>() << qa * std::pow(dt, 4) / 4.0, qa * std::pow(dt, 3) / 2.0,
             qa * std::pow(dt, 3) / 2.0, qa * dt * dt;

@@ -54,8 +54,8 @@ std::string ControllerGains::validate() const {
         return "x axis: " + problem;
     if (auto problem = y.validate(); !problem.empty())
         return "y axis: " + problem;
-    if (!std::isfinite(actuationDelayS) || actuationDelayS < 0.0 || actuationDelayS > 0.5)
-        return "actuation delay must be 0..0.5 s";
+    if (auto problem = estimator.validate(); !problem.empty())
+        return "estimator: " + problem;
     return {};
 }
 
@@ -63,12 +63,12 @@ ControllerGains defaultControllerGains() {
     // Tuned on the twin with its default parameters (see README); no integral: the estimator's bias
     // term removes steady offsets without the integrator's wind-up on large steps.
     const PidGains axis = PidGains::fromOperatorUnits(1.40, 0.0, 0.70, 0.01);
-    return {axis, axis, true, 0.030};
+    return {axis, axis, true, EstimatorTuning{}};
 }
 
 ControllerGains thesisControllerGains() {
     const PidGains axis = PidGains::fromOperatorUnits(0.32, 0.09, 0.40, 0.03);
-    return {axis, axis, false, 0.030};
+    return {axis, axis, false, EstimatorTuning{}};
 }
 
 }  // namespace ballplate::control

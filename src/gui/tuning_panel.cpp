@@ -45,7 +45,7 @@ QString describeGains(const control::ControllerGains& g) {
         "Kp %.3f, Ki %.3f, Kd %.3f, derivative filter %.0f ms, prediction "
         "%.0f ms",
         g.x.kpDegPerCm(), g.x.kiDegPerCmS(), g.x.kdDegSPerCm(), 1000.0 * g.x.derivativeFilterS,
-        1000.0 * g.actuationDelayS);
+        1000.0 * g.estimator.actuationDelayS);
 }
 
 }  // namespace

@@ -83,23 +83,27 @@ std::string Profile::validate() const {
 
 std::string profileToJson(const Profile& p) {
     const auto& s = p.settings;
-    nlohmann::json j = {{"schema_version", Profile::kSchemaVersion},
-                        {"ball", ballJson(s.ball)},
-                        {"gains",
-                         {{"x", axisJson(s.gains.x)},
-                          {"y", axisJson(s.gains.y)},
-                          {"derivative_filter_s", s.gains.x.derivativeFilterS},
-                          {"actuation_delay_s", s.gains.actuationDelayS}}},
-                        {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
-                        {"trims_us", s.trimUs},
-                        {"camera",
-                         {{"source", sourceName(p.camera.source)},
-                          {"index", p.camera.index},
-                          {"width", p.camera.width},
-                          {"height", p.camera.height},
-                          {"fps", p.camera.fps},
-                          {"video", p.camera.videoPath}}},
-                        {"calibration_file", p.calibrationFile}};
+    nlohmann::json j = {
+        {"schema_version", Profile::kSchemaVersion},
+        {"ball", ballJson(s.ball)},
+        {"gains",
+         {{"x", axisJson(s.gains.x)},
+          {"y", axisJson(s.gains.y)},
+          {"derivative_filter_s", s.gains.x.derivativeFilterS},
+          {"estimator",
+           {{"actuation_delay_s", s.gains.estimator.actuationDelayS},
+            {"acceleration_noise_mps2", s.gains.estimator.accelerationNoiseMps2},
+            {"bias_drift_mps2_per_root_s", s.gains.estimator.biasDriftMps2PerRootS}}}}},
+        {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
+        {"trims_us", s.trimUs},
+        {"camera",
+         {{"source", sourceName(p.camera.source)},
+          {"index", p.camera.index},
+          {"width", p.camera.width},
+          {"height", p.camera.height},
+          {"fps", p.camera.fps},
+          {"video", p.camera.videoPath}}},
+        {"calibration_file", p.calibrationFile}};
     if (p.levelReference) {
         std::vector<double> rotation;
         for (int i = 0; i < 9; ++i)
@@ -123,10 +127,19 @@ Profile loadProfile(const std::string& path) {
         const double filterS = g.number("derivative_filter_s");
         s.gains.x = axisFrom(g.object("x"), filterS);
         s.gains.y = axisFrom(g.object("y"), filterS);
-        // Profiles written before the delay was tuned have none: the default then.
-        s.gains.actuationDelayS = g.numberOr("actuation_delay_s", s.gains.actuationDelayS);
-        if (!(s.gains.actuationDelayS >= 0.0 && s.gains.actuationDelayS <= 0.5))
-            g.fail("actuation_delay_s", "must be 0..0.5 s");
+        // Profiles written before the estimator was tuned have none: its defaults then.
+        if (g.has("estimator")) {
+            const auto e = g.object("estimator");
+            auto& t = s.gains.estimator;
+            t.actuationDelayS = e.numberOr("actuation_delay_s", t.actuationDelayS);
+            t.accelerationNoiseMps2 =
+                e.numberOr("acceleration_noise_mps2", t.accelerationNoiseMps2);
+            t.biasDriftMps2PerRootS =
+                e.numberOr("bias_drift_mps2_per_root_s", t.biasDriftMps2PerRootS);
+            if (auto problem = t.validate(); !problem.empty())
+                e.fail("", problem);
+            e.rejectUnknownKeys();
+        }
         g.rejectUnknownKeys();
     }
     {

@@ -2,33 +2,38 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "ballplate/common/rolling_ball.hpp"
+#include "parallel_runs.hpp"
 
 namespace ballplate::tuning {
 namespace {
 
-// The search judges each design on two noise seeds; the result is then checked on a third.
-constexpr std::uint64_t kDesignSeeds[] = {1, 2};
-constexpr std::uint64_t kCheckSeed = 7;
-// The search's grid: damping ratios around the one the overshoot asks for, and design settling
-// times from faster than any rig here to slower than any request.
+// The search judges each design on three noise seeds; the result is then measured on three
+// others, and so are the gains in use, for the comparison the operator sees.
+const std::vector<std::uint64_t> kDesignSeeds = {1, 2, 3};
+const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9};
+// The grid: damping ratios around the one the overshoot asks for, by design settling times
+// from faster than any rig here to slower than any request.
 constexpr double kDampingFactors[] = {0.7, 0.85, 1.0, 1.2, 1.45, 1.75};
 constexpr double kFastestDesignS = 0.3;
 constexpr double kSlowestDesignS = 8.0;
 constexpr int kSettlingSteps = 14;
 constexpr int kRefineSteps = 4;
-// Shortlist: the designs whose step is within this share of the best (off the asked time, or
-// slower than the fastest), judged on all three tests.
+// The shortlist: designs whose step is within this of the best (off the asked time, or slower
+// than the fastest), judged on all three tests.
 constexpr double kShortlistShare = 0.10;
 constexpr double kFastestShortlistShare = 0.5;
 constexpr std::size_t kShortlistSize = 16;
+// The estimator is then retuned for the best few: how much unmodelled acceleration it expects
+// (low: it trusts the model and smooths noise; high: it follows a push sooner) and how fast it
+// lets the plate's offset drift (high: a push's error leaves the offset sooner).
+constexpr std::size_t kRetuned = 6;
+constexpr double kAccelerationNoises[] = {0.05, 0.1, 0.2};
+constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1};
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 
@@ -41,55 +46,133 @@ double gridRatio() {
     return std::pow(kSlowestDesignS / kFastestDesignS, 1.0 / (kSettlingSteps - 1));
 }
 
-double designSettlingOnGrid(int k) {
-    return kFastestDesignS * std::pow(gridRatio(), k);
+bool noWorse(const std::optional<double>& mine, const std::optional<double>& theirs) {
+    return mine && (!theirs || *mine <= *theirs);
 }
 
-// Runs `work(i)` for i in [0, count) on all cores; reports progress between `from` and `to`.
-template <typename Work>
-void forEachInParallel(unsigned threadsWanted, int count, const Work& work,
-                       const TuneProgress& progress, double from, double to) {
-    const int workers = static_cast<int>(
-        threadsWanted > 0 ? threadsWanted : std::max(1u, std::thread::hardware_concurrency()));
-    std::atomic<int> next{0};
-    std::atomic<int> done{0};
-    std::atomic<bool> cancelled{false};
-    std::exception_ptr failure;
-    std::mutex failureMutex;
-    auto loop = [&] {
-        for (int i = next++; i < count && !cancelled; i = next++) {
-            try {
-                work(i);
-            } catch (...) {
-                std::lock_guard lock(failureMutex);
-                failure = std::current_exception();
-                cancelled = true;
-            }
-            ++done;
-        }
-    };
-    std::vector<std::thread> threads;
-    for (int w = 1; w < workers; ++w)
-        threads.emplace_back(loop);
-    // This thread works too, and reports: only it calls `progress`, so the caller need not lock.
-    for (int i = next++; i < count && !cancelled; i = next++) {
-        try {
-            work(i);
-        } catch (...) {
-            std::lock_guard lock(failureMutex);
-            failure = std::current_exception();
-            cancelled = true;
-        }
-        ++done;
-        if (progress && !progress(from + (to - from) * done / count))
-            cancelled = true;
+// What one search keeps: the request, the model and the counters.
+class Search {
+  public:
+    Search(const config::RigConfig& rig, const twin::TwinParams& twin, const TuneRequest& request,
+           const TuneProgress& progress)
+        : rig_(rig), twin_(twin), request_(request), progress_(progress) {}
+
+    double stepDurationS = 0.0;
+    int twinRuns = 0;
+
+    Candidate candidate(double zeta, double settlingS) const {
+        Candidate c;
+        c.design = designForSettling(std::clamp(zeta, 0.3, 2.5), settlingS);
+        c.gains = modelledGains(twin_, c.design);
+        return c;
     }
-    for (auto& t : threads)
-        t.join();
-    if (failure)
-        std::rethrow_exception(failure);
-    if (cancelled)
-        throw TuneCancelled();
+
+    // Measures `tests` of every candidate on the design seeds, on all threads.
+    void run(std::vector<Candidate>& candidates, const Tests& tests, double from, double to) {
+        forEachInParallel(
+            request_.threads, static_cast<int>(candidates.size()),
+            [&](int i) { merge(candidates[i], tests); }, progress_, from, to);
+        const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold);
+        twinRuns += static_cast<int>(candidates.size() * kDesignSeeds.size()) * perSeed;
+    }
+
+    // The search keeps a point of overshoot in hand: on noise it has not seen a design's
+    // overshoot varies by about that much, and past 5 % a 10 cm step leaves the 5 mm band
+    // again, which doubles its settling time.
+    bool stepOk(const Candidate& c) const {
+        const double limit = std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0);
+        return !c.performance.fell && c.performance.stepSettlingS &&
+               c.performance.stepOvershootPct.value_or(0.0) <= limit;
+    }
+    // How far a step is from the request: off the asked time (a share), or its settling time.
+    double stepMiss(const Candidate& c) const {
+        const double s = *c.performance.stepSettlingS;
+        return request_.settlingS ? std::abs(s - *request_.settlingS) / *request_.settlingS : s;
+    }
+    bool closeToBest(const Candidate& c, double bestMiss) const {
+        return stepOk(c) &&
+               stepMiss(c) <= (request_.settlingS ? bestMiss + kShortlistShare
+                                                  : bestMiss * (1.0 + kFastestShortlistShare));
+    }
+
+  private:
+    void merge(Candidate& c, const Tests& tests) const {
+        const Performance p =
+            measureOverSeeds(rig_, twin_, c.gains, kDesignSeeds, tests, stepDurationS);
+        if (tests.step) {
+            c.performance.stepSettlingS = p.stepSettlingS;
+            c.performance.stepOvershootPct = p.stepOvershootPct;
+        }
+        if (tests.push)
+            c.performance.pushSettlingS = p.pushSettlingS;
+        if (tests.hold)
+            c.performance.holdRmsMm = p.holdRmsMm;
+        c.performance.maxTiltDeg = std::max(c.performance.maxTiltDeg, p.maxTiltDeg);
+        c.performance.fell = c.performance.fell || p.fell;
+    }
+
+    const config::RigConfig& rig_;
+    const twin::TwinParams& twin_;
+    const TuneRequest& request_;
+    const TuneProgress& progress_;
+};
+
+bool complete(const Candidate& c) {
+    return !c.performance.fell && c.performance.stepSettlingS && c.performance.pushSettlingS &&
+           c.performance.holdRmsMm;
+}
+
+// Push settling and hold RMS together, each against the best of the lot (and the step too when
+// the request is "as fast as it goes"): lower is better.
+class Scorer {
+  public:
+    Scorer(const std::vector<Candidate>& lot, bool fastest) : fastest_(fastest) {
+        for (const auto& c : lot) {
+            if (!complete(c))
+                continue;
+            step_ = std::min(step_, *c.performance.stepSettlingS);
+            push_ = std::min(push_, *c.performance.pushSettlingS);
+            hold_ = std::min(hold_, *c.performance.holdRmsMm);
+        }
+    }
+    double operator()(const Candidate& c) const {
+        if (!complete(c))
+            return 1e18;
+        double score = *c.performance.pushSettlingS / std::max(push_, 1e-3) +
+                       *c.performance.holdRmsMm / std::max(hold_, 1e-6);
+        if (fastest_)
+            score += *c.performance.stepSettlingS / std::max(step_, 1e-3);
+        return score;
+    }
+
+  private:
+    bool fastest_;
+    double step_ = 1e9, push_ = 1e9, hold_ = 1e9;
+};
+
+bool beats(const Candidate& c, const Candidate& current) {
+    const Performance& p = c.performance;
+    const Performance& q = current.performance;
+    return noWorse(p.stepSettlingS, q.stepSettlingS) && noWorse(p.pushSettlingS, q.pushSettlingS) &&
+           noWorse(p.holdRmsMm, q.holdRmsMm);
+}
+
+// The best-scoring complete candidate; among those no worse than `current` on step, push and
+// hold if there are any. Null if none is complete.
+const Candidate* choose(const std::vector<Candidate>& candidates, const Candidate& current,
+                        bool fastest) {
+    const Scorer score(candidates, fastest);
+    const bool anyBeats = std::any_of(candidates.begin(), candidates.end(), [&](const auto& c) {
+        return complete(c) && beats(c, current);
+    });
+    const Candidate* chosen = nullptr;
+    for (const auto& c : candidates) {
+        if (!complete(c) || (anyBeats && !beats(c, current)))
+            continue;
+        if (!chosen || score(c) < score(*chosen))
+            chosen = &c;
+    }
+    return chosen;
 }
 
 }  // namespace
@@ -99,6 +182,8 @@ std::string TuneRequest::validate() const {
         return "settling time must be 0.2..10 s";
     if (!std::isfinite(overshootPct) || overshootPct < 0.0 || overshootPct > 50.0)
         return "overshoot must be 0..50 %";
+    if (auto problem = current.validate(); !problem.empty())
+        return "gains in use: " + problem;
     return {};
 }
 
@@ -110,31 +195,10 @@ control::ControllerGains modelledGains(const twin::TwinParams& twin,
     const control::PidGains axis = design.gains(kRollingAccelerationMps2, filterS);
     // No integral: the estimator's bias term cancels a steady offset without the wind-up an
     // integrator has on large steps.
-    return {axis, axis, true, twin.linkLatencyS + 0.5 / twin.pwmFrequencyHz + twin.servoResponseS};
+    control::EstimatorTuning estimator;
+    estimator.actuationDelayS = twin.linkLatencyS + 0.5 / twin.pwmFrequencyHz + twin.servoResponseS;
+    return {axis, axis, true, estimator};
 }
-
-namespace {
-
-// A design's figures over several noise seeds: the worst of each, so a design that settles on
-// one seed and rings on another is judged by the ringing.
-Performance worstOf(const Performance& a, const Performance& b) {
-    auto later = [](const std::optional<double>& x, const std::optional<double>& y) {
-        return x && y ? std::optional<double>(std::max(*x, *y)) : std::nullopt;
-    };
-    Performance w;
-    w.stepSettlingS = later(a.stepSettlingS, b.stepSettlingS);
-    w.stepOvershootPct = a.stepOvershootPct || b.stepOvershootPct
-                             ? std::optional<double>(std::max(a.stepOvershootPct.value_or(0.0),
-                                                              b.stepOvershootPct.value_or(0.0)))
-                             : std::nullopt;
-    w.pushSettlingS = later(a.pushSettlingS, b.pushSettlingS);
-    w.holdRmsMm = later(a.holdRmsMm, b.holdRmsMm);
-    w.maxTiltDeg = std::max(a.maxTiltDeg, b.maxTiltDeg);
-    w.fell = a.fell || b.fell;
-    return w;
-}
-
-}  // namespace
 
 TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,
                           const TuneRequest& request, const TuneProgress& progress) {
@@ -145,144 +209,108 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
     TuneResult result;
     const double zeta0 = dampingRatioForOvershoot(request.overshootPct);
     result.analytic = designForSettling(zeta0, request.settlingS.value_or(kFastestDesignS));
-    double stepDurationS = stepDurationFor(request);
+    Search search(rig, twin, request, progress);
+    search.stepDurationS = stepDurationFor(request);
+    auto finishWith = [&](TuneResult& r) -> TuneResult& {
+        r.currentMeasured =
+            measureOverSeeds(rig, twin, request.current, kCheckSeeds, {}, search.stepDurationS);
+        r.twinRuns = search.twinRuns + 3 * static_cast<int>(kCheckSeeds.size());
+        return r;
+    };
 
-    auto candidateFor = [&](double zeta, double settlingS) {
-        Candidate c;
-        c.design = designForSettling(zeta, settlingS);
-        c.gains = modelledGains(twin, c.design);
-        return c;
-    };
-    auto measure = [&](Candidate& c, const Tests& tests) {
-        Performance worst;
-        for (std::size_t k = 0; k < std::size(kDesignSeeds); ++k) {
-            const Performance p =
-                measurePerformance(rig, twin, c.gains, kDesignSeeds[k], tests, stepDurationS);
-            worst = k == 0 ? p : worstOf(worst, p);
-        }
-        if (tests.step) {
-            c.performance.stepSettlingS = worst.stepSettlingS;
-            c.performance.stepOvershootPct = worst.stepOvershootPct;
-        }
-        if (tests.push)
-            c.performance.pushSettlingS = worst.pushSettlingS;
-        if (tests.hold)
-            c.performance.holdRmsMm = worst.holdRmsMm;
-        c.performance.maxTiltDeg = std::max(c.performance.maxTiltDeg, worst.maxTiltDeg);
-        c.performance.fell = c.performance.fell || worst.fell;
-    };
-    auto runAll = [&](std::vector<Candidate>& candidates, const Tests& tests, double from,
-                      double to) {
-        forEachInParallel(
-            request.threads, static_cast<int>(candidates.size()),
-            [&](int i) { measure(candidates[i], tests); }, progress, from, to);
-        const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold);
-        result.twinRuns += static_cast<int>(candidates.size() * std::size(kDesignSeeds)) * perSeed;
-    };
-    auto stepOk = [&](const Candidate& c) {
-        return !c.performance.fell && c.performance.stepSettlingS &&
-               c.performance.stepOvershootPct.value_or(0.0) <= request.overshootPct;
-    };
-    // How far a step is from the request: off the asked time, or slower than the fastest.
-    auto stepMiss = [&](const Candidate& c) {
-        const double s = *c.performance.stepSettlingS;
-        return request.settlingS ? std::abs(s - *request.settlingS) / *request.settlingS : s;
-    };
-    auto byStep = [&](const Candidate& a, const Candidate& b) { return stepMiss(a) < stepMiss(b); };
-
-    // 1. The grid: dampings around ζ0 by design settling times, the step only.
+    // 1. The grid, the step only.
     std::vector<Candidate> grid;
     for (double factor : kDampingFactors) {
-        const double zeta = std::clamp(zeta0 * factor, 0.3, 2.5);
         for (int k = 0; k < kSettlingSteps; ++k)
-            grid.push_back(candidateFor(zeta, designSettlingOnGrid(k)));
+            grid.push_back(
+                search.candidate(zeta0 * factor, kFastestDesignS * std::pow(gridRatio(), k)));
     }
-    runAll(grid, {true, false, false}, 0.0, 0.4);
-    std::vector<Candidate> usable;
-    std::copy_if(grid.begin(), grid.end(), std::back_inserter(usable), stepOk);
+    search.run(grid, {true, false, false}, 0.0, 0.35);
+    auto usableOf = [&](const std::vector<Candidate>& all) {
+        std::vector<Candidate> usable;
+        std::copy_if(all.begin(), all.end(), std::back_inserter(usable),
+                     [&](const Candidate& c) { return search.stepOk(c); });
+        return usable;
+    };
+    std::vector<Candidate> usable = usableOf(grid);
     if (usable.empty()) {
         // A rig that only settles slowly: give every design twice as long.
-        stepDurationS *= 2.0;
-        runAll(grid, {true, false, false}, 0.4, 0.5);
-        std::copy_if(grid.begin(), grid.end(), std::back_inserter(usable), stepOk);
+        search.stepDurationS *= 2.0;
+        search.run(grid, {true, false, false}, 0.35, 0.45);
+        usable = usableOf(grid);
     }
     if (usable.empty()) {
         std::ostringstream why;
         why << "no design the search tried settles a 10 cm step on this twin within "
-            << stepDurationS << " s with at most " << request.overshootPct << " % overshoot";
+            << search.stepDurationS << " s with at most " << request.overshootPct << " % overshoot";
         result.refusal = why.str();
-        result.currentMeasured =
-            measurePerformance(rig, twin, request.current, kCheckSeed, {}, stepDurationS);
-        return result;
+        return finishWith(result);
     }
+    auto byStep = [&](const Candidate& a, const Candidate& b) {
+        return search.stepMiss(a) < search.stepMiss(b);
+    };
     std::sort(usable.begin(), usable.end(), byStep);
 
-    // 2. Refine round the best: finer in settling time and damping (the grid is coarse there).
-    const Candidate& bestOnGrid = usable.front();
-    const double zetaBest = bestOnGrid.design.dampingRatio;
-    const double tBest = bestOnGrid.design.settlingS();
+    // 2. Finer in settling time and damping round the best (the grid is coarse there).
+    const SecondOrderDesign best = usable.front().design;
     std::vector<Candidate> refined;
     for (double dz : {0.92, 1.0, 1.08}) {
         for (int k = 0; k < kRefineSteps; ++k) {
             const double f = std::pow(gridRatio(), -1.0 + 2.0 * (k + 0.5) / kRefineSteps);
-            refined.push_back(candidateFor(std::clamp(zetaBest * dz, 0.3, 2.5), tBest * f));
+            refined.push_back(search.candidate(best.dampingRatio * dz, best.settlingS() * f));
         }
     }
-    runAll(refined, {true, false, false}, 0.5, 0.65);
-    std::copy_if(refined.begin(), refined.end(), std::back_inserter(usable), stepOk);
+    search.run(refined, {true, false, false}, 0.45, 0.5);
+    for (auto& c : usableOf(refined))
+        usable.push_back(c);
     std::sort(usable.begin(), usable.end(), byStep);
 
-    // 3. The shortlist, the designs whose step is about as good, is judged on push and hold.
-    const double bestMiss = stepMiss(usable.front());
+    // 3. The shortlist, and the gains in use beside it, on push and hold too.
+    const double bestMiss = search.stepMiss(usable.front());
     std::vector<Candidate> shortlist;
     for (const auto& c : usable) {
-        const double allowed = request.settlingS ? bestMiss + kShortlistShare
-                                                 : bestMiss * (1.0 + kFastestShortlistShare);
-        if (stepMiss(c) <= allowed && shortlist.size() < kShortlistSize)
+        if (search.closeToBest(c, bestMiss) && shortlist.size() < kShortlistSize)
             shortlist.push_back(c);
     }
     Candidate current;
     current.gains = request.current;
     shortlist.push_back(current);
-    runAll(shortlist, {true, true, true}, 0.65, 0.9);
+    search.run(shortlist, {false, true, true}, 0.5, 0.65);
     current = shortlist.back();
     shortlist.pop_back();
-    double bestStep = 1e9, bestPush = 1e9, bestHold = 1e9;
-    for (const auto& c : shortlist) {
-        if (c.performance.fell || !c.performance.pushSettlingS || !c.performance.holdRmsMm)
-            continue;
-        bestStep = std::min(bestStep, *c.performance.stepSettlingS);
-        bestPush = std::min(bestPush, *c.performance.pushSettlingS);
-        bestHold = std::min(bestHold, *c.performance.holdRmsMm);
+    {
+        std::vector<Candidate> gainsInUse{current};
+        search.run(gainsInUse, {true, false, false}, 0.65, 0.66);
+        current = gainsInUse.front();
     }
-    auto noWorse = [](const std::optional<double>& mine, const std::optional<double>& theirs) {
-        return mine && (!theirs || *mine <= *theirs);
-    };
-    auto beatsCurrent = [&](const Candidate& c) {
-        const Performance& p = c.performance;
-        const Performance& q = current.performance;
-        return noWorse(p.stepSettlingS, q.stepSettlingS) &&
-               noWorse(p.pushSettlingS, q.pushSettlingS) && noWorse(p.holdRmsMm, q.holdRmsMm);
-    };
-    const bool anyBeats = std::any_of(shortlist.begin(), shortlist.end(), beatsCurrent);
-    const Candidate* chosen = nullptr;
-    double chosenScore = 1e18;
-    for (const auto& c : shortlist) {
-        if (c.performance.fell || !c.performance.pushSettlingS || !c.performance.holdRmsMm)
-            continue;
-        if (anyBeats && !beatsCurrent(c))
-            continue;
-        // Push settling and hold RMS weigh equally, each against the shortlist's best; so does
-        // the step when the request is "as fast as it goes".
-        double score = *c.performance.pushSettlingS / std::max(bestPush, 1e-3) +
-                       *c.performance.holdRmsMm / std::max(bestHold, 1e-6);
-        if (!request.settlingS)
-            score += *c.performance.stepSettlingS / std::max(bestStep, 1e-3);
-        if (score < chosenScore) {
-            chosenScore = score;
-            chosen = &c;
+
+    // 4. The estimator retuned for the best few of the shortlist.
+    std::vector<Candidate> ranked = shortlist;
+    const Scorer score(ranked, !request.settlingS);
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [&](const Candidate& a, const Candidate& b) { return score(a) < score(b); });
+    std::vector<Candidate> retuned;
+    for (std::size_t i = 0; i < std::min(kRetuned, ranked.size()); ++i) {
+        for (double noise : kAccelerationNoises) {
+            for (double drift : kBiasDrifts) {
+                Candidate c = ranked[i];
+                if (c.gains.estimator.accelerationNoiseMps2 == noise &&
+                    c.gains.estimator.biasDriftMps2PerRootS == drift)
+                    continue;
+                c.gains.estimator.accelerationNoiseMps2 = noise;
+                c.gains.estimator.biasDriftMps2PerRootS = drift;
+                c.performance = {};
+                retuned.push_back(c);
+            }
         }
     }
+    search.run(retuned, {true, true, true}, 0.66, 0.95);
+    for (const auto& c : retuned) {
+        if (search.closeToBest(c, bestMiss))
+            shortlist.push_back(c);
+    }
+
+    const Candidate* chosen = choose(shortlist, current, !request.settlingS);
     if (!chosen)
         chosen = &shortlist.front();
     result.chosen = *chosen;
@@ -295,11 +323,11 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
     if (!noWorse(chosen->performance.holdRmsMm, q.holdRmsMm))
         result.notBetterOn.push_back("hold");
 
-    // 4. The same design on noise the search never saw, and the verdict.
-    result.measured = measurePerformance(rig, twin, chosen->gains, kCheckSeed, {}, stepDurationS);
-    result.currentMeasured =
-        measurePerformance(rig, twin, request.current, kCheckSeed, {}, stepDurationS);
-    result.twinRuns += 6;
+    // 5. The chosen design on noise the search never saw, and the verdict.
+    result.measured =
+        measureOverSeeds(rig, twin, chosen->gains, kCheckSeeds, {}, search.stepDurationS);
+    finishWith(result);
+    result.twinRuns += 3 * static_cast<int>(kCheckSeeds.size());
     if (progress && !progress(1.0))
         throw TuneCancelled();
     const double reached = *chosen->performance.stepSettlingS;

@@ -55,4 +55,47 @@ Performance measurePerformance(const config::RigConfig& rig, const twin::TwinPar
     return performance;
 }
 
+Performance acrossSeeds(const std::vector<Performance>& perSeed) {
+    Performance all;
+    if (perSeed.empty())
+        return all;
+    auto worst = [&](auto field) -> std::optional<double> {
+        double value = 0.0;
+        for (const auto& p : perSeed) {
+            if (!(p.*field))
+                return std::nullopt;
+            value = std::max(value, *(p.*field));
+        }
+        return value;
+    };
+    auto mean = [&](auto field) -> std::optional<double> {
+        double sum = 0.0;
+        for (const auto& p : perSeed) {
+            if (!(p.*field))
+                return std::nullopt;
+            sum += *(p.*field);
+        }
+        return sum / perSeed.size();
+    };
+    all.stepSettlingS = worst(&Performance::stepSettlingS);
+    all.stepOvershootPct = worst(&Performance::stepOvershootPct);
+    all.pushSettlingS = mean(&Performance::pushSettlingS);
+    all.holdRmsMm = mean(&Performance::holdRmsMm);
+    for (const auto& p : perSeed) {
+        all.maxTiltDeg = std::max(all.maxTiltDeg, p.maxTiltDeg);
+        all.fell = all.fell || p.fell;
+    }
+    return all;
+}
+
+Performance measureOverSeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
+                             const control::ControllerGains& gains,
+                             const std::vector<std::uint64_t>& seeds, const Tests& tests,
+                             double stepDurationS) {
+    std::vector<Performance> perSeed;
+    for (std::uint64_t seed : seeds)
+        perSeed.push_back(measurePerformance(rig, twin, gains, seed, tests, stepDurationS));
+    return acrossSeeds(perSeed);
+}
+
 }  // namespace ballplate::tuning

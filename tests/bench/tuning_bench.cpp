@@ -21,8 +21,9 @@ std::string show(const std::optional<double>& value, const char* format) {
 
 void row(const char* twinName, const char* who, const control::ControllerGains& g,
          const tuning::Performance& p) {
-    std::printf("%-26s %-9s %5.2f %5.2f %5.0f | %6s %6s %6s %6s %5s\n", twinName, who,
-                g.x.kpDegPerCm(), g.x.kdDegSPerCm(), 1000 * g.actuationDelayS,
+    std::printf("%-26s %-9s %5.2f %5.2f %5.0f %5.2f %5.2f | %6s %6s %6s %6s %5s\n", twinName, who,
+                g.x.kpDegPerCm(), g.x.kdDegSPerCm(), 1000 * g.estimator.actuationDelayS,
+                g.estimator.accelerationNoiseMps2, g.estimator.biasDriftMps2PerRootS,
                 show(p.stepSettlingS, "%.2f").c_str(), show(p.stepOvershootPct, "%.1f").c_str(),
                 show(p.pushSettlingS, "%.2f").c_str(), show(p.holdRmsMm, "%.2f").c_str(),
                 p.fell ? "yes" : "no");
@@ -51,10 +52,11 @@ int main() {
 
     std::printf(
         "10 cm step (settling to 5 mm, overshoot), push (settling), hold (RMS), on noise\n"
-        "the search never saw (seed 7); the three other twins asked \"as fast as it\n"
-        "goes, 5 %% overshoot\". Gains: Kp deg/cm, Kd deg*s/cm, prediction ms.\n\n");
-    std::printf("%-26s %-9s %5s %5s %5s | %6s %6s %6s %6s %5s\n", "twin", "gains", "Kp", "Kd",
-                "pred", "step_s", "os_%", "push_s", "hold", "fell");
+        "the search never saw (seeds 7-9); the three other twins asked \"as fast as it\n"
+        "goes, 5 %% overshoot\". Gains: Kp deg/cm, Kd deg*s/cm; the estimator's prediction\n"
+        "ms, acceleration noise m/s^2 and bias drift m/s^2 per root s.\n\n");
+    std::printf("%-26s %-9s %5s %5s %5s %5s %5s | %6s %6s %6s %6s %5s\n", "twin", "gains", "Kp",
+                "Kd", "pred", "accel", "drift", "step_s", "os_%", "push_s", "hold", "fell");
     for (const Case& c : {defaults, slowCamera, slowServos, fastCamera}) {
         const auto started = std::chrono::steady_clock::now();
         const tuning::TuneResult r = tuning::tuneController(rig, c.twin, c.request);

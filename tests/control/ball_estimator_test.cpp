@@ -14,14 +14,13 @@ constexpr double kRolling = 0.6 * kGravityMps2;
 EstimatorParams quietParams() {
     EstimatorParams p;
     p.measurementNoiseM = 0.0003;
-    p.accelerationNoiseMps2 = 0.1;
     return p;
 }
 
 // A ball rolling under a known constant tilt, seen at 30 fps with 0.3 mm noise: after a second
 // the filter knows its velocity to under 1 cm/s; differencing frames gives ~13 mm/s of noise.
 TEST(BallEstimator, TracksVelocityUnderAKnownTilt) {
-    BallEstimator estimator(quietParams(), 0.0);
+    BallEstimator estimator(quietParams(), {0.0, 0.1, 0.05});
     const double beta = degToRad(2.0);
     const double a = kRolling * std::sin(beta);
     estimator.commandSent(-1.0, {0.0, beta});
@@ -39,7 +38,7 @@ TEST(BallEstimator, TracksVelocityUnderAKnownTilt) {
 }
 
 TEST(BallEstimator, PredictionFollowsTheCommandsAlreadySent) {
-    BallEstimator estimator(quietParams(), 0.03);
+    BallEstimator estimator(quietParams(), {0.03, 0.1, 0.05});
     for (int k = 0; k <= 30; ++k)
         estimator.measure({true, 0.0, 0.0, k / 30.0});
     // A tilt sent at t = 1 s acts from 1.03 s: at 1.2 s the ball has rolled for 0.17 s.
@@ -99,10 +98,12 @@ TEST(BallEstimator, InvalidParamsAreRefused) {
     EstimatorParams p;
     p.measurementNoiseM = 0.0;
     EXPECT_THROW(BallEstimator{p}, std::invalid_argument);
-    EXPECT_THROW((BallEstimator{EstimatorParams{}, -1.0}), std::invalid_argument);
+    EXPECT_THROW((BallEstimator{EstimatorParams{}, {-1.0, 0.1, 0.05}}), std::invalid_argument);
     BallEstimator estimator(EstimatorParams{});
-    EXPECT_THROW(estimator.setActuationDelay(0.6), std::invalid_argument);
-    EXPECT_DOUBLE_EQ(estimator.actuationDelayS(), 0.030);
+    EXPECT_THROW(estimator.retune({0.6, 0.1, 0.05}), std::invalid_argument);
+    EXPECT_THROW(estimator.retune({0.03, 0.0, 0.05}), std::invalid_argument);
+    EXPECT_THROW(estimator.retune({0.03, 0.1, std::nan("")}), std::invalid_argument);
+    EXPECT_DOUBLE_EQ(estimator.tuning().actuationDelayS, 0.030);
 }
 
 }  // namespace

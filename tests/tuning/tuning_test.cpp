@@ -105,8 +105,8 @@ std::vector<OtherTwin> otherTwins() {
             {"60 fps, 20 ms", fastCamera}};
 }
 
-// The issue asks for better step, push and hold on each; the search reaches the step on all
-// three and all three tests on one (README: "Tuning from the model"), so this holds it to that.
+// Gains tuned from another twin's parameters beat the defaults there on the step, the push
+// and the hold, on noise the search never saw, and never let the ball fall.
 TEST(Tuning, GainsTunedForAnotherTwinBeatTheDefaultsThereAndNeverDropTheBall) {
     const config::RigConfig rig = shippedRig();
     for (const auto& other : otherTwins()) {
@@ -115,18 +115,17 @@ TEST(Tuning, GainsTunedForAnotherTwinBeatTheDefaultsThereAndNeverDropTheBall) {
         const Performance& tuned = result.measured;
         const Performance& defaults = result.currentMeasured;
         EXPECT_FALSE(tuned.fell) << other.name;
-        ASSERT_TRUE(tuned.stepSettlingS && defaults.stepSettlingS) << other.name;
+        ASSERT_TRUE(tuned.stepSettlingS && tuned.pushSettlingS && tuned.holdRmsMm) << other.name;
+        ASSERT_TRUE(defaults.stepSettlingS && defaults.pushSettlingS && defaults.holdRmsMm);
         EXPECT_LT(*tuned.stepSettlingS, *defaults.stepSettlingS) << other.name;
-        int better = 0;
-        better += *tuned.stepSettlingS < *defaults.stepSettlingS;
-        better += tuned.pushSettlingS.value_or(1e9) < defaults.pushSettlingS.value_or(1e9);
-        better += tuned.holdRmsMm.value_or(1e9) < defaults.holdRmsMm.value_or(1e9);
-        EXPECT_GE(better, 2) << other.name;
+        EXPECT_LT(*tuned.pushSettlingS, *defaults.pushSettlingS) << other.name;
+        EXPECT_LT(*tuned.holdRmsMm, *defaults.holdRmsMm) << other.name;
+        EXPECT_LE(tuned.stepOvershootPct.value_or(0.0), 5.0 + 3.0) << other.name;
+        EXPECT_TRUE(result.notBetterOn.empty()) << other.name;
         std::cout << other.name << ": step " << *tuned.stepSettlingS << " vs "
-                  << *defaults.stepSettlingS << " s, push " << tuned.pushSettlingS.value_or(-1)
-                  << " vs " << defaults.pushSettlingS.value_or(-1) << " s, hold "
-                  << tuned.holdRmsMm.value_or(-1) << " vs " << defaults.holdRmsMm.value_or(-1)
-                  << " mm\n";
+                  << *defaults.stepSettlingS << " s, push " << *tuned.pushSettlingS << " vs "
+                  << *defaults.pushSettlingS << " s, hold " << *tuned.holdRmsMm << " vs "
+                  << *defaults.holdRmsMm << " mm\n";
     }
 }
 
@@ -186,9 +185,10 @@ TEST(TwinFile, RoundTripsAndNamesWhatIsWrong) {
 TEST(ControllerGains, ThePredictionDelayIsChecked) {
     control::ControllerGains g = control::defaultControllerGains();
     EXPECT_EQ(g.validate(), "");
-    g.actuationDelayS = 0.6;
+    g.estimator.actuationDelayS = 0.6;
     EXPECT_NE(g.validate(), "");
-    g.actuationDelayS = std::nan("");
+    g.estimator.actuationDelayS = 0.03;
+    g.estimator.accelerationNoiseMps2 = std::nan("");
     EXPECT_NE(g.validate(), "");
 }
 

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "ballplate/control/estimator_tuning.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/kinematics/plate_pose.hpp"
 
@@ -12,18 +13,13 @@ namespace ballplate::control {
 
 /// Settings of the ball state estimator.
 struct EstimatorParams {
-    bool enabled = true;                  ///< false: the PID differentiates raw measurements
-    double measurementNoiseM = 0.0003;    ///< standard deviation of one ball measurement
-    double accelerationNoiseMps2 = 0.1;   ///< unmodelled ball acceleration (white), 1σ
-    double biasDriftMps2PerRootS = 0.05;  ///< how fast the plate's unknown offset may change
-    bool cancelBias = true;               ///< tilt against the learnt offset (disturbance observer)
+    bool enabled = true;                ///< false: the PID differentiates raw measurements
+    double measurementNoiseM = 0.0003;  ///< standard deviation of one ball measurement
+    bool cancelBias = true;             ///< tilt against the learnt offset (disturbance observer)
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
 };
-
-/// Empty when `actuationDelayS` is usable (0..0.5 s), otherwise what is wrong.
-std::string actuationDelayProblem(double actuationDelayS);
 
 /// The estimated ball state at some instant, in plate metres.
 struct EstimatedBall {
@@ -44,18 +40,18 @@ struct EstimatedBall {
 /// camera saw it.
 class BallEstimator {
   public:
-    /// An estimator with validated `params` that predicts through `actuationDelayS`, the time
-    /// from a command sent to the plate moving (throws std::invalid_argument if invalid).
-    explicit BallEstimator(const EstimatorParams& params, double actuationDelayS = 0.030);
+    /// An estimator with validated `params` and `tuning` (throws std::invalid_argument
+    /// otherwise).
+    explicit BallEstimator(const EstimatorParams& params, const EstimatorTuning& tuning = {});
 
-    /// Changes the delay for commands sent from now on (throws std::invalid_argument unless
-    /// 0..0.5 s).
-    void setActuationDelay(double actuationDelayS);
-    double actuationDelayS() const { return actuationDelayS_; }
+    /// Changes the tuning from now on: the delay for commands sent from now, the noise for the
+    /// next steps (throws std::invalid_argument if invalid).
+    void retune(const EstimatorTuning& tuning);
+    const EstimatorTuning& tuning() const { return tuning_; }
 
     /// Forgets the state and the command history.
     void reset();
-    /// Records a tilt command sent at `sentS`; it moves the plate actuationDelayS() later.
+    /// Records a tilt command sent at `sentS`; it moves the plate the tuning's delay later.
     void commandSent(double sentS, const kinematics::Tilt& tilt);
     /// Replaces the tilt of the most recent command (e.g. with what its rounded ticks give).
     void replaceLastCommand(const kinematics::Tilt& tilt);
@@ -67,7 +63,7 @@ class BallEstimator {
     EstimatedBall predictAt(double timeS) const;
     /// The state predicted for when a command sent at `nowS` takes effect.
     EstimatedBall predictForCommandAt(double nowS) const {
-        return predictAt(nowS + actuationDelayS_);
+        return predictAt(nowS + tuning_.actuationDelayS);
     }
     const EstimatorParams& params() const { return params_; }
 
@@ -82,7 +78,7 @@ class BallEstimator {
     Eigen::Vector2d accelerationAt(double timeS) const;
 
     EstimatorParams params_;
-    double actuationDelayS_;
+    EstimatorTuning tuning_;
     bool initialised_ = false;
     double stateTimeS_ = 0.0;
     State state_ = State::Zero();

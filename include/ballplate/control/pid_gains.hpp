@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "ballplate/control/estimator_tuning.hpp"
+
 namespace ballplate::control {
 
 /// One axis's PID gains in SI: radians of tilt per metre of error (and per m·s, and s/m).
@@ -25,13 +27,13 @@ struct PidGains {
     bool operator==(const PidGains&) const = default;
 };
 
-/// The gains of both axes, whether the trajectory's acceleration is fed forward, and how far
-/// ahead the estimator predicts the ball (command sent → plate moved: link, PWM frame, servo).
+/// The gains of both axes, whether the trajectory's acceleration is fed forward, and the ball
+/// estimator's tuning (how far ahead it predicts, how much it trusts the model).
 struct ControllerGains {
     PidGains x;
     PidGains y;
     bool accelerationFeedforward = true;
-    double actuationDelayS = 0.030;
+    EstimatorTuning estimator;
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/pid_gains.hpp"
@@ -35,9 +36,18 @@ twin::Scenario pushTest(const twin::TwinParams& twin, std::uint64_t seed);
 /// The hold test: the ball held at (3, −2) cm for 10 s.
 twin::Scenario holdTest(const twin::TwinParams& twin, std::uint64_t seed);
 
+/// The figures of several noise seeds as one: the step by its worst seed (a limit must hold on
+/// every seed), push and hold by their mean (figures to compare), fell if any seed fell.
+Performance acrossSeeds(const std::vector<Performance>& perSeed);
+
 /// Runs the chosen tests of `gains` on the twin `twin` of `rig` (model sensor).
 Performance measurePerformance(const config::RigConfig& rig, const twin::TwinParams& twin,
                                const control::ControllerGains& gains, std::uint64_t seed,
                                const Tests& tests = {}, double stepDurationS = 8.0);
+/// measurePerformance on each of `seeds`, combined by acrossSeeds.
+Performance measureOverSeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
+                             const control::ControllerGains& gains,
+                             const std::vector<std::uint64_t>& seeds, const Tests& tests = {},
+                             double stepDurationS = 8.0);
 
 }  // namespace ballplate::tuning
