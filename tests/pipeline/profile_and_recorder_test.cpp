@@ -30,6 +30,7 @@ Profile sampleProfile() {
     p.settings.ball.minRadiusPx = 9;
     p.settings.gains.x = control::PidGains::fromOperatorUnits(1.2, 0.1, 0.6, 0.02);
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
+    p.settings.gains.estimator = {0.045, 0.2, 0.03};
     p.settings.tiltLimitRad = degToRad(12.0);
     p.settings.trimUs = {5.0, -3.0, 0.0};
     p.camera = {FeedKind::Camera, 1, 1280, 720, 60.0, ""};
@@ -54,6 +55,7 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_NEAR(p.settings.gains.x.kiDegPerCmS(), 0.1, 1e-12);
     EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
+    EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03}));
     EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);
     EXPECT_EQ(p.camera.source, FeedKind::Camera);
@@ -101,10 +103,29 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
     EXPECT_NE(refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": -1")).find("gains"),
               std::string::npos);
+    EXPECT_NE(
+        refused(replaced("\"acceleration_noise_mps2\": 0.2", "\"acceleration_noise_mps2\": 0.0"))
+            .find("gains.estimator"),
+        std::string::npos);
+    EXPECT_NE(
+        refused(replaced("\"bias_drift_mps2_per_root_s\"", "\"bias_drift\"")).find("bias_drift"),
+        std::string::npos);
     EXPECT_NE(refused(replaced("\"source\": \"camera\"", "\"source\": \"webcam\"")).find("source"),
               std::string::npos);
     EXPECT_NE(refused(replaced("0.8,", "0.9,")).find("level_reference.board_to_camera"),
               std::string::npos);
+}
+
+// A profile written before the estimator was tuned loads with the estimator's defaults.
+TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
+    nlohmann::json json = nlohmann::json::parse(profileToJson(sampleProfile()));
+    json["gains"].erase("estimator");
+    const fs::path file = tempFile("old_profile.json");
+    std::ofstream(file) << json.dump();
+    const Profile p = loadProfile(file.string());
+    EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{}));
+    EXPECT_NEAR(p.settings.gains.x.kpDegPerCm(), 1.2, 1e-12);
+    fs::remove(file);
 }
 
 TEST(Profile, SaveReplacesTheFileWhole) {
