@@ -20,12 +20,12 @@ const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9};
 // from faster than any rig here to slower than any request.
 constexpr double kDampingFactors[] = {0.7, 0.85, 1.0, 1.2, 1.45, 1.75};
 constexpr double kFastestDesignS = 0.3;
-constexpr double kSlowestDesignS = 8.0;
+constexpr double kSlowestDesignS = 12.0;
 constexpr int kSettlingSteps = 14;
 constexpr int kRefineSteps = 4;
 // The shortlist: designs whose step is within this of the best (off the asked time, or slower
 // than the fastest), judged on all three tests.
-constexpr double kShortlistShare = 0.10;
+constexpr double kShortlistShare = 0.05;
 constexpr double kFastestShortlistShare = 0.5;
 constexpr std::size_t kShortlistSize = 16;
 // The estimator is then retuned for the best few: how much unmodelled acceleration it expects
