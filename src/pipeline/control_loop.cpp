@@ -487,7 +487,8 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.setpoint = targetAt(good_.target, nowS);
     s.mode = effectiveMode();
     collectLevelPose(&s);
-    send(decide(s.mode, measurement, s.setpoint, nowS), nowS, &s);
+    const control::Setpoint led = targetAt(good_.target, nowS + controller_.setpointLeadS());
+    send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.timings.controlS = secondsSince(controlStart) - s.timings.sendS;
     s.timings.totalS = secondsSince(work);
     s.timings.endToEndS = nowS - frame.exposureS + s.timings.totalS;

@@ -85,7 +85,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         while (camera.nextAvailableS() && *camera.nextAvailableS() <= now) {
             const control::BallMeasurement seen = camera.take();
             const control::ControlOutput out =
-                controller.update(seen, scenario.setpointAt(now), now);
+                controller.update(seen, scenario.setpointAt(now + controller.setpointLeadS()), now);
             ++run.controlSteps;
             const auto ik = reach.solve(out.tilt);
             const auto plan =

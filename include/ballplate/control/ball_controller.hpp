@@ -41,9 +41,16 @@ class BallController {
     bool enabled() const { return enabled_; }
 
     /// One step on a new measurement, at time `nowS` (the measurement is stamped with its
-    /// exposure time, so nowS − ball.timeS is the camera's latency). dt comes from the
-    /// measurement timestamps. While disabled it returns level and keeps no state.
+    /// exposure time, so nowS − ball.timeS is the camera's latency), toward `setpoint` taken
+    /// at nowS + setpointLeadS(). dt comes from the measurement timestamps. While disabled it
+    /// returns level and keeps no state.
     ControlOutput update(const BallMeasurement& ball, const Setpoint& setpoint, double nowS);
+    /// How far ahead of `nowS` the setpoint passed to update() should be taken: the loops act on
+    /// the ball as the estimator predicts it when the command lands, so a moving setpoint must
+    /// be taken at that same instant, or the ball trails it by its speed times this lead.
+    double setpointLeadS() const {
+        return estimator_.params().enabled ? gains_.estimator.actuationDelayS : 0.0;
+    }
     /// Tells the estimator the tilt the last command really gives once rounded to servo ticks
     /// (same send time as the last update).
     void reportSentTilt(const kinematics::Tilt& tilt) { estimator_.replaceLastCommand(tilt); }
