@@ -22,6 +22,7 @@ add_library(ballplate_core STATIC
   control/ball_estimator.cpp
   control/estimator_tuning.cpp
   control/trajectory.cpp
+  control/move_planner.cpp
   twin/twin_params.cpp
   twin/ball_physics.cpp
   twin/servo_model.cpp

@@ -61,6 +61,7 @@ ballplate_test(control_tests
   control/ball_controller_test.cpp
   control/ball_estimator_test.cpp
   control/trajectory_test.cpp
+  control/move_planner_test.cpp
 )
 ballplate_test(twin_tests
   actuation/pulse_planner_test.cpp

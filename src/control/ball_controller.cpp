@@ -15,8 +15,8 @@ double tiltForAcceleration(double accelerationMps2) {
     return std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
 }
 
-// Feedforward (path and bias together) may use at most half the tilt budget, so the feedback
-// loop always keeps room to correct.
+// Feedforward (path and bias together) may use at most three quarters of the tilt budget, so
+// the feedback loop always keeps room to correct (planned moves ask for 70 % of it).
 double limitFeedforward(double tiltRad, double limitRad) {
     return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
 }
@@ -51,14 +51,75 @@ void BallController::setTiltLimit(double limitRad) {
     tiltLimitRad_ = limitRad;
 }
 
+void BallController::setMoveLimits(const std::optional<MoveLimits>& limits) {
+    if (limits) {
+        if (auto problem = limits->validate(); !problem.empty())
+            throw std::invalid_argument(problem);
+    }
+    moveLimits_ = limits;
+    move_.reset();
+}
+
+namespace {
+
+constexpr double kShortestMoveM = 0.002;
+
+bool isFixedPoint(const Setpoint& s) {
+    return s.vxMps == 0.0 && s.vyMps == 0.0 && s.axMps2 == 0.0 && s.ayMps2 == 0.0;
+}
+
+bool sameTarget(const PlannedMove& move, const Setpoint& target) {
+    return std::abs(move.to().xM - target.xM) < 1e-9 && std::abs(move.to().yM - target.yM) < 1e-9;
+}
+
+}  // namespace
+
+Setpoint BallController::referenceAt(const Setpoint& target, double timeS) const {
+    if (move_ && isFixedPoint(target) && sameTarget(*move_, target))
+        return move_->at(timeS);
+    return target;
+}
+
+Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& target, double nowS) {
+    if (!moveLimits_ || !isFixedPoint(target)) {
+        move_.reset();
+        return target;
+    }
+    if (!move_ || !sameTarget(*move_, target)) {
+        // From where the setpoint is now (mid-move: where the move had got to), or from the
+        // ball when nothing was planned yet.
+        PathPoint from{ball.xM, ball.yM};
+        if (move_) {
+            const Setpoint was = move_->at(nowS);
+            from = {was.xM, was.yM};
+        } else if (!ball.seen) {
+            from = {target.xM, target.yM};
+        }
+        // A move shorter than a few camera noise widths is no move: the loops hold the target.
+        if (std::hypot(target.xM - from.xM, target.yM - from.yM) < kShortestMoveM)
+            from = {target.xM, target.yM};
+        move_.emplace(from, PathPoint{target.xM, target.yM}, nowS, *moveLimits_);
+    }
+    // The acceleration is fed forward earlier than the position is aimed at, by the time the
+    // plate takes to reach the tilt.
+    Setpoint aim = move_->at(nowS + setpointLeadS());
+    const Setpoint ahead = move_->at(nowS + setpointLeadS() + moveLimits_->feedforwardLeadS);
+    aim.axMps2 = ahead.axMps2;
+    aim.ayMps2 = ahead.ayMps2;
+    return aim;
+}
+
 void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
                             const Setpoint& setpoint) {
     enabled_ = true;
+    move_.reset();
     lastTilt_ = reach_.clamp(currentTilt);
     estimator_.reset();
     if (ball.seen) {
-        x_.startFrom(setpoint.xM, ball.xM, lastTilt_.betaRad);
-        y_.startFrom(setpoint.yM, ball.yM, -lastTilt_.alphaRad);
+        // A planned move starts where the ball is: the loops start from there too.
+        const bool planned = moveLimits_ && isFixedPoint(setpoint);
+        x_.startFrom(planned ? ball.xM : setpoint.xM, ball.xM, lastTilt_.betaRad);
+        y_.startFrom(planned ? ball.yM : setpoint.yM, ball.yM, -lastTilt_.alphaRad);
         lastTimeS_ = ball.timeS;
         haveLastTime_ = true;
     } else {
@@ -74,10 +135,11 @@ void BallController::disable() {
     y_.reset();
     haveLastTime_ = false;
     lastTilt_ = {};
+    move_.reset();
     estimator_.reset();
 }
 
-ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint& setpoint,
+ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint& target,
                                      double nowS) {
     ControlOutput out;
     out.ballSeen = ball.seen;
@@ -94,6 +156,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     double ffY = 0.0;
     if (ball.seen) {
         out.dtS = haveLastTime_ ? ball.timeS - lastTimeS_ : 0.0;
+        const Setpoint setpoint = plan(ball, target, nowS);
         if (gains_.accelerationFeedforward) {
             ffX = tiltForAcceleration(setpoint.axMps2);
             ffY = tiltForAcceleration(setpoint.ayMps2);

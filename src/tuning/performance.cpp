@@ -21,6 +21,8 @@ twin::Scenario onTwin(twin::Scenario scenario, const twin::TwinParams& twin, std
 twin::Scenario stepTest(const twin::TwinParams& twin, std::uint64_t seed, double durationS) {
     twin::Scenario scenario = twin::builtinScenario("step");
     scenario.durationS = durationS;
+    // The feedback loop is designed on the plain step; planned moves ride on top of it.
+    scenario.plannedMoves = false;
     return onTwin(scenario, twin, seed);
 }
 

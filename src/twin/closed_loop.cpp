@@ -61,6 +61,9 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         camera.setEye([eye](const DigitalTwin& t) { return eye->look(t); });
     }
     control::BallController controller(reach, gains, estimator);
+    if (scenario.plannedMoves)
+        controller.setMoveLimits(control::MoveLimits::forRig(
+            rig.tiltLimitRad, scenario.twin.servoSpeedDegPerS, scenario.twin.servoResponseS));
     controller.enable({}, {}, scenario.setpointAt(0.0));
 
     SimRun run;
@@ -104,7 +107,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             const auto& pose = twin.platePose();
             run.samples.push_back({now,
                                    twin.ball(),
-                                   scenario.setpointAt(now),
+                                   controller.referenceAt(scenario.setpointAt(now), now),
                                    lastCommand,
                                    {pose.alphaRad, pose.betaRad},
                                    pose,

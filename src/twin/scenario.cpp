@@ -128,6 +128,10 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
         root.fail("sensor", "must be \"model\" or \"rendered\"");
     }
     s.renderedCamera = sensor == "rendered";
+    const std::string moves = root.textOr("moves", "planned");
+    if (moves != "planned" && moves != "step")
+        root.fail("moves", "must be \"planned\" or \"step\"");
+    s.plannedMoves = moves == "planned";
     // Bound a run's work, whatever mix of duration and step asks for it (about a minute).
     constexpr double kMaxPhysicsSteps = 2.4e6;
     if (s.durationS / s.twin.physicsStepS > kMaxPhysicsSteps) {

@@ -65,6 +65,44 @@ TEST_F(ClosedLoop, CircleAndFigureEightAreTrackedAfterTheFirstLap) {
     EXPECT_LT(run(builtinScenario("figure8")).rmsMm.value(), 2.5);
 }
 
+// The loops take a path where the estimator predicts the ball, so the ball does not trail it by
+// the prediction delay: an 8 cm circle in 4 s within 1.5 mm RMS after its first lap (3.8 mm
+// when the path was taken at the current instant), a 7 cm figure-eight in 8 s within 1.0 mm
+// (1.7 before). Three seeds each.
+TEST_F(ClosedLoop, FastPathsAreFollowedWithoutLag) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        Scenario circle = builtinScenario("circle");
+        circle.trajectory->spec.radiusM = 0.08;
+        circle.trajectory->spec.periodS = 4.0;
+        circle.initialBall = {0.08, 0.0};
+        circle.durationS = 16.0;
+        circle.seed = seed;
+        EXPECT_LT(run(circle).rmsMm.value(), 1.5) << "seed " << seed;
+        Scenario eight = builtinScenario("figure8");
+        eight.seed = seed;
+        EXPECT_LT(run(eight).rmsMm.value(), 1.0) << "seed " << seed;
+    }
+}
+
+// A planned move settles the 10 cm step sooner than the plain step, with no more overshoot and
+// a gentler plate, on five seeds.
+TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        Scenario planned = builtinScenario("step");
+        planned.seed = seed;
+        ASSERT_TRUE(planned.plannedMoves);
+        Scenario plain = planned;
+        plain.plannedMoves = false;
+        const RunMetrics p = run(planned);
+        const RunMetrics s = run(plain);
+        ASSERT_TRUE(p.settlingS && s.settlingS) << "seed " << seed;
+        EXPECT_LT(*p.settlingS, 0.95) << "seed " << seed;
+        EXPECT_LT(*p.settlingS, *s.settlingS - 0.1) << "seed " << seed;
+        EXPECT_LE(p.overshootPct.value(), 3.6) << "seed " << seed;
+        EXPECT_LT(p.maxTiltDeg, s.maxTiltDeg) << "seed " << seed;
+    }
+}
+
 TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
     Scenario push = builtinScenario("push");
     push.pushes[0].dvxMps = 0.5;

@@ -97,6 +97,15 @@ TEST(Scenario, SensorIsTheModelUnlessRenderedIsAsked) {
     EXPECT_NE(rejection(json).find("sensor"), std::string::npos);
 }
 
+TEST(Scenario, SetpointChangesArePlannedMovesUnlessPlainStepsAreAsked) {
+    auto json = minimal();
+    EXPECT_TRUE(parseScenario(json, "t").plannedMoves);
+    json["moves"] = "step";
+    EXPECT_FALSE(parseScenario(json, "t").plannedMoves);
+    json["moves"] = "teleport";
+    EXPECT_NE(rejection(json).find("moves"), std::string::npos);
+}
+
 TEST(Scenario, FileIsReadAndItsErrorsNameIt) {
     const std::string path = ::testing::TempDir() + "scenario.json";
     auto json = minimal();

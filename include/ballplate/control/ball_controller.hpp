@@ -1,6 +1,9 @@
 #pragma once
 
+#include <optional>
+
 #include "ballplate/control/ball_estimator.hpp"
+#include "ballplate/control/move_planner.hpp"
 #include "ballplate/control/pid_axis.hpp"
 #include "ballplate/control/pid_gains.hpp"
 #include "ballplate/control/setpoint.hpp"
@@ -45,6 +48,17 @@ class BallController {
     /// at nowS + setpointLeadS(). dt comes from the measurement timestamps. While disabled it
     /// returns level and keeps no state.
     ControlOutput update(const BallMeasurement& ball, const Setpoint& setpoint, double nowS);
+    /// With limits, a change of a fixed setpoint becomes a planned move from where the setpoint
+    /// was (the first from the ball), started at the step that sees it; without, the setpoint
+    /// jumps. Throws std::invalid_argument if the limits are invalid.
+    void setMoveLimits(const std::optional<MoveLimits>& limits);
+    const std::optional<MoveLimits>& moveLimits() const { return moveLimits_; }
+    /// The move under way or last made, if any.
+    const std::optional<PlannedMove>& move() const { return move_; }
+    /// What the loops aim at for `target` at `timeS`: the planned move's setpoint while it
+    /// runs toward that target, else the target itself.
+    Setpoint referenceAt(const Setpoint& target, double timeS) const;
+
     /// How far ahead of `nowS` the setpoint passed to update() should be taken: the loops act on
     /// the ball as the estimator predicts it when the command lands, so a moving setpoint must
     /// be taken at that same instant, or the ball trails it by its speed times this lead.
@@ -68,6 +82,10 @@ class BallController {
     double lastTimeS_ = 0.0;
     bool haveLastTime_ = false;
     kinematics::Tilt lastTilt_{};
+    std::optional<MoveLimits> moveLimits_;
+    std::optional<PlannedMove> move_;
+    // Plans a move when a fixed `target` is new; returns what the loops aim at now.
+    Setpoint plan(const BallMeasurement& ball, const Setpoint& target, double nowS);
 };
 
 }  // namespace ballplate::control

@@ -50,6 +50,9 @@ struct Scenario {
     TwinParams twin;
     bool renderedCamera =
         false;  ///< "sensor": "rendered": sense through rendered frames and vision
+    /// "moves": "planned" (the default): each setpoint change is a planned move from the
+    /// previous target; "step": the setpoint jumps.
+    bool plannedMoves = true;
 
     /// The setpoint in force at `timeS`.
     control::Setpoint setpointAt(double timeS) const;

@@ -1,0 +1,66 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/control/trajectory.hpp"
+
+namespace ballplate::control {
+
+/// What a planned move may ask of the ball: the acceleration the feedforward tilt gives and how
+/// fast that acceleration may change (the plate's tilt rate, through the servos' slew).
+struct MoveLimits {
+    double maxAccelerationMps2 = 0.8;
+    double maxJerkMps3 = 5.0;
+    /// How much earlier than the move's position its acceleration is fed forward: the time the
+    /// plate takes to reach a commanded tilt (the servos' response), beyond the actuation delay.
+    double feedforwardLeadS = 0.015;
+
+    /// Empty when usable, otherwise what is wrong.
+    std::string validate() const;
+    /// The limits for a plate that may tilt `feedforwardTiltRad` for the move (the rest of the
+    /// tilt budget is left to the feedback loop) and whose tilt changes at most at
+    /// `tiltRateRadPerS`.
+    static MoveLimits forTilt(double feedforwardTiltRad, double tiltRateRadPerS);
+    /// The limits on a rig with `tiltLimitRad` and servos turning at `servoSpeedDegPerS` that
+    /// respond in `servoResponseS`: 40 % of the tilt for the move's own acceleration and 15 %
+    /// of the servos' speed for how fast it may change (near level a servo degree tilts this
+    /// plate about a degree). Gentle on purpose: tilting fast under an off-centre ball first
+    /// rolls it outward (the plate's angular acceleration acts on the ball's raised centre),
+    /// and on the twin a gentler move settles a 10 cm step sooner than a steeper one.
+    static MoveLimits forRig(double tiltLimitRad, double servoSpeedDegPerS, double servoResponseS);
+};
+
+/// A straight move of the setpoint from one point to another, along a jerk-limited bang-bang
+/// profile: the acceleration ramps to its limit, holds, ramps through zero to the opposite
+/// limit, holds and ramps back, so the ball starts and stops at rest in close to the least time
+/// the limits allow. The setpoint carries the profile's velocity and acceleration, for the
+/// controller to feed forward.
+class PlannedMove {
+  public:
+    /// A move from `from` to `to` starting at `startS`; throws std::invalid_argument if the
+    /// limits are invalid or a point is not finite.
+    PlannedMove(PathPoint from, PathPoint to, double startS, const MoveLimits& limits);
+
+    /// The setpoint at `timeS`: `from` before the start, `to` after the end.
+    Setpoint at(double timeS) const;
+    double startS() const { return startS_; }
+    double durationS() const { return durationS_; }
+    double endS() const { return startS_ + durationS_; }
+    const PathPoint& to() const { return to_; }
+
+  private:
+    struct Segment {
+        double durationS;
+        double jerkMps3;
+    };
+    PathPoint from_;
+    PathPoint to_;
+    double startS_;
+    double lengthM_;
+    std::vector<Segment> segments_;
+    double durationS_ = 0.0;
+};
+
+}  // namespace ballplate::control

@@ -1,0 +1,120 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/control/ball_controller.hpp"
+#include "ballplate/control/move_planner.hpp"
+
+namespace ballplate::control {
+namespace {
+
+constexpr MoveLimits kLimits = {1.0, 10.0, 0.015};
+
+// The profile, sampled finely: it starts and ends at rest at its points, never exceeds the
+// limits, its velocity is the derivative of its position and its acceleration of its velocity.
+TEST(PlannedMove, GoesRestToRestWithinTheLimits) {
+    for (double length : {0.002, 0.02, 0.1, 0.2}) {
+        const PlannedMove move({0.05, 0.0}, {0.05 - length * 0.6, length * 0.8}, 1.0, kLimits);
+        const Setpoint start = move.at(1.0), end = move.at(move.endS());
+        EXPECT_NEAR(start.xM, 0.05, 1e-12);
+        EXPECT_NEAR(end.xM, 0.05 - length * 0.6, 1e-12);
+        EXPECT_NEAR(end.yM, length * 0.8, 1e-12);
+        EXPECT_EQ(end.vxMps, 0.0);
+        constexpr double dt = 1e-4;
+        double worstRate = 0.0, worstAccel = 0.0;
+        for (double t = 1.0 + dt; t < move.endS() - dt; t += dt) {
+            const Setpoint a = move.at(t - dt), b = move.at(t + dt), m = move.at(t);
+            const double speed = std::hypot(m.vxMps, m.vyMps);
+            const double accel = std::hypot(m.axMps2, m.ayMps2);
+            EXPECT_LE(accel, kLimits.maxAccelerationMps2 * (1 + 1e-9));
+            worstRate = std::max(worstRate, std::abs((b.yM - a.yM) / (2 * dt) - m.vyMps));
+            worstAccel = std::max(worstAccel, std::abs((b.vyMps - a.vyMps) / (2 * dt) - m.ayMps2));
+            EXPECT_GE(speed, 0.0);
+        }
+        EXPECT_LT(worstRate, 1e-6) << length;
+        EXPECT_LT(worstAccel, 1e-3) << length;  // the jerk's corners, over ±0.1 ms
+    }
+}
+
+// A long move's peak speed is A·(r + h) and, the speed profile being symmetric, its distance
+// that times half its duration 4r + 2h (r = A/J the ramp, h the hold): d = A(r + h)(2r + h).
+// For 10 cm at 1 m/s², 10 m/s³: h = 0.1702 s, 0.7403 s in all (bang-bang alone: 0.632 s).
+// Short moves never reach the acceleration limit.
+TEST(PlannedMove, TakesTheTimeTheLimitsAllow) {
+    const PlannedMove longMove({0.1, 0.0}, {0.0, 0.0}, 0.0, kLimits);
+    const double r = 0.1, h = (-3.0 * r + std::sqrt(r * r + 4.0 * 0.1)) / 2.0;
+    EXPECT_NEAR(longMove.durationS(), 4.0 * r + 2.0 * h, 1e-6);
+    const PlannedMove shortMove({0.0, 0.0}, {0.001, 0.0}, 0.0, kLimits);
+    double peak = 0.0;
+    for (double t = 0.0; t < shortMove.durationS(); t += 1e-4)
+        peak = std::max(peak, std::abs(shortMove.at(t).axMps2));
+    EXPECT_LT(peak, 0.5 * kLimits.maxAccelerationMps2);
+    // Twice the distance at full acceleration: about √2 times the time, never twice.
+    const PlannedMove twice({0.2, 0.0}, {0.0, 0.0}, 0.0, kLimits);
+    EXPECT_LT(twice.durationS(), 1.5 * longMove.durationS());
+}
+
+TEST(PlannedMove, BadLimitsAreRefused) {
+    EXPECT_THROW(PlannedMove({0, 0}, {0.1, 0}, 0.0, MoveLimits{0.0, 10.0, 0.0}),
+                 std::invalid_argument);
+    EXPECT_THROW(PlannedMove({0, 0}, {0.1, 0}, 0.0, MoveLimits{kRollingAccelerationMps2, 1, 0}),
+                 std::invalid_argument);
+    EXPECT_THROW(PlannedMove({0, 0}, {std::nan(""), 0}, 0.0, kLimits), std::invalid_argument);
+    const MoveLimits rig = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
+    EXPECT_EQ(rig.validate(), "");
+    EXPECT_NEAR(rig.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(8.0)), 1e-9);
+}
+
+kinematics::ReachableTilt reach() {
+    return config::loadRigConfig(testing::sourcePath("calib/rig.json")).reachableTilt();
+}
+
+// With move limits, a new fixed setpoint is approached along a planned move from where the ball
+// was, its acceleration fed forward: the first commands tilt toward the target by about the
+// feedforward of the move's start, not by Kp times the whole step.
+TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
+    BallController controller(reach(), defaultControllerGains());
+    const MoveLimits limits = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
+    controller.setMoveLimits(limits);
+    controller.enable({}, {}, {0.0, 0.0});
+    double t = 0.0;
+    ControlOutput out = controller.update({true, 0.1, 0.0, t}, {0.0, 0.0}, t + 0.05);
+    ASSERT_TRUE(controller.move());
+    EXPECT_NEAR(controller.move()->to().xM, 0.0, 1e-12);
+    EXPECT_NEAR(controller.move()->at(controller.move()->startS()).xM, 0.1, 1e-12);
+    const double plainFirst = defaultControllerGains().x.kpRadPerM * 0.1;  // what a step asks
+    for (int k = 1; k < 3; ++k) {
+        t = k / 30.0;
+        out = controller.update({true, 0.1, 0.0, t}, {0.0, 0.0}, t + 0.05);
+        EXPECT_LT(out.tilt.betaRad, 0.0);  // toward −x
+        EXPECT_LT(std::abs(out.tilt.betaRad), 0.5 * plainFirst);
+    }
+    const double duration = controller.move()->durationS();
+    EXPECT_GT(duration, 0.4);
+    EXPECT_LT(duration, 1.2);
+    // The same target again plans nothing new; another one starts from where the move got to.
+    const double firstStart = controller.move()->startS();
+    controller.update({true, 0.1, 0.0, 0.1}, {0.0, 0.0}, 0.15);
+    EXPECT_EQ(controller.move()->startS(), firstStart);
+    controller.update({true, 0.1, 0.0, 0.2}, {0.05, 0.0}, 0.25);
+    EXPECT_NEAR(controller.move()->to().xM, 0.05, 1e-12);
+    EXPECT_LT(controller.move()->at(0.25).xM, 0.1);
+    // Paths are never planned over.
+    controller.update({true, 0.1, 0.0, 0.3}, {0.02, 0.0, 0.1, 0.0, 0.0, 0.0}, 0.35);
+    EXPECT_FALSE(controller.move());
+}
+
+TEST(BallController, WithoutMoveLimitsASetpointStillJumps) {
+    BallController controller(reach(), defaultControllerGains());
+    controller.enable({}, {}, {0.0, 0.0});
+    controller.update({true, 0.1, 0.0, 0.0}, {0.0, 0.0}, 0.05);
+    EXPECT_FALSE(controller.move());
+    EXPECT_THROW(controller.setMoveLimits(MoveLimits{-1.0, 1.0, 0.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ballplate::control
