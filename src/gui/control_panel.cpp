@@ -40,6 +40,10 @@ ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
                     host_.changeSettings(
                         [deg](pipeline::LoopSettings& s) { s.tiltLimitRad = degToRad(deg); });
             });
+    connect(ui_->plainSteps, &QCheckBox::toggled, this, [this](bool plain) {
+        if (!refreshing_)
+            host_.changeSettings([plain](pipeline::LoopSettings& s) { s.plannedMoves = !plain; });
+    });
     connect(ui_->stepButton, &QPushButton::clicked, this, &ControlPanel::step);
     connect(ui_->pushButton, &QPushButton::clicked, this, &ControlPanel::pushBall);
     connect(ui_->dropButton, &QPushButton::clicked, this, &ControlPanel::dropBall);
@@ -133,6 +137,7 @@ void ControlPanel::refresh() {
         ui_->pathPeriod->setValue(s.target.trajectory->periodS);
     }
     ui_->pathKind->setCurrentIndex(kind);
+    ui_->plainSteps->setChecked(!s.plannedMoves);
     refreshing_ = false;
 }
 
@@ -140,6 +145,16 @@ void ControlPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     ui_->twinGroup->setEnabled(s->feedKind == pipeline::FeedKind::Twin);
+    if (s->moveDurationS > 0.0) {
+        ui_->moveLabel->setText(s->moveLeftS > 0.0
+                                    ? tr("Move of %1 s, %2 s to go")
+                                          .arg(s->moveDurationS, 0, 'f', 2)
+                                          .arg(s->moveLeftS, 0, 'f', 2)
+                                    : tr("Last move took %1 s").arg(s->moveDurationS, 0, 'f', 2));
+    } else {
+        ui_->moveLabel->setText(host_.settings().plannedMoves ? tr("No move planned")
+                                                              : tr("Setpoints jump"));
+    }
     if (!s->ballFound) {
         ui_->state->setText(tr("No ball: %1").arg(QString::fromStdString(s->ballProblem)));
         return;

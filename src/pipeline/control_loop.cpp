@@ -8,6 +8,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/control/tilt_limit.hpp"
 #include "ballplate/rig/alarm.hpp"
+#include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::pipeline {
 namespace {
@@ -27,6 +28,20 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
 
 }  // namespace
 
+namespace {
+
+// Planned moves on `rig`, with its servos as the twin's defaults know them (MG996R: speed and
+// response) until commissioning measures them; none for plain steps.
+std::optional<control::MoveLimits> moveLimitsFor(const config::RigConfig& rig, bool planned) {
+    if (!planned)
+        return std::nullopt;
+    const twin::TwinParams servos;
+    return control::MoveLimits::forRig(rig.tiltLimitRad, servos.servoSpeedDegPerS,
+                                       servos.servoResponseS);
+}
+
+}  // namespace
+
 ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard& board,
                          const vision::CameraCalibration& camera, std::unique_ptr<FrameFeed> feed)
     : rig_(rig),
@@ -40,6 +55,7 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       planner_(rig) {
     good_ = LoopSettings::forRig(rig);
     controller_.setTiltLimit(good_.tiltLimitRad);
+    controller_.setMoveLimits(moveLimitsFor(rig_, good_.plannedMoves));
     primePlanner();
     setFeed(std::move(feed));
 }
@@ -274,6 +290,8 @@ void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snap
     }
     if (!(settings.gains == controller_.gains()))
         controller_.setGains(settings.gains);
+    if (settings.plannedMoves != controller_.moveLimits().has_value())
+        controller_.setMoveLimits(moveLimitsFor(rig_, settings.plannedMoves));
     controller_.setTiltLimit(settings.tiltLimitRad);
     planner_.setTrimsUs(settings.trimUs);
     good_ = settings;
@@ -489,6 +507,11 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     collectLevelPose(&s);
     const control::Setpoint led = targetAt(good_.target, nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
+    s.reference = controller_.referenceAt(s.setpoint, nowS);
+    if (const auto& move = controller_.move(); move && controller_.enabled()) {
+        s.moveDurationS = move->durationS();
+        s.moveLeftS = std::max(0.0, move->endS() - nowS);
+    }
     s.timings.controlS = secondsSince(controlStart) - s.timings.sendS;
     s.timings.totalS = secondsSince(work);
     s.timings.endToEndS = nowS - frame.exposureS + s.timings.totalS;

@@ -95,6 +95,7 @@ std::string profileToJson(const Profile& p) {
             {"acceleration_noise_mps2", s.gains.estimator.accelerationNoiseMps2},
             {"bias_drift_mps2_per_root_s", s.gains.estimator.biasDriftMps2PerRootS}}}}},
         {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
+        {"planned_moves", s.plannedMoves},
         {"trims_us", s.trimUs},
         {"camera",
          {{"source", sourceName(p.camera.source)},
@@ -150,6 +151,7 @@ Profile loadProfile(const std::string& path) {
         s.tiltLimitRad = degToRad(limitDeg);
         l.rejectUnknownKeys();
     }
+    s.plannedMoves = root.booleanOr("planned_moves", true);
     const auto trims = root.numbers("trims_us");
     if (trims.size() != 3)
         root.fail("trims_us", "needs three values, one per servo");

@@ -450,6 +450,42 @@ class GuiTest : public WindowTest {
         QVERIFY(!child<QPushButton>(panel, "applyButton")->isEnabled());
         QVERIFY(window->host().settings().gains == before);
     }
+
+    // A new setpoint is approached along a planned move, whose length the panel shows while
+    // the reference travels; with plain steps the setpoint jumps and no move is planned.
+    void setpointChangesArePlannedMovesUnlessPlain() {
+        auto window = open();
+        ControlPanel* control = window->controlPanel();
+        SnapshotPtr last;
+        double longest = 0.0;
+        bool referenceTravelled = false;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            longest = std::max(longest, s->moveDurationS);
+            if (s->moveLeftS > 0.0 && std::abs(s->reference.xM - s->setpoint.xM) > 0.01)
+                referenceTravelled = true;
+        });
+        QVERIFY(spinUntil([&] { return last && last->timeS > 2.0; }, 20.0));
+        auto* x = child<QDoubleSpinBox>(control, "setpointX");
+        x->setValue(x->value() > 0 ? -5.0 : 5.0);
+        QVERIFY(spinUntil([&] { return longest > 0.3 && referenceTravelled; }, 20.0));
+        QVERIFY(longest < 1.5);
+        QVERIFY(spinUntil(
+            [&] {
+                return child<QLabel>(control, "moveLabel")
+                    ->text()
+                    .contains("move", Qt::CaseInsensitive);
+            },
+            5.0));
+
+        child<QCheckBox>(control, "plainSteps")->setChecked(true);
+        QVERIFY(!window->host().settings().plannedMoves);
+        const double lastTime = last->timeS;
+        x->setValue(x->value() > 0 ? -5.0 : 5.0);
+        QVERIFY(spinUntil([&] { return last->timeS > lastTime + 1.0; }, 20.0));
+        QCOMPARE(last->moveDurationS, 0.0);
+        QCOMPARE(last->reference.xM, last->setpoint.xM);
+    }
 };
 
 QTEST_MAIN(GuiTest)

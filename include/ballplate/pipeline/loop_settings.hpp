@@ -41,6 +41,8 @@ struct LoopSettings {
     /// file's limit (forRig starts there).
     double tiltLimitRad = 0.3490658503988659;  // 20°
     TargetSettings target;
+    /// A new setpoint is approached along a planned move (false: the setpoint jumps).
+    bool plannedMoves = true;
     std::array<double, 3> trimUs{0.0, 0.0, 0.0};  ///< added to each servo's pulse
     bool wantMask = false;                        ///< the ball mask costs time; only on request
 

@@ -66,7 +66,10 @@ struct LoopSnapshot {
     bool ballFound = false;
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;
-    control::Setpoint setpoint;
+    control::Setpoint setpoint;       ///< the operator's target (or the path's point)
+    control::Setpoint reference;      ///< what the loops aim at now: the planned move's point
+    double moveDurationS = 0.0;       ///< the planned move toward the target (0: none)
+    double moveLeftS = 0.0;           ///< how much of it is still to run
     LoopMode mode = LoopMode::Level;  ///< the mode the loop ran (Level while stopped)
     /// Why the loop stopped the plate (E-stop, a firmware alarm or reset, a failed camera);
     /// empty when it runs. The plate is held level until the operator clears it.
