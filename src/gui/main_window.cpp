@@ -80,6 +80,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     QDockWidget* tuningDock = dock(this, tuning_, tr("Tuning"), "tuning", Qt::LeftDockWidgetArea);
     tabifyDockWidget(sourceDock, manualDock);
     tabifyDockWidget(manualDock, tuningDock);
+    manualDock->raise();  // the tab that was in front before the tuning panel came
     controlDock->raise();
     QDockWidget* topDock = dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
     QDockWidget* detectionDock =

@@ -1,5 +1,6 @@
 // The operator's window under Qt's offscreen platform, on the digital twin: it balances, its panels
 // reach the loop, its plots and pictures.
+#include <QDockWidget>
 #include <QSignalSpy>
 #include <QtCharts/QLineSeries>
 #include "gui_fixture.hpp"
@@ -110,10 +111,18 @@ class GuiTest : public WindowTest {
         auto window = open(2.0);
         auto* state = child<QLabel>(window->manualPanel(), "levelState");
         auto* capture = child<QPushButton>(window->manualPanel(), "captureLevel");
-        window->manualPanel()->show();
+        // The panel shows the level's state only while in sight: bring its tab to the front,
+        // whatever layout the last session left.
+        QWidget* up = window->manualPanel();
+        while (up && !qobject_cast<QDockWidget*>(up))
+            up = up->parentWidget();
+        auto* dock = qobject_cast<QDockWidget*>(up);
+        QVERIFY(dock);
+        dock->raise();
         SnapshotPtr last;
         keepLatest(*window, last);
         QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));
+        QVERIFY(!window->manualPanel()->visibleRegion().isEmpty());
         capture->click();  // the controller is on: the plate moves
         QVERIFY(spinUntil([&] { return !last->levelCaptureProblem.empty(); }, 10.0));
         child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
@@ -127,9 +136,10 @@ class GuiTest : public WindowTest {
         QVERIFY(last->levelReference && last->levelReference->frames == 30);
         qInfo("level from %d frames, spread %.4f deg", last->levelReference->frames,
               last->levelReference->spreadDeg);
-        // The ball rolls on the still plate and hides other corners from frame to frame: the
-        // poses scatter, but within what one tracked frame is off at p95 (0.29°).
-        QVERIFY(last->levelReference->spreadDeg > 0.0 && last->levelReference->spreadDeg < 0.3);
+        // A ball still rolling hides other corners from frame to frame and the poses scatter,
+        // but within what one tracked frame is off at p95 (0.29°); a ball at rest on the still
+        // plate leaves identical frames and no spread at all.
+        QVERIFY(last->levelReference->spreadDeg >= 0.0 && last->levelReference->spreadDeg < 0.3);
     }
 
     // A click on the top view moves the setpoint to the plate point under the cursor; a drag
