@@ -302,7 +302,9 @@ class GuiTest : public WindowTest {
         QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
         qInfo("settling after the step: %.2f s, RMS over the window %.1f mm",
               *plots->stats().settlingS, plots->stats().rmsErrorMm.value_or(-1.0));
-        QVERIFY(*plots->stats().settlingS > 0.5 && *plots->stats().settlingS < 2.0);
+        // No 5 cm move can settle sooner than bang-bang at the full 20° tilt, 2·√(0.05 / 2.01)
+        // = 0.32 s; the planned move takes about half a second.
+        QVERIFY(*plots->stats().settlingS > 0.32 && *plots->stats().settlingS < 2.0);
         SnapshotPtr last;
         QObject::connect(&window->host(), &LoopHost::snapshotReady,
                          [&](SnapshotPtr s) { last = s; });
