@@ -23,6 +23,7 @@ add_library(ballplate_core STATIC
   control/estimator_tuning.cpp
   control/trajectory.cpp
   control/move_planner.cpp
+  control/sequence.cpp
   twin/twin_params.cpp
   twin/ball_physics.cpp
   twin/servo_model.cpp

@@ -62,6 +62,7 @@ ballplate_test(control_tests
   control/ball_estimator_test.cpp
   control/trajectory_test.cpp
   control/move_planner_test.cpp
+  control/sequence_test.cpp
 )
 ballplate_test(twin_tests
   actuation/pulse_planner_test.cpp

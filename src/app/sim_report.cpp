@@ -1,5 +1,6 @@
 #include "sim_report.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 
@@ -11,6 +12,39 @@ namespace {
 
 nlohmann::json optional(const std::optional<double>& value) {
     return value ? nlohmann::json(*value) : nlohmann::json();
+}
+
+// Each target: when it started, how long the ball took to come within tolerance (entry), how
+// long it then stayed (dwell), the whole time, and whether it was done or gave up.
+nlohmann::json sequenceJson(const twin::Scenario& scenario, const twin::SimRun& run) {
+    if (scenario.sequence.empty())
+        return nlohmann::json();
+    nlohmann::json targets = nlohmann::json::array();
+    bool succeeded = run.sequenceFinished;
+    for (std::size_t i = 0; i < run.sequence.size(); ++i) {
+        const auto& r = run.sequence[i];
+        const auto& t = scenario.sequence[i];
+        succeeded = succeeded && r.doneS.has_value();
+        nlohmann::json item = {{"target", i + 1},
+                               {"kind", t.path ? "path" : "point"},
+                               {"start_s", r.startS},
+                               {"entry_s", nullptr},
+                               {"dwell_s", nullptr},
+                               {"total_s", r.doneS ? nlohmann::json(*r.doneS - r.startS) : nullptr},
+                               {"done", r.doneS.has_value()},
+                               {"timed_out", r.timedOut}};
+        if (r.enteredS) {
+            item["entry_s"] = *r.enteredS - r.startS;
+            if (r.doneS)
+                item["dwell_s"] = *r.doneS - *r.enteredS;
+        }
+        targets.push_back(item);
+    }
+    return {{"targets", targets},
+            {"finished", run.sequenceFinished},
+            {"succeeded", succeeded},
+            {"targets_reached", std::count_if(run.sequence.begin(), run.sequence.end(),
+                                              [](const auto& r) { return r.doneS.has_value(); })}};
 }
 
 }  // namespace
@@ -30,7 +64,8 @@ nlohmann::json metricsJson(const twin::Scenario& scenario, const control::Contro
             {"fell", m.fell},
             {"fell_at_s", optional(m.fellAtS)},
             {"control_steps", run.controlSteps},
-            {"ik_failures", run.ikFailures}};
+            {"ik_failures", run.ikFailures},
+            {"sequence", sequenceJson(scenario, run)}};
 }
 
 void writeRunCsv(const std::string& path, const twin::SimRun& run) {

@@ -32,6 +32,14 @@ void requireFitsRig(const config::RigConfig& rig, const Scenario& scenario) {
     check(scenario.initialBall.xM, scenario.initialBall.yM, "initial ball");
     for (const auto& change : scenario.setpoints)
         check(change.xM, change.yM, "setpoint");
+    for (const auto& target : scenario.sequence) {
+        if (target.path) {
+            check(std::abs(target.path->centreXM) + target.path->radiusM,
+                  std::abs(target.path->centreYM) + target.path->radiusM, "sequence path extent");
+        } else {
+            check(target.point.xM, target.point.yM, "sequence target");
+        }
+    }
     if (scenario.trajectory) {
         const auto& spec = scenario.trajectory->spec;
         check(std::abs(spec.centreXM) + spec.radiusM, std::abs(spec.centreYM) + spec.radiusM,
@@ -64,7 +72,14 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     if (scenario.plannedMoves)
         controller.setMoveLimits(control::MoveLimits::forRig(
             rig.tiltLimitRad, scenario.twin.servoSpeedDegPerS, scenario.twin.servoResponseS));
-    controller.enable({}, {}, scenario.setpointAt(0.0));
+    // A sequence decides its targets by where the camera sees the ball; otherwise the clock.
+    std::optional<control::SequenceRunner> sequence;
+    if (!scenario.sequence.empty())
+        sequence.emplace(scenario.sequence, 0.0);
+    auto targetAt = [&](double timeS) {
+        return sequence ? sequence->setpointAt(timeS) : scenario.setpointAt(timeS);
+    };
+    controller.enable({}, {}, targetAt(0.0));
 
     SimRun run;
     std::size_t nextPush = 0;
@@ -87,8 +102,10 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         }
         while (camera.nextAvailableS() && *camera.nextAvailableS() <= now) {
             const control::BallMeasurement seen = camera.take();
+            if (sequence)
+                sequence->observe(now, seen);
             const control::ControlOutput out =
-                controller.update(seen, scenario.setpointAt(now + controller.setpointLeadS()), now);
+                controller.update(seen, targetAt(now + controller.setpointLeadS()), now);
             ++run.controlSteps;
             const auto ik = reach.solve(out.tilt);
             const auto plan =
@@ -107,7 +124,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             const auto& pose = twin.platePose();
             run.samples.push_back({now,
                                    twin.ball(),
-                                   controller.referenceAt(scenario.setpointAt(now), now),
+                                   controller.referenceAt(targetAt(now), now),
                                    lastCommand,
                                    {pose.alphaRad, pose.betaRad},
                                    pose,
@@ -120,6 +137,10 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         }
         if (now >= scenario.durationS)
             break;
+    }
+    if (sequence) {
+        run.sequence = sequence->records();
+        run.sequenceFinished = sequence->finished();
     }
     return run;
 }

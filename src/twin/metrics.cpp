@@ -41,6 +41,8 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario) {
     if (run.samples.empty() || m.fell)
         return m;
 
+    if (!scenario.sequence.empty())
+        return m;  // a sequence is judged target by target (SimRun::sequence)
     if (scenario.trajectory) {
         m.rmsMm = rmsOver(run, scenario.trajectory->startS + scenario.trajectory->spec.periodS);
         return m;

@@ -44,10 +44,50 @@ void sortByTime(std::vector<T>& items) {
                      [](const T& a, const T& b) { return a.timeS < b.timeS; });
 }
 
+control::TrajectorySpec parsePath(const config::JsonFields& t) {
+    control::TrajectorySpec spec;
+    try {
+        spec.kind = control::trajectoryKindFromName(t.text("kind"));
+    } catch (const std::invalid_argument& e) {
+        t.fail("kind", e.what());
+    }
+    spec.radiusM = t.positive("radius_m");
+    spec.periodS = t.positive("period_s");
+    spec.centreXM = t.numberOr("centre_x_m", 0.0);
+    spec.centreYM = t.numberOr("centre_y_m", 0.0);
+    if (auto problem = spec.validate(); !problem.empty())
+        t.fail("", problem);
+    return spec;
+}
+
+control::SequenceTarget parseSequenceTarget(const config::JsonFields& item) {
+    control::SequenceTarget target;
+    if (item.has("path")) {
+        const auto path = item.object("path");
+        target.path = parsePath(path);
+        path.rejectUnknownKeys();
+        target.laps = item.integerOr("laps", 1);
+    } else {
+        target.point = {item.number("x_m"), item.number("y_m")};
+    }
+    target.toleranceM = item.numberOr("tolerance_m", target.toleranceM);
+    target.dwellS = item.numberOr("dwell_s", target.dwellS);
+    target.timeoutS = item.numberOr("timeout_s", target.timeoutS);
+    if (auto problem = target.validate(); !problem.empty())
+        item.fail("", problem);
+    item.rejectUnknownKeys();
+    return target;
+}
+
 }  // namespace
 
 control::Setpoint Scenario::setpointAt(double timeS) const {
     if (trajectory && timeS >= trajectory->startS) {
+        if (trajectory->endS && timeS >= *trajectory->endS) {
+            const control::Setpoint end = control::trajectorySetpoint(
+                trajectory->spec, *trajectory->endS - trajectory->startS);
+            return {end.xM, end.yM};
+        }
         return control::trajectorySetpoint(trajectory->spec, timeS - trajectory->startS);
     }
     control::Setpoint setpoint;
@@ -71,7 +111,15 @@ double Scenario::lastEventS() const {
 
 Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName) {
     const config::JsonFields root(json, sourceName);
-    root.requireSchemaVersion(kScenarioSchemaVersion);
+    const int version = root.integer("schema_version");
+    if (version != 1 && version != kScenarioSchemaVersion)
+        root.fail("schema_version", "unsupported version " + std::to_string(version) +
+                                        " (expected 1 or " +
+                                        std::to_string(kScenarioSchemaVersion) + ")");
+    auto needsVersion2 = [&](const config::JsonFields& fields, const std::string& key) {
+        if (version < 2)
+            fields.fail(key, "needs schema_version 2");
+    };
     Scenario s;
     s.name = root.textOr("name", sourceName);
     s.durationS = root.positive("duration_s");
@@ -100,18 +148,23 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
     if (root.has("trajectory")) {
         const auto t = root.object("trajectory");
         ScheduledTrajectory scheduled;
-        try {
-            scheduled.spec.kind = control::trajectoryKindFromName(t.text("kind"));
-        } catch (const std::invalid_argument& e) {
-            t.fail("kind", e.what());
-        }
-        scheduled.spec.radiusM = t.positive("radius_m");
-        scheduled.spec.periodS = t.positive("period_s");
-        scheduled.spec.centreXM = t.numberOr("centre_x_m", 0.0);
-        scheduled.spec.centreYM = t.numberOr("centre_y_m", 0.0);
+        scheduled.spec = parsePath(t);
         scheduled.startS = t.has("start_s") ? nonNegativeTime(t, "start_s") : 0.0;
-        if (auto problem = scheduled.spec.validate(); !problem.empty())
-            t.fail("", problem);
+        if (t.has("laps")) {
+            needsVersion2(t, "laps");
+            const int laps = t.integer("laps");
+            if (laps < 1)
+                t.fail("laps", "must be at least 1");
+            scheduled.endS = scheduled.startS + laps * scheduled.spec.periodS;
+        }
+        if (t.has("end_s")) {
+            needsVersion2(t, "end_s");
+            if (scheduled.endS)
+                t.fail("end_s", "give laps or end_s, not both");
+            scheduled.endS = t.number("end_s");
+            if (*scheduled.endS <= scheduled.startS)
+                t.fail("end_s", "must be after start_s");
+        }
         t.rejectUnknownKeys();
         s.trajectory = scheduled;
     }
@@ -121,6 +174,12 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
         item.rejectUnknownKeys();
     }
     sortByTime(s.pushes);
+    for (const auto& item : root.objectsOr("sequence")) {
+        needsVersion2(root, "sequence");
+        s.sequence.push_back(parseSequenceTarget(item));
+    }
+    if (!s.sequence.empty() && s.trajectory)
+        root.fail("sequence", "a scenario has a sequence or a trajectory, not both");
     if (root.has("twin"))
         applyTwinOverrides(root.object("twin"), s.twin);
     const std::string sensor = root.textOr("sensor", "model");

@@ -111,6 +111,29 @@ TEST(Cli, TuneDesignsForATwinFileAndTheSimRunsThatTwin) {
     EXPECT_NE(missing.out.find("/nowhere/twin.json"), std::string::npos) << missing.out;
 }
 
+TEST(Cli, SimReportsEachTargetOfASequence) {
+    const std::string file = ::testing::TempDir() + "sequence.json";
+    std::ofstream(file) << R"({"schema_version": 2, "name": "sequence", "duration_s": 9,
+        "sequence": [{"x_m": 0.06, "y_m": 0.0, "dwell_s": 1.5, "timeout_s": 4},
+                     {"x_m": -0.06, "y_m": 0.04, "dwell_s": 1.5, "timeout_s": 4},
+                     {"path": {"kind": "circle", "radius_m": 0.04, "period_s": 3},
+                      "laps": 1}]})";
+    const auto m = runJson("sim --scenario " + file);
+    const auto& sequence = m["sequence"];
+    ASSERT_EQ(sequence["targets"].size(), 3u);
+    EXPECT_TRUE(sequence["succeeded"].get<bool>());
+    EXPECT_EQ(sequence["targets_reached"].get<int>(), 3);
+    for (int i = 0; i < 2; ++i) {
+        const auto& t = sequence["targets"][i];
+        EXPECT_LT(t["entry_s"].get<double>(), 1.2) << i;
+        EXPECT_NEAR(t["dwell_s"].get<double>(), 1.5, 0.04) << i;
+        EXPECT_NEAR(t["total_s"].get<double>(),
+                    t["entry_s"].get<double>() + t["dwell_s"].get<double>(), 1e-9);
+    }
+    EXPECT_NEAR(sequence["targets"][2]["total_s"].get<double>(), 3.0, 0.04);  // one lap
+    EXPECT_TRUE(runJson("sim --scenario step")["sequence"].is_null());
+}
+
 TEST(Cli, BadArgumentsFailWithAMessage) {
     for (const char* args :
          {"ik --alpha ten --beta 0", "ik --alpha 1", "sim", "frobnicate",

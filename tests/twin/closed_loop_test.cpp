@@ -103,6 +103,37 @@ TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
     }
 }
 
+// Four targets 13–16 cm apart (the first 8 cm from the start) with 2 s dwells and a 1.5 cm
+// tolerance: each is reached within 1.2 s of the previous dwell ending, on three seeds.
+TEST_F(ClosedLoop, ASequenceReachesEachTargetSoonAfterThePreviousDwell) {
+    const std::vector<std::pair<double, double>> points = {
+        {0.08, 0.0}, {-0.04, 0.06}, {-0.04, -0.08}, {0.06, 0.0}};
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        Scenario s = builtinScenario("hold");
+        s.setpoints.clear();
+        s.initialBall = {};
+        s.durationS = 14.0;
+        s.seed = seed;
+        for (const auto& [x, y] : points) {
+            control::SequenceTarget t;
+            t.point = {x, y};
+            t.toleranceM = 0.015;
+            t.dwellS = 2.0;
+            t.timeoutS = 5.0;
+            s.sequence.push_back(t);
+        }
+        run(s);
+        ASSERT_FALSE(last.fellAtS) << "seed " << seed;
+        ASSERT_TRUE(last.sequenceFinished) << "seed " << seed;
+        for (std::size_t i = 0; i < last.sequence.size(); ++i) {
+            const auto& r = last.sequence[i];
+            ASSERT_TRUE(r.enteredS && r.doneS) << "seed " << seed << " target " << i + 1;
+            EXPECT_LE(*r.enteredS - r.startS, 1.2) << "seed " << seed << " target " << i + 1;
+            EXPECT_NEAR(*r.doneS - *r.enteredS, 2.0, 0.04);  // one frame past the dwell
+        }
+    }
+}
+
 TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
     Scenario push = builtinScenario("push");
     push.pushes[0].dvxMps = 0.5;

@@ -106,6 +106,31 @@ TEST(Scenario, SetpointChangesArePlannedMovesUnlessPlainStepsAreAsked) {
     EXPECT_NE(rejection(json).find("moves"), std::string::npos);
 }
 
+TEST(Scenario, SequencesAndPathEndsNeedVersionTwo) {
+    auto json = minimal();
+    json["sequence"] = {
+        {{"x_m", 0.05}, {"y_m", 0.0}, {"dwell_s", 1.0}},
+        {{"path", {{"kind", "circle"}, {"radius_m", 0.04}, {"period_s", 3}}}, {"laps", 2}}};
+    EXPECT_NE(rejection(json).find("needs schema_version 2"), std::string::npos);
+    json["schema_version"] = 2;
+    const Scenario s = parseScenario(json, "t");
+    ASSERT_EQ(s.sequence.size(), 2u);
+    EXPECT_DOUBLE_EQ(s.sequence[0].dwellS, 1.0);
+    EXPECT_EQ(s.sequence[1].laps, 2);
+    json["sequence"][0]["tolerance_m"] = -1;
+    EXPECT_NE(rejection(json).find("sequence"), std::string::npos);
+
+    auto path = minimal();
+    path["schema_version"] = 2;
+    path["trajectory"] = {{"kind", "circle"}, {"radius_m", 0.05}, {"period_s", 2}, {"laps", 3}};
+    const Scenario ending = parseScenario(path, "t");
+    EXPECT_DOUBLE_EQ(*ending.trajectory->endS, 6.0);
+    EXPECT_NEAR(ending.setpointAt(7.0).xM, 0.05, 1e-9);  // the end of lap 3, held
+    EXPECT_EQ(ending.setpointAt(7.0).vyMps, 0.0);
+    path["schema_version"] = 3;
+    EXPECT_NE(rejection(path).find("schema_version"), std::string::npos);
+}
+
 TEST(Scenario, FileIsReadAndItsErrorsNameIt) {
     const std::string path = ::testing::TempDir() + "scenario.json";
     auto json = minimal();

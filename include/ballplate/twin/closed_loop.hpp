@@ -31,6 +31,8 @@ struct SimRun {
     std::optional<double> fellAtS;
     int controlSteps = 0;
     int ikFailures = 0;  ///< clamped commands the IK still refused (should stay 0)
+    std::vector<control::TargetRecord> sequence;  ///< how each target of a sequence went
+    bool sequenceFinished = false;                ///< every target was done or gave up
 };
 
 /// One exposure of a camera watching a run: the sample in force and whether the ball was still

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "ballplate/control/sequence.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/control/trajectory.hpp"
 #include "ballplate/twin/ball_physics.hpp"
@@ -14,8 +15,9 @@
 
 namespace ballplate::twin {
 
-/// The scenario file's schema version this build reads.
-inline constexpr int kScenarioSchemaVersion = 1;
+/// The scenario file's schema version this build writes; it reads 1 too (no sequences, paths
+/// without an end).
+inline constexpr int kScenarioSchemaVersion = 2;
 
 /// From `timeS` on, the ball should hold (xM, yM).
 struct SetpointChange {
@@ -35,6 +37,7 @@ struct Push {
 struct ScheduledTrajectory {
     control::TrajectorySpec spec;
     double startS = 0.0;
+    std::optional<double> endS;  ///< from "laps" or "end_s": the path's end point is held after
 };
 
 /// One closed-loop experiment on the twin: where the ball starts, what it should do, what
@@ -47,6 +50,8 @@ struct Scenario {
     std::vector<SetpointChange> setpoints;  ///< sorted by time; the first is at t = 0
     std::optional<ScheduledTrajectory> trajectory;
     std::vector<Push> pushes;  ///< sorted by time
+    /// Targets reached in turn from t = 0, by where the ball is (instead of setpoints and path).
+    std::vector<control::SequenceTarget> sequence;
     TwinParams twin;
     bool renderedCamera =
         false;  ///< "sensor": "rendered": sense through rendered frames and vision
