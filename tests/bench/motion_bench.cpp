@@ -1,0 +1,130 @@
+// Planned moves beside plain steps, paths, a sequence, a twin with worse parts and the rendered
+// camera, in one run: `build/bench/motion_bench`.
+#include <cstdio>
+#include <string>
+
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/metrics.hpp"
+
+using namespace ballplate;
+
+namespace {
+
+std::string show(const std::optional<double>& value, const char* format) {
+    char text[32];
+    if (!value)
+        return "-";
+    std::snprintf(text, sizeof text, format, *value);
+    return text;
+}
+
+twin::Scenario step(bool planned) {
+    twin::Scenario s = twin::builtinScenario("step");
+    s.plannedMoves = planned;
+    return s;
+}
+
+}  // namespace
+
+int main() {
+    const config::RigConfig rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
+    const control::ControllerGains gains = control::defaultControllerGains();
+    auto metrics = [&](const twin::Scenario& s) {
+        return twin::computeMetrics(twin::runClosedLoop(rig, s, gains), s);
+    };
+
+    std::printf("10 cm step, default gains, mean of seeds 1-5 (settled: last time outside 5 mm)\n");
+    std::printf("%-34s %10s %10s %10s %10s\n", "twin", "plain_s", "planned_s", "plain_os%",
+                "planned_os%");
+    struct Variant {
+        const char* name;
+        void (*apply)(twin::TwinParams&);
+    };
+    const Variant variants[] = {
+        {"default", [](twin::TwinParams&) {}},
+        {"100 ms camera latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }},
+        {"1 deg backlash", [](twin::TwinParams& t) { t.servoBacklashDeg = 1.0; }},
+        {"horns off by +1.5/-1.5/+1.5 deg",
+         [](twin::TwinParams& t) {
+             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+         }},
+    };
+    for (const Variant& v : variants) {
+        double settle[2] = {0, 0}, overshoot[2] = {0, 0};
+        int fell = 0;
+        for (int planned = 0; planned < 2; ++planned) {
+            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+                twin::Scenario s = step(planned == 1);
+                v.apply(s.twin);
+                s.seed = seed;
+                const twin::RunMetrics m = metrics(s);
+                fell += m.fell;
+                settle[planned] += m.settlingS.value_or(99.0) / 5.0;
+                overshoot[planned] += m.overshootPct.value_or(0.0) / 5.0;
+            }
+        }
+        std::printf("%-34s %10.2f %10.2f %10.1f %10.1f%s\n", v.name, settle[0], settle[1],
+                    overshoot[0], overshoot[1], fell ? "  (a ball fell)" : "");
+    }
+
+    std::printf("\nPaths, RMS error after the first lap (mm), seed 1\n");
+    twin::Scenario circle = twin::builtinScenario("circle");
+    circle.trajectory->spec.radiusM = 0.08;
+    circle.trajectory->spec.periodS = 4.0;
+    circle.initialBall = {0.08, 0.0};
+    circle.durationS = 16.0;
+    std::printf("  circle r 8 cm, 4 s        %s\n", show(metrics(circle).rmsMm, "%.2f").c_str());
+    std::printf("  figure-eight r 7 cm, 8 s  %s\n",
+                show(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
+    twin::Scenario square = circle;
+    square.trajectory->spec.kind = control::TrajectoryKind::Square;
+    square.trajectory->spec.periodS = 8.0;  // 8 cm sides at 4 cm/s
+    square.trajectory->spec.radiusM = 0.04;
+    square.initialBall = {0.04, -0.04};
+    square.durationS = 24.0;
+    std::printf("  square 8 cm at 4 cm/s     %s\n", show(metrics(square).rmsMm, "%.2f").c_str());
+    std::printf("  hold                      %s\n",
+                show(metrics(twin::builtinScenario("hold")).rmsMm, "%.3f").c_str());
+
+    std::printf("\nRendered camera and real vision beside the model sensor, seed 1\n");
+    for (bool rendered : {false, true}) {
+        twin::Scenario s = step(true);
+        s.durationS = 4.0;
+        s.renderedCamera = rendered;
+        const twin::RunMetrics m = metrics(s);
+        std::printf("  planned 10 cm step, %-8s settles %s s, overshoot %s %%\n",
+                    rendered ? "rendered" : "model", show(m.settlingS, "%.2f").c_str(),
+                    show(m.overshootPct, "%.1f").c_str());
+    }
+    for (bool rendered : {false, true}) {
+        twin::Scenario s = circle;
+        s.durationS = 8.0;
+        s.renderedCamera = rendered;
+        std::printf("  circle r 8 cm, 4 s, %-8s RMS %s mm\n", rendered ? "rendered" : "model",
+                    show(metrics(s).rmsMm, "%.2f").c_str());
+    }
+
+    std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
+    twin::Scenario sequence = twin::builtinScenario("hold");
+    sequence.setpoints.clear();
+    sequence.initialBall = {};
+    sequence.durationS = 14.0;
+    for (auto [x, y] : {std::pair{0.08, 0.0}, {-0.04, 0.06}, {-0.04, -0.08}, {0.06, 0.0}}) {
+        control::SequenceTarget t;
+        t.point = {x, y};
+        t.toleranceM = 0.015;
+        t.dwellS = 2.0;
+        t.timeoutS = 5.0;
+        sequence.sequence.push_back(t);
+    }
+    const twin::SimRun run = twin::runClosedLoop(rig, sequence, gains);
+    for (std::size_t i = 0; i < run.sequence.size(); ++i) {
+        const auto& r = run.sequence[i];
+        std::printf(
+            "  target %zu: reached %s s after it started, done after %s s\n", i + 1,
+            show(r.enteredS ? std::optional(*r.enteredS - r.startS) : std::nullopt, "%.2f").c_str(),
+            show(r.doneS ? std::optional(*r.doneS - r.startS) : std::nullopt, "%.2f").c_str());
+    }
+    return 0;
+}
