@@ -297,15 +297,34 @@ void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snap
     good_ = settings;
 }
 
+void ControlLoop::describeSequence(double nowS, LoopSnapshot* s) const {
+    if (!sequence_)
+        return;
+    s->sequenceTargets = static_cast<int>(sequence_->targets().size());
+    s->sequenceIndex = static_cast<int>(sequence_->currentIndex());
+    s->sequenceFinished = sequence_->finished();
+    s->sequenceSucceeded = sequence_->succeeded();
+    const auto& records = sequence_->records();
+    s->sequenceTargetS = records.empty() ? 0.0 : nowS - records.back().startS;
+    s->sequenceElapsedS = records.empty() ? 0.0 : nowS - records.front().startS;
+    if (s->sequenceFinished && !records.empty())
+        s->sequenceElapsedS = records.back().doneS.value_or(nowS) - records.front().startS;
+}
+
 control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double nowS) {
     if (!target_ || !(*target_ == target)) {
         target_ = target;
         targetStartS_ = nowS;
+        sequence_.reset();
+        if (!target.sequence.empty())
+            sequence_.emplace(target.sequence, nowS);
     }
     const double t = nowS - targetStartS_;
     control::Setpoint sp = target.point;
     sp.vxMps = sp.vyMps = sp.axMps2 = sp.ayMps2 = 0.0;
-    if (target.trajectory)
+    if (sequence_)
+        sp = sequence_->setpointAt(nowS);
+    else if (target.trajectory)
         sp = control::trajectorySetpoint(*target.trajectory, t);
     else if (!target.drawnPath.empty())
         sp = control::drawnPathSetpoint(target.drawnPath, target.drawnPathSpeedMps, t);
@@ -502,8 +521,13 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.xM = ball.plateM.x;
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
-    s.setpoint = targetAt(good_.target, nowS);
     s.mode = effectiveMode();
+    targetAt(good_.target, nowS);  // a new target (and sequence) starts now
+    // A sequence advances only while the controller drives the ball toward it.
+    if (sequence_ && s.mode == LoopMode::Balance)
+        sequence_->observe(nowS, measurement);
+    s.setpoint = targetAt(good_.target, nowS);
+    describeSequence(nowS, &s);
     collectLevelPose(&s);
     const control::Setpoint led = targetAt(good_.target, nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);

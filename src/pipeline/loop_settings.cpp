@@ -55,6 +55,10 @@ std::string LoopSettings::validate() const {
     if (!target.drawnPath.empty() &&
         !(target.drawnPathSpeedMps > 0.0 && target.drawnPathSpeedMps <= 1.0))
         return "drawn path speed must be in (0, 1] m/s";
+    for (std::size_t i = 0; i < target.sequence.size(); ++i) {
+        if (auto problem = target.sequence[i].validate(); !problem.empty())
+            return "sequence target " + std::to_string(i + 1) + ": " + problem;
+    }
     return {};
 }
 

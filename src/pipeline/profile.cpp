@@ -4,6 +4,7 @@
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/twin/scenario.hpp"
 
 namespace ballplate::pipeline {
 namespace {
@@ -81,6 +82,17 @@ std::string Profile::validate() const {
     return {};
 }
 
+namespace {
+
+nlohmann::json sequenceJson(const std::vector<control::SequenceTarget>& targets) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& t : targets)
+        list.push_back(twin::sequenceTargetJson(t));
+    return list;
+}
+
+}  // namespace
+
 std::string profileToJson(const Profile& p) {
     const auto& s = p.settings;
     nlohmann::json j = {
@@ -96,6 +108,7 @@ std::string profileToJson(const Profile& p) {
             {"bias_drift_mps2_per_root_s", s.gains.estimator.biasDriftMps2PerRootS}}}}},
         {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
         {"planned_moves", s.plannedMoves},
+        {"sequence", sequenceJson(s.target.sequence)},
         {"trims_us", s.trimUs},
         {"camera",
          {{"source", sourceName(p.camera.source)},
@@ -152,6 +165,8 @@ Profile loadProfile(const std::string& path) {
         l.rejectUnknownKeys();
     }
     s.plannedMoves = root.booleanOr("planned_moves", true);
+    for (const auto& item : root.objectsOr("sequence"))
+        s.target.sequence.push_back(twin::parseSequenceTarget(item));
     const auto trims = root.numbers("trims_us");
     if (trims.size() != 3)
         root.fail("trims_us", "needs three values, one per servo");

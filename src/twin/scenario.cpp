@@ -60,6 +60,8 @@ control::TrajectorySpec parsePath(const config::JsonFields& t) {
     return spec;
 }
 
+}  // namespace
+
 control::SequenceTarget parseSequenceTarget(const config::JsonFields& item) {
     control::SequenceTarget target;
     if (item.has("path")) {
@@ -79,7 +81,22 @@ control::SequenceTarget parseSequenceTarget(const config::JsonFields& item) {
     return target;
 }
 
-}  // namespace
+nlohmann::json sequenceTargetJson(const control::SequenceTarget& t) {
+    nlohmann::json j = {
+        {"tolerance_m", t.toleranceM}, {"dwell_s", t.dwellS}, {"timeout_s", t.timeoutS}};
+    if (t.path) {
+        j["path"] = {{"kind", control::trajectoryKindName(t.path->kind)},
+                     {"radius_m", t.path->radiusM},
+                     {"period_s", t.path->periodS},
+                     {"centre_x_m", t.path->centreXM},
+                     {"centre_y_m", t.path->centreYM}};
+        j["laps"] = t.laps;
+    } else {
+        j["x_m"] = t.point.xM;
+        j["y_m"] = t.point.yM;
+    }
+    return j;
+}
 
 control::Setpoint Scenario::setpointAt(double timeS) const {
     if (trajectory && timeS >= trajectory->startS) {

@@ -41,6 +41,45 @@ TEST(ControlLoop, BalancesTheTwinsBallThroughRenderedFrames) {
     EXPECT_LT(rmsMm, 1.5);
 }
 
+// The live loop runs a sequence through the rendered camera: each target is done after its
+// dwell, by where the vision sees the ball, and the snapshot tells the progress; a new target
+// setting (no sequence) stops it.
+TEST(ControlLoop, RunsASequenceByWhereTheCameraSeesTheBall) {
+    auto loop = twinLoop();
+    LoopSettings settings;
+    for (auto [x, y] : {std::pair{0.06, 0.0}, {-0.04, 0.05}, {0.0, -0.06}}) {
+        control::SequenceTarget t;
+        t.point = {x, y};
+        t.toleranceM = 0.015;
+        t.dwellS = 1.0;
+        t.timeoutS = 6.0;
+        settings.target.sequence.push_back(t);
+    }
+    int highestIndex = 0;
+    LoopSnapshot s;
+    for (int i = 0; i < 30 * 12 && !s.sequenceFinished; ++i) {
+        s = loop->tick(settings).value();
+        ASSERT_TRUE(s.twinBallOnPlate) << "fell at tick " << i;
+        ASSERT_EQ(s.sequenceTargets, 3);
+        EXPECT_GE(s.sequenceIndex, highestIndex);  // never goes back
+        highestIndex = s.sequenceIndex;
+        if (!s.sequenceFinished) {
+            const auto& p = settings.target.sequence[s.sequenceIndex].point;
+            EXPECT_DOUBLE_EQ(s.setpoint.xM, p.xM);
+        }
+    }
+    ASSERT_TRUE(s.sequenceFinished);
+    EXPECT_TRUE(s.sequenceSucceeded);
+    EXPECT_EQ(s.sequenceIndex, 3);
+    // Three dwells of a second and three moves: well under the 18 s of time-outs.
+    EXPECT_GT(s.sequenceElapsedS, 3.0);
+    EXPECT_LT(s.sequenceElapsedS, 9.0);
+    std::printf("sequence of 3 done in %.2f s of twin time\n", s.sequenceElapsedS);
+    settings.target.sequence.clear();
+    s = loop->tick(settings).value();
+    EXPECT_EQ(s.sequenceTargets, 0);
+}
+
 // Within half a degree: one PCA9685 tick turns a horn 0.44°, and a servo stops up to half its
 // 5 µs dead band short of a new pulse.
 TEST(ControlLoop, ManualTiltMovesTheTwinsPlateAndIsClampedToTheLimit) {

@@ -31,6 +31,11 @@ Profile sampleProfile() {
     p.settings.gains.x = control::PidGains::fromOperatorUnits(1.2, 0.1, 0.6, 0.02);
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
     p.settings.gains.estimator = {0.045, 0.2, 0.03};
+    control::SequenceTarget target;
+    target.point = {0.04, -0.02};
+    target.dwellS = 1.5;
+    p.settings.target.sequence = {target};
+    p.settings.plannedMoves = false;
     p.settings.tiltLimitRad = degToRad(12.0);
     p.settings.trimUs = {5.0, -3.0, 0.0};
     p.camera = {FeedKind::Camera, 1, 1280, 720, 60.0, ""};
@@ -56,6 +61,9 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03}));
+    ASSERT_EQ(p.settings.target.sequence.size(), 1u);
+    EXPECT_TRUE(p.settings.target.sequence[0] == sampleProfile().settings.target.sequence[0]);
+    EXPECT_FALSE(p.settings.plannedMoves);
     EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);
     EXPECT_EQ(p.camera.source, FeedKind::Camera);

@@ -20,6 +20,8 @@ struct SequenceTarget {
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
+
+    bool operator==(const SequenceTarget&) const = default;
 };
 
 /// How one target went.

@@ -143,10 +143,13 @@ class ControlLoop {
     kinematics::Tilt levelHeldTilt_;
     std::string levelProblem_;
     void collectLevelPose(LoopSnapshot* s);
+    // The running sequence's progress, for the panels.
+    void describeSequence(double nowS, LoopSnapshot* s) const;
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;
     std::optional<TargetSettings> target_;
+    std::optional<control::SequenceRunner> sequence_;  // the target's sequence, running
     double targetStartS_ = 0.0;
     unsigned long long ticks_ = 0;
     double lastTickS_ = -1.0;

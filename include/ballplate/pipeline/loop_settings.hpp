@@ -7,6 +7,7 @@
 
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/pid_gains.hpp"
+#include "ballplate/control/sequence.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/control/trajectory.hpp"
 #include "ballplate/kinematics/plate_pose.hpp"
@@ -23,6 +24,8 @@ struct TargetSettings {
     std::optional<control::TrajectorySpec> trajectory;  ///< a generated path
     std::vector<control::PathPoint> drawnPath;          ///< followed round and round
     double drawnPathSpeedMps = 0.05;
+    /// Targets reached in turn by where the ball is; when set, it drives the setpoint.
+    std::vector<control::SequenceTarget> sequence;
 
     /// The path to draw for people: the drawn one, and the generated one sampled around a lap
     /// (empty for a fixed point).

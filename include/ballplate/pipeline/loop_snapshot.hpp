@@ -70,6 +70,12 @@ struct LoopSnapshot {
     control::Setpoint reference;      ///< what the loops aim at now: the planned move's point
     double moveDurationS = 0.0;       ///< the planned move toward the target (0: none)
     double moveLeftS = 0.0;           ///< how much of it is still to run
+    int sequenceTargets = 0;          ///< targets of the running sequence (0: none)
+    int sequenceIndex = 0;            ///< the current one, from 0 (== count once finished)
+    bool sequenceFinished = false;    ///< every target done or given up
+    bool sequenceSucceeded = true;    ///< none gave up so far
+    double sequenceTargetS = 0.0;     ///< time on the current target
+    double sequenceElapsedS = 0.0;    ///< since the sequence started (its length once finished)
     LoopMode mode = LoopMode::Level;  ///< the mode the loop ran (Level while stopped)
     /// Why the loop stopped the plate (E-stop, a firmware alarm or reset, a failed camera);
     /// empty when it runs. The plate is held level until the operator clears it.

@@ -13,6 +13,10 @@
 #include "ballplate/twin/ball_physics.hpp"
 #include "ballplate/twin/twin_params.hpp"
 
+namespace ballplate::config {
+class JsonFields;
+}
+
 namespace ballplate::twin {
 
 /// The scenario file's schema version this build writes; it reads 1 too (no sequences, paths
@@ -64,6 +68,12 @@ struct Scenario {
     /// The time of the last setpoint change or push (0 if none after the start).
     double lastEventS() const;
 };
+
+/// One sequence target from its JSON ({"x_m", "y_m"} or {"path": {…}, "laps"}, with optional
+/// "tolerance_m", "dwell_s", "timeout_s"); throws config::ConfigError naming the field.
+control::SequenceTarget parseSequenceTarget(const config::JsonFields& item);
+/// The JSON parseSequenceTarget reads.
+nlohmann::json sequenceTargetJson(const control::SequenceTarget& target);
 
 /// Parses scenario JSON from `sourceName`; throws config::ConfigError naming the field.
 Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName);
