@@ -78,6 +78,7 @@ void ControlPanel::pushTarget() {
         s.target.point.xM = xM;
         s.target.point.yM = yM;
         s.target.drawnPath.clear();
+        s.target.sequence.clear();
         s.target.trajectory.reset();
         if (kind != control::TrajectoryKind::Hold)
             s.target.trajectory = control::TrajectorySpec{kind, xM, yM, radiusM, periodS};

@@ -46,6 +46,16 @@ TopViewPanel::TopViewPanel(LoopHost& host, QWidget* parent)
         host_.changeSettings([](pipeline::LoopSettings& s) { s.target.drawnPath.clear(); });
         emit targetChanged();
     });
+    connect(ui_->runSequence, &QPushButton::clicked, this, [this] {
+        if (const QString problem = runSequence(); !problem.isEmpty())
+            ui_->sequenceState->setText(problem);
+    });
+    connect(ui_->clearSequence, &QPushButton::clicked, this, [this] {
+        draft_.clear();
+        host_.changeSettings([](pipeline::LoopSettings& s) { s.target.sequence.clear(); });
+        showDraft();
+        emit targetChanged();
+    });
     connect(ui_->pathSpeed, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
             [this](double cmPerS) {
                 host_.changeSettings(
@@ -75,13 +85,17 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
             p *= limitM / r;
         return control::PathPoint{p.x, p.y};
     };
-    if (travelled < kClickPx) {
+    if (travelled < kClickPx && ui_->addTargets->isChecked()) {
+        draft_.push_back(onPlate(stroke_.front()));
+        showDraft();
+    } else if (travelled < kClickPx) {
         const control::PathPoint p = onPlate(stroke_.front());
         host_.changeSettings([&](pipeline::LoopSettings& s) {
             s.target.point.xM = p.xM;
             s.target.point.yM = p.yM;
             s.target.trajectory.reset();
             s.target.drawnPath.clear();
+            s.target.sequence.clear();
         });
     } else {
         std::vector<control::PathPoint> path;
@@ -94,6 +108,7 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
         const double speed = cmToM(ui_->pathSpeed->value());
         host_.changeSettings([&](pipeline::LoopSettings& s) {
             s.target.trajectory.reset();
+            s.target.sequence.clear();
             s.target.drawnPath = path;
             s.target.drawnPathSpeedMps = speed;
         });
@@ -103,10 +118,63 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
     emit targetChanged();
 }
 
+QString TopViewPanel::runSequence() {
+    if (draft_.empty())
+        return tr("Click targets on the plate first");
+    std::vector<control::SequenceTarget> targets;
+    for (const auto& p : draft_) {
+        control::SequenceTarget t;
+        t.point = p;
+        t.toleranceM = cmToM(ui_->sequenceTolerance->value());
+        t.dwellS = ui_->sequenceDwell->value();
+        t.timeoutS = ui_->sequenceTimeout->value();
+        targets.push_back(t);
+    }
+    const QString problem = host_.changeSettings([&](pipeline::LoopSettings& s) {
+        s.target.trajectory.reset();
+        s.target.drawnPath.clear();
+        s.target.sequence = targets;
+    });
+    if (problem.isEmpty()) {
+        draft_.clear();
+        showDraft();
+        emit targetChanged();
+    }
+    return problem;
+}
+
+void TopViewPanel::showDraft() {
+    ui_->runSequence->setEnabled(!draft_.empty());
+    ui_->sequenceList->setText(draft_.empty() ? tr("no targets")
+                                              : tr("%n target(s) to run", "", int(draft_.size())));
+    ui_->view->update();
+}
+
+void TopViewPanel::showSequence(const pipeline::LoopSnapshot& s) {
+    if (s.sequenceTargets == 0) {
+        ui_->sequenceState->setText(tr("No sequence running"));
+    } else if (s.sequenceFinished) {
+        ui_->sequenceState->setText(s.sequenceSucceeded
+                                        ? tr("Sequence done: %1 targets in %2 s")
+                                              .arg(s.sequenceTargets)
+                                              .arg(s.sequenceElapsedS, 0, 'f', 1)
+                                        : tr("Sequence over, some targets given up (%1 s)")
+                                              .arg(s.sequenceElapsedS, 0, 'f', 1));
+    } else {
+        ui_->sequenceState->setText(
+            tr("Target %1 of %2, %3 s on it%4")
+                .arg(s.sequenceIndex + 1)
+                .arg(s.sequenceTargets)
+                .arg(s.sequenceTargetS, 0, 'f', 1)
+                .arg(s.sequenceSucceeded ? QString() : tr("; one was given up")));
+    }
+}
+
 void TopViewPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     shown_ = s;
+    showSequence(*s);
     if (s->plateFound && s->camera && !s->frame.empty()) {
         vision::PlateObservation plate;
         plate.found = true;
@@ -132,6 +200,24 @@ void TopViewPanel::paintOverlay(QPainter& p) const {
         p.setPen(QPen(QColor(255, 255, 0), 2, Qt::DashLine));
         p.drawPolygon(path);
     }
+    // Sequence targets: the running ones in cyan, the clicked ones (not yet running) in white,
+    // each numbered in the order they will be reached.
+    auto drawTargets = [&](const auto& points, QColor colour) {
+        int n = 1;
+        for (const auto& point : points) {
+            const QPointF at = topPixel(point.xM, point.yM);
+            p.setPen(QPen(colour, 2));
+            p.drawEllipse(at, 9.0, 9.0);
+            p.drawText(at + QPointF(11, -11), QString::number(n++));
+        }
+    };
+    std::vector<control::PathPoint> running;
+    for (const auto& t : target.sequence) {
+        if (!t.path)
+            running.push_back(t.point);
+    }
+    drawTargets(running, QColor(0, 220, 255));
+    drawTargets(draft_, Qt::white);
     if (stroke_.size() > 1) {
         p.setPen(QPen(QColor(255, 200, 0), 2));
         p.drawPolyline(stroke_.data(), static_cast<int>(stroke_.size()));

@@ -15,13 +15,19 @@ namespace ballplate::gui {
 class ImageView;
 
 /// The plate seen from straight above (600 × 600, 2 px/mm, display only) with the ball, the
-/// setpoint and the path. A click sets the setpoint; a drag draws a path for the ball to follow.
+/// setpoint and the path. A click sets the setpoint; a drag draws a path for the ball to follow;
+/// with "Clicks add targets", clicks build a sequence that Run hands to the loop.
 class TopViewPanel : public QWidget {
     Q_OBJECT
   public:
     explicit TopViewPanel(LoopHost& host, QWidget* parent = nullptr);
     ~TopViewPanel() override;
     ImageView* view() const;
+    /// The targets clicked so far, not yet running.
+    const std::vector<control::PathPoint>& draftTargets() const { return draft_; }
+    /// Hands the clicked targets to the loop as a sequence (tolerance, dwell and time-out as
+    /// set); the problem if the loop refuses it.
+    QString runSequence();
 
   signals:
     /// The operator moved the target (so the control panel can show it).
@@ -35,7 +41,10 @@ class TopViewPanel : public QWidget {
     LoopHost& host_;
     std::unique_ptr<Ui::TopViewPanel> ui_;
     SnapshotPtr shown_;
-    std::vector<QPointF> stroke_;  // top-view pixels of the drag in progress
+    std::vector<QPointF> stroke_;            // top-view pixels of the drag in progress
+    std::vector<control::PathPoint> draft_;  // sequence targets clicked, not yet running
+    void showDraft();
+    void showSequence(const pipeline::LoopSnapshot& s);
 };
 
 }  // namespace ballplate::gui

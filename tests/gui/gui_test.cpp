@@ -498,6 +498,49 @@ class GuiTest : public WindowTest {
         QCOMPARE(last->moveDurationS, 0.0);
         QCOMPARE(last->reference.xM, last->setpoint.xM);
     }
+
+    // With "Clicks add targets", clicks on the top view build a sequence that runs only on Run;
+    // the panel then tells which target is on and when all are done; a plain click afterwards
+    // is a setpoint again and ends the sequence.
+    void topViewClicksBuildAndRunASequence() {
+        auto window = open(2.0);
+        TopViewPanel* top = window->topViewPanel();
+        QWidget* up = top;
+        while (up && !qobject_cast<QDockWidget*>(up))
+            up = up->parentWidget();
+        QVERIFY(up);
+        static_cast<QDockWidget*>(up)->raise();
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));
+        child<QCheckBox>(top, "addTargets")->setChecked(true);
+        child<QDoubleSpinBox>(top, "sequenceDwell")->setValue(0.5);
+        ImageView* view = top->view();
+        auto clickAt = [&](double xM, double yM) {
+            const cv::Point2d px = vision::topViewPixel({xM, yM});
+            const QPointF widget = view->imageToWidget().map(QPointF(px.x, px.y));
+            QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widget.toPoint());
+        };
+        clickAt(0.05, 0.0);
+        clickAt(-0.04, 0.04);
+        QCOMPARE(top->draftTargets().size(), std::size_t(2));
+        QVERIFY(window->host().settings().target.sequence.empty());  // nothing runs yet
+        child<QPushButton>(top, "runSequence")->click();
+        QCOMPARE(window->host().settings().target.sequence.size(), std::size_t(2));
+        QVERIFY(top->draftTargets().empty());
+        QVERIFY(spinUntil([&] { return last->sequenceTargets == 2; }, 10.0));
+        QVERIFY(spinUntil(
+            [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Target"); }, 5.0));
+        QVERIFY(spinUntil([&] { return last->sequenceFinished; }, 30.0));
+        QVERIFY(last->sequenceSucceeded);
+        QVERIFY(spinUntil(
+            [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Sequence done"); },
+            5.0));
+        child<QCheckBox>(top, "addTargets")->setChecked(false);
+        clickAt(0.02, 0.02);
+        QVERIFY(window->host().settings().target.sequence.empty());
+        QVERIFY(std::abs(window->host().settings().target.point.xM - 0.02) < 0.002);
+    }
 };
 
 QTEST_MAIN(GuiTest)
