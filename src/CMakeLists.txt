@@ -24,6 +24,7 @@ add_library(ballplate_core STATIC
   control/trajectory.cpp
   control/move_planner.cpp
   control/sequence.cpp
+  control/rounded_loop.cpp
   twin/twin_params.cpp
   twin/ball_physics.cpp
   twin/servo_model.cpp

@@ -19,6 +19,7 @@ metrics:
   settling_s     last time outside 5 mm of the final setpoint, after the last step or push
   overshoot_pct  how far past the setpoint the ball went, in % of the step
   rms_mm         error over the last half of a hold, or over a path after its first lap
+  worst_mm       the largest error over the same span
   max_tilt_deg   largest commanded tilt from level
   fell           the ball left the plate (fell_at_s says when)
 Gains are per axis in operator units: KP deg/cm, KI deg/(cm*s), KD deg*s/cm.

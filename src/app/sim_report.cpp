@@ -60,6 +60,7 @@ nlohmann::json metricsJson(const twin::Scenario& scenario, const control::Contro
             {"settling_s", optional(m.settlingS)},
             {"overshoot_pct", optional(m.overshootPct)},
             {"rms_mm", optional(m.rmsMm)},
+            {"worst_mm", optional(m.worstMm)},
             {"max_tilt_deg", m.maxTiltDeg},
             {"fell", m.fell},
             {"fell_at_s", optional(m.fellAtS)},

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/control/rounded_loop.hpp"
 
 namespace ballplate::control {
 namespace {
@@ -25,23 +26,18 @@ Setpoint figureEight(const TrajectorySpec& s, double w, double t) {
             -r * w * w * std::sin(w * t),     -2.0 * r * w * w * std::sin(2.0 * w * t)};
 }
 
-// Constant speed round a square of half-side r, anticlockwise from (+r, −r); corners have no
-// acceleration term because they are instantaneous turns.
+// Constant speed round a square of half-side r, anticlockwise from near (+r, −r), its corners
+// rounded so that turning them asks at most kCornerAccelerationMps2 of the ball.
 Setpoint square(const TrajectorySpec& s, double t) {
     const double r = s.radiusM;
-    const double side = s.periodS / 4.0;
-    const double phase = std::fmod(std::fmod(t, s.periodS) + s.periodS, s.periodS);
-    const int leg = std::min(3, static_cast<int>(phase / side));
-    const double f = (phase - leg * side) / side;  // 0..1 along this side
-    const double speed = 2.0 * r / side;
-    static constexpr double kStart[4][2] = {{1, -1}, {1, 1}, {-1, 1}, {-1, -1}};
-    static constexpr double kDir[4][2] = {{0, 1}, {-1, 0}, {0, -1}, {1, 0}};
-    return {s.centreXM + r * kStart[leg][0] + 2.0 * r * f * kDir[leg][0],
-            s.centreYM + r * kStart[leg][1] + 2.0 * r * f * kDir[leg][1],
-            speed * kDir[leg][0],
-            speed * kDir[leg][1],
-            0.0,
-            0.0};
+    const double nominalSpeed = 8.0 * r / s.periodS;
+    const RoundedLoop loop({{s.centreXM + r, s.centreYM - r},
+                            {s.centreXM + r, s.centreYM + r},
+                            {s.centreXM - r, s.centreYM + r},
+                            {s.centreXM - r, s.centreYM - r}},
+                           cornerRadiusFor(nominalSpeed, kCornerAccelerationMps2));
+    const double speed = loop.lengthM() / s.periodS;
+    return loop.at(speed * t, speed);
 }
 
 }  // namespace
@@ -73,37 +69,13 @@ Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS) {
 }
 
 Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS) {
-    Setpoint out;
     if (path.empty())
-        return out;
-    out.xM = path.front().xM;
-    out.yM = path.front().yM;
-    std::vector<double> lengths;
-    double total = 0.0;
-    for (std::size_t i = 0; i < path.size(); ++i) {
-        const PathPoint& a = path[i];
-        const PathPoint& b = path[(i + 1) % path.size()];
-        lengths.push_back(std::hypot(b.xM - a.xM, b.yM - a.yM));
-        total += lengths.back();
-    }
-    if (total <= 0.0 || !(speedMps > 0.0) || !std::isfinite(tS))
-        return out;
-    double along = std::fmod(std::max(0.0, tS) * speedMps, total);
-    for (std::size_t i = 0; i < path.size(); ++i) {
-        if (along > lengths[i] || lengths[i] <= 0.0) {
-            along -= lengths[i];
-            continue;
-        }
-        const PathPoint& a = path[i];
-        const PathPoint& b = path[(i + 1) % path.size()];
-        const double ux = (b.xM - a.xM) / lengths[i], uy = (b.yM - a.yM) / lengths[i];
-        out.xM = a.xM + ux * along;
-        out.yM = a.yM + uy * along;
-        out.vxMps = ux * speedMps;
-        out.vyMps = uy * speedMps;
-        break;
-    }
-    return out;
+        return {};
+    if (!(speedMps > 0.0) || !std::isfinite(tS))
+        return {path.front().xM, path.front().yM};
+    // A hand-drawn stroke has corners no ball can turn at speed: round them like the square's.
+    const RoundedLoop loop(path, cornerRadiusFor(speedMps, kCornerAccelerationMps2));
+    return loop.at(speedMps * std::max(0.0, tS), speedMps);
 }
 
 TrajectoryKind trajectoryKindFromName(const std::string& name) {

@@ -16,6 +16,15 @@ double tiltFromLevelDeg(const kinematics::Tilt& t) {
     return radToDeg(std::acos(std::clamp(std::cos(t.alphaRad) * std::cos(t.betaRad), -1.0, 1.0)));
 }
 
+std::optional<double> worstOver(const SimRun& run, double fromS) {
+    std::optional<double> worst;
+    for (const auto& s : run.samples) {
+        if (s.timeS >= fromS)
+            worst = std::max(worst.value_or(0.0), 1000.0 * errorM(s));
+    }
+    return worst;
+}
+
 std::optional<double> rmsOver(const SimRun& run, double fromS) {
     double sum = 0.0;
     int count = 0;
@@ -44,7 +53,9 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario) {
     if (!scenario.sequence.empty())
         return m;  // a sequence is judged target by target (SimRun::sequence)
     if (scenario.trajectory) {
-        m.rmsMm = rmsOver(run, scenario.trajectory->startS + scenario.trajectory->spec.periodS);
+        const double fromS = scenario.trajectory->startS + scenario.trajectory->spec.periodS;
+        m.rmsMm = rmsOver(run, fromS);
+        m.worstMm = worstOver(run, fromS);
         return m;
     }
 
@@ -85,6 +96,7 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario) {
         m.overshootPct = 100.0 * beyond / stepM;
     }
     m.rmsMm = rmsOver(run, 0.5 * (eventS + scenario.durationS));
+    m.worstMm = worstOver(run, 0.5 * (eventS + scenario.durationS));
     return m;
 }
 

@@ -83,7 +83,9 @@ int main() {
     square.trajectory->spec.radiusM = 0.04;
     square.initialBall = {0.04, -0.04};
     square.durationS = 24.0;
-    std::printf("  square 8 cm at 4 cm/s     %s\n", show(metrics(square).rmsMm, "%.2f").c_str());
+    const twin::RunMetrics sq = metrics(square);
+    std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n", show(sq.rmsMm, "%.2f").c_str(),
+                show(sq.worstMm, "%.2f").c_str());
     std::printf("  hold                      %s\n",
                 show(metrics(twin::builtinScenario("hold")).rmsMm, "%.3f").c_str());
 

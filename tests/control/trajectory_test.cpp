@@ -16,7 +16,9 @@ void expectConsistentDerivatives(const TrajectorySpec& spec) {
         const Setpoint c = trajectorySetpoint(spec, t + h);
         EXPECT_NEAR(b.vxMps, (c.xM - a.xM) / (2 * h), 1e-6) << t;
         EXPECT_NEAR(b.vyMps, (c.yM - a.yM) / (2 * h), 1e-6) << t;
-        if (spec.kind != TrajectoryKind::Square) {
+        // Where a square's side meets an arc the acceleration steps: skip those instants.
+        const bool atAJoin = std::abs(c.axMps2 - a.axMps2) + std::abs(c.ayMps2 - a.ayMps2) > 1e-3;
+        if (!atAJoin) {
             EXPECT_NEAR(b.axMps2, (c.vxMps - a.vxMps) / (2 * h), 1e-5) << t;
             EXPECT_NEAR(b.ayMps2, (c.vyMps - a.vyMps) / (2 * h), 1e-5) << t;
         }
@@ -40,13 +42,28 @@ TEST(Trajectory, FigureEightCrossesTheCentreTwicePerLap) {
     expectConsistentDerivatives(eight);
 }
 
-TEST(Trajectory, SquareRunsAlongItsSidesAtConstantSpeed) {
+// Along its sides at constant speed, the corners arcs of v²/0.2 m/s² (8 mm at 4 cm/s): a lap
+// still takes the period, and turning never asks more than 0.2 m/s² of the ball.
+TEST(Trajectory, SquareRunsAlongItsSidesAtConstantSpeedAndTurnsOnArcs) {
     const TrajectorySpec square{TrajectoryKind::Square, 0.0, 0.0, 0.04, 8.0};
-    for (double t = 0.05; t < 8.0; t += 0.1) {
+    const double radius = 0.04 * 0.04 / kCornerAccelerationMps2;
+    const double length = 8 * 0.04 - 8 * radius + 2 * 3.14159265358979 * radius;
+    double worstAccel = 0.0;
+    int onSides = 0;
+    for (double t = 0.05; t < 8.0; t += 0.01) {
         const Setpoint s = trajectorySetpoint(square, t);
-        EXPECT_NEAR(std::max(std::abs(s.xM), std::abs(s.yM)), 0.04, 1e-12) << t;
-        EXPECT_NEAR(std::hypot(s.vxMps, s.vyMps), 4 * 0.08 / 8.0, 1e-12);
+        const double edge = std::max(std::abs(s.xM), std::abs(s.yM));
+        EXPECT_LE(edge, 0.04 + 1e-12) << t;
+        EXPECT_GE(edge, 0.04 - radius * (1 - std::sqrt(0.5)) - 1e-9) << t;
+        onSides += std::abs(edge - 0.04) < 1e-12;
+        EXPECT_NEAR(std::hypot(s.vxMps, s.vyMps), length / 8.0, 1e-12);
+        worstAccel = std::max(worstAccel, std::hypot(s.axMps2, s.ayMps2));
     }
+    EXPECT_GT(onSides, 600);  // most of the lap is straight
+    EXPECT_LE(worstAccel,
+              kCornerAccelerationMps2 * (length / 8.0 / 0.04) * (length / 8.0 / 0.04) + 1e-9);
+    const Setpoint start = trajectorySetpoint(square, 0.0), lap = trajectorySetpoint(square, 8.0);
+    EXPECT_NEAR(start.xM, lap.xM, 1e-12);
     expectConsistentDerivatives(square);
 }
 

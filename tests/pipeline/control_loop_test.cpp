@@ -233,7 +233,8 @@ TEST(ControlLoop, FollowsADrawnPath) {
                 worst, std::hypot(s.twinBallXM - s.setpoint.xM, s.twinBallYM - s.setpoint.yM));
     }
     std::printf("drawn square at 4 cm/s: worst error %.1f mm\n", worst * 1000);
-    EXPECT_LT(worst, 0.012);  // corners are sharp turns; the ball cuts them
+    // The corners are arcs now (12 mm worst when they were sharp turns the ball cut).
+    EXPECT_LT(worst, 0.004);
 }
 
 // A ball knocked off the plate: the loop says so and levels the plate.
@@ -307,19 +308,30 @@ TEST(ControlLoop, AHiddenBoardIsReportedAndThePlateStaysLevel) {
     fs::remove_all(folder);
 }
 
-TEST(DrawnPath, MovesAlongThePolylineAtTheGivenSpeedAndLoops) {
+// A drawn path is walked at its speed along its strokes, its corners rounded to arcs that ask
+// at most 0.2 m/s² of the ball (12.5 mm at 5 cm/s), and round again.
+TEST(DrawnPath, MovesAlongThePolylineAtTheGivenSpeedRoundsItsCornersAndLoops) {
     const std::vector<control::PathPoint> path = {{0, 0}, {0.1, 0}, {0.1, 0.1}};
-    const auto a = control::drawnPathSetpoint(path, 0.05, 1.0);  // 5 cm along the first leg
-    EXPECT_NEAR(a.xM, 0.05, 1e-12);
-    EXPECT_NEAR(a.yM, 0.0, 1e-12);
-    EXPECT_NEAR(a.vxMps, 0.05, 1e-12);
-    const auto b = control::drawnPathSetpoint(path, 0.05, 3.0);  // 5 cm up the second leg
-    EXPECT_NEAR(b.xM, 0.1, 1e-12);
-    EXPECT_NEAR(b.yM, 0.05, 1e-12);
-    EXPECT_NEAR(b.vyMps, 0.05, 1e-12);
-    const double lap = (0.2 + std::hypot(0.1, 0.1)) / 0.05;
-    const auto c = control::drawnPathSetpoint(path, 0.05, lap + 1.0);
-    EXPECT_NEAR(c.xM, a.xM, 1e-9);
+    double worstAccel = 0.0, lowest = 1.0, rightmost = -1.0, top = -1.0;
+    bool crossedFirstLegMiddle = false;
+    for (double t = 0.0; t < 8.0; t += 0.005) {
+        const auto s = control::drawnPathSetpoint(path, 0.05, t);
+        EXPECT_NEAR(std::hypot(s.vxMps, s.vyMps), 0.05, 1e-12) << t;
+        worstAccel = std::max(worstAccel, std::hypot(s.axMps2, s.ayMps2));
+        lowest = std::min(lowest, s.yM);
+        rightmost = std::max(rightmost, s.xM);
+        top = std::max(top, s.yM);
+        crossedFirstLegMiddle =
+            crossedFirstLegMiddle || (std::abs(s.xM - 0.05) < 0.001 && std::abs(s.yM) < 1e-12);
+    }
+    EXPECT_LE(worstAccel, control::kCornerAccelerationMps2 + 1e-9);
+    EXPECT_TRUE(crossedFirstLegMiddle);  // straight parts lie on the strokes
+    EXPECT_NEAR(lowest, 0.0, 1e-12);     // never outside the drawn corners
+    EXPECT_NEAR(rightmost, 0.1, 1e-12);
+    // The 135° corner at (0.1, 0.1) is cut: its arc (r = 12.5 mm) leaves the upward stroke
+    // r·tan 67.5° below the corner and tops out r above that.
+    const double r = 0.05 * 0.05 / control::kCornerAccelerationMps2;
+    EXPECT_NEAR(top, 0.1 - r * std::tan(67.5 * M_PI / 180.0) + r, 1e-4);
     EXPECT_EQ(control::drawnPathSetpoint({{0.02, 0.03}}, 0.05, 7.0).xM, 0.02);
 }
 

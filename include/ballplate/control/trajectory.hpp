@@ -35,9 +35,13 @@ struct PathPoint {
     bool operator==(const PathPoint&) const = default;
 };
 
+/// How hard the ball may be turned at a corner of a square or a drawn path (corners become
+/// arcs of radius v² / this).
+inline constexpr double kCornerAccelerationMps2 = 0.2;
+
 /// The setpoint `tS` seconds along a drawn path followed at `speedMps` and round again (the
-/// last point joins the first), with the path's velocity. One point is a fixed setpoint; an
-/// empty path is the centre.
+/// last point joins the first), its corners rounded (kCornerAccelerationMps2), with the path's
+/// velocity and acceleration. One point is a fixed setpoint; an empty path is the centre.
 Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS);
 
 /// "hold", "circle", "figure8", "square" → kind; throws std::invalid_argument otherwise.

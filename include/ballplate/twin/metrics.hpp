@@ -14,8 +14,9 @@ inline constexpr double kSettlingBandM = 0.005;
 struct RunMetrics {
     std::optional<double> settlingS;     ///< last time outside the band, after the last event
     std::optional<double> overshootPct;  ///< past the setpoint along the step, % of the step
-    std::optional<double> rmsMm;  ///< hold: last half after the last event; path: after lap 1
-    double maxTiltDeg = 0.0;      ///< largest commanded tilt from level
+    std::optional<double> rmsMm;    ///< hold: last half after the last event; path: after lap 1
+    std::optional<double> worstMm;  ///< the largest error over the same span
+    double maxTiltDeg = 0.0;        ///< largest commanded tilt from level
     bool fell = false;
     std::optional<double> fellAtS;
 };
