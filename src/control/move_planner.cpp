@@ -59,7 +59,6 @@ MoveLimits MoveLimits::forRig(double tiltLimitRad, double servoSpeedDegPerS,
     return limits;
 }
 
-
 PlannedMove::PlannedMove(PathPoint from, PathPoint to, double startS, const MoveLimits& limits)
     : from_(from), to_(to), startS_(startS) {
     if (auto problem = limits.validate(); !problem.empty())

@@ -68,14 +68,18 @@ Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS) {
     return {spec.centreXM, spec.centreYM};
 }
 
+RoundedLoop drawnPathLoop(const std::vector<PathPoint>& path, double speedMps) {
+    // A hand-drawn stroke has corners no ball can turn at speed: round them like the square's.
+    return RoundedLoop(path,
+                       speedMps > 0.0 ? cornerRadiusFor(speedMps, kCornerAccelerationMps2) : 0.0);
+}
+
 Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS) {
     if (path.empty())
         return {};
     if (!(speedMps > 0.0) || !std::isfinite(tS))
         return {path.front().xM, path.front().yM};
-    // A hand-drawn stroke has corners no ball can turn at speed: round them like the square's.
-    const RoundedLoop loop(path, cornerRadiusFor(speedMps, kCornerAccelerationMps2));
-    return loop.at(speedMps * std::max(0.0, tS), speedMps);
+    return drawnPathLoop(path, speedMps).at(speedMps * std::max(0.0, tS), speedMps);
 }
 
 TrajectoryKind trajectoryKindFromName(const std::string& name) {

@@ -311,14 +311,21 @@ void ControlLoop::describeSequence(double nowS, LoopSnapshot* s) const {
         s->sequenceElapsedS = records.back().doneS.value_or(nowS) - records.front().startS;
 }
 
-control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double nowS) {
-    if (!target_ || !(*target_ == target)) {
-        target_ = target;
-        targetStartS_ = nowS;
-        sequence_.reset();
-        if (!target.sequence.empty())
-            sequence_.emplace(target.sequence, nowS);
-    }
+void ControlLoop::takeTarget(const TargetSettings& target, double nowS) {
+    if (target_ && *target_ == target)
+        return;
+    target_ = target;
+    targetStartS_ = nowS;
+    sequence_.reset();
+    if (!target.sequence.empty())
+        sequence_.emplace(target.sequence, nowS);
+    drawnLoop_.reset();
+    if (!target.drawnPath.empty())
+        drawnLoop_.emplace(control::drawnPathLoop(target.drawnPath, target.drawnPathSpeedMps));
+}
+
+control::Setpoint ControlLoop::targetAt(double nowS) const {
+    const TargetSettings& target = *target_;
     const double t = nowS - targetStartS_;
     control::Setpoint sp = target.point;
     sp.vxMps = sp.vyMps = sp.axMps2 = sp.ayMps2 = 0.0;
@@ -326,8 +333,8 @@ control::Setpoint ControlLoop::targetAt(const TargetSettings& target, double now
         sp = sequence_->setpointAt(nowS);
     else if (target.trajectory)
         sp = control::trajectorySetpoint(*target.trajectory, t);
-    else if (!target.drawnPath.empty())
-        sp = control::drawnPathSetpoint(target.drawnPath, target.drawnPathSpeedMps, t);
+    else if (drawnLoop_)
+        sp = drawnLoop_->at(target.drawnPathSpeedMps * std::max(0.0, t), target.drawnPathSpeedMps);
     // Never ask for the ball where it would fall off.
     const double limit = rig_.geometry.plateRadiusM - 2.0 * rig_.ballRadiusM;
     const double r = std::hypot(sp.xM, sp.yM);
@@ -522,14 +529,14 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
     s.mode = effectiveMode();
-    targetAt(good_.target, nowS);  // a new target (and sequence) starts now
+    takeTarget(good_.target, nowS);  // a new target (and sequence) starts now
     // A sequence advances only while the controller drives the ball toward it.
     if (sequence_ && s.mode == LoopMode::Balance)
         sequence_->observe(nowS, measurement);
-    s.setpoint = targetAt(good_.target, nowS);
+    s.setpoint = targetAt(nowS);
     describeSequence(nowS, &s);
     collectLevelPose(&s);
-    const control::Setpoint led = targetAt(good_.target, nowS + controller_.setpointLeadS());
+    const control::Setpoint led = targetAt(nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);
     if (const auto& move = controller_.move(); move && controller_.enabled()) {

@@ -38,4 +38,8 @@ inline double cornerRadiusFor(double speedMps, double maxAccelerationMps2) {
     return speedMps * speedMps / maxAccelerationMps2;
 }
 
+/// A drawn path as followed at `speedMps` and round again (the last point joins the first): its
+/// corners rounded so turning them asks at most kCornerAccelerationMps2 of the ball.
+RoundedLoop drawnPathLoop(const std::vector<PathPoint>& path, double speedMps);
+
 }  // namespace ballplate::control

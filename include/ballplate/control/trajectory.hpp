@@ -39,9 +39,8 @@ struct PathPoint {
 /// arcs of radius v² / this).
 inline constexpr double kCornerAccelerationMps2 = 0.2;
 
-/// The setpoint `tS` seconds along a drawn path followed at `speedMps` and round again (the
-/// last point joins the first), its corners rounded (kCornerAccelerationMps2), with the path's
-/// velocity and acceleration. One point is a fixed setpoint; an empty path is the centre.
+/// The setpoint `tS` seconds along drawnPathLoop(path, speedMps) (rounded_loop.hpp), with the
+/// path's velocity and acceleration. One point is a fixed setpoint; an empty path is the centre.
 Setpoint drawnPathSetpoint(const std::vector<PathPoint>& path, double speedMps, double tS);
 
 /// "hold", "circle", "figure8", "square" → kind; throws std::invalid_argument otherwise.

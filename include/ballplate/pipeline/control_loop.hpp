@@ -9,6 +9,7 @@
 #include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/ball_controller.hpp"
+#include "ballplate/control/rounded_loop.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
@@ -101,7 +102,10 @@ class ControlLoop {
     };
     Command decide(LoopMode mode, const control::BallMeasurement& ball,
                    const control::Setpoint& setpoint, double nowS);
-    control::Setpoint targetAt(const TargetSettings& target, double nowS);
+    // Starts `target` (its path clock, sequence and drawn loop) if it is not the one in force.
+    void takeTarget(const TargetSettings& target, double nowS);
+    // The setpoint of the target in force at `nowS`, kept on the plate.
+    control::Setpoint targetAt(double nowS) const;
     void send(const Command& command, double nowS, LoopSnapshot* snapshot);
     void applySettings(const LoopSettings& settings, LoopSnapshot* snapshot);
     void watchRig(double nowS);
@@ -150,6 +154,7 @@ class ControlLoop {
     kinematics::Tilt lastSentTilt_;
     std::optional<TargetSettings> target_;
     std::optional<control::SequenceRunner> sequence_;  // the target's sequence, running
+    std::optional<control::RoundedLoop> drawnLoop_;    // the target's drawn path, rounded once
     double targetStartS_ = 0.0;
     unsigned long long ticks_ = 0;
     double lastTickS_ = -1.0;
