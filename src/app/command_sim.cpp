@@ -23,7 +23,8 @@ metrics:
   max_tilt_deg   largest commanded tilt from level
   fell           the ball left the plate (fell_at_s says when)
 Gains are per axis in operator units: KP deg/cm, KI deg/(cm*s), KD deg*s/cm.
-Built-in scenarios: step (10 cm step to the centre), push, circle, figure8, hold.
+Built-in scenarios: step (10 cm step to the centre), push, circle, fast-circle (r 8 cm in
+4 s), figure8, hold, sequence (four targets with 2 s dwells).
 --twin FILE runs the scenario on the twin of a twin parameter file (as `ballplate tune` takes)
 instead of the scenario's own.
 )";

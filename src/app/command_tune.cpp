@@ -5,6 +5,7 @@
 
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "commands.hpp"
+#include "sim_report.hpp"
 
 namespace ballplate::app {
 namespace {
@@ -25,15 +26,11 @@ current default gains measured beside them. Nothing is applied. Exits 3 when the
 faster than the twin can go, with the fastest figures it reached.
 )";
 
-nlohmann::json optional(const std::optional<double>& value) {
-    return value ? nlohmann::json(*value) : nlohmann::json();
-}
-
 nlohmann::json performanceJson(const tuning::Performance& p) {
-    return {{"step_settling_s", optional(p.stepSettlingS)},
-            {"step_overshoot_pct", optional(p.stepOvershootPct)},
-            {"push_settling_s", optional(p.pushSettlingS)},
-            {"hold_rms_mm", optional(p.holdRmsMm)},
+    return {{"step_settling_s", optionalJson(p.stepSettlingS)},
+            {"step_overshoot_pct", optionalJson(p.stepOvershootPct)},
+            {"push_settling_s", optionalJson(p.pushSettlingS)},
+            {"hold_rms_mm", optionalJson(p.holdRmsMm)},
             {"max_tilt_deg", p.maxTiltDeg},
             {"fell", p.fell}};
 }
@@ -82,7 +79,7 @@ int runTuneCommand(int argc, char** argv) {
 
     const nlohmann::json out = {
         {"request",
-         {{"settle_s", optional(request.settlingS)}, {"overshoot_pct", request.overshootPct}}},
+         {{"settle_s", optionalJson(request.settlingS)}, {"overshoot_pct", request.overshootPct}}},
         {"met", result.met},
         {"refusal", result.refusal.empty() ? nlohmann::json() : nlohmann::json(result.refusal)},
         {"gains", gainsJson(result.chosen.gains)},

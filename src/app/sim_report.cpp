@@ -10,10 +10,6 @@
 namespace ballplate::app {
 namespace {
 
-nlohmann::json optional(const std::optional<double>& value) {
-    return value ? nlohmann::json(*value) : nlohmann::json();
-}
-
 // Each target: when it started, how long the ball took to come within tolerance (entry), how
 // long it then stayed (dwell), the whole time, and whether it was done or gave up.
 nlohmann::json sequenceJson(const twin::Scenario& scenario, const twin::SimRun& run) {
@@ -49,6 +45,10 @@ nlohmann::json sequenceJson(const twin::Scenario& scenario, const twin::SimRun& 
 
 }  // namespace
 
+nlohmann::json optionalJson(const std::optional<double>& value) {
+    return value ? nlohmann::json(*value) : nlohmann::json();
+}
+
 nlohmann::json metricsJson(const twin::Scenario& scenario, const control::ControllerGains& gains,
                            const twin::SimRun& run, const twin::RunMetrics& m) {
     return {{"scenario", scenario.name},
@@ -57,13 +57,13 @@ nlohmann::json metricsJson(const twin::Scenario& scenario, const control::Contro
              {{"kp_deg_per_cm", gains.x.kpDegPerCm()},
               {"ki_deg_per_cm_s", gains.x.kiDegPerCmS()},
               {"kd_deg_s_per_cm", gains.x.kdDegSPerCm()}}},
-            {"settling_s", optional(m.settlingS)},
-            {"overshoot_pct", optional(m.overshootPct)},
-            {"rms_mm", optional(m.rmsMm)},
-            {"worst_mm", optional(m.worstMm)},
+            {"settling_s", optionalJson(m.settlingS)},
+            {"overshoot_pct", optionalJson(m.overshootPct)},
+            {"rms_mm", optionalJson(m.rmsMm)},
+            {"worst_mm", optionalJson(m.worstMm)},
             {"max_tilt_deg", m.maxTiltDeg},
             {"fell", m.fell},
-            {"fell_at_s", optional(m.fellAtS)},
+            {"fell_at_s", optionalJson(m.fellAtS)},
             {"control_steps", run.controlSteps},
             {"ik_failures", run.ikFailures},
             {"sequence", sequenceJson(scenario, run)}};

@@ -9,6 +9,9 @@
 
 namespace ballplate::app {
 
+/// `value` as JSON, null when there is none.
+nlohmann::json optionalJson(const std::optional<double>& value);
+
 /// The metrics of one run as the JSON `ballplate sim` prints (null where a metric does not apply).
 nlohmann::json metricsJson(const twin::Scenario& scenario, const control::ControllerGains& gains,
                            const twin::SimRun& run, const twin::RunMetrics& metrics);

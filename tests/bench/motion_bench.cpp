@@ -6,18 +6,11 @@
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
+#include "bench_figures.hpp"
 
 using namespace ballplate;
 
 namespace {
-
-std::string show(const std::optional<double>& value, const char* format) {
-    char text[32];
-    if (!value)
-        return "-";
-    std::snprintf(text, sizeof text, format, *value);
-    return text;
-}
 
 twin::Scenario step(bool planned) {
     twin::Scenario s = twin::builtinScenario("step");
@@ -69,14 +62,11 @@ int main() {
     }
 
     std::printf("\nPaths, RMS error after the first lap (mm), seed 1\n");
-    twin::Scenario circle = twin::builtinScenario("circle");
-    circle.trajectory->spec.radiusM = 0.08;
-    circle.trajectory->spec.periodS = 4.0;
-    circle.initialBall = {0.08, 0.0};
-    circle.durationS = 16.0;
-    std::printf("  circle r 8 cm, 4 s        %s\n", show(metrics(circle).rmsMm, "%.2f").c_str());
+    const twin::Scenario circle = twin::builtinScenario("fast-circle");
+    std::printf("  circle r 8 cm, 4 s        %s\n",
+                bench::figure(metrics(circle).rmsMm, "%.2f").c_str());
     std::printf("  figure-eight r 7 cm, 8 s  %s\n",
-                show(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
+                bench::figure(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
     twin::Scenario square = circle;
     square.trajectory->spec.kind = control::TrajectoryKind::Square;
     square.trajectory->spec.periodS = 8.0;  // 8 cm sides at 4 cm/s
@@ -84,10 +74,10 @@ int main() {
     square.initialBall = {0.04, -0.04};
     square.durationS = 24.0;
     const twin::RunMetrics sq = metrics(square);
-    std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n", show(sq.rmsMm, "%.2f").c_str(),
-                show(sq.worstMm, "%.2f").c_str());
+    std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n",
+                bench::figure(sq.rmsMm, "%.2f").c_str(), bench::figure(sq.worstMm, "%.2f").c_str());
     std::printf("  hold                      %s\n",
-                show(metrics(twin::builtinScenario("hold")).rmsMm, "%.3f").c_str());
+                bench::figure(metrics(twin::builtinScenario("hold")).rmsMm, "%.3f").c_str());
 
     std::printf("\nRendered camera and real vision beside the model sensor, seed 1\n");
     for (bool rendered : {false, true}) {
@@ -96,37 +86,28 @@ int main() {
         s.renderedCamera = rendered;
         const twin::RunMetrics m = metrics(s);
         std::printf("  planned 10 cm step, %-8s settles %s s, overshoot %s %%\n",
-                    rendered ? "rendered" : "model", show(m.settlingS, "%.2f").c_str(),
-                    show(m.overshootPct, "%.1f").c_str());
+                    rendered ? "rendered" : "model", bench::figure(m.settlingS, "%.2f").c_str(),
+                    bench::figure(m.overshootPct, "%.1f").c_str());
     }
     for (bool rendered : {false, true}) {
         twin::Scenario s = circle;
         s.durationS = 8.0;
         s.renderedCamera = rendered;
         std::printf("  circle r 8 cm, 4 s, %-8s RMS %s mm\n", rendered ? "rendered" : "model",
-                    show(metrics(s).rmsMm, "%.2f").c_str());
+                    bench::figure(metrics(s).rmsMm, "%.2f").c_str());
     }
 
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
-    twin::Scenario sequence = twin::builtinScenario("hold");
-    sequence.setpoints.clear();
-    sequence.initialBall = {};
-    sequence.durationS = 14.0;
-    for (auto [x, y] : {std::pair{0.08, 0.0}, {-0.04, 0.06}, {-0.04, -0.08}, {0.06, 0.0}}) {
-        control::SequenceTarget t;
-        t.point = {x, y};
-        t.toleranceM = 0.015;
-        t.dwellS = 2.0;
-        t.timeoutS = 5.0;
-        sequence.sequence.push_back(t);
-    }
+    const twin::Scenario sequence = twin::builtinScenario("sequence");
     const twin::SimRun run = twin::runClosedLoop(rig, sequence, gains);
     for (std::size_t i = 0; i < run.sequence.size(); ++i) {
         const auto& r = run.sequence[i];
         std::printf(
             "  target %zu: reached %s s after it started, done after %s s\n", i + 1,
-            show(r.enteredS ? std::optional(*r.enteredS - r.startS) : std::nullopt, "%.2f").c_str(),
-            show(r.doneS ? std::optional(*r.doneS - r.startS) : std::nullopt, "%.2f").c_str());
+            bench::figure(r.enteredS ? std::optional(*r.enteredS - r.startS) : std::nullopt, "%.2f")
+                .c_str(),
+            bench::figure(r.doneS ? std::optional(*r.doneS - r.startS) : std::nullopt, "%.2f")
+                .c_str());
     }
     return 0;
 }

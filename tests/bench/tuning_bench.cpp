@@ -6,27 +6,21 @@
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
+#include "bench_figures.hpp"
 
 using namespace ballplate;
 
 namespace {
-
-std::string show(const std::optional<double>& value, const char* format) {
-    char text[32];
-    if (!value)
-        return "-";
-    std::snprintf(text, sizeof text, format, *value);
-    return text;
-}
 
 void row(const char* twinName, const char* who, const control::ControllerGains& g,
          const tuning::Performance& p) {
     std::printf("%-26s %-9s %5.2f %5.2f %5.0f %5.2f %5.2f | %6s %6s %6s %6s %5s\n", twinName, who,
                 g.x.kpDegPerCm(), g.x.kdDegSPerCm(), 1000 * g.estimator.actuationDelayS,
                 g.estimator.accelerationNoiseMps2, g.estimator.biasDriftMps2PerRootS,
-                show(p.stepSettlingS, "%.2f").c_str(), show(p.stepOvershootPct, "%.1f").c_str(),
-                show(p.pushSettlingS, "%.2f").c_str(), show(p.holdRmsMm, "%.2f").c_str(),
-                p.fell ? "yes" : "no");
+                bench::figure(p.stepSettlingS, "%.2f").c_str(),
+                bench::figure(p.stepOvershootPct, "%.1f").c_str(),
+                bench::figure(p.pushSettlingS, "%.2f").c_str(),
+                bench::figure(p.holdRmsMm, "%.2f").c_str(), p.fell ? "yes" : "no");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QLabel>
@@ -64,6 +65,18 @@ inline QString screenshotDir() {
                             : QDir::currentPath() + "/screenshots";
     QDir().mkpath(out);
     return out;
+}
+
+/// Brings the dock holding `panel` to the front of its tabs (panels update only in sight),
+/// whatever layout the last session left; false if it is in no dock.
+inline bool bringToFront(QWidget* panel) {
+    QWidget* up = panel;
+    while (up && !qobject_cast<QDockWidget*>(up))
+        up = up->parentWidget();
+    if (!up)
+        return false;
+    static_cast<QDockWidget*>(up)->raise();
+    return true;
 }
 
 template <typename T>

@@ -1,6 +1,5 @@
 // The operator's window under Qt's offscreen platform, on the digital twin: it balances, its panels
 // reach the loop, its plots and pictures.
-#include <QDockWidget>
 #include <QSignalSpy>
 #include <QtCharts/QLineSeries>
 #include "gui_fixture.hpp"
@@ -111,14 +110,8 @@ class GuiTest : public WindowTest {
         auto window = open(2.0);
         auto* state = child<QLabel>(window->manualPanel(), "levelState");
         auto* capture = child<QPushButton>(window->manualPanel(), "captureLevel");
-        // The panel shows the level's state only while in sight: bring its tab to the front,
-        // whatever layout the last session left.
-        QWidget* up = window->manualPanel();
-        while (up && !qobject_cast<QDockWidget*>(up))
-            up = up->parentWidget();
-        auto* dock = qobject_cast<QDockWidget*>(up);
-        QVERIFY(dock);
-        dock->raise();
+        // The panel shows the level's state only while in sight.
+        QVERIFY(bringToFront(window->manualPanel()));
         SnapshotPtr last;
         keepLatest(*window, last);
         QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));
@@ -505,11 +498,7 @@ class GuiTest : public WindowTest {
     void topViewClicksBuildAndRunASequence() {
         auto window = open(2.0);
         TopViewPanel* top = window->topViewPanel();
-        QWidget* up = top;
-        while (up && !qobject_cast<QDockWidget*>(up))
-            up = up->parentWidget();
-        QVERIFY(up);
-        static_cast<QDockWidget*>(up)->raise();
+        QVERIFY(bringToFront(top));
         SnapshotPtr last;
         keepLatest(*window, last);
         QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));

@@ -71,11 +71,7 @@ TEST_F(ClosedLoop, CircleAndFigureEightAreTrackedAfterTheFirstLap) {
 // (1.7 before). Three seeds each.
 TEST_F(ClosedLoop, FastPathsAreFollowedWithoutLag) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        Scenario circle = builtinScenario("circle");
-        circle.trajectory->spec.radiusM = 0.08;
-        circle.trajectory->spec.periodS = 4.0;
-        circle.initialBall = {0.08, 0.0};
-        circle.durationS = 16.0;
+        Scenario circle = builtinScenario("fast-circle");
         circle.seed = seed;
         EXPECT_LT(run(circle).rmsMm.value(), 1.5) << "seed " << seed;
         Scenario eight = builtinScenario("figure8");
@@ -106,22 +102,10 @@ TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
 // Four targets 13–16 cm apart (the first 8 cm from the start) with 2 s dwells and a 1.5 cm
 // tolerance: each is reached within 1.2 s of the previous dwell ending, on three seeds.
 TEST_F(ClosedLoop, ASequenceReachesEachTargetSoonAfterThePreviousDwell) {
-    const std::vector<std::pair<double, double>> points = {
-        {0.08, 0.0}, {-0.04, 0.06}, {-0.04, -0.08}, {0.06, 0.0}};
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        Scenario s = builtinScenario("hold");
-        s.setpoints.clear();
-        s.initialBall = {};
-        s.durationS = 14.0;
+        Scenario s = builtinScenario("sequence");
+        ASSERT_EQ(s.sequence.size(), 4u);
         s.seed = seed;
-        for (const auto& [x, y] : points) {
-            control::SequenceTarget t;
-            t.point = {x, y};
-            t.toleranceM = 0.015;
-            t.dwellS = 2.0;
-            t.timeoutS = 5.0;
-            s.sequence.push_back(t);
-        }
         run(s);
         ASSERT_FALSE(last.fellAtS) << "seed " << seed;
         ASSERT_TRUE(last.sequenceFinished) << "seed " << seed;
@@ -139,7 +123,7 @@ TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
     push.pushes[0].dvxMps = 0.5;
     push.pushes[0].dvyMps = 0.0;
     const control::PidGains off{0.0, 0.0, 0.0, 0.0};
-    const RunMetrics m = run(push, {off, off, false});
+    const RunMetrics m = run(push, {off, off, false, {}});
     ASSERT_TRUE(m.fell);
     // Rolling freely at 0.5 m/s from the centre, the edge (15 cm) is 0.3 s away.
     EXPECT_NEAR(*m.fellAtS, 1.0 + 0.15 / 0.5, 0.03);

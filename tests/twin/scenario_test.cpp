@@ -27,7 +27,8 @@ std::string rejection(const nlohmann::json& json) {
 
 TEST(Scenario, EveryBuiltInParses) {
     const auto names = builtinScenarioNames();
-    for (const char* expected : {"step", "push", "circle", "figure8", "hold"}) {
+    for (const char* expected :
+         {"step", "push", "circle", "fast-circle", "figure8", "hold", "sequence"}) {
         EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
     }
     for (const auto& name : names)

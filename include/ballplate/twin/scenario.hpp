@@ -79,7 +79,8 @@ nlohmann::json sequenceTargetJson(const control::SequenceTarget& target);
 Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName);
 /// Reads a scenario file.
 Scenario loadScenarioFile(const std::string& path);
-/// A scenario shipped with the program ("step", "push", "circle", "figure8", "hold"); throws
+/// A scenario shipped with the program ("step", "push", "circle", "fast-circle", "figure8",
+/// "hold", "sequence"); throws
 /// config::ConfigError listing the names if `name` is not one of them.
 Scenario builtinScenario(const std::string& name);
 /// The names builtinScenario accepts.
