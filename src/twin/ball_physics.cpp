@@ -5,8 +5,8 @@
 #include "ballplate/common/rolling_ball.hpp"
 
 namespace ballplate::twin {
-BallPhysics::BallPhysics(double ballRadiusM, double dampingPerS)
-    : ballRadiusM_(ballRadiusM), dampingPerS_(dampingPerS) {}
+BallPhysics::BallPhysics(double ballRadiusM, double dampingPerS, double rollingFraction)
+    : ballRadiusM_(ballRadiusM), dampingPerS_(dampingPerS), rollingFraction_(rollingFraction) {}
 
 Eigen::Vector2d BallPhysics::acceleration(const BallState& s, const PlateMotion& plate) const {
     const Eigen::Matrix3d toPlate = plate.rotation.transpose();
@@ -19,7 +19,7 @@ Eigen::Vector2d BallPhysics::acceleration(const BallState& s, const PlateMotion&
     const Eigen::Vector3d specific = toPlate * (gravity - plate.centreAcceleration) -
                                      omegaDot.cross(centre) - omega.cross(omega.cross(centre)) -
                                      2.0 * omega.cross(velocity);
-    return kHollowBallRollingFraction * specific.head<2>() - dampingPerS_ * velocity.head<2>();
+    return rollingFraction_ * specific.head<2>() - dampingPerS_ * velocity.head<2>();
 }
 
 BallState BallPhysics::step(const BallState& s, const PlateMotion& plate, double dtS) const {

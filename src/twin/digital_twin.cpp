@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ballplate/common/units.hpp"
 #include "ballplate/kinematics/forward_kinematics.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
 
@@ -19,8 +20,41 @@ const TwinParams& validated(const TwinParams& params) {
 kinematics::ServoCalibration trueCalibration(const config::RigConfig& rig, const TwinParams& params,
                                              int leg) {
     kinematics::ServoCalibration truth = rig.servos[leg];
+    if (params.servoReversed[leg]) {
+        // Mounted the other way round with its horn set level at the same pulse: the level
+        // pose is as the file says, every move from it goes the wrong way.
+        const double levelDeg =
+            radToDeg(kinematics::solveExactIk(rig.geometry, {}, rig.geometry.neutralHeightM)
+                         .value()
+                         .servoRad[leg]);
+        truth.hornLevelDeg += 2.0 * truth.direction * levelDeg;
+        truth.direction = -truth.direction;
+    }
     truth.hornLevelDeg += params.servoTrimErrorDeg[leg];
+    truth.usPerDeg *= params.servoPulseScale[leg];
+    truth.pulseAtZeroDegUs += params.servoPulseOffsetUs[leg];
     return truth;
+}
+
+std::array<int, 3> rigChannels(const config::RigConfig& rig) {
+    return {rig.servos[0].channel, rig.servos[1].channel, rig.servos[2].channel};
+}
+
+// Which servo's pulse reaches each real servo: the one the driver sends to the channel the
+// servo is really plugged into (−1: none, it never gets a pulse).
+std::array<int, 3> pulseSources(const std::array<int, 3>& driverChannels,
+                                const TwinParams& params) {
+    const std::array<int, 3> plugged = params.servoChannels == std::array<int, 3>{-1, -1, -1}
+                                           ? driverChannels
+                                           : params.servoChannels;
+    std::array<int, 3> sources{-1, -1, -1};
+    for (int leg = 0; leg < 3; ++leg) {
+        for (int slot = 0; slot < 3; ++slot) {
+            if (driverChannels[slot] == plugged[leg])
+                sources[leg] = slot;
+        }
+    }
+    return sources;
 }
 
 // The neutral pulse as the PCA9685 really outputs it after rounding to its ticks.
@@ -35,15 +69,25 @@ DigitalTwin::DigitalTwin(const config::RigConfig& rig, const TwinParams& params)
     : rig_(rig),
       params_(validated(params)),
       pwm_(params.pwmFrequencyHz, params.pca9685OscillatorHz),
-      physics_(rig.ballRadiusM, params.rollingDampingPerS),
+      physics_(rig.ballRadiusM, params.rollingDampingPerS, params.ballRollingFraction),
       servos_{ServoModel(trueCalibration(rig, params, 0), params, neutralPulseUs(rig, pwm_, 0)),
               ServoModel(trueCalibration(rig, params, 1), params, neutralPulseUs(rig, pwm_, 1)),
               ServoModel(trueCalibration(rig, params, 2), params, neutralPulseUs(rig, pwm_, 2))},
       registerUs_{neutralPulseUs(rig, pwm_, 0), neutralPulseUs(rig, pwm_, 1),
-                  neutralPulseUs(rig, pwm_, 2)} {
+                  neutralPulseUs(rig, pwm_, 2)},
+      pulseSource_(pulseSources(rigChannels(rig), params)) {
+    for (int leg = 0; leg < 3; ++leg) {
+        if (pulseSource_[leg] >= 0 && pulseSource_[leg] != leg)
+            servos_[leg] = ServoModel(trueCalibration(rig, params, leg), params,
+                                      registerUs_[pulseSource_[leg]]);
+    }
     poseAngles_ = hornRad();
     pose_ = kinematics::solveFk(rig.geometry, poseAngles_).value();
     motion_.rotation = pose_.rotation();
+}
+
+void DigitalTwin::setDriverChannels(const std::array<int, 3>& channelOfServo) {
+    pulseSource_ = pulseSources(channelOfServo, params_);
 }
 
 void DigitalTwin::writePulses(const std::array<double, 3>& pulsesUs) {
@@ -81,8 +125,10 @@ void DigitalTwin::advanceTo(double timeS) {
 
 void DigitalTwin::stepOnce(double dtS) {
     if (timeS_ + 1e-12 >= nextFrameS_) {
-        for (int leg = 0; leg < 3; ++leg)
-            servos_[leg].receivePulse(registerUs_[leg]);
+        for (int leg = 0; leg < 3; ++leg) {
+            if (pulseSource_[leg] >= 0)
+                servos_[leg].receivePulse(registerUs_[pulseSource_[leg]]);
+        }
         nextFrameS_ += pwm_.periodS();
     }
     for (auto& servo : servos_)

@@ -34,6 +34,13 @@ class TwinFeed : public FrameFeed {
     void pushBall(double dvxMps, double dvyMps) { twin_.pushBall(dvxMps, dvyMps); }
     /// Puts the ball at rest at a plate point (also after it fell off).
     void placeBall(double xM, double yM);
+    /// The channels the twin's firmware drives each servo's pulse on (after a rig file's
+    /// channels were corrected).
+    void setDriverChannels(const std::array<int, 3>& channelOfServo) {
+        twin_.setDriverChannels(channelOfServo);
+    }
+    /// Lifts the ball off the plate: the camera sees the plate alone.
+    void takeBallOff() { twin_.takeBallOff(); }
     /// Calibration: the camera sees the printed board moved by hand through a sequence of held
     /// poses instead of the plate (and no ball), as an operator would do in front of a camera.
     void setHandHeldBoard(bool on);

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include "ballplate/common/rolling_ball.hpp"
+
 namespace ballplate::twin {
 
 /// The ball's contact point and velocity in the plate's own frame (metres, m/s).
@@ -22,12 +24,14 @@ struct PlateMotion {
 
 /// A hollow ball (I = 2/3·m·r²) rolling without slip on the moving plate. The thesis's nonlinear
 /// plant generalised to the plate's full motion: gravity and the frame's inertial terms
-/// (translation, Euler, centrifugal, Coriolis) in the plate frame, scaled by m/(m + I/r²) = 3/5.
+/// (translation, Euler, centrifugal, Coriolis) in the plate frame, scaled by m/(m + I/r²) (3/5
+/// for the thesis's hollow ball).
 class BallPhysics {
   public:
     /// A ball of radius `ballRadiusM` with viscous rolling loss `dampingPerS` (0 in the thesis's
-    /// plant).
-    BallPhysics(double ballRadiusM, double dampingPerS);
+    /// plant) and rolling fraction m/(m + I/r²).
+    BallPhysics(double ballRadiusM, double dampingPerS,
+                double rollingFraction = kHollowBallRollingFraction);
 
     /// The ball's acceleration along the plate (x, y) for `state` on a plate moving as `plate`.
     Eigen::Vector2d acceleration(const BallState& state, const PlateMotion& plate) const;
@@ -37,6 +41,7 @@ class BallPhysics {
   private:
     double ballRadiusM_;
     double dampingPerS_;
+    double rollingFraction_;
 };
 
 }  // namespace ballplate::twin

@@ -23,6 +23,9 @@ class DigitalTwin {
     /// Writes three on-times to the PCA9685 (rounded to its ticks); servos see them from their
     /// next PWM frame on.
     void writePulses(const std::array<double, 3>& pulsesUs);
+    /// The PCA9685 channel the firmware drives with each servo's pulse, as its settings say
+    /// (the rig file's channels until told otherwise).
+    void setDriverChannels(const std::array<int, 3>& channelOfServo);
     /// Runs the physics up to `timeS` in fixed steps.
     void advanceTo(double timeS);
 
@@ -30,6 +33,8 @@ class DigitalTwin {
     const BallState& ball() const { return ball_; }
     /// Places the ball (e.g. a scenario's initial state).
     void setBall(const BallState& ball);
+    /// Lifts the ball off the plate (it counts as fallen until placed again).
+    void takeBallOff() { fellAtS_ = timeS_; }
     /// Adds a velocity impulse, as a finger flicking the ball.
     void pushBall(double dvxMps, double dvyMps);
     /// True while the ball's contact point is on the plate; once it falls it stays fallen.
@@ -40,7 +45,8 @@ class DigitalTwin {
     const kinematics::PlatePose& platePose() const { return pose_; }
     /// The horn angles γ1..γ3 (radians).
     kinematics::ServoAngles hornRad() const;
-    /// The pulses in the PCA9685 registers, after tick rounding.
+    /// The pulses written for servo 1..3 of the rig file, after tick rounding (where they land
+    /// depends on how the servos are really wired: TwinParams::servoChannels).
     const std::array<double, 3>& registerPulsesUs() const { return registerUs_; }
     const actuation::Pca9685Timing& pwm() const { return pwm_; }
     const TwinParams& params() const { return params_; }
@@ -55,7 +61,8 @@ class DigitalTwin {
     actuation::Pca9685Timing pwm_;
     BallPhysics physics_;
     std::array<ServoModel, 3> servos_;
-    std::array<double, 3> registerUs_{};
+    std::array<double, 3> registerUs_{};  // per servo of the rig file, as written
+    std::array<int, 3> pulseSource_{};    // per real servo: whose register it reads (−1 none)
     double timeS_ = 0.0;
     double nextFrameS_ = 0.0;
     BallState ball_;
