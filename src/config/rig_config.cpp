@@ -1,5 +1,7 @@
 #include "ballplate/config/rig_config.hpp"
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -101,6 +103,49 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
     if (!pulses)
         root.fail("servos", "the level pose is outside the pulse range: " + pulses.error());
     return config;
+}
+
+nlohmann::json rigConfigJson(const RigConfig& config) {
+    const kinematics::RigGeometry& g = config.geometry;
+    nlohmann::json servos = nlohmann::json::array();
+    for (const kinematics::ServoCalibration& s : config.servos) {
+        servos.push_back({{"channel", s.channel},
+                          {"horn_level_deg", s.hornLevelDeg},
+                          {"direction", s.direction},
+                          {"pulse_at_zero_deg_us", s.pulseAtZeroDegUs},
+                          {"us_per_deg", s.usPerDeg},
+                          {"pulse_min_us", s.pulseMinUs},
+                          {"pulse_max_us", s.pulseMaxUs},
+                          {"backlash_deg", s.backlashDeg},
+                          {"dead_band_us", s.deadBandUs}});
+    }
+    return {{"schema_version", kRigSchemaVersion},
+            {"geometry",
+             {{"base_joint_radius_m", g.baseJointRadiusM},
+              {"plate_joint_radius_m", g.plateJointRadiusM},
+              {"horn_length_m", g.hornLengthM},
+              {"rod_length_m", g.rodLengthM},
+              {"neutral_height_m", g.neutralHeightM},
+              {"plate_radius_m", g.plateRadiusM}}},
+            {"limits", {{"tilt_limit_deg", radToDeg(config.tiltLimitRad)}}},
+            {"pwm_frequency_hz", config.pwmFrequencyHz},
+            {"pca9685_oscillator_hz", config.pca9685OscillatorHz},
+            {"ball_radius_m", config.ballRadiusM},
+            {"servos", servos}};
+}
+
+void saveRigConfig(const std::string& path, const RigConfig& config) {
+    const nlohmann::json json = rigConfigJson(config);
+    parseRigConfig(json, path);  // never write a file the loader would refuse
+    if (std::filesystem::exists(path)) {
+        std::error_code error;
+        std::filesystem::copy_file(path, path + ".bak",
+                                   std::filesystem::copy_options::overwrite_existing, error);
+        if (error)
+            throw ConfigError(path + ": cannot keep a backup as " + path +
+                              ".bak: " + error.message());
+    }
+    writeFileAtomically(path, json.dump(2) + "\n");
 }
 
 RigConfig loadRigConfig(const std::string& path) {

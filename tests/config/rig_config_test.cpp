@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -111,6 +112,44 @@ TEST(AtomicWrite, ReplacesTheFileWhole) {
     EXPECT_EQ(readJsonFile(path)["a"], 2);
     std::ifstream leftover(path + ".tmp");
     EXPECT_FALSE(leftover.good());
+}
+
+}  // namespace
+}  // namespace ballplate::config
+
+namespace ballplate::config {
+namespace {
+
+TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
+    RigConfig config = parseRigConfig(readJsonFile(testing::sourcePath("calib/rig.json")), "rig");
+    config.servos[1].hornLevelDeg = 11.375;
+    config.servos[2].usPerDeg = 11.5;
+    config.servos[0].channel = 4;
+    const std::string dir = ::testing::TempDir() + "/rig_save";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/rig.json";
+    std::filesystem::copy_file(testing::sourcePath("calib/rig.json"), path,
+                               std::filesystem::copy_options::overwrite_existing);
+    saveRigConfig(path, config);
+    const RigConfig back = loadRigConfig(path);
+    EXPECT_EQ(rigConfigJson(back), rigConfigJson(config));
+    EXPECT_DOUBLE_EQ(back.servos[1].hornLevelDeg, 11.375);
+    EXPECT_EQ(back.servos[0].channel, 4);
+    EXPECT_EQ(loadRigConfig(path + ".bak").servos[0].channel, 0);  // the file as it was
+}
+
+TEST(RigConfig, AFileTheLoaderWouldRefuseIsNeverWritten) {
+    RigConfig config = parseRigConfig(readJsonFile(testing::sourcePath("calib/rig.json")), "rig");
+    config.servos[1].channel = config.servos[0].channel;  // two servos on one channel
+    const std::string dir = ::testing::TempDir() + "/rig_refused";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/rig.json";
+    std::filesystem::copy_file(testing::sourcePath("calib/rig.json"), path,
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string before = readJsonFile(path).dump();
+    EXPECT_THROW(saveRigConfig(path, config), ConfigError);
+    EXPECT_EQ(readJsonFile(path).dump(), before);
+    EXPECT_FALSE(std::filesystem::exists(path + ".bak"));
 }
 
 }  // namespace

@@ -19,8 +19,8 @@ class Controller : public ::testing::Test {
     BallController enabledPd(bool estimator = false) {
         EstimatorParams params;
         params.enabled = estimator;
-        BallController c(reach, {PidGains{1.0, 0.0, 0.5, 0.0}, PidGains{1.0, 0.0, 0.5, 0.0}, true},
-                         params);
+        BallController c(
+            reach, {PidGains{1.0, 0.0, 0.5, 0.0}, PidGains{1.0, 0.0, 0.5, 0.0}, true, {}}, params);
         c.enable({}, {}, {});
         return c;
     }
@@ -45,7 +45,7 @@ TEST_F(Controller, BallAboveTheSetpointTipsThePlateToRollItDown) {
 TEST_F(Controller, SaturatesOnTheReachableSetNotTheSquare) {
     EstimatorParams plain;
     plain.enabled = false;
-    BallController c(reach, {PidGains{5.0, 0.0, 0.0, 0.0}, PidGains{5.0, 0.0, 0.0, 0.0}, true},
+    BallController c(reach, {PidGains{5.0, 0.0, 0.0, 0.0}, PidGains{5.0, 0.0, 0.0, 0.0}, true, {}},
                      plain);
     c.enable({}, {}, {});
     // Ball at (−x, +y) asks for +β and +α: the 45° direction, where servo 3's range cuts
@@ -123,7 +123,7 @@ TEST_F(Controller, LostBallHoldsTheIntegralTiltOnly) {
 // The operator's limit bites inside the controller (so the PID's anti-windup and the
 // estimator are told the tilt really sent): the output never exceeds it.
 TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
-    BallController c(reach, {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true},
+    BallController c(reach, {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true, {}},
                      EstimatorParams{});
     c.setTiltLimit(degToRad(5.0));
     c.enable({}, {}, {});
@@ -133,7 +133,8 @@ TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
     EXPECT_LE(std::hypot(out.tilt.alphaRad, out.tilt.betaRad), degToRad(5.0) + 1e-9);
     EXPECT_TRUE(out.saturated);
     // Without the operator's limit the same ball asks for far more (the rig's own 20°).
-    BallController free(reach, {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true},
+    BallController free(reach,
+                        {PidGains{1.0, 2.0, 0.5, 0.0}, PidGains{1.0, 2.0, 0.5, 0.0}, true, {}},
                         EstimatorParams{});
     free.enable({}, {}, {});
     ControlOutput unlimited;

@@ -37,4 +37,11 @@ RigConfig loadRigConfig(const std::string& path);
 /// Validates rig JSON that came from `sourceName`; throws ConfigError on any problem.
 RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceName);
 
+/// The rig file's JSON for `config` (parseRigConfig reads it back unchanged).
+nlohmann::json rigConfigJson(const RigConfig& config);
+
+/// Writes `config` to `path` atomically after checking it reads back; an existing file is kept
+/// as `path`.bak first. Throws ConfigError (and leaves the old file) on any problem.
+void saveRigConfig(const std::string& path, const RigConfig& config);
+
 }  // namespace ballplate::config
