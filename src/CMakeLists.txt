@@ -67,6 +67,14 @@ add_library(ballplate_core STATIC
   pipeline/profile.cpp
   pipeline/telemetry_recorder.cpp
   pipeline/telemetry_stream.cpp
+  commission/plate_probe.cpp
+  commission/two_sided.cpp
+  commission/servo_check.cpp
+  commission/level_trims.cpp
+  commission/servo_map_fit.cpp
+  commission/timing.cpp
+  commission/ball_fit.cpp
+  commission/commissioning.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)

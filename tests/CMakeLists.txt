@@ -75,6 +75,9 @@ ballplate_test(twin_tests
 ballplate_test(tuning_tests
   tuning/tuning_test.cpp
 )
+ballplate_test(commission_tests
+  commission/commission_test.cpp
+)
 ballplate_test(pipeline_tests
   pipeline/control_loop_test.cpp
   pipeline/loop_service_test.cpp

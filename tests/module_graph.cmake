@@ -12,7 +12,9 @@ set(allowed_vision common config kinematics)
 set(allowed_twin common config kinematics control actuation link rig vision)
 set(allowed_tuning common config kinematics control twin)
 set(allowed_pipeline common config kinematics control actuation link rig vision twin)
-set(modules common kinematics config control actuation link rig vision twin tuning pipeline)
+set(allowed_commission common config kinematics actuation rig vision twin pipeline)
+set(modules common kinematics config control actuation link rig vision twin tuning pipeline
+  commission)
 
 set(violations "")
 # The table itself is layered: a module may only use modules listed before it, so no cycle.

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <array>
+
+#include "ballplate/commission/plate_probe.hpp"
+#include "ballplate/common/result.hpp"
+#include "ballplate/config/rig_config.hpp"
+
+namespace ballplate::commission {
+
+/// The horn-level angles that make "level" level, as the camera measured it.
+struct LevelTrims {
+    config::RigConfig trimmed;              ///< the rig file with the new horn-level angles
+    std::array<double, 3> correctionDeg{};  ///< new minus old horn-level angle, per servo
+    double initialTiltDeg = 0.0;            ///< the level command's tilt before
+    double residualTiltDeg = 0.0;           ///< and after
+    double spreadDeg = 0.0;                 ///< the frames' spread in the last reading
+    std::array<double, 3> playDeg{};        ///< dead band and gear play seen at level
+    int iterations = 0;
+};
+
+/// Commands level, measures the pose from both sides, corrects each servo's horn-level angle by
+/// the difference between the horn angle the seen pose needs and the one the rig file gives
+/// the pulse really sent, and repeats until the corrections are below what the camera resolves
+/// (or `maxIterations`). The residual tilt left is what the PCA9685's pulse steps allow. Only
+/// the tilt is corrected: the camera cannot see the plate's height, so the corrections keep it
+/// where it was. Sets the probe's height datum.
+Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& rig,
+                                  int maxIterations = 5);
+
+/// The angle between a tilt's normal and the vertical, in degrees.
+double tiltMagnitudeDeg(const kinematics::Tilt& tilt);
+
+}  // namespace ballplate::commission

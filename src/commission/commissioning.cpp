@@ -1,0 +1,236 @@
+#include "ballplate/commission/commissioning.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "two_sided.hpp"
+
+namespace ballplate::commission {
+namespace {
+
+constexpr std::pair<Step, const char*> kStepNames[] = {{Step::ServoCheck, "servos"},
+                                                       {Step::Level, "level"},
+                                                       {Step::ServoMaps, "maps"},
+                                                       {Step::Timing, "timing"},
+                                                       {Step::Ball, "ball"}};
+
+nlohmann::json triple(const std::array<double, 3>& values) {
+    return {values[0], values[1], values[2]};
+}
+
+void endLevel(PlateProbe& probe, const config::RigConfig& rig) {
+    if (const auto level = detail::pulsesFor(rig, detail::levelServoRad(rig))) {
+        probe.command(level.value());
+        probe.still(detail::kSettleS, 1);
+    }
+}
+
+}  // namespace
+
+std::vector<Step> allSteps() {
+    std::vector<Step> steps;
+    for (const auto& [step, name] : kStepNames)
+        steps.push_back(step);
+    return steps;
+}
+
+std::string stepName(Step step) {
+    for (const auto& [s, name] : kStepNames) {
+        if (s == step)
+            return name;
+    }
+    return "?";
+}
+
+std::optional<Step> stepNamed(const std::string& name) {
+    for (const auto& [step, n] : kStepNames) {
+        if (name == n)
+            return step;
+    }
+    return std::nullopt;
+}
+
+twin::TwinParams CommissionReport::identifiedTwin(const twin::TwinParams& base) const {
+    twin::TwinParams p = base;
+    // The rig file carries the trims and maps found, so the twin's servos match it exactly.
+    p.servoTrimErrorDeg = {0.0, 0.0, 0.0};
+    p.servoPulseScale = {1.0, 1.0, 1.0};
+    p.servoPulseOffsetUs = {0.0, 0.0, 0.0};
+    p.servoChannels = {-1, -1, -1};
+    p.servoReversed = {false, false, false};
+    p.linkLatencyS = 0.5 * roundTripS;
+    if (timing) {
+        p.servoSpeedDegPerS = timing->slewDegPerS;
+        p.cameraLatencyS = std::max(0.0, timing->cameraLatencyS);
+        p.cameraFps = 1.0 / timing->frameIntervalS;
+    }
+    const std::optional<std::array<double, 3>> play = maps    ? std::optional(maps->playDeg)
+                                                      : level ? std::optional(level->playDeg)
+                                                              : std::nullopt;
+    if (play) {
+        // The play seen on reversals is the dead band plus the gears' backlash.
+        double backlash = 0.0;
+        for (int leg = 0; leg < 3; ++leg) {
+            const auto& servo = after.servos[leg];
+            backlash += std::max(0.0, (*play)[leg] - servo.deadBandUs / servo.usPerDeg) / 3.0;
+        }
+        p.servoBacklashDeg = backlash;
+    }
+    if (ball) {
+        p.ballRollingFraction = std::clamp(ball->rollingFraction, 0.4, 1.0);
+        p.rollingDampingPerS = ball->dampingPerS;
+    }
+    return p;
+}
+
+CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
+                               const std::vector<Step>& steps, double roundTripS,
+                               const Operator& person) {
+    CommissionReport report;
+    report.before = rig;
+    report.after = rig;
+    report.roundTripS = roundTripS;
+    const double startS = probe.nowS();
+    auto fail = [&](Step step, const std::string& why) {
+        report.failure = stepName(step) + ": " + why;
+    };
+    const bool plateSteps =
+        std::any_of(steps.begin(), steps.end(), [](Step s) { return s != Step::Ball; });
+    if (plateSteps && !person.takeBallOff())
+        report.failure =
+            "the ball must be off the plate for the servo, level, map and timing steps";
+    for (const Step step : steps) {
+        if (!report.failure.empty())
+            break;
+        if (step == Step::Ball)
+            endLevel(probe, report.after);  // a level plate to put the ball on
+        if (step == Step::Ball && !person.placeBallAtCentre()) {
+            fail(step, "the ball was not put on the plate");
+            break;
+        }
+        if (step == Step::ServoCheck) {
+            const auto check = checkServos(probe, report.after);
+            if (!check) {
+                fail(step, check.error());
+                break;
+            }
+            report.servoCheck = check.value();
+            if (!check.value().allRight()) {
+                std::string what;
+                for (const std::string& finding : check.value().findings)
+                    what += (what.empty() ? "" : "; ") + finding;
+                if (!check.value().fixed) {
+                    fail(step, what + " (no consistent fix: check the wiring)");
+                    break;
+                }
+                if (!person.acceptServoFix(check.value().findings, *check.value().fixed)) {
+                    fail(step, what + " (agree to the fix to go on)");
+                    break;
+                }
+                report.after = *check.value().fixed;
+                probe.clearHeightDatum();  // "level" now commands another pose
+            }
+        } else if (step == Step::Level) {
+            const auto trims = findLevelTrims(probe, report.after);
+            if (!trims) {
+                fail(step, trims.error());
+                break;
+            }
+            report.level = trims.value();
+            report.after = trims.value().trimmed;
+        } else if (step == Step::ServoMaps) {
+            const auto maps = fitServoMaps(probe, report.after);
+            if (!maps) {
+                fail(step, maps.error());
+                break;
+            }
+            report.maps = maps.value();
+            report.after = maps.value().fitted;
+        } else if (step == Step::Timing) {
+            const auto timing = measureTiming(probe, report.after, roundTripS);
+            if (!timing) {
+                fail(step, timing.error());
+                break;
+            }
+            report.timing = timing.value();
+        } else if (step == Step::Ball) {
+            const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
+            if (!ball) {
+                fail(step, ball.error());
+                break;
+            }
+            report.ball = ball.value();
+        }
+    }
+    endLevel(probe, report.after);
+    report.durationS = probe.nowS() - startS;
+    return report;
+}
+
+nlohmann::json commissionReportJson(const CommissionReport& r) {
+    nlohmann::json out = {{"succeeded", r.succeeded()},
+                          {"duration_s", r.durationS},
+                          {"link_round_trip_s", r.roundTripS}};
+    if (!r.failure.empty())
+        out["failure"] = r.failure;
+    if (r.servoCheck) {
+        out["servos"] = {{"all_right", r.servoCheck->allRight()},
+                         {"findings", r.servoCheck->findings},
+                         {"moved_servo", r.servoCheck->movedServo},
+                         {"moved_deg", triple(r.servoCheck->movedDeg)},
+                         {"fix_available", r.servoCheck->fixed.has_value()}};
+    }
+    if (r.level) {
+        out["level"] = {{"iterations", r.level->iterations},
+                        {"initial_tilt_deg", r.level->initialTiltDeg},
+                        {"residual_tilt_deg", r.level->residualTiltDeg},
+                        {"spread_deg", r.level->spreadDeg},
+                        {"correction_deg", triple(r.level->correctionDeg)},
+                        {"play_deg", triple(r.level->playDeg)}};
+    }
+    if (r.maps) {
+        out["maps"] = {{"poses", r.maps->poses},
+                       {"level_pulse_us", triple(r.maps->levelPulseUs)},
+                       {"us_per_deg", triple(r.maps->usPerDeg)},
+                       {"residual_before_us", triple(r.maps->residualBeforeUs)},
+                       {"residual_after_us", triple(r.maps->residualAfterUs)},
+                       {"play_deg", triple(r.maps->playDeg)}};
+    }
+    if (r.timing) {
+        out["timing"] = {{"end_to_end_s", r.timing->endToEndS},
+                         {"actuator_dead_time_s", r.timing->actuatorDeadTimeS},
+                         {"camera_latency_s", r.timing->cameraLatencyS},
+                         {"from_frame_timestamps", r.timing->fromFrameTimestamps},
+                         {"slew_deg_per_s", r.timing->slewDegPerS},
+                         {"frame_interval_s", r.timing->frameIntervalS},
+                         {"frame_jitter_s", r.timing->frameJitterS},
+                         {"steps", r.timing->steps},
+                         {"ramp_frames", r.timing->rampFrames}};
+    }
+    if (r.ball) {
+        out["ball"] = {{"rolling_fraction", r.ball->rollingFraction},
+                       {"damping_per_s", r.ball->dampingPerS},
+                       {"residual_m", r.ball->residualM},
+                       {"rolls", r.ball->rolls},
+                       {"frames", r.ball->frames}};
+    }
+    return out;
+}
+
+void writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
+                          const std::string& twinPath) {
+    if (!report.succeeded())
+        throw config::ConfigError("commissioning did not finish (" + report.failure +
+                                  "): no file written");
+    const nlohmann::json twinJson = twin::twinParamsJson(report.identifiedTwin());
+    // Check both before writing either, so a failure leaves both files as they were.
+    config::parseRigConfig(config::rigConfigJson(report.after), rigPath);
+    twin::parseTwinParams(twinJson, twinPath.empty() ? "twin file" : twinPath);
+    config::saveRigConfig(rigPath, report.after);
+    if (!twinPath.empty())
+        config::writeFileAtomically(twinPath, twinJson.dump(2) + "\n");
+}
+
+}  // namespace ballplate::commission

@@ -1,0 +1,67 @@
+#include "ballplate/commission/level_trims.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ballplate/common/units.hpp"
+#include "two_sided.hpp"
+
+namespace ballplate::commission {
+namespace {
+
+// A correction this small is below what the camera resolves: the trims have converged.
+constexpr double kConvergedDeg = 0.02;
+
+}  // namespace
+
+double tiltMagnitudeDeg(const kinematics::Tilt& tilt) {
+    return radToDeg(kinematics::angleBetweenRad(kinematics::tiltNormal(tilt), {0, 0, 1}));
+}
+
+Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& rig,
+                                  int maxIterations) {
+    LevelTrims out;
+    out.trimmed = rig;
+    const kinematics::ServoAngles levelRad = detail::levelServoRad(rig);
+    if (const auto datum = detail::establishHeightDatum(probe, rig); !datum)
+        return Result<LevelTrims>::failure(datum.error());
+    for (int iteration = 0;; ++iteration) {
+        const auto pulses = detail::pulsesFor(out.trimmed, levelRad);
+        if (!pulses)
+            return Result<LevelTrims>::failure("the level pose: " + pulses.error());
+        const auto reading = detail::readBothSides(probe, pulses.value());
+        if (!reading)
+            return Result<LevelTrims>::failure(reading.error());
+        const StillReading& seen = reading.value().mean;
+        const double tiltDeg = tiltMagnitudeDeg(seen.tilt);
+        if (iteration == 0) {
+            out.initialTiltDeg = tiltDeg;
+            for (int leg = 0; leg < 3; ++leg)
+                out.playDeg[leg] = std::abs(radToDeg(reading.value().playRad[leg]));
+        }
+        out.residualTiltDeg = tiltDeg;
+        out.spreadDeg = seen.spreadDeg;
+        out.iterations = iteration;
+        // The horns stand at the angles the seen pose needs, not at those the rig file gives
+        // the pulses really sent (rounded to the PCA9685's ticks): move each servo's idea of
+        // "horn level" by the difference.
+        const kinematics::ServoMap map = out.trimmed.servoMap();
+        double largestDeg = 0.0;
+        std::array<double, 3> errorDeg{};
+        for (int leg = 0; leg < 3; ++leg) {
+            const double expectedRad = map.servoRadFor(leg, reading.value().pulsesUs[leg]);
+            errorDeg[leg] = radToDeg(seen.servoRad[leg] - expectedRad);
+            largestDeg = std::max(largestDeg, std::abs(errorDeg[leg]));
+        }
+        if (largestDeg < kConvergedDeg || iteration == maxIterations)
+            break;
+        for (int leg = 0; leg < 3; ++leg) {
+            auto& servo = out.trimmed.servos[leg];
+            servo.hornLevelDeg -= servo.direction * errorDeg[leg];
+            out.correctionDeg[leg] -= servo.direction * errorDeg[leg];
+        }
+    }
+    return Result<LevelTrims>::success(out);
+}
+
+}  // namespace ballplate::commission

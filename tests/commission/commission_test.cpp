@@ -1,0 +1,355 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "ballplate/commission/commissioning.hpp"
+#include "ballplate/common/small_file.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/twin_setup.hpp"
+#include "ballplate/tuning/performance.hpp"
+
+namespace ballplate::commission {
+namespace {
+
+config::RigConfig shippedRig() {
+    return config::loadRigConfig(config::findDataFile("calib/rig.json"));
+}
+
+// The rig the commissioning is not told about (the example): a slow camera, faster
+// servos, horns off level, servo 2's pulse map 5 % and 15 µs off, a 60 fps camera, a solid ball
+// with some rolling loss.
+twin::TwinParams hiddenRig() {
+    twin::TwinParams p;
+    p.cameraLatencyS = 0.120;
+    p.servoSpeedDegPerS = 250.0;
+    p.servoTrimErrorDeg = {1.5, -1.0, 0.8};
+    p.servoPulseScale = {1.0, 1.05, 1.0};
+    p.servoPulseOffsetUs = {0.0, 15.0, 0.0};
+    p.cameraFps = 60.0;
+    p.ballRollingFraction = 5.0 / 7.0;
+    p.rollingDampingPerS = 0.4;
+    return p;
+}
+
+// A camera backend that stamps frames on arrival, as OpenCV's does when it has no stamp.
+class UnstampedFeed : public pipeline::FrameFeed {
+  public:
+    explicit UnstampedFeed(pipeline::FrameFeed& inner) : inner_(inner) {}
+    bool next(pipeline::Frame* frame) override {
+        const bool ok = inner_.next(frame);
+        frame->exposureS = frame->availableS;
+        return ok;
+    }
+    std::string name() const override { return inner_.name(); }
+    pipeline::FeedKind kind() const override { return pipeline::FeedKind::Camera; }
+
+  private:
+    pipeline::FrameFeed& inner_;
+};
+
+// A camera with its lens cap on: frames arrive, nothing is in them.
+class CappedFeed : public pipeline::FrameFeed {
+  public:
+    explicit CappedFeed(pipeline::FrameFeed& inner) : inner_(inner) {}
+    bool next(pipeline::Frame* frame) override {
+        const bool ok = inner_.next(frame);
+        frame->image.setTo(cv::Scalar::all(0));
+        return ok;
+    }
+    std::string name() const override { return inner_.name(); }
+    pipeline::FeedKind kind() const override { return pipeline::FeedKind::Camera; }
+
+  private:
+    pipeline::FrameFeed& inner_;
+};
+
+enum class Camera { Stamped, Unstamped, Capped };
+
+// A hidden twin seen through its rendered camera and the real vision pipeline, with the shipped
+// rig file as what the commissioning is told.
+struct Bench {
+    explicit Bench(const twin::TwinParams& truth, Camera camera = Camera::Stamped)
+        : rig(shippedRig()),
+          assets(pipeline::loadTwinAssets()),
+          feed(rig, truth, assets.board, assets.camera, 0.0),
+          unstamped(feed),
+          capped(feed),
+          probe(camera == Camera::Stamped     ? static_cast<pipeline::FrameFeed&>(feed)
+                : camera == Camera::Unstamped ? static_cast<pipeline::FrameFeed&>(unstamped)
+                                              : static_cast<pipeline::FrameFeed&>(capped),
+                feed.rig(), rig, assets.board, assets.camera, feed.levelReference()) {}
+
+    CommissionReport run(const std::vector<Step>& steps, bool acceptFix = false) {
+        Operator person;
+        person.takeBallOff = [this] {
+            feed.takeBallOff();
+            return true;
+        };
+        person.placeBallAtCentre = [this] {
+            feed.placeBall(0.0, 0.0);
+            return true;
+        };
+        person.acceptServoFix = [this, acceptFix](const std::vector<std::string>&,
+                                                  const config::RigConfig& fixed) {
+            if (acceptFix) {
+                feed.setDriverChannels(
+                    {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
+            }
+            return acceptFix;
+        };
+        return commissionRig(probe, rig, steps, feed.rig().health().roundTripS, person);
+    }
+
+    config::RigConfig rig;
+    pipeline::TwinAssets assets;
+    pipeline::TwinFeed feed;
+    UnstampedFeed unstamped;
+    CappedFeed capped;
+    PlateProbe probe;
+};
+
+// The pulse that puts a horn at γ (degrees), by a servo calibration.
+double pulseAt(const kinematics::ServoCalibration& s, double gammaDeg) {
+    return s.pulseAtZeroDegUs + s.usPerDeg * (s.hornLevelDeg + s.direction * gammaDeg);
+}
+
+// The hidden twin's true calibration of servo `leg`.
+kinematics::ServoCalibration truthOf(const config::RigConfig& rig, const twin::TwinParams& p,
+                                     int leg) {
+    kinematics::ServoCalibration s = rig.servos[leg];
+    s.hornLevelDeg += p.servoTrimErrorDeg[leg];
+    s.usPerDeg *= p.servoPulseScale[leg];
+    s.pulseAtZeroDegUs += p.servoPulseOffsetUs[leg];
+    return s;
+}
+
+// The hidden twin's servo errors re-expressed against another rig file, so a controller
+// using that file runs on the same physical servos.
+twin::TwinParams hiddenAgainst(const config::RigConfig& told, const config::RigConfig& file) {
+    twin::TwinParams p = hiddenRig();
+    for (int leg = 0; leg < 3; ++leg) {
+        const auto truth = truthOf(told, p, leg);
+        p.servoTrimErrorDeg[leg] = truth.hornLevelDeg - file.servos[leg].hornLevelDeg;
+        p.servoPulseScale[leg] = truth.usPerDeg / file.servos[leg].usPerDeg;
+        p.servoPulseOffsetUs[leg] = truth.pulseAtZeroDegUs - file.servos[leg].pulseAtZeroDegUs;
+    }
+    return p;
+}
+
+// The commissioning of the hidden rig, run once for the tests that judge it.
+class HiddenRig : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        bench_ = std::make_unique<Bench>(hiddenRig());
+        report_ = std::make_unique<CommissionReport>(bench_->run(allSteps()));
+        std::cout << commissionReportJson(*report_).dump(2) << "\n";
+    }
+    static void TearDownTestSuite() {
+        report_.reset();
+        bench_.reset();
+    }
+    static std::unique_ptr<Bench> bench_;
+    static std::unique_ptr<CommissionReport> report_;
+};
+std::unique_ptr<Bench> HiddenRig::bench_;
+std::unique_ptr<CommissionReport> HiddenRig::report_;
+
+TEST_F(HiddenRig, EveryStepRunsWellUnderThreeMinutesOfRigTime) {
+    ASSERT_TRUE(report_->succeeded()) << report_->failure;
+    EXPECT_TRUE(report_->servoCheck->allRight());
+    EXPECT_LT(report_->durationS, 180.0);
+}
+
+// The trims and maps against the truth. The camera sees the plate's tilt, not its height, so an
+// error common to all three horns (it lifts the plate, here by about 0.8° of horn) cannot be
+// seen and is left out; the figures apply to the rest.
+TEST_F(HiddenRig, TrimsWithinAFifthOfADegreeAndPulseMapsWithinThreeMicroseconds) {
+    ASSERT_TRUE(report_->succeeded()) << report_->failure;
+    const twin::TwinParams truth = hiddenRig();
+    std::array<double, 3> levelErrorDeg{};
+    double common = 0.0;
+    for (int leg = 0; leg < 3; ++leg) {
+        const auto t = truthOf(bench_->rig, truth, leg);
+        levelErrorDeg[leg] =
+            (pulseAt(report_->after.servos[leg], 0.0) - pulseAt(t, 0.0)) / t.usPerDeg;
+        common += levelErrorDeg[leg] / 3.0;
+    }
+    for (int leg = 0; leg < 3; ++leg) {
+        const auto t = truthOf(bench_->rig, truth, leg);
+        const auto& found = report_->after.servos[leg];
+        std::cout << "servo " << leg + 1 << ": trim off by " << levelErrorDeg[leg] - common
+                  << " deg; map off by";
+        EXPECT_NEAR(levelErrorDeg[leg] - common, 0.0, 0.15) << "servo " << leg + 1;
+        for (double gammaDeg : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
+            const double offUs =
+                pulseAt(found, gammaDeg) - pulseAt(t, gammaDeg) - common * t.usPerDeg;
+            std::cout << " " << offUs;
+            EXPECT_NEAR(offUs, 0.0, 3.0) << "servo " << leg + 1 << " at " << gammaDeg << " deg";
+        }
+        std::cout << " us (at -15, -7.5, 0, 7.5, 15 deg)\n";
+        // The fitted map explains the poses better than the file's did.
+        EXPECT_LT(report_->maps->residualAfterUs[leg], report_->maps->residualBeforeUs[leg]);
+    }
+    // The level command now comes out level within the PCA9685's pulse steps (4.9 µs, about
+    // 0.15° of plate).
+    EXPECT_LT(report_->level->residualTiltDeg, 0.2);
+    EXPECT_GT(report_->level->initialTiltDeg, 0.5);
+}
+
+TEST_F(HiddenRig, DeadTimeWithinTenMillisecondsAndSlewWithinTenPercent) {
+    ASSERT_TRUE(report_->timing) << report_->failure;
+    const twin::TwinParams truth = hiddenRig();
+    const RigTiming& t = *report_->timing;
+    // Command → motion: the link, then on average half a PWM frame before the servo reads it.
+    const double actuatorS = truth.linkLatencyS + 0.5 / truth.pwmFrequencyHz;
+    EXPECT_TRUE(t.fromFrameTimestamps);
+    EXPECT_NEAR(t.actuatorDeadTimeS, actuatorS, 0.010);
+    EXPECT_NEAR(t.cameraLatencyS, truth.cameraLatencyS, 0.010);
+    EXPECT_NEAR(t.endToEndS, actuatorS + truth.cameraLatencyS, 0.010);
+    EXPECT_NEAR(t.slewDegPerS, truth.servoSpeedDegPerS, 0.10 * truth.servoSpeedDegPerS);
+    EXPECT_NEAR(t.frameIntervalS, 1.0 / truth.cameraFps, 1e-4);
+}
+
+TEST_F(HiddenRig, BallGainWithinFivePercent) {
+    ASSERT_TRUE(report_->ball) << report_->failure;
+    const twin::TwinParams truth = hiddenRig();
+    EXPECT_NEAR(report_->ball->rollingFraction, truth.ballRollingFraction,
+                0.05 * truth.ballRollingFraction);
+    // Damping is a small effect over a 2 s roll; it is reported, within a third.
+    EXPECT_NEAR(report_->ball->dampingPerS, truth.rollingDampingPerS,
+                truth.rollingDampingPerS / 3.0);
+    EXPECT_EQ(report_->ball->rolls, 4);
+}
+
+// The twin built from what was identified steps like the hidden one, both driven by the same
+// controller through the commissioned rig file.
+TEST_F(HiddenRig, TheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne) {
+    ASSERT_TRUE(report_->succeeded()) << report_->failure;
+    const config::RigConfig& file = report_->after;
+    const twin::TwinParams identified = report_->identifiedTwin();
+    const twin::TwinParams hidden = hiddenAgainst(bench_->rig, file);
+    const control::ControllerGains gains = control::defaultControllerGains();
+    const tuning::Tests stepOnly{true, false, false};
+    const auto onHidden = tuning::measureOverSeeds(file, hidden, gains, {1, 2, 3}, stepOnly);
+    const auto onIdentified =
+        tuning::measureOverSeeds(file, identified, gains, {1, 2, 3}, stepOnly);
+    ASSERT_TRUE(onHidden.stepSettlingS && onIdentified.stepSettlingS);
+    std::cout << "10 cm step settles in " << *onHidden.stepSettlingS << " s on the hidden twin, "
+              << *onIdentified.stepSettlingS << " s on the identified one\n";
+    EXPECT_FALSE(onHidden.fell || onIdentified.fell);
+    EXPECT_NEAR(*onIdentified.stepSettlingS, *onHidden.stepSettlingS,
+                0.10 * *onHidden.stepSettlingS);
+}
+
+TEST_F(HiddenRig, WritesTheRigFileWithABackupAndATwinFileThatReadBack) {
+    ASSERT_TRUE(report_->succeeded()) << report_->failure;
+    const std::string dir = ::testing::TempDir() + "/commission_files";
+    std::filesystem::create_directories(dir);
+    const std::string rigPath = dir + "/rig.json", twinPath = dir + "/twin.json";
+    std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath,
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string before = readSmallFile(rigPath, 1 << 20).text;
+    writeCommissionFiles(*report_, rigPath, twinPath);
+    EXPECT_EQ(readSmallFile(rigPath + ".bak", 1 << 20).text, before);
+    const config::RigConfig written = config::loadRigConfig(rigPath);
+    for (int leg = 0; leg < 3; ++leg) {
+        EXPECT_DOUBLE_EQ(written.servos[leg].hornLevelDeg, report_->after.servos[leg].hornLevelDeg);
+        EXPECT_DOUBLE_EQ(written.servos[leg].usPerDeg, report_->after.servos[leg].usPerDeg);
+    }
+    const twin::TwinParams twin = twin::loadTwinParamsFile(twinPath);
+    EXPECT_DOUBLE_EQ(twin.servoSpeedDegPerS, report_->timing->slewDegPerS);
+    EXPECT_DOUBLE_EQ(twin.cameraLatencyS, report_->timing->cameraLatencyS);
+    EXPECT_DOUBLE_EQ(twin.ballRollingFraction, report_->ball->rollingFraction);
+}
+
+TEST(Commission, ACameraWithoutFrameStampsFindsTheSameLatency) {
+    twin::TwinParams slowCamera;
+    slowCamera.cameraLatencyS = 0.120;
+    Bench stamped(slowCamera, Camera::Stamped);
+    Bench unstamped(slowCamera, Camera::Unstamped);
+    const auto a = stamped.run({Step::Timing});
+    const auto b = unstamped.run({Step::Timing});
+    ASSERT_TRUE(a.succeeded() && b.succeeded()) << a.failure << b.failure;
+    EXPECT_TRUE(a.timing->fromFrameTimestamps);
+    EXPECT_FALSE(b.timing->fromFrameTimestamps);
+    std::cout << "camera latency " << a.timing->cameraLatencyS << " s from stamps, "
+              << b.timing->cameraLatencyS << " s without\n";
+    EXPECT_NEAR(b.timing->cameraLatencyS, a.timing->cameraLatencyS, 0.010);
+    EXPECT_NEAR(b.timing->endToEndS, a.timing->endToEndS, 0.005);
+    EXPECT_NEAR(b.timing->cameraLatencyS, slowCamera.cameraLatencyS, 0.010);
+}
+
+TEST(Commission, NamesASwappedAndAReversedServoAndFixesTheRigFile) {
+    twin::TwinParams miswired;
+    miswired.servoChannels = {1, 0, 2};  // servos 1 and 2 swapped on the board
+    miswired.servoReversed = {false, false, true};
+    Bench bench(miswired);
+    const auto refused = bench.run({Step::ServoCheck, Step::Level});
+    ASSERT_TRUE(refused.servoCheck) << refused.failure;
+    const auto& findings = refused.servoCheck->findings;
+    auto has = [&](const std::string& text) {
+        return std::find(findings.begin(), findings.end(), text) != findings.end();
+    };
+    EXPECT_TRUE(has("servo 2 is on channel 0 (the rig file puts servo 1 there)"));
+    EXPECT_TRUE(has("servo 1 is on channel 1 (the rig file puts servo 2 there)"));
+    EXPECT_TRUE(has("servo 3 turns the wrong way"));
+    EXPECT_EQ(findings.size(), 3u);
+    EXPECT_FALSE(refused.succeeded());  // not agreed to: the run stops there
+    EXPECT_NE(refused.failure.find("agree"), std::string::npos);
+    EXPECT_FALSE(refused.level);
+    ASSERT_TRUE(refused.servoCheck->fixed);
+    const config::RigConfig& fixed = *refused.servoCheck->fixed;
+    EXPECT_EQ(fixed.servos[0].channel, 1);
+    EXPECT_EQ(fixed.servos[1].channel, 0);
+    EXPECT_EQ(fixed.servos[2].direction, -bench.rig.servos[2].direction);
+
+    // Agreed: the rest runs on the corrected file, and the level comes out level.
+    Bench again(miswired);
+    const auto fixedRun = again.run({Step::ServoCheck, Step::Level}, true);
+    ASSERT_TRUE(fixedRun.succeeded()) << fixedRun.failure;
+    EXPECT_EQ(fixedRun.after.servos[0].channel, 1);
+    EXPECT_LT(fixedRun.level->residualTiltDeg, 0.2);
+}
+
+TEST(Commission, AStepThatCannotSeeThePlateStopsAndWritesNothing) {
+    Bench bench(twin::TwinParams{}, Camera::Capped);
+    const auto report = bench.run({Step::Level});
+    EXPECT_FALSE(report.succeeded());
+    EXPECT_NE(report.failure.find("level: the camera cannot see the plate"), std::string::npos)
+        << report.failure;
+    const std::string dir = ::testing::TempDir() + "/commission_unseen";
+    std::filesystem::create_directories(dir);
+    const std::string rigPath = dir + "/rig.json";
+    std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath,
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string before = readSmallFile(rigPath, 1 << 20).text;
+    EXPECT_THROW(writeCommissionFiles(report, rigPath, dir + "/twin.json"), config::ConfigError);
+    EXPECT_EQ(readSmallFile(rigPath, 1 << 20).text, before);
+    EXPECT_FALSE(std::filesystem::exists(dir + "/twin.json"));
+    EXPECT_FALSE(std::filesystem::exists(rigPath + ".bak"));
+}
+
+TEST(Commission, APlateThatDoesNotMoveIsNamedNotMeasured) {
+    twin::TwinParams unplugged;
+    unplugged.servoChannels = {5, 6, 7};  // the servos hang on channels nothing drives
+    Bench bench(unplugged);
+    const auto check = bench.run({Step::ServoCheck});
+    EXPECT_FALSE(check.succeeded());
+    ASSERT_TRUE(check.servoCheck);
+    EXPECT_EQ(check.servoCheck->findings.front(),
+              "channel 0 moves no servo (unplugged, or no power to the servos?)");
+    EXPECT_FALSE(check.servoCheck->fixed);
+    Bench timing(unplugged);
+    const auto still = timing.run({Step::Timing});
+    EXPECT_FALSE(still.succeeded());
+    EXPECT_NE(still.failure.find("the plate did not move"), std::string::npos) << still.failure;
+}
+
+}  // namespace
+}  // namespace ballplate::commission
