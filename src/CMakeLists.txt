@@ -136,6 +136,7 @@ add_executable(ballplate
   app/command_kinematics.cpp
   app/command_sim.cpp
   app/command_tune.cpp
+  app/command_commission.cpp
   app/command_link.cpp
   app/command_board.cpp
   app/command_vision.cpp

@@ -15,6 +15,8 @@ int runFkCommand(int argc, char** argv);
 int runSimCommand(int argc, char** argv);
 /// `ballplate tune`: controller gains designed for a settling time and overshoot, as JSON.
 int runTuneCommand(int argc, char** argv);
+/// `ballplate commission`: the rig measured with its own camera, the twin fitted to it.
+int runCommissionCommand(int argc, char** argv);
 /// `ballplate ports`: the serial ports present, as JSON.
 int runPortsCommand(int argc, char** argv);
 /// `ballplate link --port P ACTION`: talk to the firmware for bench bring-up.

@@ -19,6 +19,8 @@ Commands (each takes --help):
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
   tune   design controller gains for a settling time and overshoot, on the twin
+  commission
+         measure the rig with its own camera (servos, trims, maps, timing, ball), fit the twin
   ports  list the serial ports present
   link   talk to the firmware on a serial port (ping, status, set, settings, …)
   board  write the printable plate sticker (PNG and SVG)
@@ -85,6 +87,8 @@ int dispatch(int argc, char** argv) {
         return runSimCommand(argc, argv);
     if (command == "tune")
         return runTuneCommand(argc, argv);
+    if (command == "commission")
+        return runCommissionCommand(argc, argv);
     if (command == "ports")
         return runPortsCommand(argc, argv);
     if (command == "link")
