@@ -1,5 +1,7 @@
 #include "ballplate/vision/frame_source.hpp"
 
+#include <cmath>
+
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -61,6 +63,11 @@ bool FrameSource::next(cv::Mat* frame) {
     if (capture_.isOpened()) {
         if (capture_.read(*frame) && !frame->empty()) {
             obtainedSize_ = frame->size();
+            if (camera_) {
+                const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
+                lastStampS_ =
+                    ms > 0.0 && std::isfinite(ms) ? std::optional(ms / 1000.0) : std::nullopt;
+            }
             return true;
         }
         if (camera_)

@@ -337,3 +337,49 @@ TEST(DrawnPath, MovesAlongThePolylineAtTheGivenSpeedRoundsItsCornersAndLoops) {
 
 }  // namespace
 }  // namespace ballplate::pipeline
+
+namespace ballplate::pipeline {
+namespace {
+
+// V4L2 stamps a buffer on CLOCK_MONOTONIC; OpenCV 4.6 hands it out as CAP_PROP_POS_MSEC.
+TEST(FrameExposure, APlausibleBackendStampIsTheExposureOnTheLoopClock) {
+    const double loopStart = 5000.0;  // the monotonic clock when the loop's clock read 0
+    const auto stamped = exposureOf(10.000, loopStart + 9.930, loopStart, 0.050);
+    EXPECT_TRUE(stamped.fromStamp);
+    EXPECT_NEAR(stamped.exposureS, 9.930, 1e-9);
+}
+
+TEST(FrameExposure, WithoutAStampTheMeasuredCaptureLatencyIsTakenOff) {
+    const auto unstamped = exposureOf(10.0, std::nullopt, 5000.0, 0.120);
+    EXPECT_FALSE(unstamped.fromStamp);
+    EXPECT_NEAR(unstamped.exposureS, 9.880, 1e-9);
+}
+
+TEST(FrameExposure, AStampOnAnotherClockOrFromTheFutureIsNotBelieved) {
+    // A wall-clock stamp (seconds since 1970) against a monotonic loop start.
+    const auto wall = exposureOf(10.0, 1.7e9, 5000.0, 0.1);
+    EXPECT_FALSE(wall.fromStamp);
+    EXPECT_NEAR(wall.exposureS, 9.9, 1e-9);
+    const auto future = exposureOf(10.0, 5010.2, 5000.0, 0.1);
+    EXPECT_FALSE(future.fromStamp);
+    const auto stale = exposureOf(10.0, 5009.0, 5000.0, 0.1);  // a second old
+    EXPECT_FALSE(stale.fromStamp);
+}
+
+TEST(FrameExposure, ARecordingKeepsItsOwnTimesAndTheLatencyIsChecked) {
+    const auto folder = std::filesystem::path(::testing::TempDir()) / "exposure_frames";
+    std::filesystem::create_directories(folder);
+    cv::imwrite((folder / "0000.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(90)));
+    cv::imwrite((folder / "0001.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(90)));
+    CaptureFeed feed(folder.string(), 0, 0, 0, 500.0);
+    EXPECT_THROW(feed.setCaptureLatencyS(-0.1), std::invalid_argument);
+    feed.setCaptureLatencyS(0.1);
+    Frame a, b;
+    ASSERT_TRUE(feed.next(&a) && feed.next(&b));
+    EXPECT_DOUBLE_EQ(a.exposureS, a.availableS);  // a recording is not a camera
+    EXPECT_NEAR(b.exposureS - a.exposureS, 1.0 / 500.0, 1e-12);
+    EXPECT_FALSE(feed.lastFrameStamped());
+}
+
+}  // namespace
+}  // namespace ballplate::pipeline

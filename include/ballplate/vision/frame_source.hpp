@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ class FrameSource : public FrameReader {
     cv::Size obtainedSize() const override { return obtainedSize_; }
     double obtainedFps() const override { return obtainedFps_; }
     bool isCamera() const { return camera_; }
+    /// The capture backend's stamp of the last frame, in seconds (V4L2: the driver's buffer
+    /// timestamp, CLOCK_MONOTONIC on Linux, via CAP_PROP_POS_MSEC); nothing if it gave none.
+    std::optional<double> lastStampS() const { return lastStampS_; }
 
   private:
     std::string source_;
@@ -33,6 +37,7 @@ class FrameSource : public FrameReader {
     std::size_t index_ = 0;
     cv::Size obtainedSize_;
     double obtainedFps_ = 0.0;
+    std::optional<double> lastStampS_;
 };
 
 }  // namespace ballplate::vision
