@@ -113,6 +113,7 @@ add_library(ballplate_gui STATIC
   gui/main_window.cpp
   gui/gui_main.cpp
   gui/flash_dialog.cpp
+  gui/commission_dialog.cpp
   gui/user_files.hpp
   ${PROJECT_SOURCE_DIR}/ui/source_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/camera_panel.ui

@@ -101,69 +101,78 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
     if (plateSteps && !person.takeBallOff())
         report.failure =
             "the ball must be off the plate for the servo, level, map and timing steps";
-    for (const Step step : steps) {
-        if (!report.failure.empty())
-            break;
-        if (step == Step::Ball)
-            endLevel(probe, report.after);  // a level plate to put the ball on
-        if (step == Step::Ball && !person.placeBallAtCentre()) {
-            fail(step, "the ball was not put on the plate");
-            break;
-        }
-        if (step == Step::ServoCheck) {
-            const auto check = checkServos(probe, report.after);
-            if (!check) {
-                fail(step, check.error());
+    probe.setStopCheck(person.wantsToStop);
+    Step running = steps.empty() ? Step::ServoCheck : steps.front();
+    try {
+        for (const Step step : steps) {
+            if (!report.failure.empty())
+                break;
+            running = step;
+            person.stepStarts(step);
+            if (step == Step::Ball)
+                endLevel(probe, report.after);  // a level plate to put the ball on
+            if (step == Step::Ball && !person.placeBallAtCentre()) {
+                fail(step, "the ball was not put on the plate");
                 break;
             }
-            report.servoCheck = check.value();
-            if (!check.value().allRight()) {
-                std::string what;
-                for (const std::string& finding : check.value().findings)
-                    what += (what.empty() ? "" : "; ") + finding;
-                if (!check.value().fixed) {
-                    fail(step, what + " (no consistent fix: check the wiring)");
+            if (step == Step::ServoCheck) {
+                const auto check = checkServos(probe, report.after);
+                if (!check) {
+                    fail(step, check.error());
                     break;
                 }
-                if (!person.acceptServoFix(check.value().findings, *check.value().fixed)) {
-                    fail(step, what + " (agree to the fix to go on)");
+                report.servoCheck = check.value();
+                if (!check.value().allRight()) {
+                    std::string what;
+                    for (const std::string& finding : check.value().findings)
+                        what += (what.empty() ? "" : "; ") + finding;
+                    if (!check.value().fixed) {
+                        fail(step, what + " (no consistent fix: check the wiring)");
+                        break;
+                    }
+                    if (!person.acceptServoFix(check.value().findings, *check.value().fixed)) {
+                        fail(step, what + " (agree to the fix to go on)");
+                        break;
+                    }
+                    report.after = *check.value().fixed;
+                    probe.clearHeightDatum();  // "level" now commands another pose
+                }
+            } else if (step == Step::Level) {
+                const auto trims = findLevelTrims(probe, report.after);
+                if (!trims) {
+                    fail(step, trims.error());
                     break;
                 }
-                report.after = *check.value().fixed;
-                probe.clearHeightDatum();  // "level" now commands another pose
+                report.level = trims.value();
+                report.after = trims.value().trimmed;
+            } else if (step == Step::ServoMaps) {
+                const auto maps = fitServoMaps(probe, report.after);
+                if (!maps) {
+                    fail(step, maps.error());
+                    break;
+                }
+                report.maps = maps.value();
+                report.after = maps.value().fitted;
+            } else if (step == Step::Timing) {
+                const auto timing = measureTiming(probe, report.after, roundTripS);
+                if (!timing) {
+                    fail(step, timing.error());
+                    break;
+                }
+                report.timing = timing.value();
+            } else if (step == Step::Ball) {
+                const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
+                if (!ball) {
+                    fail(step, ball.error());
+                    break;
+                }
+                report.ball = ball.value();
             }
-        } else if (step == Step::Level) {
-            const auto trims = findLevelTrims(probe, report.after);
-            if (!trims) {
-                fail(step, trims.error());
-                break;
-            }
-            report.level = trims.value();
-            report.after = trims.value().trimmed;
-        } else if (step == Step::ServoMaps) {
-            const auto maps = fitServoMaps(probe, report.after);
-            if (!maps) {
-                fail(step, maps.error());
-                break;
-            }
-            report.maps = maps.value();
-            report.after = maps.value().fitted;
-        } else if (step == Step::Timing) {
-            const auto timing = measureTiming(probe, report.after, roundTripS);
-            if (!timing) {
-                fail(step, timing.error());
-                break;
-            }
-            report.timing = timing.value();
-        } else if (step == Step::Ball) {
-            const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
-            if (!ball) {
-                fail(step, ball.error());
-                break;
-            }
-            report.ball = ball.value();
         }
+    } catch (const StoppedByOperator& stopped) {
+        fail(running, stopped.what());
     }
+    probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);
     report.durationS = probe.nowS() - startS;
     return report;

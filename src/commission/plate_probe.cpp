@@ -38,6 +38,8 @@ double PlateProbe::rawHeightM(const vision::PlateObservation& plate) const {
 }
 
 PlateReading PlateProbe::next() {
+    if (stop_ && stop_())
+        throw StoppedByOperator();
     pipeline::Frame frame;
     PlateReading reading;
     if (!feed_.next(&frame)) {

@@ -21,6 +21,7 @@
 
 #include "calibration_wizard.hpp"
 #include "camera_panel.hpp"
+#include "commission_dialog.hpp"
 #include "control_panel.hpp"
 #include "detection_panel.hpp"
 #include "flash_dialog.hpp"
@@ -266,6 +267,7 @@ void MainWindow::buildMenus() {
     tools->addAction(tr("&Calibrate the camera…"), this, [this] { openCalibrationWizard(); });
     tools->addAction(tr("&Level the plate"), this, [this] { manual_->level(); });
     tools->addSeparator();
+    tools->addAction(tr("C&ommission the rig…"), this, [this] { openCommissionDialog(); });
     tools->addAction(tr("&Flash firmware…"), this, [this] { openFlashDialog(); });
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
@@ -342,6 +344,16 @@ CalibrationWizard* MainWindow::openCalibrationWizard() {
          false);
     wizard->show();
     return wizard;
+}
+
+CommissionDialog* MainWindow::openCommissionDialog() {
+    auto* dialog = new CommissionDialog(host_->rig(), host_->assets(), this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    guardOperatorInputs(dialog);
+    connect(dialog, &CommissionDialog::finished, this,
+            [this](bool ok, const QString& message) { tell(message, !ok); });
+    dialog->show();
+    return dialog;
 }
 
 FlashDialog* MainWindow::openFlashDialog() {

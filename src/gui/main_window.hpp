@@ -62,6 +62,8 @@ class MainWindow : public QMainWindow {
     class CalibrationWizard* openCalibrationWizard();
     /// Opens Tools → Flash firmware (non-modal); returns it.
     class FlashDialog* openFlashDialog();
+    /// Tools → Commission the rig (on a twin of a twin file).
+    class CommissionDialog* openCommissionDialog();
     /// The last message shown to the operator (for tests and the log).
     QString lastMessage() const { return lastMessage_; }
     /// The E-stop (the toolbar's Stop, Esc, Space, Tools → Stop the plate).

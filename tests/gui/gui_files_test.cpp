@@ -1,5 +1,13 @@
 // The operator's window and its files: profiles, the last session, recordings, a video played back,
 // telemetry streamed.
+#include <QCheckBox>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QSignalSpy>
+#include <filesystem>
+
+#include "ballplate/config/data_paths.hpp"
+#include "commission_dialog.hpp"
 #include "gui_fixture.hpp"
 
 using namespace ballplate;
@@ -195,6 +203,82 @@ class GuiFilesTest : public WindowTest {
         const auto kept = window->currentProfile().levelReference;
         QVERIFY(kept.has_value());
         QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
+    }
+
+    // Tools → Commission the rig: the chosen steps run in the background on a twin of a twin
+    // file (the window's own loop carries on), the findings are shown, and the rig and twin
+    // files are written only when asked and only after a run in which every step ran.
+    void commissionsATwinAndWritesTheFilesOnlyWhenAsked() {
+        auto window = open();
+        CommissionDialog* dialog = window->openCommissionDialog();
+        const QString hidden = dir_.filePath("hidden.json");
+        std::ofstream(hidden.toStdString()) << R"({"schema_version": 1, "twin": {
+            "servo_trim_error_deg": [1.0, -0.5, 0.0], "camera_latency_s": 0.08}})";
+        child<QLineEdit>(dialog, "commissionTwinFile")->setText(hidden);
+        for (const char* off : {"servos", "maps", "ball"})
+            child<QCheckBox>(dialog, ("commissionStep_" + std::string(off)).c_str())
+                ->setChecked(false);
+        QSignalSpy ended(dialog, &CommissionDialog::finished);
+        const auto ticksBefore = window->host().loopTicks();
+        QCOMPARE(dialog->start(), QString());
+        QVERIFY(dialog->busy());
+        QVERIFY(ended.wait(600000));  // the run's end, not a time budget
+        QVERIFY2(ended.at(0).at(0).toBool(), qPrintable(dialog->status()));
+        QVERIFY(window->host().loopTicks() > ticksBefore + 10);  // the loop went on meanwhile
+        const auto& report = *dialog->report();
+        QVERIFY(report.level && report.timing && !report.maps && !report.ball);
+        // The trims found against the twin file's horn errors (their common part, which lifts
+        // the plate, is invisible to the camera and left out).
+        const double truth[] = {1.0, -0.5, 0.0};
+        const double mean = (truth[0] + truth[1] + truth[2]) / 3.0;
+        double found[3], foundMean = 0.0;
+        for (int leg = 0; leg < 3; ++leg) {
+            found[leg] =
+                report.after.servos[leg].hornLevelDeg - report.before.servos[leg].hornLevelDeg;
+            foundMean += found[leg] / 3.0;
+        }
+        for (int leg = 0; leg < 3; ++leg)
+            QVERIFY2(std::abs((found[leg] - foundMean) - (truth[leg] - mean)) < 0.15,
+                     qPrintable(QString("servo %1: %2").arg(leg + 1).arg(found[leg])));
+        QVERIFY(std::abs(report.timing->cameraLatencyS - 0.08) < 0.01);
+        QVERIFY(child<QPlainTextEdit>(dialog, "commissionLog")->toPlainText().contains("Timing: "));
+        QVERIFY(child<QPushButton>(dialog, "commissionWrite")->isEnabled());
+
+        const QString rigPath = dir_.filePath("rig.json"), twinPath = dir_.filePath("twin.json");
+        std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath.toStdString());
+        QVERIFY2(dialog->writeFiles(rigPath, twinPath).startsWith("Wrote"), qPrintable(rigPath));
+        const auto written = config::loadRigConfig(rigPath.toStdString());
+        QCOMPARE(written.servos[0].hornLevelDeg, report.after.servos[0].hornLevelDeg);
+        QVERIFY(QFileInfo::exists(rigPath + ".bak"));
+        QVERIFY(std::abs(twin::loadTwinParamsFile(twinPath.toStdString()).cameraLatencyS - 0.08) <
+                0.01);
+
+        // A servo on a channel nothing drives: the run stops, says why, and writes nothing.
+        const QString unplugged = dir_.filePath("unplugged.json");
+        std::ofstream(unplugged.toStdString())
+            << R"({"schema_version": 1, "twin": {"servo_channels": [0, 1, 9]}})";
+        child<QLineEdit>(dialog, "commissionTwinFile")->setText(unplugged);
+        child<QCheckBox>(dialog, "commissionStep_servos")->setChecked(true);
+        QCOMPARE(dialog->start(), QString());
+        QVERIFY(ended.wait(600000));
+        QVERIFY(!ended.at(1).at(0).toBool());
+        QVERIFY2(dialog->status().contains("channel 2 moves no servo"),
+                 qPrintable(dialog->status()));
+        QVERIFY(!child<QPushButton>(dialog, "commissionWrite")->isEnabled());
+        const QString refusedRig = dir_.filePath("refused.json");
+        QVERIFY(!dialog->writeFiles(refusedRig, {}).startsWith("Wrote"));
+        QVERIFY(!QFileInfo::exists(refusedRig));
+        QVERIFY(window->lastMessage().contains("No file written"));
+
+        // Closing the dialog mid-run stops the run where it is, with the plate levelled.
+        child<QLineEdit>(dialog, "commissionTwinFile")->clear();
+        QCOMPARE(dialog->start(), QString());
+        static_cast<QDialog*>(dialog)->reject();  // the Close button, the Esc key
+        QVERIFY(dialog->isVisible());             // not closed under a running step
+        QVERIFY(ended.wait(600000));
+        QVERIFY(!ended.at(2).at(0).toBool());
+        QVERIFY2(dialog->status().contains("stopped by the operator"),
+                 qPrintable(dialog->status()));
     }
 };
 

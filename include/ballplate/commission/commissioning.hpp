@@ -57,6 +57,10 @@ struct Operator {
     std::function<bool(const std::vector<std::string>& findings, const config::RigConfig& fixed)>
         acceptServoFix =
             [](const std::vector<std::string>&, const config::RigConfig&) { return false; };
+    /// Told as each step starts.
+    std::function<void(Step)> stepStarts = [](Step) {};
+    /// Asked before every camera frame: true stops the run there (the plate is levelled).
+    std::function<bool()> wantsToStop = [] { return false; };
 };
 
 /// Runs `steps` in order through `probe` on the rig described by `rig`. A servo check that

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "ballplate/actuation/pca9685_timing.hpp"
@@ -15,6 +17,11 @@
 #include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::commission {
+
+/// Thrown out of a reading when the operator asked the run to stop.
+struct StoppedByOperator : std::runtime_error {
+    StoppedByOperator() : std::runtime_error("stopped by the operator") {}
+};
 
 /// What one camera frame says about the plate (and the ball, if one is on it).
 struct PlateReading {
@@ -64,8 +71,10 @@ class PlateProbe {
     /// When the last command went out, on the loop clock.
     double commandedAtS() const { return commandedAtS_; }
 
-    /// Reads the next frame.
+    /// Reads the next frame; throws StoppedByOperator once `stop` (setStopCheck) says so.
     PlateReading next();
+    /// Asked before every frame whether to stop (nothing: never).
+    void setStopCheck(std::function<bool()> stop) { stop_ = std::move(stop); }
     /// Lets `settleS` pass, then averages `frames` fresh readings; fails, saying why, when the
     /// plate is not seen in most of them. With `asNeutralHeight`, the plate's height now becomes
     /// the datum.
@@ -97,6 +106,7 @@ class PlateProbe {
     double commandedAtS_ = 0.0;
     double nowS_ = 0.0;
     long frames_ = 0;
+    std::function<bool()> stop_;
 };
 
 }  // namespace ballplate::commission

@@ -1,0 +1,291 @@
+#include "commission_dialog.hpp"
+
+#include <QCheckBox>
+#include <QDialogButtonBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QVBoxLayout>
+#include <nlohmann/json.hpp>
+
+#include "ballplate/common/units.hpp"
+#include "ballplate/config/json_fields.hpp"
+#include "user_files.hpp"
+
+namespace ballplate::gui {
+namespace {
+
+const char* const kStepTitles[] = {"Servo check: which servo each channel moves, and which way",
+                                   "Level and trims: the horn-level angles that make level level",
+                                   "Servo maps: pulse ↔ angle of each servo from a 27-pose sweep",
+                                   "Timing: dead time, servo slew, camera latency and frame rate",
+                                   "Ball: how it rolls (rolling fraction and damping)"};
+
+QString number(double value, int decimals) {
+    return QString::number(value, 'f', decimals);
+}
+
+// The report in the units operators use.
+QString summary(const commission::CommissionReport& r) {
+    QStringList lines;
+    if (r.servoCheck) {
+        lines << (r.servoCheck->allRight()
+                      ? QObject::tr("Servos: each channel moves its own servo the right way")
+                      : QObject::tr("Servos: %1")
+                            .arg(QString::fromStdString(
+                                nlohmann::json(r.servoCheck->findings).dump())));
+    }
+    if (r.level) {
+        lines << QObject::tr("Level: tilt %1° → %2° in %3 corrections; trims %4°, %5°, %6°")
+                     .arg(number(r.level->initialTiltDeg, 2), number(r.level->residualTiltDeg, 2))
+                     .arg(r.level->iterations)
+                     .arg(number(r.level->correctionDeg[0], 2),
+                          number(r.level->correctionDeg[1], 2),
+                          number(r.level->correctionDeg[2], 2));
+    }
+    if (r.maps) {
+        for (int leg = 0; leg < 3; ++leg) {
+            lines << QObject::tr("Servo %1: %2 µs level, %3 µs/°, fit %4 → %5 µs RMS, play %6°")
+                         .arg(leg + 1)
+                         .arg(number(r.maps->levelPulseUs[leg], 1),
+                              number(r.maps->usPerDeg[leg], 3),
+                              number(r.maps->residualBeforeUs[leg], 1),
+                              number(r.maps->residualAfterUs[leg], 1),
+                              number(r.maps->playDeg[leg], 2));
+        }
+    }
+    if (r.timing) {
+        lines << QObject::tr(
+                     "Timing: %1 ms command → frame (%2 ms to motion, %3 ms camera%4), "
+                     "servos %5°/s, %6 fps ± %7 ms")
+                     .arg(number(1000 * r.timing->endToEndS, 1),
+                          number(1000 * r.timing->actuatorDeadTimeS, 1),
+                          number(1000 * r.timing->cameraLatencyS, 1),
+                          r.timing->fromFrameTimestamps ? QObject::tr(", from frame stamps")
+                                                        : QString(),
+                          number(r.timing->slewDegPerS, 0),
+                          number(1.0 / r.timing->frameIntervalS, 1),
+                          number(1000 * r.timing->frameJitterS, 1));
+    }
+    if (r.ball) {
+        lines << QObject::tr("Ball: rolling fraction %1 (3/5 hollow, 5/7 solid), damping %2 /s")
+                     .arg(number(r.ball->rollingFraction, 3), number(r.ball->dampingPerS, 2));
+    }
+    lines << QObject::tr("Took %1 s of rig time").arg(number(r.durationS, 1));
+    return lines.join("\n");
+}
+
+}  // namespace
+
+CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
+                                   QWidget* parent)
+    : QDialog(parent), rig_(rig), assets_(assets) {
+    setWindowTitle(tr("Commission the rig"));
+    resize(720, 520);
+    auto* layout = new QVBoxLayout(this);
+    auto* note = new QLabel(
+        tr("Measures the rig with its own camera, step by step, and fits the twin to it. Here it "
+           "runs on a twin whose parameters come from a twin file (the twin's defaults if none), "
+           "standing in for a rig the steps are not told about; a real rig is commissioned with "
+           "'ballplate commission --port …' while the window is closed. The ball is lifted off "
+           "for the plate steps and put at the centre for the ball step."));
+    note->setWordWrap(true);
+    layout->addWidget(note);
+    const char* names[] = {"servos", "level", "maps", "timing", "ball"};
+    for (int i = 0; i < 5; ++i) {
+        steps_[i] = new QCheckBox(tr(kStepTitles[i]));
+        steps_[i]->setObjectName(QString("commissionStep_%1").arg(names[i]));
+        steps_[i]->setChecked(true);
+        layout->addWidget(steps_[i]);
+    }
+    acceptFix_ = new QCheckBox(
+        tr("If the servo check finds a swapped or reversed servo, use its corrected rig file for "
+           "the rest (untick to stop there and read the findings first)"));
+    acceptFix_->setObjectName("commissionAcceptFix");
+    layout->addWidget(acceptFix_);
+    auto* form = new QFormLayout;
+    auto* fileRow = new QHBoxLayout;
+    twinFile_ = new QLineEdit;
+    twinFile_->setObjectName("commissionTwinFile");
+    twinFile_->setPlaceholderText(tr("the twin's defaults"));
+    auto* browse = new QPushButton(tr("Browse…"));
+    fileRow->addWidget(twinFile_);
+    fileRow->addWidget(browse);
+    form->addRow(tr("Rig (twin file)"), fileRow);
+    layout->addLayout(form);
+    status_ = new QLabel;
+    status_->setObjectName("commissionStatus");
+    status_->setWordWrap(true);
+    layout->addWidget(status_);
+    log_ = new QPlainTextEdit;
+    log_->setReadOnly(true);
+    log_->setObjectName("commissionLog");
+    layout->addWidget(log_, 1);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close);
+    run_ = buttons->addButton(tr("&Run"), QDialogButtonBox::ActionRole);
+    run_->setObjectName("commissionRun");
+    write_ = buttons->addButton(tr("&Write files…"), QDialogButtonBox::ActionRole);
+    write_->setObjectName("commissionWrite");
+    write_->setEnabled(false);
+    layout->addWidget(buttons);
+    connect(buttons, &QDialogButtonBox::rejected, this, &CommissionDialog::reject);
+    connect(run_, &QPushButton::clicked, this, [this] {
+        if (const QString refusal = start(); !refusal.isEmpty())
+            status_->setText(refusal);
+    });
+    connect(write_, &QPushButton::clicked, this, [this] {
+        const QString rigPath = QFileDialog::getSaveFileName(
+            this, tr("Rig file"), proposedUserFile("calib", "rig.json"), tr("JSON (*.json)"));
+        if (rigPath.isEmpty())
+            return;
+        const QString twinPath = QFileDialog::getSaveFileName(
+            this, tr("Twin file"), proposedUserFile("calib", "twin.json"), tr("JSON (*.json)"));
+        status_->setText(writeFiles(rigPath, twinPath));
+    });
+    connect(browse, &QPushButton::clicked, this, [this] {
+        const QString file = QFileDialog::getOpenFileName(this, tr("Twin file"), twinFile_->text(),
+                                                          tr("JSON (*.json)"));
+        if (!file.isEmpty())
+            twinFile_->setText(file);
+    });
+}
+
+CommissionDialog::~CommissionDialog() {
+    stopRequested_ = true;
+    join();
+}
+
+void CommissionDialog::join() {
+    if (worker_.joinable())
+        worker_.join();
+}
+
+std::vector<commission::Step> CommissionDialog::chosenSteps() const {
+    std::vector<commission::Step> chosen;
+    const auto all = commission::allSteps();
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        if (steps_[i]->isChecked())
+            chosen.push_back(all[i]);
+    }
+    return chosen;
+}
+
+QString CommissionDialog::start() {
+    if (busy())
+        return tr("already commissioning");
+    join();
+    const std::vector<commission::Step> steps = chosenSteps();
+    if (steps.empty())
+        return tr("tick at least one step");
+    twin::TwinParams truth;
+    try {
+        if (!twinFile_->text().trimmed().isEmpty())
+            truth = twin::loadTwinParamsFile(twinFile_->text().trimmed().toStdString());
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
+    report_.reset();
+    write_->setEnabled(false);
+    run_->setEnabled(false);
+    log_->clear();
+    status_->setStyleSheet({});
+    status_->setText(tr("Commissioning…"));
+    finished_ = false;
+    stopRequested_ = false;
+    const bool acceptFix = acceptFix_->isChecked();
+    worker_ = std::thread([this, steps, truth, acceptFix] {
+        commission::CommissionReport report;
+        QString error;
+        try {
+            pipeline::TwinFeed feed(rig_, truth, assets_.board, assets_.camera, 0.0);
+            commission::PlateProbe probe(feed, feed.rig(), rig_, assets_.board, assets_.camera,
+                                         feed.levelReference());
+            commission::Operator person;
+            person.takeBallOff = [&] {
+                feed.takeBallOff();
+                return true;
+            };
+            person.placeBallAtCentre = [&] {
+                feed.placeBall(0.0, 0.0);
+                return true;
+            };
+            person.acceptServoFix = [&](const std::vector<std::string>&,
+                                        const config::RigConfig& fixed) {
+                if (acceptFix)
+                    feed.setDriverChannels({fixed.servos[0].channel, fixed.servos[1].channel,
+                                            fixed.servos[2].channel});
+                return acceptFix;
+            };
+            person.stepStarts = [this](commission::Step step) {
+                QMetaObject::invokeMethod(
+                    this, [this, step] { showStep(step); }, Qt::QueuedConnection);
+            };
+            person.wantsToStop = [this] { return stopRequested_.load(); };
+            report = commission::commissionRig(probe, rig_, steps, feed.rig().health().roundTripS,
+                                               person);
+        } catch (const std::exception& e) {
+            error = QString::fromUtf8(e.what());
+        }
+        QMetaObject::invokeMethod(
+            this, [this, report, error] { finish(report, error); }, Qt::QueuedConnection);
+    });
+    return {};
+}
+
+void CommissionDialog::showStep(commission::Step step) {
+    const auto all = commission::allSteps();
+    const auto at = std::find(all.begin(), all.end(), step) - all.begin();
+    status_->setText(tr("Running: %1…").arg(tr(kStepTitles[at])));
+    log_->appendPlainText(tr("%1…").arg(QString::fromStdString(commission::stepName(step))));
+}
+
+void CommissionDialog::finish(const commission::CommissionReport& report, const QString& error) {
+    finished_ = true;
+    join();
+    run_->setEnabled(true);
+    const bool ok = error.isEmpty() && report.succeeded();
+    if (error.isEmpty()) {
+        report_ = report;
+        log_->appendPlainText(summary(report));
+    }
+    const QString message =
+        ok ? tr("Commissioned: every step ran. Write the files to use what was found.")
+           : tr("Stopped: %1. No file written; the plate is level.")
+                 .arg(error.isEmpty() ? QString::fromStdString(report.failure) : error);
+    status_->setText(message);
+    status_->setStyleSheet(ok ? QString() : "color: #b00000; font-weight: bold;");
+    write_->setEnabled(ok);
+    emit finished(ok, message);
+}
+
+QString CommissionDialog::writeFiles(const QString& rigPath, const QString& twinPath) {
+    if (!report_ || !report_->succeeded())
+        return tr("nothing to write: no commissioning ran to the end");
+    try {
+        commission::writeCommissionFiles(*report_, rigPath.toStdString(), twinPath.toStdString());
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
+    return tr("Wrote %1 (the old one kept as %1.bak)%2; the window uses the new rig file from "
+              "its next start.")
+        .arg(rigPath, twinPath.isEmpty() ? QString() : tr(" and %1").arg(twinPath));
+}
+
+QString CommissionDialog::status() const {
+    return status_->text();
+}
+
+void CommissionDialog::reject() {
+    if (busy()) {
+        stopRequested_ = true;
+        status_->setText(tr("Stopping after this step…"));
+        return;
+    }
+    QDialog::reject();
+}
+
+}  // namespace ballplate::gui
