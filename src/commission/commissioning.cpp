@@ -160,6 +160,8 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
                     break;
                 }
                 report.timing = timing.value();
+                // Kept with the rig, for a camera whose frames carry no stamps of their own.
+                report.after.cameraLatencyS = timing.value().cameraLatencyS;
             } else if (step == Step::Ball) {
                 const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
                 if (!ball) {

@@ -83,6 +83,12 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
         root.fail("pca9685_oscillator_hz", "must be 20..30 MHz (25 MHz nominal)");
     }
     config.ballRadiusM = root.positive("ball_radius_m");
+    if (root.has("camera_latency_s")) {
+        const double latency = root.number("camera_latency_s");
+        if (latency < 0.0 || latency > 1.0)
+            root.fail("camera_latency_s", "must be 0..1 s");
+        config.cameraLatencyS = latency;
+    }
 
     const std::vector<JsonFields> servos = root.objects("servos");
     if (servos.size() != 3)
@@ -119,19 +125,22 @@ nlohmann::json rigConfigJson(const RigConfig& config) {
                           {"backlash_deg", s.backlashDeg},
                           {"dead_band_us", s.deadBandUs}});
     }
-    return {{"schema_version", kRigSchemaVersion},
-            {"geometry",
-             {{"base_joint_radius_m", g.baseJointRadiusM},
-              {"plate_joint_radius_m", g.plateJointRadiusM},
-              {"horn_length_m", g.hornLengthM},
-              {"rod_length_m", g.rodLengthM},
-              {"neutral_height_m", g.neutralHeightM},
-              {"plate_radius_m", g.plateRadiusM}}},
-            {"limits", {{"tilt_limit_deg", radToDeg(config.tiltLimitRad)}}},
-            {"pwm_frequency_hz", config.pwmFrequencyHz},
-            {"pca9685_oscillator_hz", config.pca9685OscillatorHz},
-            {"ball_radius_m", config.ballRadiusM},
-            {"servos", servos}};
+    nlohmann::json json = {{"schema_version", kRigSchemaVersion},
+                           {"geometry",
+                            {{"base_joint_radius_m", g.baseJointRadiusM},
+                             {"plate_joint_radius_m", g.plateJointRadiusM},
+                             {"horn_length_m", g.hornLengthM},
+                             {"rod_length_m", g.rodLengthM},
+                             {"neutral_height_m", g.neutralHeightM},
+                             {"plate_radius_m", g.plateRadiusM}}},
+                           {"limits", {{"tilt_limit_deg", radToDeg(config.tiltLimitRad)}}},
+                           {"pwm_frequency_hz", config.pwmFrequencyHz},
+                           {"pca9685_oscillator_hz", config.pca9685OscillatorHz},
+                           {"ball_radius_m", config.ballRadiusM},
+                           {"servos", servos}};
+    if (config.cameraLatencyS)
+        json["camera_latency_s"] = *config.cameraLatencyS;
+    return json;
 }
 
 void saveRigConfig(const std::string& path, const RigConfig& config) {

@@ -110,7 +110,9 @@ void SourcePanel::applySource(const std::optional<vision::LevelReference>& level
                                                                       : "calib/twin_camera.yml";
     ui_->sourceState->setText(tr("opening…"));
     // A camera can take seconds to open: neither the GUI nor the loop waits for it.
-    host_.runInBackground([choice, calibrationPath, level]() -> pipeline::LoopService::Request {
+    const double captureLatencyS = host_.rig().cameraLatencyS.value_or(0.0);
+    host_.runInBackground([choice, calibrationPath, level,
+                           captureLatencyS]() -> pipeline::LoopService::Request {
         try {
             auto calibration = vision::loadCameraCalibration(config::findDataFile(calibrationPath));
             std::unique_ptr<pipeline::CaptureFeed> feed;
@@ -121,6 +123,7 @@ void SourcePanel::applySource(const std::optional<vision::LevelReference>& level
             } else {
                 feed = std::make_unique<pipeline::CaptureFeed>(choice.videoPath);
             }
+            feed->setCaptureLatencyS(captureLatencyS);
             if (feed->obtainedSize().area() > 0)
                 calibration = calibration.scaledTo(feed->obtainedSize());
             // A request must be copyable; the feed moves into the loop exactly once.

@@ -262,6 +262,9 @@ TEST_F(HiddenRig, WritesTheRigFileWithABackupAndATwinFileThatReadBack) {
         EXPECT_DOUBLE_EQ(written.servos[leg].hornLevelDeg, report_->after.servos[leg].hornLevelDeg);
         EXPECT_DOUBLE_EQ(written.servos[leg].usPerDeg, report_->after.servos[leg].usPerDeg);
     }
+    // The camera's latency stays with the rig, for a camera that does not stamp its frames.
+    ASSERT_TRUE(written.cameraLatencyS);
+    EXPECT_DOUBLE_EQ(*written.cameraLatencyS, report_->timing->cameraLatencyS);
     const twin::TwinParams twin = twin::loadTwinParamsFile(twinPath);
     EXPECT_DOUBLE_EQ(twin.servoSpeedDegPerS, report_->timing->slewDegPerS);
     EXPECT_DOUBLE_EQ(twin.cameraLatencyS, report_->timing->cameraLatencyS);

@@ -125,6 +125,7 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
     config.servos[1].hornLevelDeg = 11.375;
     config.servos[2].usPerDeg = 11.5;
     config.servos[0].channel = 4;
+    config.cameraLatencyS = 0.085;
     const std::string dir = ::testing::TempDir() + "/rig_save";
     std::filesystem::create_directories(dir);
     const std::string path = dir + "/rig.json";
@@ -135,7 +136,12 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
     EXPECT_EQ(rigConfigJson(back), rigConfigJson(config));
     EXPECT_DOUBLE_EQ(back.servos[1].hornLevelDeg, 11.375);
     EXPECT_EQ(back.servos[0].channel, 4);
+    EXPECT_EQ(back.cameraLatencyS, 0.085);
     EXPECT_EQ(loadRigConfig(path + ".bak").servos[0].channel, 0);  // the file as it was
+    EXPECT_FALSE(loadRigConfig(path + ".bak").cameraLatencyS);     // optional: absent there
+    auto json = rigConfigJson(config);
+    json["camera_latency_s"] = 3.0;
+    EXPECT_THROW(parseRigConfig(json, "rig.json"), ConfigError);
 }
 
 TEST(RigConfig, AFileTheLoaderWouldRefuseIsNeverWritten) {

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 
 #include "ballplate/kinematics/geometry.hpp"
@@ -20,6 +21,9 @@ struct RigConfig {
     double pwmFrequencyHz = 0.0;       ///< PCA9685 output frequency
     double pca9685OscillatorHz = 0.0;  ///< PCA9685 clock as trimmed (25 MHz nominal)
     double ballRadiusM = 0.0;  ///< the ball's radius (its centre is this far above the plate)
+    /// The rig's camera, exposure to frame arrival, as commissioning measured it; used for
+    /// frames the camera does not stamp itself (absent: unknown, taken as 0).
+    std::optional<double> cameraLatencyS;
     std::array<kinematics::ServoCalibration, 3> servos{};
 
     /// The servo map built from `servos`.
