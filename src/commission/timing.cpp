@@ -15,6 +15,7 @@ constexpr double kRampFrom = 0.15;
 constexpr double kRampTo = 0.85;
 constexpr double kWatchS = 0.5;
 constexpr int kMinRampFrames = 6;
+constexpr double kMovedShare = 0.5;
 
 struct RampPoint {
     int step;              // which step the frame caught
@@ -87,6 +88,7 @@ Result<RigTiming> measureTiming(PlateProbe& probe, const config::RigConfig& rig,
             const double commandS = probe.commandedAtS();
             const double startRad = rest.value().servoRad[leg];
             const double travelRad = end[leg] - startRad;
+            double lastProgress = 0.0;
             while (probe.nowS() < commandS + kWatchS) {
                 const PlateReading r = probe.next();
                 if (r.feedEnded)
@@ -96,12 +98,20 @@ Result<RigTiming> measureTiming(PlateProbe& probe, const config::RigConfig& rig,
                 if (!r.anglesKnown)
                     continue;
                 const double progress = (r.servoRad[leg] - startRad) / travelRad;
+                lastProgress = progress;
                 if (progress > kRampFrom && progress < kRampTo) {
                     byExposure.push_back({out.steps, r.exposureS - commandS, progress});
                     byArrival.push_back({out.steps, r.availableS - commandS, progress});
                 }
             }
             ++out.steps;
+            // A servo that barely moves would only feed the fits noise.
+            if (lastProgress < kMovedShare) {
+                return Result<RigTiming>::failure(
+                    "servo " + std::to_string(leg + 1) + " went " +
+                    std::to_string(static_cast<int>(std::lround(100.0 * lastProgress))) +
+                    " % of its step: the plate did not move as commanded");
+            }
         }
     }
     out.rampFrames = static_cast<int>(byExposure.size());

@@ -142,25 +142,12 @@ twin::TwinParams hiddenAgainst(const config::RigConfig& told, const config::RigC
     return p;
 }
 
-// The commissioning of the hidden rig, run once for the tests that judge it.
-class HiddenRig : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        bench_ = std::make_unique<Bench>(hiddenRig());
-        report_ = std::make_unique<CommissionReport>(bench_->run(allSteps()));
-        std::cout << commissionReportJson(*report_).dump(2) << "\n";
-    }
-    static void TearDownTestSuite() {
-        report_.reset();
-        bench_.reset();
-    }
-    static std::unique_ptr<Bench> bench_;
-    static std::unique_ptr<CommissionReport> report_;
-};
-std::unique_ptr<Bench> HiddenRig::bench_;
-std::unique_ptr<CommissionReport> HiddenRig::report_;
+// One commissioning of the hidden rig (a minute and a half of rig time), judged by the checks
+// below, each against one of the figures.
+std::unique_ptr<Bench> bench_;
+std::unique_ptr<CommissionReport> report_;
 
-TEST_F(HiddenRig, EveryStepRunsWellUnderThreeMinutesOfRigTime) {
+void checkEveryStepRunsWellUnderThreeMinutesOfRigTime() {
     ASSERT_TRUE(report_->succeeded()) << report_->failure;
     EXPECT_TRUE(report_->servoCheck->allRight());
     EXPECT_LT(report_->durationS, 180.0);
@@ -169,7 +156,7 @@ TEST_F(HiddenRig, EveryStepRunsWellUnderThreeMinutesOfRigTime) {
 // The trims and maps against the truth. The camera sees the plate's tilt, not its height, so an
 // error common to all three horns (it lifts the plate, here by about 0.8° of horn) cannot be
 // seen and is left out; the figures apply to the rest.
-TEST_F(HiddenRig, TrimsWithinAFifthOfADegreeAndPulseMapsWithinThreeMicroseconds) {
+void checkTrimsWithinPointFifteenDegreesAndPulseMapsWithinThreeMicroseconds() {
     ASSERT_TRUE(report_->succeeded()) << report_->failure;
     const twin::TwinParams truth = hiddenRig();
     std::array<double, 3> levelErrorDeg{};
@@ -202,7 +189,7 @@ TEST_F(HiddenRig, TrimsWithinAFifthOfADegreeAndPulseMapsWithinThreeMicroseconds)
     EXPECT_GT(report_->level->initialTiltDeg, 0.5);
 }
 
-TEST_F(HiddenRig, DeadTimeWithinTenMillisecondsAndSlewWithinTenPercent) {
+void checkDeadTimeWithinTenMillisecondsAndSlewWithinTenPercent() {
     ASSERT_TRUE(report_->timing) << report_->failure;
     const twin::TwinParams truth = hiddenRig();
     const RigTiming& t = *report_->timing;
@@ -216,7 +203,7 @@ TEST_F(HiddenRig, DeadTimeWithinTenMillisecondsAndSlewWithinTenPercent) {
     EXPECT_NEAR(t.frameIntervalS, 1.0 / truth.cameraFps, 1e-4);
 }
 
-TEST_F(HiddenRig, BallGainWithinFivePercent) {
+void checkBallGainWithinFivePercent() {
     ASSERT_TRUE(report_->ball) << report_->failure;
     const twin::TwinParams truth = hiddenRig();
     EXPECT_NEAR(report_->ball->rollingFraction, truth.ballRollingFraction,
@@ -229,7 +216,7 @@ TEST_F(HiddenRig, BallGainWithinFivePercent) {
 
 // The twin built from what was identified steps like the hidden one, both driven by the same
 // controller through the commissioned rig file.
-TEST_F(HiddenRig, TheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne) {
+void checkTheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne() {
     ASSERT_TRUE(report_->succeeded()) << report_->failure;
     const config::RigConfig& file = report_->after;
     const twin::TwinParams identified = report_->identifiedTwin();
@@ -247,7 +234,7 @@ TEST_F(HiddenRig, TheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne) {
                 0.10 * *onHidden.stepSettlingS);
 }
 
-TEST_F(HiddenRig, WritesTheRigFileWithABackupAndATwinFileThatReadBack) {
+void checkWritesTheRigFileWithABackupAndATwinFileThatReadBack() {
     ASSERT_TRUE(report_->succeeded()) << report_->failure;
     const std::string dir = ::testing::TempDir() + "/commission_files";
     std::filesystem::create_directories(dir);
@@ -269,6 +256,38 @@ TEST_F(HiddenRig, WritesTheRigFileWithABackupAndATwinFileThatReadBack) {
     EXPECT_DOUBLE_EQ(twin.servoSpeedDegPerS, report_->timing->slewDegPerS);
     EXPECT_DOUBLE_EQ(twin.cameraLatencyS, report_->timing->cameraLatencyS);
     EXPECT_DOUBLE_EQ(twin.ballRollingFraction, report_->ball->rollingFraction);
+}
+
+TEST(Commission, FindsAHiddenRigThroughItsOwnCamera) {
+    bench_ = std::make_unique<Bench>(hiddenRig());
+    report_ = std::make_unique<CommissionReport>(bench_->run(allSteps()));
+    std::cout << commissionReportJson(*report_).dump(2) << "\n";
+    {
+        SCOPED_TRACE("EveryStepRunsWellUnderThreeMinutesOfRigTime");
+        checkEveryStepRunsWellUnderThreeMinutesOfRigTime();
+    }
+    {
+        SCOPED_TRACE("TrimsWithinPointFifteenDegreesAndPulseMapsWithinThreeMicroseconds");
+        checkTrimsWithinPointFifteenDegreesAndPulseMapsWithinThreeMicroseconds();
+    }
+    {
+        SCOPED_TRACE("DeadTimeWithinTenMillisecondsAndSlewWithinTenPercent");
+        checkDeadTimeWithinTenMillisecondsAndSlewWithinTenPercent();
+    }
+    {
+        SCOPED_TRACE("BallGainWithinFivePercent");
+        checkBallGainWithinFivePercent();
+    }
+    {
+        SCOPED_TRACE("TheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne");
+        checkTheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne();
+    }
+    {
+        SCOPED_TRACE("WritesTheRigFileWithABackupAndATwinFileThatReadBack");
+        checkWritesTheRigFileWithABackupAndATwinFileThatReadBack();
+    }
+    report_.reset();
+    bench_.reset();
 }
 
 TEST(Commission, ACameraWithoutFrameStampsFindsTheSameLatency) {
