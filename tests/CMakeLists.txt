@@ -202,7 +202,8 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
   add_custom_target(optiboot_uno DEPENDS ${BALLPLATE_OPTIBOOT_HEX})
 
   add_executable(hil_tests hil/firmware_hil_test.cpp hil/cli_link_test.cpp hil/serial_rig_test.cpp
-    hil/loop_safety_test.cpp hil/link_robustness_test.cpp hil/flash_test.cpp)
+    hil/loop_safety_test.cpp hil/link_robustness_test.cpp hil/flash_test.cpp
+    hil/commission_hil_test.cpp)
   target_link_libraries(hil_tests PRIVATE ballplate_core GTest::gtest_main simulated_uno)
   target_compile_definitions(hil_tests PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES RUN_SERIAL TRUE
