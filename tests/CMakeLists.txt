@@ -118,7 +118,7 @@ ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
 ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
   playsARecordedVideoBack aProfileBringsItsLevelReferenceToTheCamera
-  commissionsATwinAndWritesTheFilesOnlyWhenAsked)
+  commissionsATwinAndWritesTheFilesOnlyWhenAsked theWindowsTwinIsTheTwinFilesRig)
 # Measures real-time rates: must not share the cores with the other tests.
 set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 

@@ -3,6 +3,7 @@
 
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/link/serial_port.hpp"
+#include "ballplate/twin/twin_params.hpp"
 #include "commands.hpp"
 #include "gui_main.hpp"
 
@@ -14,7 +15,7 @@ With no command, opens the operator's window on the digital twin when a display 
 without one, runs the twin headless and prints how it balances.
 Commands (each takes --help):
   gui    the operator's window (--twin-speed X: the twin's clock against the wall, default 1;
-         --rig FILE)
+         --twin FILE; --rig FILE)
   ik     servo angles for a plate tilt
   fk     plate pose for three servo angles
   sim    run a closed-loop scenario on the digital twin
@@ -31,11 +32,12 @@ Commands (each takes --help):
   paths  where the shipped data and the user's files are
 )";
 
-constexpr const char* kGuiHelp = R"(usage: ballplate gui [--twin-speed X] [--rig FILE]
+constexpr const char* kGuiHelp = R"(usage: ballplate gui [--twin-speed X] [--twin FILE] [--rig FILE]
 
 Opens the operator's window, on the digital twin until a camera or a serial rig is chosen.
 Needs a display (X11 or Wayland; QT_QPA_PLATFORM=offscreen also counts as one).
   --twin-speed X  the twin's clock against the wall: 1 real time (default), 0 as fast as it goes
+  --twin FILE     the twin's parameters (a twin parameter file, e.g. from ballplate commission)
   --rig FILE      the rig file (default calib/rig.json)
 Esc or Space stops the plate at any time.
 )";
@@ -54,15 +56,18 @@ int runGuiCommand(int argc, char** argv, int first) {
         return 69;
     }
     CliArgs args;
-    args.option("--twin-speed", 1);
+    args.option("--twin-speed", 1).option("--twin", 1);
     declareRigOption(args);
     args.parse(argc, argv, first);
     const ballplate::config::RigConfig rig = loadRigFromArgs(args);
     const double speed = args.has("--twin-speed") ? args.number("--twin-speed") : 1.0;
     if (!(speed >= 0.0))
         throw UsageError("--twin-speed must be >= 0");
+    const std::string twinFile = args.text("--twin", "");
+    if (!twinFile.empty())
+        ballplate::twin::loadTwinParamsFile(twinFile);  // refused here, before any window
     int qtArgc = 1;  // Qt sees only the program name; our options are parsed above
-    return ballplate::gui::runGui(qtArgc, argv, rig, speed);
+    return ballplate::gui::runGui(qtArgc, argv, rig, speed, twinFile);
 }
 
 int dispatch(int argc, char** argv) {

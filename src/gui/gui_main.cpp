@@ -56,7 +56,8 @@ bool displayAvailable() {
     return reachable(environment("DISPLAY"), environment("WAYLAND_DISPLAY"));
 }
 
-int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed) {
+int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed,
+           const std::string& twinFile) {
     QApplication app(argc, argv);
     QApplication::setOrganizationName("ballplate");
     QApplication::setApplicationName("ballplate");
@@ -65,7 +66,10 @@ int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed
         QIcon(QString::fromStdString(config::findDataFile("assets/ballplate.svg"))));
     GuiOptions options;
     options.twinSpeed = twinSpeed;
-    MainWindow window(rig, pipeline::loadTwinAssets(), options);
+    pipeline::TwinAssets assets = pipeline::loadTwinAssets();
+    if (!twinFile.empty())
+        assets.twin = twin::loadTwinParamsFile(twinFile);
+    MainWindow window(rig, assets, options);
     // Most of the screen, whatever its size: the panels scroll when squeezed.
     const QRect screen = QApplication::primaryScreen()->availableGeometry();
     window.resize(std::min(1600, screen.width() * 9 / 10),

@@ -8,6 +8,7 @@ namespace ballplate::gui {
 bool displayAvailable();
 /// Runs the operator's window on the digital twin of `rig` until it is closed; `twinSpeed` as
 /// in GuiOptions. Returns the exit code.
-int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed);
+int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed,
+           const std::string& twinFile = {});
 
 }  // namespace ballplate::gui

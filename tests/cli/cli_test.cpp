@@ -406,6 +406,11 @@ TEST(Cli, CommissionStopsOnAnUnpluggedServoAndWritesNothing) {
     EXPECT_NE(o.out.find("no file written"), std::string::npos) << o.out;
     EXPECT_FALSE(std::filesystem::exists(rig + ".bak"));
     EXPECT_FALSE(std::filesystem::exists(dir + "/twin.json"));
+    // The window refuses a twin file it cannot use before opening.
+    const Outcome gui =
+        runBallplate("gui --twin " + hidden + ".missing", "QT_QPA_PLATFORM=offscreen");
+    EXPECT_NE(gui.exitCode, 0);
+    EXPECT_NE(gui.out.find(hidden + ".missing"), std::string::npos) << gui.out;
     const Outcome usage = runBallplate("commission --steps level,wobble");
     EXPECT_NE(usage.exitCode, 0);
     EXPECT_NE(usage.out.find("unknown step 'wobble'"), std::string::npos) << usage.out;

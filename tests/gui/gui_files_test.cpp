@@ -205,6 +205,26 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
     }
 
+    // The window's twin takes a twin parameter file's values (`ballplate gui --twin FILE`), such
+    // as the one commissioning writes: here a 60 fps camera, so the loop ticks twice as often
+    // per second of twin time as on the default 30 fps twin.
+    void theWindowsTwinIsTheTwinFilesRig() {
+        pipeline::TwinAssets assets = shippedAssets();
+        const QString file = dir_.filePath("sixty.json");
+        std::ofstream(file.toStdString())
+            << R"({"schema_version": 1, "twin": {"camera_fps": 60, "camera_latency_s": 0.03}})";
+        assets.twin = twin::loadTwinParamsFile(file.toStdString());
+        auto window = openWindow(dir_, 1.0, assets);
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && window->host().loopTicks() > 5; }, 20.0));
+        const auto ticks0 = window->host().loopTicks();
+        const double time0 = last->timeS;
+        QVERIFY(spinUntil([&] { return last->timeS > time0 + 1.0; }, 20.0));
+        const double rate = (window->host().loopTicks() - ticks0) / (last->timeS - time0);
+        QVERIFY2(std::abs(rate - 60.0) < 6.0, qPrintable(QString("%1 ticks per second").arg(rate)));
+    }
+
     // Tools → Commission the rig: the chosen steps run in the background on a twin of a twin
     // file (the window's own loop carries on), the findings are shown, and the rig and twin
     // files are written only when asked and only after a run in which every step ran.

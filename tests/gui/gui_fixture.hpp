@@ -89,13 +89,15 @@ T* child(QWidget* panel, const char* name) {
 
 /// The window on the twin (its clock `twinSpeed` times the wall's), shown at 1600 × 1000, its
 /// session kept in `dir` and not restored.
-inline std::unique_ptr<MainWindow> openWindow(const QTemporaryDir& dir, double twinSpeed = 1.0) {
+inline std::unique_ptr<MainWindow> openWindow(
+    const QTemporaryDir& dir, double twinSpeed = 1.0,
+    const pipeline::TwinAssets& assets = pipeline::testing_support::shippedAssets()) {
     GuiOptions options;
     options.twinSpeed = twinSpeed;
     options.sessionFile = dir.filePath("session.json");
     options.restoreSession = false;
-    auto window = std::make_unique<MainWindow>(pipeline::testing_support::shippedRig(),
-                                               pipeline::testing_support::shippedAssets(), options);
+    auto window =
+        std::make_unique<MainWindow>(pipeline::testing_support::shippedRig(), assets, options);
     window->resize(1600, 1000);
     window->show();
     return window;

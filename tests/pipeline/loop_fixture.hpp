@@ -19,7 +19,8 @@ inline config::RigConfig shippedRig() {
 
 inline TwinAssets shippedAssets() {
     return {vision::loadPlateBoard(ballplate::testing::sourcePath("calib/plate_board.json")),
-            vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml"))};
+            vision::loadCameraCalibration(ballplate::testing::sourcePath("calib/twin_camera.yml")),
+            twin::TwinParams{}};
 }
 
 /// A loop on the twin's rendered camera, free-running (twin time is not tied to the wall).
