@@ -118,7 +118,8 @@ ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
 ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
   playsARecordedVideoBack aProfileBringsItsLevelReferenceToTheCamera
-  commissionsATwinAndWritesTheFilesOnlyWhenAsked theWindowsTwinIsTheTwinFilesRig)
+  commissionsATwinAndWritesTheFilesOnlyWhenAsked theWindowsTwinIsTheTwinFilesRig
+  commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera)
 # Measures real-time rates: must not share the cores with the other tests.
 set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 
@@ -220,7 +221,7 @@ if(TARGET firmware AND SIMAVR_INCLUDE AND SIMAVR_LIBRARY)
     BALLPLATE_FIRMWARE_ELF="${BALLPLATE_FIRMWARE_ELF}" BALLPLATE_OPTIBOOT_HEX="${BALLPLATE_OPTIBOOT_HEX}")
   add_dependencies(gui_hil_tests firmware optiboot_uno)
   foreach(hil_case connectsDrivesAndDisconnects offersToWriteTheRigFilesSettings
-      flashesWithProgressOffTheLoopsPort)
+      flashesWithProgressOffTheLoopsPort commissioningRefusesTheLoopsOwnRig)
     add_test(NAME GuiHil.${hil_case} COMMAND gui_hil_tests ${hil_case})
     set_tests_properties(GuiHil.${hil_case} PROPERTIES RUN_SERIAL TRUE TIMEOUT ${BALLPLATE_GUI_TIMEOUT}
       ENVIRONMENT "QT_QPA_PLATFORM=offscreen;HOME=${BALLPLATE_TEST_HOME};XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/gui-test-config;XDG_DATA_HOME=${BALLPLATE_TEST_HOME}/.local/share;XDG_RUNTIME_DIR=${PROJECT_BINARY_DIR}/gui-test-runtime")

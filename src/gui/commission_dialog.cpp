@@ -7,13 +7,19 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QPushButton>
+#include <QRadioButton>
 #include <QVBoxLayout>
 #include <nlohmann/json.hpp>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/capture_feed.hpp"
+#include "ballplate/rig/firmware_settings.hpp"
+#include "ballplate/rig/serial_rig.hpp"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
@@ -82,19 +88,29 @@ QString summary(const commission::CommissionReport& r) {
 }  // namespace
 
 CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
-                                   QWidget* parent)
-    : QDialog(parent), rig_(rig), assets_(assets) {
+                                   std::function<RealRigChoice()> realRig, QWidget* parent)
+    : QDialog(parent), rig_(rig), assets_(assets), realRig_(std::move(realRig)) {
     setWindowTitle(tr("Commission the rig"));
     resize(720, 520);
     auto* layout = new QVBoxLayout(this);
     auto* note = new QLabel(
-        tr("Measures the rig with its own camera, step by step, and fits the twin to it. Here it "
-           "runs on a twin whose parameters come from a twin file (the twin's defaults if none), "
-           "standing in for a rig the steps are not told about; a real rig is commissioned with "
-           "'ballplate commission --port …' while the window is closed. The ball is lifted off "
-           "for the plate steps and put at the centre for the ball step."));
+        tr("Measures the rig with its own camera, step by step, and fits the twin to it. On the "
+           "real rig it uses the Source panel's serial port, camera and calibration and the "
+           "level reference captured (Manual tilt → This is level), and asks you to take the "
+           "ball off and to put it at the centre; the window must not be using the port or the "
+           "camera meanwhile. On a twin, its parameters come from a twin file (the window's twin "
+           "if none), standing in for a rig the steps are not told about."));
     note->setWordWrap(true);
     layout->addWidget(note);
+    auto* where = new QHBoxLayout;
+    onRig_ = new QRadioButton(tr("The real rig (serial port and camera)"));
+    onRig_->setObjectName("commissionOnRig");
+    onTwin_ = new QRadioButton(tr("A twin of a twin file"));
+    onTwin_->setObjectName("commissionOnTwin");
+    onTwin_->setChecked(true);
+    where->addWidget(onTwin_);
+    where->addWidget(onRig_);
+    layout->addLayout(where);
     const char* names[] = {"servos", "level", "maps", "timing", "ball"};
     for (int i = 0; i < 5; ++i) {
         steps_[i] = new QCheckBox(tr(kStepTitles[i]));
@@ -111,7 +127,7 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
     auto* fileRow = new QHBoxLayout;
     twinFile_ = new QLineEdit;
     twinFile_->setObjectName("commissionTwinFile");
-    twinFile_->setPlaceholderText(tr("the twin's defaults"));
+    twinFile_->setPlaceholderText(tr("the window's twin"));
     auto* browse = new QPushButton(tr("Browse…"));
     fileRow->addWidget(twinFile_);
     fileRow->addWidget(browse);
@@ -156,6 +172,7 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
 
 CommissionDialog::~CommissionDialog() {
     stopRequested_ = true;
+    asked_.notify_all();
     join();
 }
 
@@ -181,12 +198,27 @@ QString CommissionDialog::start() {
     const std::vector<commission::Step> steps = chosenSteps();
     if (steps.empty())
         return tr("tick at least one step");
-    twin::TwinParams truth;
-    try {
-        if (!twinFile_->text().trimmed().isEmpty())
-            truth = twin::loadTwinParamsFile(twinFile_->text().trimmed().toStdString());
-    } catch (const std::exception& e) {
-        return QString::fromUtf8(e.what());
+    RealRigChoice real;
+    twin::TwinParams truth = assets_.twin;
+    if (onRig_->isChecked()) {
+        real = realRig_ ? realRig_() : RealRigChoice{};
+        if (real.loopHoldsTheRig || real.loopHoldsTheCamera)
+            return tr(
+                "the window is using the rig or the camera: switch it to the digital twin "
+                "and disconnect (Source panel) first");
+        if (real.port.isEmpty())
+            return tr("choose the rig's serial port in the Source panel first");
+        if (!real.level)
+            return tr(
+                "capture the level reference first (level the plate with a spirit level, "
+                "then Manual tilt → This is level)");
+    } else {
+        try {
+            if (!twinFile_->text().trimmed().isEmpty())
+                truth = twin::loadTwinParamsFile(twinFile_->text().trimmed().toStdString());
+        } catch (const std::exception& e) {
+            return QString::fromUtf8(e.what());
+        }
     }
     report_.reset();
     write_->setEnabled(false);
@@ -197,43 +229,144 @@ QString CommissionDialog::start() {
     finished_ = false;
     stopRequested_ = false;
     const bool acceptFix = acceptFix_->isChecked();
-    worker_ = std::thread([this, steps, truth, acceptFix] {
-        commission::CommissionReport report;
-        QString error;
-        try {
-            pipeline::TwinFeed feed(rig_, truth, assets_.board, assets_.camera, 0.0);
-            commission::PlateProbe probe(feed, feed.rig(), rig_, assets_.board, assets_.camera,
-                                         feed.levelReference());
-            commission::Operator person;
-            person.takeBallOff = [&] {
-                feed.takeBallOff();
-                return true;
-            };
-            person.placeBallAtCentre = [&] {
-                feed.placeBall(0.0, 0.0);
-                return true;
-            };
-            person.acceptServoFix = [&](const std::vector<std::string>&,
-                                        const config::RigConfig& fixed) {
-                if (acceptFix)
-                    feed.setDriverChannels({fixed.servos[0].channel, fixed.servos[1].channel,
-                                            fixed.servos[2].channel});
-                return acceptFix;
-            };
-            person.stepStarts = [this](commission::Step step) {
-                QMetaObject::invokeMethod(
-                    this, [this, step] { showStep(step); }, Qt::QueuedConnection);
-            };
-            person.wantsToStop = [this] { return stopRequested_.load(); };
-            report = commission::commissionRig(probe, rig_, steps, feed.rig().health().roundTripS,
-                                               person);
-        } catch (const std::exception& e) {
-            error = QString::fromUtf8(e.what());
-        }
-        QMetaObject::invokeMethod(
-            this, [this, report, error] { finish(report, error); }, Qt::QueuedConnection);
+    const bool onRig = onRig_->isChecked();
+    worker_ = std::thread([this, steps, truth, acceptFix, onRig, real] {
+        if (onRig)
+            runOnRealRig(steps, real);
+        else
+            runOnTwin(steps, truth, acceptFix);
     });
     return {};
+}
+
+void CommissionDialog::deliver(const commission::CommissionReport& report, const QString& error) {
+    QMetaObject::invokeMethod(
+        this, [this, report, error] { finish(report, error); }, Qt::QueuedConnection);
+}
+
+void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,
+                                 const twin::TwinParams& truth, bool acceptFix) {
+    commission::CommissionReport report;
+    QString error;
+    try {
+        pipeline::TwinFeed feed(rig_, truth, assets_.board, assets_.camera, 0.0);
+        commission::PlateProbe probe(feed, feed.rig(), rig_, assets_.board, assets_.camera,
+                                     feed.levelReference());
+        commission::Operator person;
+        person.takeBallOff = [&] {
+            feed.takeBallOff();
+            return true;
+        };
+        person.placeBallAtCentre = [&] {
+            feed.placeBall(0.0, 0.0);
+            return true;
+        };
+        person.acceptServoFix = [&](const std::vector<std::string>&,
+                                    const config::RigConfig& fixed) {
+            if (acceptFix)
+                feed.setDriverChannels(
+                    {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
+            return acceptFix;
+        };
+        person.stepStarts = [this](commission::Step step) {
+            QMetaObject::invokeMethod(
+                this, [this, step] { showStep(step); }, Qt::QueuedConnection);
+        };
+        person.wantsToStop = [this] { return stopRequested_.load(); };
+        report =
+            commission::commissionRig(probe, rig_, steps, feed.rig().health().roundTripS, person);
+    } catch (const std::exception& e) {
+        error = QString::fromUtf8(e.what());
+    }
+    deliver(report, error);
+}
+
+void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
+                                    const RealRigChoice& choice) {
+    commission::CommissionReport report;
+    QString error;
+    try {
+        // The camera first: if it cannot open, the rig is never touched.
+        pipeline::CaptureFeed camera("camera:" + std::to_string(choice.camera.index),
+                                     choice.camera.width, choice.camera.height, choice.camera.fps);
+        const QString calibration = choice.calibrationFile.isEmpty()
+                                        ? QStringLiteral("calib/c270.yml")
+                                        : choice.calibrationFile;
+        const vision::CameraCalibration lens =
+            vision::loadCameraCalibration(config::findDataFile(calibration.toStdString()))
+                .scaledTo(camera.obtainedSize());
+        rig::SerialRigOptions options;
+        options.expectedChannels = {rig_.servos[0].channel, rig_.servos[1].channel,
+                                    rig_.servos[2].channel};
+        options.expectedSettings = rig::firmwareSettingsFor(rig_);
+        rig::SerialRig serial(choice.port.toStdString(), options);
+        if (!serial.activate())
+            throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
+        commission::PlateProbe probe(camera, serial, rig_, assets_.board, lens, *choice.level);
+        commission::Operator person;
+        person.takeBallOff = [this] { return ask(tr("Take the ball off the plate.")); };
+        person.placeBallAtCentre = [this] {
+            return ask(tr("Put the ball at rest at the centre of the plate."));
+        };
+        // The firmware's channels cannot change under a running link: a wiring finding stops
+        // the run, for the file to be corrected and the firmware to match it.
+        person.stepStarts = [this](commission::Step step) {
+            QMetaObject::invokeMethod(
+                this, [this, step] { showStep(step); }, Qt::QueuedConnection);
+        };
+        person.wantsToStop = [this] { return stopRequested_.load(); };
+        report = commission::commissionRig(probe, rig_, steps, serial.health().roundTripS, person);
+        serial.deactivate();
+    } catch (const std::exception& e) {
+        error = QString::fromUtf8(e.what());
+    }
+    deliver(report, error);
+}
+
+bool CommissionDialog::ask(const QString& question) {
+    std::unique_lock<std::mutex> lock(askMutex_);
+    question_ = question;
+    answer_.reset();
+    QMetaObject::invokeMethod(
+        this,
+        [this, question] {
+            status_->setText(question);
+            questionBox_ = new QMessageBox(QMessageBox::Question, tr("Commission the rig"),
+                                           question, QMessageBox::Ok | QMessageBox::Cancel, this);
+            questionBox_->setAttribute(Qt::WA_DeleteOnClose);
+            connect(questionBox_, &QMessageBox::finished, this,
+                    [this](int result) { answer(result == QMessageBox::Ok); });
+            questionBox_->open();
+        },
+        Qt::QueuedConnection);
+    asked_.wait(lock, [this] { return answer_.has_value() || stopRequested_.load(); });
+    question_.clear();
+    return answer_.value_or(false);
+}
+
+QString CommissionDialog::pendingQuestion() const {
+    std::lock_guard<std::mutex> lock(askMutex_);
+    return question_;
+}
+
+void CommissionDialog::answer(bool goOn) {
+    {
+        std::lock_guard<std::mutex> lock(askMutex_);
+        if (question_.isEmpty())
+            return;
+        answer_ = goOn;
+    }
+    asked_.notify_all();
+    if (questionBox_) {
+        QMessageBox* box = questionBox_;
+        questionBox_ = nullptr;
+        box->disconnect(this);
+        box->close();
+    }
+}
+
+void CommissionDialog::useRealRig(bool real) {
+    (real ? onRig_ : onTwin_)->setChecked(true);
 }
 
 void CommissionDialog::showStep(commission::Step step) {
@@ -282,6 +415,7 @@ QString CommissionDialog::status() const {
 void CommissionDialog::reject() {
     if (busy()) {
         stopRequested_ = true;
+        asked_.notify_all();
         status_->setText(tr("Stopping after this step…"));
         return;
     }

@@ -4,15 +4,22 @@
 #include <QString>
 #include <array>
 #include <atomic>
+#include <condition_variable>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <thread>
 
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/pipeline/profile.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
+#include "ballplate/vision/level_reference.hpp"
 
 class QCheckBox;
+class QMessageBox;
+class QRadioButton;
 class QLabel;
 class QLineEdit;
 class QPlainTextEdit;
@@ -20,15 +27,26 @@ class QPushButton;
 
 namespace ballplate::gui {
 
-/// Tools → Commission the rig: runs the chosen commissioning steps on a twin (its parameters
-/// from a twin file, standing in for an unknown rig) in the background, step by step, shows
-/// what each found, and writes the rig file and a twin file to the user's calib folder only
-/// when the operator asks and every step ran.
+/// What the window has chosen for a real rig: the Source panel's port, camera and calibration,
+/// the level reference captured, and whether the window's loop is using any of them now.
+struct RealRigChoice {
+    QString port;
+    pipeline::CameraChoice camera;
+    QString calibrationFile;
+    std::optional<vision::LevelReference> level;
+    bool loopHoldsTheRig = false;
+    bool loopHoldsTheCamera = false;
+};
+
+/// Tools → Commission the rig: runs the chosen commissioning steps in the background — on a twin
+/// (its parameters from a twin file, standing in for an unknown rig) or on the real rig through
+/// the serial port and camera chosen in the Source panel — step by step, shows what each found,
+/// and writes the rig file and a twin file only when the operator asks and every step ran.
 class CommissionDialog : public QDialog {
     Q_OBJECT
   public:
     CommissionDialog(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
-                     QWidget* parent = nullptr);
+                     std::function<RealRigChoice()> realRig, QWidget* parent = nullptr);
     ~CommissionDialog() override;
 
     /// Starts the ticked steps; the refusal, if any, at once.
@@ -42,6 +60,12 @@ class CommissionDialog : public QDialog {
     QString writeFiles(const QString& rigPath, const QString& twinPath);
     /// What the status line says.
     QString status() const;
+    /// Commission the real rig (true) or a twin (false).
+    void useRealRig(bool real);
+    /// The question the run waits on the operator for (empty: none).
+    QString pendingQuestion() const;
+    /// Answers it (true: done, go on; false: stop the run).
+    void answer(bool goOn);
 
   signals:
     /// A run ended; `ok` when every step ran.
@@ -55,10 +79,19 @@ class CommissionDialog : public QDialog {
     void showStep(commission::Step step);
     void finish(const commission::CommissionReport& report, const QString& error);
     void join();
+    void runOnTwin(const std::vector<commission::Step>& steps, const twin::TwinParams& truth,
+                   bool acceptFix);
+    void runOnRealRig(const std::vector<commission::Step>& steps, const RealRigChoice& choice);
+    // Asks the operator from the worker; waits for answer() or a stop.
+    bool ask(const QString& question);
+    void deliver(const commission::CommissionReport& report, const QString& error);
 
     config::RigConfig rig_;
     pipeline::TwinAssets assets_;
     std::array<QCheckBox*, 5> steps_{};
+    std::function<RealRigChoice()> realRig_;
+    QRadioButton* onTwin_ = nullptr;
+    QRadioButton* onRig_ = nullptr;
     QCheckBox* acceptFix_ = nullptr;
     QLineEdit* twinFile_ = nullptr;
     QLabel* status_ = nullptr;
@@ -69,6 +102,11 @@ class CommissionDialog : public QDialog {
     std::atomic<bool> finished_{false};
     std::atomic<bool> stopRequested_{false};
     std::optional<commission::CommissionReport> report_;
+    mutable std::mutex askMutex_;
+    std::condition_variable asked_;
+    QString question_;            // what the worker waits on the operator for
+    std::optional<bool> answer_;  // the operator's answer to it
+    QMessageBox* questionBox_ = nullptr;
 };
 
 }  // namespace ballplate::gui

@@ -347,7 +347,21 @@ CalibrationWizard* MainWindow::openCalibrationWizard() {
 }
 
 CommissionDialog* MainWindow::openCommissionDialog() {
-    auto* dialog = new CommissionDialog(host_->rig(), host_->assets(), this);
+    auto* dialog = new CommissionDialog(
+        host_->rig(), host_->assets(),
+        [this] {
+            RealRigChoice choice;
+            choice.port = source_->chosenPort();
+            choice.camera = source_->cameraChoice();
+            choice.calibrationFile = source_->calibrationFile();
+            choice.level = currentProfile().levelReference;
+            if (const SnapshotPtr s = host_->latest()) {
+                choice.loopHoldsTheRig = s->rigKind == rig::RigKind::Serial;
+                choice.loopHoldsTheCamera = s->feedKind == pipeline::FeedKind::Camera;
+            }
+            return choice;
+        },
+        this);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
     guardOperatorInputs(dialog);
     connect(dialog, &CommissionDialog::finished, this,

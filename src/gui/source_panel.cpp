@@ -77,6 +77,10 @@ QString SourcePanel::calibrationFile() const {
     return ui_->calibrationPath->text();
 }
 
+QString SourcePanel::chosenPort() const {
+    return ui_->ports->currentText().trimmed();
+}
+
 void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString& calibration) {
     ui_->twinRadio->setChecked(c.source == pipeline::FeedKind::Twin);
     ui_->cameraRadio->setChecked(c.source == pipeline::FeedKind::Camera);

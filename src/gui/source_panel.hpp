@@ -24,6 +24,8 @@ class SourcePanel : public QWidget {
     /// The camera choice and calibration file, for profiles.
     pipeline::CameraChoice cameraChoice() const;
     QString calibrationFile() const;
+    /// The serial port chosen (connected or not).
+    QString chosenPort() const;
     /// Shows a choice from a profile (and uses it if it differs from the running one).
     void setCameraChoice(const pipeline::CameraChoice& choice, const QString& calibrationFile);
     /// Switches the loop to the chosen source (opening a camera happens off both threads), with

@@ -205,6 +205,38 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(cv::norm(kept->boardToCamera - profile.levelReference->boardToCamera) < 1e-12);
     }
 
+    // On the real rig the dialog uses the Source panel's port and camera and the captured level:
+    // it refuses while the window uses them or one is missing, and a camera that cannot open
+    // stops the run before the serial port is touched, writing nothing.
+    void commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera() {
+        RealRigChoice choice;
+        CommissionDialog dialog(shippedRig(), shippedAssets(), [&] { return choice; });
+        dialog.useRealRig(true);
+        choice.port = "/dev/ttyACM0";
+        choice.loopHoldsTheRig = true;
+        QVERIFY(dialog.start().contains("switch it to the digital twin"));
+        choice.loopHoldsTheRig = false;
+        choice.loopHoldsTheCamera = true;
+        QVERIFY(dialog.start().contains("switch it to the digital twin"));
+        choice.loopHoldsTheCamera = false;
+        choice.port.clear();
+        QVERIFY(dialog.start().contains("serial port"));
+        choice.port = dir_.filePath("no-such-port");
+        QVERIFY(dialog.start().contains("This is level"));
+        QVERIFY(!dialog.busy());
+        choice.level = pipeline::makeTwinFeed(shippedRig(), shippedAssets(), 0.0)->levelReference();
+        choice.camera.source = pipeline::FeedKind::Camera;
+        choice.camera.index = 9;  // no camera on this machine has that index
+        QSignalSpy ended(&dialog, &CommissionDialog::finished);
+        QCOMPARE(dialog.start(), QString());
+        QVERIFY(ended.wait(600000));
+        QVERIFY(!ended.at(0).at(0).toBool());
+        QVERIFY2(dialog.status().contains("camera") && dialog.status().contains("No file written"),
+                 qPrintable(dialog.status()));
+        QVERIFY(!dialog.report());
+        QVERIFY(!child<QPushButton>(&dialog, "commissionWrite")->isEnabled());
+    }
+
     // The window's twin takes a twin parameter file's values (`ballplate gui --twin FILE`), such
     // as the one commissioning writes: here a 60 fps camera, so the loop ticks twice as often
     // per second of twin time as on the default 30 fps twin.

@@ -16,6 +16,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/firmware_link.hpp"
+#include "commission_dialog.hpp"
 #include "control_panel.hpp"
 #include "flash_dialog.hpp"
 #include "gui_fixture.hpp"
@@ -202,6 +203,28 @@ class GuiHilTest : public QObject {
 
     // Tools → Flash firmware: refused on the loop's own port; once disconnected, avrdude
     // uploads through the Uno's bootloader with the bar moving, and the new version is shown.
+    // Commissioning the real rig from the window refuses while the window's loop holds the
+    // serial rig, whose port the commissioning would open itself.
+    void commissioningRefusesTheLoopsOwnRig() {
+        hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+        QTemporaryDir dir;
+        const auto opened = openWindow(dir);
+        MainWindow& window = *opened;
+        SnapshotPtr last;
+        keepLatest(window, last);
+        window.sourcePanel()->connectSerial(QString::fromStdString(uno.portPath()));
+        QVERIFY(spinUntil(
+            [&] { return last && last->rigName == uno.portPath() && last->link.connected; }, 15.0));
+        CommissionDialog* dialog = window.openCommissionDialog();
+        dialog->useRealRig(true);
+        const QString refusal = dialog->start();
+        QVERIFY2(refusal.contains("switch it to the digital twin and disconnect"),
+                 qPrintable(refusal));
+        QVERIFY(!dialog->busy());
+        QVERIFY(last->link.connected);  // the loop's connection is left as it was
+        window.close();
+    }
+
     void flashesWithProgressOffTheLoopsPort() {
         hil::SimulatedUno uno(BALLPLATE_FIRMWARE_ELF, BALLPLATE_OPTIBOOT_HEX);
         QTemporaryDir dir;
