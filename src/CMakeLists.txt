@@ -75,6 +75,7 @@ add_library(ballplate_core STATIC
   commission/timing.cpp
   commission/ball_fit.cpp
   commission/commissioning.cpp
+  commission/on_the_twin.cpp
 )
 target_include_directories(ballplate_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 find_package(Boost 1.74 REQUIRED COMPONENTS system)

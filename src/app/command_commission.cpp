@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballplate/commission/commissioning.hpp"
+#include "ballplate/commission/on_the_twin.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
@@ -46,22 +47,6 @@ ball off and to put it at the centre; --yes answers for you.
 Prints JSON: each step's findings, the time the run took on the rig's clock, "identified_twin"
 and, on the twin, "against_truth". Exits 3 when a step stopped the run.
 )";
-
-// A camera that stamps frames on arrival, for the twin to behave like one.
-class ArrivalStamped : public pipeline::FrameFeed {
-  public:
-    explicit ArrivalStamped(pipeline::FrameFeed& inner) : inner_(inner) {}
-    bool next(pipeline::Frame* frame) override {
-        const bool ok = inner_.next(frame);
-        frame->exposureS = frame->availableS;
-        return ok;
-    }
-    std::string name() const override { return inner_.name(); }
-    pipeline::FeedKind kind() const override { return inner_.kind(); }
-
-  private:
-    pipeline::FrameFeed& inner_;
-};
 
 std::vector<commission::Step> stepsFrom(const CliArgs& args) {
     if (!args.has("--steps"))
@@ -198,28 +183,13 @@ int runCommissionCommand(int argc, char** argv) {
                                            : twin::TwinParams{};
         pipeline::TwinFeed feed(rig, truth, assets.board, assets.camera,
                                 args.numberOr("--speed", 0.0));
-        ArrivalStamped unstamped(feed);
+        commission::WithoutFrameStamps unstamped(feed);
         pipeline::FrameFeed& frames = args.has("--no-frame-stamps")
                                           ? static_cast<pipeline::FrameFeed&>(unstamped)
                                           : static_cast<pipeline::FrameFeed&>(feed);
         commission::PlateProbe probe(frames, feed.rig(), rig, assets.board, assets.camera,
                                      feed.levelReference());
-        commission::Operator person;
-        person.takeBallOff = [&] {
-            feed.takeBallOff();
-            return true;
-        };
-        person.placeBallAtCentre = [&] {
-            feed.placeBall(0.0, 0.0);
-            return true;
-        };
-        person.acceptServoFix = [&](const std::vector<std::string>&,
-                                    const config::RigConfig& fixed) {
-            if (args.has("--fix"))
-                feed.setDriverChannels(
-                    {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
-            return args.has("--fix");
-        };
+        const commission::Operator person = commission::operatorOnTheTwin(feed, args.has("--fix"));
         const auto report =
             commission::commissionRig(probe, rig, steps, feed.rig().health().roundTripS, person);
         nlohmann::json out = commission::commissionReportJson(report);

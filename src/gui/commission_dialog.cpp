@@ -14,6 +14,7 @@
 #include <QVBoxLayout>
 #include <nlohmann/json.hpp>
 
+#include "ballplate/commission/on_the_twin.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -244,6 +245,14 @@ void CommissionDialog::deliver(const commission::CommissionReport& report, const
         this, [this, report, error] { finish(report, error); }, Qt::QueuedConnection);
 }
 
+void CommissionDialog::followRun(commission::Operator& person) {
+    person.stepStarts = [this](commission::Step step) {
+        QMetaObject::invokeMethod(
+            this, [this, step] { showStep(step); }, Qt::QueuedConnection);
+    };
+    person.wantsToStop = [this] { return stopRequested_.load(); };
+}
+
 void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,
                                  const twin::TwinParams& truth, bool acceptFix) {
     commission::CommissionReport report;
@@ -252,27 +261,8 @@ void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,
         pipeline::TwinFeed feed(rig_, truth, assets_.board, assets_.camera, 0.0);
         commission::PlateProbe probe(feed, feed.rig(), rig_, assets_.board, assets_.camera,
                                      feed.levelReference());
-        commission::Operator person;
-        person.takeBallOff = [&] {
-            feed.takeBallOff();
-            return true;
-        };
-        person.placeBallAtCentre = [&] {
-            feed.placeBall(0.0, 0.0);
-            return true;
-        };
-        person.acceptServoFix = [&](const std::vector<std::string>&,
-                                    const config::RigConfig& fixed) {
-            if (acceptFix)
-                feed.setDriverChannels(
-                    {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
-            return acceptFix;
-        };
-        person.stepStarts = [this](commission::Step step) {
-            QMetaObject::invokeMethod(
-                this, [this, step] { showStep(step); }, Qt::QueuedConnection);
-        };
-        person.wantsToStop = [this] { return stopRequested_.load(); };
+        commission::Operator person = commission::operatorOnTheTwin(feed, acceptFix);
+        followRun(person);
         report =
             commission::commissionRig(probe, rig_, steps, feed.rig().health().roundTripS, person);
     } catch (const std::exception& e) {
@@ -308,13 +298,10 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         person.placeBallAtCentre = [this] {
             return ask(tr("Put the ball at rest at the centre of the plate."));
         };
-        // The firmware's channels cannot change under a running link: a wiring finding stops
-        // the run, for the file to be corrected and the firmware to match it.
-        person.stepStarts = [this](commission::Step step) {
-            QMetaObject::invokeMethod(
-                this, [this, step] { showStep(step); }, Qt::QueuedConnection);
-        };
-        person.wantsToStop = [this] { return stopRequested_.load(); };
+        // No servo fix is taken (Operator's default): the firmware's channels cannot change
+        // under a running link, so a wiring finding stops the run, for the file to be corrected
+        // and the firmware to match it.
+        followRun(person);
         report = commission::commissionRig(probe, rig_, steps, serial.health().roundTripS, person);
         serial.deactivate();
     } catch (const std::exception& e) {

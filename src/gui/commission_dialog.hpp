@@ -85,6 +85,8 @@ class CommissionDialog : public QDialog {
     // Asks the operator from the worker; waits for answer() or a stop.
     bool ask(const QString& question);
     void deliver(const commission::CommissionReport& report, const QString& error);
+    // Shows each step as it starts and stops the run when asked to.
+    void followRun(commission::Operator& person);
 
     config::RigConfig rig_;
     pipeline::TwinAssets assets_;

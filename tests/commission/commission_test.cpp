@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballplate/commission/commissioning.hpp"
+#include "ballplate/commission/on_the_twin.hpp"
 #include "ballplate/common/small_file.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
@@ -36,22 +37,6 @@ twin::TwinParams hiddenRig() {
     p.rollingDampingPerS = 0.4;
     return p;
 }
-
-// A camera backend that stamps frames on arrival, as OpenCV's does when it has no stamp.
-class UnstampedFeed : public pipeline::FrameFeed {
-  public:
-    explicit UnstampedFeed(pipeline::FrameFeed& inner) : inner_(inner) {}
-    bool next(pipeline::Frame* frame) override {
-        const bool ok = inner_.next(frame);
-        frame->exposureS = frame->availableS;
-        return ok;
-    }
-    std::string name() const override { return inner_.name(); }
-    pipeline::FeedKind kind() const override { return pipeline::FeedKind::Camera; }
-
-  private:
-    pipeline::FrameFeed& inner_;
-};
 
 // A camera with its lens cap on: frames arrive, nothing is in them.
 class CappedFeed : public pipeline::FrameFeed {
@@ -86,30 +71,14 @@ struct Bench {
                 feed.rig(), rig, assets.board, assets.camera, feed.levelReference()) {}
 
     CommissionReport run(const std::vector<Step>& steps, bool acceptFix = false) {
-        Operator person;
-        person.takeBallOff = [this] {
-            feed.takeBallOff();
-            return true;
-        };
-        person.placeBallAtCentre = [this] {
-            feed.placeBall(0.0, 0.0);
-            return true;
-        };
-        person.acceptServoFix = [this, acceptFix](const std::vector<std::string>&,
-                                                  const config::RigConfig& fixed) {
-            if (acceptFix) {
-                feed.setDriverChannels(
-                    {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
-            }
-            return acceptFix;
-        };
-        return commissionRig(probe, rig, steps, feed.rig().health().roundTripS, person);
+        return commissionRig(probe, rig, steps, feed.rig().health().roundTripS,
+                             operatorOnTheTwin(feed, acceptFix));
     }
 
     config::RigConfig rig;
     pipeline::TwinAssets assets;
     pipeline::TwinFeed feed;
-    UnstampedFeed unstamped;
+    WithoutFrameStamps unstamped;
     CappedFeed capped;
     PlateProbe probe;
 };
