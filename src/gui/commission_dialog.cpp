@@ -159,8 +159,11 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
             this, tr("Rig file"), proposedUserFile("calib", "rig.json"), tr("JSON (*.json)"));
         if (rigPath.isEmpty())
             return;
-        const QString twinPath = QFileDialog::getSaveFileName(
-            this, tr("Twin file"), proposedUserFile("calib", "twin.json"), tr("JSON (*.json)"));
+        const QString twinPath =
+            wiringFixOnly() ? QString()
+                            : QFileDialog::getSaveFileName(this, tr("Twin file"),
+                                                           proposedUserFile("calib", "twin.json"),
+                                                           tr("JSON (*.json)"));
         status_->setText(writeFiles(rigPath, twinPath));
     });
     connect(browse, &QPushButton::clicked, this, [this] {
@@ -378,11 +381,29 @@ void CommissionDialog::finish(const commission::CommissionReport& report, const 
                  .arg(error.isEmpty() ? QString::fromStdString(report.failure) : error);
     status_->setText(message);
     status_->setStyleSheet(ok ? QString() : "color: #b00000; font-weight: bold;");
-    write_->setEnabled(ok);
+    // A wiring finding that stopped the run can still be put right in the file.
+    write_->setEnabled(ok || wiringFixOnly());
+    write_->setText(ok || !wiringFixOnly() ? tr("&Write files…")
+                                           : tr("&Write the corrected rig file…"));
     emit finished(ok, message);
 }
 
+bool CommissionDialog::wiringFixOnly() const {
+    return report_ && !report_->succeeded() && report_->servoCheck && report_->servoCheck->fixed;
+}
+
 QString CommissionDialog::writeFiles(const QString& rigPath, const QString& twinPath) {
+    if (wiringFixOnly()) {
+        try {
+            config::saveRigConfig(rigPath.toStdString(), *report_->servoCheck->fixed);
+        } catch (const std::exception& e) {
+            return QString::fromUtf8(e.what());
+        }
+        return tr("Wrote the corrected channels and directions to %1 (the old one kept as "
+                  "%1.bak); start the window with it, connect, let it write the firmware's "
+                  "settings, and commission again.")
+            .arg(rigPath);
+    }
     if (!report_ || !report_->succeeded())
         return tr("nothing to write: no commissioning ran to the end");
     try {

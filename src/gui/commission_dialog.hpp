@@ -55,7 +55,8 @@ class CommissionDialog : public QDialog {
     bool busy() const { return worker_.joinable() && !finished_; }
     /// The last run's report, once it ended.
     const std::optional<commission::CommissionReport>& report() const { return report_; }
-    /// Writes what the last run found to `rigPath` (the old file kept as .bak) and `twinPath`;
+    /// Writes what the last run found to `rigPath` (the old file kept as .bak) and `twinPath`
+    /// — or, after a run the servo check stopped with a fix, that corrected rig file alone;
     /// the outcome shown, or the refusal.
     QString writeFiles(const QString& rigPath, const QString& twinPath);
     /// What the status line says.
@@ -76,6 +77,8 @@ class CommissionDialog : public QDialog {
 
   private:
     std::vector<commission::Step> chosenSteps() const;
+    // The last run stopped at a wiring finding whose corrected rig file can be written.
+    bool wiringFixOnly() const;
     void showStep(commission::Step step);
     void finish(const commission::CommissionReport& report, const QString& error);
     void join();

@@ -322,6 +322,24 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(!QFileInfo::exists(refusedRig));
         QVERIFY(window->lastMessage().contains("No file written"));
 
+        // Swapped servos, the fix not agreed beforehand: the run stops at the findings, and the
+        // corrected rig file (alone) can be written.
+        const QString swapped = dir_.filePath("swapped.json");
+        std::ofstream(swapped.toStdString())
+            << R"({"schema_version": 1, "twin": {"servo_channels": [1, 0, 2]}})";
+        child<QLineEdit>(dialog, "commissionTwinFile")->setText(swapped);
+        QCOMPARE(dialog->start(), QString());
+        QVERIFY(ended.wait(600000));
+        QVERIFY(!ended.at(2).at(0).toBool());
+        QVERIFY2(dialog->status().contains("servo 2 is on channel 0"),
+                 qPrintable(dialog->status()));
+        QVERIFY(child<QPushButton>(dialog, "commissionWrite")->isEnabled());
+        const QString corrected = dir_.filePath("corrected.json");
+        QVERIFY(dialog->writeFiles(corrected, {}).contains("corrected channels"));
+        const auto fixedRig = config::loadRigConfig(corrected.toStdString());
+        QCOMPARE(fixedRig.servos[0].channel, 1);
+        QCOMPARE(fixedRig.servos[1].channel, 0);
+
         // Closing the dialog mid-run stops the run where it is, with the plate levelled.
         child<QLineEdit>(dialog, "commissionTwinFile")->clear();
         QCOMPARE(dialog->start(), QString());
