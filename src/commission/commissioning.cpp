@@ -22,8 +22,12 @@ nlohmann::json triple(const std::array<double, 3>& values) {
 
 void endLevel(PlateProbe& probe, const config::RigConfig& rig) {
     if (const auto level = detail::pulsesFor(rig, detail::levelServoRad(rig))) {
-        probe.command(level.value());
-        probe.still(detail::kSettleS, 1);
+        probe.command(level.value());  // sent before any frame is read
+        try {
+            probe.still(detail::kSettleS, 1);
+        } catch (const std::exception&) {
+            // A camera that failed has failed: the level command is out all the same.
+        }
     }
 }
 
@@ -173,6 +177,8 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
         }
     } catch (const StoppedByOperator& stopped) {
         fail(running, stopped.what());
+    } catch (const std::exception& e) {
+        fail(running, e.what());  // an unplugged camera, a source that ended
     }
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);

@@ -12,6 +12,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/kinematics/inverse_kinematics.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/tuning/performance.hpp"
 
@@ -52,6 +53,23 @@ class CappedFeed : public pipeline::FrameFeed {
 
   private:
     pipeline::FrameFeed& inner_;
+};
+
+// A camera unplugged after `frames` frames: its reads then fail, as CaptureFeed's do.
+class UnpluggedAfter : public pipeline::FrameFeed {
+  public:
+    UnpluggedAfter(pipeline::FrameFeed& inner, int frames) : inner_(inner), left_(frames) {}
+    bool next(pipeline::Frame* frame) override {
+        if (left_-- <= 0)
+            throw config::ConfigError("camera 0: the camera stopped delivering frames");
+        return inner_.next(frame);
+    }
+    std::string name() const override { return inner_.name(); }
+    pipeline::FeedKind kind() const override { return pipeline::FeedKind::Camera; }
+
+  private:
+    pipeline::FrameFeed& inner_;
+    int left_;
 };
 
 enum class Camera { Stamped, Unstamped, Capped };
@@ -324,6 +342,29 @@ TEST(Commission, AStepThatCannotSeeThePlateStopsAndWritesNothing) {
     EXPECT_EQ(readSmallFile(rigPath, 1 << 20).text, before);
     EXPECT_FALSE(std::filesystem::exists(dir + "/twin.json"));
     EXPECT_FALSE(std::filesystem::exists(rigPath + ".bak"));
+}
+
+TEST(Commission, ACameraUnpluggedMidRunEndsItWithThePlateCommandedLevel) {
+    const config::RigConfig rig = shippedRig();
+    const pipeline::TwinAssets assets = pipeline::loadTwinAssets();
+    pipeline::TwinFeed feed(rig, twin::TwinParams{}, assets.board, assets.camera, 0.0);
+    UnpluggedAfter camera(feed, 200);  // a few seconds into the map sweep
+    PlateProbe probe(camera, feed.rig(), rig, assets.board, assets.camera, feed.levelReference());
+    const auto report =
+        commissionRig(probe, rig, {Step::Level, Step::ServoMaps}, feed.rig().health().roundTripS,
+                      operatorOnTheTwin(feed, false));
+    EXPECT_FALSE(report.succeeded());
+    EXPECT_NE(report.failure.find("the camera stopped delivering frames"), std::string::npos)
+        << report.failure;
+    // The level command (of the trims found) went out after the failure: the PCA9685 holds it.
+    feed.rig().advanceTo(feed.twin().timeS() + 0.1);
+    const auto levelRad =
+        kinematics::solveExactIk(rig.geometry, {}, rig.geometry.neutralHeightM).value().servoRad;
+    const auto level = report.after.servoMap().pulsesUsFor(levelRad).value();
+    for (int leg = 0; leg < 3; ++leg) {
+        EXPECT_NEAR(feed.twin().registerPulsesUs()[leg], level[leg], feed.twin().pwm().tickUs())
+            << "servo " << leg + 1;
+    }
 }
 
 TEST(Commission, APlateThatDoesNotMoveIsNamedNotMeasured) {
