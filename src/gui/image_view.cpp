@@ -58,8 +58,12 @@ void ImageView::mousePressEvent(QMouseEvent* event) {
 }
 
 void ImageView::mouseMoveEvent(QMouseEvent* event) {
-    if ((event->buttons() & Qt::LeftButton) && !image_.isNull())
+    if (image_.isNull())
+        return;
+    if (event->buttons() & Qt::LeftButton)
         emit dragged(toImage(event->localPos()));
+    else if (event->buttons() == Qt::NoButton)
+        emit hovered(toImage(event->localPos()));
 }
 
 void ImageView::mouseReleaseEvent(QMouseEvent* event) {

@@ -34,6 +34,8 @@ class ImageView : public QWidget {
     void pressed(QPointF imagePx);
     void dragged(QPointF imagePx);
     void released(QPointF imagePx);
+    /// The mouse moved over the image with no button down (needs mouse tracking on).
+    void hovered(QPointF imagePx);
 
   protected:
     void paintEvent(QPaintEvent* event) override;

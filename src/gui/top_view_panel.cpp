@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/control/move_planner.hpp"
+#include "ballplate/pipeline/control_loop.hpp"
 #include "ballplate/vision/top_view.hpp"
 #include "image_convert.hpp"
 #include "ui_top_view_panel.h"
@@ -42,6 +44,8 @@ TopViewPanel::TopViewPanel(LoopHost& host, QWidget* parent)
         }
     });
     connect(ui_->view, &ImageView::released, this, &TopViewPanel::finishStroke);
+    ui_->view->setMouseTracking(true);
+    connect(ui_->view, &ImageView::hovered, this, &TopViewPanel::previewMove);
     connect(ui_->clearPath, &QPushButton::clicked, this, [this] {
         host_.changeSettings([](pipeline::LoopSettings& s) { s.target.drawnPath.clear(); });
         emit targetChanged();
@@ -67,6 +71,31 @@ TopViewPanel::~TopViewPanel() = default;
 
 ImageView* TopViewPanel::view() const {
     return ui_->view;
+}
+
+QString TopViewPanel::previewMove(QPointF px) {
+    const cv::Point2d to = vision::topViewToPlate({px.x(), px.y()});
+    const SnapshotPtr s = host_.latest();
+    const auto limits = pipeline::moveLimitsFor(host_.rig(), host_.settings().plannedMoves);
+    QString text;
+    if (!s) {
+        text = tr("–");
+    } else if (std::hypot(to.x, to.y) > host_.rig().geometry.plateRadiusM) {
+        text = tr("off the plate");
+    } else {
+        const control::PathPoint from{s->setpoint.xM, s->setpoint.yM};
+        const double cm = 100.0 * std::hypot(to.x - from.xM, to.y - from.yM);
+        if (!limits) {
+            text = tr("A click here: a plain step of %1 cm").arg(cm, 0, 'f', 1);
+        } else {
+            const control::PlannedMove move(from, {to.x, to.y}, 0.0, *limits);
+            text = tr("A click here: a %1 s move of %2 cm")
+                       .arg(move.durationS(), 0, 'f', 2)
+                       .arg(cm, 0, 'f', 1);
+        }
+    }
+    ui_->movePreview->setText(text);
+    return text;
 }
 
 void TopViewPanel::finishStroke(QPointF lastPx) {

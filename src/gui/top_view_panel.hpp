@@ -23,6 +23,9 @@ class TopViewPanel : public QWidget {
     explicit TopViewPanel(LoopHost& host, QWidget* parent = nullptr);
     ~TopViewPanel() override;
     ImageView* view() const;
+    /// Shows (and returns) how long the planned move to the point under the mouse at `px`
+    /// would take, from the setpoint now, before any click.
+    QString previewMove(QPointF px);
     /// The targets clicked so far, not yet running.
     const std::vector<control::PathPoint>& draftTargets() const { return draft_; }
     /// Hands the clicked targets to the loop as a sequence (tolerance, dwell and time-out as

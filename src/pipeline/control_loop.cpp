@@ -28,19 +28,14 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
 
 }  // namespace
 
-namespace {
-
-// Planned moves on `rig`, with its servos as the twin's defaults know them (MG996R: speed and
-// response) until commissioning measures them; none for plain steps.
 std::optional<control::MoveLimits> moveLimitsFor(const config::RigConfig& rig, bool planned) {
     if (!planned)
         return std::nullopt;
+    // The servos as the twin's defaults know them (MG996R: speed and response).
     const twin::TwinParams servos;
     return control::MoveLimits::forRig(rig.tiltLimitRad, servos.servoSpeedDegPerS,
                                        servos.servoResponseS);
 }
-
-}  // namespace
 
 ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard& board,
                          const vision::CameraCalibration& camera, std::unique_ptr<FrameFeed> feed)

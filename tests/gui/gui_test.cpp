@@ -492,6 +492,51 @@ class GuiTest : public WindowTest {
         QCOMPARE(last->reference.xM, last->setpoint.xM);
     }
 
+    // Hovering over the top view tells how long the planned move to that point would take
+    // before any click; the move the click then starts takes that long.
+    void topViewPreviewsAMovesDurationBeforeTheClick() {
+        auto window = open(2.0);
+        TopViewPanel* top = window->topViewPanel();
+        QVERIFY(bringToFront(top));
+        SnapshotPtr last;
+        double planned = 0.0;
+        double toX = 0.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            last = s;
+            if (toX != 0.0 && std::abs(s->setpoint.xM - toX) < 0.002)  // the clicked target's move
+                planned = std::max(planned, s->moveDurationS);
+        });
+        QVERIFY(spinUntil([&] { return last && last->timeS > 2.0; }, 20.0));
+        ImageView* view = top->view();
+        const double x = last->setpoint.xM > 0.0 ? -0.06 : 0.06;
+        const cv::Point2d px = vision::topViewPixel({x, 0.03});
+        const QPoint widget = view->imageToWidget().map(QPointF(px.x, px.y)).toPoint();
+        // The mouse passing over the view, no button down (QTest::mouseMove only moves the
+        // cursor on the offscreen platform).
+        QMouseEvent hover(QEvent::MouseMove, widget, Qt::NoButton, Qt::NoButton, Qt::NoModifier);
+        QApplication::sendEvent(view, &hover);
+        const QString preview = child<QLabel>(top, "movePreview")->text();
+        const QRegularExpression pattern("a ([0-9.]+) s move of ([0-9.]+) cm");
+        const auto match = pattern.match(preview);
+        QVERIFY2(match.hasMatch(), qPrintable(preview));
+        const double previewS = match.captured(1).toDouble();
+        const double cm = 100.0 * std::hypot(x - last->setpoint.xM, 0.03 - last->setpoint.yM);
+        QVERIFY2(std::abs(match.captured(2).toDouble() - cm) < 0.1, qPrintable(preview));
+        QVERIFY(previewS > 0.3 && previewS < 1.5);
+        QVERIFY(std::abs(window->host().settings().target.point.xM - x) > 0.01);  // not applied
+        QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widget);
+        toX = window->host().settings().target.point.xM;  // the clicked pixel's plate point
+        QVERIFY(std::abs(toX - x) < 0.002);
+        QVERIFY(spinUntil([&] { return planned > 0.0; }, 10.0));
+        // The click was a pixel's rounding away from the hovered point: the same move, give or
+        // take that pixel's share of it.
+        QVERIFY2(std::abs(planned - previewS) < 0.02,
+                 qPrintable(QString("previewed %1 s, planned %2 s").arg(previewS).arg(planned)));
+        // With plain steps the preview says so.
+        child<QCheckBox>(window->controlPanel(), "plainSteps")->setChecked(true);
+        QVERIFY(top->previewMove(QPointF(px.x, px.y)).startsWith("A click here: a plain step"));
+    }
+
     // With "Clicks add targets", clicks on the top view build a sequence that runs only on Run;
     // the panel then tells which target is on and when all are done; a plain click afterwards
     // is a setpoint again and ends the sequence.

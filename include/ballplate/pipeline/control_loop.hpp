@@ -9,6 +9,7 @@
 #include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/ball_controller.hpp"
+#include "ballplate/control/move_planner.hpp"
 #include "ballplate/control/rounded_loop.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
@@ -17,6 +18,10 @@
 #include "ballplate/vision/level_reference.hpp"
 
 namespace ballplate::pipeline {
+
+/// The planned-move limits the live loop uses on `rig` (nothing for plain steps), with its
+/// servos as the twin's defaults know them until commissioning measures them.
+std::optional<control::MoveLimits> moveLimitsFor(const config::RigConfig& rig, bool planned);
 
 /// The capture → vision → control → rig pipeline, one frame per tick. Runs on one thread; the
 /// settings come in as a whole value and each tick returns a snapshot of everything it did.
