@@ -10,8 +10,8 @@
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
-#include "ballplate/rig/firmware_settings.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "ballplate/twin/digital_twin.hpp"
 #include "commands.hpp"
 
 namespace ballplate::app {
@@ -83,10 +83,7 @@ nlohmann::json againstTruth(const commission::CommissionReport& r, const config:
             return s.pulseAtZeroDegUs + s.usPerDeg * (s.hornLevelDeg + s.direction * gammaDeg);
         };
         for (int leg = 0; leg < 3; ++leg) {
-            t[leg] = told.servos[leg];
-            t[leg].hornLevelDeg += truth.servoTrimErrorDeg[leg];
-            t[leg].usPerDeg *= truth.servoPulseScale[leg];
-            t[leg].pulseAtZeroDegUs += truth.servoPulseOffsetUs[leg];
+            t[leg] = twin::trueServoCalibration(told, truth, leg);
             offDeg[leg] = (pulseAt(r.after.servos[leg], 0) - pulseAt(t[leg], 0)) / t[leg].usPerDeg;
             common += offDeg[leg] / 3.0;
         }
@@ -206,11 +203,7 @@ int runCommissionCommand(int argc, char** argv) {
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0)).scaledTo(camera.obtainedSize());
     const vision::LevelReference level = vision::loadLevelReference(args.values("--level").at(0));
-    rig::SerialRigOptions options;
-    options.expectedChannels = {rig.servos[0].channel, rig.servos[1].channel,
-                                rig.servos[2].channel};
-    options.expectedSettings = rig::firmwareSettingsFor(rig);
-    rig::SerialRig serial(args.values("--port").at(0), options);
+    rig::SerialRig serial(args.values("--port").at(0), rig::SerialRigOptions::forRig(rig));
     if (!serial.activate())
         throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
     commission::PlateProbe probe(camera, serial, rig, assets.board, calibration, level);

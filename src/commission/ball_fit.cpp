@@ -127,7 +127,7 @@ Result<std::array<double, 3>> pulsesForTilt(const config::RigConfig& rig,
     const auto ik = kinematics::solveExactIk(rig.geometry, tilt, rig.geometry.neutralHeightM);
     if (!ik)
         return Result<std::array<double, 3>>::failure(ik.error());
-    return detail::pulsesFor(rig, ik.value().servoRad);
+    return rig.servoMap().pulsesUsFor(ik.value().servoRad);
 }
 
 // Waits for the level plate to settle; whether the ball is near the centre and slow.

@@ -21,7 +21,7 @@ nlohmann::json triple(const std::array<double, 3>& values) {
 }
 
 void endLevel(PlateProbe& probe, const config::RigConfig& rig) {
-    if (const auto level = detail::pulsesFor(rig, detail::levelServoRad(rig))) {
+    if (const auto level = rig.servoMap().pulsesUsFor(rig.levelServoRad())) {
         probe.command(level.value());  // sent before any frame is read
         try {
             probe.still(detail::kSettleS, 1);
@@ -89,6 +89,71 @@ twin::TwinParams CommissionReport::identifiedTwin(const twin::TwinParams& base) 
     return p;
 }
 
+namespace {
+
+// Runs one step on `report.after`, recording what it found; why it stopped the run, if it did.
+std::string runStep(Step step, PlateProbe& probe, CommissionReport& report,
+                    const Operator& person) {
+    switch (step) {
+        case Step::ServoCheck: {
+            const auto check = checkServos(probe, report.after);
+            if (!check)
+                return check.error();
+            report.servoCheck = check.value();
+            if (check.value().allRight())
+                return {};
+            std::string what;
+            for (const std::string& finding : check.value().findings)
+                what += (what.empty() ? "" : "; ") + finding;
+            if (!check.value().fixed)
+                return what + " (no consistent fix: check the wiring)";
+            if (!person.acceptServoFix(check.value().findings, *check.value().fixed))
+                return what + " (agree to the fix to go on)";
+            report.after = *check.value().fixed;
+            probe.clearHeightDatum();  // "level" now commands another pose
+            return {};
+        }
+        case Step::Level: {
+            const auto trims = findLevelTrims(probe, report.after);
+            if (!trims)
+                return trims.error();
+            report.level = trims.value();
+            report.after = trims.value().trimmed;
+            return {};
+        }
+        case Step::ServoMaps: {
+            const auto maps = fitServoMaps(probe, report.after);
+            if (!maps)
+                return maps.error();
+            report.maps = maps.value();
+            report.after = maps.value().fitted;
+            return {};
+        }
+        case Step::Timing: {
+            const auto timing = measureTiming(probe, report.after, report.roundTripS);
+            if (!timing)
+                return timing.error();
+            report.timing = timing.value();
+            // Kept with the rig, for a camera whose frames carry no stamps of their own.
+            report.after.cameraLatencyS = timing.value().cameraLatencyS;
+            return {};
+        }
+        case Step::Ball: {
+            endLevel(probe, report.after);  // a level plate to put the ball on
+            if (!person.placeBallAtCentre())
+                return "the ball was not put on the plate";
+            const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
+            if (!ball)
+                return ball.error();
+            report.ball = ball.value();
+            return {};
+        }
+    }
+    return {};
+}
+
+}  // namespace
+
 CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
                                const std::vector<Step>& steps, double roundTripS,
                                const Operator& person) {
@@ -97,88 +162,24 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
     report.after = rig;
     report.roundTripS = roundTripS;
     const double startS = probe.nowS();
-    auto fail = [&](Step step, const std::string& why) {
-        report.failure = stepName(step) + ": " + why;
-    };
     const bool plateSteps =
         std::any_of(steps.begin(), steps.end(), [](Step s) { return s != Step::Ball; });
     if (plateSteps && !person.takeBallOff())
         report.failure =
             "the ball must be off the plate for the servo, level, map and timing steps";
     probe.setStopCheck(person.wantsToStop);
-    Step running = steps.empty() ? Step::ServoCheck : steps.front();
-    try {
-        for (const Step step : steps) {
-            if (!report.failure.empty())
-                break;
-            running = step;
-            person.stepStarts(step);
-            if (step == Step::Ball)
-                endLevel(probe, report.after);  // a level plate to put the ball on
-            if (step == Step::Ball && !person.placeBallAtCentre()) {
-                fail(step, "the ball was not put on the plate");
-                break;
-            }
-            if (step == Step::ServoCheck) {
-                const auto check = checkServos(probe, report.after);
-                if (!check) {
-                    fail(step, check.error());
-                    break;
-                }
-                report.servoCheck = check.value();
-                if (!check.value().allRight()) {
-                    std::string what;
-                    for (const std::string& finding : check.value().findings)
-                        what += (what.empty() ? "" : "; ") + finding;
-                    if (!check.value().fixed) {
-                        fail(step, what + " (no consistent fix: check the wiring)");
-                        break;
-                    }
-                    if (!person.acceptServoFix(check.value().findings, *check.value().fixed)) {
-                        fail(step, what + " (agree to the fix to go on)");
-                        break;
-                    }
-                    report.after = *check.value().fixed;
-                    probe.clearHeightDatum();  // "level" now commands another pose
-                }
-            } else if (step == Step::Level) {
-                const auto trims = findLevelTrims(probe, report.after);
-                if (!trims) {
-                    fail(step, trims.error());
-                    break;
-                }
-                report.level = trims.value();
-                report.after = trims.value().trimmed;
-            } else if (step == Step::ServoMaps) {
-                const auto maps = fitServoMaps(probe, report.after);
-                if (!maps) {
-                    fail(step, maps.error());
-                    break;
-                }
-                report.maps = maps.value();
-                report.after = maps.value().fitted;
-            } else if (step == Step::Timing) {
-                const auto timing = measureTiming(probe, report.after, roundTripS);
-                if (!timing) {
-                    fail(step, timing.error());
-                    break;
-                }
-                report.timing = timing.value();
-                // Kept with the rig, for a camera whose frames carry no stamps of their own.
-                report.after.cameraLatencyS = timing.value().cameraLatencyS;
-            } else if (step == Step::Ball) {
-                const auto ball = fitBallRoll(probe, report.after, person.placeBallAtCentre);
-                if (!ball) {
-                    fail(step, ball.error());
-                    break;
-                }
-                report.ball = ball.value();
-            }
+    for (const Step step : steps) {
+        if (!report.failure.empty())
+            break;  // the ball stayed on the plate
+        person.stepStarts(step);
+        std::string why;
+        try {
+            why = runStep(step, probe, report, person);
+        } catch (const std::exception& e) {
+            why = e.what();  // stopped by the operator, an unplugged camera, a source that ended
         }
-    } catch (const StoppedByOperator& stopped) {
-        fail(running, stopped.what());
-    } catch (const std::exception& e) {
-        fail(running, e.what());  // an unplugged camera, a source that ended
+        if (!why.empty())
+            report.failure = stepName(step) + ": " + why;
     }
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);

@@ -22,11 +22,11 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
                                   int maxIterations) {
     LevelTrims out;
     out.trimmed = rig;
-    const kinematics::ServoAngles levelRad = detail::levelServoRad(rig);
+    const kinematics::ServoAngles levelRad = rig.levelServoRad();
     if (const auto datum = detail::establishHeightDatum(probe, rig); !datum)
         return Result<LevelTrims>::failure(datum.error());
     for (int iteration = 0;; ++iteration) {
-        const auto pulses = detail::pulsesFor(out.trimmed, levelRad);
+        const auto pulses = out.trimmed.servoMap().pulsesUsFor(levelRad);
         if (!pulses)
             return Result<LevelTrims>::failure("the level pose: " + pulses.error());
         const auto reading = detail::readBothSides(probe, pulses.value());

@@ -15,8 +15,7 @@ Operator operatorOnTheTwin(pipeline::TwinFeed& feed, bool acceptServoFix) {
     person.acceptServoFix = [&feed, acceptServoFix](const std::vector<std::string>&,
                                                     const config::RigConfig& fixed) {
         if (acceptServoFix) {
-            feed.setDriverChannels(
-                {fixed.servos[0].channel, fixed.servos[1].channel, fixed.servos[2].channel});
+            feed.setDriverChannels(fixed.channels());
         }
         return acceptServoFix;
     };

@@ -99,12 +99,6 @@ Result<StillReading> PlateProbe::still(double settleS, int frames, bool asNeutra
         if (reading.feedEnded || ++misses > frames)
             return Result<StillReading>::failure("the camera cannot see the plate: " + lastProblem);
     }
-    if (asNeutralHeight) {
-        double sum = 0.0;
-        for (const PlateReading& r : seen)
-            sum += r.cameraHeightM;
-        datum_ = sum / static_cast<double>(seen.size());
-    }
     StillReading out;
     out.frames = frames;
     Eigen::Vector3d normalSum = Eigen::Vector3d::Zero();
@@ -113,10 +107,12 @@ Result<StillReading> PlateProbe::still(double settleS, int frames, bool asNeutra
         normalSum += kinematics::tiltNormal(r.tilt);
         heightSum += r.cameraHeightM;
     }
+    const double cameraHeightM = heightSum / frames;
+    if (asNeutralHeight)
+        datum_ = cameraHeightM;
     const Eigen::Vector3d meanNormal = normalSum.normalized();
     out.tilt = kinematics::tiltFromNormal(meanNormal);
-    out.heightM =
-        rigConfig_.geometry.neutralHeightM + (datum_ ? heightSum / frames - *datum_ : 0.0);
+    out.heightM = rigConfig_.geometry.neutralHeightM + (datum_ ? cameraHeightM - *datum_ : 0.0);
     double squares = 0.0;
     for (const PlateReading& r : seen) {
         const double angle =

@@ -20,7 +20,7 @@ constexpr double kMovedDeg = 2.0;
 // 120° apart, so a tilt change names the servo that made it without knowing the plate's height
 // (which a miswired rig's "level" may put anywhere).
 std::array<Eigen::Vector2d, 3> tiltColumns(const config::RigConfig& rig) {
-    const kinematics::ServoAngles level = detail::levelServoRad(rig);
+    const kinematics::ServoAngles level = rig.levelServoRad();
     const kinematics::PlatePose base = kinematics::solveFk(rig.geometry, level).value();
     std::array<Eigen::Vector2d, 3> columns;
     const double nudgeRad = degToRad(1.0);
@@ -41,7 +41,7 @@ std::string servoName(int leg) {
 }  // namespace
 
 Result<ServoCheck> checkServos(PlateProbe& probe, const config::RigConfig& rig) {
-    const auto level = detail::pulsesFor(rig, detail::levelServoRad(rig));
+    const auto level = rig.servoMap().pulsesUsFor(rig.levelServoRad());
     if (!level)
         return Result<ServoCheck>::failure("the rig file's level pose: " + level.error());
     probe.command(level.value());
@@ -98,7 +98,7 @@ Result<ServoCheck> checkServos(PlateProbe& probe, const config::RigConfig& rig) 
     // A fix exists when each channel moved a different servo.
     const std::set<int> moved(check.movedServo.begin(), check.movedServo.end());
     if (!check.allRight() && !moved.count(-1) && moved.size() == 3) {
-        const kinematics::ServoAngles levelRad = detail::levelServoRad(rig);
+        const kinematics::ServoAngles levelRad = rig.levelServoRad();
         config::RigConfig fixed = rig;
         for (int slot = 0; slot < 3; ++slot) {
             const int leg = check.movedServo[slot];

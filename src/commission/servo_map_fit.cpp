@@ -54,7 +54,7 @@ Result<ServoMapFit> fitServoMaps(PlateProbe& probe, const config::RigConfig& rig
         const auto ik = kinematics::solveExactIk(rig.geometry, pose.tilt, pose.heightM);
         if (!ik)
             continue;
-        const auto command = detail::pulsesFor(rig, ik.value().servoRad);
+        const auto command = rig.servoMap().pulsesUsFor(ik.value().servoRad);
         if (!command)
             continue;  // outside this rig's pulse range: the grid is only a suggestion
         const auto reading = detail::readBothSides(probe, command.value());

@@ -61,7 +61,7 @@ std::optional<Line> fitRamps(const std::vector<RampPoint>& points, int steps) {
 
 Result<RigTiming> measureTiming(PlateProbe& probe, const config::RigConfig& rig, double roundTripS,
                                 double stepDeg, int repeats) {
-    const kinematics::ServoAngles level = detail::levelServoRad(rig);
+    const kinematics::ServoAngles level = rig.levelServoRad();
     std::vector<RampPoint> byExposure, byArrival;
     std::vector<double> exposures;
     std::vector<double> latencies;
@@ -75,8 +75,8 @@ Result<RigTiming> measureTiming(PlateProbe& probe, const config::RigConfig& rig,
             kinematics::ServoAngles start = level, end = level;
             start[leg] += from;
             end[leg] -= from;
-            const auto startPulses = detail::pulsesFor(rig, start);
-            const auto endPulses = detail::pulsesFor(rig, end);
+            const auto startPulses = rig.servoMap().pulsesUsFor(start);
+            const auto endPulses = rig.servoMap().pulsesUsFor(end);
             if (!startPulses || !endPulses)
                 return Result<RigTiming>::failure("the timing step is out of range: " +
                                                   (startPulses ? endPulses : startPulses).error());

@@ -43,7 +43,7 @@ Result<TwoSidedReading> readBothSides(PlateProbe& probe, const std::array<double
 }
 
 Result<bool> establishHeightDatum(PlateProbe& probe, const config::RigConfig& rig) {
-    const auto level = pulsesFor(rig, levelServoRad(rig));
+    const auto level = rig.servoMap().pulsesUsFor(rig.levelServoRad());
     if (!level)
         return Result<bool>::failure("the level pose: " + level.error());
     probe.command(level.value());
@@ -55,15 +55,6 @@ Result<bool> establishHeightDatum(PlateProbe& probe, const config::RigConfig& ri
 
 Result<bool> ensureHeightDatum(PlateProbe& probe, const config::RigConfig& rig) {
     return probe.hasHeightDatum() ? Result<bool>::success(true) : establishHeightDatum(probe, rig);
-}
-
-kinematics::ServoAngles levelServoRad(const config::RigConfig& rig) {
-    return kinematics::solveExactIk(rig.geometry, {}, rig.geometry.neutralHeightM).value().servoRad;
-}
-
-Result<std::array<double, 3>> pulsesFor(const config::RigConfig& rig,
-                                        const kinematics::ServoAngles& servoRad) {
-    return rig.servoMap().pulsesUsFor(servoRad);
 }
 
 }  // namespace ballplate::commission::detail

@@ -31,11 +31,4 @@ Result<bool> establishHeightDatum(PlateProbe& probe, const config::RigConfig& ri
 /// establishHeightDatum unless the probe has a datum already.
 Result<bool> ensureHeightDatum(PlateProbe& probe, const config::RigConfig& rig);
 
-/// The level pose's horn angles for `rig` (exact IK at the neutral height).
-kinematics::ServoAngles levelServoRad(const config::RigConfig& rig);
-
-/// Pulses for horn angles through `rig`'s servo maps; fails naming the servo out of range.
-Result<std::array<double, 3>> pulsesFor(const config::RigConfig& rig,
-                                        const kinematics::ServoAngles& servoRad);
-
 }  // namespace ballplate::commission::detail

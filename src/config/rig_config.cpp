@@ -111,6 +111,10 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
     return config;
 }
 
+kinematics::ServoAngles RigConfig::levelServoRad() const {
+    return kinematics::solveExactIk(geometry, {}, geometry.neutralHeightM).value().servoRad;
+}
+
 nlohmann::json rigConfigJson(const RigConfig& config) {
     const kinematics::RigGeometry& g = config.geometry;
     nlohmann::json servos = nlohmann::json::array();

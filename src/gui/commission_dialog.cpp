@@ -19,7 +19,6 @@
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
-#include "ballplate/rig/firmware_settings.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "user_files.hpp"
 
@@ -288,11 +287,7 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         const vision::CameraCalibration lens =
             vision::loadCameraCalibration(config::findDataFile(calibration.toStdString()))
                 .scaledTo(camera.obtainedSize());
-        rig::SerialRigOptions options;
-        options.expectedChannels = {rig_.servos[0].channel, rig_.servos[1].channel,
-                                    rig_.servos[2].channel};
-        options.expectedSettings = rig::firmwareSettingsFor(rig_);
-        rig::SerialRig serial(choice.port.toStdString(), options);
+        rig::SerialRig serial(choice.port.toStdString(), rig::SerialRigOptions::forRig(rig_));
         if (!serial.activate())
             throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
         commission::PlateProbe probe(camera, serial, rig_, assets_.board, lens, *choice.level);

@@ -149,12 +149,7 @@ void SourcePanel::connectSerial(const QString& port) {
         emit problem(tr("Choose a serial port first (Refresh lists them)."));
         return;
     }
-    rig::SerialRigOptions options;
-    const auto servos = host_.rig().servoMap();
-    options.expectedChannels =
-        std::array<int, 3>{servos.calibration(0).channel, servos.calibration(1).channel,
-                           servos.calibration(2).channel};
-    options.expectedSettings = rig::firmwareSettingsFor(host_.rig());
+    const rig::SerialRigOptions options = rig::SerialRigOptions::forRig(host_.rig());
     offeredMismatch_.clear();
     ui_->linkState->setText(tr("connecting to %1…").arg(port));
     ui_->connectButton->setEnabled(false);

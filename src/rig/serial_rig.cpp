@@ -32,6 +32,13 @@ void verifyChannels(link::FirmwareLink& firmware, const std::array<int, 3>& expe
 
 }  // namespace
 
+SerialRigOptions SerialRigOptions::forRig(const config::RigConfig& rig) {
+    SerialRigOptions options;
+    options.expectedChannels = rig.channels();
+    options.expectedSettings = firmwareSettingsFor(rig);
+    return options;
+}
+
 SerialRig::SerialRig(std::string port, SerialRigOptions options)
     : port_(std::move(port)), options_(std::move(options)) {}
 

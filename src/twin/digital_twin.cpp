@@ -17,17 +17,15 @@ const TwinParams& validated(const TwinParams& params) {
     return params;
 }
 
-kinematics::ServoCalibration trueCalibration(const config::RigConfig& rig, const TwinParams& params,
-                                             int leg) {
+}  // namespace
+
+kinematics::ServoCalibration trueServoCalibration(const config::RigConfig& rig,
+                                                  const TwinParams& params, int leg) {
     kinematics::ServoCalibration truth = rig.servos[leg];
     if (params.servoReversed[leg]) {
         // Mounted the other way round with its horn set level at the same pulse: the level
         // pose is as the file says, every move from it goes the wrong way.
-        const double levelDeg =
-            radToDeg(kinematics::solveExactIk(rig.geometry, {}, rig.geometry.neutralHeightM)
-                         .value()
-                         .servoRad[leg]);
-        truth.hornLevelDeg += 2.0 * truth.direction * levelDeg;
+        truth.hornLevelDeg += 2.0 * truth.direction * radToDeg(rig.levelServoRad()[leg]);
         truth.direction = -truth.direction;
     }
     truth.hornLevelDeg += params.servoTrimErrorDeg[leg];
@@ -36,9 +34,7 @@ kinematics::ServoCalibration trueCalibration(const config::RigConfig& rig, const
     return truth;
 }
 
-std::array<int, 3> rigChannels(const config::RigConfig& rig) {
-    return {rig.servos[0].channel, rig.servos[1].channel, rig.servos[2].channel};
-}
+namespace {
 
 // Which servo's pulse reaches each real servo: the one the driver sends to the channel the
 // servo is really plugged into (−1: none, it never gets a pulse).
@@ -59,8 +55,7 @@ std::array<int, 3> pulseSources(const std::array<int, 3>& driverChannels,
 
 // The neutral pulse as the PCA9685 really outputs it after rounding to its ticks.
 double neutralPulseUs(const config::RigConfig& rig, const actuation::Pca9685Timing& pwm, int leg) {
-    const auto level = kinematics::solveExactIk(rig.geometry, {}, rig.geometry.neutralHeightM);
-    return pwm.quantizedUs(rig.servoMap().pulseUsFor(leg, level.value().servoRad[leg]).value());
+    return pwm.quantizedUs(rig.servoMap().pulseUsFor(leg, rig.levelServoRad()[leg]).value());
 }
 
 }  // namespace
@@ -70,15 +65,16 @@ DigitalTwin::DigitalTwin(const config::RigConfig& rig, const TwinParams& params)
       params_(validated(params)),
       pwm_(params.pwmFrequencyHz, params.pca9685OscillatorHz),
       physics_(rig.ballRadiusM, params.rollingDampingPerS, params.ballRollingFraction),
-      servos_{ServoModel(trueCalibration(rig, params, 0), params, neutralPulseUs(rig, pwm_, 0)),
-              ServoModel(trueCalibration(rig, params, 1), params, neutralPulseUs(rig, pwm_, 1)),
-              ServoModel(trueCalibration(rig, params, 2), params, neutralPulseUs(rig, pwm_, 2))},
+      servos_{
+          ServoModel(trueServoCalibration(rig, params, 0), params, neutralPulseUs(rig, pwm_, 0)),
+          ServoModel(trueServoCalibration(rig, params, 1), params, neutralPulseUs(rig, pwm_, 1)),
+          ServoModel(trueServoCalibration(rig, params, 2), params, neutralPulseUs(rig, pwm_, 2))},
       registerUs_{neutralPulseUs(rig, pwm_, 0), neutralPulseUs(rig, pwm_, 1),
                   neutralPulseUs(rig, pwm_, 2)},
-      pulseSource_(pulseSources(rigChannels(rig), params)) {
+      pulseSource_(pulseSources(rig.channels(), params)) {
     for (int leg = 0; leg < 3; ++leg) {
         if (pulseSource_[leg] >= 0 && pulseSource_[leg] != leg)
-            servos_[leg] = ServoModel(trueCalibration(rig, params, leg), params,
+            servos_[leg] = ServoModel(trueServoCalibration(rig, params, leg), params,
                                       registerUs_[pulseSource_[leg]]);
     }
     poseAngles_ = hornRad();

@@ -14,9 +14,7 @@ bool TwinRig::activate() {
 void TwinRig::deactivate() {
     // Level, as the firmware would: the neutral pulses of the rig configuration.
     const auto& config = twin_.rig();
-    const auto level =
-        kinematics::solveExactIk(config.geometry, {}, config.geometry.neutralHeightM);
-    if (const auto pulses = config.servoMap().pulsesUsFor(level.value().servoRad)) {
+    if (const auto pulses = config.servoMap().pulsesUsFor(config.levelServoRad())) {
         write(pulses.value(), twin_.timeS());
     }
     active_ = false;

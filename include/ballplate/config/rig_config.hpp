@@ -26,6 +26,13 @@ struct RigConfig {
     std::optional<double> cameraLatencyS;
     std::array<kinematics::ServoCalibration, 3> servos{};
 
+    /// The horn angles of the level plate at the neutral height (exact IK; the loader checked
+    /// the level pose is reachable).
+    kinematics::ServoAngles levelServoRad() const;
+    /// The PCA9685 channels of servos 1 to 3.
+    std::array<int, 3> channels() const {
+        return {servos[0].channel, servos[1].channel, servos[2].channel};
+    }
     /// The servo map built from `servos`.
     kinematics::ServoMap servoMap() const { return kinematics::ServoMap(servos); }
     /// The reachable tilt set at the neutral height.

@@ -34,6 +34,9 @@ struct SerialRigOptions {
     /// The firmware settings the rig file implies (firmwareSettingsFor); if set, they are
     /// compared on every connection and the differences reported in health().
     std::optional<std::vector<FirmwareSetting>> expectedSettings;
+
+    /// The defaults, expecting the firmware to have `rig`'s channels and settings.
+    static SerialRigOptions forRig(const config::RigConfig& rig);
 };
 
 /// The real plate through the firmware on a serial port. Its own thread owns the link: it

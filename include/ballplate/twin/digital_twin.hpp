@@ -12,6 +12,11 @@
 
 namespace ballplate::twin {
 
+/// How servo `leg` of a twin with `params` really turns pulses into horn angles, against the
+/// rig file `rig` it was built from (trim, pulse scale and offset, mounting direction).
+kinematics::ServoCalibration trueServoCalibration(const config::RigConfig& rig,
+                                                  const TwinParams& params, int leg);
+
 /// The simulated rig: PCA9685 registers, three servos, the 3RRS linkage (exact FK) and the ball.
 /// Time only moves forward through advanceTo(); everything is deterministic.
 class DigitalTwin {
