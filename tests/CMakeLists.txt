@@ -123,6 +123,11 @@ ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera)
 # Measures real-time rates: must not share the cores with the other tests.
 set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
+# Designs gains from about 800 twin runs on the core the loop leaves it: 100–120 s beside the
+# other tests on two cores, so the usual safety net would cut it off on a busy machine.
+math(EXPR BALLPLATE_TUNING_GUI_TIMEOUT "3 * ${BALLPLATE_GUI_TIMEOUT}")
+set_tests_properties(Gui.tunesFromTheModelOnlyWhenApplied PROPERTIES
+  TIMEOUT ${BALLPLATE_TUNING_GUI_TIMEOUT})
 
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)
