@@ -37,8 +37,18 @@ class GuiSafetyTest : public WindowTest {
         QVERIFY(window->faultText().contains("E-stop"));
         QCOMPARE(window->modeText(), QString("mode: Stopped"));
         QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
+        // Level is commanded at once. The servos then stop short of it by up to half their dead
+        // band, half a PWM step and half their gear play (2.5 µs, 2.4 µs at 11.1 µs per degree,
+        // and 0.25°: 0.7° of horn); the worst pattern of those (one horn against the other two)
+        // tilts this plate 1.26° per degree of horn, so up to about 0.9°. The wait is on loop time.
         QVERIFY(spinUntil(
-            [&] { return pipeline::testing_support::tiltDeg(last->twinPlateTilt) < 0.5; }, 5.0));
+            [&] { return last->commandTilt.alphaRad == 0.0 && last->commandTilt.betaRad == 0.0; },
+            5.0));
+        const double levelCommandedAtS = last->timeS;
+        QVERIFY(spinUntil([&] { return last->timeS > levelCommandedAtS + 1.0; }, 30.0));
+        const double restingTiltDeg = pipeline::testing_support::tiltDeg(last->twinPlateTilt);
+        QVERIFY2(restingTiltDeg < 0.95,
+                 qPrintable(QString("the plate rests at %1°").arg(restingTiltDeg)));
         // The stop is in the Tools menu too, and its toolbar cannot be hidden.
         auto* stop = window->findChild<QAction*>("stopAction");
         QVERIFY(stop && !stop->associatedWidgets().isEmpty());
