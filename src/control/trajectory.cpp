@@ -68,6 +68,15 @@ Setpoint trajectorySetpoint(const TrajectorySpec& spec, double tS) {
     return {spec.centreXM, spec.centreYM};
 }
 
+std::vector<PathPoint> trajectoryOutline(const TrajectorySpec& spec, int points) {
+    std::vector<PathPoint> outline;
+    for (int i = 0; i < points; ++i) {
+        const Setpoint sp = trajectorySetpoint(spec, spec.periodS * i / points);
+        outline.push_back({sp.xM, sp.yM});
+    }
+    return outline;
+}
+
 RoundedLoop drawnPathLoop(const std::vector<PathPoint>& path, double speedMps) {
     // A hand-drawn stroke has corners no ball can turn at speed: round them like the square's.
     return RoundedLoop(path,

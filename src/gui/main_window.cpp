@@ -96,7 +96,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     resizeDocks({controlDock, topDock}, {470, 470}, Qt::Horizontal);
     resizeDocks({plotsDock}, {250}, Qt::Vertical);
 
-    profiles_ = std::make_unique<ProfileActions>(*host_, *source_);
+    profiles_ = std::make_unique<ProfileActions>(*host_, *source_, *topView_);
     recording_ = std::make_unique<RecordingControl>(*host_);
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
     connect(control_, &ControlPanel::disturbed, plots_, &PlotsPanel::restartSettling);

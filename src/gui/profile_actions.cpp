@@ -4,6 +4,7 @@
 #include <QFileInfo>
 
 #include "source_panel.hpp"
+#include "top_view_panel.hpp"
 
 namespace ballplate::gui {
 
@@ -14,6 +15,7 @@ pipeline::Profile ProfileActions::current() const {
     p.settings.mode = pipeline::LoopMode::Balance;  // a profile is a tuning, not a moment
     p.settings.manualTilt = {};
     p.settings.target = {};
+    p.settings.target.sequence = topView_.sequenceToKeep();
     p.camera = source_.cameraChoice();
     p.calibrationFile = source_.calibrationFile().toStdString();
     // The camera's level as the operator captured or loaded it; the twin's own is no tuning.
@@ -38,6 +40,8 @@ QString ProfileActions::load(const QString& path) {
     next.wantMask = now.wantMask;
     if (const QString problem = host_.replaceSettings(next); !problem.isEmpty())
         return problem;
+    if (!profile.settings.target.sequence.empty())
+        topView_.setDraftTargets(profile.settings.target.sequence);
     const pipeline::CameraChoice before = source_.cameraChoice();
     source_.setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
     if (before.source != profile.camera.source || profile.camera.source != pipeline::FeedKind::Twin)

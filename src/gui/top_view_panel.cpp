@@ -1,6 +1,7 @@
 #include "top_view_panel.hpp"
 
 #include <QPainter>
+#include <array>
 #include <cmath>
 
 #include "ballplate/common/units.hpp"
@@ -52,13 +53,19 @@ TopViewPanel::TopViewPanel(LoopHost& host, QWidget* parent)
     });
     connect(ui_->runSequence, &QPushButton::clicked, this, [this] {
         if (const QString problem = runSequence(); !problem.isEmpty())
-            ui_->sequenceState->setText(problem);
+            showDraft(problem);
     });
     connect(ui_->clearSequence, &QPushButton::clicked, this, [this] {
         draft_.clear();
         host_.changeSettings([](pipeline::LoopSettings& s) { s.target.sequence.clear(); });
         showDraft();
         emit targetChanged();
+    });
+    connect(ui_->targetKind, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+        for (QWidget* w :
+             {static_cast<QWidget*>(ui_->targetRadius), static_cast<QWidget*>(ui_->targetPeriod),
+              static_cast<QWidget*>(ui_->targetLaps)})
+            w->setEnabled(i > 0);
     });
     connect(ui_->pathSpeed, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
             [this](double cmPerS) {
@@ -106,7 +113,7 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
     for (std::size_t i = 1; i < stroke_.size(); ++i)
         travelled +=
             std::hypot(stroke_[i].x() - stroke_[i - 1].x(), stroke_[i].y() - stroke_[i - 1].y());
-    const double limitM = host_.rig().geometry.plateRadiusM - 2.0 * host_.rig().ballRadiusM;
+    const double limitM = reachM();
     auto onPlate = [&](QPointF px) {
         cv::Point2d p = vision::topViewToPlate({px.x(), px.y()});
         const double r = std::hypot(p.x, p.y);
@@ -115,8 +122,7 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
         return control::PathPoint{p.x, p.y};
     };
     if (travelled < kClickPx && ui_->addTargets->isChecked()) {
-        draft_.push_back(onPlate(stroke_.front()));
-        showDraft();
+        addTarget(onPlate(stroke_.front()));
     } else if (travelled < kClickPx) {
         const control::PathPoint p = onPlate(stroke_.front());
         host_.changeSettings([&](pipeline::LoopSettings& s) {
@@ -147,18 +153,47 @@ void TopViewPanel::finishStroke(QPointF lastPx) {
     emit targetChanged();
 }
 
+double TopViewPanel::reachM() const {
+    return host_.rig().geometry.plateRadiusM - 2.0 * host_.rig().ballRadiusM;
+}
+
+void TopViewPanel::addTarget(control::PathPoint at) {
+    control::SequenceTarget target;
+    target.point = at;
+    target.toleranceM = cmToM(ui_->sequenceTolerance->value());
+    target.dwellS = ui_->sequenceDwell->value();
+    target.timeoutS = ui_->sequenceTimeout->value();
+    const int kind = ui_->targetKind->currentIndex();
+    if (kind > 0) {
+        control::TrajectorySpec path;
+        path.kind =
+            std::array{control::TrajectoryKind::Circle, control::TrajectoryKind::FigureEight,
+                       control::TrajectoryKind::Square}[kind - 1];
+        path.centreXM = at.xM;
+        path.centreYM = at.yM;
+        path.radiusM = cmToM(ui_->targetRadius->value());
+        path.periodS = ui_->targetPeriod->value();
+        for (const auto& p : control::trajectoryOutline(path)) {
+            if (std::hypot(p.xM, p.yM) > reachM()) {
+                showDraft(tr("a %1 of %2 cm round that point leaves the plate")
+                              .arg(ui_->targetKind->currentText())
+                              .arg(ui_->targetRadius->value(), 0, 'f', 1));
+                return;
+            }
+        }
+        target.path = path;
+        target.laps = ui_->targetLaps->value();
+        // A path is done after its laps; the time-out is what it may take beyond them.
+        target.timeoutS += target.laps * path.periodS;
+    }
+    draft_.push_back(target);
+    showDraft();
+}
+
 QString TopViewPanel::runSequence() {
     if (draft_.empty())
         return tr("Click targets on the plate first");
-    std::vector<control::SequenceTarget> targets;
-    for (const auto& p : draft_) {
-        control::SequenceTarget t;
-        t.point = p;
-        t.toleranceM = cmToM(ui_->sequenceTolerance->value());
-        t.dwellS = ui_->sequenceDwell->value();
-        t.timeoutS = ui_->sequenceTimeout->value();
-        targets.push_back(t);
-    }
+    const std::vector<control::SequenceTarget> targets = draft_;
     const QString problem = host_.changeSettings([&](pipeline::LoopSettings& s) {
         s.target.trajectory.reset();
         s.target.drawnPath.clear();
@@ -172,10 +207,20 @@ QString TopViewPanel::runSequence() {
     return problem;
 }
 
-void TopViewPanel::showDraft() {
+std::vector<control::SequenceTarget> TopViewPanel::sequenceToKeep() const {
+    return draft_.empty() ? host_.settings().target.sequence : draft_;
+}
+
+void TopViewPanel::setDraftTargets(std::vector<control::SequenceTarget> targets) {
+    draft_ = std::move(targets);
+    showDraft();
+}
+
+void TopViewPanel::showDraft(const QString& problem) {
     ui_->runSequence->setEnabled(!draft_.empty());
-    ui_->sequenceList->setText(draft_.empty() ? tr("no targets")
-                                              : tr("%n target(s) to run", "", int(draft_.size())));
+    const QString list =
+        draft_.empty() ? tr("no targets") : tr("%n target(s) to run", "", int(draft_.size()));
+    ui_->sequenceList->setText(problem.isEmpty() ? list : list + tr(" (%1)").arg(problem));
     ui_->view->update();
 }
 
@@ -230,22 +275,26 @@ void TopViewPanel::paintOverlay(QPainter& p) const {
         p.drawPolygon(path);
     }
     // Sequence targets: the running ones in cyan, the clicked ones (not yet running) in white,
-    // each numbered in the order they will be reached.
-    auto drawTargets = [&](const auto& points, QColor colour) {
+    // each numbered in the order they will be reached; a path is drawn as one lap of it.
+    auto drawTargets = [&](const std::vector<control::SequenceTarget>& targets, QColor colour) {
         int n = 1;
-        for (const auto& point : points) {
-            const QPointF at = topPixel(point.xM, point.yM);
+        for (const auto& t : targets) {
+            const QPointF at = t.path ? topPixel(t.path->centreXM, t.path->centreYM)
+                                      : topPixel(t.point.xM, t.point.yM);
             p.setPen(QPen(colour, 2));
-            p.drawEllipse(at, 9.0, 9.0);
-            p.drawText(at + QPointF(11, -11), QString::number(n++));
+            if (t.path) {
+                QPolygonF lap;
+                for (const auto& point : control::trajectoryOutline(*t.path))
+                    lap << topPixel(point.xM, point.yM);
+                p.drawPolygon(lap);
+                p.drawText(at + QPointF(4, -4), tr("%1 (×%2)").arg(n++).arg(t.laps));
+            } else {
+                p.drawEllipse(at, 9.0, 9.0);
+                p.drawText(at + QPointF(11, -11), QString::number(n++));
+            }
         }
     };
-    std::vector<control::PathPoint> running;
-    for (const auto& t : target.sequence) {
-        if (!t.path)
-            running.push_back(t.point);
-    }
-    drawTargets(running, QColor(0, 220, 255));
+    drawTargets(target.sequence, QColor(0, 220, 255));
     drawTargets(draft_, Qt::white);
     if (stroke_.size() > 1) {
         p.setPen(QPen(QColor(255, 200, 0), 2));

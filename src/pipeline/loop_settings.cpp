@@ -7,18 +7,13 @@ namespace {
 
 constexpr double kMaxTrimUs = 200.0;  // beyond this the horn is on the wrong spline tooth
 
-constexpr int kOutlinePoints = 96;  // smooth enough for a circle 10 cm across on screen
-
 }  // namespace
 
 std::vector<control::PathPoint> TargetSettings::outline() const {
     std::vector<control::PathPoint> path = drawnPath;
     if (trajectory) {
-        for (int i = 0; i < kOutlinePoints; ++i) {
-            const auto sp =
-                control::trajectorySetpoint(*trajectory, trajectory->periodS * i / kOutlinePoints);
-            path.push_back({sp.xM, sp.yM});
-        }
+        const auto lap = control::trajectoryOutline(*trajectory);
+        path.insert(path.end(), lap.begin(), lap.end());
     }
     return path;
 }

@@ -74,6 +74,18 @@ TEST(Trajectory, HoldStaysPut) {
     EXPECT_EQ(s.vxMps, 0.0);
 }
 
+TEST(Trajectory, AnOutlineIsOneLapEvenlyInTime) {
+    const TrajectorySpec circle{TrajectoryKind::Circle, 0.02, -0.01, 0.04, 6.0};
+    const auto outline = trajectoryOutline(circle, 12);
+    ASSERT_EQ(outline.size(), 12u);
+    for (std::size_t i = 0; i < outline.size(); ++i) {
+        const Setpoint at = trajectorySetpoint(circle, 0.5 * i);  // 6 s over 12 points
+        EXPECT_DOUBLE_EQ(outline[i].xM, at.xM);
+        EXPECT_DOUBLE_EQ(outline[i].yM, at.yM);
+        EXPECT_NEAR(std::hypot(outline[i].xM - 0.02, outline[i].yM + 0.01), 0.04, 1e-12);
+    }
+}
+
 TEST(Trajectory, NamesRoundTripAndUnknownNamesAreRefused) {
     for (auto kind : {TrajectoryKind::Hold, TrajectoryKind::Circle, TrajectoryKind::FigureEight,
                       TrajectoryKind::Square}) {

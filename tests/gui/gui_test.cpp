@@ -575,6 +575,102 @@ class GuiTest : public WindowTest {
         QVERIFY(window->host().settings().target.sequence.empty());
         QVERIFY(std::abs(window->host().settings().target.point.xM - 0.02) < 0.002);
     }
+
+    // A click can add a path round the clicked point for some laps: one that would leave the
+    // plate is refused, the lap is drawn where it runs, the loop runs it and then the next
+    // point, and the profile keeps the sequence.
+    void topViewSequencesRunPathsRoundClickedPoints() {
+        auto window = open(2.0);
+        TopViewPanel* top = window->topViewPanel();
+        QVERIFY(bringToFront(top));
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && last->plateFound; }, 10.0));
+        ImageView* view = top->view();
+        auto widgetAt = [&](double xM, double yM) {
+            const cv::Point2d px = vision::topViewPixel({xM, yM});
+            return view->imageToWidget().map(QPointF(px.x, px.y)).toPoint();
+        };
+        auto clickAt = [&](double xM, double yM) {
+            QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widgetAt(xM, yM));
+        };
+        child<QCheckBox>(top, "addTargets")->setChecked(true);
+        child<QDoubleSpinBox>(top, "sequenceDwell")->setValue(0.5);
+        auto* kind = child<QComboBox>(top, "targetKind");
+        QVERIFY(!child<QDoubleSpinBox>(top, "targetRadius")->isEnabled());
+        kind->setCurrentIndex(kind->findText("circle"));
+        QVERIFY(child<QDoubleSpinBox>(top, "targetRadius")->isEnabled());
+        child<QDoubleSpinBox>(top, "targetRadius")->setValue(4.0);
+        child<QDoubleSpinBox>(top, "targetPeriod")->setValue(3.0);
+        child<QSpinBox>(top, "targetLaps")->setValue(1);
+        clickAt(0.10, 0.0);  // 4 cm round 10 cm out reaches 14 cm: past where the ball may go
+        QVERIFY(top->draftTargets().empty());
+        QVERIFY(child<QLabel>(top, "sequenceList")->text().contains("leaves the plate"));
+        const double cx = 0.03, cy = -0.01;
+        clickAt(cx, cy);
+        kind->setCurrentIndex(kind->findText("point"));
+        clickAt(-0.05, 0.03);
+        QCOMPARE(top->draftTargets().size(), std::size_t(2));
+        const control::SequenceTarget lap = top->draftTargets()[0];
+        QVERIFY(lap.path && lap.path->kind == control::TrajectoryKind::Circle);
+        QVERIFY(std::abs(lap.path->centreXM - cx) < 0.002 &&
+                std::abs(lap.path->centreYM - cy) < 0.002);
+        QCOMPARE(lap.path->radiusM, 0.04);
+        QCOMPARE(lap.laps, 1);
+        QVERIFY(!top->draftTargets()[1].path);
+
+        child<QPushButton>(top, "runSequence")->click();
+        QCOMPARE(window->host().settings().target.sequence.size(), std::size_t(2));
+        // The running lap is drawn in cyan on its circle, and not inside it.
+        auto cyanNear = [&](const QImage& image, QPoint at) {
+            for (int dy = -3; dy <= 3; ++dy)
+                for (int dx = -3; dx <= 3; ++dx) {
+                    const QColor c = image.pixelColor(at + QPoint(dx, dy));
+                    // Cyan, however blended with the board under it by the view's scaling.
+                    if (c.green() - c.red() > 60 && c.blue() - c.red() > 80)
+                        return true;
+                }
+            return false;
+        };
+        const QImage drawn = view->grab().toImage();
+        const double r = lap.path->radiusM;
+        for (double a : {0.0, 0.5 * M_PI, M_PI, 1.5 * M_PI})
+            QVERIFY(cyanNear(drawn, widgetAt(lap.path->centreXM + r * std::cos(a),
+                                             lap.path->centreYM + r * std::sin(a))));
+        for (double a : {M_PI, 0.5 * M_PI, 1.5 * M_PI})
+            QVERIFY(!cyanNear(drawn, widgetAt(lap.path->centreXM + 0.6 * r * std::cos(a),
+                                              lap.path->centreYM + 0.6 * r * std::sin(a))));
+
+        // While the lap runs the setpoint goes round the circle; then the point is reached.
+        double minX = 1.0, maxX = -1.0, minY = 1.0, maxY = -1.0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            if (s->sequenceTargets == 2 && s->sequenceIndex == 0 && !s->sequenceFinished) {
+                minX = std::min(minX, s->setpoint.xM), maxX = std::max(maxX, s->setpoint.xM);
+                minY = std::min(minY, s->setpoint.yM), maxY = std::max(maxY, s->setpoint.yM);
+            }
+        });
+        QVERIFY(
+            spinUntil([&] { return last->sequenceTargets == 2 && last->sequenceFinished; }, 60.0));
+        QVERIFY(last->sequenceSucceeded);
+        // The extremes of a 4 cm circle are missed by r·(1 − cos(Δ/2)): 4 mm allows a dozen frames
+        // (4° each) the window did not see in a row.
+        QVERIFY2(std::abs(maxX - minX - 2 * r) < 0.004 && std::abs(maxY - minY - 2 * r) < 0.004,
+                 qPrintable(QString("setpoint spans %1 × %2 m").arg(maxX - minX).arg(maxY - minY)));
+        QVERIFY(std::hypot(last->ballXM + 0.05, last->ballYM - 0.03) < 0.015);
+
+        // The profile keeps the sequence; loading it brings it back to run, not running.
+        const QString file = dir_.filePath("laps.json");
+        QVERIFY(window->saveProfileFile(file));
+        child<QPushButton>(top, "clearSequence")->click();
+        QVERIFY(window->host().settings().target.sequence.empty());
+        QVERIFY(window->loadProfileFile(file));
+        QVERIFY(window->host().settings().target.sequence.empty());
+        const auto& loaded = top->draftTargets();
+        QCOMPARE(loaded.size(), std::size_t(2));
+        QCOMPARE(loaded[1].dwellS, 0.5);
+        QCOMPARE(loaded[0].timeoutS, 10.0 + 3.0);  // the time-out beyond its one lap
+        QVERIFY(loaded[0].path && *loaded[0].path == *lap.path && loaded[0].laps == 1);
+    }
 };
 
 QTEST_MAIN(GuiTest)

@@ -34,7 +34,12 @@ Profile sampleProfile() {
     control::SequenceTarget target;
     target.point = {0.04, -0.02};
     target.dwellS = 1.5;
-    p.settings.target.sequence = {target};
+    control::SequenceTarget lapsRound;
+    lapsRound.path =
+        control::TrajectorySpec{control::TrajectoryKind::FigureEight, -0.02, 0.01, 0.04, 5.0};
+    lapsRound.laps = 3;
+    lapsRound.timeoutS = 20.0;
+    p.settings.target.sequence = {target, lapsRound};
     p.settings.plannedMoves = false;
     p.settings.tiltLimitRad = degToRad(12.0);
     p.settings.trimUs = {5.0, -3.0, 0.0};
@@ -61,8 +66,8 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03}));
-    ASSERT_EQ(p.settings.target.sequence.size(), 1u);
-    EXPECT_TRUE(p.settings.target.sequence[0] == sampleProfile().settings.target.sequence[0]);
+    ASSERT_EQ(p.settings.target.sequence.size(), 2u);
+    EXPECT_TRUE(p.settings.target.sequence == sampleProfile().settings.target.sequence);
     EXPECT_FALSE(p.settings.plannedMoves);
     EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);

@@ -35,6 +35,9 @@ struct PathPoint {
     bool operator==(const PathPoint&) const = default;
 };
 
+/// `points` points of one lap of `spec`, evenly spaced in time (to draw it or check it fits).
+std::vector<PathPoint> trajectoryOutline(const TrajectorySpec& spec, int points = 96);
+
 /// How hard the ball may be turned at a corner of a square or a drawn path (corners become
 /// arcs of radius v² / this).
 inline constexpr double kCornerAccelerationMps2 = 0.2;
