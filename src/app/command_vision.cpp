@@ -25,6 +25,7 @@ namespace {
 
 constexpr const char* kVisionHelp =
     R"(usage: ballplate vision --source PATH --calib FILE [--csv FILE] [--board FILE] [--rig FILE]
+                        [--level FILE | --capture-level FILE [--level-frames N]]
 
 Runs the plate and ball pipeline on a video file, a folder of images (read in file-name order),
 a camera (camera:N) or the twin's rendered camera running a scenario on the rig of --rig
@@ -33,8 +34,11 @@ a camera (camera:N) or the twin's rendered camera running a scenario on the rig 
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (the plate frame of calib/README.md:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
 by --level (the plate's pose captured while commanded level), or else to a camera looking
-straight down. --capture-level FILE stores the first frame's plate pose as the level reference
-(show the plate commanded level). Without --csv the rows go to standard output.
+straight down. --capture-level FILE averages the plate's pose over the first N frames that show
+the board (--level-frames, 30 unless given; show the plate commanded level and still), stores it
+as the level reference with its spread, and measures every frame's tilt against it; a source
+that ends sooner writes nothing. Without --csv the rows go to standard output (and the capture's
+summary to standard error).
 )";
 
 constexpr const char* kRenderHelp =
@@ -89,7 +93,8 @@ int runVisionCommand(int argc, char** argv) {
         .option("--csv", 1)
         .option("--board", 1)
         .option("--level", 1)
-        .option("--capture-level", 1);
+        .option("--capture-level", 1)
+        .option("--level-frames", 1);
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const vision::PlateBoard board = boardFrom(args);
@@ -109,8 +114,28 @@ int runVisionCommand(int argc, char** argv) {
     std::ostream& out = args.has("--csv") ? static_cast<std::ostream&>(file) : std::cout;
     out << kCsvHeader << std::setprecision(6);
 
-    cv::Mat frame;
+    const bool capturing = args.has("--capture-level");
+    const int levelFrames = static_cast<int>(
+        std::lround(args.has("--level-frames") ? args.numberIn("--level-frames", 1, 10000) : 30));
+    struct Seen {
+        vision::PlateObservation plate;
+        vision::BallObservation ball;
+    };
+    std::vector<Seen> waiting;  // frames seen before the level they are measured against
+    std::vector<vision::PlateObservation> levelPoses;
     int index = 0, plates = 0, balls = 0;
+    auto write = [&](const Seen& seen) {
+        kinematics::Tilt tilt;
+        if (seen.plate.found)
+            tilt =
+                level ? level->tiltOf(seen.plate) : tiltSeenFromAbove(seen.plate.normalInCamera());
+        writeRow(out, index++, seen.plate.found, tilt, seen.plate.corners,
+                 seen.plate.reprojectionPx, seen.ball.found, seen.ball.plateM);
+        plates += seen.plate.found;
+        balls += seen.ball.found;
+    };
+
+    cv::Mat frame;
     std::unique_ptr<vision::PlateDetector> plateDetector;
     std::unique_ptr<vision::BallDetector> ballDetector;
     while (source.next(&frame)) {
@@ -120,22 +145,36 @@ int runVisionCommand(int argc, char** argv) {
             ballDetector = std::make_unique<vision::BallDetector>(board, camera,
                                                                   vision::BallDetectorSettings{});
         }
-        const vision::PlateObservation plate = plateDetector->detect(frame);
-        if (index == 0 && args.has("--capture-level")) {
-            const std::string path = args.values("--capture-level").at(0);
-            if (!plate.found)
-                throw config::ConfigError(path + ": no plate in the first frame to take as level");
-            level = vision::LevelReference::capture(plate);
-            vision::saveLevelReference(path, *level);
+        Seen seen;
+        seen.plate = plateDetector->detect(frame);
+        seen.ball = ballDetector->detect(frame, seen.plate);
+        const bool stillCapturing = capturing && static_cast<int>(levelPoses.size()) < levelFrames;
+        if (!stillCapturing) {
+            write(seen);
+            continue;
         }
-        const vision::BallObservation ball = ballDetector->detect(frame, plate);
-        kinematics::Tilt tilt;
-        if (plate.found)
-            tilt = level ? level->tiltOf(plate) : tiltSeenFromAbove(plate.normalInCamera());
-        writeRow(out, index++, plate.found, tilt, plate.corners, plate.reprojectionPx, ball.found,
-                 ball.plateM);
-        plates += plate.found;
-        balls += ball.found;
+        // A pose from the markers alone is degrees off in tilt: only full-board poses count.
+        if (seen.plate.found && !seen.plate.fromMarkers)
+            levelPoses.push_back(seen.plate);
+        waiting.push_back(seen);
+        if (static_cast<int>(levelPoses.size()) == levelFrames) {
+            const std::string path = args.values("--capture-level").at(0);
+            level = vision::LevelReference::average(levelPoses);
+            vision::saveLevelReference(path, *level);
+            (args.has("--csv") ? std::cout : std::cerr)
+                << "{\"level_frames\": " << level->frames
+                << ", \"level_spread_deg\": " << level->spreadDeg << "}\n";
+            for (const Seen& s : waiting)
+                write(s);
+            waiting.clear();
+        }
+    }
+    if (capturing && static_cast<int>(levelPoses.size()) < levelFrames) {
+        throw config::ConfigError(args.values("--capture-level").at(0) + ": only " +
+                                  std::to_string(levelPoses.size()) + " of " +
+                                  std::to_string(levelFrames) +
+                                  " frames showed the board before the source ended; no level "
+                                  "reference written");
     }
     if (args.has("--csv")) {
         std::cout << "{\"frames\": " << index << ", \"plate_found\": " << plates

@@ -272,11 +272,14 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
     }
 }
 
-TEST(Cli, VisionCapturesALevelReferenceFromTheFirstFrame) {
+// The level is the mean pose of the first 30 frames, its spread that of those frames, and every
+// row is measured against it: against the truth less its mean over the same frames, the rows
+// agree to the vision's own error. A source that ends too soon writes no level at all.
+TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
     const std::string dir = ::testing::TempDir() + "ballplate_level";
     std::filesystem::remove_all(dir);
     const std::string scenario = ::testing::TempDir() + "level_hold.json";
-    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.2,
+    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 1.2,
         "ball": {"x_m": 0.03, "y_m": -0.02}, "setpoints": [{"t_s": 0, "x_m": 0.03, "y_m": -0.02}]})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
     const std::string level = dir + "/level.yml";
@@ -285,10 +288,43 @@ TEST(Cli, VisionCapturesALevelReferenceFromTheFirstFrame) {
                      "/seen.csv --capture-level " + level);
     ASSERT_EQ(o.exitCode, 0) << o.out;
     ASSERT_TRUE(std::filesystem::exists(level));
+    std::smatch summary;
+    ASSERT_TRUE(std::regex_search(
+        o.out, summary,
+        std::regex(R"re(\{"level_frames": 30, "level_spread_deg": ([0-9.e-]+)\})re")))
+        << o.out;
+    const double spreadDeg = std::stod(summary[1]);
+    std::stringstream file;
+    file << std::ifstream(level).rdbuf();
+    EXPECT_NE(file.str().find("frames: 30"), std::string::npos) << file.str();
     const auto seen = readCsv(dir + "/seen.csv");
-    ASSERT_FALSE(seen.empty());
-    EXPECT_NEAR(seen[0][2], 0.0, 1e-6);  // the first frame is the reference itself
-    EXPECT_NEAR(seen[0][3], 0.0, 1e-6);
+    const auto truth = readCsv(dir + "/truth.csv");
+    ASSERT_EQ(seen.size(), 37u);  // 1.2 s at 30 fps, every frame written, those of the capture too
+    ASSERT_EQ(truth.size(), seen.size());
+    double meanAlpha = 0.0, meanBeta = 0.0, squares = 0.0;
+    for (int i = 0; i < 30; ++i) {
+        ASSERT_EQ(seen[i][1], 1) << "plate lost in frame " << i;
+        meanAlpha += truth[i][2] / 30.0;
+        meanBeta += truth[i][3] / 30.0;
+        squares += seen[i][2] * seen[i][2] + seen[i][3] * seen[i][3];
+    }
+    // The balancing plate moves a few tenths of a degree: the spread says so, as the rows do.
+    EXPECT_GT(spreadDeg, 0.05);
+    EXPECT_NEAR(spreadDeg, std::sqrt(squares / 30.0), 0.05);
+    // Each row is off by its own frame's error (on the twin's frames 0.30° at worst, README's
+    // Vision table) plus what is left in a mean of 30 (a few hundredths).
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        EXPECT_NEAR(seen[i][2], truth[i][2] - meanAlpha, 0.35) << "alpha, frame " << i;
+        EXPECT_NEAR(seen[i][3], truth[i][3] - meanBeta, 0.35) << "beta, frame " << i;
+    }
+    const std::string unwritten = dir + "/level_of_100.yml";
+    const Outcome tooShort =
+        runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --csv " + dir +
+                     "/again.csv --capture-level " + unwritten + " --level-frames 100");
+    EXPECT_NE(tooShort.exitCode, 0);
+    EXPECT_NE(tooShort.out.find("only 37 of 100 frames showed the board"), std::string::npos)
+        << tooShort.out;
+    EXPECT_FALSE(std::filesystem::exists(unwritten));
 }
 
 // The twin's camera as a source renders the run on the rig of --rig: a rig that may tilt only
