@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "ballplate/common/median.hpp"
 #include "corner_strength.hpp"
@@ -35,6 +37,12 @@ constexpr double kMaxTrackedReprojectionPx = 0.8;
 constexpr double kMinCornerStrength = 60.0;
 // A corner's distance from where the markers' pose puts it that always counts as agreeing.
 constexpr double kMinCornerDriftPx = 1.5;
+// A whole-board pose fitting its corners worse than this (RMS) is refused. Measured fits: the
+// twin's frames 0.16 px at worst, the independent ray-traced ones (noise σ 2–4, blur up to 1.2 px,
+// 6–16 corners) 0.45 px at worst (both printed by vision_tests); corners that noisy would be
+// unusable anyway, so a fit past twice the worst measured is a wrong calibration or board file,
+// a bent print or a corner on the wrong edge, not a measurement.
+constexpr double kMaxReprojectionPx = 1.0;
 // The two planar solutions count as ambiguous when the worse fits within this of the better.
 constexpr double kAmbiguousErrorRatio = 2.0;
 constexpr double kAmbiguousErrorFloorPx = 0.3;
@@ -335,6 +343,14 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     }
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
+    if (out.reprojectionPx > kMaxReprojectionPx) {
+        std::ostringstream why;
+        why << std::fixed << std::setprecision(2) << "the board's pose fits its corners at "
+            << out.reprojectionPx << " px RMS (a good view fits within " << kMaxReprojectionPx
+            << " px): is the calibration this camera's, and the board file this print's?";
+        out.reason = why.str();
+        return out;
+    }
     out.cornerPixels = corners;
     out.found = true;
     return out;

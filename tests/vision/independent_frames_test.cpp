@@ -24,7 +24,7 @@ double angleDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
 }
 
 struct Figures {
-    std::vector<double> normalDeg, ballMm;
+    std::vector<double> normalDeg, ballMm, fitPx;
     int frames = 0, plateRefused = 0, ballMissed = 0;
 };
 
@@ -64,6 +64,7 @@ Figures measureTracedFrames() {
                         continue;
                     }
                     f.normalDeg.push_back(angleDeg(plate.normalInCamera(), truth.normalInCamera));
+                    f.fitPx.push_back(plate.reprojectionPx);
                     const BallObservation seen = balls.detect(image, plate);
                     if (!seen.found) {
                         ++f.ballMissed;
@@ -86,9 +87,11 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
         "ray-traced frames (not the twin's renderer): %d frames, plate refused %d (%.1f %%), "
         "ball missed %d\n"
         "  plate normal error: median %.3f deg, p95 %.3f deg, worst %.3f deg\n"
+        "  corner fit (RMS reprojection): median %.3f px, p95 %.3f px, worst %.3f px\n"
         "  ball error: median %.2f mm, p95 %.2f mm, worst %.2f mm\n",
         f.frames, f.plateRefused, 100.0 * f.plateRefused / f.frames, f.ballMissed,
         percentile(f.normalDeg, 0.5), percentile(f.normalDeg, 0.95), percentile(f.normalDeg, 1.0),
+        percentile(f.fitPx, 0.5), percentile(f.fitPx, 0.95), percentile(f.fitPx, 1.0),
         percentile(f.ballMm, 0.5), percentile(f.ballMm, 0.95), percentile(f.ballMm, 1.0));
     // The pose issue's targets where they are met today (median, refusals, ball), and for the
     // p95 and worst normal error the figures reached (1.05° and 1.63°) with a margin: its p95
@@ -100,6 +103,35 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
     EXPECT_LE(f.ballMissed, f.frames / 20);
     EXPECT_LE(percentile(f.ballMm, 0.5), 0.5);
     EXPECT_LE(percentile(f.ballMm, 0.95), 1.5);
+}
+
+// A calibration that is not this camera's (a wide lens's distortion left out) makes the board's
+// corners fit no pose well, here at about 2 px on a clean frame: the pose is refused with the
+// reason. The right calibration fits the same frame at about 0.2 px. (Milder mismatches, up to
+// λ = −0.3 at 0.3 m, still fit within 0.8 px and give normals within 0.3°: those are kept.)
+TEST(IndependentFrames, APoseThatFitsItsCornersBadlyIsRefused) {
+    const PlateBoard board = plateBoard();
+    DivisionLens lens;
+    lens.fx = lens.fy = 800;
+    lens.lambda = -0.5;
+    const Placement where{0.25, 10.0, 30.0};
+    TracedTruth truth;
+    const cv::Mat image = traceScene(board, lens, where, 6.0, -4.0, {0.3, 0.3}, 0.020,
+                                     {1.0, 0.0, 2.0, 0.0}, 5, &truth);
+    const CameraCalibration right = lens.fittedCalibration();
+    PlateDetector detector(board, right);
+    const PlateObservation good = detector.detect(image);
+    ASSERT_TRUE(good.found) << good.reason;
+    EXPECT_LT(good.reprojectionPx, 0.5);
+    CameraCalibration wrong = right;
+    wrong.distortion = cv::Vec<double, 5>::all(0.0);
+    PlateDetector misled(board, wrong);
+    const PlateObservation refused = misled.detect(image);
+    std::printf("the right calibration fits at %.2f px; without its distortion the pose is %s\n",
+                good.reprojectionPx, refused.found ? "accepted" : refused.reason.c_str());
+    EXPECT_FALSE(refused.found);
+    EXPECT_NE(refused.reason.find("px RMS"), std::string::npos) << refused.reason;
+    EXPECT_NE(refused.reason.find("calibration"), std::string::npos) << refused.reason;
 }
 
 // A still plate seen by a weak camera (800 px focal length, 0.8 m, 20° oblique, noise σ 4): one

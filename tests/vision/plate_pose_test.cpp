@@ -28,7 +28,7 @@ class PlatePose : public ::testing::Test {
 // The vision issue's plate-normal bounds (median ≤ 0.2°, p95 ≤ 0.5°) on rendered frames over
 // tilts of ±15° and parasitic yaws. (No ball in these frames yet: see the vision issue's note.)
 TEST_F(PlatePose, NormalFromRenderedFramesIsWithinTheIssuesBounds) {
-    std::vector<double> errors;
+    std::vector<double> errors, fitsPx;
     for (double a : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
         for (double b : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
             for (double yaw : {-2.0, 2.0}) {
@@ -40,12 +40,15 @@ TEST_F(PlatePose, NormalFromRenderedFramesIsWithinTheIssuesBounds) {
                 EXPECT_LT(seen.reprojectionPx, 1.0)
                     << a << " " << b << " " << yaw << " corners " << seen.corners;
                 errors.push_back(normalErrorDeg(truth, seen));
+                fitsPx.push_back(seen.reprojectionPx);
             }
         }
     }
-    std::printf("plate normal error over %zu frames: median %.3f deg, p95 %.3f deg, max %.3f deg\n",
-                errors.size(), percentile(errors, 0.5), percentile(errors, 0.95),
-                percentile(errors, 1.0));
+    std::printf(
+        "plate normal error over %zu frames: median %.3f deg, p95 %.3f deg, max %.3f deg\n"
+        "  corner fit (RMS reprojection): median %.3f px, p95 %.3f px, worst %.3f px\n",
+        errors.size(), percentile(errors, 0.5), percentile(errors, 0.95), percentile(errors, 1.0),
+        percentile(fitsPx, 0.5), percentile(fitsPx, 0.95), percentile(fitsPx, 1.0));
     EXPECT_LE(percentile(errors, 0.5), 0.2);
     EXPECT_LE(percentile(errors, 0.95), 0.5);
 }
