@@ -15,8 +15,8 @@ double tiltForAcceleration(double accelerationMps2) {
     return std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
 }
 
-// Feedforward (path and bias together) may use at most three quarters of the tilt budget, so
-// the feedback loop always keeps room to correct (planned moves ask for 70 % of it).
+// Feedforward (path and bias together) may use at most half the tilt budget, so the feedback
+// loop always keeps room to correct (planned moves ask for all of that half).
 double limitFeedforward(double tiltRad, double limitRad) {
     return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
 }
@@ -102,10 +102,39 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
     }
     // The acceleration is fed forward earlier than the position is aimed at, by the time the
     // plate takes to reach the tilt.
-    Setpoint aim = move_->at(nowS + setpointLeadS());
-    const Setpoint ahead = move_->at(nowS + setpointLeadS() + moveLimits_->feedforwardLeadS);
+    const double aimS = nowS + setpointLeadS();
+    Setpoint aim = move_->at(aimS);
+    const double tiltS = aimS + moveLimits_->feedforwardLeadS;
+    const Setpoint ahead = move_->at(tiltS);
     aim.axMps2 = ahead.axMps2;
     aim.ayMps2 = ahead.ayMps2;
+    // The plate's turn through the move's tilts acts on the ball besides gravity (see
+    // EstimatorParams): it shifts it by −3/5·r·u under its raised centre, which the aim follows
+    // (it is undone as the tilt returns to level), and flings it outward, which the feedforward
+    // cancels. The plate makes each command as a step, so the fling is that of steps: T/(2τ)
+    // times that of a smooth turn at the same rate.
+    const EstimatorParams& plate = estimator_.params();
+    auto tiltAt = [&](double timeS) {
+        const Setpoint s = move_->at(timeS);
+        return Eigen::Vector2d(tiltForAcceleration(s.axMps2), tiltForAcceleration(s.ayMps2));
+    };
+    constexpr double kRateStepS = 0.005;
+    const Eigen::Vector2d tilt = tiltAt(tiltS);
+    const Eigen::Vector2d rate =
+        (tiltAt(tiltS + kRateStepS) - tiltAt(tiltS - kRateStepS)) / (2.0 * kRateStepS);
+    const double raised = kHollowBallRollingFraction * plate.ballRadiusM;
+    aim.xM -= raised * tilt.x();
+    aim.yM -= raised * tilt.y();
+    aim.vxMps -= raised * rate.x();
+    aim.vyMps -= raised * rate.y();
+    if (plate.servoResponseS > 0.0) {
+        const double stepS = commandIntervalS_;
+        const Eigen::Vector2d fling = kHollowBallRollingFraction * rate *
+                                      rate.dot(Eigen::Vector2d(ahead.xM, ahead.yM)) *
+                                      std::max(1.0, stepS / (2.0 * plate.servoResponseS));
+        aim.axMps2 -= fling.x();
+        aim.ayMps2 -= fling.y();
+    }
     return aim;
 }
 
@@ -183,6 +212,8 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
              x_.update(setpoint.xM, setpoint.vxMps, xM, out.dtS, limitX - std::abs(ffX), vxMps);
         uy = ffY +
              y_.update(setpoint.yM, setpoint.vyMps, yM, out.dtS, limitY - std::abs(ffY), vyMps);
+        if (out.dtS > 0.0)  // smoothed: frames come at the camera's rate, give or take jitter
+            commandIntervalS_ += 0.1 * (std::clamp(out.dtS, 0.005, 0.2) - commandIntervalS_);
         lastTimeS_ = ball.timeS;
         haveLastTime_ = true;
     } else {

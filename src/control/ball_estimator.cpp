@@ -11,6 +11,11 @@ namespace {
 
 // A ball unseen for this long is no longer tracked: the estimate restarts on the next sight.
 constexpr double kMaxCoastS = 0.5;
+// What the plate may add before the bias has been learnt, as a prior: horns off by ±1.5° tilt
+// the level plate by about as much, and 0.08 m/s² (0.8°) lets the bias learn that within the
+// first move without taking a fast move's transients for an offset (0.15 did, under 100 ms of
+// camera latency; 0.05 learnt the horns' offset too late for a 1.2 s step).
+constexpr double kInitialBiasMps2 = 0.08;
 
 Eigen::Vector2d ballAcceleration(const kinematics::Tilt& tilt) {
     // R = Ry(β)·Rx(α): +β rolls the ball toward +x, +α toward −y.
@@ -24,6 +29,10 @@ std::string EstimatorParams::validate() const {
     if (!std::isfinite(measurementNoiseM) || measurementNoiseM <= 0.0) {
         return "measurement noise must be > 0";
     }
+    if (!std::isfinite(servoResponseS) || servoResponseS < 0.0 || servoResponseS > 0.2)
+        return "servo response must be 0..0.2 s";
+    if (!std::isfinite(ballRadiusM) || ballRadiusM < 0.0 || ballRadiusM > 0.1)
+        return "ball radius must be 0..0.1 m";
     return {};
 }
 
@@ -45,8 +54,27 @@ void BallEstimator::reset() {
     commands_.clear();
 }
 
+BallEstimator::Command BallEstimator::makeCommand(double effectiveS, const kinematics::Tilt& tilt,
+                                                  const Eigen::Vector2d& previousRad) const {
+    const Eigen::Vector2d tiltRad(tilt.betaRad, -tilt.alphaRad);
+    return {effectiveS, ballAcceleration(tilt), tiltRad, tiltRad - previousRad};
+}
+
+void BallEstimator::applyStep(const Command& c, State& s) const {
+    // The plate turns by Δ at Δ/τ·e^(−t/τ): ∫ω·ωᵀ dt = Δ·Δᵀ/(2τ), through which the centrifugal
+    // acceleration ω(ω·p) acts; and it turns under the ball's raised centre by Δ.
+    if (params_.servoResponseS > 0.0) {
+        s.segment<2>(2) += kHollowBallRollingFraction * c.stepRad * c.stepRad.dot(s.head<2>()) /
+                           (2.0 * params_.servoResponseS);
+    }
+    s.head<2>() -= kHollowBallRollingFraction * params_.ballRadiusM * c.stepRad;
+}
+
 void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {
-    commands_.push_back({sentS + tuning_.actuationDelayS, ballAcceleration(tilt)});
+    const Eigen::Vector2d previous = commands_.empty()
+                                         ? Eigen::Vector2d(tilt.betaRad, -tilt.alphaRad)
+                                         : commands_.back().tiltRad;
+    commands_.push_back(makeCommand(sentS + tuning_.actuationDelayS, tilt, previous));
     // While the ball is unseen nothing prunes in measure(); a measurement this much later
     // starts afresh anyway, so older commands can go.
     while (commands_.size() > 1 && commands_[1].effectiveS <= sentS - kMaxCoastS)
@@ -54,8 +82,10 @@ void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {
 }
 
 void BallEstimator::replaceLastCommand(const kinematics::Tilt& tilt) {
-    if (!commands_.empty())
-        commands_.back().accelerationMps2 = ballAcceleration(tilt);
+    if (commands_.empty())
+        return;
+    Command& last = commands_.back();
+    last = makeCommand(last.effectiveS, tilt, last.tiltRad - last.stepRad);
 }
 
 Eigen::Vector2d BallEstimator::accelerationAt(double timeS) const {
@@ -71,21 +101,22 @@ Eigen::Vector2d BallEstimator::accelerationAt(double timeS) const {
 BallEstimator::State BallEstimator::propagate(const State& state, double t0S, double t1S) const {
     State s = state;
     double t = t0S;
-    while (t < t1S) {
-        // Constant acceleration until the next command takes effect.
-        double until = t1S;
-        for (const auto& c : commands_) {
-            if (c.effectiveS > t) {
-                until = std::min(until, c.effectiveS);
-                break;
-            }
-        }
-        const double dt = until - t;
+    auto coast = [&](double untilS) {  // constant acceleration until the next command
+        const double dt = untilS - t;
         const Eigen::Vector2d a = accelerationAt(t) + s.segment<2>(4);
         s.head<2>() += s.segment<2>(2) * dt + 0.5 * a * dt * dt;
         s.segment<2>(2) += a * dt;
-        t = until;
+        t = untilS;
+    };
+    for (const auto& c : commands_) {
+        if (c.effectiveS <= t0S)
+            continue;
+        if (c.effectiveS > t1S)
+            break;
+        coast(c.effectiveS);
+        applyStep(c, s);
     }
+    coast(t1S);
     return s;
 }
 
@@ -99,7 +130,7 @@ void BallEstimator::measure(const BallMeasurement& m) {
         state_ << m.xM, m.yM, 0.0, 0.0, keptBias;
         // Unknown velocity: a ball can be rolling at up to about 0.5 m/s. The plate's offset
         // (a few tenths of a degree) is kept across a loss: it belongs to the plate.
-        covariance_ = Eigen::Vector3d(r, 0.25, 0.05 * 0.05).asDiagonal();
+        covariance_ = Eigen::Vector3d(r, 0.25, kInitialBiasMps2 * kInitialBiasMps2).asDiagonal();
         stateTimeS_ = m.timeS;
         initialised_ = true;
     } else {

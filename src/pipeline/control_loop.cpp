@@ -26,6 +26,14 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
     return settings;
 }
 
+// The estimator knows the rig's ball and the servos' response as the twin's defaults do.
+control::EstimatorParams estimatorFor(const config::RigConfig& rig) {
+    control::EstimatorParams params;
+    params.ballRadiusM = rig.ballRadiusM;
+    params.servoResponseS = twin::TwinParams{}.servoResponseS;
+    return params;
+}
+
 }  // namespace
 
 std::optional<control::MoveLimits> moveLimitsFor(const config::RigConfig& rig, bool planned) {
@@ -46,7 +54,7 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       reach_(rig.reachableTilt()),
       ballSettings_(ballSettingsFor(rig)),
       eye_(board, camera, ballSettings_),
-      controller_(reach_, control::defaultControllerGains()),
+      controller_(reach_, control::defaultControllerGains(), estimatorFor(rig)),
       planner_(rig) {
     good_ = LoopSettings::forRig(rig);
     controller_.setTiltLimit(good_.tiltLimitRad);

@@ -68,7 +68,9 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             rig.geometry.neutralHeightM, rig.ballRadiusM);
         camera.setEye([eye](const DigitalTwin& t) { return eye->look(t); });
     }
-    control::BallController controller(reach, gains, estimator);
+    control::EstimatorParams estimatorOnRig = estimator;
+    estimatorOnRig.ballRadiusM = rig.ballRadiusM;  // the rig's ball, whatever the caller's default
+    control::BallController controller(reach, gains, estimatorOnRig);
     if (scenario.plannedMoves)
         controller.setMoveLimits(control::MoveLimits::forRig(
             rig.tiltLimitRad, scenario.twin.servoSpeedDegPerS, scenario.twin.servoResponseS));

@@ -1,5 +1,6 @@
 // Planned moves beside plain steps, paths, a sequence, a twin with worse parts and the rendered
 // camera, in one run: `build/bench/motion_bench`.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -76,8 +77,19 @@ int main() {
     const twin::RunMetrics sq = metrics(square);
     std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n",
                 bench::figure(sq.rmsMm, "%.2f").c_str(), bench::figure(sq.worstMm, "%.2f").c_str());
-    std::printf("  hold                      %s\n",
-                bench::figure(metrics(twin::builtinScenario("hold")).rmsMm, "%.3f").c_str());
+    // The hold is noise-limited: one seed's figure scatters by ±0.04 mm, so the mean of five and
+    // their range are what compare.
+    double holdSum = 0.0, holdLow = 1e9, holdHigh = 0.0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        twin::Scenario hold = twin::builtinScenario("hold");
+        hold.seed = seed;
+        const double rms = metrics(hold).rmsMm.value_or(99.0);
+        holdSum += rms;
+        holdLow = std::min(holdLow, rms);
+        holdHigh = std::max(holdHigh, rms);
+    }
+    std::printf("  hold (mean of seeds 1-5)  %.3f (seeds %.3f-%.3f)\n", holdSum / 5.0, holdLow,
+                holdHigh);
 
     std::printf("\nRendered camera and real vision beside the model sensor, seed 1\n");
     for (bool rendered : {false, true}) {

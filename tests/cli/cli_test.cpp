@@ -96,9 +96,14 @@ TEST(Cli, TuneDesignsForATwinFileAndTheSimRunsThatTwin) {
     EXPECT_TRUE(t["met"].get<bool>());
     EXPECT_NEAR(t["measured"]["step_settling_s"].get<double>(), 1.0, 0.2);
     EXPECT_LE(t["measured"]["step_overshoot_pct"].get<double>(), 8.0);
-    // The tuned gains in `ballplate sim` on the same twin file give the figures tune predicted.
+    // The tuned gains in `ballplate sim` on the same twin file give the figures tune predicted
+    // (tune designs on the plain step; the built-in step is a planned move).
+    const std::string plainStep = ::testing::TempDir() + "plain_step.json";
+    std::ofstream(plainStep) << R"({"schema_version": 2, "name": "plain", "duration_s": 8,
+        "moves": "step", "ball": {"x_m": 0.10, "y_m": 0.0},
+        "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
     const auto& g = t["gains"];
-    const auto m = runJson("sim --scenario step --twin " + file + " --gains " +
+    const auto m = runJson("sim --scenario " + plainStep + " --twin " + file + " --gains " +
                            std::to_string(g["kp_deg_per_cm"].get<double>()) + " 0 " +
                            std::to_string(g["kd_deg_s_per_cm"].get<double>()));
     EXPECT_NEAR(m["settling_s"].get<double>(), 1.0, 0.2);

@@ -66,7 +66,10 @@ TEST(PlannedMove, BadLimitsAreRefused) {
     EXPECT_THROW(PlannedMove({0, 0}, {std::nan(""), 0}, 0.0, kLimits), std::invalid_argument);
     const MoveLimits rig = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
     EXPECT_EQ(rig.validate(), "");
-    EXPECT_NEAR(rig.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(8.0)), 1e-9);
+    // Half the 20° limit for the move, a quarter of the servos' 353 °/s for its tilt rate.
+    EXPECT_NEAR(rig.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(10.0)), 1e-9);
+    EXPECT_NEAR(rig.maxJerkMps3,
+                kRollingAccelerationMps2 * std::cos(degToRad(10.0)) * degToRad(0.25 * 353.0), 1e-9);
 }
 
 kinematics::ReachableTilt reach() {
@@ -74,8 +77,9 @@ kinematics::ReachableTilt reach() {
 }
 
 // With move limits, a new fixed setpoint is approached along a planned move from where the ball
-// was, its acceleration fed forward: the first commands tilt toward the target by about the
-// feedforward of the move's start, not by Kp times the whole step.
+// was, its acceleration fed forward: the commands ramp toward the target at the move's tilt rate
+// (a plain step asks Kp times the whole step at once) and stay within the feedforward's half of
+// the tilt limit, plus the little the feedback adds while the ball is where the move starts.
 TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     BallController controller(reach(), defaultControllerGains());
     const MoveLimits limits = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
@@ -86,12 +90,18 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     ASSERT_TRUE(controller.move());
     EXPECT_NEAR(controller.move()->to().xM, 0.0, 1e-12);
     EXPECT_NEAR(controller.move()->at(controller.move()->startS()).xM, 0.1, 1e-12);
-    const double plainFirst = defaultControllerGains().x.kpRadPerM * 0.1;  // what a step asks
+    const double tiltRate = limits.maxJerkMps3 / kRollingAccelerationMps2;  // rad/s near level
+    double previous = std::abs(out.tilt.betaRad);
+    EXPECT_LT(out.tilt.betaRad, 0.0);  // toward −x
     for (int k = 1; k < 3; ++k) {
         t = k / 30.0;
         out = controller.update({true, 0.1, 0.0, t}, {0.0, 0.0}, t + 0.05);
-        EXPECT_LT(out.tilt.betaRad, 0.0);  // toward −x
-        EXPECT_LT(std::abs(out.tilt.betaRad), 0.5 * plainFirst);
+        EXPECT_LT(out.tilt.betaRad, 0.0);
+        const double now = std::abs(out.tilt.betaRad);
+        EXPECT_GT(now, previous);                                    // a ramp, not a step
+        EXPECT_LT(now - previous, tiltRate / 30.0 + degToRad(1.0));  // at the move's rate
+        EXPECT_LT(now, degToRad(10.0 + 2.0));
+        previous = now;
     }
     const double duration = controller.move()->durationS();
     EXPECT_GT(duration, 0.4);

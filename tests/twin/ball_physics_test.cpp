@@ -5,6 +5,7 @@
 #include "../test_paths.hpp"
 #include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/control/ball_estimator.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
 #include "ballplate/twin/ball_physics.hpp"
 #include "ballplate/twin/digital_twin.hpp"
@@ -83,6 +84,48 @@ TEST_F(TwinPhysics, HeldTiltRollsTheBallAsThePlantSays) {
     twin.advanceTo(start + 0.8);
     EXPECT_NEAR(twin.ball().xM, 0.3 * kGravityMps2 * std::sin(beta) * 0.8 * 0.8, 1e-6);
     EXPECT_TRUE(twin.ballOnPlate());
+}
+
+// The estimator's account of the plate turning under the ball (each command a tilt step that
+// flings an off-centre ball outward and shifts it under its raised centre) against the twin's
+// rigid-body physics, which knows nothing of steps: the ball at rest 10 cm out, the plate stepped
+// 4° a frame out to 12° and back. Told of the turn, the prediction lands more than three times
+// nearer the truth than the gravity-only one, in position and in velocity.
+TEST_F(TwinPhysics, TheEstimatorForeseesWhatThePlatesTurnDoesToTheBall) {
+    DigitalTwin twin(rig, TwinParams{});
+    twin.setBall({0.10, 0.0, 0.0, 0.0});
+    control::EstimatorParams told;
+    told.ballRadiusM = rig.ballRadiusM;
+    told.servoResponseS = TwinParams{}.servoResponseS;
+    control::EstimatorParams gravityOnly = told;
+    gravityOnly.servoResponseS = 0.0;
+    gravityOnly.ballRadiusM = 0.0;
+    const control::EstimatorTuning tuning;  // the loop's own prediction delay
+    control::BallEstimator withTurn(told, tuning), without(gravityOnly, tuning);
+    for (auto* e : {&withTurn, &without})
+        e->measure({true, 0.10, 0.0, 0.0});
+    actuation::PulsePlanner planner(rig);
+    const double h = rig.geometry.neutralHeightM;
+    planner.plan(kinematics::solveExactIk(rig.geometry, {}, h).value());
+    const double betasDeg[] = {-4, -8, -12, -8, -4, 0};
+    for (int k = 0; k < 6; ++k) {
+        const double t = k / 30.0;
+        twin.advanceTo(t);
+        const auto ik = kinematics::solveExactIk(rig.geometry, {0.0, degToRad(betasDeg[k])}, h);
+        const actuation::PulsePlan plan = planner.plan(ik.value()).value();
+        twin.writePulses(plan.pulsesUs);
+        for (auto* e : {&withTurn, &without})
+            e->commandSent(t, plan.expectedTilt);
+    }
+    twin.advanceTo(0.4);
+    const double truthX = twin.ball().xM, truthV = twin.ball().vxMps;
+    const control::EstimatedBall a = withTurn.predictAt(0.4), b = without.predictAt(0.4);
+    std::printf(
+        "after the turn: truth x %.2f mm v %.1f mm/s; told %.2f mm %.1f mm/s; gravity "
+        "only %.2f mm %.1f mm/s\n",
+        1000 * truthX, 1000 * truthV, 1000 * a.xM, 1000 * a.vxMps, 1000 * b.xM, 1000 * b.vxMps);
+    EXPECT_LT(std::abs(a.xM - truthX), 0.3 * std::abs(b.xM - truthX));
+    EXPECT_LT(std::abs(a.vxMps - truthV), 0.3 * std::abs(b.vxMps - truthV));
 }
 
 TEST_F(TwinPhysics, BallRollsOffTheEdgeAndTheTwinSaysWhen) {

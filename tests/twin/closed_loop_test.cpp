@@ -80,8 +80,9 @@ TEST_F(ClosedLoop, FastPathsAreFollowedWithoutLag) {
     }
 }
 
-// A planned move settles the 10 cm step sooner than the plain step, with no more overshoot and
-// a gentler plate, on five seeds.
+// The motion issue's target for the 10 cm step: a planned move settles within 5 mm in 0.7 s
+// with at most 3 % overshoot (the physical limit at the 20° limit is 0.45 s before any servo
+// slew), sooner than the plain step and with a gentler plate, on five seeds.
 TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         Scenario planned = builtinScenario("step");
@@ -92,10 +93,37 @@ TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
         const RunMetrics p = run(planned);
         const RunMetrics s = run(plain);
         ASSERT_TRUE(p.settlingS && s.settlingS) << "seed " << seed;
-        EXPECT_LT(*p.settlingS, 0.95) << "seed " << seed;
+        EXPECT_LE(*p.settlingS, 0.7) << "seed " << seed;
         EXPECT_LT(*p.settlingS, *s.settlingS - 0.1) << "seed " << seed;
-        EXPECT_LE(p.overshootPct.value(), 3.6) << "seed " << seed;
+        EXPECT_LE(p.overshootPct.value(), 3.0) << "seed " << seed;
         EXPECT_LT(p.maxTiltDeg, s.maxTiltDeg) << "seed " << seed;
+    }
+}
+
+// Worse parts than the defaults (100 ms of camera latency, 1° of gear play, horns off by
+// ±1.5°): the planned step still settles within 1.2 s, and no move, path or sequence drops the
+// ball.
+TEST_F(ClosedLoop, WorsePartsStillSettleTheStepAndDropNothing) {
+    const std::vector<std::pair<const char*, void (*)(TwinParams&)>> variants = {
+        {"100 ms latency", [](TwinParams& t) { t.cameraLatencyS = 0.100; }},
+        {"1 deg backlash", [](TwinParams& t) { t.servoBacklashDeg = 1.0; }},
+        {"horns off by 1.5 deg",
+         [](TwinParams& t) {
+             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+         }},
+    };
+    for (const auto& [name, worsen] : variants) {
+        Scenario step = builtinScenario("step");
+        worsen(step.twin);
+        const RunMetrics m = run(step);
+        ASSERT_TRUE(m.settlingS) << name;
+        EXPECT_LE(*m.settlingS, 1.2) << name;
+        EXPECT_FALSE(m.fell) << name;
+        for (const char* other : {"fast-circle", "figure8", "sequence"}) {
+            Scenario s = builtinScenario(other);
+            worsen(s.twin);
+            EXPECT_FALSE(run(s).fell) << name << ", " << other;
+        }
     }
 }
 

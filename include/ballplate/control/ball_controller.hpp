@@ -80,6 +80,7 @@ class BallController {
     BallEstimator estimator_;
     bool enabled_ = false;
     double lastTimeS_ = 0.0;
+    double commandIntervalS_ = 1.0 / 30.0;  // between measurements, hence between commands
     bool haveLastTime_ = false;
     kinematics::Tilt lastTilt_{};
     std::optional<MoveLimits> moveLimits_;

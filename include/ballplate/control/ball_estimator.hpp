@@ -16,6 +16,14 @@ struct EstimatorParams {
     bool enabled = true;                ///< false: the PID differentiates raw measurements
     double measurementNoiseM = 0.0003;  ///< standard deviation of one ball measurement
     bool cancelBias = true;             ///< tilt against the learnt offset (disturbance observer)
+    /// How long the plate takes to settle on a new tilt (the servos' own loop). Each command is
+    /// a tilt step Δ the plate makes at first at Δ/τ, and the turn flings an off-centre ball at
+    /// p outward by 3/5·Δ·(Δ·p)/(2τ) of velocity (the centrifugal term over the step). 0: no
+    /// such term.
+    double servoResponseS = 0.015;
+    /// The ball's centre above the plate: a tilt step Δ shifts the ball by −3/5·r·Δ (the plate
+    /// turns under its raised centre), undone as the tilt goes back.
+    double ballRadiusM = 0.020;
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
@@ -68,11 +76,17 @@ class BallEstimator {
     const EstimatorParams& params() const { return params_; }
 
   private:
+    using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, bias x, bias y
     struct Command {
         double effectiveS;
         Eigen::Vector2d accelerationMps2;  // ball acceleration (x, y) this tilt produces
+        Eigen::Vector2d tiltRad;           // (β, −α): the tilts that drive x and y
+        Eigen::Vector2d stepRad;           // the change from the command before
     };
-    using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, bias x, bias y
+    Command makeCommand(double effectiveS, const kinematics::Tilt& tilt,
+                        const Eigen::Vector2d& previousRad) const;
+    // What the plate's step onto `c` does to the ball's position and velocity in `s`.
+    void applyStep(const Command& c, State& s) const;
     // Moves `state` from t0 to t1 through the commands in force.
     State propagate(const State& state, double t0S, double t1S) const;
     Eigen::Vector2d accelerationAt(double timeS) const;

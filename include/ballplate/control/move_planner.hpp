@@ -24,11 +24,11 @@ struct MoveLimits {
     /// `tiltRateRadPerS`.
     static MoveLimits forTilt(double feedforwardTiltRad, double tiltRateRadPerS);
     /// The limits on a rig with `tiltLimitRad` and servos turning at `servoSpeedDegPerS` that
-    /// respond in `servoResponseS`: 40 % of the tilt for the move's own acceleration and 15 %
-    /// of the servos' speed for how fast it may change (near level a servo degree tilts this
-    /// plate about a degree). Gentle on purpose: tilting fast under an off-centre ball first
-    /// rolls it outward (the plate's angular acceleration acts on the ball's raised centre),
-    /// and on the twin a gentler move settles a 10 cm step sooner than a steeper one.
+    /// respond in `servoResponseS`: half the tilt for the move's own acceleration (all the
+    /// feedforward may take) and a quarter of the servos' speed for how fast it may change (near
+    /// level a servo degree tilts this plate about a degree). Faster is not sooner on the twin:
+    /// each tilt step flings an off-centre ball outward by the square of the step, which the
+    /// controller cancels only as well as its model of the servos' response.
     static MoveLimits forRig(double tiltLimitRad, double servoSpeedDegPerS, double servoResponseS);
 };
 
