@@ -12,10 +12,11 @@
 namespace ballplate::tuning {
 namespace {
 
-// The search judges each design on three noise seeds; the result is then measured on three
-// others, and so are the gains in use, for the comparison the operator sees.
+// The search judges each design on three noise seeds; the result is then measured on six others
+// (the hold's RMS scatters from seed to seed), and so are the gains in use, for the comparison
+// the operator sees.
 const std::vector<std::uint64_t> kDesignSeeds = {1, 2, 3};
-const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9};
+const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9, 10, 11, 12};
 // The grid: damping ratios around the one the overshoot asks for, by design settling times
 // from faster than any rig here to slower than any request.
 constexpr double kDampingFactors[] = {0.7, 0.85, 1.0, 1.2, 1.45, 1.75};
@@ -32,8 +33,10 @@ constexpr std::size_t kShortlistSize = 16;
 // (low: it trusts the model and smooths noise; high: it follows a push sooner) and how fast it
 // lets the plate's offset drift (high: a push's error leaves the offset sooner).
 constexpr std::size_t kRetuned = 6;
-constexpr double kAccelerationNoises[] = {0.05, 0.1, 0.2};
+constexpr double kAccelerationNoises[] = {0.03, 0.05, 0.1, 0.2};
 constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1};
+// A design holds better than the gains in use when its hold RMS is under this share of theirs.
+constexpr double kHoldMargin = 0.95;
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 
@@ -153,8 +156,12 @@ class Scorer {
 bool beats(const Candidate& c, const Candidate& current) {
     const Performance& p = c.performance;
     const Performance& q = current.performance;
+    // The hold's RMS scatters by a few hundredths of a millimetre from seed to seed: better
+    // counts only beyond that, or noise picks the design that seems to hold as well.
+    const std::optional<double> heldWithMargin =
+        q.holdRmsMm ? std::optional<double>(kHoldMargin * *q.holdRmsMm) : std::nullopt;
     return noWorse(p.stepSettlingS, q.stepSettlingS) && noWorse(p.pushSettlingS, q.pushSettlingS) &&
-           noWorse(p.holdRmsMm, q.holdRmsMm);
+           noWorse(p.holdRmsMm, heldWithMargin);
 }
 
 // The best-scoring complete candidate; among those no worse than `current` on step, push and
@@ -190,8 +197,9 @@ std::string TuneRequest::validate() const {
 control::ControllerGains modelledGains(const twin::TwinParams& twin,
                                        const SecondOrderDesign& design) {
     // A quarter frame smooths the frame-to-frame steps of the estimated rate without adding a
-    // lag comparable to the frame itself.
-    const double filterS = std::clamp(0.25 / twin.cameraFps, 0.002, 0.05);
+    // lag comparable to the frame itself; never under 10 ms (the defaults' filter), or a fast
+    // camera's noise reaches the plate: at 60 fps a 4 ms filter held 0.6 mm where 10 ms held 0.4.
+    const double filterS = std::clamp(0.25 / twin.cameraFps, 0.020, 0.05);
     const control::PidGains axis = design.gains(kRollingAccelerationMps2, filterS);
     // No integral: the estimator's bias term cancels a steady offset without the wind-up an
     // integrator has on large steps.
@@ -310,6 +318,24 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
             shortlist.push_back(c);
     }
 
+    // 5. Asked for the fastest, when nothing beats the gains in use everywhere (a twin they
+    // already hold well), the slower designs that still step sooner than they do get their
+    // chance on push and hold. (A settling time asked keeps the designs near it.)
+    const bool anyBeats = std::any_of(shortlist.begin(), shortlist.end(), [&](const auto& c) {
+        return complete(c) && beats(c, current);
+    });
+    if (!anyBeats && !request.settlingS && current.performance.stepSettlingS) {
+        std::vector<Candidate> slower;
+        for (const auto& c : usable) {
+            if (!search.closeToBest(c, bestMiss) &&
+                *c.performance.stepSettlingS <= *current.performance.stepSettlingS &&
+                slower.size() < kShortlistSize)
+                slower.push_back(c);
+        }
+        search.run(slower, {false, true, true}, 0.95, 0.97);
+        shortlist.insert(shortlist.end(), slower.begin(), slower.end());
+    }
+
     const Candidate* chosen = choose(shortlist, current, !request.settlingS);
     if (!chosen)
         chosen = &shortlist.front();
@@ -323,7 +349,7 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
     if (!noWorse(chosen->performance.holdRmsMm, q.holdRmsMm))
         result.notBetterOn.push_back("hold");
 
-    // 5. The chosen design on noise the search never saw, and the verdict.
+    // 6. The chosen design on noise the search never saw, and the verdict.
     result.measured =
         measureOverSeeds(rig, twin, chosen->gains, kCheckSeeds, {}, search.stepDurationS);
     finishWith(result);

@@ -46,7 +46,7 @@ int main() {
 
     std::printf(
         "10 cm step (settling to 5 mm, overshoot), push (settling), hold (RMS), on noise\n"
-        "the search never saw (seeds 7-9); the three other twins asked \"as fast as it\n"
+        "the search never saw (seeds 7-12); the three other twins asked \"as fast as it\n"
         "goes, 5 %% overshoot\". Gains: Kp deg/cm, Kd deg*s/cm; the estimator's prediction\n"
         "ms, acceleration noise m/s^2 and bias drift m/s^2 per root s.\n\n");
     std::printf("%-26s %-9s %5s %5s %5s %5s %5s | %6s %6s %6s %6s %5s\n", "twin", "gains", "Kp",

@@ -105,6 +105,17 @@ std::vector<OtherTwin> otherTwins() {
             {"60 fps, 20 ms", fastCamera}};
 }
 
+// The hold's RMS over many seeds the search never saw: one seed's figure scatters by about 8 %,
+// so six seeds cannot tell apart two designs that hold within a few per cent of each other
+// (at 60 fps the defaults already hold about as well as the ball's noise allows).
+double holdOverManySeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
+                         const control::ControllerGains& gains) {
+    std::vector<std::uint64_t> seeds;
+    for (std::uint64_t seed = 101; seed <= 124; ++seed)
+        seeds.push_back(seed);
+    return measureOverSeeds(rig, twin, gains, seeds, {false, false, true}).holdRmsMm.value();
+}
+
 // Gains tuned from another twin's parameters beat the defaults there on the step, the push
 // and the hold, on noise the search never saw, and never let the ball fall.
 TEST(Tuning, GainsTunedForAnotherTwinBeatTheDefaultsThereAndNeverDropTheBall) {
@@ -119,13 +130,16 @@ TEST(Tuning, GainsTunedForAnotherTwinBeatTheDefaultsThereAndNeverDropTheBall) {
         ASSERT_TRUE(defaults.stepSettlingS && defaults.pushSettlingS && defaults.holdRmsMm);
         EXPECT_LT(*tuned.stepSettlingS, *defaults.stepSettlingS) << other.name;
         EXPECT_LT(*tuned.pushSettlingS, *defaults.pushSettlingS) << other.name;
-        EXPECT_LT(*tuned.holdRmsMm, *defaults.holdRmsMm) << other.name;
+        const double tunedHold = holdOverManySeeds(rig, other.params, result.chosen.gains);
+        const double defaultHold = holdOverManySeeds(rig, other.params, TuneRequest{}.current);
+        EXPECT_LT(tunedHold, defaultHold) << other.name;
         EXPECT_LE(tuned.stepOvershootPct.value_or(0.0), 5.0 + 3.0) << other.name;
         EXPECT_TRUE(result.notBetterOn.empty()) << other.name;
         std::cout << other.name << ": step " << *tuned.stepSettlingS << " vs "
                   << *defaults.stepSettlingS << " s, push " << *tuned.pushSettlingS << " vs "
                   << *defaults.pushSettlingS << " s, hold " << *tuned.holdRmsMm << " vs "
-                  << *defaults.holdRmsMm << " mm\n";
+                  << *defaults.holdRmsMm << " mm (" << tunedHold << " vs " << defaultHold
+                  << " over 24 seeds)\n";
     }
 }
 
