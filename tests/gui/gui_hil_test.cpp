@@ -134,7 +134,9 @@ class GuiHilTest : public QObject {
         const auto earlierStop = uno.stopByteCycle();
         const double pressedAt = uno.timeS();
         QTest::keyClick(kp, Qt::Key_Space);
-        QVERIFY(spinUntil([&] { return uno.stopByteCycle() != earlierStop; }, 2.0));
+        // Waited for on the Uno's clock: on a busy machine its simulated time runs slower than
+        // the wall's, and the 20 ms asked are of its time.
+        QVERIFY(spinOnUno(uno, 0.5, [&] { return uno.stopByteCycle() != earlierStop; }));
         const double wireMs = 1000.0 * (uno.stopByteCycle() / 16e6 - pressedAt);
         qInfo("key press to stop byte in the Uno's UART: %.1f ms of simulated time", wireMs);
         QVERIFY2(wireMs < 20.0, qPrintable(QString("%1 ms").arg(wireMs)));
