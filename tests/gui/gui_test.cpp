@@ -295,9 +295,10 @@ class GuiTest : public WindowTest {
         QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
         qInfo("settling after the step: %.2f s, RMS over the window %.1f mm",
               *plots->stats().settlingS, plots->stats().rmsErrorMm.value_or(-1.0));
-        // No 5 cm move can settle sooner than bang-bang at the full 20° tilt, 2·√(0.05 / 2.01)
-        // = 0.32 s; the planned move takes about half a second.
-        QVERIFY(*plots->stats().settlingS > 0.32 && *plots->stats().settlingS < 2.0);
+        // Inside the 5 mm band the ball has covered at least 4.5 cm from rest, which even the
+        // full 20° tilt's 2.01 m/s² takes √(2·0.045 / 2.01) = 0.21 s to do; the planned move
+        // enters it in 0.3–0.45 s.
+        QVERIFY(*plots->stats().settlingS > 0.21 && *plots->stats().settlingS < 2.0);
         SnapshotPtr last;
         QObject::connect(&window->host(), &LoopHost::snapshotReady,
                          [&](SnapshotPtr s) { last = s; });
