@@ -57,12 +57,21 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(spinUntil([&] { return window->host().loopTicks() >= ticksBefore + 40; }, 20.0));
         window->stopRecording();
         const auto ticks = window->host().loopTicks() - ticksBefore;
+        // One row per tick while recording: the recorder starts and stops on the loop's thread a
+        // tick or a few after it is asked (more on a busy machine), so the rows are counted
+        // against the ticks loosely, and checked to have no tick missing between them.
         std::ifstream in(csv.toStdString());
-        int lines = 0;
+        std::string header;
+        std::getline(in, header);
+        std::vector<double> times;
         for (std::string line; std::getline(in, line);)
-            ++lines;
-        QVERIFY2(std::abs((lines - 1) - static_cast<long>(ticks)) <= 2,
-                 qPrintable(QString("%1 rows for %2 ticks").arg(lines - 1).arg(ticks)));
+            times.push_back(std::stod(line.substr(0, line.find(','))));
+        const long rows = static_cast<long>(times.size());
+        QVERIFY2(rows >= 30 && rows <= static_cast<long>(ticks) + 2,
+                 qPrintable(QString("%1 rows for %2 ticks").arg(rows).arg(ticks)));
+        for (std::size_t i = 1; i < times.size(); ++i)
+            QVERIFY2(times[i] > times[i - 1] && times[i] - times[i - 1] < 1.5 / 30.0,  // 30 fps
+                     qPrintable(QString("a tick missing after row %1").arg(i)));
         QVERIFY(QFileInfo(dir_.filePath("raw.avi")).size() > 10000);
     }
 
