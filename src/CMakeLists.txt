@@ -45,6 +45,7 @@ add_library(ballplate_core STATIC
   vision/file_helpers.cpp
   vision/plate_board.cpp
   vision/corner_strength.cpp
+  vision/saddle_refinement.cpp
   vision/plate_detector.cpp
   vision/plate_tracker.cpp
   vision/level_reference.cpp

@@ -9,6 +9,7 @@
 
 #include "ballplate/common/median.hpp"
 #include "corner_strength.hpp"
+#include "saddle_refinement.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -321,6 +322,7 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     for (auto& c : corners)
         c += offset;
     out.markerPixels = markerCorners;
+    detail::refineSaddles(fullGray, corners, marginPx(squarePx(markerCorners)));
     dropDriftedCorners(markerCorners, markerIds, corners, cornerIds);
     out.corners = static_cast<int>(cornerIds.size());
     auto cornerPose = [&] {
@@ -356,6 +358,19 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     return out;
 }
 
+double PlateDetector::marginPx(double squarePx) const {
+    return squarePx * (charuco_->getSquareLength() - charuco_->getMarkerLength()) /
+           (2.0 * charuco_->getSquareLength());
+}
+
+double PlateDetector::squarePx(const std::vector<std::vector<cv::Point2f>>& markerCorners) const {
+    double sidePx = 0.0;
+    for (const auto& m : markerCorners)
+        sidePx += cv::norm(m[0] - m[1]) + cv::norm(m[1] - m[2]);
+    sidePx /= 2.0 * static_cast<double>(markerCorners.size());
+    return sidePx * charuco_->getSquareLength() / charuco_->getMarkerLength();
+}
+
 void PlateDetector::dropDriftedCorners(const std::vector<std::vector<cv::Point2f>>& markerCorners,
                                        const std::vector<int>& markerIds,
                                        std::vector<cv::Point2f>& corners,
@@ -367,13 +382,8 @@ void PlateDetector::dropDriftedCorners(const std::vector<std::vector<cv::Point2f
     const PlateObservation fromMarkers = poseFromMarkers(markerCorners, markerIds, {});
     if (!fromMarkers.found || ids.empty())
         return;
-    double sidePx = 0.0;
-    for (const auto& m : markerCorners)
-        sidePx += cv::norm(m[0] - m[1]) + cv::norm(m[1] - m[2]);
-    sidePx /= 2.0 * static_cast<double>(markerCorners.size());
-    const double marginPx = sidePx * (charuco_->getSquareLength() - charuco_->getMarkerLength()) /
-                            (2.0 * charuco_->getMarkerLength());
-    const double limitPx = std::max(kMinCornerDriftPx, 0.5 * std::sqrt(2.0) * marginPx);
+    const double limitPx =
+        std::max(kMinCornerDriftPx, 0.5 * std::sqrt(2.0) * marginPx(squarePx(markerCorners)));
     keepWithin(corners, ids,
                residualsPx(cornerObjectPoints(ids), corners, fromMarkers.rvec, fromMarkers.tvec),
                limitPx, kMinimumCorners);

@@ -36,8 +36,10 @@ TEST(LevelReference, TiltIsMeasuredAgainstTheCapturedLevelNotTheCamera) {
     const PlateObservation seen = detector.detect(renderer.render(tilted));
     ASSERT_TRUE(seen.found);
     const kinematics::Tilt tilt = reference.tiltOf(seen);
-    EXPECT_NEAR(radToDeg(tilt.alphaRad), 6.0, 0.2);
-    EXPECT_NEAR(radToDeg(tilt.betaRad), -4.0, 0.2);
+    // Two single frames, the level and the tilted one, each off by up to the twin's frames' p95
+    // (0.18°, plate_pose_test.cpp): their difference about √2 times that (measured 0.26°).
+    EXPECT_NEAR(radToDeg(tilt.alphaRad), 6.0, 0.3);
+    EXPECT_NEAR(radToDeg(tilt.betaRad), -4.0, 0.3);
     // Read naively as if the camera looked straight down, α would be the lean's 8° off.
     const cv::Vec3d n = seen.normalInCamera();
     const kinematics::Tilt naive = kinematics::tiltFromNormal({n[0], -n[1], -n[2]});

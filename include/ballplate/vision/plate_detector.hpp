@@ -56,6 +56,10 @@ class PlateDetector {
     void dropDriftedCorners(const std::vector<std::vector<cv::Point2f>>& markerCorners,
                             const std::vector<int>& markerIds, std::vector<cv::Point2f>& corners,
                             std::vector<int>& ids) const;
+    // How many pixels a board square spans, on average, judged by the markers found.
+    double squarePx(const std::vector<std::vector<cv::Point2f>>& markerCorners) const;
+    // The white margin between a marker and its square's edge, for squares of `squarePx`.
+    double marginPx(double squarePx) const;
     // The board points of the ChArUco corners `ids`.
     std::vector<cv::Point3f> cornerObjectPoints(const std::vector<int>& ids) const;
     // How far each image point lies from where the pose projects its board point, in pixels.
