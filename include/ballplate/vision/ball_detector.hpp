@@ -35,7 +35,7 @@ struct BallDetectorSettings {
     int erodeIterations = 1;
     int dilateIterations = 1;
     double minRadiusPx = 6.0;
-    double maxRadiusPx = 80.0;
+    double maxRadiusPx = 120.0;  ///< a long lens (1400 px) 0.4 m away shows the ball at 81 px
     double minRoundness = 0.75;  ///< contour area / enclosing-circle area
     double ballRadiusM = 0.020;
     int searchWindowPx = 120;  ///< with a prediction, threshold only this far around it first
