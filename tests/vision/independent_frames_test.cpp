@@ -93,14 +93,13 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
         percentile(f.normalDeg, 0.5), percentile(f.normalDeg, 0.95), percentile(f.normalDeg, 1.0),
         percentile(f.fitPx, 0.5), percentile(f.fitPx, 0.95), percentile(f.fitPx, 1.0),
         percentile(f.ballMm, 0.5), percentile(f.ballMm, 0.95), percentile(f.ballMm, 1.0));
-    // The pose issue's targets where they are met today (median, refusals, ball), and for the
-    // p95 and worst normal error the figures reached (1.05° and 1.63°) with a margin: its p95
-    // target of 0.5° is not met on these frames yet.
+    // The pose issue's targets; the worst normal error is bounded by what the p95 target allows
+    // twice over (measured 0.31°).
     EXPECT_LE(percentile(f.normalDeg, 0.5), 0.2);
-    EXPECT_LE(percentile(f.normalDeg, 0.95), 1.3);
-    EXPECT_LE(percentile(f.normalDeg, 1.0), 2.0);
+    EXPECT_LE(percentile(f.normalDeg, 0.95), 0.5);
+    EXPECT_LE(percentile(f.normalDeg, 1.0), 1.0);
     EXPECT_LE(f.plateRefused, f.frames / 50);  // at most 2 %
-    EXPECT_LE(f.ballMissed, f.frames / 20);
+    EXPECT_LE(f.ballMissed, f.frames / 50);
     EXPECT_LE(percentile(f.ballMm, 0.5), 0.5);
     EXPECT_LE(percentile(f.ballMm, 0.95), 1.5);
 }

@@ -12,6 +12,7 @@ namespace {
 
 constexpr int kStickerDpi = 250;  // texture finer than the finest sampling (2 × 3500 px/m)
 constexpr int kSupersample = 2;
+constexpr double kSampleSmoothing = 0.5;  // of a sample's spacing
 constexpr double kAmbient = 0.35;
 const cv::Vec3d kBallBgr(35, 125, 245);
 constexpr double kTableGrey = 55, kBackgroundGrey = 30;
@@ -116,6 +117,15 @@ cv::Mat traceScene(const PlateBoard& board, const DivisionLens& lens, const Plac
         sticker = printed;
     }
     const double texturePxPerM = kStickerDpi / 0.0254;
+    // A pixel integrates the light over its area; a few point samples of a sharp print do not,
+    // and put every edge on the sample grid (half a pixel here), which misplaced corners by up
+    // to 0.3 px where a square spans few pixels. The print is smoothed to the samples' own
+    // spacing first (σ of half a sample at the plate centre, a quarter pixel: far less than
+    // any lens blurs).
+    const double sampleM = where.distanceM / (lens.fx * kSupersample);
+    const double smoothingTexels = kSampleSmoothing * sampleM * texturePxPerM;
+    cv::Mat print;
+    cv::GaussianBlur(sticker, print, cv::Size(), smoothingTexels);
     cv::Vec3d eye;
     const cv::Matx33d toCamera = cameraRotation(where, &eye);
     const cv::Matx33d toWorld = toCamera.t();
@@ -155,8 +165,8 @@ cv::Mat traceScene(const PlateBoard& board, const DivisionLens& lens, const Plac
                     const cv::Vec3d p = untilt * (eye + t * dir);
                     double grey = kTableGrey;
                     if (std::hypot(p[0], p[1]) <= radius) {
-                        grey = bilinear(sticker, sticker.cols / 2.0 + p[0] * texturePxPerM - 0.5,
-                                        sticker.rows / 2.0 - p[1] * texturePxPerM - 0.5);
+                        grey = bilinear(print, print.cols / 2.0 + p[0] * texturePxPerM - 0.5,
+                                        print.rows / 2.0 - p[1] * texturePxPerM - 0.5);
                         grey *= conditions.brightness * (1 + conditions.gradient * p[0] / radius);
                     }
                     colour = {grey, grey, grey};
