@@ -23,6 +23,7 @@ FrameTracker::FrameTracker(const PlateBoard& board, const CameraCalibration& cam
 PlateInFrame FrameTracker::plate(const cv::Mat& image, double timeS) {
     PlateInFrame out;
     plates_.setExpectedNormal(lastNormal_ ? lastNormal_ : levelNormal_);
+    plates_.setBallToAvoid(lastBall_);
     out.seen = lastFresh_.found ? plates_.detect(image, lastFresh_) : plates_.detect(image);
     out.tracked = tracker_.update(out.seen, timeS);
     // A hidden or implausible plate keeps its last good pose for a moment, so the ball can still
@@ -40,10 +41,15 @@ PlateInFrame FrameTracker::plate(const cv::Mat& image, double timeS) {
 
 BallObservation FrameTracker::ball(const cv::Mat& image, const PlateObservation& plate) {
     const BallObservation ball = balls_.detect(image, plate, lastBallPx_);
-    if (ball.found)
+    if (ball.found) {
         lastBallPx_ = ball.imageCentre;
-    else
+        lastBall_ =
+            cv::Vec3f(static_cast<float>(ball.imageCentre.x),
+                      static_cast<float>(ball.imageCentre.y), static_cast<float>(ball.radiusPx));
+    } else {
         lastBallPx_.reset();
+        lastBall_.reset();
+    }
     return ball;
 }
 
@@ -64,6 +70,7 @@ void FrameTracker::reset() {
     lastFresh_ = {};
     lastNormal_.reset();
     lastBallPx_.reset();
+    lastBall_.reset();
 }
 
 }  // namespace ballplate::vision

@@ -44,6 +44,9 @@ constexpr double kMinCornerDriftPx = 1.5;
 // unusable anyway, so a fit past twice the worst measured is a wrong calibration or board file,
 // a bent print or a corner on the wrong edge, not a measurement.
 constexpr double kMaxReprojectionPx = 1.0;
+// How far the ball may have moved since it was seen, as a share of its radius: 4 mm at the
+// fastest paths' 0.13 m/s over a 30 fps frame is a fifth of its 2 cm radius.
+constexpr double kBallMotionShare = 0.25;
 // The two planar solutions count as ambiguous when the worse fits within this of the better.
 constexpr double kAmbiguousErrorRatio = 2.0;
 constexpr double kAmbiguousErrorFloorPx = 0.3;
@@ -241,6 +244,7 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         return out;
     corners = std::move(saddles);
     ids = std::move(saddleIds);
+    dropCornersByTheBall(corners, ids, 5.0, kMinimumTrackedCorners);
     out.rvec = previous.rvec;
     out.tvec = previous.tvec;
     std::vector<double> residuals;
@@ -322,7 +326,10 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     for (auto& c : corners)
         c += offset;
     out.markerPixels = markerCorners;
-    detail::refineSaddles(fullGray, corners, marginPx(squarePx(markerCorners)));
+    const double cornerMarginPx = marginPx(squarePx(markerCorners));
+    detail::refineSaddles(fullGray, corners, cornerMarginPx);
+    dropCornersByTheBall(corners, cornerIds, detail::saddleWindowRadius(cornerMarginPx),
+                         kMinimumCorners);
     dropDriftedCorners(markerCorners, markerIds, corners, cornerIds);
     out.corners = static_cast<int>(cornerIds.size());
     auto cornerPose = [&] {
@@ -356,6 +363,20 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     out.cornerPixels = corners;
     out.found = true;
     return out;
+}
+
+void PlateDetector::dropCornersByTheBall(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                                         double windowPx, int minimum) const {
+    if (!ballToAvoid_ || corners.empty())
+        return;
+    const cv::Point2f centre((*ballToAvoid_)[0], (*ballToAvoid_)[1]);
+    const double radiusPx = (*ballToAvoid_)[2];
+    // A window reaches the outline when its centre is within its half-diagonal of it.
+    const double reachPx = (1.0 + kBallMotionShare) * radiusPx + std::sqrt(2.0) * windowPx;
+    std::vector<double> clearancePx;
+    for (const auto& c : corners)
+        clearancePx.push_back(reachPx - cv::norm(c - centre));
+    keepWithin(corners, ids, clearancePx, 0.0, minimum);
 }
 
 double PlateDetector::marginPx(double squarePx) const {

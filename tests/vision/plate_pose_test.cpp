@@ -5,6 +5,7 @@
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
+#include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "rendered_scene.hpp"
@@ -199,6 +200,49 @@ TEST_F(PlatePose, AHiddenBoardIsReportedNotGuessed) {
     const PlateObservation seen = detector.detect(image);
     EXPECT_FALSE(seen.found);
     EXPECT_EQ(seen.reason, "no markers");
+}
+
+// The ball's outline 2 mm from a chessboard corner. A full search loses that corner anyway (the
+// ball hides part of a marker beside it); the tracked fast path finds every saddle and would
+// use it, its refinement window reaching the ball's edge. Once the detector knows where the ball
+// is, no corner that near is used, on either path, and the pose stays as good.
+TEST_F(PlatePose, CornersByTheBallsOutlineAreLeftOut) {
+    const kinematics::PlatePose truth{degToRad(4.0), degToRad(-3.0), 0.0, 0.0, 0.0, 0.10};
+    const double ballRadiusM = 0.020;
+    const cv::Mat image = renderer.render(truth, {0.018 + ballRadiusM + 0.002, 0.018}, ballRadiusM);
+    const PlateObservation searchedBlind = detector.detect(image);
+    ASSERT_TRUE(searchedBlind.found) << searchedBlind.reason;
+    const PlateObservation trackedBlind = detector.detect(image, searchedBlind);
+    ASSERT_TRUE(trackedBlind.found) << trackedBlind.reason;
+    const BallObservation ball =
+        BallDetector(board, renderer.camera(), BallDetectorSettings{}).detect(image, searchedBlind);
+    ASSERT_TRUE(ball.found) << ball.reason;
+    auto cornersNearTheBall = [&](const PlateObservation& seen) {
+        int near = 0;
+        for (const auto& c : seen.cornerPixels)
+            near += cv::norm(cv::Point2d(c) - ball.imageCentre) < ball.radiusPx + 10.0;
+        return near;
+    };
+    ASSERT_GE(cornersNearTheBall(trackedBlind), 1);
+
+    PlateDetector warned = detector;
+    warned.setBallToAvoid(cv::Vec3f(static_cast<float>(ball.imageCentre.x),
+                                    static_cast<float>(ball.imageCentre.y),
+                                    static_cast<float>(ball.radiusPx)));
+    const PlateObservation searched = warned.detect(image);
+    const PlateObservation tracked = warned.detect(image, searchedBlind);
+    for (const PlateObservation* seen : {&searched, &tracked}) {
+        ASSERT_TRUE(seen->found) << seen->reason;
+        EXPECT_EQ(cornersNearTheBall(*seen), 0);
+        EXPECT_LT(normalErrorDeg(truth, *seen), 0.3);
+    }
+    EXPECT_EQ(tracked.corners, trackedBlind.corners - cornersNearTheBall(trackedBlind));
+    std::printf(
+        "ball 2 mm from a corner: tracked blind %d corners (%d by the ball) %.3f deg, "
+        "warned %d corners %.3f deg; searched %d corners %.3f deg\n",
+        trackedBlind.corners, cornersNearTheBall(trackedBlind), normalErrorDeg(truth, trackedBlind),
+        tracked.corners, normalErrorDeg(truth, tracked), searched.corners,
+        normalErrorDeg(truth, searched));
 }
 
 }  // namespace

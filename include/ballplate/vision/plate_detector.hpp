@@ -42,6 +42,11 @@ class PlateDetector {
     void setExpectedNormal(const std::optional<cv::Vec3d>& normalInCamera) {
         expectedNormal_ = normalInCamera;
     }
+    /// Where the ball was last seen (centre and radius, px): corners whose refinement window
+    /// would reach its outline are left out of the pose, since its edge pulls their fit.
+    void setBallToAvoid(const std::optional<cv::Vec3f>& centreAndRadiusPx) {
+        ballToAvoid_ = centreAndRadiusPx;
+    }
 
   private:
     // Of the two planar solutions (IPPE) for these points, the one to keep, refined.
@@ -60,6 +65,9 @@ class PlateDetector {
     double squarePx(const std::vector<std::vector<cv::Point2f>>& markerCorners) const;
     // The white margin between a marker and its square's edge, for squares of `squarePx`.
     double marginPx(double squarePx) const;
+    // Leaves out the corners within `windowPx` of the ball's outline, if enough others remain.
+    void dropCornersByTheBall(std::vector<cv::Point2f>& corners, std::vector<int>& ids,
+                              double windowPx, int minimum) const;
     // The board points of the ChArUco corners `ids`.
     std::vector<cv::Point3f> cornerObjectPoints(const std::vector<int>& ids) const;
     // How far each image point lies from where the pose projects its board point, in pixels.
@@ -72,6 +80,7 @@ class PlateDetector {
     cv::Ptr<cv::aruco::CharucoBoard> charuco_;
     cv::Ptr<cv::aruco::DetectorParameters> parameters_;
     std::optional<cv::Vec3d> expectedNormal_;
+    std::optional<cv::Vec3f> ballToAvoid_;
 };
 
 }  // namespace ballplate::vision
