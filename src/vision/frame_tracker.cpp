@@ -40,16 +40,14 @@ PlateInFrame FrameTracker::plate(const cv::Mat& image, double timeS) {
 }
 
 BallObservation FrameTracker::ball(const cv::Mat& image, const PlateObservation& plate) {
-    const BallObservation ball = balls_.detect(image, plate, lastBallPx_);
-    if (ball.found) {
-        lastBallPx_ = ball.imageCentre;
-        lastBall_ =
-            cv::Vec3f(static_cast<float>(ball.imageCentre.x),
-                      static_cast<float>(ball.imageCentre.y), static_cast<float>(ball.radiusPx));
-    } else {
-        lastBallPx_.reset();
+    std::optional<cv::Point2d> predictedPx;
+    if (lastBall_)
+        predictedPx = cv::Point2d((*lastBall_)[0], (*lastBall_)[1]);
+    const BallObservation ball = balls_.detect(image, plate, predictedPx);
+    if (ball.found)
+        lastBall_ = cv::Vec3d(ball.imageCentre.x, ball.imageCentre.y, ball.radiusPx);
+    else
         lastBall_.reset();
-    }
     return ball;
 }
 
@@ -69,7 +67,6 @@ void FrameTracker::reset() {
     tracker_ = PlateTracker(trackerSettings(board_));
     lastFresh_ = {};
     lastNormal_.reset();
-    lastBallPx_.reset();
     lastBall_.reset();
 }
 

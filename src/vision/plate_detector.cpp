@@ -32,6 +32,7 @@ constexpr double kOutlierFloorPx = 1.0;  // a residual under this is never an ou
 // residual that says every corner is on its own saddle.
 constexpr int kMinimumTrackedCorners = 8;
 constexpr double kMaxTrackedReprojectionPx = 0.8;
+constexpr int kTrackedWindowRadiusPx = 5;  // the half-width of a tracked corner's refinement
 // The structure tensor's smaller eigenvalue (grey levels² / px²) a tracked corner needs: the
 // board's saddles give 1000–2800 on the twin's frames and about 240 on the darkest frame the
 // tests use (gain 0.35); a blank patch gives under 20 even with σ = 6 sensor noise.
@@ -227,7 +228,7 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
     }
     if (static_cast<int>(ids.size()) < kMinimumTrackedCorners)
         return out;
-    cv::cornerSubPix(gray, corners, {5, 5}, {-1, -1},
+    cv::cornerSubPix(gray, corners, {kTrackedWindowRadiusPx, kTrackedWindowRadiusPx}, {-1, -1},
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 20, 0.01));
     // Where the board is not (it moved, or another scene), refinement finds no saddle and
     // leaves a corner where it was predicted; the pose would then confirm itself. Keep only
@@ -244,7 +245,7 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         return out;
     corners = std::move(saddles);
     ids = std::move(saddleIds);
-    dropCornersByTheBall(corners, ids, 5.0, kMinimumTrackedCorners);
+    dropCornersByTheBall(corners, ids, kTrackedWindowRadiusPx, kMinimumTrackedCorners);
     out.rvec = previous.rvec;
     out.tvec = previous.tvec;
     std::vector<double> residuals;
@@ -369,13 +370,13 @@ void PlateDetector::dropCornersByTheBall(std::vector<cv::Point2f>& corners, std:
                                          double windowPx, int minimum) const {
     if (!ballToAvoid_ || corners.empty())
         return;
-    const cv::Point2f centre((*ballToAvoid_)[0], (*ballToAvoid_)[1]);
+    const cv::Point2d centre((*ballToAvoid_)[0], (*ballToAvoid_)[1]);
     const double radiusPx = (*ballToAvoid_)[2];
     // A window reaches the outline when its centre is within its half-diagonal of it.
     const double reachPx = (1.0 + kBallMotionShare) * radiusPx + std::sqrt(2.0) * windowPx;
     std::vector<double> clearancePx;
     for (const auto& c : corners)
-        clearancePx.push_back(reachPx - cv::norm(c - centre));
+        clearancePx.push_back(reachPx - cv::norm(cv::Point2d(c) - centre));
     keepWithin(corners, ids, clearancePx, 0.0, minimum);
 }
 

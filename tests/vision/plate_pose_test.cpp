@@ -226,9 +226,7 @@ TEST_F(PlatePose, CornersByTheBallsOutlineAreLeftOut) {
     ASSERT_GE(cornersNearTheBall(trackedBlind), 1);
 
     PlateDetector warned = detector;
-    warned.setBallToAvoid(cv::Vec3f(static_cast<float>(ball.imageCentre.x),
-                                    static_cast<float>(ball.imageCentre.y),
-                                    static_cast<float>(ball.radiusPx)));
+    warned.setBallToAvoid(cv::Vec3d(ball.imageCentre.x, ball.imageCentre.y, ball.radiusPx));
     const PlateObservation searched = warned.detect(image);
     const PlateObservation tracked = warned.detect(image, searchedBlind);
     for (const PlateObservation* seen : {&searched, &tracked}) {

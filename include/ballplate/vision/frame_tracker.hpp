@@ -55,8 +55,7 @@ class FrameTracker {
     PlateObservation lastFresh_;           // what the fast path tracks from
     std::optional<cv::Vec3d> lastNormal_;  // of the last fresh pose, kept across a loss
     std::optional<cv::Vec3d> levelNormal_;
-    std::optional<cv::Point2d> lastBallPx_;
-    std::optional<cv::Vec3f> lastBall_;  // centre and radius, px
+    std::optional<cv::Vec3d> lastBall_;  // centre and radius, px
 };
 
 }  // namespace ballplate::vision

@@ -44,7 +44,7 @@ class PlateDetector {
     }
     /// Where the ball was last seen (centre and radius, px): corners whose refinement window
     /// would reach its outline are left out of the pose, since its edge pulls their fit.
-    void setBallToAvoid(const std::optional<cv::Vec3f>& centreAndRadiusPx) {
+    void setBallToAvoid(const std::optional<cv::Vec3d>& centreAndRadiusPx) {
         ballToAvoid_ = centreAndRadiusPx;
     }
 
@@ -80,7 +80,7 @@ class PlateDetector {
     cv::Ptr<cv::aruco::CharucoBoard> charuco_;
     cv::Ptr<cv::aruco::DetectorParameters> parameters_;
     std::optional<cv::Vec3d> expectedNormal_;
-    std::optional<cv::Vec3f> ballToAvoid_;
+    std::optional<cv::Vec3d> ballToAvoid_;
 };
 
 }  // namespace ballplate::vision
