@@ -164,17 +164,21 @@ bool beats(const Candidate& c, const Candidate& current) {
            noWorse(p.holdRmsMm, heldWithMargin);
 }
 
+// Whether a complete candidate is no worse than `current` on step, push and hold.
+bool anyBeats(const std::vector<Candidate>& candidates, const Candidate& current) {
+    return std::any_of(candidates.begin(), candidates.end(),
+                       [&](const auto& c) { return complete(c) && beats(c, current); });
+}
+
 // The best-scoring complete candidate; among those no worse than `current` on step, push and
 // hold if there are any. Null if none is complete.
 const Candidate* choose(const std::vector<Candidate>& candidates, const Candidate& current,
                         bool fastest) {
     const Scorer score(candidates, fastest);
-    const bool anyBeats = std::any_of(candidates.begin(), candidates.end(), [&](const auto& c) {
-        return complete(c) && beats(c, current);
-    });
+    const bool someBeat = anyBeats(candidates, current);
     const Candidate* chosen = nullptr;
     for (const auto& c : candidates) {
-        if (!complete(c) || (anyBeats && !beats(c, current)))
+        if (!complete(c) || (someBeat && !beats(c, current)))
             continue;
         if (!chosen || score(c) < score(*chosen))
             chosen = &c;
@@ -321,10 +325,7 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
     // 5. Asked for the fastest, when nothing beats the gains in use everywhere (a twin they
     // already hold well), the slower designs that still step sooner than they do get their
     // chance on push and hold. (A settling time asked keeps the designs near it.)
-    const bool anyBeats = std::any_of(shortlist.begin(), shortlist.end(), [&](const auto& c) {
-        return complete(c) && beats(c, current);
-    });
-    if (!anyBeats && !request.settlingS && current.performance.stepSettlingS) {
+    if (!anyBeats(shortlist, current) && !request.settlingS && current.performance.stepSettlingS) {
         std::vector<Candidate> slower;
         for (const auto& c : usable) {
             if (!search.closeToBest(c, bestMiss) &&
