@@ -122,16 +122,17 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
     const Eigen::Vector2d tilt = tiltAt(tiltS);
     const Eigen::Vector2d rate =
         (tiltAt(tiltS + kRateStepS) - tiltAt(tiltS - kRateStepS)) / (2.0 * kRateStepS);
-    const double raised = kHollowBallRollingFraction * plate.ballRadiusM;
-    aim.xM -= raised * tilt.x();
-    aim.yM -= raised * tilt.y();
-    aim.vxMps -= raised * rate.x();
-    aim.vyMps -= raised * rate.y();
-    if (plate.servoResponseS > 0.0) {
-        const double stepS = commandIntervalS_;
-        const Eigen::Vector2d fling = kHollowBallRollingFraction * rate *
-                                      rate.dot(Eigen::Vector2d(ahead.xM, ahead.yM)) *
-                                      std::max(1.0, stepS / (2.0 * plate.servoResponseS));
+    const Eigen::Vector2d shift = plate.shiftOfStep(tilt);
+    const Eigen::Vector2d shiftRate = plate.shiftOfStep(rate);
+    aim.xM += shift.x();
+    aim.yM += shift.y();
+    aim.vxMps += shiftRate.x();
+    aim.vyMps += shiftRate.y();
+    // A step shorter than the servos' response (2τ) is as a smooth turn at the same rate.
+    const double stepS = std::max(commandIntervalS_, 2.0 * plate.servoResponseS);
+    if (stepS > 0.0) {
+        const Eigen::Vector2d fling =
+            plate.flingOfStep(rate * stepS, Eigen::Vector2d(ahead.xM, ahead.yM)) / stepS;
         aim.axMps2 -= fling.x();
         aim.ayMps2 -= fling.y();
     }

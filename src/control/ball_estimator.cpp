@@ -60,14 +60,22 @@ BallEstimator::Command BallEstimator::makeCommand(double effectiveS, const kinem
     return {effectiveS, ballAcceleration(tilt), tiltRad, tiltRad - previousRad};
 }
 
-void BallEstimator::applyStep(const Command& c, State& s) const {
+Eigen::Vector2d EstimatorParams::flingOfStep(const Eigen::Vector2d& stepRad,
+                                             const Eigen::Vector2d& positionM) const {
     // The plate turns by Δ at Δ/τ·e^(−t/τ): ∫ω·ωᵀ dt = Δ·Δᵀ/(2τ), through which the centrifugal
-    // acceleration ω(ω·p) acts; and it turns under the ball's raised centre by Δ.
-    if (params_.servoResponseS > 0.0) {
-        s.segment<2>(2) += kHollowBallRollingFraction * c.stepRad * c.stepRad.dot(s.head<2>()) /
-                           (2.0 * params_.servoResponseS);
-    }
-    s.head<2>() -= kHollowBallRollingFraction * params_.ballRadiusM * c.stepRad;
+    // acceleration ω(ω·p) acts.
+    if (servoResponseS <= 0.0)
+        return Eigen::Vector2d::Zero();
+    return kHollowBallRollingFraction * stepRad * stepRad.dot(positionM) / (2.0 * servoResponseS);
+}
+
+Eigen::Vector2d EstimatorParams::shiftOfStep(const Eigen::Vector2d& stepRad) const {
+    return -kHollowBallRollingFraction * ballRadiusM * stepRad;
+}
+
+void BallEstimator::applyStep(const Command& c, State& s) const {
+    s.segment<2>(2) += params_.flingOfStep(c.stepRad, s.head<2>());
+    s.head<2>() += params_.shiftOfStep(c.stepRad);
 }
 
 void BallEstimator::commandSent(double sentS, const kinematics::Tilt& tilt) {

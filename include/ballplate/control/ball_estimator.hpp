@@ -25,6 +25,13 @@ struct EstimatorParams {
     /// turns under its raised centre), undone as the tilt goes back.
     double ballRadiusM = 0.020;
 
+    /// The velocity a tilt step `stepRad` (the (β, −α) change) flings a ball at `positionM`
+    /// by: 3/5·Δ·(Δ·p)/(2τ); none when servoResponseS is 0.
+    Eigen::Vector2d flingOfStep(const Eigen::Vector2d& stepRad,
+                                const Eigen::Vector2d& positionM) const;
+    /// The shift a tilt step gives the ball under its raised centre: −3/5·r·Δ.
+    Eigen::Vector2d shiftOfStep(const Eigen::Vector2d& stepRad) const;
+
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
 };
