@@ -201,8 +201,8 @@ std::string TuneRequest::validate() const {
 control::ControllerGains modelledGains(const twin::TwinParams& twin,
                                        const SecondOrderDesign& design) {
     // A quarter frame smooths the frame-to-frame steps of the estimated rate without adding a
-    // lag comparable to the frame itself; never under 10 ms (the defaults' filter), or a fast
-    // camera's noise reaches the plate: at 60 fps a 4 ms filter held 0.6 mm where 10 ms held 0.4.
+    // lag comparable to the frame itself; never under 20 ms, or a fast camera's noise reaches
+    // the plate: at 60 fps a 4 ms filter held 0.62 mm where 20 ms held 0.46.
     const double filterS = std::clamp(0.25 / twin.cameraFps, 0.020, 0.05);
     const control::PidGains axis = design.gains(kRollingAccelerationMps2, filterS);
     // No integral: the estimator's bias term cancels a steady offset without the wind-up an
