@@ -71,6 +71,7 @@ ballplate_test(twin_tests
   twin/scenario_test.cpp
   twin/closed_loop_test.cpp
   twin/scenario_camera_test.cpp
+  twin/rendered_eye_test.cpp
 )
 ballplate_test(tuning_tests
   tuning/tuning_test.cpp

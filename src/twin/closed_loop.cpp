@@ -65,7 +65,8 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         eye = std::make_shared<RenderedEye>(
             vision::loadPlateBoard(config::findDataFile("calib/plate_board.json")),
             vision::loadCameraCalibration(config::findDataFile("calib/twin_camera.yml")),
-            rig.geometry.neutralHeightM, rig.ballRadiusM);
+            rig.geometry.neutralHeightM, rig.ballRadiusM, scenario.twin.cameraImageNoiseLevels,
+            scenario.seed);
         camera.setEye([eye](const DigitalTwin& t) { return eye->look(t); });
     }
     control::EstimatorParams estimatorOnRig = estimator;

@@ -73,6 +73,8 @@ std::string TwinParams::validate() const {
         return "camera_latency_s must be 0..1";
     if (!nonNegative(cameraNoiseM))
         return "camera_noise_m must be >= 0";
+    if (!nonNegative(cameraImageNoiseLevels) || cameraImageNoiseLevels > 64.0)
+        return "camera_image_noise_levels must be 0..64";
     if (!nonNegative(linkLatencyS) || linkLatencyS > 1.0)
         return "link_latency_s must be 0..1";
     return {};
@@ -112,6 +114,7 @@ void applyTwinOverrides(const config::JsonFields& o, TwinParams& p) {
     p.cameraFps = o.numberOr("camera_fps", p.cameraFps);
     p.cameraLatencyS = o.numberOr("camera_latency_s", p.cameraLatencyS);
     p.cameraNoiseM = o.numberOr("camera_noise_m", p.cameraNoiseM);
+    p.cameraImageNoiseLevels = o.numberOr("camera_image_noise_levels", p.cameraImageNoiseLevels);
     p.linkLatencyS = o.numberOr("link_latency_s", p.linkLatencyS);
     o.rejectUnknownKeys();
     if (auto problem = p.validate(); !problem.empty())
@@ -151,6 +154,7 @@ nlohmann::json twinParamsJson(const TwinParams& p) {
         {"camera_fps", p.cameraFps},
         {"camera_latency_s", p.cameraLatencyS},
         {"camera_noise_m", p.cameraNoiseM},
+        {"camera_image_noise_levels", p.cameraImageNoiseLevels},
         {"link_latency_s", p.linkLatencyS},
     };
     return {{"schema_version", kTwinFileSchemaVersion}, {"twin", twin}};

@@ -63,10 +63,12 @@ TEST(Scenario, TwinOverridesApply) {
     auto json = minimal();
     json["twin"] = {{"camera_fps", 60},
                     {"servo_backlash_deg", 1.0},
+                    {"camera_image_noise_levels", 4.0},
                     {"servo_trim_error_deg", {0.5, 0.0, -0.5}}};
     const Scenario s = parseScenario(json, "test.json");
     EXPECT_DOUBLE_EQ(s.twin.cameraFps, 60.0);
     EXPECT_DOUBLE_EQ(s.twin.servoBacklashDeg, 1.0);
+    EXPECT_DOUBLE_EQ(s.twin.cameraImageNoiseLevels, 4.0);
     EXPECT_DOUBLE_EQ(s.twin.servoTrimErrorDeg[2], -0.5);
     EXPECT_DOUBLE_EQ(s.twin.cameraLatencyS, TwinParams{}.cameraLatencyS);
 }
@@ -78,6 +80,8 @@ TEST(Scenario, BadFieldsAreNamed) {
     json = minimal();
     json["twin"] = {{"camera_fps", -1}};
     EXPECT_NE(rejection(json).find("camera_fps"), std::string::npos);
+    json["twin"] = {{"camera_image_noise_levels", -2}};
+    EXPECT_NE(rejection(json).find("camera_image_noise_levels"), std::string::npos);
     json = minimal();
     json["pushes"] = {{{"t_s", 1.0}, {"vx_mps", 0.1}}};
     EXPECT_NE(rejection(json).find("pushes[0].vy_mps: missing"), std::string::npos);

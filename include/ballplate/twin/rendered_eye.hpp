@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 
 #include "ballplate/control/setpoint.hpp"
@@ -13,9 +14,11 @@ namespace ballplate::twin {
 /// runs the plate and ball detectors on the image. Replaces the simple sensor model.
 class RenderedEye {
   public:
-    /// The twin's camera (calib/twin_camera.yml) above the plate of calib/plate_board.json.
+    /// The twin's camera (calib/twin_camera.yml) above the plate of calib/plate_board.json;
+    /// each frame gets `imageNoiseLevels` of sensor noise (1σ, 8-bit levels), drawn from `seed`.
     RenderedEye(const vision::PlateBoard& board, const vision::CameraCalibration& camera,
-                double plateNeutralHeightM, double ballRadiusM);
+                double plateNeutralHeightM, double ballRadiusM, double imageNoiseLevels,
+                std::uint64_t seed);
 
     /// What the camera makes of the twin's state now (timeS is left for the caller).
     control::BallMeasurement look(const DigitalTwin& twin);
@@ -24,6 +27,9 @@ class RenderedEye {
     CameraRenderer renderer_;
     vision::FrameTracker eye_;
     double ballRadiusM_;
+    double imageNoiseLevels_;
+    std::uint64_t seed_;
+    std::uint64_t frameIndex_ = 0;
 };
 
 }  // namespace ballplate::twin

@@ -37,7 +37,9 @@ struct TwinParams {
     double cameraFps = 30.0;
     double cameraLatencyS = 0.050;  ///< exposure to measurement available
     double cameraNoiseM = 0.0003;   ///< per-axis standard deviation of the ball position
-    double linkLatencyS = 0.003;    ///< host to PCA9685 register (a 30-byte line at 115200)
+    /// Sensor noise of a rendered camera frame (`"sensor": "rendered"`), 1σ in 8-bit levels.
+    double cameraImageNoiseLevels = 2.0;
+    double linkLatencyS = 0.003;  ///< host to PCA9685 register (a 30-byte line at 115200)
 
     /// Empty when usable, otherwise the first problem, naming the field.
     std::string validate() const;
