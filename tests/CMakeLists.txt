@@ -131,6 +131,10 @@ set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 math(EXPR BALLPLATE_TUNING_GUI_TIMEOUT "3 * ${BALLPLATE_GUI_TIMEOUT}")
 set_tests_properties(Gui.tunesFromTheModelOnlyWhenApplied PROPERTIES
   TIMEOUT ${BALLPLATE_TUNING_GUI_TIMEOUT})
+# Commissions a whole twin through its camera on the core the loop leaves: 94 s beside the other
+# tests on two cores, over 120 s when something else shares them.
+set_tests_properties(Gui.commissionsATwinAndWritesTheFilesOnlyWhenAsked PROPERTIES
+  TIMEOUT ${BALLPLATE_TUNING_GUI_TIMEOUT})
 
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)
