@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "../test_paths.hpp"
 #include "ballplate/config/rig_config.hpp"
@@ -213,6 +214,28 @@ TEST_F(ClosedLoop, StepThroughRenderedFramesAndTheRealVisionSettlesWithinTwoSeco
     ASSERT_TRUE(m.settlingS.has_value());
     EXPECT_LE(*m.settlingS, 2.0);
     EXPECT_LE(m.overshootPct.value(), 10.0);
+}
+
+// The motion issue's last target: the fast circle followed through rendered frames (with their
+// sensor noise) and the real vision comes within a fifth of the model sensor's figure. Both are
+// noisy, so each side is the mean of seeds 1-3 (one seed's figure scatters by about 8 %).
+// Measured: model 0.68 mm, rendered 0.59 mm.
+TEST_F(ClosedLoop, TheCircleThroughRenderedFramesIsWithinAFifthOfTheModelSensorsFigure) {
+    Scenario circle = builtinScenario("fast-circle");
+    circle.durationS = 8.0;  // the second lap is measured
+    double rmsMm[2] = {0.0, 0.0};
+    for (int rendered = 0; rendered < 2; ++rendered) {
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            circle.seed = seed;
+            circle.renderedCamera = rendered == 1;
+            const RunMetrics m = run(circle);
+            ASSERT_FALSE(m.fell) << "seed " << seed;
+            rmsMm[rendered] += m.rmsMm.value() / 3.0;
+        }
+    }
+    std::printf("circle r 8 cm, 4 s: model sensor %.2f mm, rendered frames %.2f mm RMS\n", rmsMm[0],
+                rmsMm[1]);
+    EXPECT_LE(std::abs(rmsMm[1] - rmsMm[0]), 0.2 * rmsMm[0]);
 }
 
 TEST_F(ClosedLoop, LongerCameraLatencyIsCompensatedFromTheTimestamps) {

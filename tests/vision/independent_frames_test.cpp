@@ -4,10 +4,12 @@
 // (plate_pose_test.cpp), so a change that helps one and hurts the other shows.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/twin/twin_params.hpp"
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
@@ -25,6 +27,7 @@ double angleDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
 
 struct Figures {
     std::vector<double> normalDeg, ballMm, fitPx;
+    double ballSquaredErrorM2 = 0.0;  // summed over both axes of every ball found
     int frames = 0, plateRefused = 0, ballMissed = 0;
 };
 
@@ -70,8 +73,9 @@ Figures measureTracedFrames() {
                         ++f.ballMissed;
                         continue;
                     }
-                    f.ballMm.push_back(1000 * std::hypot(seen.plateM.x - truth.ballM.x,
-                                                         seen.plateM.y - truth.ballM.y));
+                    const cv::Point2d error = seen.plateM - truth.ballM;
+                    f.ballMm.push_back(1000 * std::hypot(error.x, error.y));
+                    f.ballSquaredErrorM2 += error.dot(error);
                 }
             }
         }
@@ -102,6 +106,15 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
     EXPECT_LE(f.ballMissed, f.frames / 50);
     EXPECT_LE(percentile(f.ballMm, 0.5), 0.5);
     EXPECT_LE(percentile(f.ballMm, 0.95), 1.5);
+
+    // The twin's model sensor stands for this pipeline, so its noise must be no smaller than what
+    // the pipeline gets wrong here: the per-axis RMS of the ball error, offsets and jitter alike
+    // (measured 0.21 mm; counting an offset as white noise is pessimistic, since the loop passes
+    // noise on through its derivative and an offset only once).
+    const double perAxisRmsM = std::sqrt(f.ballSquaredErrorM2 / (2.0 * f.ballMm.size()));
+    std::printf("  ball error per axis: RMS %.3f mm (the model sensor's noise: %.3f mm)\n",
+                1000 * perAxisRmsM, 1000 * twin::TwinParams{}.cameraNoiseM);
+    EXPECT_GE(twin::TwinParams{}.cameraNoiseM, 0.95 * perAxisRmsM);
 }
 
 // A calibration that is not this camera's (a wide lens's distortion left out) makes the board's

@@ -36,7 +36,9 @@ struct TwinParams {
     double pca9685OscillatorHz = 25.0e6;  ///< PCA9685 internal clock
     double cameraFps = 30.0;
     double cameraLatencyS = 0.050;  ///< exposure to measurement available
-    double cameraNoiseM = 0.0003;   ///< per-axis standard deviation of the ball position
+    /// Per-axis standard deviation of the model sensor's ball position: the vision's whole ball
+    /// error (offsets counted as noise) on the independent ray-traced test frames, per axis RMS.
+    double cameraNoiseM = 0.00021;
     /// Sensor noise of a rendered camera frame (`"sensor": "rendered"`), 1σ in 8-bit levels.
     double cameraImageNoiseLevels = 2.0;
     double linkLatencyS = 0.003;  ///< host to PCA9685 register (a 30-byte line at 115200)
