@@ -91,23 +91,32 @@ int main() {
     std::printf("  hold (mean of seeds 1-5)  %.3f (seeds %.3f-%.3f)\n", holdSum / 5.0, holdLow,
                 holdHigh);
 
-    std::printf("\nRendered camera and real vision beside the model sensor, seed 1\n");
-    for (bool rendered : {false, true}) {
-        twin::Scenario s = step(true);
-        s.durationS = 4.0;
+    // Both sensors are noisy (the rendered frames carry sensor noise), so each figure is the mean
+    // of seeds 1-5, with the model's shortfall from the rendered figure as a share of the model's.
+    std::printf("\nRendered camera and real vision beside the model sensor, mean of seeds 1-5\n");
+    auto meanOverSeeds = [&](twin::Scenario s, bool rendered, auto figureOf) {
         s.renderedCamera = rendered;
-        const twin::RunMetrics m = metrics(s);
-        std::printf("  planned 10 cm step, %-8s settles %s s, overshoot %s %%\n",
-                    rendered ? "rendered" : "model", bench::figure(m.settlingS, "%.2f").c_str(),
-                    bench::figure(m.overshootPct, "%.1f").c_str());
-    }
-    for (bool rendered : {false, true}) {
-        twin::Scenario s = circle;
-        s.durationS = 8.0;
-        s.renderedCamera = rendered;
-        std::printf("  circle r 8 cm, 4 s, %-8s RMS %s mm\n", rendered ? "rendered" : "model",
-                    bench::figure(metrics(s).rmsMm, "%.2f").c_str());
-    }
+        double sum = 0.0;
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            s.seed = seed;
+            sum += figureOf(metrics(s)).value_or(99.0);
+        }
+        return sum / 5.0;
+    };
+    auto compare = [&](const char* name, const twin::Scenario& s, const char* unit, auto figureOf) {
+        const double model = meanOverSeeds(s, false, figureOf);
+        const double rendered = meanOverSeeds(s, true, figureOf);
+        std::printf("  %-28s model %.2f %s, rendered %.2f %s, %+.0f %%\n", name, model, unit,
+                    rendered, unit, 100.0 * (rendered - model) / model);
+    };
+    twin::Scenario plannedStep = step(true);
+    plannedStep.durationS = 4.0;
+    compare("planned 10 cm step settles", plannedStep, "s",
+            [](const twin::RunMetrics& m) { return m.settlingS; });
+    twin::Scenario circleTwoLaps = circle;
+    circleTwoLaps.durationS = 8.0;
+    compare("circle r 8 cm, 4 s, RMS", circleTwoLaps, "mm",
+            [](const twin::RunMetrics& m) { return m.rmsMm; });
 
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
     const twin::Scenario sequence = twin::builtinScenario("sequence");
