@@ -99,24 +99,39 @@ int main() {
         double sum = 0.0;
         for (std::uint64_t seed = 1; seed <= 5; ++seed) {
             s.seed = seed;
-            sum += figureOf(metrics(s)).value_or(99.0);
+            sum += figureOf(twin::runClosedLoop(rig, s, gains), s).value_or(99.0);
         }
         return sum / 5.0;
     };
     auto compare = [&](const char* name, const twin::Scenario& s, const char* unit, auto figureOf) {
         const double model = meanOverSeeds(s, false, figureOf);
         const double rendered = meanOverSeeds(s, true, figureOf);
-        std::printf("  %-28s model %.2f %s, rendered %.2f %s, %+.0f %%\n", name, model, unit,
+        std::printf("  %-36s model %.2f %s, rendered %.2f %s, %+.0f %%\n", name, model, unit,
                     rendered, unit, 100.0 * (rendered - model) / model);
+    };
+    auto settling = [](const twin::SimRun& r, const twin::Scenario& s) {
+        return twin::computeMetrics(r, s).settlingS;
+    };
+    auto rms = [](const twin::SimRun& r, const twin::Scenario& s) {
+        return twin::computeMetrics(r, s).rmsMm;
     };
     twin::Scenario plannedStep = step(true);
     plannedStep.durationS = 4.0;
-    compare("planned 10 cm step settles", plannedStep, "s",
-            [](const twin::RunMetrics& m) { return m.settlingS; });
+    compare("planned 10 cm step settles", plannedStep, "s", settling);
     twin::Scenario circleTwoLaps = circle;
     circleTwoLaps.durationS = 8.0;
-    compare("circle r 8 cm, 4 s, RMS", circleTwoLaps, "mm",
-            [](const twin::RunMetrics& m) { return m.rmsMm; });
+    compare("circle r 8 cm, 4 s, RMS", circleTwoLaps, "mm", rms);
+    compare("figure-eight r 7 cm, 8 s, RMS", twin::builtinScenario("figure8"), "mm", rms);
+    compare("sequence, slowest target reached", twin::builtinScenario("sequence"), "s",
+            [](const twin::SimRun& r, const twin::Scenario&) {
+                std::optional<double> slowest;
+                for (const auto& target : r.sequence) {
+                    if (!target.enteredS)
+                        return std::optional<double>();
+                    slowest = std::max(slowest.value_or(0.0), *target.enteredS - target.startS);
+                }
+                return slowest;
+            });
 
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
     const twin::Scenario sequence = twin::builtinScenario("sequence");
