@@ -27,7 +27,6 @@ double angleDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
 
 struct Figures {
     std::vector<double> normalDeg, ballMm, fitPx;
-    double ballSquaredErrorM2 = 0.0;  // summed over both axes of every ball found
     int frames = 0, plateRefused = 0, ballMissed = 0;
 };
 
@@ -73,9 +72,8 @@ Figures measureTracedFrames() {
                         ++f.ballMissed;
                         continue;
                     }
-                    const cv::Point2d error = seen.plateM - truth.ballM;
-                    f.ballMm.push_back(1000 * std::hypot(error.x, error.y));
-                    f.ballSquaredErrorM2 += error.dot(error);
+                    f.ballMm.push_back(1000 * std::hypot(seen.plateM.x - truth.ballM.x,
+                                                         seen.plateM.y - truth.ballM.y));
                 }
             }
         }
@@ -111,7 +109,10 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
     // the pipeline gets wrong here: the per-axis RMS of the ball error, offsets and jitter alike
     // (measured 0.21 mm; counting an offset as white noise is pessimistic, since the loop passes
     // noise on through its derivative and an offset only once).
-    const double perAxisRmsM = std::sqrt(f.ballSquaredErrorM2 / (2.0 * f.ballMm.size()));
+    double squaredMm2 = 0.0;  // each error's length squared: both axes' squares
+    for (double e : f.ballMm)
+        squaredMm2 += e * e;
+    const double perAxisRmsM = std::sqrt(squaredMm2 / (2.0 * f.ballMm.size())) / 1000.0;
     std::printf("  ball error per axis: RMS %.3f mm (the model sensor's noise: %.3f mm)\n",
                 1000 * perAxisRmsM, 1000 * twin::TwinParams{}.cameraNoiseM);
     EXPECT_GE(twin::TwinParams{}.cameraNoiseM, 0.95 * perAxisRmsM);
