@@ -58,6 +58,8 @@ add_library(ballplate_core STATIC
   twin/rendered_eye.cpp
   twin/scenario_camera.cpp
   rig/serial_rig.cpp
+  safety/arming.cpp
+  safety/supervisor.cpp
   rig/firmware_settings.cpp
   pipeline/loop_settings.cpp
   pipeline/twin_feed.cpp

@@ -73,6 +73,9 @@ ballplate_test(twin_tests
   twin/scenario_camera_test.cpp
   twin/rendered_eye_test.cpp
 )
+ballplate_test(safety_tests
+  safety/supervisor_test.cpp
+)
 ballplate_test(tuning_tests
   tuning/tuning_test.cpp
 )

@@ -8,12 +8,13 @@ set(allowed_control common kinematics)
 set(allowed_actuation common config kinematics)
 set(allowed_link common)
 set(allowed_rig common config kinematics link)
+set(allowed_safety common config kinematics link rig)
 set(allowed_vision common config kinematics)
 set(allowed_twin common config kinematics control actuation link rig vision)
 set(allowed_tuning common config kinematics control twin)
-set(allowed_pipeline common config kinematics control actuation link rig vision twin)
-set(allowed_commission common config kinematics actuation rig vision twin pipeline)
-set(modules common kinematics config control actuation link rig vision twin tuning pipeline
+set(allowed_pipeline common config kinematics control actuation link rig safety vision twin)
+set(allowed_commission common config kinematics actuation rig safety vision twin pipeline)
+set(modules common kinematics config control actuation link rig safety vision twin tuning pipeline
   commission)
 
 set(violations "")

@@ -66,12 +66,14 @@ QString LoopHost::apply(const pipeline::LoopSettings& next, bool whole) {
     return {};
 }
 
-void LoopHost::emergencyStop() {
-    service_->emergencyStop();
+std::vector<safety::StopOutcome> LoopHost::emergencyStop() {
+    // Every seat, not only this window's loop: a commissioning run holds its own rig.
+    auto outcomes = safety::Supervisor::global().stopAll("stopped by the operator (E-stop)");
     changeSettings([](pipeline::LoopSettings& s) {
         s.mode = pipeline::LoopMode::Level;
         s.manualTilt = {};
     });
+    return outcomes;
 }
 
 void LoopHost::clearFault() {

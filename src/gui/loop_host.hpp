@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "ballplate/pipeline/loop_service.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 
 namespace ballplate::gui {
@@ -49,10 +50,11 @@ class LoopHost : public QObject {
     QString changeSettings(const std::function<void(pipeline::LoopSettings&)>& edit);
     /// Replaces all settings (a loaded profile) and tells the panels to show them.
     QString replaceSettings(const pipeline::LoopSettings& settings);
-    /// The E-stop: the rig's stop goes out now from this thread (the firmware's stop byte), the
-    /// loop holds the plate level from its next tick, and the settings go to Level so nothing
-    /// restarts by itself.
-    void emergencyStop();
+    /// The E-stop, through the safety supervisor to every seat (this loop's and any
+    /// commissioning run's): each rig's stop goes out now from this thread (the firmware's stop
+    /// byte), the loop holds the plate level from its next tick, and the settings go to Level
+    /// so nothing restarts by itself. Says what each seat did.
+    std::vector<safety::StopOutcome> emergencyStop();
     /// The operator acknowledged the fault: the loop clears it and the firmware's alarm.
     void clearFault();
     /// Runs `request` on the loop's thread before its next tick.

@@ -17,6 +17,7 @@
 #include <QToolButton>
 
 #include "ballplate/rig/alarm.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "operator_habits.hpp"
 
 #include "calibration_wizard.hpp"
@@ -177,7 +178,11 @@ void MainWindow::buildSafetyBar() {
 }
 
 void MainWindow::emergencyStop() {
-    host_->emergencyStop();
+    const std::string failures = safety::describeStopFailures(host_->emergencyStop());
+    if (!failures.empty()) {
+        tell(tr("STOP did not reach every rig: %1").arg(QString::fromStdString(failures)), true);
+        return;
+    }
     tell(tr("STOP: the plate is levelled and the controller is off"), false);
 }
 

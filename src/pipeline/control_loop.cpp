@@ -52,6 +52,7 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       camera_(camera),
       sharedCamera_(std::make_shared<const vision::CameraCalibration>(camera)),
       reach_(rig.reachableTilt()),
+      seat_(safety::Supervisor::global().open("control loop")),
       ballSettings_(ballSettingsFor(rig)),
       eye_(board, camera, ballSettings_),
       controller_(reach_, control::defaultControllerGains(), estimatorFor(rig)),
@@ -66,6 +67,9 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
 ControlLoop::~ControlLoop() = default;
 
 void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
+    if (attached_ && attached_->kind() == rig::RigKind::Serial)
+        seat_->disarm("the source changed under " + attached_->name() +
+                      ": the plate is held level until you choose Level");
     feed_ = std::move(feed);
     twin_ = dynamic_cast<TwinFeed*>(feed_.get());
     forgetPlate();
@@ -83,10 +87,8 @@ void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
     lastResets_ = attached_->health().resets;
     lastReconnects_ = attached_->health().reconnects;
     rigWasConnected_ = attached_->health().connected;
-    {
-        std::lock_guard<std::mutex> lock(stopMutex_);
-        stopTarget_ = attached_;
-    }
+    seat_->hold(attached_);
+    controller_.disable();
     primePlanner();
 }
 
@@ -101,43 +103,22 @@ void ControlLoop::primePlanner() {
 }
 
 void ControlLoop::detachRig() {
-    {
-        std::lock_guard<std::mutex> lock(stopMutex_);
-        stopTarget_.reset();
-    }
+    seat_->release();
     if (attached_)
         attached_->deactivate();
     attached_.reset();
     primePlanner();
 }
 
-void ControlLoop::emergencyStop() {
-    stopRequested_ = true;
-    std::shared_ptr<rig::Rig> target;
-    {
-        std::lock_guard<std::mutex> lock(stopMutex_);
-        target = stopTarget_;
-    }
-    if (target)
-        target->emergencyStop();
-}
-
 void ControlLoop::raiseFault(const std::string& why) {
-    // The first cause leads; a different later one (a reset after an alarm) is told as well.
-    if (!fault_)
-        fault_ = why;
-    else if (fault_->find(why) == std::string::npos && fault_->size() < 1000)
-        *fault_ += "; then " + why;
-    needsRearm_ = true;
+    seat_->fault(why);
     controller_.disable();
 }
 
 void ControlLoop::clearFault() {
-    fault_.reset();
-    if (attached_ && attached_->health().alarm != 0) {
-        attached_->clearAlarm();
-        alarmClearDeadlineS_ = lastGoodNowS_ + 1.0;
-    }
+    if (attached_ && attached_->health().alarm != 0)
+        alarmClearDeadlineS_ = lastGoodNowS_ + 1.0;  // the firmware's CLEAR takes a moment
+    seat_->clear();
 }
 
 void ControlLoop::holdLevel() {
@@ -146,8 +127,8 @@ void ControlLoop::holdLevel() {
 }
 
 void ControlLoop::watchRig(double nowS) {
-    if (stopRequested_.exchange(false))
-        raiseFault("stopped by the operator (E-stop)");
+    if (safety::isLatched(seat_->arming()))
+        controller_.disable();
     if (!attached_)
         return;
     const rig::RigHealth health = attached_->health();
@@ -173,15 +154,26 @@ void ControlLoop::watchRig(double nowS) {
     if (health.alarm == 0) {
         alarmClearDeadlineS_ = -1.0;
     } else if (nowS > alarmClearDeadlineS_) {
-        raiseFault("firmware alarm " + std::to_string(health.alarm) + ": " +
-                   rig::alarmMeaning(health.alarm));
+        seat_->fault("firmware alarm " + std::to_string(health.alarm) + ": " +
+                         rig::alarmMeaning(health.alarm),
+                     true);
+        controller_.disable();
     }
 }
 
 LoopMode ControlLoop::effectiveMode() {
-    if (!fault_ && good_.mode == LoopMode::Level)
-        needsRearm_ = false;
-    return fault_ || needsRearm_ ? LoopMode::Level : good_.mode;
+    // A real plate moves only for what a camera sees of it: never for the twin's ball or a
+    // recording's.
+    const bool realRig = attached_ && attached_->kind() == rig::RigKind::Serial;
+    const bool live = feed_ && feed_->kind() == FeedKind::Camera;
+    const safety::Arming arming =
+        seat_->follow(good_.mode != LoopMode::Level, !realRig || live,
+                      realRig ? attached_->name() + " moves only from a live camera; this source is " +
+                                    feedName() + ": the plate is held level"
+                              : std::string());
+    if (arming != safety::Arming::Armed)
+        controller_.disable();
+    return arming == safety::Arming::Armed ? good_.mode : LoopMode::Level;
 }
 
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
@@ -492,8 +484,10 @@ void ControlLoop::describe(const Frame& frame, LoopSnapshot* s) {
     s->camera = sharedCamera_;
     s->source = feed_->name();
     s->feedKind = feed_->kind();
-    s->fault = fault_.value_or(std::string());
-    s->stopped = fault_.has_value() || needsRearm_;
+    s->fault = seat_->fault();
+    s->arming = seat_->arming();
+    s->armingReason = seat_->reason();
+    s->stopped = s->arming != safety::Arming::Armed && s->arming != safety::Arming::Level;
     rig::Rig* active = attached_ ? attached_.get() : (twin_ ? &twin_->rig() : nullptr);
     if (active) {
         s->link = active->health();

@@ -13,79 +13,13 @@
 #include "ballplate/rig/firmware_settings.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
+#include "plate_on_the_uno.hpp"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
 namespace {
 
 using namespace std::chrono_literals;
-
-// A camera watching a plate whose servos follow the simulated PCA9685's outputs, sampled every
-// millisecond of the Uno's clock (the loop clock here): the frame rate and latency are the
-// twin's, the pulses are whatever the firmware puts out.
-class PlateOnTheUno : public pipeline::FrameFeed {
-  public:
-    PlateOnTheUno(SimulatedUno& uno, const config::RigConfig& rig, const twin::TwinParams& truth,
-                  const pipeline::TwinAssets& assets)
-        : uno_(uno),
-          rig_(rig),
-          twin_(rig, truth),
-          renderer_(assets.camera, twin::CameraPose::twinCamera(rig.geometry.neutralHeightM),
-                    assets.board),
-          frameS_(1.0 / truth.cameraFps),
-          latencyS_(truth.cameraLatencyS),
-          startS_(uno.timeS()) {
-        twin_.takeBallOff();
-    }
-
-    bool next(pipeline::Frame* frame) override {
-        while (inFlight_.empty() || nextExposure_ * frameS_ <= inFlight_.front().availableS) {
-            const double exposureS = nextExposure_ * frameS_;
-            followUnoTo(exposureS);
-            inFlight_.push_back(
-                {renderer_.render(twin_.platePose()), exposureS, exposureS + latencyS_});
-            ++nextExposure_;
-        }
-        *frame = std::move(inFlight_.front());
-        inFlight_.pop_front();
-        followUnoTo(frame->availableS);
-        return true;
-    }
-    std::string name() const override { return "the simulated Uno's plate"; }
-    pipeline::FeedKind kind() const override { return pipeline::FeedKind::Camera; }
-    vision::LevelReference levelReference() const {
-        const cv::Matx33d boardToPlate(1, 0, 0, 0, -1, 0, 0, 0, -1);
-        vision::LevelReference reference;
-        reference.boardToCamera = renderer_.pose().rotation * boardToPlate;
-        return reference;
-    }
-
-  private:
-    // Runs the twin to `timeS` (since the feed started), its servos reading the PCA9685 as the
-    // Uno's clock passes each millisecond.
-    void followUnoTo(double timeS) {
-        while (twin_.timeS() < timeS) {
-            const double stepTo = std::min(timeS, twin_.timeS() + 0.001);
-            while (uno_.timeS() - startS_ < stepTo && !uno_.crashed())
-                std::this_thread::sleep_for(200us);
-            std::array<double, 3> pulses{};
-            for (int slot = 0; slot < 3; ++slot) {
-                const double us = uno_.pca().pulseUs(rig_.servos[slot].channel);
-                pulses[slot] = us > 0.0 ? us : std::nan("");  // an idle output moves nothing
-            }
-            twin_.writePulses(pulses);
-            twin_.advanceTo(stepTo);
-        }
-    }
-
-    SimulatedUno& uno_;
-    config::RigConfig rig_;
-    twin::DigitalTwin twin_;
-    twin::CameraRenderer renderer_;
-    double frameS_, latencyS_, startS_;
-    long nextExposure_ = 0;
-    std::deque<pipeline::Frame> inFlight_;
-};
 
 TEST(CommissionHil, ChecksLevelsAndTimesARigThroughTheFirmware) {
     const config::RigConfig rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));

@@ -14,6 +14,8 @@
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "ballplate/safety/arming.hpp"
+#include "plate_on_the_uno.hpp"
 #include "simulated_uno.hpp"
 #include "stable_port.hpp"
 
@@ -46,6 +48,20 @@ std::unique_ptr<rig::SerialRig> connectedRig(SimulatedUno& uno) {
     if (!serial->activate())
         throw std::runtime_error("no link: " + serial->health().lastError);
     return serial;
+}
+
+// A loop whose camera watches the plate the simulated Uno's servos move: the live camera a
+// serial rig needs before it may move.
+std::unique_ptr<ControlLoop> cameraLoop(SimulatedUno& uno, PlateOnTheUno** camera = nullptr) {
+    const auto rig = shippedRig();
+    const auto assets = shippedAssets();
+    auto feed = std::make_unique<PlateOnTheUno>(uno, rig, twin::TwinParams{}, assets);
+    const vision::LevelReference level = feed->levelReference();
+    if (camera)
+        *camera = feed.get();
+    auto loop = std::make_unique<ControlLoop>(rig, assets.board, assets.camera, std::move(feed));
+    loop->setLevelReference(level);
+    return loop;
 }
 
 // A service on its own thread, stopped and joined however the test ends.
@@ -83,25 +99,40 @@ struct Watcher {
     }
 };
 
+LoopSettings levelSettings() {
+    LoopSettings s = manualTilt(0.0);
+    s.mode = LoopMode::Level;
+    return s;
+}
+
+// The operator's explicit choice after a connect: Level, seen by the loop, then `settings`.
+void arm(LoopService& service, Watcher& watch, SimulatedUno& uno, const LoopSettings& settings) {
+    service.settings().set(levelSettings());
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->arming == safety::Arming::Level;
+    })) << (watch.last ? watch.last->armingReason : std::string("no snapshot"));
+    service.settings().set(settings);
+}
+
 // A recording that ends (as a camera that fails would) while the real plate is tilted: the
 // twin does not take over, the plate is levelled and held level (fed, so no watchdog alarm),
 // and the error says why.
 TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
-    const fs::path folder =
-        fs::temp_directory_path() / ("ballplate_safety_" + std::to_string(getpid()));
-    writeTwinFrames(folder, 60);
     const auto rig = shippedRig();
     const auto assets = shippedAssets();
-    auto loop = std::make_unique<ControlLoop>(
-        rig, assets.board, assets.camera,
-        std::make_unique<CaptureFeed>(folder.string(), 0, 0, 0, 20.0));  // 3 s of frames
+    PlateOnTheUno* camera = nullptr;
+    auto loop = cameraLoop(uno, &camera);
+    camera->failAfter(90);  // 3 s of frames
     loop->attachRig(connectedRig(uno));
     std::atomic<int> fallbacks{0};
-    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(8.0), [&] {
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings(), [&] {
         ++fallbacks;
         return makeTwinFeed(rig, assets, 0.0);
     }));
+    Watcher watch{*service, {}};
+    arm(*service, watch, uno, manualTilt(8.0));
     const int channel = rig.servoMap().calibration(0).channel;
     ASSERT_TRUE(
         waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 40; }))
@@ -112,7 +143,7 @@ TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
             error = service->takeError();
         return !error.empty();
     }));
-    EXPECT_NE(error.find("ended"), std::string::npos) << error;
+    EXPECT_NE(error.find("unplugged"), std::string::npos) << error;
     EXPECT_NE(error.find("levelled"), std::string::npos) << error;
     EXPECT_TRUE(waitOnUno(
         uno, 1.0,
@@ -130,7 +161,6 @@ TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
     });
     std::this_thread::sleep_for(100ms);
     EXPECT_EQ(fallbacks.load(), 0);
-    fs::remove_all(folder);
 }
 
 // The firmware restarts mid-session (a reset, a brown-out): the loop sees its boot, turns the
@@ -138,10 +168,11 @@ TEST(LoopSafety, AFeedThatFailsWithARealRigLevelsAndHoldsThePlate) {
 // fault and chosen a mode again.
 TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
-    auto loop = twinLoop();
+    auto loop = cameraLoop(uno);
     loop->attachRig(connectedRig(uno));
-    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
+    arm(*service, watch, uno, manualTilt(6.0));
     const auto rig = shippedRig();
     const int channel = rig.servoMap().calibration(0).channel;
     ASSERT_TRUE(
@@ -181,6 +212,7 @@ TEST(LoopSafety, AFirmwareResetStopsTheControllerUntilTheOperatorRestarts) {
 TEST(LoopSafety, ALinkLostAndRegainedStopsTheControllerUntilTheOperatorRestarts) {
     StablePort port;
     auto uno = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);
+    std::unique_ptr<SimulatedUno> again;  // outlives the loop, whose camera watches it
     port.pointAt(uno->portPath());
     rig::SerialRigOptions options;
     options.bootWait = 1000ms;
@@ -188,18 +220,21 @@ TEST(LoopSafety, ALinkLostAndRegainedStopsTheControllerUntilTheOperatorRestarts)
     options.maxBackoff = 400ms;
     auto serial = std::make_unique<rig::SerialRig>(port.path(), options);
     ASSERT_TRUE(serial->activate()) << serial->health().lastError;
-    auto loop = twinLoop();
+    PlateOnTheUno* camera = nullptr;
+    auto loop = cameraLoop(*uno, &camera);
     loop->attachRig(std::move(serial));
-    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
+    arm(*service, watch, *uno, manualTilt(6.0));
     const auto rig = shippedRig();
     const int channel = rig.servoMap().calibration(0).channel;
     ASSERT_TRUE(
         waitOnUno(*uno, 3.0, [&] { return uno->pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
 
     port.unplug();
+    again = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);  // not plugged in yet
+    camera->watch(*again);
     uno.reset();  // the board is gone: its pseudo-terminal closes under the link
-    auto again = std::make_unique<SimulatedUno>(BALLPLATE_FIRMWARE_ELF);  // not plugged in yet
     ASSERT_TRUE(waitOnUno(*again, 5.0,
                           [&] {
                               const LoopSnapshot* s = watch.poll();
@@ -239,17 +274,18 @@ TEST(LoopSafety, ALinkLostAndRegainedStopsTheControllerUntilTheOperatorRestarts)
 // the firmware's alarm is shown as the fault, and the loop stops streaming.
 TEST(LoopSafety, TheEmergencyStopGoesOutAtOnceAndStopsTheLoop) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
-    auto loop = twinLoop();
+    auto loop = cameraLoop(uno);
     loop->attachRig(connectedRig(uno));
     LoopSettings balance = LoopSettings::forRig(shippedRig());
-    RunningService service(std::make_unique<LoopService>(std::move(loop), balance));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
+    arm(*service, watch, uno, balance);
     ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
         const LoopSnapshot* s = watch.poll();
         return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
     }));
     const double pressedAt = uno.timeS();
-    service->emergencyStop();
+    service->stopNow("stopped by the operator (E-stop)");
     ASSERT_TRUE(waitOnUno(uno, 1.0, [&] { return uno.stopByteCycle() != 0; }));
     EXPECT_LT(uno.stopByteCycle() / 16e6 - pressedAt, 0.020);
     ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
@@ -265,11 +301,11 @@ TEST(LoopSafety, TheEmergencyStopGoesOutAtOnceAndStopsTheLoop) {
 // estimator is not told tilts the firmware refused.
 TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
-    auto loop = twinLoop();
+    auto loop = cameraLoop(uno);
     loop->attachRig(connectedRig(uno));
-    RunningService service(
-        std::make_unique<LoopService>(std::move(loop), LoopSettings::forRig(shippedRig())));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
+    arm(*service, watch, uno, LoopSettings::forRig(shippedRig()));
     ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
         const LoopSnapshot* s = watch.poll();
         return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
@@ -290,6 +326,79 @@ TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
         const LoopSnapshot* s = watch.poll();
         return s && s->link.refused > 0;
     }));
+}
+
+// Servo 1 stays within two PCA9685 ticks of level for `forS` of the Uno's time.
+::testing::AssertionResult staysLevel(SimulatedUno& uno, double forS) {
+    const auto rig = shippedRig();
+    const int channel = rig.servoMap().calibration(0).channel;
+    const double until = uno.timeS() + forS;
+    while (uno.timeS() < until) {
+        const double us = uno.pca().pulseUs(channel);
+        if (std::abs(us - levelUs(rig, 0)) > 2 * kTickUs)
+            return ::testing::AssertionFailure() << "servo 1 moved to " << us << " us";
+        std::this_thread::sleep_for(5ms);
+    }
+    return ::testing::AssertionSuccess();
+}
+
+// Safety rule 1: a real plate never balances the twin's ball. With the twin's camera as the
+// source, a serial rig stays level whatever mode is chosen, and the loop says why.
+TEST(LoopSafety, ARealRigNeverFollowsTheTwinsCamera) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    auto loop = twinLoop();
+    loop->attachRig(connectedRig(uno));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
+    Watcher watch{*service, {}};
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->arming == safety::Arming::Level;
+    }));
+    service->settings().set(manualTilt(6.0));
+    EXPECT_TRUE(staysLevel(uno, 1.0));
+    ASSERT_TRUE(watch.poll());
+    EXPECT_EQ(watch.last->arming, safety::Arming::Disarmed);
+    EXPECT_EQ(watch.last->mode, LoopMode::Level);
+    EXPECT_NE(watch.last->armingReason.find("live camera"), std::string::npos)
+        << watch.last->armingReason;
+    service->settings().set(LoopSettings::forRig(shippedRig()));  // Balance
+    EXPECT_TRUE(staysLevel(uno, 1.0));
+}
+
+// Safety rule 1: attaching a rig, and changing the source under it, levels and disarms it; only
+// the operator's Level and then a mode move it again.
+TEST(LoopSafety, AttachingARigOrChangingItsSourceLevelsAndDisarmsIt) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    const auto rig = shippedRig();
+    const int channel = rig.servoMap().calibration(0).channel;
+    auto loop = cameraLoop(uno);
+    loop->attachRig(connectedRig(uno));
+    // Manual 6° was on before the connect: it must not move the plate by itself.
+    RunningService service(std::make_unique<LoopService>(std::move(loop), manualTilt(6.0)));
+    Watcher watch{*service, {}};
+    EXPECT_TRUE(staysLevel(uno, 1.0));
+    ASSERT_TRUE(watch.poll());
+    EXPECT_EQ(watch.last->arming, safety::Arming::Disarmed);
+    EXPECT_NE(watch.last->armingReason.find("connected"), std::string::npos)
+        << watch.last->armingReason;
+    arm(*service, watch, uno, manualTilt(6.0));
+    ASSERT_TRUE(
+        waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
+    const auto assets = shippedAssets();
+    service->post([&uno, rig, assets](ControlLoop& l) {
+        auto camera = std::make_unique<PlateOnTheUno>(uno, rig, twin::TwinParams{}, assets);
+        const vision::LevelReference level = camera->levelReference();
+        l.setFeed(std::move(camera));  // another camera: still a change of source
+        l.setLevelReference(level);
+    });
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        return std::abs(uno.pca().pulseUs(channel) - levelUs(rig, 0)) < 2 * kTickUs;
+    }));
+    EXPECT_TRUE(staysLevel(uno, 0.5));
+    ASSERT_TRUE(watch.poll());
+    EXPECT_EQ(watch.last->arming, safety::Arming::Disarmed);
+    EXPECT_NE(watch.last->armingReason.find("source changed"), std::string::npos)
+        << watch.last->armingReason;
 }
 
 }  // namespace

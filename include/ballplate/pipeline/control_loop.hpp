@@ -14,6 +14,7 @@
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/level_reference.hpp"
 
@@ -38,10 +39,12 @@ class ControlLoop {
     /// config::ConfigError if the feed fails (the loop stays usable with another feed).
     std::optional<LoopSnapshot> tick(const LoopSettings& settings);
 
-    /// Replaces the frame source (the twin stays the rig only if the new feed is a twin).
+    /// Replaces the frame source (the twin stays the rig only if the new feed is a twin). With a
+    /// real rig attached the source may change, but the rig is levelled and disarmed.
     void setFeed(std::unique_ptr<FrameFeed> feed);
-    /// Drives this rig (a SerialRig) instead of, or as well as, the twin: with the twin's camera
-    /// the twin keeps getting the same pulses, so its picture stays meaningful.
+    /// Drives this rig (a SerialRig), held by the loop's safety seat: it is levelled and
+    /// disarmed until the operator chooses Level and then a mode, and it moves only while the
+    /// feed is a live camera. On the twin's camera the twin runs beside it, held level too.
     void attachRig(std::unique_ptr<rig::Rig> rig);
     /// Levels and releases the attached rig, back to the twin (or none).
     void detachRig();
@@ -70,16 +73,16 @@ class ControlLoop {
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
 
-    /// The E-stop, from any thread: the rig's fastest stop (the firmware's stop byte) goes out
-    /// now; the next tick turns the controller off and holds the plate level until cleared.
-    void emergencyStop();
+    /// The loop's seat in the safety supervisor: its rig's arming and the stop that reaches it
+    /// (seat()->stop(why) from any thread is the E-stop).
+    const std::shared_ptr<safety::Seat>& seat() const { return seat_; }
     /// Stops the plate for `why`: controller off, plate level, until the operator clears it
     /// and then chooses Level (so a Balance left on does not restart by itself).
     void raiseFault(const std::string& why);
     /// The operator acknowledged the fault: clears it and the firmware's alarm.
     void clearFault();
     /// The fault in force, empty if none.
-    std::string fault() const { return fault_.value_or(std::string()); }
+    std::string fault() const { return seat_->fault(); }
     /// With no frame source: sends level to the attached rig, so it is held, not left to the
     /// firmware's watchdog.
     void holdLevel();
@@ -132,11 +135,7 @@ class ControlLoop {
     std::unique_ptr<FrameFeed> feed_;
     TwinFeed* twin_ = nullptr;
     std::shared_ptr<rig::Rig> attached_;
-    std::mutex stopMutex_;  // guards stopTarget_ between emergencyStop() and the loop
-    std::shared_ptr<rig::Rig> stopTarget_;  // attached_, for emergencyStop() from other threads
-    std::atomic<bool> stopRequested_{false};
-    std::optional<std::string> fault_;
-    bool needsRearm_ = false;
+    std::shared_ptr<safety::Seat> seat_;
     unsigned long long lastResets_ = 0;
     unsigned long long lastReconnects_ = 0;
     bool rigWasConnected_ = false;

@@ -33,9 +33,10 @@ class LoopService {
     /// then the loop raises a fault, levels that plate and holds it, with no feed. The loop
     /// itself never ends early.
     void run();
-    /// The E-stop, from any thread: the rig's stop goes out now, and the loop holds the plate
-    /// level from its next tick until the fault is cleared.
-    void emergencyStop() { loop_->emergencyStop(); }
+    /// The E-stop of this loop alone, from any thread: its seat's stop (the rig's stop byte)
+    /// goes out now, and the loop holds the plate level from its next tick until cleared.
+    /// (The window's STOP goes to every seat through safety::Supervisor::stopAll.)
+    safety::StopOutcome stopNow(const std::string& why) { return seat_->stop(why); }
     /// Asks run() to finish after the current tick.
     void stop() { stop_ = true; }
     /// True while run() is ticking.
@@ -64,6 +65,7 @@ class LoopService {
     void replaceFailedFeed(const std::string& why);
 
     std::unique_ptr<ControlLoop> loop_;
+    std::shared_ptr<safety::Seat> seat_;  // the loop's, kept to reach it while run() has the loop
     FeedFactory fallback_;
     ParameterBox<LoopSettings> settings_;
     LatestMailbox<LoopSnapshot> snapshots_;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ballplate/safety/arming.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/kinematics/plate_pose.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
@@ -80,9 +81,11 @@ struct LoopSnapshot {
     /// Why the loop stopped the plate (E-stop, a firmware alarm or reset, a failed camera);
     /// empty when it runs. The plate is held level until the operator clears it.
     std::string fault;
-    /// True from a fault until the operator has chosen Level again: only then does Balance or
-    /// Manual move the plate.
+    /// True from a fault (or a connect) until the operator has chosen Level again: only then
+    /// does Balance or Manual move the plate.
     bool stopped = false;
+    safety::Arming arming = safety::Arming::Level;  ///< the loop's seat, as the supervisor has it
+    std::string armingReason;                       ///< why, when not armed or level by choice
     kinematics::Tilt commandTilt;
     bool commandSaturated = false;
     std::string commandProblem;   ///< why the last command was not sent, if it was not

@@ -1,0 +1,154 @@
+#include "ballplate/safety/supervisor.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+namespace ballplate::safety {
+
+Seat::Seat(std::string holder) : holder_(std::move(holder)) {}
+
+void Seat::hold(std::shared_ptr<rig::Rig> rig) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rig_ = std::move(rig);
+    if (rig_ && rig_->kind() == rig::RigKind::Serial)
+        state_.disarm(rig_->name() + " connected: the plate is held level until you choose Level");
+}
+
+void Seat::release() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rig_.reset();
+}
+
+std::shared_ptr<rig::Rig> Seat::rig() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return rig_;
+}
+
+bool Seat::holdsRealRig() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return rig_ && rig_->kind() == rig::RigKind::Serial;
+}
+
+Arming Seat::arming() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_.state();
+}
+
+std::string Seat::reason() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_.reason();
+}
+
+std::string Seat::fault() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return isLatched(state_.state()) ? state_.reason() : std::string();
+}
+
+void Seat::disarm(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state_.disarm(why);
+}
+
+void Seat::fault(const std::string& why, bool alarm) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state_.latch(alarm ? Arming::Alarm : Arming::Stopped, why);
+}
+
+void Seat::clear() {
+    std::shared_ptr<rig::Rig> rig;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        state_.clear();
+        rig = rig_;
+    }
+    if (rig)
+        rig->clearAlarm();
+}
+
+Arming Seat::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_.follow(wantsMotion, mayMove, whyNot);
+}
+
+StopOutcome Seat::stop(const std::string& why) {
+    std::shared_ptr<rig::Rig> rig;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        state_.latch(Arming::Stopped, why);
+        rig = rig_;
+    }
+    StopOutcome outcome;
+    outcome.holder = holder_;
+    if (!rig || rig->kind() != rig::RigKind::Serial) {
+        outcome.detail = "levelled by the loop";
+        if (rig)
+            outcome.rigName = rig->name();
+        return outcome;
+    }
+    outcome.rigName = rig->name();
+    outcome.rigStopped = false;
+    // A write can fail on a port that is reconnecting; a short retry often gets through.
+    constexpr int kAttempts = 3;
+    for (int attempt = 1; attempt <= kAttempts && !outcome.rigStopped; ++attempt) {
+        outcome.attempts = attempt;
+        outcome.rigStopped = rig->emergencyStop();
+        if (!outcome.rigStopped && attempt < kAttempts)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    outcome.detail = outcome.rigStopped
+                         ? "the stop byte went out: the firmware eases the plate to level"
+                         : "the stop byte could not be sent (no link): no setpoint is sent, so "
+                           "the firmware's watchdog levels the plate";
+    if (!outcome.rigStopped) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        state_.latch(Arming::Stopped, rig->name() + ": " + outcome.detail);
+    }
+    return outcome;
+}
+
+Supervisor& Supervisor::global() {
+    static Supervisor supervisor;
+    return supervisor;
+}
+
+std::shared_ptr<Seat> Supervisor::open(const std::string& holder) {
+    auto seat = std::make_shared<Seat>(holder);
+    std::lock_guard<std::mutex> lock(mutex_);
+    seats_.erase(std::remove_if(seats_.begin(), seats_.end(),
+                                [](const std::weak_ptr<Seat>& s) { return s.expired(); }),
+                 seats_.end());
+    seats_.push_back(seat);
+    return seat;
+}
+
+std::vector<std::shared_ptr<Seat>> Supervisor::seats() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::shared_ptr<Seat>> alive;
+    for (const auto& weak : seats_) {
+        if (auto seat = weak.lock())
+            alive.push_back(std::move(seat));
+    }
+    return alive;
+}
+
+std::vector<StopOutcome> Supervisor::stopAll(const std::string& why) {
+    std::vector<StopOutcome> outcomes;
+    for (const auto& seat : seats())  // a copy: a stop never waits on another open()
+        outcomes.push_back(seat->stop(why));
+    return outcomes;
+}
+
+std::string describeStopFailures(const std::vector<StopOutcome>& outcomes) {
+    std::string text;
+    for (const auto& o : outcomes) {
+        if (o.rigStopped)
+            continue;
+        if (!text.empty())
+            text += "; ";
+        text += o.rigName + " (" + o.holder + "): " + o.detail;
+    }
+    return text;
+}
+
+}  // namespace ballplate::safety

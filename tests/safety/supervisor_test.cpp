@@ -1,0 +1,109 @@
+// The safety supervisor's rules on their own: arming, latching, clearing, and the one stop that
+// reaches every seat.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/rig/serial_rig.hpp"
+#include "ballplate/safety/supervisor.hpp"
+#include "ballplate/twin/digital_twin.hpp"
+#include "ballplate/twin/twin_rig.hpp"
+
+namespace ballplate::safety {
+namespace {
+
+TEST(Arming, ARealRigArmsOnlyAfterAnExplicitLevelThenAMode) {
+    ArmingState state(Arming::Level);
+    state.disarm("connected");
+    EXPECT_EQ(state.follow(true, true), Arming::Disarmed) << "a Balance left on must not arm";
+    EXPECT_EQ(state.reason(), "connected");
+    EXPECT_EQ(state.follow(false, true), Arming::Level);
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+    EXPECT_EQ(state.follow(false, true), Arming::Level);
+}
+
+TEST(Arming, NoMotionWithoutALiveSourceAndNoSilentRearmWhenItReturns) {
+    ArmingState state(Arming::Level);
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+    EXPECT_EQ(state.follow(true, false, "not live"), Arming::Disarmed);
+    EXPECT_EQ(state.reason(), "not live");
+    EXPECT_EQ(state.follow(true, true), Arming::Disarmed) << "the source came back: still level";
+    EXPECT_EQ(state.follow(false, true), Arming::Level);
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+}
+
+TEST(Arming, ALatchedStopLastsUntilClearedAndTheClearDisarms) {
+    ArmingState state(Arming::Level);
+    ASSERT_EQ(state.follow(true, true), Arming::Armed);
+    state.latch(Arming::Stopped, "E-stop");
+    EXPECT_EQ(state.follow(false, true), Arming::Stopped) << "choosing Level does not clear";
+    state.disarm("source changed");
+    EXPECT_EQ(state.state(), Arming::Stopped);
+    EXPECT_EQ(state.reason(), "E-stop") << "a later disarm does not hide the stop's reason";
+    state.latch(Arming::Alarm, "watchdog");
+    state.latch(Arming::Alarm, "watchdog");
+    EXPECT_EQ(state.state(), Arming::Alarm);
+    EXPECT_EQ(state.reason(), "E-stop; then watchdog");
+    state.clear();
+    EXPECT_EQ(state.state(), Arming::Disarmed);
+    EXPECT_EQ(state.follow(true, true), Arming::Disarmed);
+    EXPECT_EQ(state.follow(false, true), Arming::Level) << "never stuck after a clear";
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+}
+
+TEST(Arming, AFaultRepeatedEveryTickDoesNotGrowWithoutEnd) {
+    ArmingState state;
+    for (int i = 0; i < 10000; ++i)
+        state.latch(Arming::Stopped, "fault " + std::to_string(i));
+    EXPECT_LT(state.reason().size(), 1100u);
+}
+
+TEST(Supervisor, StopAllReachesEverySeatAndForgetsClosedOnes) {
+    Supervisor supervisor;
+    auto loop = supervisor.open("control loop");
+    auto commissioning = supervisor.open("commissioning");
+    {
+        auto gone = supervisor.open("flasher");
+        EXPECT_EQ(supervisor.seats().size(), 3u);
+    }
+    EXPECT_EQ(supervisor.seats().size(), 2u);
+    const auto rig = config::loadRigConfig(std::string(BALLPLATE_SOURCE_DIR) + "/calib/rig.json");
+    twin::DigitalTwin twin(rig, twin::TwinParams{});
+    loop->hold(std::make_shared<twin::TwinRig>(twin));
+    EXPECT_EQ(loop->arming(), Arming::Level) << "the twin holds no real plate: it may balance";
+    const auto outcomes = supervisor.stopAll("E-stop");
+    ASSERT_EQ(outcomes.size(), 2u);
+    EXPECT_EQ(loop->arming(), Arming::Stopped);
+    EXPECT_EQ(commissioning->arming(), Arming::Stopped);
+    EXPECT_EQ(commissioning->fault(), "E-stop");
+    EXPECT_TRUE(outcomes[0].rigStopped);
+    EXPECT_EQ(describeStopFailures(outcomes), "");
+}
+
+// A serial rig whose port never opened: its stop cannot go out, which is retried, told, and
+// latched with what the plate does instead.
+TEST(Supervisor, AStopThatCannotGetOutIsRetriedAndTold) {
+    Supervisor supervisor;
+    auto seat = supervisor.open("control loop");
+    const std::string missing =
+        (std::filesystem::temp_directory_path() / ("no_such_port_" + std::to_string(getpid())))
+            .string();
+    rig::SerialRigOptions options;
+    options.bootWait = std::chrono::milliseconds(50);
+    auto serial = std::make_shared<rig::SerialRig>(missing, options);
+    seat->hold(serial);
+    EXPECT_EQ(seat->arming(), Arming::Disarmed);
+    EXPECT_TRUE(seat->holdsRealRig());
+    const auto outcomes = supervisor.stopAll("E-stop");
+    ASSERT_EQ(outcomes.size(), 1u);
+    EXPECT_FALSE(outcomes[0].rigStopped);
+    EXPECT_EQ(outcomes[0].attempts, 3);
+    EXPECT_NE(outcomes[0].detail.find("watchdog"), std::string::npos) << outcomes[0].detail;
+    EXPECT_NE(describeStopFailures(outcomes).find(missing), std::string::npos);
+    EXPECT_NE(seat->fault().find("could not be sent"), std::string::npos) << seat->fault();
+}
+
+}  // namespace
+}  // namespace ballplate::safety
