@@ -71,6 +71,17 @@ double parseNumber(const std::string& text, const std::string& what) {
     return value;
 }
 
+long parseWholeNumber(const std::string& text, const std::string& what, long low, long high) {
+    const double value = parseNumber(text, what);
+    if (value != std::floor(value))
+        throw UsageError(what + ": '" + text + "' is not a whole number");
+    if (value < static_cast<double>(low) || value > static_cast<double>(high)) {
+        throw UsageError(what + ": " + text + " is out of range [" + std::to_string(low) + ", " +
+                         std::to_string(high) + "]");
+    }
+    return static_cast<long>(value);
+}
+
 double CliArgs::numberIn(const std::string& name, double low, double high, int index) const {
     const double value = number(name, index);
     if (value < low || value > high) {

@@ -45,5 +45,8 @@ std::string formatNumber(double value);
 
 /// A finite number from `text`, or UsageError naming `what`.
 double parseNumber(const std::string& text, const std::string& what);
+/// A whole decimal number within [low, high]; a fraction or a value outside is a UsageError
+/// naming `what` (never truncated or wrapped).
+long parseWholeNumber(const std::string& text, const std::string& what, long low, long high);
 
 }  // namespace ballplate::app

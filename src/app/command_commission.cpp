@@ -11,6 +11,7 @@
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/twin/digital_twin.hpp"
 #include "commands.hpp"
 
@@ -203,9 +204,13 @@ int runCommissionCommand(int argc, char** argv) {
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0)).scaledTo(camera.obtainedSize());
     const vision::LevelReference level = vision::loadLevelReference(args.values("--level").at(0));
-    rig::SerialRig serial(args.values("--port").at(0), rig::SerialRigOptions::forRig(rig));
+    auto held = std::make_shared<rig::SerialRig>(args.values("--port").at(0),
+                                                 rig::SerialRigOptions::forRig(rig));
+    rig::SerialRig& serial = *held;
     if (!serial.activate())
         throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
+    const auto seat = safety::Supervisor::global().open("commissioning");
+    seat->hold(held);
     commission::PlateProbe probe(camera, serial, rig, assets.board, calibration, level);
     const bool yes = args.has("--yes");
     commission::Operator person;
@@ -218,8 +223,9 @@ int runCommissionCommand(int argc, char** argv) {
     person.acceptServoFix = [](const std::vector<std::string>&, const config::RigConfig&) {
         return false;
     };
-    const auto report =
-        commission::commissionRig(probe, rig, steps, serial.health().roundTripS, person);
+    const auto report = commission::commissionOnSeat(*seat, probe, rig, steps,
+                                                     serial.health().roundTripS, person);
+    seat->release();
     serial.deactivate();
     nlohmann::json out = commission::commissionReportJson(report);
     out["rig"] = serial.name();

@@ -71,10 +71,7 @@ int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>&
     nlohmann::json out;
     if (assignments.empty()) {
         for (const std::string& key : rig::firmwareSettingKeys()) {
-            const link::Reply reply = firmware.request("GET " + key);
-            if (!reply.ok)
-                return finish({{"key", key}, {"reply", replyJson(reply)}}, false);
-            out[key] = std::stol(reply.payload.substr(reply.payload.find('=') + 1));
+            out[key] = rig::readFirmwareSetting(firmware, key);
         }
         return finish(out, true);
     }
@@ -83,7 +80,8 @@ int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>&
         if (equals == std::string::npos)
             throw UsageError("settings: expected KEY=VALUE, got '" + assignment + "'");
         const std::string key = assignment.substr(0, equals);
-        const long value = static_cast<long>(parseNumber(assignment.substr(equals + 1), key));
+        // Every firmware setting is a 16-bit value; the firmware names a narrower range itself.
+        const long value = parseWholeNumber(assignment.substr(equals + 1), key, -32768, 65535);
         const link::Reply reply = firmware.request("PUT " + key + " " + std::to_string(value));
         if (!reply.ok)
             return finish({{"key", key}, {"reply", replyJson(reply)}}, false);

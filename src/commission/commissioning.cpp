@@ -156,7 +156,14 @@ std::string runStep(Step step, PlateProbe& probe, CommissionReport& report,
 
 CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
                                const std::vector<Step>& steps, double roundTripS,
-                               const Operator& person) {
+                               const Operator& asked) {
+    // Waiting for the operator reads no frames: the plate is held meanwhile, never left to the
+    // firmware's watchdog (which would alarm and refuse the step's later commands).
+    Operator person = asked;
+    person.takeBallOff = [&probe, &asked] { return probe.holdWhile(asked.takeBallOff); };
+    person.placeBallAtCentre = [&probe, &asked] {
+        return probe.holdWhile(asked.placeBallAtCentre);
+    };
     CommissionReport report;
     report.before = rig;
     report.after = rig;
@@ -184,6 +191,25 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);
     report.durationS = probe.nowS() - startS;
+    return report;
+}
+
+CommissionReport commissionOnSeat(safety::Seat& seat, PlateProbe& probe,
+                                  const config::RigConfig& rig, const std::vector<Step>& steps,
+                                  double roundTripS, const Operator& person) {
+    if (!seat.armForRun()) {
+        CommissionReport report;
+        report.before = report.after = rig;
+        report.failure = "stopped before it began: " + seat.fault();
+        return report;
+    }
+    Operator watched = person;
+    watched.wantsToStop = [&seat, &person] {
+        return safety::isLatched(seat.arming()) || (person.wantsToStop && person.wantsToStop());
+    };
+    CommissionReport report = commissionRig(probe, rig, steps, roundTripS, watched);
+    if (safety::isLatched(seat.arming()) && report.failure.find(seat.fault()) == std::string::npos)
+        report.failure += (report.failure.empty() ? "" : "; ") + seat.fault();
     return report;
 }
 

@@ -1,11 +1,16 @@
 #include "ballplate/commission/plate_probe.hpp"
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <thread>
 #include <opencv2/calib3d.hpp>
 #include <vector>
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
+#include "ballplate/rig/alarm.hpp"
 
 namespace ballplate::commission {
 
@@ -37,9 +42,53 @@ double PlateProbe::rawHeightM(const vision::PlateObservation& plate) const {
     return upInCamera_.dot(centre);
 }
 
+void PlateProbe::setStopCheck(std::function<bool()> stop) {
+    stop_ = std::move(stop);
+    refusedAtStart_ = rig_.health().refused;
+}
+
+bool PlateProbe::holdWhile(const std::function<bool()>& wait) {
+    const std::array<double, 3> held = commanded_;
+    const bool send = haveCommand_;
+    std::atomic<bool> done{false};
+    std::thread keeper([&] {
+        const auto start = std::chrono::steady_clock::now();
+        while (!done && send) {
+            const double sinceS =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            rig_.write(held, nowS_ + sinceS);
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+    });
+    bool answer = false;
+    try {
+        answer = wait();
+    } catch (...) {
+        done = true;
+        keeper.join();
+        throw;
+    }
+    done = true;
+    keeper.join();
+    return answer;
+}
+
 PlateReading PlateProbe::next() {
     if (stop_ && stop_())
         throw StoppedByOperator();
+    if (stop_) {
+        const rig::RigHealth health = rig_.health();
+        if (health.alarm != 0) {
+            throw std::runtime_error("the firmware is in alarm " + std::to_string(health.alarm) +
+                                     " (" + rig::alarmMeaning(health.alarm) +
+                                     "): the plate is not where it was told");
+        }
+        if (health.refused > refusedAtStart_) {
+            throw std::runtime_error("the firmware refused " +
+                                     std::to_string(health.refused - refusedAtStart_) +
+                                     " setpoints: the plate is not where it was told");
+        }
+    }
     pipeline::Frame frame;
     PlateReading reading;
     if (!feed_.next(&frame)) {

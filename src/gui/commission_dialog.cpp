@@ -20,6 +20,7 @@
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
@@ -287,9 +288,14 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         const vision::CameraCalibration lens =
             vision::loadCameraCalibration(config::findDataFile(calibration.toStdString()))
                 .scaledTo(camera.obtainedSize());
-        rig::SerialRig serial(choice.port.toStdString(), rig::SerialRigOptions::forRig(rig_));
+        auto held = std::make_shared<rig::SerialRig>(choice.port.toStdString(),
+                                                     rig::SerialRigOptions::forRig(rig_));
+        rig::SerialRig& serial = *held;
         if (!serial.activate())
             throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
+        // The supervisor's seat: the window's STOP, Esc and every fault reach this rig too.
+        const auto seat = safety::Supervisor::global().open("commissioning");
+        seat->hold(held);
         commission::PlateProbe probe(camera, serial, rig_, assets_.board, lens, *choice.level);
         commission::Operator person;
         person.takeBallOff = [this] { return ask(tr("Take the ball off the plate.")); };
@@ -300,7 +306,9 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         // under a running link, so a wiring finding stops the run, for the file to be corrected
         // and the firmware to match it.
         followRun(person);
-        report = commission::commissionRig(probe, rig_, steps, serial.health().roundTripS, person);
+        report = commission::commissionOnSeat(*seat, probe, rig_, steps,
+                                              serial.health().roundTripS, person);
+        seat->release();
         serial.deactivate();
     } catch (const std::exception& e) {
         error = QString::fromUtf8(e.what());

@@ -66,7 +66,7 @@ QString LoopHost::apply(const pipeline::LoopSettings& next, bool whole) {
     return {};
 }
 
-std::vector<safety::StopOutcome> LoopHost::emergencyStop() {
+std::vector<safety::StopOutcome> LoopHost::stopEveryRig() {
     // Every seat, not only this window's loop: a commissioning run holds its own rig.
     auto outcomes = safety::Supervisor::global().stopAll("stopped by the operator (E-stop)");
     changeSettings([](pipeline::LoopSettings& s) {

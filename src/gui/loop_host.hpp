@@ -54,7 +54,7 @@ class LoopHost : public QObject {
     /// commissioning run's): each rig's stop goes out now from this thread (the firmware's stop
     /// byte), the loop holds the plate level from its next tick, and the settings go to Level
     /// so nothing restarts by itself. Says what each seat did.
-    std::vector<safety::StopOutcome> emergencyStop();
+    std::vector<safety::StopOutcome> stopEveryRig();
     /// The operator acknowledged the fault: the loop clears it and the firmware's alarm.
     void clearFault();
     /// Runs `request` on the loop's thread before its next tick.

@@ -178,7 +178,7 @@ void MainWindow::buildSafetyBar() {
 }
 
 void MainWindow::emergencyStop() {
-    const std::string failures = safety::describeStopFailures(host_->emergencyStop());
+    const std::string failures = safety::describeStopFailures(host_->stopEveryRig());
     if (!failures.empty()) {
         tell(tr("STOP did not reach every rig: %1").arg(QString::fromStdString(failures)), true);
         return;

@@ -1,5 +1,6 @@
 #include "ballplate/link/firmware_link.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -27,6 +28,14 @@ std::string sealed(const std::string& body) {
 std::string setCommand(const std::array<double, 3>& pulsesUs) {
     std::string text = "SET";
     for (double pulse : pulsesUs) {
+        // The protocol's range, checked here for every sender (loop, commissioning, the CLI):
+        // "%.2f" would print NaN as "nan" and a huge value as a number the firmware misreads.
+        if (!std::isfinite(pulse) || pulse < 400.0 || pulse > 2600.0) {
+            char shown[32];
+            std::snprintf(shown, sizeof shown, "%.6g", pulse);
+            throw LinkError(std::string("refusing to send pulse ") + shown +
+                            " us: outside the firmware's 400-2600 us");
+        }
         char number[24];
         std::snprintf(number, sizeof number, "%.2f", pulse);
         std::string value = number;

@@ -1,21 +1,30 @@
 #include "ballplate/rig/firmware_settings.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 
 #include "bp_settings_table.h"
 
 namespace ballplate::rig {
-namespace {
 
-long readSetting(link::FirmwareLink& firmware, const std::string& key) {
+long readFirmwareSetting(link::FirmwareLink& firmware, const std::string& key) {
     const link::Reply reply = firmware.request("GET " + key);
-    const auto equals = reply.payload.find('=');
-    if (!reply.ok || equals == std::string::npos)
+    if (!reply.ok)
         throw link::LinkError(firmware.port() + ": cannot read the firmware setting " + key);
-    return std::stol(reply.payload.substr(equals + 1));
+    const auto equals = reply.payload.find('=');
+    const std::string text = equals == std::string::npos ? "" : reply.payload.substr(equals + 1);
+    errno = 0;
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (equals == std::string::npos || reply.payload.substr(0, equals) != key || text.empty() ||
+        *end != '\0' || errno == ERANGE) {
+        throw link::LinkError(firmware.port() + ": the firmware answered GET " + key + " with '" +
+                              reply.payload.substr(0, 40) + "', not " + key +
+                              "=<integer>: not a firmware this host can trust");
+    }
+    return value;
 }
-
-}  // namespace
 
 std::vector<std::string> firmwareSettingKeys() {
     std::vector<std::string> keys;
@@ -55,7 +64,7 @@ std::vector<std::string> compareFirmwareSettings(link::FirmwareLink& firmware,
                                                  const std::vector<FirmwareSetting>& expected) {
     std::vector<std::string> differences;
     for (const auto& [key, value] : expected) {
-        const long actual = readSetting(firmware, key);
+        const long actual = readFirmwareSetting(firmware, key);
         if (actual != value) {
             differences.push_back(key + ": firmware " + std::to_string(actual) + ", rig file " +
                                   std::to_string(value));
@@ -80,7 +89,7 @@ void writeFirmwareSettings(link::FirmwareLink& firmware,
             // A swap of channels: park one servo on a free channel next to the others.
             for (const auto& [key, value] : refused) {
                 if (key.rfind("ch", 0) == 0) {
-                    const long current = readSetting(firmware, key);
+                    const long current = readFirmwareSetting(firmware, key);
                     for (int free = 0; free < 16; ++free) {
                         if (free != current && free != value &&
                             firmware.request("PUT " + key + " " + std::to_string(free)).ok)

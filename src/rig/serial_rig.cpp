@@ -1,6 +1,8 @@
 #include "ballplate/rig/serial_rig.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "ballplate/link/firmware_link.hpp"
 
@@ -12,10 +14,7 @@ void verifyChannels(link::FirmwareLink& firmware, const std::array<int, 3>& expe
     std::string actual;
     bool same = true;
     for (int i = 0; i < 3; ++i) {
-        const link::Reply reply = firmware.request("GET ch" + std::to_string(i + 1));
-        if (!reply.ok)
-            throw link::LinkError(firmware.port() + ": cannot read the channel settings");
-        const int channel = std::stoi(reply.payload.substr(reply.payload.find('=') + 1));
+        const long channel = readFirmwareSetting(firmware, "ch" + std::to_string(i + 1));
         same = same && channel == expected[i];
         if (i > 0)
             actual += ',';
@@ -36,7 +35,27 @@ SerialRigOptions SerialRigOptions::forRig(const config::RigConfig& rig) {
     SerialRigOptions options;
     options.expectedChannels = rig.channels();
     options.expectedSettings = firmwareSettingsFor(rig);
+    const kinematics::ServoMap servos = rig.servoMap();
+    for (int leg = 0; leg < 3; ++leg) {
+        options.pulseRangeUs[leg] = {servos.calibration(leg).pulseMinUs,
+                                     servos.calibration(leg).pulseMaxUs};
+    }
     return options;
+}
+
+std::string pulseProblem(const std::array<double, 3>& pulsesUs,
+                         const std::array<std::pair<double, double>, 3>& rangeUs) {
+    for (int leg = 0; leg < 3; ++leg) {
+        const double us = pulsesUs[leg];
+        if (!std::isfinite(us) || us < rangeUs[leg].first || us > rangeUs[leg].second) {
+            char text[160];
+            std::snprintf(text, sizeof text,
+                          "servo %d pulse %.6g us refused: outside %.0f-%.0f us", leg + 1, us,
+                          rangeUs[leg].first, rangeUs[leg].second);
+            return text;
+        }
+    }
+    return {};
 }
 
 SerialRig::SerialRig(std::string port, SerialRigOptions options)
@@ -71,7 +90,15 @@ void SerialRig::deactivate() {
 }
 
 void SerialRig::write(const std::array<double, 3>& pulsesUs, double) {
+    const std::string problem = pulseProblem(pulsesUs, options_.pulseRangeUs);
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!problem.empty()) {
+        // Refused where it is written, whoever sent it; the last good setpoint goes stale, so
+        // the watchdog levels the plate if nothing good follows.
+        ++health_.refusedByHost;
+        health_.lastError = problem;
+        return;
+    }
     latest_ = pulsesUs;  // an unsent older setpoint is simply replaced
     latestAt_ = Clock::now();
 }
@@ -100,6 +127,33 @@ void SerialRig::clearAlarm() {
 }
 
 void SerialRig::run() {
+    // The thread's root: whatever escapes is a fault the loop shows, never the process's end.
+    try {
+        connectAndServe();
+    } catch (const std::exception& e) {
+        fail(std::string("the serial rig's thread stopped: ") + e.what());
+    } catch (...) {
+        fail("the serial rig's thread stopped on an unknown error");
+    }
+}
+
+void SerialRig::fail(const std::string& why) {
+    stopped_ = true;  // nothing more is sent; the firmware's watchdog levels the plate
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        health_.connected = false;
+        health_.streaming = false;
+        health_.lastError = why;
+        connectedOnce_ = true;  // activate() waits no longer
+    }
+    {
+        std::lock_guard<std::mutex> lock(liveMutex_);
+        live_ = nullptr;
+    }
+    changed_.notify_all();
+}
+
+void SerialRig::connectAndServe() {
     auto backoff = options_.firstBackoff;
     bool everConnected = false;
     while (!stop_) {
@@ -188,6 +242,7 @@ void SerialRig::serve(link::FirmwareLink& firmware, const RigHealth& base) {
         }
         if (setpoint)
             firmware.sendSetpoint(*setpoint);
+        const unsigned long long resetsBefore = firmware.health().resets;
         next += period;
         firmware.collectReplies(std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(next - Clock::now(), Clock::duration::zero())),
@@ -195,6 +250,13 @@ void SerialRig::serve(link::FirmwareLink& firmware, const RigHealth& base) {
         if (!setpoint)
             firmware.pollPushes(std::chrono::milliseconds(0));
         const link::LinkHealth& h = firmware.health();
+        // A boot banner: the board restarted at neutral. Nothing it was sent before may go out
+        // again until the operator has seen it and cleared (PROTOCOL.md, "After a restart").
+        if (h.resets > resetsBefore) {
+            stopped_ = true;
+            std::lock_guard<std::mutex> lock(mutex_);
+            health_.lastError = "the firmware restarted: nothing is sent until the operator clears";
+        }
         std::lock_guard<std::mutex> lock(mutex_);
         health_.roundTripS = h.lastRoundTripS;
         health_.setpointsSent = base.setpointsSent + h.streamed;

@@ -45,6 +45,14 @@ void ArmingState::clear() {
     reason_ = "cleared: choose Level, then Manual or Balance";
 }
 
+bool ArmingState::armForRun() {
+    if (isLatched(state_))
+        return false;
+    state_ = Arming::Armed;
+    reason_.clear();
+    return true;
+}
+
 Arming ArmingState::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
     if (isLatched(state_))
         return state_;

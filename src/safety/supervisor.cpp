@@ -66,6 +66,11 @@ void Seat::clear() {
         rig->clearAlarm();
 }
 
+bool Seat::armForRun() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_.armForRun();
+}
+
 Arming Seat::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
     std::lock_guard<std::mutex> lock(mutex_);
     return state_.follow(wantsMotion, mayMove, whyNot);

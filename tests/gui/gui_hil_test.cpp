@@ -22,6 +22,7 @@
 #include "gui_fixture.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
+#include "plate_on_the_uno.hpp"
 #include "simulated_uno.hpp"
 #include "source_panel.hpp"
 
@@ -69,6 +70,31 @@ class GuiHilTest : public QObject {
             },
             2.0));
 
+        // The twin's camera never drives a real plate: connected, it stays disarmed on the twin.
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.mode = pipeline::LoopMode::Manual;
+            s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
+        });
+        QVERIFY(spinUntil([&] { return last->arming == safety::Arming::Disarmed; }, 3.0));
+        QTest::qWait(300);
+        QVERIFY(last->armingReason.find("live camera") != std::string::npos ||
+                last->armingReason.find("connected") != std::string::npos);
+        QCOMPARE(last->mode, pipeline::LoopMode::Level);
+        // A camera watching the plate the Uno's servos move: the live source a real rig needs.
+        window.host().post([&uno, rig](pipeline::ControlLoop& loop) {
+            auto camera = std::make_unique<hil::PlateOnTheUno>(
+                uno, rig, twin::TwinParams{}, pipeline::testing_support::shippedAssets());
+            const vision::LevelReference level = camera->levelReference();
+            loop.setFeed(std::move(camera));
+            loop.setLevelReference(level);
+        });
+        QVERIFY(spinUntil([&] { return last->feedKind == pipeline::FeedKind::Camera; }, 5.0));
+        QTest::qWait(300);
+        QCOMPARE(last->mode, pipeline::LoopMode::Level);  // Manual left on does not arm by itself
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.mode = pipeline::LoopMode::Level;
+        });
+        QVERIFY(spinUntil([&] { return last->arming == safety::Arming::Level; }, 3.0));
         window.host().changeSettings([](pipeline::LoopSettings& s) {
             s.mode = pipeline::LoopMode::Manual;
             s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
@@ -84,8 +110,10 @@ class GuiHilTest : public QObject {
                                     .arg(uno.pca().pulseUs(channel))
                                     .arg(last->pulsesUs[leg])));
         }
-        // The twin watched by the camera got the same pulses.
-        QVERIFY(std::abs(radToDeg(last->twinPlateTilt.alphaRad) - 5.0) < 0.5);
+        // The camera sees the plate where the firmware's pulses put it.
+        QVERIFY(last->measuredTiltValid);
+        QVERIFY2(std::abs(radToDeg(last->measuredTilt.alphaRad) - 5.0) < 0.5,
+                 qPrintable(QString("alpha %1 deg").arg(radToDeg(last->measuredTilt.alphaRad))));
         QVERIFY(last->link.roundTripS > 0.0 && last->link.roundTripS < 0.1);
 
         // The firmware agrees with the rig file, so nothing is offered to write.
@@ -157,7 +185,7 @@ class GuiHilTest : public QObject {
         QTest::qWait(300);
         const double tiltedUs = last->pulsesUs[0];
         window.sourcePanel()->disconnectSerial();
-        QVERIFY(spinUntil([&] { return last && last->rigName == "digital twin"; }, 5.0));
+        QVERIFY(spinUntil([&] { return last && last->rigKind != rig::RigKind::Serial; }, 5.0));
         QTest::qWait(500);  // LEVEL eases the servos at about 1000 µs/s
         // The firmware's neutral is the rig file's level pose.
         const double nowUs = uno.pca().pulseUs(rig.servoMap().calibration(0).channel);

@@ -35,6 +35,14 @@ class PlateOnTheUno : public pipeline::FrameFeed {
           startS_(uno.timeS()) {
         twin_.takeBallOff();
     }
+    /// Puts the ball at rest at (xM, yM) on the plate, as a person would (from the thread that
+    /// reads the frames).
+    void placeBall(double xM, double yM) {
+        twin::BallState ball;
+        ball.xM = xM;
+        ball.yM = yM;
+        twin_.setBall(ball);
+    }
     /// The board plugged in now drives the plate (the plate and its clock carry on): from any
     /// thread, before the old board goes.
     void watch(SimulatedUno& next) {
@@ -53,7 +61,11 @@ class PlateOnTheUno : public pipeline::FrameFeed {
             const double exposureS = nextExposure_ * frameS_;
             followUnoTo(exposureS);
             inFlight_.push_back(
-                {renderer_.render(twin_.platePose()), exposureS, exposureS + latencyS_});
+                {twin_.ballOnPlate()
+                     ? renderer_.render(twin_.platePose(), {twin_.ball().xM, twin_.ball().yM},
+                                        rig_.ballRadiusM)
+                     : renderer_.render(twin_.platePose()),
+                 exposureS, exposureS + latencyS_});
             ++nextExposure_;
         }
         *frame = std::move(inFlight_.front());

@@ -1,5 +1,7 @@
 // The serial rig (link thread, latest-setpoint mailbox, reconnect) against the simulated Uno.
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <pty.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +13,7 @@
 #include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/firmware_link.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "bp_protocol.h"
 #include "simulated_uno.hpp"
 #include "stable_port.hpp"
 
@@ -220,6 +223,173 @@ TEST(SerialRig, ReconnectsAfterAnUnplugAndCarriesOn) {
         std::this_thread::sleep_for(10ms);
     }
     EXPECT_NEAR(uno->pca().pulseUs(2), 1350.0, kTickUs / 2);
+}
+
+}  // namespace
+}  // namespace ballplate::hil
+
+namespace ballplate::hil {
+namespace {
+
+// Safety rule 4: after a firmware restart nothing old goes out. The loop keeps writing its
+// tilted setpoint, but from the boot banner on the rig sends nothing, so the board stays at the
+// neutral it booted to, until the operator clears.
+TEST(SerialRig, AfterAFirmwareRestartNothingIsSentUntilCleared) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    rig::SerialRig plate(uno.portPath(), quickOptions());
+    ASSERT_TRUE(plate.activate()) << plate.health().lastError;
+    std::atomic<bool> writing{true};
+    std::thread loop([&] {
+        while (writing) {
+            plate.write({1300, 1300, 1300}, 0.0);
+            std::this_thread::sleep_for(10ms);
+        }
+    });
+    ASSERT_TRUE(
+        waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1300.0) < kTickUs; }));
+    uno.reset();
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] { return plate.health().resets == 1; }));
+    // The PCA9685 kept its outputs through the MCU's reset; the firmware eases them to neutral.
+    ASSERT_TRUE(
+        waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1086.0) < kTickUs; }))
+        << "servo 1 at " << uno.pca().pulseUs(0);
+    const double until = uno.timeS() + 0.6;
+    double furthestUs = 0.0;
+    while (uno.timeS() < until) {
+        furthestUs = std::max(furthestUs, std::abs(uno.pca().pulseUs(0) - 1086.0));
+        std::this_thread::sleep_for(5ms);
+    }
+    EXPECT_LT(furthestUs, 2 * kTickUs) << "the old setpoint went out after the restart";
+    EXPECT_FALSE(plate.health().streaming);
+    EXPECT_NE(plate.health().lastError.find("restarted"), std::string::npos)
+        << plate.health().lastError;
+    plate.clearAlarm();
+    EXPECT_TRUE(
+        waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1300.0) < kTickUs; }));
+    writing = false;
+    loop.join();
+}
+
+// Safety rule 6: a pulse that is not finite or is outside the servo's range never reaches the
+// wire, from the rig or from the link itself; the last good pulse goes stale instead.
+TEST(SerialRig, PulsesOutOfRangeOrNotFiniteNeverReachTheWire) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    const auto rig = config::loadRigConfig(std::string(BALLPLATE_SOURCE_DIR) + "/calib/rig.json");
+    rig::SerialRigOptions options = rig::SerialRigOptions::forRig(rig);
+    options.bootWait = 1000ms;
+    options.expectedSettings.reset();
+    rig::SerialRig plate(uno.portPath(), options);
+    ASSERT_TRUE(plate.activate()) << plate.health().lastError;
+    plate.write({1200, 1200, 1200}, 0.0);
+    ASSERT_TRUE(
+        waitOnUno(uno, 1.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1200.0) < kTickUs; }));
+    const double bad[] = {std::nan(""), INFINITY, 1e300, 2450.5, 549.0, -1200.0};
+    for (double us : bad) {
+        const auto before = plate.health().refusedByHost;
+        plate.write({1200, us, 1200}, 0.0);
+        EXPECT_EQ(plate.health().refusedByHost, before + 1) << us;
+        EXPECT_NE(plate.health().lastError.find("servo 2 pulse"), std::string::npos)
+            << plate.health().lastError;
+    }
+    // Nothing of those reached servo 2; the stream went stale and the watchdog levels it.
+    EXPECT_TRUE(waitOnUno(uno, 2.0, [&] { return plate.health().alarm == 1; }));
+    EXPECT_GT(uno.pca().pulseUs(1), 549.0);
+    EXPECT_LT(uno.pca().pulseUs(1), 2450.0);
+    plate.deactivate();
+    link::FirmwareLink direct(uno.portPath(), 1000ms);
+    for (double us : {std::nan(""), 1e300, 399.0, 2601.0}) {
+        try {
+            direct.sendSetpoint({1200, us, 1200});
+            ADD_FAILURE() << us << " was sent";
+        } catch (const link::LinkError& e) {
+            EXPECT_NE(std::string(e.what()).find("refusing"), std::string::npos) << e.what();
+        }
+    }
+}
+
+// A pseudo-terminal playing a firmware that answers its GETs with nonsense: the rest of the
+// protocol is right (sealed lines, sequence numbers), so only the reply's value is wrong.
+class NonsenseFirmware {
+  public:
+    explicit NonsenseFirmware(std::string getReply) : getReply_(std::move(getReply)) {
+        char name[128];
+        if (openpty(&master_, &slave_, name, nullptr, nullptr) != 0)
+            throw std::runtime_error("no pty");
+        path_ = name;
+        thread_ = std::thread([this] { serve(); });
+    }
+    ~NonsenseFirmware() {
+        stop_ = true;
+        thread_.join();
+        close(master_);
+        close(slave_);
+    }
+    const std::string& path() const { return path_; }
+    int getsAnswered() const { return gets_.load(); }
+
+  private:
+    void reply(const std::string& body) {
+        char line[BP_MAX_LINE + 8];
+        const auto n = static_cast<std::uint8_t>(body.copy(line, BP_MAX_LINE));
+        const std::string sealed(line, bp_seal_line(line, n));
+        (void)!::write(master_, sealed.data(), sealed.size());
+    }
+    void serve() {
+        std::string pending;
+        while (!stop_) {
+            pollfd fd{master_, POLLIN, 0};
+            if (poll(&fd, 1, 10) <= 0)
+                continue;
+            char buffer[256];
+            const ssize_t n = ::read(master_, buffer, sizeof buffer);
+            if (n <= 0)
+                continue;
+            pending.append(buffer, static_cast<std::size_t>(n));
+            for (auto end = pending.find('\n'); end != std::string::npos;
+                 end = pending.find('\n')) {
+                const std::string line = pending.substr(0, end);
+                pending.erase(0, end + 1);
+                const std::string seq = line.substr(0, line.find(' '));
+                if (line.find(" HELLO") != std::string::npos) {
+                    reply("ok " + seq + " fw=9.9.9 proto=" + std::to_string(BP_PROTOCOL_VERSION));
+                } else if (line.find(" GET ") != std::string::npos) {
+                    ++gets_;
+                    reply("ok " + seq + " " + getReply_);
+                } else {
+                    reply("ok " + seq);
+                }
+            }
+        }
+    }
+    std::string getReply_;
+    int master_ = -1, slave_ = -1;
+    std::string path_;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> gets_{0};
+    std::thread thread_;
+};
+
+// Safety rule 7: a firmware whose GET replies hold no number (or no '=') is refused with the
+// reason, and the rig's thread carries on retrying; the process does not die of an exception.
+TEST(SerialRig, AFirmwareAnsweringNonsenseIsRefusedNotFatal) {
+    for (const std::string answer : {"ch1=abc", "ch1", "ch1=99999999999999999999", "ch2=1"}) {
+        NonsenseFirmware firmware(answer);
+        const auto rig =
+            config::loadRigConfig(std::string(BALLPLATE_SOURCE_DIR) + "/calib/rig.json");
+        rig::SerialRigOptions options = rig::SerialRigOptions::forRig(rig);
+        options.bootWait = 500ms;
+        options.firstBackoff = 50ms;
+        rig::SerialRig plate(firmware.path(), options);
+        EXPECT_FALSE(plate.activate()) << answer;
+        const std::string error = plate.health().lastError;
+        EXPECT_NE(error.find("not ch1=<integer>"), std::string::npos) << answer << ": " << error;
+        EXPECT_FALSE(plate.health().connected);
+        // Still trying (with back-off), not dead: more GETs come.
+        const int asked = firmware.getsAnswered();
+        for (int i = 0; i < 200 && firmware.getsAnswered() == asked; ++i)
+            std::this_thread::sleep_for(10ms);
+        EXPECT_GT(firmware.getsAnswered(), asked) << answer;
+    }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "ballplate/commission/ball_fit.hpp"
 #include "ballplate/commission/level_trims.hpp"
 #include "ballplate/commission/plate_probe.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/commission/servo_check.hpp"
 #include "ballplate/commission/servo_map_fit.hpp"
 #include "ballplate/commission/timing.hpp"
@@ -70,6 +71,14 @@ struct Operator {
 CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
                                const std::vector<Step>& steps, double roundTripS,
                                const Operator& person = {});
+
+/// commissionRig on `seat` of the safety supervisor, which holds the probe's rig: starting the
+/// run is the operator's choice that arms it, and the supervisor's stop (STOP, Esc, a fault)
+/// reaches the rig at once and ends the run at the next frame. A seat already stopped runs
+/// nothing.
+CommissionReport commissionOnSeat(safety::Seat& seat, PlateProbe& probe,
+                                  const config::RigConfig& rig, const std::vector<Step>& steps,
+                                  double roundTripS, const Operator& person = {});
 
 /// The report as JSON, for the CLI and the record.
 nlohmann::json commissionReportJson(const CommissionReport& report);

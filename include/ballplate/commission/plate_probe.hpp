@@ -73,8 +73,14 @@ class PlateProbe {
 
     /// Reads the next frame; throws StoppedByOperator once `stop` (setStopCheck) says so.
     PlateReading next();
-    /// Asked before every frame whether to stop (nothing: never).
-    void setStopCheck(std::function<bool()> stop) { stop_ = std::move(stop); }
+    /// Asked before every frame whether to stop (nothing: never). While one is set, a frame
+    /// read with the rig in alarm, or after the rig refused setpoints, throws with the reason:
+    /// a reading of a plate that did not get its command is no reading.
+    void setStopCheck(std::function<bool()> stop);
+    /// Runs `wait` (a question to the operator, which reads no frames) while the last command
+    /// is re-sent every 20 ms from another thread, so a streaming rig's watchdog stays fed and
+    /// the plate stays where it was told; returns what `wait` returns.
+    bool holdWhile(const std::function<bool()>& wait);
     /// Lets `settleS` pass, then averages `frames` fresh readings; fails, saying why, when the
     /// plate is not seen in most of them. With `asNeutralHeight`, the plate's height now becomes
     /// the datum.
@@ -107,6 +113,7 @@ class PlateProbe {
     double nowS_ = 0.0;
     long frames_ = 0;
     std::function<bool()> stop_;
+    unsigned long long refusedAtStart_ = 0;
 };
 
 }  // namespace ballplate::commission

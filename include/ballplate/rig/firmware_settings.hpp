@@ -12,6 +12,10 @@ namespace ballplate::rig {
 /// One firmware setting (its PROTOCOL.md key) and its value.
 using FirmwareSetting = std::pair<std::string, long>;
 
+/// Reads one setting with GET; throws link::LinkError if it is not answered, or if the reply is
+/// not `key=<integer>` (a firmware that answers nonsense is refused, never guessed at).
+long readFirmwareSetting(link::FirmwareLink& firmware, const std::string& key);
+
 /// Every firmware setting key ("ch1" … "ch3", …, "boot"), from the firmware's own table.
 std::vector<std::string> firmwareSettingKeys();
 

@@ -6,6 +6,8 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <utility>
 #include <thread>
 #include <vector>
 
@@ -35,9 +37,18 @@ struct SerialRigOptions {
     /// compared on every connection and the differences reported in health().
     std::optional<std::vector<FirmwareSetting>> expectedSettings;
 
-    /// The defaults, expecting the firmware to have `rig`'s channels and settings.
+    /// Each servo's pulse range (µs, servo 1 to 3): a pulse outside it, or not finite, is
+    /// refused where it is written. The default is the protocol's 400–2600 µs.
+    std::array<std::pair<double, double>, 3> pulseRangeUs{
+        {{400.0, 2600.0}, {400.0, 2600.0}, {400.0, 2600.0}}};
+
+    /// The defaults, expecting the firmware to have `rig`'s channels, settings and ranges.
     static SerialRigOptions forRig(const config::RigConfig& rig);
 };
+
+/// Why `pulsesUs` may not be sent (not finite, or outside `rangeUs`), empty if it may.
+std::string pulseProblem(const std::array<double, 3>& pulsesUs,
+                         const std::array<std::pair<double, double>, 3>& rangeUs);
 
 /// The real plate through the firmware on a serial port. Its own thread owns the link: it
 /// connects (and reconnects with back-off after an unplug), sends the latest setpoint at a
@@ -53,6 +64,8 @@ class SerialRig : public Rig {
     bool activate() override;
     /// Sends LEVEL, then stops the thread and closes the port.
     void deactivate() override;
+    /// Takes the setpoint unless a pulse is not finite or outside its range (then counted in
+    /// health().refusedByHost with the reason in lastError, and not sent).
     void write(const std::array<double, 3>& pulsesUs, double nowS) override;
     RigHealth health() const override;
     std::string name() const override { return port_; }
@@ -60,7 +73,8 @@ class SerialRig : public Rig {
     /// From any thread: the realtime stop byte goes on the wire now, ahead of any setpoint, and
     /// no setpoint is sent until clearAlarm(). False if no link is up to carry it.
     bool emergencyStop() override;
-    /// Asks the link thread to send CLEAR (the operator acknowledged the alarm).
+    /// Asks the link thread to send CLEAR (the operator acknowledged the alarm, a stop or a
+    /// firmware restart, after which nothing is streamed until this call).
     void clearAlarm() override;
     /// Asks the link thread to write the expected settings to the firmware and store them
     /// (the operator agreed to make the firmware match the rig file).
@@ -68,6 +82,8 @@ class SerialRig : public Rig {
 
   private:
     void run();
+    void connectAndServe();
+    void fail(const std::string& why);
     void serve(link::FirmwareLink& firmware, const RigHealth& base);
 
     using Clock = std::chrono::steady_clock;

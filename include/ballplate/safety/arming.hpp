@@ -42,6 +42,9 @@ class ArmingState {
     /// The operator acknowledged a latched stop: Disarmed, so a mode left on does not restart
     /// by itself. Does nothing when nothing is latched.
     void clear();
+    /// The operator started a run that moves the rig itself (commissioning): Armed, unless a
+    /// stop is latched (then false).
+    bool armForRun();
     /// One tick of the operator's wish: `wantsMotion` (Manual or Balance chosen, else Level) and
     /// whether motion is allowed at all now (`mayMove`: a real rig only with a live camera).
     /// Returns the state in force for this tick.

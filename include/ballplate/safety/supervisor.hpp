@@ -51,6 +51,8 @@ class Seat {
     /// The operator's acknowledgement: Disarmed, and the firmware's alarm cleared. Never
     /// leaves the seat stuck: choosing Level then arms as after a connect.
     void clear();
+    /// The operator started a run that moves the rig by itself (see ArmingState::armForRun).
+    bool armForRun();
     /// One tick of the operator's wish (see ArmingState::follow).
     Arming follow(bool wantsMotion, bool mayMove, const std::string& whyNot = {});
 
