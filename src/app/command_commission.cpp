@@ -223,8 +223,8 @@ int runCommissionCommand(int argc, char** argv) {
     person.acceptServoFix = [](const std::vector<std::string>&, const config::RigConfig&) {
         return false;
     };
-    const auto report = commission::commissionOnSeat(*seat, probe, rig, steps,
-                                                     serial.health().roundTripS, person);
+    const auto report =
+        commission::commissionOnSeat(*seat, probe, rig, steps, serial.health().roundTripS, person);
     seat->release();
     serial.deactivate();
     nlohmann::json out = commission::commissionReportJson(report);

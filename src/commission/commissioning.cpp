@@ -1,6 +1,9 @@
 #include "ballplate/commission/commissioning.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "ballplate/common/units.hpp"
@@ -263,6 +266,18 @@ nlohmann::json commissionReportJson(const CommissionReport& r) {
     return out;
 }
 
+namespace {
+
+// Throws ConfigError unless `path`'s folder exists and may be written to.
+void requireWritableFolder(const std::string& path) {
+    const std::filesystem::path folder = std::filesystem::absolute(path).parent_path();
+    std::error_code error;
+    if (!std::filesystem::is_directory(folder, error) || ::access(folder.c_str(), W_OK) != 0)
+        throw config::ConfigError(path + ": its folder does not exist or cannot be written");
+}
+
+}  // namespace
+
 void writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
                           const std::string& twinPath) {
     if (!report.succeeded())
@@ -272,9 +287,14 @@ void writeCommissionFiles(const CommissionReport& report, const std::string& rig
     // Check both before writing either, so a failure leaves both files as they were.
     config::parseRigConfig(config::rigConfigJson(report.after), rigPath);
     twin::parseTwinParams(twinJson, twinPath.empty() ? "twin file" : twinPath);
-    config::saveRigConfig(rigPath, report.after);
+    requireWritableFolder(rigPath);
+    if (!twinPath.empty())
+        requireWritableFolder(twinPath);
+    // The new twin file first: if the rig file then fails, the rig file the rig runs on is
+    // still the old one, with no backup made of it.
     if (!twinPath.empty())
         config::writeFileAtomically(twinPath, twinJson.dump(2) + "\n");
+    config::saveRigConfig(rigPath, report.after);
 }
 
 }  // namespace ballplate::commission

@@ -3,9 +3,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <stdexcept>
 #include <thread>
-#include <opencv2/calib3d.hpp>
 #include <vector>
 
 #include "ballplate/common/units.hpp"

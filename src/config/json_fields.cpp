@@ -1,7 +1,9 @@
 #include "ballplate/config/json_fields.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -149,6 +151,13 @@ int JsonFields::integer(const std::string& key) const {
     const auto& value = require(key);
     if (!value.is_number_integer())
         fail(key, "must be a whole number");
+    // Read wide, then checked: get<int>() would wrap 4294967299 to 3.
+    const bool fits =
+        value.is_number_unsigned()
+            ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
+            : value.get<std::int64_t>() >= INT_MIN && value.get<std::int64_t>() <= INT_MAX;
+    if (!fits)
+        fail(key, "is too large a whole number (" + value.dump() + ")");
     return value.get<int>();
 }
 

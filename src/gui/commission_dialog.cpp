@@ -306,8 +306,8 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         // under a running link, so a wiring finding stops the run, for the file to be corrected
         // and the firmware to match it.
         followRun(person);
-        report = commission::commissionOnSeat(*seat, probe, rig_, steps,
-                                              serial.health().roundTripS, person);
+        report = commission::commissionOnSeat(*seat, probe, rig_, steps, serial.health().roundTripS,
+                                              person);
         seat->release();
         serial.deactivate();
     } catch (const std::exception& e) {

@@ -8,8 +8,8 @@
 #include <memory>
 
 #include "ballplate/pipeline/loop_service.hpp"
-#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
+#include "ballplate/safety/supervisor.hpp"
 
 namespace ballplate::gui {
 

@@ -166,11 +166,11 @@ LoopMode ControlLoop::effectiveMode() {
     // recording's.
     const bool realRig = attached_ && attached_->kind() == rig::RigKind::Serial;
     const bool live = feed_ && feed_->kind() == FeedKind::Camera;
-    const safety::Arming arming =
-        seat_->follow(good_.mode != LoopMode::Level, !realRig || live,
-                      realRig ? attached_->name() + " moves only from a live camera; this source is " +
-                                    feedName() + ": the plate is held level"
-                              : std::string());
+    const safety::Arming arming = seat_->follow(
+        good_.mode != LoopMode::Level, !realRig || live,
+        realRig ? attached_->name() + " moves only from a live camera; this source is " +
+                      feedName() + ": the plate is held level"
+                : std::string());
     if (arming != safety::Arming::Armed)
         controller_.disable();
     return arming == safety::Arming::Armed ? good_.mode : LoopMode::Level;

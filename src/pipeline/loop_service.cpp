@@ -7,7 +7,10 @@ namespace ballplate::pipeline {
 
 LoopService::LoopService(std::unique_ptr<ControlLoop> loop, const LoopSettings& initial,
                          FeedFactory fallback)
-    : loop_(std::move(loop)), seat_(loop_->seat()), fallback_(std::move(fallback)), settings_(initial) {}
+    : loop_(std::move(loop)),
+      seat_(loop_->seat()),
+      fallback_(std::move(fallback)),
+      settings_(initial) {}
 
 void LoopService::post(Request request) {
     std::lock_guard<std::mutex> lock(mutex_);

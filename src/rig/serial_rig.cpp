@@ -49,9 +49,8 @@ std::string pulseProblem(const std::array<double, 3>& pulsesUs,
         const double us = pulsesUs[leg];
         if (!std::isfinite(us) || us < rangeUs[leg].first || us > rangeUs[leg].second) {
             char text[160];
-            std::snprintf(text, sizeof text,
-                          "servo %d pulse %.6g us refused: outside %.0f-%.0f us", leg + 1, us,
-                          rangeUs[leg].first, rangeUs[leg].second);
+            std::snprintf(text, sizeof text, "servo %d pulse %.6g us refused: outside %.0f-%.0f us",
+                          leg + 1, us, rangeUs[leg].first, rangeUs[leg].second);
             return text;
         }
     }

@@ -97,6 +97,9 @@ void applyTwinOverrides(const config::JsonFields& o, TwinParams& p) {
         for (int i = 0; i < 3; ++i) {
             if (channels[i] != std::floor(channels[i]))
                 o.fail("servo_channels", "must be whole channel numbers");
+            // Checked before the cast: a double outside int's range cast to int is undefined.
+            if (channels[i] < -1.0 || channels[i] > 15.0)
+                o.fail("servo_channels", "must be PCA9685 channels 0..15 (or all -1)");
             p.servoChannels[i] = static_cast<int>(channels[i]);
         }
     }

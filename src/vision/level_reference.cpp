@@ -66,6 +66,10 @@ kinematics::Tilt LevelReference::tiltOf(const PlateObservation& plate) const {
 
 std::string LevelReference::validate() const {
     // A rotation: orthonormal, determinant +1, or the values were edited by hand.
+    for (int i = 0; i < 9; ++i) {
+        if (!std::isfinite(boardToCamera.val[i]))
+            return "holds a value that is not a finite number";
+    }
     const cv::Matx33d shouldBeIdentity = boardToCamera.t() * boardToCamera;
     if (cv::norm(shouldBeIdentity - cv::Matx33d::eye()) > 1e-6 ||
         cv::determinant(boardToCamera) < 0)
@@ -100,7 +104,8 @@ LevelReference loadLevelReference(const std::string& path) {
         reference.frames = static_cast<int>(fs["frames"]);
     if (!fs["spread_deg"].empty())
         reference.spreadDeg = static_cast<double>(fs["spread_deg"]);
-    if (reference.frames < 1 || !(reference.spreadDeg >= 0.0))
+    if (reference.frames < 1 || !(reference.spreadDeg >= 0.0) ||
+        !std::isfinite(reference.spreadDeg))
         throw config::ConfigError(path +
                                   ": frames and spread_deg: at least 1 frame, a spread "
                                   "not below 0");

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -384,4 +385,29 @@ TEST(Commission, APlateThatDoesNotMoveIsNamedNotMeasured) {
 }
 
 }  // namespace
+// Both files are checked before either is written: a twin file that cannot be written leaves
+// the rig file as it was, with no backup made.
+TEST(Commission, AnUnwritableTwinFileLeavesTheRigFileUntouched) {
+    namespace fs = std::filesystem;
+    const fs::path folder =
+        fs::temp_directory_path() / ("ballplate_write_" + std::to_string(::getpid()));
+    fs::create_directories(folder);
+    const fs::path rigCopy = folder / "rig.json";
+    fs::copy_file(config::findDataFile("calib/rig.json"), rigCopy);
+    const auto before = readSmallFile(rigCopy.string(), 1 << 20).text;
+    CommissionReport report;
+    report.before = report.after = config::loadRigConfig(rigCopy.string());
+    report.after.servos[0].hornLevelDeg += 1.0;  // something to write
+    try {
+        writeCommissionFiles(report, rigCopy.string(),
+                             (folder / "no" / "such" / "t.json").string());
+        ADD_FAILURE() << "written";
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot be written"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(readSmallFile(rigCopy.string(), 1 << 20).text, before);
+    EXPECT_FALSE(fs::exists(folder / "rig.json.bak"));
+    fs::remove_all(folder);
+}
+
 }  // namespace ballplate::commission

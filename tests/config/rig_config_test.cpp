@@ -65,6 +65,19 @@ TEST(RigConfig, DuplicateChannelIsNamed) {
     expectRejected(json, {"servos[2].channel", "another servo"});
 }
 
+// A whole number too large for an int is refused, not wrapped (4294967299 would read as 3).
+TEST(RigConfig, NumbersThatWouldWrapAreRefused) {
+    auto json = shippedRig();
+    json["servos"][0]["channel"] = 4294967299ULL;
+    expectRejected(json, {"servos[0].channel", "too large"});
+    json = shippedRig();
+    json["schema_version"] = 4294967297ULL;
+    expectRejected(json, {"schema_version", "too large"});
+    json = shippedRig();
+    json["servos"][1]["channel"] = -4294967295LL;
+    expectRejected(json, {"servos[1].channel", "too large"});
+}
+
 TEST(RigConfig, BadDirectionIsNamed) {
     auto json = shippedRig();
     json["servos"][1]["direction"] = 2;

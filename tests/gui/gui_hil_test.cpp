@@ -91,9 +91,8 @@ class GuiHilTest : public QObject {
         QVERIFY(spinUntil([&] { return last->feedKind == pipeline::FeedKind::Camera; }, 5.0));
         QTest::qWait(300);
         QCOMPARE(last->mode, pipeline::LoopMode::Level);  // Manual left on does not arm by itself
-        window.host().changeSettings([](pipeline::LoopSettings& s) {
-            s.mode = pipeline::LoopMode::Level;
-        });
+        window.host().changeSettings(
+            [](pipeline::LoopSettings& s) { s.mode = pipeline::LoopMode::Level; });
         QVERIFY(spinUntil([&] { return last->arming == safety::Arming::Level; }, 3.0));
         window.host().changeSettings([](pipeline::LoopSettings& s) {
             s.mode = pipeline::LoopMode::Manual;

@@ -137,9 +137,8 @@ TEST(CommissionHil, TheSupervisorsStopReachesTheCommissioningRig) {
     const int channel = rig.servos[0].channel;
     const double levelUs = uno.pca().pulseUs(channel);
     // Under way: the maps' sweep has moved servo 1 off level.
-    EXPECT_TRUE(waitOnUno(uno, 20.0, [&] {
-        return std::abs(uno.pca().pulseUs(channel) - levelUs) > 20.0;
-    }));
+    EXPECT_TRUE(waitOnUno(uno, 20.0,
+                          [&] { return std::abs(uno.pca().pulseUs(channel) - levelUs) > 20.0; }));
     EXPECT_EQ(seat->arming(), safety::Arming::Armed);
     const double pressedAt = uno.timeS();
     const auto outcomes = safety::Supervisor::global().stopAll("stopped by the operator (E-stop)");
@@ -149,9 +148,9 @@ TEST(CommissionHil, TheSupervisorsStopReachesTheCommissioningRig) {
     run.join();
     EXPECT_FALSE(report.succeeded());
     EXPECT_NE(report.failure.find("stopped"), std::string::npos) << report.failure;
-    EXPECT_TRUE(waitOnUno(uno, 2.0, [&] {
-        return std::abs(uno.pca().pulseUs(channel) - levelUs) < 2.0;
-    })) << "servo 1 at " << uno.pca().pulseUs(channel);
+    EXPECT_TRUE(
+        waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(channel) - levelUs) < 2.0; }))
+        << "servo 1 at " << uno.pca().pulseUs(channel);
     seat->release();
     serial->deactivate();
 }

@@ -3,6 +3,7 @@
 // flash, and the new firmware really boots and announces itself.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -73,15 +74,22 @@ class Flash : public ::testing::Test {
   protected:
     // A board with the bootloader and nothing else, as a new Uno with an erased sketch.
     SimulatedUno uno{"", BALLPLATE_OPTIBOOT_HEX};
-    fs::path dir = fs::temp_directory_path() / "ballplate_flash_test";
+    fs::path dir;
 
-    void SetUp() override { fs::create_directories(dir); }
+    // A folder of this test's own: tests of two runs, or two processes, never share one.
+    void SetUp() override {
+        std::string pattern = (fs::temp_directory_path() / "ballplate_flash_XXXXXX").string();
+        ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+        dir = pattern;
+    }
     void TearDown() override { fs::remove_all(dir); }
 
-    // avrdude would pulse DTR to reset a real Uno; a pty has no DTR, so reset it here: the
-    // bootloader then listens for an upload for about a second.
+    // avrdude pulses DTR to reset a real Uno as it opens the port; a pty has no DTR, so the
+    // simulated Uno resets on every open instead. The bootloader then listens for about a
+    // second from avrdude's open, not from before ballplate started (which, on a busy machine,
+    // took longer than that and left nothing answering).
     Outcome flash(const std::string& options) {
-        uno.reset();
+        uno.resetWhenOpened();
         return runBallplate("flash --port " + uno.portPath() + " " + options);
     }
 };

@@ -1,5 +1,8 @@
 #include "simulated_uno.hpp"
 
+#include <poll.h>
+#include <sys/inotify.h>
+
 #include "ballplate/link/intel_hex.hpp"
 
 #include <fcntl.h>
@@ -55,6 +58,10 @@ SimulatedUno::SimulatedUno(const std::string& elfPath, const std::string& bootlo
 
 SimulatedUno::~SimulatedUno() {
     stop_ = true;
+    if (openWatch_.joinable())
+        openWatch_.join();
+    if (inotify_ >= 0)
+        close(inotify_);
     if (thread_.joinable())
         thread_.join();
     if (avr_)
@@ -217,6 +224,29 @@ void SimulatedUno::run() {
 
 double SimulatedUno::timeS() const {
     return cycles_.load() / kClockHz;
+}
+
+void SimulatedUno::resetWhenOpened() {
+    if (inotify_ >= 0)
+        return;
+    inotify_ = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    if (inotify_ < 0 || inotify_add_watch(inotify_, portPath_.c_str(), IN_OPEN) < 0)
+        throw std::runtime_error("cannot watch " + portPath_ + " for opens");
+    openWatch_ = std::thread([this] {
+        alignas(inotify_event) char events[4096];
+        while (!stop_) {
+            pollfd fd{inotify_, POLLIN, 0};
+            if (poll(&fd, 1, 5) <= 0)
+                continue;
+            const ssize_t n = read(inotify_, events, sizeof events);
+            for (ssize_t at = 0; at < n;) {
+                const auto* event = reinterpret_cast<const inotify_event*>(events + at);
+                if (event->mask & IN_OPEN)
+                    reset();
+                at += static_cast<ssize_t>(sizeof(inotify_event) + event->len);
+            }
+        }
+    });
 }
 
 void SimulatedUno::reset() {

@@ -47,6 +47,10 @@ class SimulatedUno {
     /// Presses reset: the MCU restarts (MCUSR says external reset, which is what makes a
     /// bootloader wait for an upload), EEPROM and the PCA9685 keep their contents.
     void reset();
+    /// From now on, every open of the port resets the MCU, as a real Uno's DTR line does when a
+    /// host opens it (avrdude, the flasher, a link): the bootloader then listens from the open
+    /// on, however long the host took to start.
+    void resetWhenOpened();
     /// Presses reset while the firmware is in the middle of sending a line (within two bytes of
     /// the next one it sends), so the host holds part of a reply when the boot banner comes.
     void resetMidLine() { resetOnOutput_ = true; }
@@ -86,6 +90,8 @@ class SimulatedUno {
     std::unique_ptr<Pca9685Model> pca_;
     std::mutex avrMutex_;  // guards avr_ between the run thread and requests
     std::thread thread_;
+    std::thread openWatch_;  // resetWhenOpened's inotify reader
+    int inotify_ = -1;
     std::atomic<bool> stop_{false};
     std::atomic<bool> xon_{false};
     std::atomic<bool> crashed_{false};

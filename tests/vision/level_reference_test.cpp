@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <fstream>
 
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/vision/camera_calibration.hpp"
 #include "ballplate/vision/level_reference.hpp"
 #include "rendered_scene.hpp"
 
@@ -78,6 +81,70 @@ TEST(LevelReference, AFileThatIsNoRotationIsRefused) {
     } catch (const config::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("not a rotation"), std::string::npos) << e.what();
     }
+}
+
+// The message loading `text` as a level reference fails with ("" if it loads).
+std::string levelRefusal(const std::string& name, const std::string& text) {
+    const std::string path = ::testing::TempDir() + name;
+    std::ofstream(path) << text;
+    try {
+        loadLevelReference(path);
+        return "";
+    } catch (const config::ConfigError& e) {
+        return e.what();
+    }
+}
+
+TEST(LevelReference, NotANumberOrInfinityIsRefused) {
+    const std::string head =
+        "%YAML:1.0\n---\nboard_to_camera: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n";
+    EXPECT_NE(
+        levelRefusal("nan_level.yml", head + "   data: [ .nan, 0., 0., 0., 1., 0., 0., 0., 1. ]\n")
+            .find("not a finite number"),
+        std::string::npos);
+    EXPECT_NE(
+        levelRefusal("inf_level.yml", head + "   data: [ 1., 0., 0., 0., 1., 0., 0., 0., .inf ]\n")
+            .find("not a finite number"),
+        std::string::npos);
+    EXPECT_NE(
+        levelRefusal("inf_spread.yml", head + "   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"
+                                              "spread_deg: .inf\n")
+            .find("spread_deg"),
+        std::string::npos);
+    EXPECT_EQ(
+        levelRefusal("good_level.yml", head + "   data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]\n"),
+        "");
+}
+
+// A YAML nested thousands of levels deep overflowed OpenCV's recursive parser (SIGSEGV): it is
+// refused before parsing, in flow and in block style.
+TEST(LevelReference, ADeeplyNestedFileIsRefusedNotACrash) {
+    std::string flow = "%YAML:1.0\n---\nboard_to_camera: ";
+    for (int i = 0; i < 100000; ++i)
+        flow += "[";
+    EXPECT_NE(levelRefusal("deep_flow.yml", flow + "\n").find("nested deeper"), std::string::npos);
+    std::string block = "%YAML:1.0\n---\n";
+    for (int i = 0; i < 1000; ++i)  // 0.5 MB: under the size limit, so the depth is what refuses it
+        block += std::string(static_cast<std::size_t>(i), ' ') + "a" + std::to_string(i) + ":\n";
+    EXPECT_NE(levelRefusal("deep_block.yml", block).find("nested deeper"), std::string::npos);
+}
+
+// A FIFO given as a calibration or level file is refused at once; opening it would block.
+TEST(LevelReference, AFifoIsRefusedWithoutWaiting) {
+    const std::string path = ::testing::TempDir() + "level_fifo_" + std::to_string(getpid());
+    ::unlink(path.c_str());
+    ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    for (auto load : {+[](const std::string& p) { (void)loadLevelReference(p); },
+                      +[](const std::string& p) { (void)loadCameraCalibration(p); }}) {
+        try {
+            load(path);
+            ADD_FAILURE() << "a FIFO was read";
+        } catch (const config::ConfigError& e) {
+            EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos)
+                << e.what();
+        }
+    }
+    ::unlink(path.c_str());
 }
 
 }  // namespace

@@ -10,11 +10,11 @@
 #include "ballplate/commission/ball_fit.hpp"
 #include "ballplate/commission/level_trims.hpp"
 #include "ballplate/commission/plate_probe.hpp"
-#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/commission/servo_check.hpp"
 #include "ballplate/commission/servo_map_fit.hpp"
 #include "ballplate/commission/timing.hpp"
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::commission {

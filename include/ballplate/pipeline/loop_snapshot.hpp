@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "ballplate/safety/arming.hpp"
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/kinematics/plate_pose.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/loop_settings.hpp"
 #include "ballplate/rig/rig.hpp"
+#include "ballplate/safety/arming.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
 #include "ballplate/vision/level_reference.hpp"
 

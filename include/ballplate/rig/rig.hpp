@@ -19,7 +19,7 @@ struct RigHealth {
     unsigned long long reconnects = 0;
     unsigned long long refused = 0;  ///< setpoints the firmware refused for its alarm (error:8)
     unsigned long long refusedByHost = 0;  ///< setpoints refused before the wire (out of range)
-    bool streaming = false;          ///< a fresh setpoint is being re-sent (false: stale or none)
+    bool streaming = false;  ///< a fresh setpoint is being re-sent (false: stale or none)
     /// Where the firmware's settings differ from the rig file, one line each (empty: agree).
     std::vector<std::string> settingsMismatch;
 };
