@@ -6,8 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 build=build-fuzz
+mkdir -p "$build"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
-  -DCMAKE_CXX_COMPILER=clang++ -DBALLPLATE_FUZZ=ON > "$build.configure.log"
+  -DCMAKE_CXX_COMPILER=clang++ -DBALLPLATE_FUZZ=ON > "$build/configure.log"
 cmake --build "$build" --target protocol_fuzz sealed_line_fuzz
 for harness in protocol_fuzz:lines sealed_line_fuzz:bodies; do
   name="${harness%%:*}"

@@ -13,7 +13,9 @@ if [ "${1:-}" = "--thread" ]; then
 fi
 if [ "$mode" = address ]; then
   build=build-asan
-  flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  # float-cast-overflow is not part of GCC's "undefined": a double outside int's range cast to
+  # int (a channel of 1e10 in a file) must fail the run too.
+  flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
   export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
@@ -31,9 +33,12 @@ else
   targets=(--target config_tests pipeline_tests hil_tests ballplate firmware)
 fi
 export BALLPLATE_TIME_SCALE="${BALLPLATE_TIME_SCALE:-8}"
+# QtTest ends a test function after 300 s of its own: stretch that as well.
+export QTEST_FUNCTION_TIMEOUT="$((300000 * BALLPLATE_TIME_SCALE))"
+mkdir -p "$build"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" \
-  -DBALLPLATE_TEST_TIMEOUT_SCALE="$BALLPLATE_TIME_SCALE" > "$build.configure.log"
+  -DBALLPLATE_TEST_TIMEOUT_SCALE="$BALLPLATE_TIME_SCALE" > "$build/configure.log"
 cmake --build "$build" "${targets[@]}"
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 900 "${tests[@]}" "$@"

@@ -82,6 +82,10 @@ long parseWholeNumber(const std::string& text, const std::string& what, long low
     return static_cast<long>(value);
 }
 
+long CliArgs::wholeIn(const std::string& name, long low, long high, int index) const {
+    return parseWholeNumber(values(name).at(index), name, low, high);
+}
+
 double CliArgs::numberIn(const std::string& name, double low, double high, int index) const {
     const double value = number(name, index);
     if (value < low || value > high) {

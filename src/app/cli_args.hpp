@@ -30,6 +30,9 @@ class CliArgs {
     double number(const std::string& name, int index = 0) const;
     /// number(), refused as a usage error outside [low, high].
     double numberIn(const std::string& name, double low, double high, int index = 0) const;
+    /// The option's whole-number value within [low, high]; a fraction is a UsageError, never
+    /// truncated.
+    long wholeIn(const std::string& name, long low, long high, int index = 0) const;
     /// The option's single value as a number, or `fallback` when absent.
     double numberOr(const std::string& name, double fallback) const;
 

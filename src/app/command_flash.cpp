@@ -45,9 +45,9 @@ int runFlashCommand(int argc, char** argv) {
     request.port = args.values("--port").front();
     request.hexPath = args.text("--hex", config::findDataFile(config::kShippedFirmwareHex));
     if (args.has("--baud"))
-        request.baud = static_cast<unsigned>(args.numberIn("--baud", 1200, 2000000));
+        request.baud = static_cast<unsigned>(args.wholeIn("--baud", 1200, 2000000));
     if (args.has("--attempts"))
-        request.syncAttempts = static_cast<int>(args.numberIn("--attempts", 1, 100));
+        request.syncAttempts = static_cast<int>(args.wholeIn("--attempts", 1, 100));
     request.avrdude = args.text("--avrdude", "avrdude");
     request.expectedVersion =
         args.text("--expect-version", args.has("--hex") ? "" : link::shippedFirmwareVersion());

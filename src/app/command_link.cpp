@@ -67,6 +67,23 @@ int stopAction(const std::string& port) {
     return finish({{"port", port}, {"sent", "stop"}}, true);
 }
 
+// KEY=VALUE assignments, checked before any port is opened.
+std::vector<std::pair<std::string, long>> parseAssignments(
+    const std::vector<std::string>& assignments) {
+    std::vector<std::pair<std::string, long>> parsed;
+    for (const auto& assignment : assignments) {
+        const auto equals = assignment.find('=');
+        if (equals == std::string::npos)
+            throw UsageError("settings: expected KEY=VALUE, got '" + assignment + "'");
+        const std::string key = assignment.substr(0, equals);
+        // Every firmware setting fits 32 bits (the oscillator, in Hz, the largest); the firmware
+        // refuses what is outside each setting's own range.
+        parsed.emplace_back(
+            key, parseWholeNumber(assignment.substr(equals + 1), key, -2147483648L, 2147483647L));
+    }
+    return parsed;
+}
+
 int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>& assignments) {
     nlohmann::json out;
     if (assignments.empty()) {
@@ -75,13 +92,7 @@ int settingsAction(link::FirmwareLink& firmware, const std::vector<std::string>&
         }
         return finish(out, true);
     }
-    for (const auto& assignment : assignments) {
-        const auto equals = assignment.find('=');
-        if (equals == std::string::npos)
-            throw UsageError("settings: expected KEY=VALUE, got '" + assignment + "'");
-        const std::string key = assignment.substr(0, equals);
-        // Every firmware setting is a 16-bit value; the firmware names a narrower range itself.
-        const long value = parseWholeNumber(assignment.substr(equals + 1), key, -32768, 65535);
+    for (const auto& [key, value] : parseAssignments(assignments)) {
         const link::Reply reply = firmware.request("PUT " + key + " " + std::to_string(value));
         if (!reply.ok)
             return finish({{"key", key}, {"reply", replyJson(reply)}}, false);
@@ -128,6 +139,8 @@ int runLinkCommand(int argc, char** argv) {
         rigFromFile = config::loadRigConfig(rigPath);
     }
 
+    if (action == "settings" && !rigFromFile)
+        (void)parseAssignments(rest);  // a bad value is refused before the board is touched
     link::FirmwareLink firmware(port);
     if (rigFromFile)
         return settingsFromRig(firmware, *rigFromFile);

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
+#include <sstream>
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
@@ -57,6 +58,22 @@ kinematics::Tilt tiltSeenFromAbove(const cv::Vec3d& normalInCamera) {
     return kinematics::tiltFromNormal({normalInCamera[0], -normalInCamera[1], -normalInCamera[2]});
 }
 
+// Writes `text` to `path`: a regular file (or a new one) atomically, anything else (a pipe,
+// /dev/stdout) straight; throws ConfigError naming the path if any byte did not go out.
+void writeRows(const std::string& path, const std::string& text) {
+    std::error_code error;
+    const auto status = std::filesystem::status(path, error);
+    if (!std::filesystem::exists(status) || std::filesystem::is_regular_file(status)) {
+        config::writeFileAtomically(path, text);
+        return;
+    }
+    std::ofstream file(path, std::ios::binary);
+    file << text;
+    file.flush();
+    if (!file)
+        throw config::ConfigError(path + ": write failed; the rows are lost");
+}
+
 void writeRow(std::ostream& out, int frame, bool plate, const kinematics::Tilt& tilt, int corners,
               double reprojPx, bool ball, const cv::Point2d& ballM) {
     out << frame << ',' << int(plate) << ',' << radToDeg(tilt.alphaRad) << ','
@@ -105,18 +122,15 @@ int runVisionCommand(int argc, char** argv) {
         vision::loadCameraCalibration(args.values("--calib").at(0));
     const std::unique_ptr<vision::FrameReader> reader = openReader(args);
     vision::FrameReader& source = *reader;
-    std::ofstream file;
-    if (args.has("--csv")) {
-        file.open(args.values("--csv").at(0));
-        if (!file)
-            throw config::ConfigError(args.values("--csv").at(0) + ": cannot write");
-    }
-    std::ostream& out = args.has("--csv") ? static_cast<std::ostream&>(file) : std::cout;
+    // The rows are kept until the run has succeeded: a failed run leaves an existing file as
+    // it was, and the file is written whole (or the failure told) at the end.
+    std::ostringstream rows;
+    std::ostream& out = args.has("--csv") ? static_cast<std::ostream&>(rows) : std::cout;
     out << kCsvHeader << std::setprecision(6);
 
     const bool capturing = args.has("--capture-level");
     const int levelFrames = static_cast<int>(
-        std::lround(args.has("--level-frames") ? args.numberIn("--level-frames", 1, 10000) : 30));
+        args.has("--level-frames") ? args.wholeIn("--level-frames", 1, 10000) : 30);
     struct Seen {
         vision::PlateObservation plate;
         vision::BallObservation ball;
@@ -177,6 +191,7 @@ int runVisionCommand(int argc, char** argv) {
                                   "reference written");
     }
     if (args.has("--csv")) {
+        writeRows(args.values("--csv").at(0), rows.str());
         std::cout << "{\"frames\": " << index << ", \"plate_found\": " << plates
                   << ", \"ball_found\": " << balls << "}\n";
     }

@@ -161,6 +161,27 @@ int JsonFields::integer(const std::string& key) const {
     return value.get<int>();
 }
 
+double JsonFields::numberIn(const std::string& key, double low, double high,
+                            const std::string& unit) const {
+    const double value = number(key);
+    if (value < low || value > high) {
+        char text[160];
+        std::snprintf(text, sizeof text, "must be within %g..%g %s (got %g)", low, high,
+                      unit.c_str(), value);
+        fail(key, text);
+    }
+    return value;
+}
+
+int JsonFields::integerIn(const std::string& key, int low, int high) const {
+    const int value = integer(key);
+    if (value < low || value > high) {
+        fail(key, "must be within " + std::to_string(low) + ".." + std::to_string(high) + " (got " +
+                      std::to_string(value) + ")");
+    }
+    return value;
+}
+
 int JsonFields::integerOr(const std::string& key, int fallback) const {
     return has(key) ? integer(key) : fallback;
 }

@@ -82,7 +82,7 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
     if (config.pca9685OscillatorHz < 20e6 || config.pca9685OscillatorHz > 30e6) {
         root.fail("pca9685_oscillator_hz", "must be 20..30 MHz (25 MHz nominal)");
     }
-    config.ballRadiusM = root.positive("ball_radius_m");
+    config.ballRadiusM = root.numberIn("ball_radius_m", 0.002, 0.1, "m");
     if (root.has("camera_latency_s")) {
         const double latency = root.number("camera_latency_s");
         if (latency < 0.0 || latency > 1.0)

@@ -16,6 +16,11 @@ std::string checkGain(const char* name, double value) {
     if (value < 0.0) {
         return std::string(name) + " is negative; gains are positive and always restore the ball";
     }
+    // Beyond this a millimetre of camera noise already asks for the whole tilt: not a gain,
+    // a typo (the tuner's designs stay far below it).
+    constexpr double kMostDegPerCm = 50.0;
+    if (value > kMostDegPerCm * kRadPerMPerDegPerCm)
+        return std::string(name) + " is above 50 deg/cm (in its unit): no rig balances with that";
     return {};
 }
 

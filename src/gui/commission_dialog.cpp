@@ -270,6 +270,8 @@ void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,
             commission::commissionRig(probe, rig_, steps, feed.rig().health().roundTripS, person);
     } catch (const std::exception& e) {
         error = QString::fromUtf8(e.what());
+    } catch (...) {  // the thread's root
+        error = tr("commissioning stopped on an unknown error");
     }
     deliver(report, error);
 }
@@ -312,6 +314,8 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         serial.deactivate();
     } catch (const std::exception& e) {
         error = QString::fromUtf8(e.what());
+    } catch (...) {  // the thread's root
+        error = tr("commissioning stopped on an unknown error");
     }
     deliver(report, error);
 }

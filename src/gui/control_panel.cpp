@@ -145,7 +145,13 @@ void ControlPanel::refresh() {
 void ControlPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
-    ui_->twinGroup->setEnabled(s->feedKind == pipeline::FeedKind::Twin);
+    // With a real rig attached the twin only runs beside it, held level: its ball is not
+    // the operator's to play with then.
+    const bool realRig = s->rigKind == rig::RigKind::Serial;
+    ui_->twinGroup->setEnabled(s->feedKind == pipeline::FeedKind::Twin && !realRig);
+    ui_->twinGroup->setToolTip(realRig ? tr("A serial rig is attached: the twin runs beside it, "
+                                            "held level, and its ball is not driven")
+                                       : QString());
     if (s->moveDurationS > 0.0) {
         ui_->moveLabel->setText(s->moveLeftS > 0.0
                                     ? tr("Move of %1 s, %2 s to go")

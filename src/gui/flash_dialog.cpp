@@ -124,6 +124,8 @@ QString FlashDialog::startFlash(const QString& requested) {
                           .arg(result.seconds, 0, 'f', 1);
         } catch (const std::exception& e) {
             message = QString::fromUtf8(e.what());
+        } catch (...) {  // the thread's root
+            message = tr("the flash stopped on an unknown error");
         }
         QMetaObject::invokeMethod(
             this, [this, ok, message, log] { finish(ok, message, log); }, Qt::QueuedConnection);

@@ -87,8 +87,18 @@ void LoopHost::post(pipeline::LoopService::Request request) {
 void LoopHost::runInBackground(std::function<pipeline::LoopService::Request()> work) {
     pipeline::LoopService* service = service_.get();
     background_.push_back(std::async(std::launch::async, [service, work = std::move(work)] {
-        if (auto request = work())
-            service->post(std::move(request));
+        // The thread's root: a failure becomes the loop's reported error, never a lost one.
+        std::string why;
+        try {
+            if (auto request = work())
+                service->post(std::move(request));
+            return;
+        } catch (const std::exception& e) {
+            why = e.what();
+        } catch (...) {
+            why = "unknown error";
+        }
+        service->post([why](pipeline::ControlLoop&) { throw std::runtime_error(why); });
     }));
 }
 

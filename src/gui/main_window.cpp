@@ -2,17 +2,22 @@
 
 #include <QApplication>
 #include <QCloseEvent>
+#include <QComboBox>
 #include <QDateTime>
 #include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QInputDialog>
 #include <QKeyEvent>
+#include <QLineEdit>
+#include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPlainTextEdit>
 #include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
+#include <QTextEdit>
 #include <QToolBar>
 #include <QToolButton>
 
@@ -122,6 +127,8 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     buildMenus();
     guardOperatorInputs(this);
     qApp->installEventFilter(this);
+    // Qt's own file dialogs: they pass keys through the filter above, so Esc stops in them too.
+    QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
 
     QSettings layout;
     restoreGeometry(layout.value("window/geometry").toByteArray());
@@ -146,7 +153,9 @@ void MainWindow::buildSafetyBar() {
     addToolBar(Qt::TopToolBarArea, bar);
     stopAction_ = new QAction(tr("STOP"), this);
     stopAction_->setObjectName("stopAction");
-    stopAction_->setToolTip(tr("Stop the plate now: level, controller off (Esc or Space)"));
+    stopAction_->setToolTip(
+        tr("Stop the plate now: level, controller off. Esc always; Space unless a text field "
+           "has the focus or a dialog is in front"));
     stopAction_->setShortcuts({QKeySequence(Qt::Key_Escape), QKeySequence(Qt::Key_Space)});
     stopAction_->setShortcutContext(Qt::ApplicationShortcut);
     connect(stopAction_, &QAction::triggered, this, &MainWindow::emergencyStop);
@@ -191,12 +200,15 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
     if (!key || closed_)
         return QMainWindow::eventFilter(watched, event);
     auto* keyEvent = static_cast<QKeyEvent*>(event);
-    const bool stopKey = (keyEvent->key() == Qt::Key_Escape || keyEvent->key() == Qt::Key_Space) &&
-                         (keyEvent->modifiers() & ~Qt::KeypadModifier) == Qt::NoModifier;
+    const bool plain = (keyEvent->modifiers() & ~Qt::KeypadModifier) == Qt::NoModifier;
+    const bool escape = plain && keyEvent->key() == Qt::Key_Escape;
+    const bool space = plain && keyEvent->key() == Qt::Key_Space;
     auto* widget = qobject_cast<QWidget*>(watched);
-    // This window and its own dialogs (the wizard, message boxes), not other applications'.
-    const bool ours = widget && (widget->window() == this || widget->window()->parent() == this);
-    if (!stopKey || !ours)
+    if (!(escape || space) || !widget || !isOurs(widget))
+        return QMainWindow::eventFilter(watched, event);
+    // The rule (STOP's tooltip and Help → Keys say it): Esc always stops; Space stops unless
+    // a text field has the focus (it types) or a dialog is in front (it presses the button).
+    if (space && (isTextEntry(QApplication::focusWidget()) || widget->window() != this))
         return QMainWindow::eventFilter(watched, event);
     if (event->type() == QEvent::ShortcutOverride) {
         event->accept();  // deliver it as a key press, which the next branch takes
@@ -204,7 +216,26 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
     }
     if (!keyEvent->isAutoRepeat())
         stopAction_->trigger();
-    return true;
+    // An open menu closes as well; a dialog stays open (its Cancel is a click away).
+    return !qobject_cast<QMenu*>(widget->window());
+}
+
+bool MainWindow::isOurs(const QWidget* widget) const {
+    // This window, its menus and its dialogs (the wizard, message boxes, file dialogs), not
+    // another application's.
+    for (const QWidget* w = widget; w; w = w->parentWidget()) {
+        if (w == this)
+            return true;
+    }
+    return false;
+}
+
+bool MainWindow::isTextEntry(const QWidget* widget) {
+    if (qobject_cast<const QLineEdit*>(widget) || qobject_cast<const QTextEdit*>(widget) ||
+        qobject_cast<const QPlainTextEdit*>(widget))
+        return true;
+    const auto* combo = qobject_cast<const QComboBox*>(widget);
+    return combo && combo->isEditable();
 }
 
 QString MainWindow::sessionFile() const {
@@ -278,6 +309,28 @@ void MainWindow::buildMenus() {
     QMenu* view = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* d : findChildren<QDockWidget*>())
         view->addAction(d->toggleViewAction());
+
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    QAction* keys = help->addAction(tr("&Stopping keys…"), this, [this] {
+        auto* box = new QMessageBox(QMessageBox::Information, tr("Stopping the plate"),
+                                    stopKeysText(), QMessageBox::Ok, this);
+        box->setObjectName("stopKeysHelp");
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        box->open();
+    });
+    keys->setObjectName("stopKeysAction");
+}
+
+QString MainWindow::stopKeysText() {
+    return tr(
+        "STOP levels the plate and turns the controller off, on every connected rig and "
+        "any commissioning run.\n\n"
+        "Esc: always, wherever the focus is, with a menu open or in a dialog.\n"
+        "Space: unless a text field has the focus (Space types there) or a dialog is in "
+        "front (Space presses its button).\n"
+        "The red STOP button: always.\n\n"
+        "Clear ends the stop; the plate stays level until you choose Level, then Manual or "
+        "Balance.");
 }
 
 pipeline::Profile MainWindow::currentProfile() const {

@@ -78,6 +78,12 @@ class MainWindow : public QMainWindow {
     // Esc and Space stop the plate whatever has the focus (a button or spin box would take
     // Space for itself).
     bool eventFilter(QObject* watched, QEvent* event) override;
+    // The stop keys' rule, for Help and people.
+    static QString stopKeysText();
+    // Whether `widget` is this window, one of its menus or one of its dialogs.
+    bool isOurs(const QWidget* widget) const;
+    // Whether `widget` takes typed text, so Space must type there rather than stop.
+    static bool isTextEntry(const QWidget* widget);
 
   private:
     void buildMenus();

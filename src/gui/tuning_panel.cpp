@@ -155,6 +155,8 @@ void TuningPanel::design() {
             outcome->cancelled = true;
         } catch (const std::exception& e) {
             outcome->problem = QString::fromStdString(e.what());
+        } catch (...) {  // the thread's root
+            outcome->problem = tr("the tuning stopped on an unknown error");
         }
         if (!*cancel)
             QMetaObject::invokeMethod(

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 
@@ -210,6 +211,19 @@ void ControlLoop::captureLevelReference(int frames) {
         throw std::runtime_error(
             "too little of the board in sight to take as level (a pose from the markers alone "
             "is degrees off in tilt): uncover the plate");
+    // The plate is only level where it is commanded level: taken elsewhere, every later tilt
+    // would read off by the commanded one.
+    constexpr double kLevelToleranceRad = 1e-4;  // 0.006°: Level and Manual at 0° ask for 0
+    if (std::hypot(lastCommandTilt_.alphaRad, lastCommandTilt_.betaRad) > kLevelToleranceRad) {
+        char tilt[96];
+        std::snprintf(tilt, sizeof tilt, "α %.2f°, β %.2f°", radToDeg(lastCommandTilt_.alphaRad),
+                      radToDeg(lastCommandTilt_.betaRad));
+        levelWanted_ = 0;
+        levelPoses_.clear();
+        levelProblem_ = std::string("the level was not taken: the plate is commanded to ") + tilt +
+                        ", not level; choose Level (or Manual at 0°) first";
+        return;
+    }
     levelProblem_.clear();
     if (frames <= 1) {
         level_ = vision::LevelReference::capture(lastUsablePlate_);
@@ -370,6 +384,7 @@ ControlLoop::Command ControlLoop::decide(LoopMode mode, const control::BallMeasu
 
 void ControlLoop::send(const Command& command, double nowS, LoopSnapshot* snapshot) {
     snapshot->commandTilt = command.tilt;
+    lastCommandTilt_ = command.tilt;
     snapshot->commandSaturated = command.saturated;
     const auto ik = reach_.solve(command.tilt);
     if (!ik) {

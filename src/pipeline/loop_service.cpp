@@ -48,6 +48,8 @@ void LoopService::runRequests() {
             request(*loop_);
         } catch (const std::exception& e) {
             reportError(e.what());
+        } catch (...) {
+            reportError("a request to the loop failed on an unknown error");
         }
     }
 }
@@ -100,6 +102,8 @@ void LoopService::run() {
             }
         } catch (const std::exception& e) {
             replaceFailedFeed(e.what());
+        } catch (...) {  // the thread's root: nothing ends the loop silently
+            replaceFailedFeed("the loop stopped on an unknown error");
         }
     }
     runRequests();

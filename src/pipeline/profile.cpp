@@ -1,8 +1,11 @@
 #include "ballplate/pipeline/profile.hpp"
 
+#include <filesystem>
+
 #include <nlohmann/json.hpp>
 
 #include "ballplate/common/units.hpp"
+#include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/twin/scenario.hpp"
 
@@ -177,14 +180,21 @@ Profile loadProfile(const std::string& path) {
         const std::string source = c.text("source");
         if (!sourceFromName(source, &p.camera.source))
             c.fail("source", "must be twin, camera or video, not '" + source + "'");
-        p.camera.index = c.integer("index");
-        p.camera.width = c.integer("width");
-        p.camera.height = c.integer("height");
-        p.camera.fps = c.number("fps");
+        p.camera.index = c.integerIn("index", 0, 63);
+        p.camera.width = c.integerIn("width", 16, 16384);
+        p.camera.height = c.integerIn("height", 16, 16384);
+        p.camera.fps = c.numberIn("fps", 1.0, 1000.0, "frames per second");
         p.camera.videoPath = c.textOr("video", "");
         c.rejectUnknownKeys();
     }
     p.calibrationFile = root.textOr("calibration_file", "");
+    // A profile naming files that are not there would start the window on something else.
+    if (!p.calibrationFile.empty() &&
+        !std::filesystem::exists(config::findDataFile(p.calibrationFile)))
+        root.fail("calibration_file", "'" + p.calibrationFile + "' does not exist");
+    if (p.camera.source == FeedKind::Recording && !p.camera.videoPath.empty() &&
+        !std::filesystem::exists(p.camera.videoPath))
+        root.fail("camera.video", "'" + p.camera.videoPath + "' does not exist");
     if (root.has("level_reference")) {
         const auto l = root.object("level_reference");
         const auto rotation = l.numbers("board_to_camera");

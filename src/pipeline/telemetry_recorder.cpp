@@ -58,7 +58,16 @@ TelemetryRecorder::TelemetryRecorder(const std::string& csvPath, const std::stri
         !video_.open(videoPath_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_, frameSize_))
         throw config::ConfigError(videoPath_ + ": cannot create the video file");
     csv_ << header() << "\n";
-    writer_ = std::thread([this] { writeLoop(); });
+    writer_ = std::thread([this] {
+        // The thread's root: an OpenCV or stream error ends the recording, told, not the process.
+        try {
+            writeLoop();
+        } catch (const std::exception& e) {
+            stopAfterFailure(e.what());
+        } catch (...) {
+            stopAfterFailure("unknown error");
+        }
+    });
 }
 
 TelemetryRecorder::~TelemetryRecorder() {
@@ -103,6 +112,13 @@ std::string TelemetryRecorder::videoProblem() const {
 unsigned long long TelemetryRecorder::written() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return written_;
+}
+
+void TelemetryRecorder::stopAfterFailure(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    queue_.clear();
+    videoProblem_ = "recording stopped: " + why;
 }
 
 void TelemetryRecorder::writeLoop() {

@@ -57,6 +57,11 @@ std::vector<FirmwareSetting> firmwareSettingsFor(const config::RigConfig& rig) {
                 out.emplace_back("neu" + n, std::lround(pulse.value()));
         }
     }
+    // What the safety and the pulses' timing rest on: the host's pulses assume the rig file's
+    // PWM frequency and oscillator, and its stream keeps a watchdog of at most this long fed.
+    out.emplace_back("freq", std::lround(rig.pwmFrequencyHz));
+    out.emplace_back("osc", std::lround(rig.pca9685OscillatorHz));
+    out.emplace_back("wdt", kLongestSafeWatchdogMs);
     return out;
 }
 
@@ -65,7 +70,9 @@ std::vector<std::string> compareFirmwareSettings(link::FirmwareLink& firmware,
     std::vector<std::string> differences;
     for (const auto& [key, value] : expected) {
         const long actual = readFirmwareSetting(firmware, key);
-        if (actual != value) {
+        // A shorter watchdog than the host expects is safer still; only a longer one differs.
+        const bool differs = key == "wdt" ? actual > value : actual != value;
+        if (differs) {
             differences.push_back(key + ": firmware " + std::to_string(actual) + ", rig file " +
                                   std::to_string(value));
         }

@@ -29,6 +29,20 @@ void verifyChannels(link::FirmwareLink& firmware, const std::array<int, 3>& expe
     }
 }
 
+// Throws LinkError if the firmware's watchdog would let a stalled host hold the plate tilted
+// for longer than kLongestSafeWatchdogMs.
+void verifyWatchdog(link::FirmwareLink& firmware) {
+    const long wdtMs = readFirmwareSetting(firmware, "wdt");
+    if (wdtMs > kLongestSafeWatchdogMs) {
+        throw link::LinkError(
+            firmware.port() + ": the firmware's watchdog is " + std::to_string(wdtMs) +
+            " ms, longer than " + std::to_string(kLongestSafeWatchdogMs) +
+            " ms: a stalled host would leave the plate tilted that long; set it "
+            "with `ballplate link --port " +
+            firmware.port() + " settings wdt=" + std::to_string(kLongestSafeWatchdogMs) + "`");
+    }
+}
+
 }  // namespace
 
 SerialRigOptions SerialRigOptions::forRig(const config::RigConfig& rig) {
@@ -162,6 +176,7 @@ void SerialRig::connectAndServe() {
             firmware = std::make_unique<link::FirmwareLink>(port_, options_.bootWait);
             if (options_.expectedChannels)
                 verifyChannels(*firmware, *options_.expectedChannels);
+            verifyWatchdog(*firmware);
             if (options_.expectedSettings)
                 mismatch = compareFirmwareSettings(*firmware, *options_.expectedSettings);
         } catch (const link::LinkError& e) {

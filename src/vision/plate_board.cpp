@@ -51,11 +51,11 @@ PlateBoard loadPlateBoard(const std::string& path) {
     b.dictionaryName = f.text("dictionary");
     if (!dictionaries().count(b.dictionaryName))
         f.fail("dictionary", "unknown ArUco dictionary");
-    b.squaresX = f.integer("squares_x");
-    b.squaresY = f.integer("squares_y");
-    if (b.squaresX < 3 || b.squaresY < 3)
-        f.fail("squares_x", "a ChArUco board needs at least 3x3 squares");
-    b.squareM = f.positive("square_m");
+    // 3 squares is the least a ChArUco board has; 40 a side fills a plate with 1 cm squares
+    // (1000 squares took OpenCV 1.8 GB before it asserted).
+    b.squaresX = f.integerIn("squares_x", 3, 40);
+    b.squaresY = f.integerIn("squares_y", 3, 40);
+    b.squareM = f.numberIn("square_m", 0.002, 0.5, "m");
     b.markerM = f.positive("marker_m");
     if (b.markerM >= b.squareM)
         f.fail("marker_m", "must be smaller than square_m");

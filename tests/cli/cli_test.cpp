@@ -150,6 +150,25 @@ TEST(Cli, BadArgumentsFailWithAMessage) {
     }
 }
 
+// Whole numbers stay whole: a fraction is refused naming the option, never truncated, and a
+// firmware setting out of range is refused before any port is opened.
+TEST(Cli, FractionsWhereWholeNumbersBelongAreRefused) {
+    const struct {
+        const char* args;
+        const char* named;
+    } cases[] = {
+        {"flash --port /nonexistent --attempts 2.5", "--attempts: '2.5' is not a whole number"},
+        {"flash --port /nonexistent --baud 115200.7", "--baud: '115200.7' is not a whole number"},
+        {"link --port /nonexistent settings wdt=1e300", "wdt: 1e300 is out of range"},
+        {"link --port /nonexistent settings wdt=250.5", "wdt: '250.5' is not a whole number"},
+    };
+    for (const auto& c : cases) {
+        const Outcome o = runBallplate(c.args);
+        EXPECT_NE(o.exitCode, 0) << c.args;
+        EXPECT_NE(o.out.find(c.named), std::string::npos) << c.args << ": " << o.out;
+    }
+}
+
 // Numbers are decimal and in range; files are regular, sane in size and nesting, and every
 // refusal names the file and, where there is one, the field.
 TEST(Cli, BadInputIsRefusedNamingWhatIsWrong) {
@@ -275,6 +294,33 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
         EXPECT_NEAR(std::hypot(seen[i][7] - truth[i][7], seen[i][8] - truth[i][8]), 0.0, 1.5)
             << "ball, frame " << i;
     }
+}
+
+// Output on failure (safety rule 12): a failed run leaves the CSV it was given as it was, and a
+// CSV that cannot be written fails the run instead of losing every row quietly.
+TEST(Cli, VisionWritesItsCsvOnlyWholeAndSaysWhenItCannot) {
+    const std::string dir = ::testing::TempDir() + "ballplate_csv_out";
+    std::filesystem::remove_all(dir);
+    const std::string scenario = ::testing::TempDir() + "csv_out.json";
+    std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.2})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    const std::string rows = dir + "/rows.csv";
+    std::ofstream(rows) << "keep me\n";
+    const Outcome failed =
+        runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --csv " + rows +
+                     " --capture-level " + dir + "/level.yml --level-frames 100");
+    EXPECT_NE(failed.exitCode, 0);
+    std::stringstream kept;
+    kept << std::ifstream(rows).rdbuf();
+    EXPECT_EQ(kept.str(), "keep me\n") << failed.out;
+    const Outcome full =
+        runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --csv /dev/full");
+    EXPECT_NE(full.exitCode, 0);
+    EXPECT_NE(full.out.find("/dev/full: write failed"), std::string::npos) << full.out;
+    const Outcome good =
+        runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --csv " + rows);
+    ASSERT_EQ(good.exitCode, 0) << good.out;
+    EXPECT_EQ(readCsv(rows).size(), 7u);  // 0.2 s at 30 fps, frame 0 included
 }
 
 // The level is the mean pose of the first 30 frames, its spread that of those frames, and every

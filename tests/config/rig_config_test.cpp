@@ -78,6 +78,12 @@ TEST(RigConfig, NumbersThatWouldWrapAreRefused) {
     expectRejected(json, {"servos[1].channel", "too large"});
 }
 
+TEST(RigConfig, ABallOfNoPhysicalSizeIsRefused) {
+    auto json = shippedRig();
+    json["ball_radius_m"] = 5.0;
+    expectRejected(json, {"ball_radius_m", "0.002..0.1 m"});
+}
+
 TEST(RigConfig, BadDirectionIsNamed) {
     auto json = shippedRig();
     json["servos"][1]["direction"] = 2;

@@ -80,6 +80,11 @@ class GuiHilTest : public QObject {
         QVERIFY(last->armingReason.find("live camera") != std::string::npos ||
                 last->armingReason.find("connected") != std::string::npos);
         QCOMPARE(last->mode, pipeline::LoopMode::Level);
+        // The twin's ball is not the operator's to push while a real rig is attached.
+        QVERIFY(bringToFront(window.controlPanel()));
+        auto* twinGroup = window.controlPanel()->findChild<QWidget*>("twinGroup");
+        QVERIFY(twinGroup);
+        QVERIFY(spinUntil([&] { return !twinGroup->isEnabled(); }, 3.0));
         // A camera watching the plate the Uno's servos move: the live source a real rig needs.
         window.host().post([&uno, rig](pipeline::ControlLoop& loop) {
             auto camera = std::make_unique<hil::PlateOnTheUno>(

@@ -1,5 +1,9 @@
 // The operator's window stopping the plate and refusing input traps: Esc, Enter-only values, the
 // wheel, a ball lost, a missing camera or port, closing.
+#include <QLineEdit>
+#include <QMenu>
+#include <QMenuBar>
+
 #include "gui_fixture.hpp"
 
 using namespace ballplate;
@@ -124,9 +128,9 @@ class GuiSafetyTest : public WindowTest {
         window->sourcePanel()->applySource();
         QVERIFY(spinUntil([&] { return window->lastMessage().contains("camera"); }, 15.0));
         qInfo("%s", qPrintable(window->lastMessage()));
+        // Carries on: more ticks come, waited for as events, not for a fixed half second.
         const auto ticks = window->host().loopTicks();
-        QTest::qWait(500);
-        QVERIFY(window->host().loopTicks() > ticks + 5);
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() > ticks + 5; }, 10.0));
         QCOMPARE(QString::fromStdString(window->host().latest()->source), QString("digital twin"));
     }
 
@@ -159,6 +163,62 @@ class GuiSafetyTest : public WindowTest {
         QVERIFY(QFile::exists(dir_.filePath("session.json")));
         QVERIFY(
             pipeline::loadProfile(dir_.filePath("session.json").toStdString()).validate().empty());
+    }
+
+    // Safety rule 10, the stop keys: Esc stops with a menu open (and closes it); Space types in
+    // a text field and presses a dialog's button instead of stopping; the rule is in STOP's
+    // tooltip and under Help.
+    void stopKeysFollowTheRule() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
+        const auto balancing = [&] {
+            return window->host().settings().mode == pipeline::LoopMode::Balance;
+        };
+        QVERIFY(balancing());
+        window->activateWindow();
+
+        // Space in a text field types a space ("my gains.json" stays "my gains.json").
+        auto* path = child<QLineEdit>(window->sourcePanel(), "calibrationPath");
+        QVERIFY(bringToFront(window->sourcePanel()));
+        path->setFocus();
+        path->setText("my");
+        QTest::keyClick(path, Qt::Key_Space);
+        QTest::keyClicks(path, "gains.json");
+        QCOMPARE(path->text(), QString("my gains.json"));
+        QVERIFY2(balancing(), "Space in a text field stopped the plate");
+
+        // Space on a message box's button presses it.
+        auto* box = new QMessageBox(QMessageBox::Warning, "Warning", "Something to read",
+                                    QMessageBox::Ok, window.get());
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        bool pressed = false;
+        connect(box, &QMessageBox::finished, [&] { pressed = true; });
+        box->open();
+        QVERIFY(QTest::qWaitForWindowExposed(box));
+        box->button(QMessageBox::Ok)->setFocus();
+        QTest::keyClick(box->button(QMessageBox::Ok), Qt::Key_Space);
+        QVERIFY(spinUntil([&] { return pressed; }, 2.0));
+        QVERIFY2(balancing(), "Space on a dialog's button stopped the plate");
+
+        // Esc with a menu open stops the plate and closes the menu.
+        QMenu* file = window->menuBar()->actions().first()->menu();
+        QVERIFY(file);
+        file->popup(window->mapToGlobal(QPoint(10, 10)));
+        QVERIFY(spinUntil([&] { return file->isVisible(); }, 2.0));
+        QTest::keyClick(file, Qt::Key_Escape);
+        QVERIFY2(!balancing(), "Esc with a menu open did not stop the plate");
+        QVERIFY(spinUntil([&] { return !file->isVisible(); }, 2.0));
+        QVERIFY(spinUntil([&] { return last->stopped && !last->fault.empty(); }, 5.0));
+
+        // The rule is written where the operator looks for it.
+        const QString tip = window->findChild<QAction*>("stopAction")->toolTip();
+        QVERIFY(tip.contains("Esc always") && tip.contains("text field"));
+        window->findChild<QAction*>("stopKeysAction")->trigger();
+        auto* help = window->findChild<QMessageBox*>("stopKeysHelp");
+        QVERIFY(help && help->text().contains("Space: unless a text field"));
+        help->close();
     }
 };
 

@@ -2,6 +2,7 @@
 // reach the loop, its plots and pictures.
 #include <QSignalSpy>
 #include <QtCharts/QLineSeries>
+#include "../test_time.hpp"
 #include "gui_fixture.hpp"
 #include "tuning_panel.hpp"
 
@@ -313,6 +314,10 @@ class GuiTest : public WindowTest {
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the
     // window open stays within 5 % of the same loop headless, measured in this run.
     void guiDoesNotSlowTheLoop() {
+        // A rate compared against the real-time camera: under a sanitizer (5–10 times slower)
+        // neither side keeps 30 fps, and the figure says nothing about the window.
+        if (ballplate::testing::timeScale() > 1.0)
+            QSKIP("a real-time rate: not measured under a sanitizer's slowdown");
         const auto rig = shippedRig();
         const auto assets = shippedAssets();
         double headlessHz = 0.0;

@@ -394,3 +394,40 @@ TEST(SerialRig, AFirmwareAnsweringNonsenseIsRefusedNotFatal) {
 
 }  // namespace
 }  // namespace ballplate::hil
+
+namespace ballplate::hil {
+namespace {
+
+// Safety rule 8: the host checks what the safety rests on. A firmware watchdog longer than
+// 250 ms refuses the connection with the fix; a PWM frequency or oscillator other than the rig
+// file's is listed with the other differences (and the window offers to write them).
+TEST(SerialRig, ALongWatchdogIsRefusedAndTheTimingSettingsAreCompared) {
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    {
+        link::FirmwareLink direct(uno.portPath(), 1000ms);
+        ASSERT_TRUE(direct.request("PUT wdt 1000").ok);
+        ASSERT_TRUE(direct.request("PUT freq 60").ok);
+    }
+    const auto rig = config::loadRigConfig(std::string(BALLPLATE_SOURCE_DIR) + "/calib/rig.json");
+    rig::SerialRigOptions options = rig::SerialRigOptions::forRig(rig);
+    options.bootWait = 1000ms;
+    {
+        rig::SerialRig plate(uno.portPath(), options);
+        EXPECT_FALSE(plate.activate());
+        EXPECT_NE(plate.health().lastError.find("watchdog is 1000 ms"), std::string::npos)
+            << plate.health().lastError;
+        EXPECT_NE(plate.health().lastError.find("settings wdt=250"), std::string::npos);
+    }
+    {
+        link::FirmwareLink direct(uno.portPath(), 1000ms);
+        ASSERT_TRUE(direct.request("PUT wdt 100").ok);  // shorter is safer: accepted
+    }
+    rig::SerialRig plate(uno.portPath(), options);
+    ASSERT_TRUE(plate.activate()) << plate.health().lastError;
+    const auto mismatch = plate.health().settingsMismatch;
+    ASSERT_EQ(mismatch.size(), 1u) << (mismatch.empty() ? "" : mismatch[0]);
+    EXPECT_EQ(mismatch[0], "freq: firmware 60, rig file 50");
+}
+
+}  // namespace
+}  // namespace ballplate::hil

@@ -147,6 +147,16 @@ TEST(ControlLoop, ALevelCaptureAveragesFramesOfTheStillPlate) {
     EXPECT_NEAR(radToDeg(s.measuredTilt.alphaRad), radToDeg(s.twinPlateTilt.alphaRad), 0.3);
     EXPECT_NEAR(radToDeg(s.measuredTilt.betaRad), radToDeg(s.twinPlateTilt.betaRad), 0.3);
 
+    // Commanded off level, the plate is not taken as level: the tilt is named.
+    loop->captureLevelReference(20);
+    s = runTicks(*loop, settings, 25);
+    EXPECT_NE(s.levelCaptureProblem.find("-4.00"), std::string::npos) << s.levelCaptureProblem;
+    EXPECT_NE(s.levelCaptureProblem.find("not level"), std::string::npos);
+    EXPECT_EQ(s.levelCaptureFrames, 0);
+    EXPECT_EQ(loop->levelReference()->frames, 20);  // the earlier one stands
+
+    settings.manualTilt = {};
+    s = runTicks(*loop, settings, 30);
     loop->captureLevelReference(20);
     settings.manualTilt = {degToRad(2.0), degToRad(5.0)};
     s = runTicks(*loop, settings, 25);

@@ -127,6 +127,17 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
     EXPECT_NE(refused(replaced("0.8,", "0.9,")).find("level_reference.board_to_camera"),
               std::string::npos);
+    // Numbers with no physical sense, and files that are not there (safety rule 12).
+    EXPECT_NE(refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": 1e300"))
+                  .find("above 50 deg/cm"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"fps\": 60.0", "\"fps\": 0.25")).find("camera.fps"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"width\": 1280", "\"width\": 4294967296")).find("camera.width"),
+              std::string::npos);
+    EXPECT_NE(refused(replaced("\"calib/c270.yml\"", "\"calib/no_such_camera.yml\""))
+                  .find("does not exist"),
+              std::string::npos);
 }
 
 // A profile written before the estimator was tuned loads with the estimator's defaults.

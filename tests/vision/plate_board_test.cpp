@@ -77,5 +77,20 @@ TEST(PlateBoard, BadFieldsAreNamed) {
     }
 }
 
+// A board of 1000 squares a side took OpenCV 1.8 GB before it asserted: refused by its range.
+TEST(PlateBoard, ABoardTooLargeForAPlateIsRefusedBeforeOpenCvBuildsIt) {
+    const std::string path = ::testing::TempDir() + "huge_board.json";
+    std::ofstream(path) << R"({"schema_version": 1, "dictionary": "DICT_4X4_50", "squares_x": 1000,
+        "squares_y": 1000, "square_m": 0.036, "marker_m": 0.030,
+        "plate_centre_in_board_m": [0.09, 0.09], "plate_radius_m": 0.15})";
+    try {
+        loadPlateBoard(path);
+        FAIL();
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("squares_x: must be within 3..40"), std::string::npos)
+            << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace ballplate::vision

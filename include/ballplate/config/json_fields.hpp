@@ -44,8 +44,12 @@ class JsonFields {
     double numberOr(const std::string& key, double fallback) const;
     /// A required finite number that must be > 0.
     double positive(const std::string& key) const;
+    /// A required finite number within [low, high]; the refusal names the range and `unit`.
+    double numberIn(const std::string& key, double low, double high, const std::string& unit) const;
     /// A required whole number.
     int integer(const std::string& key) const;
+    /// A required whole number within [low, high].
+    int integerIn(const std::string& key, int low, int high) const;
     /// An optional whole number.
     int integerOr(const std::string& key, int fallback) const;
     /// A required string.

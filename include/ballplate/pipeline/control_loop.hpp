@@ -54,7 +54,8 @@ class ControlLoop {
     /// `frames` 1, else the mean of the next `frames` whole-board poses while the plate is held
     /// where it is (the same command, controller off), with their spread; the capture is
     /// dropped, and says why, if the plate is moved first. Throws std::runtime_error if no plate is
-    /// in sight now. The twin's is taken by itself at the start.
+    /// in sight now. A plate commanded anywhere but level is not taken: the snapshot's
+    /// levelCaptureProblem names the commanded tilt. The twin's is taken by itself at the start.
     void captureLevelReference(int frames = 1);
     /// Forgets the plate's pose and the ball (the scene changed: a board held in front of the
     /// camera was taken away), so the next frame is searched afresh.
@@ -156,6 +157,7 @@ class ControlLoop {
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;
+    kinematics::Tilt lastCommandTilt_;  // asked of the plate, before the servos' rounding
     std::optional<TargetSettings> target_;
     std::optional<control::SequenceRunner> sequence_;  // the target's sequence, running
     std::optional<control::RoundedLoop> drawnLoop_;    // the target's drawn path, rounded once

@@ -47,6 +47,7 @@ class TelemetryRecorder {
         cv::Mat frame;
     };
     void writeLoop();
+    void stopAfterFailure(const std::string& why);
 
     std::ofstream csv_;
     cv::VideoWriter video_;  // the writer thread's, once opened
