@@ -87,6 +87,7 @@ ballplate_test(pipeline_tests
   pipeline/loop_service_test.cpp
   pipeline/profile_and_recorder_test.cpp
   pipeline/telemetry_stream_test.cpp
+  pipeline/bad_files_test.cpp
 )
 
 # Sanitized builds run several times slower (tools/sanitize.sh): per-test time-outs scale.

@@ -173,6 +173,11 @@ double JsonFields::numberIn(const std::string& key, double low, double high,
     return value;
 }
 
+double JsonFields::numberInOr(const std::string& key, double fallback, double low, double high,
+                              const std::string& unit) const {
+    return has(key) ? numberIn(key, low, high, unit) : fallback;
+}
+
 int JsonFields::integerIn(const std::string& key, int low, int high) const {
     const int value = integer(key);
     if (value < low || value > high) {

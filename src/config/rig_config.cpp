@@ -19,7 +19,7 @@ kinematics::RigGeometry readGeometry(const JsonFields& fields) {
     g.hornLengthM = fields.positive("horn_length_m");
     g.rodLengthM = fields.positive("rod_length_m");
     g.neutralHeightM = fields.positive("neutral_height_m");
-    g.plateRadiusM = fields.positive("plate_radius_m");
+    g.plateRadiusM = fields.numberIn("plate_radius_m", 0.01, 0.5, "m");
     fields.rejectUnknownKeys();
     if (g.plateRadiusM < g.plateJointRadiusM) {
         fields.fail("plate_radius_m",

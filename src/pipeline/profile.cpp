@@ -45,8 +45,9 @@ void ballFrom(const config::JsonFields& b, vision::BallDetectorSettings* out) {
                 b.integer("sat_max"), b.integer("val_min"), b.integer("val_max")};
     out->erodeIterations = b.integer("erode");
     out->dilateIterations = b.integer("dilate");
-    out->minRadiusPx = b.number("min_radius_px");
-    out->maxRadiusPx = b.number("max_radius_px");
+    // A ball's image radius: a pixel to most of a 4K frame.
+    out->minRadiusPx = b.numberIn("min_radius_px", 1.0, 2000.0, "px");
+    out->maxRadiusPx = b.numberIn("max_radius_px", 1.0, 2000.0, "px");
     b.rejectUnknownKeys();
 }
 

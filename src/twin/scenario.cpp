@@ -45,12 +45,15 @@ const std::map<std::string, const char*>& builtins() {
     return table;
 }
 
+// A scenario lasts at most 600 s; nothing in it happens outside that.
 double nonNegativeTime(const config::JsonFields& fields, const std::string& key) {
-    const double t = fields.number(key);
-    if (t < 0.0)
-        fields.fail(key, "must be >= 0");
-    return t;
+    return fields.numberIn(key, 0.0, 600.0, "s");
 }
+
+// Positions on a plate (the largest a rig file allows is 0.5 m across the radius) and the
+// speeds a flick gives a ball.
+constexpr double kMostPlateM = 0.5;
+constexpr double kMostBallMps = 5.0;
 
 template <typename T>
 void sortByTime(std::vector<T>& items) {
@@ -163,12 +166,16 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
 
     if (root.has("ball")) {
         const auto ball = root.object("ball");
-        s.initialBall = {ball.numberOr("x_m", 0.0), ball.numberOr("y_m", 0.0),
-                         ball.numberOr("vx_mps", 0.0), ball.numberOr("vy_mps", 0.0)};
+        s.initialBall = {ball.numberInOr("x_m", 0.0, -kMostPlateM, kMostPlateM, "m"),
+                         ball.numberInOr("y_m", 0.0, -kMostPlateM, kMostPlateM, "m"),
+                         ball.numberInOr("vx_mps", 0.0, -kMostBallMps, kMostBallMps, "m/s"),
+                         ball.numberInOr("vy_mps", 0.0, -kMostBallMps, kMostBallMps, "m/s")};
         ball.rejectUnknownKeys();
     }
     for (const auto& item : root.objectsOr("setpoints")) {
-        SetpointChange change{nonNegativeTime(item, "t_s"), item.number("x_m"), item.number("y_m")};
+        SetpointChange change{nonNegativeTime(item, "t_s"),
+                              item.numberIn("x_m", -kMostPlateM, kMostPlateM, "m"),
+                              item.numberIn("y_m", -kMostPlateM, kMostPlateM, "m")};
         item.rejectUnknownKeys();
         s.setpoints.push_back(change);
     }
@@ -200,8 +207,9 @@ Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName
         s.trajectory = scheduled;
     }
     for (const auto& item : root.objectsOr("pushes")) {
-        s.pushes.push_back(
-            {nonNegativeTime(item, "t_s"), item.number("vx_mps"), item.number("vy_mps")});
+        s.pushes.push_back({nonNegativeTime(item, "t_s"),
+                            item.numberIn("vx_mps", -kMostBallMps, kMostBallMps, "m/s"),
+                            item.numberIn("vy_mps", -kMostBallMps, kMostBallMps, "m/s")});
         item.rejectUnknownKeys();
     }
     sortByTime(s.pushes);

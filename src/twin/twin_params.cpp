@@ -28,19 +28,20 @@ std::string TwinParams::validate() const {
     // Below 50 µs a run costs more than it tells (the servos' PWM frame is 20 ms).
     if (!(physicsStepS >= 5e-5) || physicsStepS > 0.005)
         return "physics_step_s must be in [0.00005, 0.005]";
-    if (!nonNegative(rollingDampingPerS))
-        return "rolling_damping_per_s must be >= 0";
+    if (!nonNegative(rollingDampingPerS) || rollingDampingPerS > 20.0)
+        return "rolling_damping_per_s must be 0..20";
     if (!std::isfinite(ballRollingFraction) || ballRollingFraction < 0.4 ||
         ballRollingFraction > 1.0)
         return "ball_rolling_fraction must be 0.4..1 (3/5 hollow, 5/7 solid)";
-    if (!positive(servoSpeedDegPerS))
-        return "servo_speed_deg_per_s must be > 0";
-    if (!positive(servoResponseS))
-        return "servo_response_s must be > 0";
-    if (!nonNegative(servoDeadBandUs))
-        return "servo_dead_band_us must be >= 0";
-    if (!nonNegative(servoBacklashDeg))
-        return "servo_backlash_deg must be >= 0";
+    // A hobby servo turns at 50–2000 °/s and answers within a second.
+    if (!positive(servoSpeedDegPerS) || servoSpeedDegPerS < 10.0 || servoSpeedDegPerS > 5000.0)
+        return "servo_speed_deg_per_s must be 10..5000";
+    if (!positive(servoResponseS) || servoResponseS > 1.0)
+        return "servo_response_s must be in (0, 1]";
+    if (!nonNegative(servoDeadBandUs) || servoDeadBandUs > 100.0)
+        return "servo_dead_band_us must be 0..100";
+    if (!nonNegative(servoBacklashDeg) || servoBacklashDeg > 10.0)
+        return "servo_backlash_deg must be 0..10";
     for (double e : servoTrimErrorDeg) {
         if (!std::isfinite(e) || std::abs(e) > 10.0)
             return "servo_trim_error_deg must be within ±10";
@@ -65,14 +66,16 @@ std::string TwinParams::validate() const {
     if (!positive(pwmFrequencyHz) || pwmFrequencyHz < 24.0 || pwmFrequencyHz > 200.0) {
         return "pwm_frequency_hz must be 24..200";
     }
-    if (!positive(pca9685OscillatorHz))
-        return "pca9685_oscillator_hz must be > 0";
+    // The PCA9685's internal oscillator is 25 MHz ±1 MHz or so; an external clock is at most
+    // 50 MHz.
+    if (!positive(pca9685OscillatorHz) || pca9685OscillatorHz < 1e6 || pca9685OscillatorHz > 50e6)
+        return "pca9685_oscillator_hz must be 1e6..5e7";
     if (!positive(cameraFps) || cameraFps > 1000.0)
         return "camera_fps must be in (0, 1000]";
     if (!nonNegative(cameraLatencyS) || cameraLatencyS > 1.0)
         return "camera_latency_s must be 0..1";
-    if (!nonNegative(cameraNoiseM))
-        return "camera_noise_m must be >= 0";
+    if (!nonNegative(cameraNoiseM) || cameraNoiseM > 0.05)
+        return "camera_noise_m must be 0..0.05";
     if (!nonNegative(cameraImageNoiseLevels) || cameraImageNoiseLevels > 64.0)
         return "camera_image_noise_levels must be 0..64";
     if (!nonNegative(linkLatencyS) || linkLatencyS > 1.0)

@@ -1,5 +1,6 @@
 #include "ballplate/vision/plate_board.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -62,8 +63,14 @@ PlateBoard loadPlateBoard(const std::string& path) {
     const auto centre = f.numbers("plate_centre_in_board_m");
     if (centre.size() != 2)
         f.fail("plate_centre_in_board_m", "needs [x, y]");
+    // Where the plate's centre sits on the print: on the board, which is at most 40 squares
+    // of 0.5 m; the plate itself is a rig's (at most 0.5 m in radius).
+    const double boardM = std::max(b.squaresX, b.squaresY) * b.squareM;
+    if (centre[0] < 0.0 || centre[1] < 0.0 || centre[0] > boardM || centre[1] > boardM)
+        f.fail("plate_centre_in_board_m",
+               "must lie on the board (0.." + std::to_string(boardM) + " m)");
     b.plateCentreInBoardM = {centre[0], centre[1]};
-    b.plateRadiusM = f.positive("plate_radius_m");
+    b.plateRadiusM = f.numberIn("plate_radius_m", 0.01, 0.5, "m");
     f.rejectUnknownKeys();
     return b;
 }

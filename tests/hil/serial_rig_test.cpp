@@ -40,15 +40,22 @@ TEST(SerialRig, StreamsFreshSetpointsAndKeepsTheWatchdogFed) {
     ASSERT_TRUE(plate.activate()) << plate.health().lastError;
     EXPECT_EQ(plate.health().firmwareVersion, link::shippedFirmwareVersion());
     const double start = uno.timeS();
-    while (uno.timeS() < start + 1.0) {  // four watchdog periods
+    const auto wallStart = std::chrono::steady_clock::now();
+    const auto sentBefore = plate.health().setpointsSent;
+    while (uno.timeS() < start + 1.0) {  // four watchdog periods of the Uno's time
         plate.write({1300, 1400, 1500}, 0.0);
         std::this_thread::sleep_for(20ms);
     }
     const rig::RigHealth health = plate.health();
+    const double wallS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     EXPECT_EQ(health.alarm, 0);
     EXPECT_EQ(health.misses, 0u);
     EXPECT_TRUE(health.streaming);
-    EXPECT_NEAR(static_cast<double>(health.setpointsSent), 100.0, 30.0);  // 100 Hz for 1 s
+    // The stream runs at 100 Hz of the host's clock; on a busy machine the simulated Uno's
+    // second takes longer than the wall's, so the count is against the wall time it took.
+    const double sent = static_cast<double>(health.setpointsSent - sentBefore);
+    EXPECT_NEAR(sent, 100.0 * wallS, 30.0 * wallS) << "in " << wallS << " s of wall time";
     EXPECT_GT(health.roundTripS, 0.0);
     EXPECT_NEAR(uno.pca().pulseUs(1), 1400.0, kTickUs / 2);
 }

@@ -46,6 +46,9 @@ class JsonFields {
     double positive(const std::string& key) const;
     /// A required finite number within [low, high]; the refusal names the range and `unit`.
     double numberIn(const std::string& key, double low, double high, const std::string& unit) const;
+    /// An optional finite number within [low, high] (the fallback when absent).
+    double numberInOr(const std::string& key, double fallback, double low, double high,
+                      const std::string& unit) const;
     /// A required whole number.
     int integer(const std::string& key) const;
     /// A required whole number within [low, high].
