@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -65,12 +66,17 @@ void numericLeaves(const nlohmann::json& j, const std::string& at, std::vector<s
     }
 }
 
+std::string lastRefusal;  // the reader's own words, for the ranges table
+
 // "refused", "loaded", or what else happened.
 std::string outcome(const Reader& read, const std::string& path) {
     try {
         read(path);
         return "loaded";
     } catch (const config::ConfigError& e) {
+        lastRefusal = e.what();
+        if (lastRefusal.rfind(path, 0) == 0)
+            lastRefusal.erase(0, path.size() + 2);
         return std::string(e.what()).find(path) == std::string::npos ? "refused without the file"
                                                                      : "refused";
     } catch (const std::exception& e) {
@@ -104,6 +110,12 @@ TEST(BadFiles, EveryReaderRefusesACorpusOfBadFilesCleanly) {
                     << format.name << leaf << " = " << value.dump() << ": " << result;
                 if (result == "loaded" && value.is_number_float() && value.get<double>() > 1e299)
                     acceptedHuge.insert(format.name + leaf);
+                // BALLPLATE_PRINT_RANGES=1: each field and what its reader says of 1e300, the
+                // table in docs/file_formats.md.
+                if (std::getenv("BALLPLATE_PRINT_RANGES") && result == "refused" &&
+                    value.is_number_float() && value.get<double>() > 1e299)
+                    std::cout << "| " << format.name << " | `" << leaf.substr(1) << "` | "
+                              << lastRefusal << " |\n";
             }
         }
         // Whole-file faults: cut short, nested deep, empty, a FIFO.
