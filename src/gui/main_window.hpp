@@ -75,8 +75,8 @@ class MainWindow : public QMainWindow {
 
   protected:
     void closeEvent(QCloseEvent* event) override;
-    // Esc and Space stop the plate whatever has the focus (a button or spin box would take
-    // Space for itself).
+    // Esc stops the plate whatever has the focus; Space too, unless a text field or a dialog
+    // should have it (stopKeysText says the rule).
     bool eventFilter(QObject* watched, QEvent* event) override;
     // The stop keys' rule, for Help and people.
     static QString stopKeysText();

@@ -103,7 +103,15 @@ class GuiHilTest : public QObject {
             s.mode = pipeline::LoopMode::Manual;
             s.manualTilt = {degToRad(5.0), degToRad(-3.0)};
         });
-        QTest::qWait(1500);
+        // 1.5 s of the Uno's time (a busy machine slows it and the camera watching it alike),
+        // and until the camera sees the plate there.
+        spinOnUno(uno, 1.5, [] { return false; });
+        QVERIFY(spinUntil(
+            [&] {
+                return last->measuredTiltValid &&
+                       std::abs(radToDeg(last->measuredTilt.alphaRad) - 5.0) < 0.5;
+            },
+            10.0));
         QVERIFY(last->link.connected);
         QCOMPARE(last->link.alarm, 0);
         for (int leg = 0; leg < 3; ++leg) {

@@ -31,7 +31,8 @@ class Seat {
 
     /// Takes `rig` as this seat's: a real rig is Disarmed until the operator chooses Level.
     void hold(std::shared_ptr<rig::Rig> rig);
-    /// Lets go of the rig (the caller levels and closes it); the seat goes back to Level.
+    /// Lets go of the rig (the caller levels and closes it); the state stays as it is, so a
+    /// seat left disarmed is armed again only by the operator's Level.
     void release();
     /// The rig held, or null.
     std::shared_ptr<rig::Rig> rig() const;
