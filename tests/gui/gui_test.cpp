@@ -87,7 +87,9 @@ class GuiTest : public WindowTest {
                        std::abs(radToDeg(last->twinPlateTilt.betaRad) + 2.0) < 0.5;
             },
             10.0));
-        // The panel shows the tilt the camera measures (against the twin's level).
+        // The panel shows the tilt the camera measures (against the twin's level), while in
+        // sight: an earlier test's window may have left another tab in front.
+        QVERIFY(bringToFront(manual));
         auto* measured = child<QLabel>(manual, "measured");
         QVERIFY2(spinUntil(
                      [&] {
