@@ -86,11 +86,14 @@ class GuiHilTest : public QObject {
         QVERIFY(twinGroup);
         QVERIFY(spinUntil([&] { return !twinGroup->isEnabled(); }, 3.0));
         // A camera watching the plate the Uno's servos move: the live source a real rig needs.
-        window.host().post([&uno, rig](pipeline::ControlLoop& loop) {
-            auto camera = std::make_unique<hil::PlateOnTheUno>(
-                uno, rig, twin::TwinParams{}, pipeline::testing_support::shippedAssets());
-            const vision::LevelReference level = camera->levelReference();
-            loop.setFeed(std::move(camera));
+        // Made here, as the window opens a camera off the loop's thread: built on it, the loop
+        // would stall past the firmware's watchdog on a busy machine.
+        auto camera = std::make_shared<std::unique_ptr<hil::PlateOnTheUno>>(
+            std::make_unique<hil::PlateOnTheUno>(uno, rig, twin::TwinParams{},
+                                                 pipeline::testing_support::shippedAssets()));
+        window.host().post([camera](pipeline::ControlLoop& loop) {
+            const vision::LevelReference level = (*camera)->levelReference();
+            loop.setFeed(std::move(*camera));
             loop.setLevelReference(level);
         });
         QVERIFY(spinUntil([&] { return last->feedKind == pipeline::FeedKind::Camera; }, 5.0));

@@ -384,11 +384,13 @@ TEST(LoopSafety, AttachingARigOrChangingItsSourceLevelsAndDisarmsIt) {
     arm(*service, watch, uno, manualTilt(6.0));
     ASSERT_TRUE(
         waitOnUno(uno, 3.0, [&] { return uno.pca().pulseUs(channel) > levelUs(rig, 0) + 30; }));
-    const auto assets = shippedAssets();
-    service->post([&uno, rig, assets](ControlLoop& l) {
-        auto camera = std::make_unique<PlateOnTheUno>(uno, rig, twin::TwinParams{}, assets);
-        const vision::LevelReference level = camera->levelReference();
-        l.setFeed(std::move(camera));  // another camera: still a change of source
+    // Made here, as the window opens a camera off the loop's thread: built on it, the loop
+    // would stall past the watchdog on a busy machine.
+    auto camera = std::make_shared<std::unique_ptr<PlateOnTheUno>>(
+        std::make_unique<PlateOnTheUno>(uno, rig, twin::TwinParams{}, shippedAssets()));
+    service->post([camera](ControlLoop& l) {
+        const vision::LevelReference level = (*camera)->levelReference();
+        l.setFeed(std::move(*camera));  // another camera: still a change of source
         l.setLevelReference(level);
     });
     ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
