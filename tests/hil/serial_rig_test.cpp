@@ -32,6 +32,27 @@ rig::SerialRigOptions quickOptions() {
     return o;
 }
 
+// A loop writing `pulsesUs` to `plate` every 10 ms on its own thread, stopped and joined
+// however the test ends (an ASSERT leaving early included).
+class WritingLoop {
+  public:
+    WritingLoop(rig::SerialRig& plate, std::array<double, 3> pulsesUs)
+        : thread_([this, &plate, pulsesUs] {
+              while (writing_) {
+                  plate.write(pulsesUs, 0.0);
+                  std::this_thread::sleep_for(10ms);
+              }
+          }) {}
+    ~WritingLoop() {
+        writing_ = false;
+        thread_.join();
+    }
+
+  private:
+    std::atomic<bool> writing_{true};
+    std::thread thread_;
+};
+
 // A loop writing at 50 Hz: the rig re-sends its fresh setpoint at 100 Hz and the watchdog
 // stays fed.
 TEST(SerialRig, StreamsFreshSetpointsAndKeepsTheWatchdogFed) {
@@ -91,13 +112,7 @@ TEST(SerialRig, EmergencyStopGoesOutAtOnceAndHoldsTheStream) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
     rig::SerialRig plate(uno.portPath(), quickOptions());
     ASSERT_TRUE(plate.activate()) << plate.health().lastError;
-    std::atomic<bool> writing{true};
-    std::thread loop([&] {
-        while (writing) {
-            plate.write({1300, 1300, 1300}, 0.0);
-            std::this_thread::sleep_for(10ms);
-        }
-    });
+    WritingLoop loop(plate, {1300, 1300, 1300});
     std::this_thread::sleep_for(300ms);
     const double pressedAt = uno.timeS();
     ASSERT_TRUE(plate.emergencyStop());
@@ -112,8 +127,6 @@ TEST(SerialRig, EmergencyStopGoesOutAtOnceAndHoldsTheStream) {
     EXPECT_TRUE(waitOnUno(uno, 2.0, [&] {
         return plate.health().alarm == 0 && plate.health().setpointsSent > sent + 5;
     }));
-    writing = false;
-    loop.join();
 }
 
 // The rig file implies the firmware's neutral pulses; a firmware that disagrees is reported
@@ -245,13 +258,7 @@ TEST(SerialRig, AfterAFirmwareRestartNothingIsSentUntilCleared) {
     SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
     rig::SerialRig plate(uno.portPath(), quickOptions());
     ASSERT_TRUE(plate.activate()) << plate.health().lastError;
-    std::atomic<bool> writing{true};
-    std::thread loop([&] {
-        while (writing) {
-            plate.write({1300, 1300, 1300}, 0.0);
-            std::this_thread::sleep_for(10ms);
-        }
-    });
+    WritingLoop loop(plate, {1300, 1300, 1300});
     ASSERT_TRUE(
         waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1300.0) < kTickUs; }));
     uno.reset();
@@ -273,8 +280,6 @@ TEST(SerialRig, AfterAFirmwareRestartNothingIsSentUntilCleared) {
     plate.clearAlarm();
     EXPECT_TRUE(
         waitOnUno(uno, 2.0, [&] { return std::abs(uno.pca().pulseUs(0) - 1300.0) < kTickUs; }));
-    writing = false;
-    loop.join();
 }
 
 // Safety rule 6: a pulse that is not finite or is outside the servo's range never reaches the
