@@ -60,6 +60,7 @@ add_library(ballplate_core STATIC
   rig/serial_rig.cpp
   safety/arming.cpp
   safety/supervisor.cpp
+  safety/supervised_flash.cpp
   rig/firmware_settings.cpp
   pipeline/loop_settings.cpp
   pipeline/twin_feed.cpp

@@ -204,12 +204,13 @@ int runCommissionCommand(int argc, char** argv) {
     const vision::CameraCalibration calibration =
         vision::loadCameraCalibration(args.values("--calib").at(0)).scaledTo(camera.obtainedSize());
     const vision::LevelReference level = vision::loadLevelReference(args.values("--level").at(0));
-    auto held = std::make_shared<rig::SerialRig>(args.values("--port").at(0),
-                                                 rig::SerialRigOptions::forRig(rig));
+    const std::string port = args.values("--port").at(0);
+    // The seat claims the port before it opens: a stop from any thread reaches this run.
+    const auto seat = safety::Supervisor::global().openOnPort("commissioning", port);
+    auto held = std::make_shared<rig::SerialRig>(port, rig::SerialRigOptions::forRig(rig));
     rig::SerialRig& serial = *held;
     if (!serial.activate())
         throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
-    const auto seat = safety::Supervisor::global().open("commissioning");
     seat->hold(held);
     commission::PlateProbe probe(camera, serial, rig, assets.board, calibration, level);
     const bool yes = args.has("--yes");

@@ -4,6 +4,7 @@
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/firmware_flasher.hpp"
+#include "ballplate/safety/supervised_flash.hpp"
 #include "commands.hpp"
 
 namespace ballplate::app {
@@ -53,8 +54,8 @@ int runFlashCommand(int argc, char** argv) {
         args.text("--expect-version", args.has("--hex") ? "" : link::shippedFirmwareVersion());
     int shownPercent = -1;
     std::string shownPhase;
-    const link::FlashResult result =
-        link::flashFirmware(request, [&](const link::FlashProgress& p) {
+    const safety::SupervisedFlash supervised =
+        safety::flashOnSeat(request, [&](const link::FlashProgress& p) {
             const int percent = static_cast<int>(std::floor(p.fraction * 10)) * 10;
             if (p.phase != shownPhase || percent != shownPercent) {
                 std::cerr << "flash: " << p.phase << " " << percent << " %\n";
@@ -62,6 +63,7 @@ int runFlashCommand(int argc, char** argv) {
                 shownPercent = percent;
             }
         });
+    const link::FlashResult& result = supervised.flash;
     nlohmann::ordered_json out;
     out["port"] = request.port;
     out["hex"] = request.hexPath;

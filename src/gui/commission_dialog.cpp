@@ -203,15 +203,24 @@ QString CommissionDialog::start() {
     if (steps.empty())
         return tr("tick at least one step");
     RealRigChoice real;
+    std::shared_ptr<safety::Seat> seat;
     twin::TwinParams truth = assets_.twin;
     if (onRig_->isChecked()) {
         real = realRig_ ? realRig_() : RealRigChoice{};
-        if (real.loopHoldsTheRig || real.loopHoldsTheCamera)
+        if (real.loopHoldsTheCamera)
             return tr(
-                "the window is using the rig or the camera: switch it to the digital twin "
-                "and disconnect (Source panel) first");
+                "the window is using the camera: switch it to the digital twin (Source panel) "
+                "first");
         if (real.port.isEmpty())
             return tr("choose the rig's serial port in the Source panel first");
+        try {
+            // The supervisor's seat, claimed before the port opens: no other seat takes the
+            // port meanwhile, and the window's STOP, Esc and every fault reach this run.
+            seat =
+                safety::Supervisor::global().openOnPort("commissioning", real.port.toStdString());
+        } catch (const safety::PortHeld& e) {
+            return QString::fromUtf8(e.what());
+        }
         if (!real.level)
             return tr(
                 "capture the level reference first (level the plate with a spirit level, "
@@ -234,9 +243,9 @@ QString CommissionDialog::start() {
     stopRequested_ = false;
     const bool acceptFix = acceptFix_->isChecked();
     const bool onRig = onRig_->isChecked();
-    worker_ = std::thread([this, steps, truth, acceptFix, onRig, real] {
+    worker_ = std::thread([this, steps, truth, acceptFix, onRig, real, seat] {
         if (onRig)
-            runOnRealRig(steps, real);
+            runOnRealRig(steps, real, *seat);
         else
             runOnTwin(steps, truth, acceptFix);
     });
@@ -277,7 +286,7 @@ void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,
 }
 
 void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
-                                    const RealRigChoice& choice) {
+                                    const RealRigChoice& choice, safety::Seat& seat) {
     commission::CommissionReport report;
     QString error;
     try {
@@ -295,9 +304,7 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         rig::SerialRig& serial = *held;
         if (!serial.activate())
             throw config::ConfigError(serial.name() + ": " + serial.health().lastError);
-        // The supervisor's seat: the window's STOP, Esc and every fault reach this rig too.
-        const auto seat = safety::Supervisor::global().open("commissioning");
-        seat->hold(held);
+        seat.hold(held);
         commission::PlateProbe probe(camera, serial, rig_, assets_.board, lens, *choice.level);
         commission::Operator person;
         person.takeBallOff = [this] { return ask(tr("Take the ball off the plate.")); };
@@ -308,9 +315,9 @@ void CommissionDialog::runOnRealRig(const std::vector<commission::Step>& steps,
         // under a running link, so a wiring finding stops the run, for the file to be corrected
         // and the firmware to match it.
         followRun(person);
-        report = commission::commissionOnSeat(*seat, probe, rig_, steps, serial.health().roundTripS,
+        report = commission::commissionOnSeat(seat, probe, rig_, steps, serial.health().roundTripS,
                                               person);
-        seat->release();
+        seat.release();
         serial.deactivate();
     } catch (const std::exception& e) {
         error = QString::fromUtf8(e.what());

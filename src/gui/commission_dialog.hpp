@@ -15,6 +15,7 @@
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/pipeline/profile.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "ballplate/vision/level_reference.hpp"
 
 class QCheckBox;
@@ -28,13 +29,13 @@ class QPushButton;
 namespace ballplate::gui {
 
 /// What the window has chosen for a real rig: the Source panel's port, camera and calibration,
-/// the level reference captured, and whether the window's loop is using any of them now.
+/// the level reference captured, and whether the window's loop is using the camera now (the
+/// supervisor knows who holds the port).
 struct RealRigChoice {
     QString port;
     pipeline::CameraChoice camera;
     QString calibrationFile;
     std::optional<vision::LevelReference> level;
-    bool loopHoldsTheRig = false;
     bool loopHoldsTheCamera = false;
 };
 
@@ -84,7 +85,8 @@ class CommissionDialog : public QDialog {
     void join();
     void runOnTwin(const std::vector<commission::Step>& steps, const twin::TwinParams& truth,
                    bool acceptFix);
-    void runOnRealRig(const std::vector<commission::Step>& steps, const RealRigChoice& choice);
+    void runOnRealRig(const std::vector<commission::Step>& steps, const RealRigChoice& choice,
+                      safety::Seat& seat);
     // Asks the operator from the worker; waits for answer() or a stop.
     bool ask(const QString& question);
     void deliver(const commission::CommissionReport& report, const QString& error);

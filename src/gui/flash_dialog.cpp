@@ -14,10 +14,12 @@
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/serial_port.hpp"
+#include "ballplate/safety/supervised_flash.hpp"
+#include "ballplate/safety/supervisor.hpp"
 
 namespace ballplate::gui {
 
-FlashDialog::FlashDialog(LoopHost& host, QWidget* parent) : QDialog(parent), host_(host) {
+FlashDialog::FlashDialog(QWidget* parent) : QDialog(parent) {
     setWindowTitle(tr("Flash firmware"));
     resize(640, 420);
     auto* layout = new QVBoxLayout(this);
@@ -86,11 +88,13 @@ QString FlashDialog::startFlash(const QString& requested) {
     const QString port = requested.isEmpty() ? port_->currentText().trimmed() : requested;
     if (port.isEmpty())
         return status_->text();
-    // The loop's own connection: say how to free it, rather than avrdude's "port busy".
-    if (const SnapshotPtr s = host_.latest();
-        s && s->rigKind == rig::RigKind::Serial && s->rigName == port.toStdString()) {
+    // A port another seat holds (the loop's connection, a commissioning run): the supervisor
+    // says who and how to free it, rather than avrdude's "port busy".
+    if (const std::string holder = safety::Supervisor::global().holderOf(port.toStdString());
+        !holder.empty()) {
         const QString refusal =
-            tr("%1 is the loop's connection: disconnect it (Source → Disconnect) first").arg(port);
+            tr("%1 is held by the %2: disconnect it (Source → Disconnect) first")
+                .arg(port, QString::fromStdString(holder));
         finish(false, refusal, {});
         return refusal;
     }
@@ -110,11 +114,12 @@ QString FlashDialog::startFlash(const QString& requested) {
         QString message, log;
         bool ok = false;
         try {
-            const link::FlashResult result =
-                link::flashFirmware(request, [this](const link::FlashProgress& p) {
+            const safety::SupervisedFlash supervised =
+                safety::flashOnSeat(request, [this](const link::FlashProgress& p) {
                     QMetaObject::invokeMethod(
                         this, [this, p] { showProgress(p); }, Qt::QueuedConnection);
                 });
+            const link::FlashResult& result = supervised.flash;
             ok = true;
             log = QString::fromStdString(result.log);
             message = tr("Flashed firmware %1 (protocol %2), %3 bytes, in %4 s")
@@ -122,6 +127,10 @@ QString FlashDialog::startFlash(const QString& requested) {
                           .arg(result.protocolVersion)
                           .arg(result.bytes)
                           .arg(result.seconds, 0, 'f', 1);
+            if (!supervised.stoppedDuring.empty())
+                message +=
+                    tr(" (STOP came during the flash and could not reach the board; the "
+                       "new firmware started with the servos at neutral)");
         } catch (const std::exception& e) {
             message = QString::fromUtf8(e.what());
         } catch (...) {  // the thread's root

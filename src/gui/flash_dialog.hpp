@@ -6,7 +6,6 @@
 #include <thread>
 
 #include "ballplate/link/firmware_flasher.hpp"
-#include "loop_host.hpp"
 
 class QComboBox;
 class QLabel;
@@ -18,11 +17,12 @@ class QPushButton;
 namespace ballplate::gui {
 
 /// Tools → Flash firmware: avrdude onto an Uno's bootloader in the background, with progress,
-/// refused while the loop holds the port; the new firmware's version is checked afterwards.
+/// refused while another seat of the supervisor holds the port; the new firmware's version is
+/// checked afterwards.
 class FlashDialog : public QDialog {
     Q_OBJECT
   public:
-    FlashDialog(LoopHost& host, QWidget* parent = nullptr);
+    explicit FlashDialog(QWidget* parent = nullptr);
     ~FlashDialog() override;
 
     /// Starts flashing `port` (empty: the chosen one); returns the refusal, if any, at once.
@@ -48,7 +48,6 @@ class FlashDialog : public QDialog {
     void finish(bool ok, const QString& message, const QString& log);
     void join();
 
-    LoopHost& host_;
     QComboBox* port_ = nullptr;
     QLineEdit* hex_ = nullptr;
     QProgressBar* progress_ = nullptr;

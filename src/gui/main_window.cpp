@@ -414,8 +414,9 @@ CommissionDialog* MainWindow::openCommissionDialog() {
             choice.calibrationFile = source_->calibrationFile();
             choice.level = currentProfile().levelReference;
             if (const SnapshotPtr s = host_->latest()) {
-                choice.loopHoldsTheRig = s->rigKind == rig::RigKind::Serial;
                 choice.loopHoldsTheCamera = s->feedKind == pipeline::FeedKind::Camera;
+                if (s->rigKind == rig::RigKind::Serial)  // the rig it would commission
+                    choice.port = QString::fromStdString(s->rigName);
             }
             return choice;
         },
@@ -429,7 +430,7 @@ CommissionDialog* MainWindow::openCommissionDialog() {
 }
 
 FlashDialog* MainWindow::openFlashDialog() {
-    auto* dialog = new FlashDialog(*host_, this);
+    auto* dialog = new FlashDialog(this);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
     guardOperatorInputs(dialog);
     connect(dialog, &FlashDialog::flashed, this,

@@ -2,11 +2,34 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <system_error>
 #include <thread>
 
 namespace ballplate::safety {
 
-Seat::Seat(std::string holder) : holder_(std::move(holder)) {}
+namespace {
+
+// One name per device: /dev/serial/by-id/… and /dev/ttyACM0 are the same port.
+std::string portKey(const std::string& port) {
+    std::error_code error;
+    const auto canonical = std::filesystem::weakly_canonical(port, error);
+    return error ? port : canonical.string();
+}
+
+}  // namespace
+
+Seat::Seat(std::string holder, std::string port, std::string unreachableWhy)
+    : holder_(std::move(holder)),
+      port_(std::move(port)),
+      unreachableWhy_(std::move(unreachableWhy)) {}
+
+std::string Seat::port() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (rig_ && rig_->kind() == rig::RigKind::Serial)
+        return rig_->name();
+    return port_;
+}
 
 void Seat::hold(std::shared_ptr<rig::Rig> rig) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -85,6 +108,12 @@ StopOutcome Seat::stop(const std::string& why) {
     }
     StopOutcome outcome;
     outcome.holder = holder_;
+    if (!rig && !unreachableWhy_.empty()) {
+        outcome.rigName = port_;
+        outcome.rigStopped = false;
+        outcome.detail = unreachableWhy_;
+        return outcome;
+    }
     if (!rig || rig->kind() != rig::RigKind::Serial) {
         outcome.detail = "levelled by the loop";
         if (rig)
@@ -120,11 +149,43 @@ Supervisor& Supervisor::global() {
 std::shared_ptr<Seat> Supervisor::open(const std::string& holder) {
     auto seat = std::make_shared<Seat>(holder);
     std::lock_guard<std::mutex> lock(mutex_);
+    pruneLocked();
+    seats_.push_back(seat);
+    return seat;
+}
+
+std::shared_ptr<Seat> Supervisor::openOnPort(const std::string& holder, const std::string& port,
+                                             const std::string& unreachableWhy) {
+    const std::string wanted = portKey(port);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& weak : seats_) {
+        const auto seat = weak.lock();
+        const std::string held = seat ? seat->port() : std::string();
+        if (!held.empty() && portKey(held) == wanted)
+            throw PortHeld(port + " is held by the " + seat->holder() +
+                           ": switch the window to the digital twin and disconnect it "
+                           "(Source → Disconnect), or wait for it to finish, first");
+    }
+    auto seat = std::make_shared<Seat>(holder, port, unreachableWhy);
+    pruneLocked();
+    seats_.push_back(seat);
+    return seat;
+}
+
+void Supervisor::pruneLocked() {
     seats_.erase(std::remove_if(seats_.begin(), seats_.end(),
                                 [](const std::weak_ptr<Seat>& s) { return s.expired(); }),
                  seats_.end());
-    seats_.push_back(seat);
-    return seat;
+}
+
+std::string Supervisor::holderOf(const std::string& port) const {
+    const std::string wanted = portKey(port);
+    for (const auto& seat : seats()) {
+        const std::string held = seat->port();
+        if (!held.empty() && portKey(held) == wanted)
+            return seat->holder();
+    }
+    return {};
 }
 
 std::vector<std::shared_ptr<Seat>> Supervisor::seats() const {

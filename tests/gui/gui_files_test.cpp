@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "commission_dialog.hpp"
 #include "gui_fixture.hpp"
 
@@ -222,9 +223,6 @@ class GuiFilesTest : public WindowTest {
         CommissionDialog dialog(shippedRig(), shippedAssets(), [&] { return choice; });
         dialog.useRealRig(true);
         choice.port = "/dev/ttyACM0";
-        choice.loopHoldsTheRig = true;
-        QVERIFY(dialog.start().contains("switch it to the digital twin"));
-        choice.loopHoldsTheRig = false;
         choice.loopHoldsTheCamera = true;
         QVERIFY(dialog.start().contains("switch it to the digital twin"));
         choice.loopHoldsTheCamera = false;
@@ -234,6 +232,16 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(dialog.start().contains("This is level"));
         QVERIFY(!dialog.busy());
         choice.level = pipeline::makeTwinFeed(shippedRig(), shippedAssets(), 0.0)->levelReference();
+        {
+            // The port held by another seat, as the window's loop holds its connection.
+            const auto loop =
+                safety::Supervisor::global().openOnPort("control loop", choice.port.toStdString());
+            const QString refusal = dialog.start();
+            QVERIFY2(refusal.contains("held by the control loop") &&
+                         refusal.contains("switch the window to the digital twin"),
+                     qPrintable(refusal));
+            QVERIFY(!dialog.busy());
+        }
         choice.camera.source = pipeline::FeedKind::Camera;
         choice.camera.index = 9;  // no camera on this machine has that index
         QSignalSpy ended(&dialog, &CommissionDialog::finished);

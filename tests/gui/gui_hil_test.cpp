@@ -263,7 +263,8 @@ class GuiHilTest : public QObject {
         CommissionDialog* dialog = window.openCommissionDialog();
         dialog->useRealRig(true);
         const QString refusal = dialog->start();
-        QVERIFY2(refusal.contains("switch it to the digital twin and disconnect"),
+        QVERIFY2(refusal.contains("held by the control loop: switch the window to the digital "
+                                  "twin and disconnect it"),
                  qPrintable(refusal));
         QVERIFY(!dialog->busy());
         QVERIFY(last->link.connected);  // the loop's connection is left as it was
@@ -283,7 +284,7 @@ class GuiHilTest : public QObject {
             [&] { return last && last->rigName == uno.portPath() && last->link.connected; }, 15.0));
         FlashDialog* dialog = window.openFlashDialog();
         const QString refusal = dialog->startFlash(port);
-        QVERIFY2(refusal.contains("disconnect it"), qPrintable(refusal));
+        QVERIFY2(refusal.contains("held by the control loop: disconnect it"), qPrintable(refusal));
         QVERIFY(!dialog->busy());
 
         window.sourcePanel()->disconnectSerial();

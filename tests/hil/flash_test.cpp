@@ -3,6 +3,7 @@
 // flash, and the new firmware really boots and announces itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,8 @@
 #include "../run_ballplate.hpp"
 #include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/intel_hex.hpp"
+#include "ballplate/safety/supervised_flash.hpp"
+#include "ballplate/safety/supervisor.hpp"
 #include "simulated_uno.hpp"
 
 namespace ballplate::hil {
@@ -154,6 +157,44 @@ TEST_F(Flash, NoBootloaderAnsweringIsAClearFailure) {
     EXPECT_NE(o.exitCode, 0) << o.out;
     EXPECT_NE(o.out.find("avrdude failed"), std::string::npos) << o.out;
     EXPECT_NE(o.out.find("press the Uno's reset"), std::string::npos) << o.out;
+}
+
+// The flasher holds a seat for the whole job. The window's STOP sees it and says what the plate
+// does (the bootloader cannot take a stop byte), no other seat takes the port meanwhile, and
+// the stop does not cut the upload short (a half-written program leaves no firmware at all).
+TEST_F(Flash, TheFlasherHoldsASeatThatStopSeesAndNoOtherSeatTakesThePort) {
+    link::FlashRequest request;
+    request.port = uno.portPath();
+    request.hexPath = kShippedHex;
+    request.expectedVersion = link::shippedFirmwareVersion();
+    safety::Supervisor& supervisor = safety::Supervisor::global();
+    std::vector<safety::StopOutcome> outcomes;
+    std::string refusal;
+    uno.resetWhenOpened();
+    const safety::SupervisedFlash flashed =
+        safety::flashOnSeat(request, [&](const link::FlashProgress& p) {
+            if (!outcomes.empty() || p.phase != "writing" || p.fraction < 0.2)
+                return;
+            outcomes = supervisor.stopAll("STOP while flashing");
+            try {
+                supervisor.openOnPort("control loop", uno.portPath());
+            } catch (const safety::PortHeld& e) {
+                refusal = e.what();
+            }
+        });
+    ASSERT_FALSE(outcomes.empty()) << "no progress came while writing";
+    const auto flasher = std::find_if(outcomes.begin(), outcomes.end(),
+                                      [](const auto& o) { return o.holder == "flasher"; });
+    ASSERT_NE(flasher, outcomes.end());
+    EXPECT_EQ(flasher->rigName, uno.portPath());
+    EXPECT_FALSE(flasher->rigStopped);
+    EXPECT_EQ(flasher->detail, safety::whatAStopDoesWhileFlashing());
+    EXPECT_NE(refusal.find("held by the flasher"), std::string::npos) << refusal;
+    EXPECT_EQ(flashed.stoppedDuring, "STOP while flashing");
+    EXPECT_EQ(flashed.flash.firmwareVersion, link::shippedFirmwareVersion());
+    EXPECT_EQ(supervisor.holderOf(uno.portPath()), "") << "the seat went with the flash";
+    // And the new firmware starts the servos at neutral, as the stop's message says.
+    EXPECT_TRUE(waitOnUno(uno, 1.0, [&] { return uno.pca().pulseUs(0) > 900; }));
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/rig/serial_rig.hpp"
@@ -103,6 +105,54 @@ TEST(Supervisor, AStopThatCannotGetOutIsRetriedAndTold) {
     EXPECT_NE(outcomes[0].detail.find("watchdog"), std::string::npos) << outcomes[0].detail;
     EXPECT_NE(describeStopFailures(outcomes).find(missing), std::string::npos);
     EXPECT_NE(seat->fault().find("could not be sent"), std::string::npos) << seat->fault();
+}
+
+// A port is one seat's at a time, whatever name it goes by (a /dev/serial/by-id link and the
+// device it points to); the refusal names the holder, and the port is free once its seat goes.
+TEST(Supervisor, APortIsHeldByOneSeatUnderAnyOfItsNames) {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "ballplate_port_XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    const std::filesystem::path dir = pattern;
+    const auto device = dir / "ttyACM0";
+    std::ofstream(device.string()).put('\n');
+    std::filesystem::create_symlink(device, dir / "usb-Arduino_Uno");
+    Supervisor& supervisor = Supervisor::global();
+    {
+        const auto loop = supervisor.openOnPort("control loop", device.string());
+        EXPECT_EQ(supervisor.holderOf((dir / "usb-Arduino_Uno").string()), "control loop");
+        try {
+            supervisor.openOnPort("flasher", (dir / "usb-Arduino_Uno").string());
+            ADD_FAILURE() << "a second seat took the port";
+        } catch (const PortHeld& e) {
+            EXPECT_NE(std::string(e.what()).find("held by the control loop"), std::string::npos)
+                << e.what();
+        }
+        const auto other = supervisor.openOnPort("flasher", (dir / "ttyACM1").string());
+        EXPECT_EQ(supervisor.holderOf((dir / "ttyACM1").string()), "flasher");
+    }
+    EXPECT_EQ(supervisor.holderOf(device.string()), "");
+    EXPECT_NO_THROW(supervisor.openOnPort("flasher", device.string()));
+    std::filesystem::remove_all(dir);
+}
+
+// A seat that claims a port but holds no rig of ours (the flasher, while avrdude has the
+// board) cannot stop the plate: the stop says so and what the plate does, and it latches.
+TEST(Supervisor, AStopOnASeatThatCannotReachThePlateSaysWhatThePlateDoes) {
+    const auto seat = Supervisor::global().openOnPort("flasher", "/dev/ttyBP_FLASH_TEST",
+                                                      "in its bootloader: servos hold");
+    const auto outcomes = Supervisor::global().stopAll("STOP");
+    const auto it = std::find_if(outcomes.begin(), outcomes.end(),
+                                 [](const StopOutcome& o) { return o.holder == "flasher"; });
+    ASSERT_NE(it, outcomes.end());
+    EXPECT_FALSE(it->rigStopped);
+    EXPECT_EQ(it->rigName, "/dev/ttyBP_FLASH_TEST");
+    EXPECT_NE(describeStopFailures(outcomes).find("/dev/ttyBP_FLASH_TEST (flasher): in its "
+                                                  "bootloader: servos hold"),
+              std::string::npos)
+        << describeStopFailures(outcomes);
+    EXPECT_EQ(seat->arming(), Arming::Stopped);
+    EXPECT_EQ(seat->fault(), "STOP");
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,10 +25,16 @@ struct StopOutcome {
 /// Supervisor::open, and gone from the supervisor's registry with its last owner.
 class Seat {
   public:
-    explicit Seat(std::string holder);
+    /// A seat for `holder`; `port` is the serial port it claims before it holds a rig (the
+    /// flasher's avrdude, a commissioning run opening its rig), empty for none. A stop on a
+    /// seat that claims a port but holds no rig cannot reach the plate: `unreachableWhy` says
+    /// what the plate does then (empty: nothing of ours drives it, the stop counts as done).
+    explicit Seat(std::string holder, std::string port = {}, std::string unreachableWhy = {});
 
     /// Who holds this seat, for people.
     const std::string& holder() const { return holder_; }
+    /// The serial port this seat holds or claims, empty if none.
+    std::string port() const;
 
     /// Takes `rig` as this seat's: a real rig is Disarmed until the operator chooses Level.
     void hold(std::shared_ptr<rig::Rig> rig);
@@ -63,6 +70,8 @@ class Seat {
 
   private:
     std::string holder_;
+    std::string port_;
+    std::string unreachableWhy_;
     mutable std::mutex mutex_;
     ArmingState state_;
     std::shared_ptr<rig::Rig> rig_;
@@ -78,14 +87,28 @@ class Supervisor {
 
     /// A new seat for `holder`, registered until its last shared_ptr goes.
     std::shared_ptr<Seat> open(const std::string& holder);
+    /// A new seat for `holder` that claims serial `port` (see Seat::Seat). Throws PortHeld,
+    /// naming the holder and how to free it, while another seat holds or claims that port.
+    std::shared_ptr<Seat> openOnPort(const std::string& holder, const std::string& port,
+                                     const std::string& unreachableWhy = {});
+    /// The holder of the seat that holds or claims `port` now, empty if none.
+    std::string holderOf(const std::string& port) const;
     /// Stops every registered seat now for `why`; what each did.
     std::vector<StopOutcome> stopAll(const std::string& why);
     /// The seats registered now (alive), for the window and the tests.
     std::vector<std::shared_ptr<Seat>> seats() const;
 
   private:
+    void pruneLocked();
+
     mutable std::mutex mutex_;
     std::vector<std::weak_ptr<Seat>> seats_;
+};
+
+/// A port is held by another seat; the message names it and how to free it.
+class PortHeld : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
 };
 
 /// One line for people about a set of stop outcomes ("" when every rig stopped).
