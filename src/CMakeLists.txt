@@ -115,6 +115,7 @@ add_library(ballplate_gui STATIC
   gui/profile_actions.cpp
   gui/recording_control.cpp
   gui/operator_habits.cpp
+  gui/live_stop_dialogs.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
   gui/flash_dialog.cpp

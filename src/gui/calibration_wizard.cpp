@@ -3,7 +3,6 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QDate>
-#include <QFileDialog>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -18,6 +17,7 @@
 #include "ballplate/config/data_paths.hpp"
 #include "image_convert.hpp"
 #include "image_view.hpp"
+#include "live_stop_dialogs.hpp"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
@@ -116,20 +116,20 @@ QWizardPage* CalibrationWizard::makeBoardPage() {
     auto* exportButton = new QPushButton(tr("Export the board (PNG and SVG, true scale)…"));
     layout->addWidget(exportButton);
     connect(exportButton, &QPushButton::clicked, this, [this] {
-        const QString dir = QFileDialog::getExistingDirectory(this, tr("Export the board to"));
+        const QString dir = chooseFolder(this, tr("Export the board to"));
         if (dir.isEmpty())
             return;
         try {
             const auto files =
                 vision::exportPlateSticker(host_.assets().board, dir.toStdString(), 300);
-            QMessageBox::information(
+            showInformation(
                 this, tr("Board exported"),
                 tr("%1 and %2: print at 100 % and check that one square "
                    "measures %3 mm.")
                     .arg(QString::fromStdString(files.png), QString::fromStdString(files.svg))
                     .arg(host_.assets().board.squareM * 1000.0, 0, 'f', 0));
         } catch (const std::exception& e) {
-            QMessageBox::warning(this, tr("Not exported"), QString::fromUtf8(e.what()));
+            showWarning(this, tr("Not exported"), QString::fromUtf8(e.what()));
         }
     });
     handHeld_ =
@@ -217,8 +217,8 @@ QWizardPage* CalibrationWizard::makeSavePage() {
     layout->addWidget(useNow_);
     layout->addStretch();
     connect(browse, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getSaveFileName(this, tr("Save calibration"),
-                                                          savePath_->text(), tr("YAML (*.yml)"));
+        const QString file =
+            chooseFileToSave(this, tr("Save calibration"), savePath_->text(), tr("YAML (*.yml)"));
         if (!file.isEmpty())
             savePath_->setText(file);
     });
@@ -332,7 +332,7 @@ bool CalibrationWizard::save() {
     try {
         vision::saveCameraCalibration(savePath_->text().toStdString(), *result_);
     } catch (const std::exception& e) {
-        QMessageBox::warning(this, tr("Not saved"), QString::fromUtf8(e.what()));
+        showWarning(this, tr("Not saved"), QString::fromUtf8(e.what()));
         return false;
     }
     if (useNow_->isChecked()) {

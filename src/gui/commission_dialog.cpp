@@ -2,7 +2,6 @@
 
 #include <QCheckBox>
 #include <QDialogButtonBox>
-#include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -21,6 +20,7 @@
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "ballplate/safety/supervisor.hpp"
+#include "live_stop_dialogs.hpp"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
@@ -155,20 +155,20 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
             status_->setText(refusal);
     });
     connect(write_, &QPushButton::clicked, this, [this] {
-        const QString rigPath = QFileDialog::getSaveFileName(
+        const QString rigPath = chooseFileToSave(
             this, tr("Rig file"), proposedUserFile("calib", "rig.json"), tr("JSON (*.json)"));
         if (rigPath.isEmpty())
             return;
         const QString twinPath =
-            wiringFixOnly() ? QString()
-                            : QFileDialog::getSaveFileName(this, tr("Twin file"),
-                                                           proposedUserFile("calib", "twin.json"),
-                                                           tr("JSON (*.json)"));
+            wiringFixOnly()
+                ? QString()
+                : chooseFileToSave(this, tr("Twin file"), proposedUserFile("calib", "twin.json"),
+                                   tr("JSON (*.json)"));
         status_->setText(writeFiles(rigPath, twinPath));
     });
     connect(browse, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getOpenFileName(this, tr("Twin file"), twinFile_->text(),
-                                                          tr("JSON (*.json)"));
+        const QString file =
+            chooseFileToOpen(this, tr("Twin file"), twinFile_->text(), tr("JSON (*.json)"));
         if (!file.isEmpty())
             twinFile_->setText(file);
     });
@@ -340,7 +340,7 @@ bool CommissionDialog::ask(const QString& question) {
             questionBox_->setAttribute(Qt::WA_DeleteOnClose);
             connect(questionBox_, &QMessageBox::finished, this,
                     [this](int result) { answer(result == QMessageBox::Ok); });
-            questionBox_->open();
+            showDialog(questionBox_);
         },
         Qt::QueuedConnection);
     asked_.wait(lock, [this] { return answer_.has_value() || stopRequested_.load(); });

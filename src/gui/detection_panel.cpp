@@ -1,10 +1,10 @@
 #include "detection_panel.hpp"
 
-#include <QFileDialog>
 #include <QMessageBox>
 
 #include "ballplate/pipeline/profile.hpp"
 #include "image_convert.hpp"
+#include "live_stop_dialogs.hpp"
 #include "ui_detection_panel.h"
 #include "user_files.hpp"
 
@@ -24,20 +24,20 @@ DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
     for (QDoubleSpinBox* spin : {ui_->minRadius, ui_->maxRadius})
         connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { push(); });
     connect(ui_->saveSettings, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getSaveFileName(this, tr("Save ball detection"),
-                                                          proposedUserFile("profiles", "ball.json"),
-                                                          tr("JSON (*.json)"));
+        const QString file =
+            chooseFileToSave(this, tr("Save ball detection"),
+                             proposedUserFile("profiles", "ball.json"), tr("JSON (*.json)"));
         if (file.isEmpty())
             return;
         try {
             pipeline::saveBallSettings(file.toStdString(), host_.settings().ball);
         } catch (const std::exception& e) {
-            QMessageBox::warning(this, tr("Not saved"), QString::fromUtf8(e.what()));
+            showWarning(this, tr("Not saved"), QString::fromUtf8(e.what()));
         }
     });
     connect(ui_->loadSettings, &QPushButton::clicked, this, [this] {
         const QString file =
-            QFileDialog::getOpenFileName(this, tr("Load ball detection"), {}, tr("JSON (*.json)"));
+            chooseFileToOpen(this, tr("Load ball detection"), {}, tr("JSON (*.json)"));
         if (file.isEmpty())
             return;
         try {
@@ -45,7 +45,7 @@ DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
             host_.changeSettings([&](pipeline::LoopSettings& s) { s.ball = ball; });
             refresh();
         } catch (const std::exception& e) {
-            QMessageBox::warning(this, tr("Not loaded"), QString::fromUtf8(e.what()));
+            showWarning(this, tr("Not loaded"), QString::fromUtf8(e.what()));
         }
     });
     connect(&host_, &LoopHost::snapshotReady, this, &DetectionPanel::showSnapshot);

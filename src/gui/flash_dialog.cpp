@@ -2,7 +2,6 @@
 
 #include <QComboBox>
 #include <QDialogButtonBox>
-#include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -16,6 +15,7 @@
 #include "ballplate/link/serial_port.hpp"
 #include "ballplate/safety/supervised_flash.hpp"
 #include "ballplate/safety/supervisor.hpp"
+#include "live_stop_dialogs.hpp"
 
 namespace ballplate::gui {
 
@@ -65,8 +65,8 @@ FlashDialog::FlashDialog(QWidget* parent) : QDialog(parent) {
     connect(buttons, &QDialogButtonBox::rejected, this, &FlashDialog::reject);
     connect(flash_, &QPushButton::clicked, this, [this] { startFlash(); });
     connect(browse, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getOpenFileName(this, tr("Firmware"), hex_->text(),
-                                                          tr("Intel HEX (*.hex)"));
+        const QString file =
+            chooseFileToOpen(this, tr("Firmware"), hex_->text(), tr("Intel HEX (*.hex)"));
         if (!file.isEmpty())
             hex_->setText(file);
     });

@@ -6,8 +6,6 @@
 #include <QDateTime>
 #include <QDir>
 #include <QDockWidget>
-#include <QFileDialog>
-#include <QInputDialog>
 #include <QKeyEvent>
 #include <QLineEdit>
 #include <QMenu>
@@ -31,6 +29,7 @@
 #include "control_panel.hpp"
 #include "detection_panel.hpp"
 #include "flash_dialog.hpp"
+#include "live_stop_dialogs.hpp"
 #include "manual_panel.hpp"
 #include "plots_panel.hpp"
 #include "profile_actions.hpp"
@@ -127,7 +126,8 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     buildMenus();
     guardOperatorInputs(this);
     qApp->installEventFilter(this);
-    // Qt's own file dialogs: they pass keys through the filter above, so Esc stops in them too.
+    // Qt's own file dialogs: they pass keys through the filter above, so Esc stops in them too
+    // (live_stop_dialogs.hpp keeps the STOP button clickable beside them).
     QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
 
     QSettings layout;
@@ -163,6 +163,7 @@ void MainWindow::buildSafetyBar() {
     if (auto* button = qobject_cast<QToolButton*>(bar->widgetForAction(stopAction_))) {
         button->setObjectName("stopButton");
         button->setFocusPolicy(Qt::NoFocus);
+        exemptFromDialogs(button);  // a click on it stops the plate while any dialog is open
         button->setMinimumSize(110, 40);
         button->setStyleSheet(
             "QToolButton { background: #c62828; color: white; font-weight: bold; font-size: 16px;"
@@ -250,7 +251,7 @@ void MainWindow::buildMenus() {
         tr("&Open profile…"), this,
         [this] {
             const QString path =
-                QFileDialog::getOpenFileName(this, tr("Open profile"), {}, tr("Profiles (*.json)"));
+                chooseFileToOpen(this, tr("Open profile"), {}, tr("Profiles (*.json)"));
             if (!path.isEmpty())
                 loadProfileFile(path);
         },
@@ -258,9 +259,9 @@ void MainWindow::buildMenus() {
     file->addAction(
         tr("&Save profile as…"), this,
         [this] {
-            const QString path = QFileDialog::getSaveFileName(
-                this, tr("Save profile"), proposedUserFile("profiles", "profile.json"),
-                tr("Profiles (*.json)"));
+            const QString path = chooseFileToSave(this, tr("Save profile"),
+                                                  proposedUserFile("profiles", "profile.json"),
+                                                  tr("Profiles (*.json)"));
             if (!path.isEmpty())
                 saveProfileFile(path);
         },
@@ -270,16 +271,16 @@ void MainWindow::buildMenus() {
 
     QMenu* record = menuBar()->addMenu(tr("&Record"));
     record->addAction(tr("Record &telemetry…"), this, [this] {
-        const QString path = QFileDialog::getSaveFileName(
-            this, tr("Telemetry CSV"), proposedUserFile("recordings", recordingName()),
-            tr("CSV (*.csv)"));
+        const QString path =
+            chooseFileToSave(this, tr("Telemetry CSV"),
+                             proposedUserFile("recordings", recordingName()), tr("CSV (*.csv)"));
         if (!path.isEmpty())
             startRecording(path, {});
     });
     record->addAction(tr("Record telemetry and &video…"), this, [this] {
-        const QString path = QFileDialog::getSaveFileName(
-            this, tr("Telemetry CSV"), proposedUserFile("recordings", recordingName()),
-            tr("CSV (*.csv)"));
+        const QString path =
+            chooseFileToSave(this, tr("Telemetry CSV"),
+                             proposedUserFile("recordings", recordingName()), tr("CSV (*.csv)"));
         if (!path.isEmpty())
             startRecording(
                 path, QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".avi");
@@ -288,10 +289,10 @@ void MainWindow::buildMenus() {
     record->addSeparator();
     record->addAction(tr("Stream telemetry over &UDP…"), this, [this] {
         bool ok = false;
-        const QString target = QInputDialog::getText(
+        const QString target = askForText(
             this, tr("Stream telemetry"),
             tr("Every tick as JSON over UDP to (PlotJuggler: UDP server, JSON, port 9870):"),
-            QLineEdit::Normal, streamTarget_, &ok);
+            streamTarget_, &ok);
         if (ok)
             startStreaming(target);
     });
@@ -316,7 +317,7 @@ void MainWindow::buildMenus() {
                                     stopKeysText(), QMessageBox::Ok, this);
         box->setObjectName("stopKeysHelp");
         box->setAttribute(Qt::WA_DeleteOnClose);
-        box->open();
+        showDialog(box);
     });
     keys->setObjectName("stopKeysAction");
 }
@@ -328,7 +329,7 @@ QString MainWindow::stopKeysText() {
         "Esc: always, wherever the focus is, with a menu open or in a dialog.\n"
         "Space: unless a text field has the focus (Space types there) or a dialog is in "
         "front (Space presses its button).\n"
-        "The red STOP button: always.\n\n"
+        "The red STOP button: always, also while a dialog is open.\n\n"
         "Clear ends the stop; the plate stays level until you choose Level, then Manual or "
         "Balance.");
 }
@@ -446,7 +447,7 @@ void MainWindow::tell(const QString& message, bool warn) {
         auto* box =
             new QMessageBox(QMessageBox::Warning, tr("ballplate"), message, QMessageBox::Ok, this);
         box->setAttribute(Qt::WA_DeleteOnClose);
-        box->open();  // not exec(): nothing waits for the operator to read it
+        showDialog(box);  // nothing waits for the operator to read it
     }
 }
 

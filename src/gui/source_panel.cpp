@@ -1,12 +1,12 @@
 #include "source_panel.hpp"
 
-#include <QFileDialog>
 #include <QMessageBox>
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/rig/serial_rig.hpp"
+#include "live_stop_dialogs.hpp"
 #include "ui_source_panel.h"
 
 namespace ballplate::gui {
@@ -26,16 +26,16 @@ SourcePanel::SourcePanel(LoopHost& host, QWidget* parent)
     ui_->setupUi(this);
     connect(ui_->applySource, &QPushButton::clicked, this, [this] { applySource(); });
     connect(ui_->browseVideo, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getOpenFileName(this, tr("Recorded video"), {},
-                                                          tr("Video (*.avi *.mp4 *.mkv)"));
+        const QString file =
+            chooseFileToOpen(this, tr("Recorded video"), {}, tr("Video (*.avi *.mp4 *.mkv)"));
         if (!file.isEmpty()) {
             ui_->videoPath->setText(file);
             ui_->videoRadio->setChecked(true);
         }
     });
     connect(ui_->browseCalibration, &QPushButton::clicked, this, [this] {
-        const QString file = QFileDialog::getOpenFileName(this, tr("Camera calibration"), {},
-                                                          tr("OpenCV YAML (*.yml *.yaml)"));
+        const QString file =
+            chooseFileToOpen(this, tr("Camera calibration"), {}, tr("OpenCV YAML (*.yml *.yaml)"));
         if (!file.isEmpty())
             ui_->calibrationPath->setText(file);
     });
@@ -240,7 +240,7 @@ void SourcePanel::offerSettingsWrite(const std::vector<std::string>& mismatch) {
                 serial->writeExpectedSettings();
         });
     });
-    box->open();  // nothing waits for the answer
+    showDialog(box);  // nothing waits for the answer
 }
 
 }  // namespace ballplate::gui

@@ -1,6 +1,5 @@
 #include "tuning_panel.hpp"
 
-#include <QFileDialog>
 #include <QFileInfo>
 #include <QtCharts/QChart>
 #include <QtCharts/QLineSeries>
@@ -9,6 +8,7 @@
 
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/twin/closed_loop.hpp"
+#include "live_stop_dialogs.hpp"
 #include "ui_tuning_panel.h"
 
 using namespace QtCharts;
@@ -88,8 +88,8 @@ TuningPanel::TuningPanel(LoopHost& host, QWidget* parent)
     connect(ui_->applyButton, &QPushButton::clicked, this, &TuningPanel::apply);
     connect(ui_->undoButton, &QPushButton::clicked, this, &TuningPanel::undo);
     connect(ui_->twinFileButton, &QPushButton::clicked, this, [this] {
-        const QString path = QFileDialog::getOpenFileName(this, tr("Twin parameter file"), {},
-                                                          tr("Twin files (*.json)"));
+        const QString path =
+            chooseFileToOpen(this, tr("Twin parameter file"), {}, tr("Twin files (*.json)"));
         if (path.isEmpty())
             return;
         if (const QString problem = useTwinFile(path); !problem.isEmpty())

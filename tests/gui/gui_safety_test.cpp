@@ -1,8 +1,15 @@
 // The operator's window stopping the plate and refusing input traps: Esc, Enter-only values, the
 // wheel, a ball lost, a missing camera or port, closing.
+#include <QApplication>
+#include <QCheckBox>
+#include <QElapsedTimer>
+#include <QFileDialog>
 #include <QLineEdit>
 #include <QMenu>
 #include <QMenuBar>
+#include <QMessageBox>
+#include <QTimer>
+#include <QToolButton>
 
 #include "gui_fixture.hpp"
 
@@ -62,6 +69,93 @@ class GuiSafetyTest : public WindowTest {
         QCOMPARE(window->modeText(), QString("mode: Level"));
         child<QCheckBox>(window->controlPanel(), "enable")->setChecked(true);
         QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Balance; }, 5.0));
+    }
+
+    // No dialog blocks STOP. With a file dialog (waited on, as exec() waits) or a message box
+    // open, a click on the STOP button stops the plate, and a click anywhere else in the window
+    // does nothing, as modality would have it. The clicks go in as the window system delivers
+    // them, where Qt drops a click on a window that a modal dialog blocks.
+    void theStopButtonStaysLiveBesideEveryDialog() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
+        auto* enable = child<QCheckBox>(window->controlPanel(), "enable");
+        auto* stopButton = window->findChild<QToolButton*>("stopButton");
+        QVERIFY(enable && stopButton);
+        QVERIFY(bringToFront(window->controlPanel()));
+        const auto balancing = [&] {
+            return window->host().settings().mode == pipeline::LoopMode::Balance;
+        };
+        const auto rearm = [&] {
+            window->findChild<QAction*>("clearFaultAction")->trigger();
+            QVERIFY(spinUntil([&] { return !last->stopped; }, 5.0));
+            enable->setChecked(true);
+            QVERIFY(spinUntil([&] { return balancing(); }, 5.0));
+        };
+        const auto clickAsTheWindowSystemDoes = [](QWidget* widget) {
+            QWidget* top = widget->window();
+            QTest::mouseClick(top->windowHandle(), Qt::LeftButton, Qt::NoModifier,
+                              widget->mapTo(top, widget->rect().center()));
+        };
+        QVERIFY(balancing());
+        const auto visible = []<typename Dialog>(Dialog*) -> Dialog* {
+            for (QWidget* w : QApplication::topLevelWidgets()) {
+                if (auto* d = qobject_cast<Dialog*>(w); d && d->isVisible())
+                    return d;
+            }
+            return nullptr;
+        };
+
+        // File → Open profile: its action returns only when the dialog closes, so the checks
+        // run from a timer inside the dialog's wait.
+        QAction* openProfile = nullptr;
+        for (QAction* a : window->findChildren<QAction*>())
+            if (a->text() == "&Open profile…")
+                openProfile = a;
+        QVERIFY(openProfile);
+        bool clicked = false, otherClickIgnored = false, stoppedBesideTheFileDialog = false;
+        QElapsedTimer waited;
+        waited.start();
+        QTimer driver;
+        connect(&driver, &QTimer::timeout, [&] {
+            QFileDialog* files = visible(static_cast<QFileDialog*>(nullptr));
+            if (!files)
+                return;
+            if (!clicked) {
+                clicked = true;
+                clickAsTheWindowSystemDoes(enable);  // would turn the controller off
+                otherClickIgnored = enable->isChecked() && balancing();
+                clickAsTheWindowSystemDoes(stopButton);
+            }
+            stoppedBesideTheFileDialog = last->stopped;
+            if (stoppedBesideTheFileDialog || waited.elapsed() > 10000 * testing::timeScale())
+                files->reject();
+        });
+        driver.start(20);
+        openProfile->trigger();
+        driver.stop();
+        QVERIFY2(otherClickIgnored, "a click on the window went through beside the file dialog");
+        QVERIFY2(stoppedBesideTheFileDialog, "STOP could not be clicked beside the file dialog");
+        QVERIFY(!balancing());
+        QVERIFY(!visible(static_cast<QFileDialog*>(nullptr)));
+        rearm();
+
+        // A message box shown without waiting (Help → Stopping keys, as every warning is).
+        window->findChild<QAction*>("stopKeysAction")->trigger();
+        QMessageBox* help = visible(static_cast<QMessageBox*>(nullptr));
+        QVERIFY(help);
+        clickAsTheWindowSystemDoes(enable);
+        QVERIFY2(balancing(), "a click on the window went through beside the message box");
+        clickAsTheWindowSystemDoes(stopButton);
+        QVERIFY(spinUntil([&] { return last->stopped; }, 5.0));
+        QVERIFY(help->isVisible());  // the box stays for the operator to read
+        help->close();
+        rearm();
+        // With no dialog open, the window takes clicks again.
+        QVERIFY(spinUntil([&] { return !visible(static_cast<QMessageBox*>(nullptr)); }, 5.0));
+        clickAsTheWindowSystemDoes(enable);
+        QVERIFY(!enable->isChecked());
     }
 
     // A value that reaches the loop applies on Enter, not per keystroke: typing "2.5" over a
