@@ -111,6 +111,17 @@ inline void keepLatest(MainWindow& window, SnapshotPtr& last) {
 
 /// What every class of window tests starts from: a scratch folder for the sessions, open(),
 /// and an application name of its own so no test reads the operator's settings.
+/// Gives this test process a user config folder of its own (the window's saved layout, the
+/// last session, QSettings), so that one test's window never starts with another's layout,
+/// and two tests running side by side never write one file. Call before any window opens.
+inline void useOwnConfigFolder() {
+    static QTemporaryDir own;
+    QVERIFY(own.isValid());
+    qputenv("XDG_CONFIG_HOME", own.path().toUtf8());
+    // QSettings takes its folder once per process: this must come before its first use.
+    QVERIFY2(QSettings().fileName().startsWith(own.path()), qPrintable(QSettings().fileName()));
+}
+
 class WindowTest : public QObject {
     Q_OBJECT
 
@@ -123,6 +134,7 @@ class WindowTest : public QObject {
         QVERIFY(dir_.isValid());
         QCoreApplication::setOrganizationName("ballplate-tests");
         QCoreApplication::setApplicationName("gui_tests");
+        useOwnConfigFolder();
     }
 };
 

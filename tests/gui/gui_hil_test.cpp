@@ -49,6 +49,8 @@ bool spinOnUno(hil::SimulatedUno& uno, double limitS, Done done) {
 class GuiHilTest : public QObject {
     Q_OBJECT
   private slots:
+    void initTestCase() { useOwnConfigFolder(); }
+
     // Connect from the source panel: the loop drives the firmware (and the twin it watches),
     // the panel shows the firmware and the link; disconnecting levels the real plate.
     void connectsDrivesAndDisconnects() {
