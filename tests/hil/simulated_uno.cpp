@@ -31,6 +31,11 @@ constexpr double kClockHz = 16e6;
 // One 8N1 character at 115200 baud is 10 bit times: the wire cannot deliver bytes faster.
 constexpr std::uint64_t kCyclesPerByte = static_cast<std::uint64_t>(kClockHz * 10 / 115200);
 constexpr int kEepromSize = 1024;
+// Below this the ATmega328P's data space holds its registers and I/O. A stack that runs down
+// there (an erased chip running through 0xFFFF words, a runaway recursion) next wraps to
+// 0xFFFF, and simavr 1.6 then writes far past its data array after reporting the bad address:
+// the harness stops the chip first.
+constexpr std::uint16_t kFirstRamAddress = 0x100;
 
 void makeRaw(int fd) {
     termios t{};
@@ -192,10 +197,13 @@ void SimulatedUno::run() {
             std::lock_guard<std::mutex> lock(avrMutex_);
             for (int i = 0; i < 2000 && !resetDue_; ++i) {
                 const int state = avr_run(avr_);
-                if (state == cpu_Done || state == cpu_Crashed) {
+                const bool stackLeftRam = stackPointer() < kFirstRamAddress;
+                if (state == cpu_Done || state == cpu_Crashed || stackLeftRam) {
                     // A crashed firmware is a finding: say so, with where it was.
                     std::fprintf(stderr, "simulated Uno: firmware %s at pc 0x%04x, t = %.3f s\n",
-                                 state == cpu_Crashed ? "crashed" : "stopped",
+                                 stackLeftRam           ? "ran its stack out of RAM"
+                                 : state == cpu_Crashed ? "crashed"
+                                                        : "stopped",
                                  static_cast<unsigned>(avr_->pc), timeS());
                     crashed_ = true;
                     stop_ = true;
@@ -220,6 +228,10 @@ void SimulatedUno::run() {
             std::this_thread::sleep_for(std::chrono::duration<double>(simulatedS - wallS));
         }
     }
+}
+
+std::uint16_t SimulatedUno::stackPointer() const {
+    return static_cast<std::uint16_t>(avr_->data[R_SPL] | (avr_->data[R_SPH] << 8));
 }
 
 double SimulatedUno::timeS() const {

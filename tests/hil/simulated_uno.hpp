@@ -64,6 +64,8 @@ class SimulatedUno {
     void writeEeprom(std::uint16_t offset, const std::vector<std::uint8_t>& bytes);
 
   private:
+    // The MCU's stack pointer now (with the MCU held, or from its own thread).
+    std::uint16_t stackPointer() const;
     void boot(const std::vector<std::uint8_t>* eeprom);
     void terminate();
     void run();
