@@ -150,7 +150,7 @@ add_dependencies(cli_tests ballplate)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 30
   PROPERTIES ENVIRONMENT "HOME=${BALLPLATE_TEST_HOME}")
 
-# Benchmarks: built with everything, run by hand (see README), never timed in unit tests.
+# Benchmarks: built with everything, run by hand (see docs/), never timed in unit tests.
 find_package(benchmark REQUIRED)
 add_executable(kinematics_bench bench/kinematics_bench.cpp)
 target_link_libraries(kinematics_bench PRIVATE ballplate_core benchmark::benchmark)

@@ -362,8 +362,8 @@ TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
     // The balancing plate moves a few tenths of a degree: the spread says so, as the rows do.
     EXPECT_GT(spreadDeg, 0.05);
     EXPECT_NEAR(spreadDeg, std::sqrt(squares / 30.0), 0.05);
-    // Each row is off by its own frame's error (on the twin's frames 0.30° at worst, README's
-    // Vision table) plus what is left in a mean of 30 (a few hundredths).
+    // Each row is off by its own frame's error (on the twin's frames 0.30° at worst, docs/vision.md's
+    // accuracy table) plus what is left in a mean of 30 (a few hundredths).
     for (std::size_t i = 0; i < seen.size(); ++i) {
         EXPECT_NEAR(seen[i][2], truth[i][2] - meanAlpha, 0.35) << "alpha, frame " << i;
         EXPECT_NEAR(seen[i][3], truth[i][3] - meanBeta, 0.35) << "beta, frame " << i;

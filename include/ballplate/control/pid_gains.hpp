@@ -41,7 +41,7 @@ struct ControllerGains {
     bool operator==(const ControllerGains&) const = default;
 };
 
-/// The defaults tuned on the digital twin (see README: `ballplate sim --scenario step`).
+/// The defaults tuned on the digital twin (docs/control.md: `ballplate sim --scenario step`).
 ControllerGains defaultControllerGains();
 
 /// The thesis rig's hand-tuned gains: Kp 0.32 deg/cm, Ki 0.09 deg/(cm·s), Kd 0.40 deg·s/cm.
