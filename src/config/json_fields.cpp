@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "ballplate/common/small_file.hpp"
 
@@ -258,10 +259,51 @@ void JsonFields::requireSchemaVersion(int expected) const {
     }
 }
 
+namespace {
+
+// Edits (insert, delete, replace, swap two neighbours) that turn `a` into `b`.
+std::size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+    for (std::size_t i = 0; i <= a.size(); ++i)
+        d[i][0] = i;
+    for (std::size_t j = 0; j <= b.size(); ++j)
+        d[0][j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t replace = d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, replace});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        }
+    }
+    return d[a.size()][b.size()];
+}
+
+}  // namespace
+
+std::string JsonFields::nearestKnownKey(const std::string& key) const {
+    // Close enough to be a slip: a third of the longer name, at least two edits.
+    std::string best;
+    std::size_t bestDistance = 0;
+    for (const std::string& known : seen_) {
+        const std::size_t distance = editDistance(key, known);
+        const std::size_t allowed =
+            std::max<std::size_t>(2, std::max(key.size(), known.size()) / 3);
+        if (distance <= allowed && (best.empty() || distance < bestDistance)) {
+            best = known;
+            bestDistance = distance;
+        }
+    }
+    return best;
+}
+
 void JsonFields::rejectUnknownKeys() const {
     for (auto it = object_->begin(); it != object_->end(); ++it) {
-        if (seen_.count(it.key()) == 0)
-            fail(it.key(), "unknown field");
+        if (seen_.count(it.key()) != 0)
+            continue;
+        const std::string nearest = nearestKnownKey(it.key());
+        fail(it.key(),
+             nearest.empty() ? "unknown field" : "unknown field; did you mean '" + nearest + "'?");
     }
 }
 

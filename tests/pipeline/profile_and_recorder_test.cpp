@@ -111,6 +111,16 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
     EXPECT_NE(refused(replaced("\"hue_min\": 170", "\"hue_min\": 300")).find("hue"),
               std::string::npos);
     EXPECT_NE(refused(replaced("\"erode\"", "\"erosion\"")).find("ball.erode"), std::string::npos);
+    // A slip in a key's name is named with the key meant; a key like no other is only unknown.
+    const std::string slip =
+        refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": 1.2, \"kp_deg_cm\": 1.3"));
+    EXPECT_NE(slip.find("kp_deg_cm: unknown field; did you mean 'kp_deg_per_cm'?"),
+              std::string::npos)
+        << slip;
+    const std::string stranger =
+        refused(replaced("\"kp_deg_per_cm\": 1.2", "\"kp_deg_per_cm\": 1.2, \"colour\": 3"));
+    EXPECT_NE(stranger.find("colour: unknown field"), std::string::npos) << stranger;
+    EXPECT_EQ(stranger.find("did you mean"), std::string::npos) << stranger;
     EXPECT_NE(refused(replaced("\"tilt_limit_deg\": 12.0", "\"tilt_limit_deg\": 35"))
                   .find("tilt_limit_deg"),
               std::string::npos);

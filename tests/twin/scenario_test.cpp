@@ -76,7 +76,9 @@ TEST(Scenario, TwinOverridesApply) {
 TEST(Scenario, BadFieldsAreNamed) {
     auto json = minimal();
     json["twin"] = {{"camera_fsp", 60}};
-    EXPECT_NE(rejection(json).find("twin.camera_fsp: unknown field"), std::string::npos);
+    EXPECT_NE(rejection(json).find("twin.camera_fsp: unknown field; did you mean 'camera_fps'?"),
+              std::string::npos)
+        << rejection(json);
     json = minimal();
     json["twin"] = {{"camera_fps", -1}};
     EXPECT_NE(rejection(json).find("camera_fps"), std::string::npos);

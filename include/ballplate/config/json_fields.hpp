@@ -72,7 +72,8 @@ class JsonFields {
 
     /// Throws unless the object's "schema_version" equals `expected`.
     void requireSchemaVersion(int expected) const;
-    /// Throws if the object has keys that no accessor asked for (catches typos).
+    /// Throws if the object has keys that no accessor asked for (catches typos), naming the
+    /// nearest key the reader knows when one is a likely slip ("did you mean 'kp_deg_per_cm'?").
     void rejectUnknownKeys() const;
     /// Throws ConfigError "<file>: <path.key>: <problem>".
     [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
@@ -84,6 +85,8 @@ class JsonFields {
 
   private:
     const nlohmann::json& require(const std::string& key) const;
+    // The asked-for key nearest `key` in edits, if close enough to be a slip; else "".
+    std::string nearestKnownKey(const std::string& key) const;
 
     const nlohmann::json* object_;
     std::string file_;
