@@ -106,7 +106,6 @@ FirmwareLink::FirmwareLink(const std::string& port, std::chrono::milliseconds bo
                         std::to_string(banner_.protocolVersion) + ", this host speaks " +
                         std::to_string(BP_PROTOCOL_VERSION));
     }
-    resetFlag_ = false;
     health_ = LinkHealth{};
 }
 
@@ -117,7 +116,6 @@ void FirmwareLink::handlePush(const std::string& text) {
         banner_.firmwareVersion = field(text, "fw");
         banner_.protocolVersion = std::atoi(field(text, "proto").c_str());
         banner_.resetCause = field(text, "reset");
-        resetFlag_ = true;
         lastAlarm_ = 0;
     } else if (text.rfind("settings:defaults", 0) == 0) {
         settingsRestoredReason_ = field(text, "reason");
@@ -251,12 +249,6 @@ void FirmwareLink::pollPushes(std::chrono::milliseconds wait) {
         if (auto line = port_->readLine(left))
             handleLine(*line, std::nullopt, nullptr);
     }
-}
-
-bool FirmwareLink::takeResetFlag() {
-    const bool flag = resetFlag_;
-    resetFlag_ = false;
-    return flag;
 }
 
 }  // namespace ballplate::link

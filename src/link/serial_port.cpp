@@ -113,9 +113,4 @@ void SerialPort::writeUrgentByte(char byte) {
         throw LinkError(path_ + ": write failed");
 }
 
-void SerialPort::discardInput() {
-    pending_.clear();
-    ::tcflush(port_.native_handle(), TCIFLUSH);
-}
-
 }  // namespace ballplate::link

@@ -52,7 +52,6 @@ bool CaptureFeed::next(Frame* frame) {
             exposureOf(frame->availableS, source_->lastStampS(),
                        Seconds(start_.time_since_epoch()).count(), captureLatencyS_);
         frame->exposureS = exposure.exposureS;
-        lastStamped_ = exposure.fromStamp;
     } else {
         frame->exposureS = frame->availableS = index_ * frameS_;
     }

@@ -56,16 +56,15 @@ TEST(LatestMailbox, ASlowReaderNeverHoldsUpTheWriterOrSeesOldValues) {
     EXPECT_LT(seen, 200000);  // most values were replaced before the reader came round
 }
 
-TEST(ParameterBox, TheLoopSeesWholeValuesAndKnowsWhenTheyChange) {
+TEST(ParameterBox, TheLoopSeesWholeValues) {
     ParameterBox<control::ControllerGains> gains(control::defaultControllerGains());
-    const auto [first, v0] = gains.getWithVersion();
+    const control::ControllerGains first = gains.get();
     EXPECT_EQ(first.x.kpRadPerM, control::defaultControllerGains().x.kpRadPerM);
     control::ControllerGains changed = first;
     changed.x.kpRadPerM = 2.0;
     changed.y.kpRadPerM = 2.0;
     gains.set(changed);
-    const auto [second, v1] = gains.getWithVersion();
-    EXPECT_NE(v0, v1);
+    const control::ControllerGains second = gains.get();
     EXPECT_EQ(second.x.kpRadPerM, 2.0);
     EXPECT_EQ(second.y.kpRadPerM, 2.0);
 }

@@ -263,7 +263,6 @@ TEST_F(Firmware, AResetMidRunIsSeenAndTheLinkCarriesOn) {
     ASSERT_TRUE(host->setPulses({1500, 1500, 1500}).ok);
     uno.reset();
     host->pollPushes(300ms);
-    EXPECT_TRUE(host->takeResetFlag());
     EXPECT_EQ(host->health().resets, 1u);
     for (int ch = 0; ch < 3; ++ch)
         EXPECT_NEAR(outputUs(ch), kNeutralUs[ch], kTickUs / 2);
@@ -285,7 +284,6 @@ TEST_F(Firmware, AResetInTheMiddleOfAReplyIsStillSeen) {
                               return host->health().resets == 1;
                           }))
         << "bad lines " << host->health().badLines;
-    EXPECT_TRUE(host->takeResetFlag());
     EXPECT_TRUE(host->setPulses({1400, 1400, 1400}).ok);
 }
 

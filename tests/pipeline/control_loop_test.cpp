@@ -388,7 +388,6 @@ TEST(FrameExposure, ARecordingKeepsItsOwnTimesAndTheLatencyIsChecked) {
     ASSERT_TRUE(feed.next(&a) && feed.next(&b));
     EXPECT_DOUBLE_EQ(a.exposureS, a.availableS);  // a recording is not a camera
     EXPECT_NEAR(b.exposureS - a.exposureS, 1.0 / 500.0, 1e-12);
-    EXPECT_FALSE(feed.lastFrameStamped());
 }
 
 }  // namespace

@@ -48,24 +48,16 @@ class ParameterBox {
     void set(T value) {
         std::lock_guard<std::mutex> lock(mutex_);
         value_ = std::move(value);
-        ++version_;
     }
     /// A copy of the current value.
     T get() const {
         std::lock_guard<std::mutex> lock(mutex_);
         return value_;
     }
-    /// A copy and its version; the version changes with every set(), so the loop can tell a
-    /// new value from one it already applied.
-    std::pair<T, unsigned long long> getWithVersion() const {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return {value_, version_};
-    }
 
   private:
     mutable std::mutex mutex_;
     T value_;
-    unsigned long long version_ = 0;
 };
 
 }  // namespace ballplate

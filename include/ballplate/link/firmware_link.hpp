@@ -78,8 +78,6 @@ class FirmwareLink {
     const LinkHealth& health() const { return health_; }
     /// The last alarm code pushed (0 if none since the last CLEAR through this link).
     int lastAlarm() const { return lastAlarm_; }
-    /// True once if the firmware restarted since the last call (seen by a new banner).
-    bool takeResetFlag();
     /// True if the firmware said it restored default settings (bad or old EEPROM block).
     bool settingsWereRestored() const { return !settingsRestoredReason_.empty(); }
     /// Why: "crc" or "version" (empty if the settings were not restored).
@@ -95,7 +93,6 @@ class FirmwareLink {
     LinkHealth health_;
     std::uint16_t nextSeq_ = 1;
     int lastAlarm_ = 0;
-    bool resetFlag_ = false;
     std::string settingsRestoredReason_;
     struct InFlight {
         std::uint16_t seq;

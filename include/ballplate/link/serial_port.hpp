@@ -53,8 +53,6 @@ class SerialPort {
     void writeUrgentByte(char byte);
     /// Bytes kept while waiting for a newline; more than this without one is dropped.
     static constexpr std::size_t kMaxPendingBytes = 1024;
-    /// Drops anything received but not read yet.
-    void discardInput();
     const std::string& path() const { return path_; }
 
   private:

@@ -37,7 +37,6 @@ class CaptureFeed : public FrameFeed {
     /// Exposure → arrival for frames the backend does not stamp (seconds, ≥ 0).
     void setCaptureLatencyS(double latencyS);
     /// Whether the last frame's exposure came from the backend's own stamp.
-    bool lastFrameStamped() const { return lastStamped_; }
 
   private:
     std::unique_ptr<vision::FrameSource> source_;
@@ -47,7 +46,6 @@ class CaptureFeed : public FrameFeed {
     long index_ = 0;
     std::chrono::steady_clock::time_point start_;
     double captureLatencyS_ = 0.0;
-    bool lastStamped_ = false;
 };
 
 }  // namespace ballplate::pipeline
