@@ -5,9 +5,11 @@ target_include_directories(bp_protocol PUBLIC ${BALLPLATE_FIRMWARE_DIR})
 
 # The core library: no Qt Widgets, shared by the app, the tests and the benchmarks.
 add_library(ballplate_core STATIC
+  common/event_log.cpp
   config/json_fields.cpp
   config/rig_config.cpp
   config/data_paths.cpp
+  config/session_log.cpp
   kinematics/geometry.cpp
   kinematics/plate_pose.cpp
   kinematics/inverse_kinematics.cpp
@@ -95,6 +97,7 @@ file(STRINGS ${BALLPLATE_FIRMWARE_DIR}/bp_codes.h BALLPLATE_FIRMWARE_VERSION_LIN
 string(REGEX REPLACE ".*\"(.*)\".*" "\\1" BALLPLATE_FIRMWARE_VERSION "${BALLPLATE_FIRMWARE_VERSION_LINE}")
 target_compile_definitions(ballplate_core PRIVATE BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   BALLPLATE_FIRMWARE_VERSION="${BALLPLATE_FIRMWARE_VERSION}"
+  BALLPLATE_VERSION_TEXT="${PROJECT_VERSION}"
   BALLPLATE_BUILD_DIR="${PROJECT_BINARY_DIR}")
 
 # The operator's GUI: Qt Widgets panels over the core's loop. Forms live in ui/.
@@ -116,6 +119,7 @@ add_library(ballplate_gui STATIC
   gui/recording_control.cpp
   gui/operator_habits.cpp
   gui/live_stop_dialogs.cpp
+  gui/log_panel.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
   gui/flash_dialog.cpp

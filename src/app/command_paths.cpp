@@ -31,6 +31,7 @@ int runPathsCommand(int argc, char** argv) {
     out["program_data"] = config::programDataDir().string();
     out["user_data"] = config::userDataDir().string();
     out["user_config"] = config::userConfigDir().string();
+    out["session_logs"] = (config::userStateDir() / "logs").string();
     nlohmann::ordered_json files = nlohmann::ordered_json::object();
     for (const char* name : kShippedFiles) {
         const std::string found = config::findDataFile(name);

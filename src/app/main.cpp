@@ -1,7 +1,10 @@
 #include <iostream>
 #include <string>
+#include <vector>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/config/session_log.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "ballplate/twin/twin_params.hpp"
 #include "commands.hpp"
@@ -30,6 +33,9 @@ Commands (each takes --help):
   vision run the plate and ball pipeline on a video or image folder, as CSV
   flash  put the firmware on an Uno (avrdude) and check its version
   paths  where the shipped data and the user's files are
+Anywhere on the line, --log-level LEVEL (debug, info, warning, error, off) sets what the
+session log records and echoes it to stderr. The window and the commands that reach a rig
+(link, flash, commission) keep a session log in the user's state folder (ballplate paths).
 )";
 
 constexpr const char* kGuiHelp = R"(usage: ballplate gui [--twin-speed X] [--twin FILE] [--rig FILE]
@@ -84,6 +90,10 @@ int dispatch(int argc, char** argv) {
     if (std::string(argv[1]) == "gui")
         return runGuiCommand(argc, argv, 2);
     const std::string command = argv[1];
+    // What reaches a rig or writes its files is on record, as the window's sessions are.
+    if ((command == "link" || command == "flash" || command == "commission") &&
+        !wantsHelp(argc, argv, 2))
+        ballplate::config::openSessionLog(command);
     if (command == "ik")
         return runIkCommand(argc, argv);
     if (command == "fk")
@@ -117,11 +127,40 @@ int dispatch(int argc, char** argv) {
     throw UsageError("unknown command '" + command + "'");
 }
 
+// Takes --log-level LEVEL (or --log-level=LEVEL) off the line, wherever it is, and applies it:
+// the session log records LEVEL and above, and echoes them to stderr.
+std::vector<char*> applyLogLevel(int argc, char** argv) {
+    using ballplate::app::UsageError;
+    namespace common = ballplate::common;
+    std::vector<char*> kept;
+    for (int i = 0; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const bool spaced = arg == "--log-level";
+        if (!spaced && arg.rfind("--log-level=", 0) != 0) {
+            kept.push_back(argv[i]);
+            continue;
+        }
+        if (spaced && i + 1 >= argc)
+            throw UsageError("--log-level needs a level: debug, info, warning, error or off");
+        const std::string value =
+            spaced ? argv[++i] : arg.substr(std::string("--log-level=").size());
+        const auto level = common::parseLogLevel(value);
+        if (!level)
+            throw UsageError("--log-level " + value +
+                             ": not a level (debug, info, warning, error or off)");
+        common::EventLog::global().setLevel(*level);
+        common::EventLog::global().echoToStderr(*level != common::LogLevel::Off);
+    }
+    kept.push_back(nullptr);
+    return kept;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     try {
-        return dispatch(argc, argv);
+        std::vector<char*> args = applyLogLevel(argc, argv);
+        return dispatch(static_cast<int>(args.size()) - 1, args.data());
     } catch (const ballplate::app::UsageError& e) {
         std::cerr << "ballplate: " << e.what() << " (see ballplate --help)\n";
         return 64;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "two_sided.hpp"
@@ -194,6 +195,13 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);
     report.durationS = probe.nowS() - startS;
+    std::string names;
+    for (const Step step : steps)
+        names += (names.empty() ? "" : ",") + stepName(step);
+    common::logEvent(
+        report.succeeded() ? common::LogLevel::Info : common::LogLevel::Warning, "commission",
+        "commissioning " + names +
+            (report.succeeded() ? ": every step ran" : ": stopped: " + report.failure));
     return report;
 }
 

@@ -63,6 +63,10 @@ fs::path userDataDir() {
     return xdgBase("XDG_DATA_HOME", ".local/share") / "ballplate";
 }
 
+fs::path userStateDir() {
+    return xdgBase("XDG_STATE_HOME", ".local/state") / "ballplate";
+}
+
 fs::path userDataFolder(const std::string& sub) {
     const fs::path folder = userDataDir() / sub;
     std::error_code error;

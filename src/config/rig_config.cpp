@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
@@ -159,6 +160,7 @@ void saveRigConfig(const std::string& path, const RigConfig& config) {
                               ".bak: " + error.message());
     }
     writeFileAtomically(path, json.dump(2) + "\n");
+    common::logEvent(common::LogLevel::Info, "config", "rig file written: " + path);
 }
 
 RigConfig loadRigConfig(const std::string& path) {

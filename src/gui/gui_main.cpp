@@ -11,6 +11,8 @@
 #include <string>
 
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/config/session_log.hpp"
+#include "log_panel.hpp"
 #include "main_window.hpp"
 
 namespace ballplate::gui {
@@ -59,6 +61,8 @@ bool displayAvailable() {
 int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed,
            const std::string& twinFile) {
     QApplication app(argc, argv);
+    bridgeQtMessagesToEventLog();
+    config::openSessionLog("window");
     QApplication::setOrganizationName("ballplate");
     QApplication::setApplicationName("ballplate");
     QApplication::setDesktopFileName("ballplate");  // the installed .desktop entry

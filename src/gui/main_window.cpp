@@ -30,6 +30,7 @@
 #include "detection_panel.hpp"
 #include "flash_dialog.hpp"
 #include "live_stop_dialogs.hpp"
+#include "log_panel.hpp"
 #include "manual_panel.hpp"
 #include "plots_panel.hpp"
 #include "profile_actions.hpp"
@@ -78,6 +79,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     control_ = new ControlPanel(*host_);
     tuning_ = new TuningPanel(*host_);
     plots_ = new PlotsPanel(*host_);
+    log_ = new LogPanel;
     QDockWidget* sourceDock = dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
     QDockWidget* controlDock =
         dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
@@ -96,6 +98,9 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     connect(detectionDock, &QDockWidget::visibilityChanged, detection_,
             &DetectionPanel::setMaskWanted);
     QDockWidget* plotsDock = dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
+    QDockWidget* logDock = dock(this, log_, tr("Log"), "log", Qt::BottomDockWidgetArea);
+    tabifyDockWidget(plotsDock, logDock);
+    plotsDock->raise();
     // A first layout that shows the panels whole on a 1600 × 1000 window; the operator's own
     // layout, once saved, replaces it.
     resizeDocks({controlDock, topDock}, {470, 470}, Qt::Horizontal);
@@ -442,6 +447,10 @@ FlashDialog* MainWindow::openFlashDialog() {
 
 void MainWindow::tell(const QString& message, bool warn) {
     lastMessage_ = message;
+    if (warn)
+        qCWarning(lcWindow).noquote() << message;
+    else
+        qCInfo(lcWindow).noquote() << message;
     statusBar()->showMessage(message, warn ? 15000 : 5000);
     if (warn) {
         auto* box =

@@ -45,6 +45,9 @@ class MainWindow : public QMainWindow {
     ManualPanel* manualPanel() const { return manual_; }
     ControlPanel* controlPanel() const { return control_; }
     PlotsPanel* plotsPanel() const { return plots_; }
+    class LogPanel* logPanel() const {
+        return log_;
+    }
 
     /// The profile of everything on show now.
     pipeline::Profile currentProfile() const;
@@ -104,6 +107,7 @@ class MainWindow : public QMainWindow {
     ControlPanel* control_ = nullptr;
     TuningPanel* tuning_ = nullptr;
     PlotsPanel* plots_ = nullptr;
+    class LogPanel* log_ = nullptr;
     QLabel* fpsLabel_ = nullptr;
     QLabel* latencyLabel_ = nullptr;
     QLabel* ballLabel_ = nullptr;

@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/control/tilt_limit.hpp"
 #include "ballplate/rig/alarm.hpp"
@@ -174,7 +175,15 @@ LoopMode ControlLoop::effectiveMode() {
                 : std::string());
     if (arming != safety::Arming::Armed)
         controller_.disable();
-    return arming == safety::Arming::Armed ? good_.mode : LoopMode::Level;
+    const LoopMode mode = arming == safety::Arming::Armed ? good_.mode : LoopMode::Level;
+    if (mode != loggedMode_) {
+        static constexpr const char* kNames[] = {"Level", "Manual", "Balance"};
+        common::logEvent(common::LogLevel::Info, "loop",
+                         std::string("mode: ") + kNames[static_cast<int>(mode)] + " (was " +
+                             kNames[static_cast<int>(loggedMode_)] + ")");
+        loggedMode_ = mode;
+    }
+    return mode;
 }
 
 void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {

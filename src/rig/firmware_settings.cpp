@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "ballplate/common/event_log.hpp"
 #include "bp_settings_table.h"
 
 namespace ballplate::rig {
@@ -108,6 +109,14 @@ void writeFirmwareSettings(link::FirmwareLink& firmware,
         }
         pending = std::move(refused);
     }
+    std::string written;
+    for (const auto& [key, value] : settings)
+        written += " " + key + "=" + std::to_string(value);
+    common::logEvent(pending.empty() ? common::LogLevel::Info : common::LogLevel::Error, "link",
+                     firmware.port() + ": firmware settings written:" + written +
+                         (pending.empty() ? ""
+                                          : " (" + std::to_string(pending.size()) +
+                                                " refused by the firmware)"));
     if (!pending.empty()) {
         throw link::LinkError(firmware.port() + ": the firmware refused " + pending.front().first +
                               "=" + std::to_string(pending.front().second));

@@ -1,5 +1,6 @@
 #include "ballplate/safety/supervised_flash.hpp"
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/safety/supervisor.hpp"
 
 namespace ballplate::safety {
@@ -15,8 +16,18 @@ SupervisedFlash flashOnSeat(const link::FlashRequest& request,
     const auto seat =
         Supervisor::global().openOnPort("flasher", request.port, whatAStopDoesWhileFlashing());
     SupervisedFlash result;
-    result.flash = link::flashFirmware(request, progress);
+    try {
+        result.flash = link::flashFirmware(request, progress);
+    } catch (const std::exception& e) {
+        common::logEvent(common::LogLevel::Error, "flash",
+                         request.port + ": flashing " + request.hexPath + " failed: " + e.what());
+        throw;
+    }
     result.stoppedDuring = seat->fault();
+    common::logEvent(common::LogLevel::Info, "flash",
+                     request.port + ": flashed " + request.hexPath + ", firmware " +
+                         result.flash.firmwareVersion + " announced" +
+                         (result.stoppedDuring.empty() ? "" : "; a STOP came during the flash"));
     return result;
 }
 

@@ -1,5 +1,7 @@
 #include "ballplate/safety/supervisor.hpp"
 
+#include "ballplate/common/event_log.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -9,6 +11,27 @@
 namespace ballplate::safety {
 
 namespace {
+
+using common::LogLevel;
+
+struct StateSeen {
+    Arming arming;
+    std::string reason;
+};
+
+// Every change of a seat's state goes to the event log: what it was, what it is, and why.
+void logTransition(const std::string& holder, const StateSeen& before, const StateSeen& after) {
+    if (before.arming == after.arming && before.reason == after.reason)
+        return;
+    const LogLevel level = after.arming == Arming::Alarm     ? LogLevel::Error
+                           : after.arming == Arming::Stopped ? LogLevel::Warning
+                                                             : LogLevel::Info;
+    std::string text =
+        holder + ": " + armingName(before.arming) + " -> " + armingName(after.arming);
+    if (!after.reason.empty())
+        text += " (" + after.reason + ")";
+    common::logEvent(level, "safety", text);
+}
 
 // One name per device: /dev/serial/by-id/… and /dev/ttyACM0 are the same port.
 std::string portKey(const std::string& port) {
@@ -32,15 +55,32 @@ std::string Seat::port() const {
 }
 
 void Seat::hold(std::shared_ptr<rig::Rig> rig) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    rig_ = std::move(rig);
-    if (rig_ && rig_->kind() == rig::RigKind::Serial)
-        state_.disarm(rig_->name() + " connected: the plate is held level until you choose Level");
+    StateSeen before, after;
+    std::string name;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        before = {state_.state(), state_.reason()};
+        rig_ = std::move(rig);
+        if (rig_ && rig_->kind() == rig::RigKind::Serial)
+            state_.disarm(rig_->name() +
+                          " connected: the plate is held level until you choose Level");
+        after = {state_.state(), state_.reason()};
+        name = rig_ ? rig_->name() : std::string();
+    }
+    if (!name.empty())
+        common::logEvent(LogLevel::Info, "safety", holder_ + " holds " + name);
+    logTransition(holder_, before, after);
 }
 
 void Seat::release() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    rig_.reset();
+    std::string name;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        name = rig_ ? rig_->name() : std::string();
+        rig_.reset();
+    }
+    if (!name.empty())
+        common::logEvent(LogLevel::Info, "safety", holder_ + " let go of " + name);
 }
 
 std::shared_ptr<rig::Rig> Seat::rig() const {
@@ -68,44 +108,67 @@ std::string Seat::fault() const {
     return isLatched(state_.state()) ? state_.reason() : std::string();
 }
 
+template <typename Change>
+auto Seat::changeState(Change&& change) {
+    StateSeen before, after;
+    auto result = [&] {
+        std::lock_guard<std::mutex> lock(mutex_);
+        before = {state_.state(), state_.reason()};
+        auto r = change();
+        after = {state_.state(), state_.reason()};
+        return r;
+    }();
+    logTransition(holder_, before, after);
+    return result;
+}
+
 void Seat::disarm(const std::string& why) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    state_.disarm(why);
+    changeState([&] {
+        state_.disarm(why);
+        return true;
+    });
 }
 
 void Seat::fault(const std::string& why, bool alarm) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    state_.latch(alarm ? Arming::Alarm : Arming::Stopped, why);
+    changeState([&] {
+        state_.latch(alarm ? Arming::Alarm : Arming::Stopped, why);
+        return true;
+    });
 }
 
 void Seat::clear() {
-    std::shared_ptr<rig::Rig> rig;
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
+    const std::shared_ptr<rig::Rig> rig = changeState([&] {
         state_.clear();
-        rig = rig_;
-    }
+        return rig_;
+    });
+    common::logEvent(LogLevel::Info, "safety", holder_ + ": the operator cleared the stop");
     if (rig)
         rig->clearAlarm();
 }
 
 bool Seat::armForRun() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return state_.armForRun();
+    return changeState([&] { return state_.armForRun(); });
 }
 
 Arming Seat::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return state_.follow(wantsMotion, mayMove, whyNot);
+    return changeState([&] { return state_.follow(wantsMotion, mayMove, whyNot); });
 }
 
 StopOutcome Seat::stop(const std::string& why) {
-    std::shared_ptr<rig::Rig> rig;
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
+    StopOutcome outcome = stopRig(why);
+    const LogLevel level = outcome.rigStopped ? LogLevel::Warning : LogLevel::Error;
+    common::logEvent(level, "safety",
+                     "STOP for " + holder_ +
+                         (outcome.rigName.empty() ? "" : " on " + outcome.rigName) + " (" + why +
+                         "): " + outcome.detail);
+    return outcome;
+}
+
+StopOutcome Seat::stopRig(const std::string& why) {
+    const std::shared_ptr<rig::Rig> rig = changeState([&] {
         state_.latch(Arming::Stopped, why);
-        rig = rig_;
-    }
+        return rig_;
+    });
     StopOutcome outcome;
     outcome.holder = holder_;
     if (!rig && !unreachableWhy_.empty()) {
@@ -135,8 +198,10 @@ StopOutcome Seat::stop(const std::string& why) {
                          : "the stop byte could not be sent (no link): no setpoint is sent, so "
                            "the firmware's watchdog levels the plate";
     if (!outcome.rigStopped) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        state_.latch(Arming::Stopped, rig->name() + ": " + outcome.detail);
+        changeState([&] {
+            state_.latch(Arming::Stopped, rig->name() + ": " + outcome.detail);
+            return true;
+        });
     }
     return outcome;
 }
@@ -161,10 +226,13 @@ std::shared_ptr<Seat> Supervisor::openOnPort(const std::string& holder, const st
     for (const auto& weak : seats_) {
         const auto seat = weak.lock();
         const std::string held = seat ? seat->port() : std::string();
-        if (!held.empty() && portKey(held) == wanted)
-            throw PortHeld(port + " is held by the " + seat->holder() +
-                           ": switch the window to the digital twin and disconnect it "
-                           "(Source → Disconnect), or wait for it to finish, first");
+        if (!held.empty() && portKey(held) == wanted) {
+            const std::string why = port + " is held by the " + seat->holder() +
+                                    ": switch the window to the digital twin and disconnect it "
+                                    "(Source → Disconnect), or wait for it to finish, first";
+            common::logEvent(LogLevel::Warning, "safety", holder + " refused: " + why);
+            throw PortHeld(why);
+        }
     }
     auto seat = std::make_shared<Seat>(holder, port, unreachableWhy);
     pruneLocked();

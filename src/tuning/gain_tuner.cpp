@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/rolling_ball.hpp"
 #include "parallel_runs.hpp"
 
@@ -212,8 +213,10 @@ control::ControllerGains modelledGains(const twin::TwinParams& twin,
     return {axis, axis, true, estimator};
 }
 
-TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,
-                          const TuneRequest& request, const TuneProgress& progress) {
+namespace {
+
+TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twin,
+                       const TuneRequest& request, const TuneProgress& progress) {
     if (auto problem = request.validate(); !problem.empty())
         throw std::invalid_argument(problem);
     if (auto problem = twin.validate(); !problem.empty())
@@ -368,6 +371,25 @@ TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& 
         return result;
     }
     result.met = true;
+    return result;
+}
+
+}  // namespace
+
+TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,
+                          const TuneRequest& request, const TuneProgress& progress) {
+    TuneResult result = searchGains(rig, twin, request, progress);
+    std::ostringstream text;
+    text.precision(3);
+    const auto& gains = result.chosen.gains.x;
+    if (result.met)
+        text << "gains designed: Kp " << gains.kpDegPerCm() << " deg/cm, Kd " << gains.kdDegSPerCm()
+             << " deg*s/cm; the step settles in " << result.measured.stepSettlingS.value_or(-1.0)
+             << " s on unseen noise (" << result.twinRuns << " twin runs)";
+    else
+        text << "refused: " << result.refusal;
+    common::logEvent(result.met ? common::LogLevel::Info : common::LogLevel::Warning, "tuning",
+                     text.str());
     return result;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <opencv2/core/persistence.hpp>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "file_helpers.hpp"
 
@@ -124,6 +125,11 @@ void saveCameraCalibration(const std::string& path, const CameraCalibration& c) 
     fs << "avg_reprojection_error" << c.reprojectionErrorPx;
     fs << "board" << c.board << "date" << c.date;
     config::writeFileAtomically(path, fs.releaseAndGetString());
+    common::logEvent(common::LogLevel::Info, "vision",
+                     "camera calibration saved to " + path + " (" +
+                         std::to_string(c.imageSize.width) + "x" +
+                         std::to_string(c.imageSize.height) + ", RMS " +
+                         std::to_string(c.reprojectionErrorPx) + " px)");
 }
 
 CameraCalibration importLegacyJsonCalibration(const std::string& path, const cv::Size& imageSize) {

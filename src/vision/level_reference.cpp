@@ -6,6 +6,7 @@
 #include <opencv2/core/persistence.hpp>
 #include <stdexcept>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "file_helpers.hpp"
@@ -83,6 +84,9 @@ void saveLevelReference(const std::string& path, const LevelReference& reference
     fs << "board_to_camera" << cv::Mat(reference.boardToCamera) << "date" << reference.date
        << "frames" << reference.frames << "spread_deg" << reference.spreadDeg;
     config::writeFileAtomically(path, fs.releaseAndGetString());
+    common::logEvent(common::LogLevel::Info, "vision",
+                     "level reference saved to " + path + " (" + std::to_string(reference.frames) +
+                         " frames, spread " + std::to_string(reference.spreadDeg) + " deg)");
 }
 
 LevelReference loadLevelReference(const std::string& path) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -148,6 +150,41 @@ TEST(Cli, BadArgumentsFailWithAMessage) {
         EXPECT_NE(o.exitCode, 0) << args;
         EXPECT_NE(o.out.find("ballplate"), std::string::npos) << args << ": " << o.out;
     }
+}
+
+// --log-level, anywhere on the line, echoes the session's events to stderr; the commands that
+// reach a rig keep the session log in the user's state folder (`paths` names it), and a level
+// that is not one is refused with the ones there are.
+TEST(Cli, TheLogLevelEchoesEventsAndRigCommandsKeepASessionLog) {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "ballplate_state_XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    const std::filesystem::path state = pattern;
+    const std::string env = "XDG_STATE_HOME=" + state.string();
+    const Outcome flashed = runBallplate("flash --port /nonexistent/ttyBP0 --log-level info", env);
+    EXPECT_NE(flashed.exitCode, 0) << flashed.out;
+    EXPECT_NE(flashed.out.find(" error flash: /nonexistent/ttyBP0: flashing "), std::string::npos)
+        << flashed.out;
+    const std::filesystem::path logs = state / "ballplate" / "logs";
+    std::vector<std::filesystem::path> sessions;
+    for (const auto& entry : std::filesystem::directory_iterator(logs))
+        sessions.push_back(entry.path());
+    ASSERT_EQ(sessions.size(), 1u);
+    std::ifstream in(sessions.front());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find(" info session: ballplate "), std::string::npos) << text;
+    EXPECT_NE(text.find("started (flash)"), std::string::npos) << text;
+    EXPECT_NE(text.find(" error flash: /nonexistent/ttyBP0: flashing "), std::string::npos) << text;
+
+    const Outcome quiet = runBallplate("flash --port /nonexistent/ttyBP0", env);
+    EXPECT_EQ(quiet.out.find(" error flash: "), std::string::npos)
+        << "echoed unasked: " << quiet.out;
+    const Outcome paths = runBallplate("paths", env);
+    EXPECT_NE(paths.out.find(logs.string()), std::string::npos) << paths.out;
+    const Outcome bad = runBallplate("--log-level loud ik --alpha 1 --beta 0");
+    EXPECT_EQ(bad.exitCode, 64) << bad.out;
+    EXPECT_NE(bad.out.find("debug, info, warning, error or off"), std::string::npos) << bad.out;
+    std::filesystem::remove_all(state);
 }
 
 // Whole numbers stay whole: a fraction is refused naming the option, never truncated, and a
@@ -362,8 +399,8 @@ TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
     // The balancing plate moves a few tenths of a degree: the spread says so, as the rows do.
     EXPECT_GT(spreadDeg, 0.05);
     EXPECT_NEAR(spreadDeg, std::sqrt(squares / 30.0), 0.05);
-    // Each row is off by its own frame's error (on the twin's frames 0.30° at worst, docs/vision.md's
-    // accuracy table) plus what is left in a mean of 30 (a few hundredths).
+    // Each row is off by its own frame's error (on the twin's frames 0.30° at worst,
+    // docs/vision.md's accuracy table) plus what is left in a mean of 30 (a few hundredths).
     for (std::size_t i = 0; i < seen.size(); ++i) {
         EXPECT_NEAR(seen[i][2], truth[i][2] - meanAlpha, 0.35) << "alpha, frame " << i;
         EXPECT_NEAR(seen[i][3], truth[i][3] - meanBeta, 0.35) << "beta, frame " << i;

@@ -12,6 +12,7 @@
 #include <QToolButton>
 
 #include "gui_fixture.hpp"
+#include "log_panel.hpp"
 
 using namespace ballplate;
 using namespace ballplate::gui;
@@ -47,6 +48,15 @@ class GuiSafetyTest : public WindowTest {
         QVERIFY(spinUntil([&] { return last->stopped && !last->fault.empty(); }, 5.0));
         QVERIFY(window->faultText().contains("E-stop"));
         QCOMPARE(window->modeText(), QString("mode: Stopped"));
+        // The Log panel has it, from the supervisor, with the reason.
+        QVERIFY2(spinUntil(
+                     [&] {
+                         const QString log = window->logPanel()->text();
+                         return log.contains("warning safety: STOP for control loop") &&
+                                log.contains("(stopped by the operator (E-stop)): ");
+                     },
+                     5.0),
+                 qPrintable(window->logPanel()->text()));
         QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
         // Level is commanded at once. The servos then stop short of it by up to half their dead
         // band, half a PWM step and half their gear play (2.5 µs, 2.4 µs at 11.1 µs per degree,

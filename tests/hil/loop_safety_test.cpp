@@ -7,10 +7,12 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "../pipeline/loop_fixture.hpp"
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
 #include "ballplate/rig/serial_rig.hpp"
@@ -326,6 +328,57 @@ TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
         const LoopSnapshot* s = watch.poll();
         return s && s->link.refused > 0;
     }));
+}
+
+// A fault the loop depends on is on record: the session log has the firmware's alarm with its
+// reason, at error level from the safety supervisor, and the rig the loop took before it.
+TEST(LoopSafety, AFirmwareAlarmIsInTheSessionLogWithItsReason) {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "ballplate_log_XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    const std::filesystem::path folder = pattern;
+    common::EventLog& log = common::EventLog::global();
+    const std::filesystem::path file = log.openSessionFile(folder);
+    SimulatedUno uno(BALLPLATE_FIRMWARE_ELF);
+    auto loop = cameraLoop(uno);
+    loop->attachRig(connectedRig(uno));
+    RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
+    Watcher watch{*service, {}};
+    arm(*service, watch, uno, LoopSettings::forRig(shippedRig()));
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
+    }));
+    {
+        const int wire = ::open(uno.portPath().c_str(), O_WRONLY | O_NOCTTY);
+        ASSERT_GE(wire, 0);
+        const char stop = 0x18;  // as another program on the port would send it
+        ASSERT_EQ(::write(wire, &stop, 1), 1);
+        ::close(wire);
+    }
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->fault.find("alarm 2") != std::string::npos;
+    }));
+    log.closeSessionFile();
+    std::ifstream in(file);
+    std::string line, alarmLine;
+    bool held = false;
+    while (std::getline(in, line)) {
+        held |=
+            line.find(" info safety: control loop holds " + uno.portPath()) != std::string::npos;
+        if (line.find(" error safety: control loop: ") != std::string::npos &&
+            line.find("-> alarm (") != std::string::npos)
+            alarmLine = line;
+    }
+    EXPECT_TRUE(held) << "the connect is not in " << file;
+    ASSERT_FALSE(alarmLine.empty()) << "no alarm in " << file;
+    EXPECT_NE(alarmLine.find("alarm 2"), std::string::npos) << alarmLine;
+    EXPECT_NE(watch.last->fault.find(alarmLine.substr(alarmLine.find("-> alarm (") + 10, 20)),
+              std::string::npos)
+        << "the log's reason is the one the window shows: " << alarmLine << " / "
+        << watch.last->fault;
+    std::filesystem::remove_all(folder);
 }
 
 // Servo 1 stays within two PCA9685 ticks of level for `forS` of the Uno's time.

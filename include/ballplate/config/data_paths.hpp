@@ -25,6 +25,10 @@ std::filesystem::path userConfigDir();
 /// $XDG_DATA_HOME/ballplate (by default ~/.local/share/ballplate).
 std::filesystem::path userDataDir();
 
+/// The user's state folder, where the session logs go: $XDG_STATE_HOME/ballplate (by default
+/// ~/.local/state/ballplate).
+std::filesystem::path userStateDir();
+
 /// `userDataDir() / sub`, created if missing; throws ConfigError if it cannot be.
 std::filesystem::path userDataFolder(const std::string& sub);
 

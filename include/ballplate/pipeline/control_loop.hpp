@@ -157,7 +157,8 @@ class ControlLoop {
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;
-    kinematics::Tilt lastCommandTilt_;  // asked of the plate, before the servos' rounding
+    kinematics::Tilt lastCommandTilt_;       // asked of the plate, before the servos' rounding
+    LoopMode loggedMode_ = LoopMode::Level;  // the mode in force that the event log last heard
     std::optional<TargetSettings> target_;
     std::optional<control::SequenceRunner> sequence_;  // the target's sequence, running
     std::optional<control::RoundedLoop> drawnLoop_;    // the target's drawn path, rounded once

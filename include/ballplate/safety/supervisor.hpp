@@ -69,6 +69,11 @@ class Seat {
     StopOutcome stop(const std::string& why);
 
   private:
+    // Runs `change` on the state under the lock, then logs what changed; returns its result.
+    template <typename Change>
+    auto changeState(Change&& change);
+    StopOutcome stopRig(const std::string& why);
+
     std::string holder_;
     std::string port_;
     std::string unreachableWhy_;
