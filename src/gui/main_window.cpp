@@ -147,6 +147,11 @@ MainWindow::~MainWindow() {
     qApp->removeEventFilter(this);
     if (!closed_)
         close();
+    // The panels hold the loop host by reference, and QWidget deletes them only after the host
+    // (a member) is gone: deleting one dock shows the next in its tab group, whose panel then
+    // reaches for the host. So they go first, while it is still there.
+    qDeleteAll(findChildren<QDockWidget*>(QString(), Qt::FindDirectChildrenOnly));
+    delete takeCentralWidget();
 }
 
 void MainWindow::buildSafetyBar() {
