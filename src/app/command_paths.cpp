@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/config/session_log.hpp"
 #include "commands.hpp"
 
 namespace ballplate::app {
@@ -31,7 +32,7 @@ int runPathsCommand(int argc, char** argv) {
     out["program_data"] = config::programDataDir().string();
     out["user_data"] = config::userDataDir().string();
     out["user_config"] = config::userConfigDir().string();
-    out["session_logs"] = (config::userStateDir() / "logs").string();
+    out["session_logs"] = config::sessionLogFolder().string();
     nlohmann::ordered_json files = nlohmann::ordered_json::object();
     for (const char* name : kShippedFiles) {
         const std::string found = config::findDataFile(name);

@@ -120,10 +120,6 @@ LogLevel EventLog::level() const {
     return level_;
 }
 
-bool EventLog::records(LogLevel level) const {
-    return level != LogLevel::Off && level >= this->level();
-}
-
 std::filesystem::path EventLog::openSessionFile(const std::filesystem::path& folder, int keep) {
     std::error_code error;
     std::filesystem::create_directories(folder, error);

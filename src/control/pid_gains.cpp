@@ -65,8 +65,8 @@ std::string ControllerGains::validate() const {
 }
 
 ControllerGains defaultControllerGains() {
-    // Tuned on the twin with its default parameters (see docs/control.md); no integral: the estimator's bias
-    // term removes steady offsets without the integrator's wind-up on large steps.
+    // Tuned on the twin with its default parameters (see docs/control.md); no integral: the
+    // estimator's bias term removes steady offsets without the integrator's wind-up on large steps.
     const PidGains axis = PidGains::fromOperatorUnits(1.40, 0.0, 0.70, 0.01);
     return {axis, axis, true, EstimatorTuning{}};
 }

@@ -141,10 +141,7 @@ int runDialog(QDialog& dialog) {
     dialog.raise();
     dialog.activateWindow();
     wait.exec(QEventLoop::DialogExec);
-    if (!guarded)
-        return QDialog::Rejected;
-    DialogGate::instance().closed(guarded);
-    return guarded->result();
+    return guarded ? guarded->result() : QDialog::Rejected;  // finished() took it off the gate
 }
 
 void showDialog(QDialog* dialog) {

@@ -221,18 +221,13 @@ std::shared_ptr<Seat> Supervisor::open(const std::string& holder) {
 
 std::shared_ptr<Seat> Supervisor::openOnPort(const std::string& holder, const std::string& port,
                                              const std::string& unreachableWhy) {
-    const std::string wanted = portKey(port);
     std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& weak : seats_) {
-        const auto seat = weak.lock();
-        const std::string held = seat ? seat->port() : std::string();
-        if (!held.empty() && portKey(held) == wanted) {
-            const std::string why = port + " is held by the " + seat->holder() +
-                                    ": switch the window to the digital twin and disconnect it "
-                                    "(Source → Disconnect), or wait for it to finish, first";
-            common::logEvent(LogLevel::Warning, "safety", holder + " refused: " + why);
-            throw PortHeld(why);
-        }
+    if (const std::string owner = holderOfLocked(port); !owner.empty()) {
+        const std::string why = port + " is held by the " + owner +
+                                ": switch the window to the digital twin and disconnect it "
+                                "(Source → Disconnect), or wait for it to finish, first";
+        common::logEvent(LogLevel::Warning, "safety", holder + " refused: " + why);
+        throw PortHeld(why);
     }
     auto seat = std::make_shared<Seat>(holder, port, unreachableWhy);
     pruneLocked();
@@ -247,9 +242,15 @@ void Supervisor::pruneLocked() {
 }
 
 std::string Supervisor::holderOf(const std::string& port) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return holderOfLocked(port);
+}
+
+std::string Supervisor::holderOfLocked(const std::string& port) const {
     const std::string wanted = portKey(port);
-    for (const auto& seat : seats()) {
-        const std::string held = seat->port();
+    for (const auto& weak : seats_) {
+        const auto seat = weak.lock();
+        const std::string held = seat ? seat->port() : std::string();
         if (!held.empty() && portKey(held) == wanted)
             return seat->holder();
     }

@@ -298,6 +298,26 @@ TEST(LoopSafety, TheEmergencyStopGoesOutAtOnceAndStopsTheLoop) {
     EXPECT_EQ(watch.last->mode, LoopMode::Level);
 }
 
+// Balances, then sends the stop byte from elsewhere on the wire (an e-stop box, another
+// program on the port) and waits for the loop to show the firmware's alarm 2.
+void balanceThenStopFromTheWire(LoopService& service, Watcher& watch, SimulatedUno& uno) {
+    arm(service, watch, uno, LoopSettings::forRig(shippedRig()));
+    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
+    }));
+    const int wire = ::open(uno.portPath().c_str(), O_WRONLY | O_NOCTTY);
+    ASSERT_GE(wire, 0);
+    const char stop = 0x18;
+    const bool written = ::write(wire, &stop, 1) == 1;
+    ::close(wire);
+    ASSERT_TRUE(written);
+    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
+        const LoopSnapshot* s = watch.poll();
+        return s && s->fault.find("alarm 2") != std::string::npos;
+    }));
+}
+
 // A stop byte from elsewhere on the wire (an e-stop box): the firmware refuses the stream with
 // error:8; the loop raises the alarm as its fault and turns the controller off, so the
 // estimator is not told tilts the firmware refused.
@@ -307,22 +327,9 @@ TEST(LoopSafety, AFirmwareAlarmTurnsTheControllerOff) {
     loop->attachRig(connectedRig(uno));
     RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
-    arm(*service, watch, uno, LoopSettings::forRig(shippedRig()));
-    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
-        const LoopSnapshot* s = watch.poll();
-        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
-    }));
-    {
-        const int wire = ::open(uno.portPath().c_str(), O_WRONLY | O_NOCTTY);
-        ASSERT_GE(wire, 0);
-        const char stop = 0x18;
-        ASSERT_EQ(::write(wire, &stop, 1), 1);
-        ::close(wire);
-    }
-    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
-        const LoopSnapshot* s = watch.poll();
-        return s && s->fault.find("alarm 2") != std::string::npos;
-    }));
+    balanceThenStopFromTheWire(*service, watch, uno);
+    if (::testing::Test::HasFatalFailure())
+        return;
     EXPECT_EQ(watch.last->mode, LoopMode::Level);
     EXPECT_TRUE(waitOnUno(uno, 2.0, [&] {
         const LoopSnapshot* s = watch.poll();
@@ -344,22 +351,9 @@ TEST(LoopSafety, AFirmwareAlarmIsInTheSessionLogWithItsReason) {
     loop->attachRig(connectedRig(uno));
     RunningService service(std::make_unique<LoopService>(std::move(loop), levelSettings()));
     Watcher watch{*service, {}};
-    arm(*service, watch, uno, LoopSettings::forRig(shippedRig()));
-    ASSERT_TRUE(waitOnUno(uno, 3.0, [&] {
-        const LoopSnapshot* s = watch.poll();
-        return s && s->mode == LoopMode::Balance && s->link.setpointsSent > 20;
-    }));
-    {
-        const int wire = ::open(uno.portPath().c_str(), O_WRONLY | O_NOCTTY);
-        ASSERT_GE(wire, 0);
-        const char stop = 0x18;  // as another program on the port would send it
-        ASSERT_EQ(::write(wire, &stop, 1), 1);
-        ::close(wire);
-    }
-    ASSERT_TRUE(waitOnUno(uno, 2.0, [&] {
-        const LoopSnapshot* s = watch.poll();
-        return s && s->fault.find("alarm 2") != std::string::npos;
-    }));
+    balanceThenStopFromTheWire(*service, watch, uno);
+    if (::testing::Test::HasFatalFailure())
+        return;
     log.closeSessionFile();
     std::ifstream in(file);
     std::string line, alarmLine;

@@ -51,8 +51,6 @@ class EventLog {
     /// The lowest level recorded (Info unless set).
     void setLevel(LogLevel level);
     LogLevel level() const;
-    /// True if an event at `level` would be recorded.
-    bool records(LogLevel level) const;
 
     /// Starts a new session file in `folder` (created if missing), named by the time and the
     /// process, and removes the oldest session files there beyond `keep`. Returns its path;

@@ -105,6 +105,7 @@ class Supervisor {
 
   private:
     void pruneLocked();
+    std::string holderOfLocked(const std::string& port) const;
 
     mutable std::mutex mutex_;
     std::vector<std::weak_ptr<Seat>> seats_;
