@@ -63,10 +63,13 @@ add_library(ballplate_core STATIC
   safety/arming.cpp
   safety/supervisor.cpp
   safety/supervised_flash.cpp
+  safety/rig_watch.cpp
   rig/firmware_settings.cpp
   pipeline/loop_settings.cpp
   pipeline/twin_feed.cpp
   pipeline/capture_feed.cpp
+  pipeline/target_runner.cpp
+  pipeline/level_capture.cpp
   pipeline/control_loop.cpp
   pipeline/loop_service.cpp
   pipeline/twin_setup.cpp

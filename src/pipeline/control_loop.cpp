@@ -9,7 +9,6 @@
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/control/tilt_limit.hpp"
-#include "ballplate/rig/alarm.hpp"
 #include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::pipeline {
@@ -58,7 +57,9 @@ ControlLoop::ControlLoop(const config::RigConfig& rig, const vision::PlateBoard&
       ballSettings_(ballSettingsFor(rig)),
       eye_(board, camera, ballSettings_),
       controller_(reach_, control::defaultControllerGains(), estimatorFor(rig)),
-      planner_(rig) {
+      planner_(rig),
+      // Never ask for the ball where it would fall off.
+      target_(rig.geometry.plateRadiusM - 2.0 * rig.ballRadiusM) {
     good_ = LoopSettings::forRig(rig);
     controller_.setTiltLimit(good_.tiltLimitRad);
     controller_.setMoveLimits(moveLimitsFor(rig_, good_.plannedMoves));
@@ -86,9 +87,7 @@ void ControlLoop::setFeed(std::unique_ptr<FrameFeed> feed) {
 void ControlLoop::attachRig(std::unique_ptr<rig::Rig> rig) {
     detachRig();
     attached_ = std::move(rig);
-    lastResets_ = attached_->health().resets;
-    lastReconnects_ = attached_->health().reconnects;
-    rigWasConnected_ = attached_->health().connected;
+    rigWatch_.start(*attached_);
     seat_->hold(attached_);
     controller_.disable();
     primePlanner();
@@ -118,8 +117,8 @@ void ControlLoop::raiseFault(const std::string& why) {
 }
 
 void ControlLoop::clearFault() {
-    if (attached_ && attached_->health().alarm != 0)
-        alarmClearDeadlineS_ = lastGoodNowS_ + 1.0;  // the firmware's CLEAR takes a moment
+    if (attached_)
+        rigWatch_.clearing(*attached_, lastGoodNowS_);
     seat_->clear();
 }
 
@@ -129,38 +128,10 @@ void ControlLoop::holdLevel() {
 }
 
 void ControlLoop::watchRig(double nowS) {
+    if (attached_ && rigWatch_.check(*attached_, *seat_, nowS))
+        primePlanner();  // the servos rest at neutral now: plan from there
     if (safety::isLatched(seat_->arming()))
         controller_.disable();
-    if (!attached_)
-        return;
-    const rig::RigHealth health = attached_->health();
-    // A lost link leaves the firmware to its watchdog, which levels the plate; one that comes
-    // back is a board in an unknown state (a power dip re-enumerates the USB port, and its boot
-    // banner then opens the new link rather than counting as a reset).
-    if (rigWasConnected_ && !health.connected) {
-        raiseFault("the link to the firmware was lost (" + health.lastError +
-                   "); its watchdog levels the plate");
-    }
-    rigWasConnected_ = health.connected;
-    if (health.reconnects > lastReconnects_) {
-        lastReconnects_ = health.reconnects;
-        primePlanner();
-        raiseFault("the link to the firmware came back after a loss; the plate is at neutral");
-    }
-    if (health.resets > lastResets_) {
-        lastResets_ = health.resets;
-        // The firmware booted to neutral: plan from there, and let the operator decide.
-        primePlanner();
-        raiseFault("the firmware restarted (a reset or a power dip); the plate went to neutral");
-    }
-    if (health.alarm == 0) {
-        alarmClearDeadlineS_ = -1.0;
-    } else if (nowS > alarmClearDeadlineS_) {
-        seat_->fault("firmware alarm " + std::to_string(health.alarm) + ": " +
-                         rig::alarmMeaning(health.alarm),
-                     true);
-        controller_.disable();
-    }
 }
 
 LoopMode ControlLoop::effectiveMode() {
@@ -196,76 +167,22 @@ void ControlLoop::setCalibration(const vision::CameraCalibration& camera) {
 void ControlLoop::forgetPlate() {
     eye_.reset();
     lastUsablePlate_ = {};
-    levelWanted_ = 0;  // a capture under way saw the old camera
-    levelPoses_.clear();
     // Another camera or lens model, another view of level: on the rig the operator captures it
     // again with the plate levelled. The twin knows its own from where its camera is.
-    level_.reset();
-    if (twin_)
-        level_ = twin_->levelReference();
+    level_.use(twin_ ? std::optional(twin_->levelReference()) : std::nullopt);
     tellEyeTheLevel();
 }
 
 void ControlLoop::tellEyeTheLevel() {
     std::optional<cv::Vec3d> normal;
-    if (level_)  // the print faces out along the board's −z
-        normal = level_->boardToCamera * cv::Vec3d(0, 0, -1);
+    if (const auto& level = level_.reference())  // the print faces out along the board's −z
+        normal = level->boardToCamera * cv::Vec3d(0, 0, -1);
     eye_.setLevelNormal(normal);
 }
 
 void ControlLoop::captureLevelReference(int frames) {
-    if (!lastUsablePlate_.found)
-        throw std::runtime_error("no plate in sight to take as level");
-    if (lastUsablePlate_.fromMarkers)
-        throw std::runtime_error(
-            "too little of the board in sight to take as level (a pose from the markers alone "
-            "is degrees off in tilt): uncover the plate");
-    // The plate is only level where it is commanded level: taken elsewhere, every later tilt
-    // would read off by the commanded one.
-    constexpr double kLevelToleranceRad = 1e-4;  // 0.006°: Level and Manual at 0° ask for 0
-    if (std::hypot(lastCommandTilt_.alphaRad, lastCommandTilt_.betaRad) > kLevelToleranceRad) {
-        char tilt[96];
-        std::snprintf(tilt, sizeof tilt, "α %.2f°, β %.2f°", radToDeg(lastCommandTilt_.alphaRad),
-                      radToDeg(lastCommandTilt_.betaRad));
-        levelWanted_ = 0;
-        levelPoses_.clear();
-        levelProblem_ = std::string("the level was not taken: the plate is commanded to ") + tilt +
-                        ", not level; choose Level (or Manual at 0°) first";
-        return;
-    }
-    levelProblem_.clear();
-    if (frames <= 1) {
-        level_ = vision::LevelReference::capture(lastUsablePlate_);
+    if (level_.start(lastUsablePlate_, lastCommandTilt_, lastSentTilt_, frames))
         tellEyeTheLevel();
-        return;
-    }
-    levelPoses_ = {lastUsablePlate_};
-    levelWanted_ = frames;
-    levelHeldTilt_ = lastSentTilt_;
-}
-
-void ControlLoop::collectLevelPose(LoopSnapshot* s) {
-    // The frame was exposed under the previous command: it must be the one the capture began
-    // under, or the plate was moving.
-    const bool moved = std::abs(lastSentTilt_.alphaRad - levelHeldTilt_.alphaRad) > 1e-9 ||
-                       std::abs(lastSentTilt_.betaRad - levelHeldTilt_.betaRad) > 1e-9;
-    if (levelWanted_ > 0 && (moved || s->mode == LoopMode::Balance)) {
-        levelWanted_ = 0;
-        levelPoses_.clear();
-        levelProblem_ = "the level was not taken: the plate moved before enough frames were seen";
-    }
-    if (levelWanted_ > 0 && lastUsablePlate_.found && !lastUsablePlate_.fromMarkers)
-        levelPoses_.push_back(lastUsablePlate_);
-    if (levelWanted_ > 0 && static_cast<int>(levelPoses_.size()) >= levelWanted_) {
-        level_ = vision::LevelReference::average(levelPoses_);
-        levelWanted_ = 0;
-        levelPoses_.clear();
-        tellEyeTheLevel();
-    }
-    s->levelCaptureFrames = static_cast<int>(levelPoses_.size());
-    s->levelCaptureProblem = levelProblem_;
-    if (level_)
-        s->levelReference = level_;
 }
 
 std::vector<rig::Rig*> ControlLoop::rigs() {
@@ -313,54 +230,6 @@ void ControlLoop::applySettings(const LoopSettings& settings, LoopSnapshot* snap
     controller_.setTiltLimit(settings.tiltLimitRad);
     planner_.setTrimsUs(settings.trimUs);
     good_ = settings;
-}
-
-void ControlLoop::describeSequence(double nowS, LoopSnapshot* s) const {
-    if (!sequence_)
-        return;
-    s->sequenceTargets = static_cast<int>(sequence_->targets().size());
-    s->sequenceIndex = static_cast<int>(sequence_->currentIndex());
-    s->sequenceFinished = sequence_->finished();
-    s->sequenceSucceeded = sequence_->succeeded();
-    const auto& records = sequence_->records();
-    s->sequenceTargetS = records.empty() ? 0.0 : nowS - records.back().startS;
-    s->sequenceElapsedS = records.empty() ? 0.0 : nowS - records.front().startS;
-    if (s->sequenceFinished && !records.empty())
-        s->sequenceElapsedS = records.back().doneS.value_or(nowS) - records.front().startS;
-}
-
-void ControlLoop::takeTarget(const TargetSettings& target, double nowS) {
-    if (target_ && *target_ == target)
-        return;
-    target_ = target;
-    targetStartS_ = nowS;
-    sequence_.reset();
-    if (!target.sequence.empty())
-        sequence_.emplace(target.sequence, nowS);
-    drawnLoop_.reset();
-    if (!target.drawnPath.empty())
-        drawnLoop_.emplace(control::drawnPathLoop(target.drawnPath, target.drawnPathSpeedMps));
-}
-
-control::Setpoint ControlLoop::targetAt(double nowS) const {
-    const TargetSettings& target = *target_;
-    const double t = nowS - targetStartS_;
-    control::Setpoint sp = target.point;
-    sp.vxMps = sp.vyMps = sp.axMps2 = sp.ayMps2 = 0.0;
-    if (sequence_)
-        sp = sequence_->setpointAt(nowS);
-    else if (target.trajectory)
-        sp = control::trajectorySetpoint(*target.trajectory, t);
-    else if (drawnLoop_)
-        sp = drawnLoop_->at(target.drawnPathSpeedMps * std::max(0.0, t), target.drawnPathSpeedMps);
-    // Never ask for the ball where it would fall off.
-    const double limit = rig_.geometry.plateRadiusM - 2.0 * rig_.ballRadiusM;
-    const double r = std::hypot(sp.xM, sp.yM);
-    if (r > limit) {
-        sp.xM *= limit / r;
-        sp.yM *= limit / r;
-    }
-    return sp;
 }
 
 ControlLoop::Command ControlLoop::decide(LoopMode mode, const control::BallMeasurement& ball,
@@ -471,9 +340,9 @@ void ControlLoop::perceive(const Frame& frame, LoopSnapshot* s, vision::BallObse
     s->plateRvec = usable.rvec;
     s->plateTvec = usable.tvec;
     lastUsablePlate_ = usable;
-    if (level_ && usable.found) {
+    if (level_.reference() && usable.found) {
         s->measuredTiltValid = true;
-        s->measuredTilt = level_->tiltOf(usable);
+        s->measuredTilt = level_.reference()->tiltOf(usable);
     }
     s->timings.plateS = secondsSince(work);
 
@@ -550,14 +419,14 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
     s.mode = effectiveMode();
-    takeTarget(good_.target, nowS);  // a new target (and sequence) starts now
-    // A sequence advances only while the controller drives the ball toward it.
-    if (sequence_ && s.mode == LoopMode::Balance)
-        sequence_->observe(nowS, measurement);
-    s.setpoint = targetAt(nowS);
-    describeSequence(nowS, &s);
-    collectLevelPose(&s);
-    const control::Setpoint led = targetAt(nowS + controller_.setpointLeadS());
+    target_.take(good_.target, nowS);  // a new target (and sequence) starts now
+    if (s.mode == LoopMode::Balance)
+        target_.observe(nowS, measurement);
+    s.setpoint = target_.at(nowS);
+    target_.describe(nowS, &s);
+    if (level_.observe(lastUsablePlate_, lastSentTilt_, s.mode, &s))
+        tellEyeTheLevel();
+    const control::Setpoint led = target_.at(nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);
     if (const auto& move = controller_.move(); move && controller_.enabled()) {

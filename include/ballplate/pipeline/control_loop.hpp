@@ -10,10 +10,12 @@
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/ball_controller.hpp"
 #include "ballplate/control/move_planner.hpp"
-#include "ballplate/control/rounded_loop.hpp"
 #include "ballplate/pipeline/frame_feed.hpp"
+#include "ballplate/pipeline/level_capture.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
+#include "ballplate/pipeline/target_runner.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
+#include "ballplate/safety/rig_watch.hpp"
 #include "ballplate/safety/supervisor.hpp"
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/level_reference.hpp"
@@ -65,11 +67,13 @@ class ControlLoop {
     }
     /// Uses a level reference saved earlier for this camera (kept until the camera changes).
     void setLevelReference(const vision::LevelReference& level) {
-        level_ = level;
+        level_.use(level);
         tellEyeTheLevel();
     }
     /// The level reference in use, if any.
-    const std::optional<vision::LevelReference>& levelReference() const { return level_; }
+    const std::optional<vision::LevelReference>& levelReference() const {
+        return level_.reference();
+    }
     /// For shutdown: levels the plate on every rig (with the operator's trims), waits until the
     /// twin's servos are there, releases a camera and the serial rig.
     void levelAndStop();
@@ -111,10 +115,6 @@ class ControlLoop {
     };
     Command decide(LoopMode mode, const control::BallMeasurement& ball,
                    const control::Setpoint& setpoint, double nowS);
-    // Starts `target` (its path clock, sequence and drawn loop) if it is not the one in force.
-    void takeTarget(const TargetSettings& target, double nowS);
-    // The setpoint of the target in force at `nowS`, kept on the plate.
-    control::Setpoint targetAt(double nowS) const;
     void send(const Command& command, double nowS, LoopSnapshot* snapshot);
     void applySettings(const LoopSettings& settings, LoopSnapshot* snapshot);
     void watchRig(double nowS);
@@ -137,32 +137,18 @@ class ControlLoop {
     TwinFeed* twin_ = nullptr;
     std::shared_ptr<rig::Rig> attached_;
     std::shared_ptr<safety::Seat> seat_;
-    unsigned long long lastResets_ = 0;
-    unsigned long long lastReconnects_ = 0;
-    bool rigWasConnected_ = false;
-    double alarmClearDeadlineS_ = -1.0;  // a cleared alarm may take this long to go
+    safety::RigWatch rigWatch_;
     LoopSettings good_;
     vision::BallDetectorSettings ballSettings_;  // what eye_ looks for, to spot a change
     vision::FrameTracker eye_;
     vision::PlateObservation lastUsablePlate_;
-    std::optional<vision::LevelReference> level_;
-    // A level capture under way: the poses so far and how many are wanted (0: none running).
-    std::vector<vision::PlateObservation> levelPoses_;
-    int levelWanted_ = 0;
-    kinematics::Tilt levelHeldTilt_;
-    std::string levelProblem_;
-    void collectLevelPose(LoopSnapshot* s);
-    // The running sequence's progress, for the panels.
-    void describeSequence(double nowS, LoopSnapshot* s) const;
+    LevelCapture level_;
     control::BallController controller_;
     actuation::PulsePlanner planner_;
     kinematics::Tilt lastSentTilt_;
     kinematics::Tilt lastCommandTilt_;       // asked of the plate, before the servos' rounding
     LoopMode loggedMode_ = LoopMode::Level;  // the mode in force that the event log last heard
-    std::optional<TargetSettings> target_;
-    std::optional<control::SequenceRunner> sequence_;  // the target's sequence, running
-    std::optional<control::RoundedLoop> drawnLoop_;    // the target's drawn path, rounded once
-    double targetStartS_ = 0.0;
+    TargetRunner target_;
     unsigned long long ticks_ = 0;
     double lastTickS_ = -1.0;
     double meanIntervalS_ = 0.0;

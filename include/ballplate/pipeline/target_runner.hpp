@@ -1,0 +1,40 @@
+#pragma once
+
+#include <optional>
+
+#include "ballplate/control/rounded_loop.hpp"
+#include "ballplate/control/sequence.hpp"
+#include "ballplate/pipeline/loop_settings.hpp"
+#include "ballplate/pipeline/loop_snapshot.hpp"
+
+namespace ballplate::pipeline {
+
+/// Runs the operator's target: a point, a generated path on its own clock, a drawn path
+/// followed round and round, or a sequence reached target by target. Says where the ball
+/// should be at any moment, never where it would fall off the plate.
+class TargetRunner {
+  public:
+    /// A runner that keeps setpoints within `mostRadiusM` of the plate's centre.
+    explicit TargetRunner(double mostRadiusM) : mostRadiusM_(mostRadiusM) {}
+
+    /// Starts `target` at `nowS` (its path clock, sequence and drawn loop) unless it is the one
+    /// running already.
+    void take(const TargetSettings& target, double nowS);
+    /// Forgets the target: the next take() starts it afresh (a new clock).
+    void reset() { target_.reset(); }
+    /// A sequence advances by where the ball is; call it only while the controller drives it.
+    void observe(double nowS, const control::BallMeasurement& ball);
+    /// The setpoint at `nowS`, kept on the plate. Needs a target taken.
+    control::Setpoint at(double nowS) const;
+    /// Writes the running sequence's progress into `snapshot` (nothing without a sequence).
+    void describe(double nowS, LoopSnapshot* snapshot) const;
+
+  private:
+    double mostRadiusM_;
+    std::optional<TargetSettings> target_;
+    std::optional<control::SequenceRunner> sequence_;
+    std::optional<control::RoundedLoop> drawnLoop_;  // the drawn path, rounded once
+    double startS_ = 0.0;
+};
+
+}  // namespace ballplate::pipeline

@@ -1,0 +1,59 @@
+#include "ballplate/pipeline/target_runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ballplate::pipeline {
+
+void TargetRunner::take(const TargetSettings& target, double nowS) {
+    if (target_ && *target_ == target)
+        return;
+    target_ = target;
+    startS_ = nowS;
+    sequence_.reset();
+    if (!target.sequence.empty())
+        sequence_.emplace(target.sequence, nowS);
+    drawnLoop_.reset();
+    if (!target.drawnPath.empty())
+        drawnLoop_.emplace(control::drawnPathLoop(target.drawnPath, target.drawnPathSpeedMps));
+}
+
+void TargetRunner::observe(double nowS, const control::BallMeasurement& ball) {
+    if (sequence_)
+        sequence_->observe(nowS, ball);
+}
+
+control::Setpoint TargetRunner::at(double nowS) const {
+    const TargetSettings& target = *target_;
+    const double t = nowS - startS_;
+    control::Setpoint sp = target.point;
+    sp.vxMps = sp.vyMps = sp.axMps2 = sp.ayMps2 = 0.0;
+    if (sequence_)
+        sp = sequence_->setpointAt(nowS);
+    else if (target.trajectory)
+        sp = control::trajectorySetpoint(*target.trajectory, t);
+    else if (drawnLoop_)
+        sp = drawnLoop_->at(target.drawnPathSpeedMps * std::max(0.0, t), target.drawnPathSpeedMps);
+    const double r = std::hypot(sp.xM, sp.yM);
+    if (r > mostRadiusM_) {
+        sp.xM *= mostRadiusM_ / r;
+        sp.yM *= mostRadiusM_ / r;
+    }
+    return sp;
+}
+
+void TargetRunner::describe(double nowS, LoopSnapshot* s) const {
+    if (!sequence_)
+        return;
+    s->sequenceTargets = static_cast<int>(sequence_->targets().size());
+    s->sequenceIndex = static_cast<int>(sequence_->currentIndex());
+    s->sequenceFinished = sequence_->finished();
+    s->sequenceSucceeded = sequence_->succeeded();
+    const auto& records = sequence_->records();
+    s->sequenceTargetS = records.empty() ? 0.0 : nowS - records.back().startS;
+    s->sequenceElapsedS = records.empty() ? 0.0 : nowS - records.front().startS;
+    if (s->sequenceFinished && !records.empty())
+        s->sequenceElapsedS = records.back().doneS.value_or(nowS) - records.front().startS;
+}
+
+}  // namespace ballplate::pipeline
