@@ -6,7 +6,9 @@ target_include_directories(bp_protocol PUBLIC ${BALLPLATE_FIRMWARE_DIR})
 # The core library: no Qt Widgets, shared by the app, the tests and the benchmarks.
 add_library(ballplate_core STATIC
   common/event_log.cpp
+  common/sha256.cpp
   config/json_fields.cpp
+  config/schema_upgrade.cpp
   config/rig_config.cpp
   config/data_paths.cpp
   config/session_log.cpp
@@ -73,6 +75,8 @@ add_library(ballplate_core STATIC
   pipeline/control_loop.cpp
   pipeline/loop_service.cpp
   pipeline/twin_setup.cpp
+  pipeline/settings_json.cpp
+  pipeline/recording_info.cpp
   pipeline/profile.cpp
   pipeline/telemetry_recorder.cpp
   pipeline/telemetry_stream.cpp

@@ -26,6 +26,8 @@ ballplate_test(config_tests
   common/latest_mailbox_test.cpp
   common/median_test.cpp
   common/event_log_test.cpp
+  common/sha256_test.cpp
+  config/schema_upgrade_test.cpp
 )
 ballplate_test(protocol_tests
   protocol/protocol_test.cpp
@@ -127,7 +129,8 @@ ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
   theStopButtonStaysLiveBesideEveryDialog)
 ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
-  playsARecordedVideoBack aProfileBringsItsLevelReferenceToTheCamera
+  playsARecordedVideoBack aRecordingSaysWhatItCameFromAndPlaysWithItsCamera
+  aProfileBringsItsLevelReferenceToTheCamera
   commissionsATwinAndWritesTheFilesOnlyWhenAsked theWindowsTwinIsTheTwinFilesRig
   commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera)
 # Measures real-time rates: must not share the cores with the other tests.
@@ -144,7 +147,7 @@ set_tests_properties(Gui.commissionsATwinAndWritesTheFilesOnlyWhenAsked PROPERTI
 
 # The command line, run as a user would run it.
 add_executable(cli_tests cli/cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(cli_tests PRIVATE ballplate_core GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>"
   BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests ballplate)

@@ -7,9 +7,12 @@ void declareRigOption(CliArgs& args) {
     args.option("--rig", 1);
 }
 
+std::string rigPathFromArgs(const CliArgs& args) {
+    return args.text("--rig", config::findDataFile("calib/rig.json"));
+}
+
 config::RigConfig loadRigFromArgs(const CliArgs& args) {
-    const std::string path = args.text("--rig", config::findDataFile("calib/rig.json"));
-    return config::loadRigConfig(path);
+    return config::loadRigConfig(rigPathFromArgs(args));
 }
 
 }  // namespace ballplate::app

@@ -11,6 +11,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 #include "ballplate/twin/closed_loop.hpp"
@@ -25,7 +26,7 @@ namespace ballplate::app {
 namespace {
 
 constexpr const char* kVisionHelp =
-    R"(usage: ballplate vision --source PATH --calib FILE [--csv FILE] [--board FILE] [--rig FILE]
+    R"(usage: ballplate vision --source PATH [--calib FILE] [--csv FILE] [--board FILE] [--rig FILE]
                         [--level FILE | --capture-level FILE [--level-frames N]]
 
 Runs the plate and ball pipeline on a video file, a folder of images (read in file-name order),
@@ -39,7 +40,8 @@ straight down. --capture-level FILE averages the plate's pose over the first N f
 the board (--level-frames, 30 unless given; show the plate commanded level and still), stores it
 as the level reference with its spread, and measures every frame's tilt against it; a source
 that ends sooner writes nothing. Without --csv the rows go to standard output (and the capture's
-summary to standard error).
+summary to standard error). --calib may be left out for a recording the window made: the
+calibration (and level reference) it was recorded with are read from the .json beside it.
 )";
 
 constexpr const char* kRenderHelp =
@@ -97,6 +99,30 @@ std::unique_ptr<vision::FrameReader> openReader(const CliArgs& args) {
         pipeline::loadTwinAssets().camera, boardFrom(args));
 }
 
+// --calib's calibration; without it, the one a recording made by the window was recorded with
+// (its info file beside it), and its level reference unless --level or --capture-level.
+vision::CameraCalibration calibrationFor(const CliArgs& args,
+                                         std::optional<vision::LevelReference>* level) {
+    if (args.has("--calib"))
+        return vision::loadCameraCalibration(args.values("--calib").at(0));
+    const std::string& source = args.values("--source").at(0);
+    const auto info =
+        source.rfind("twin:", 0) == 0 ? std::nullopt : pipeline::recordingInfoBeside(source);
+    if (!info || !info->calibration)
+        throw UsageError("--calib FILE is needed: " + source +
+                         " has no recording info beside it (" +
+                         pipeline::recordingInfoPath(source) + ") naming its calibration");
+    std::cerr << "ballplate vision: using the calibration " << source << " was recorded with ("
+              << (info->calibration->file.empty() ? "made in the window" : info->calibration->file)
+              << ")";
+    if (!*level && !args.has("--capture-level") && info->levelReference) {
+        *level = info->levelReference;
+        std::cerr << " and its level reference";
+    }
+    std::cerr << "\n";
+    return *info->calibration;
+}
+
 }  // namespace
 
 int runVisionCommand(int argc, char** argv) {
@@ -118,8 +144,7 @@ int runVisionCommand(int argc, char** argv) {
     std::optional<vision::LevelReference> level;
     if (args.has("--level"))
         level = vision::loadLevelReference(args.values("--level").at(0));
-    const vision::CameraCalibration calibration =
-        vision::loadCameraCalibration(args.values("--calib").at(0));
+    const vision::CameraCalibration calibration = calibrationFor(args, &level);
     const std::unique_ptr<vision::FrameReader> reader = openReader(args);
     vision::FrameReader& source = *reader;
     // The rows are kept until the run has succeeded: a failed run leaves an existing file as

@@ -48,6 +48,8 @@ int runHeadlessDemo(int argc, char** argv);
 
 /// The rig from `--rig FILE` or the shipped calib/rig.json.
 config::RigConfig loadRigFromArgs(const CliArgs& args);
+/// The rig file --rig names, or the shipped one.
+std::string rigPathFromArgs(const CliArgs& args);
 /// Declares the options every rig-using command takes.
 void declareRigOption(CliArgs& args);
 

@@ -73,7 +73,7 @@ int runGuiCommand(int argc, char** argv, int first) {
     if (!twinFile.empty())
         ballplate::twin::loadTwinParamsFile(twinFile);  // refused here, before any window
     int qtArgc = 1;  // Qt sees only the program name; our options are parsed above
-    return ballplate::gui::runGui(qtArgc, argv, rig, speed, twinFile);
+    return ballplate::gui::runGui(qtArgc, argv, rig, rigPathFromArgs(args), speed, twinFile);
 }
 
 int dispatch(int argc, char** argv) {
@@ -133,6 +133,7 @@ std::vector<char*> applyLogLevel(int argc, char** argv) {
     using ballplate::app::UsageError;
     namespace common = ballplate::common;
     std::vector<char*> kept;
+    bool echoing = false;
     for (int i = 0; i < argc; ++i) {
         const std::string arg = argv[i];
         const bool spaced = arg == "--log-level";
@@ -150,7 +151,14 @@ std::vector<char*> applyLogLevel(int argc, char** argv) {
                              ": not a level (debug, info, warning, error or off)");
         common::EventLog::global().setLevel(*level);
         common::EventLog::global().echoToStderr(*level != common::LogLevel::Off);
+        echoing = *level != common::LogLevel::Off;
     }
+    // A file read in an older format is worth a line even when nothing else is echoed.
+    if (!echoing)
+        common::EventLog::global().addListener([](const common::LogEvent& event) {
+            if (event.category == "files" && event.level >= common::LogLevel::Warning)
+                std::cerr << "ballplate: note: " << event.message << "\n";
+        });
     kept.push_back(nullptr);
     return kept;
 }

@@ -253,6 +253,11 @@ std::vector<double> JsonFields::numbers(const std::string& key) const {
 
 void JsonFields::requireSchemaVersion(int expected) const {
     const int version = integer("schema_version");
+    if (version > expected)
+        fail("schema_version", "version " + std::to_string(version) +
+                                   " was written by a newer ballplate (this one reads up to "
+                                   "version " +
+                                   std::to_string(expected) + ")");
     if (version != expected) {
         fail("schema_version", "unsupported version " + std::to_string(version) + " (expected " +
                                    std::to_string(expected) + ")");

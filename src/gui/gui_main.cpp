@@ -58,8 +58,8 @@ bool displayAvailable() {
     return reachable(environment("DISPLAY"), environment("WAYLAND_DISPLAY"));
 }
 
-int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed,
-           const std::string& twinFile) {
+int runGui(int argc, char** argv, const config::RigConfig& rig, const std::string& rigFile,
+           double twinSpeed, const std::string& twinFile) {
     QApplication app(argc, argv);
     bridgeQtMessagesToEventLog();
     config::openSessionLog("window");
@@ -70,6 +70,7 @@ int runGui(int argc, char** argv, const config::RigConfig& rig, double twinSpeed
         QIcon(QString::fromStdString(config::findDataFile("assets/ballplate.svg"))));
     GuiOptions options;
     options.twinSpeed = twinSpeed;
+    options.rigFile = QString::fromStdString(rigFile);
     pipeline::TwinAssets assets = pipeline::loadTwinAssets();
     if (!twinFile.empty())
         assets.twin = twin::loadTwinParamsFile(twinFile);

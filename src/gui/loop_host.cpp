@@ -1,5 +1,7 @@
 #include "loop_host.hpp"
 
+#include "ballplate/common/event_log.hpp"
+
 namespace ballplate::gui {
 
 constexpr int kRepaintIntervalMs = 40;
@@ -58,6 +60,8 @@ QString LoopHost::replaceSettings(const pipeline::LoopSettings& settings) {
 QString LoopHost::apply(const pipeline::LoopSettings& next, bool whole) {
     if (const std::string problem = next.validate(); !problem.empty())
         return QString::fromStdString(problem);
+    for (const std::string& change : pipeline::settingsChanges(settings_, next))
+        common::logEvent(common::LogLevel::Info, "settings", change);
     settings_ = next;
     service_->settings().set(settings_);
     if (whole)

@@ -107,7 +107,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     resizeDocks({plotsDock}, {250}, Qt::Vertical);
 
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_, *topView_);
-    recording_ = std::make_unique<RecordingControl>(*host_);
+    recording_ = std::make_unique<RecordingControl>(*host_, options.rigFile);
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
     connect(control_, &ControlPanel::disturbed, plots_, &PlotsPanel::restartSettling);
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });

@@ -25,6 +25,7 @@ struct GuiOptions {
     double twinSpeed = 1.0;  ///< 1 real time; tests run faster
     QString sessionFile;     ///< the last session's profile (empty: the user's config folder)
     bool restoreSession = true;
+    QString rigFile;  ///< the rig file the window was started on, for recordings' info
 };
 
 /// The operator's window: assembles the panels around the loop host, the menus (profiles,

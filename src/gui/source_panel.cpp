@@ -5,6 +5,7 @@
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "live_stop_dialogs.hpp"
 #include "ui_source_panel.h"
@@ -109,16 +110,23 @@ void SourcePanel::applySource(const std::optional<vision::LevelReference>& level
         return;
     }
     std::string calibrationPath = ui_->calibrationPath->text().toStdString();
+    // A recording made here says what it came from: shown, and its camera used unless the
+    // operator names another calibration (and its level unless one is given).
+    std::optional<vision::CameraCalibration> recorded;
+    std::optional<vision::LevelReference> recordedLevel = level;
+    showRecordingInfo(choice, calibrationPath.empty(), &recorded, &recordedLevel);
     if (calibrationPath.empty())
         calibrationPath = choice.source == pipeline::FeedKind::Camera ? "calib/c270.yml"
                                                                       : "calib/twin_camera.yml";
     ui_->sourceState->setText(tr("opening…"));
     // A camera can take seconds to open: neither the GUI nor the loop waits for it.
     const double captureLatencyS = host_.rig().cameraLatencyS.value_or(0.0);
-    host_.runInBackground([choice, calibrationPath, level,
+    host_.runInBackground([choice, calibrationPath, recorded, level = recordedLevel,
                            captureLatencyS]() -> pipeline::LoopService::Request {
         try {
-            auto calibration = vision::loadCameraCalibration(config::findDataFile(calibrationPath));
+            auto calibration =
+                recorded ? *recorded
+                         : vision::loadCameraCalibration(config::findDataFile(calibrationPath));
             std::unique_ptr<pipeline::CaptureFeed> feed;
             if (choice.source == pipeline::FeedKind::Camera) {
                 feed = std::make_unique<pipeline::CaptureFeed>(
@@ -142,6 +150,36 @@ void SourcePanel::applySource(const std::optional<vision::LevelReference>& level
             return failure(e.what());
         }
     });
+}
+
+void SourcePanel::showRecordingInfo(const pipeline::CameraChoice& choice, bool useItsCamera,
+                                    std::optional<vision::CameraCalibration>* calibration,
+                                    std::optional<vision::LevelReference>* level) {
+    ui_->recordingInfo->setVisible(false);
+    if (choice.source != pipeline::FeedKind::Recording)
+        return;
+    try {
+        const auto info = pipeline::recordingInfoBeside(choice.videoPath);
+        if (!info)
+            return;
+        QString text = QString::fromStdString(pipeline::describeRecording(*info));
+        if (useItsCamera && info->calibration) {
+            *calibration = info->calibration;
+            text += tr("\nPlayed with the calibration it was recorded with.");
+        }
+        if (!*level && info->levelReference)
+            *level = info->levelReference;
+        ui_->recordingInfo->setText(text);
+    } catch (const std::exception& e) {
+        ui_->recordingInfo->setText(
+            tr("This recording's info file is unreadable (%1); played with the calibration above.")
+                .arg(QString::fromUtf8(e.what())));
+    }
+    ui_->recordingInfo->setVisible(true);
+}
+
+QString SourcePanel::recordingInfoText() const {
+    return ui_->recordingInfo->isHidden() ? QString() : ui_->recordingInfo->text();
 }
 
 void SourcePanel::connectSerial(const QString& port) {

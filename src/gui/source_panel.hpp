@@ -34,6 +34,8 @@ class SourcePanel : public QWidget {
     /// Opens the serial rig on the chosen port in the background, then hands it to the loop.
     void connectSerial(const QString& port);
     void disconnectSerial();
+    /// What the playing recording's info file says (empty when none is shown).
+    QString recordingInfoText() const;
 
   signals:
     /// A choice of source failed, with the reason.
@@ -42,6 +44,11 @@ class SourcePanel : public QWidget {
   private:
     void showSnapshot(const SnapshotPtr& snapshot);
     void refreshPorts();
+    // Shows the info beside a chosen recording; takes its camera (when `useItsCamera`) and
+    // its level (when `level` is empty).
+    void showRecordingInfo(const pipeline::CameraChoice& choice, bool useItsCamera,
+                           std::optional<vision::CameraCalibration>* calibration,
+                           std::optional<vision::LevelReference>* level);
 
     LoopHost& host_;
     std::unique_ptr<Ui::SourcePanel> ui_;

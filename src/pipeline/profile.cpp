@@ -7,24 +7,11 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/pipeline/settings_json.hpp"
 #include "ballplate/twin/scenario.hpp"
 
 namespace ballplate::pipeline {
 namespace {
-
-nlohmann::json axisJson(const control::PidGains& g) {
-    return {{"kp_deg_per_cm", g.kpDegPerCm()},
-            {"ki_deg_per_cm_s", g.kiDegPerCmS()},
-            {"kd_deg_s_per_cm", g.kdDegSPerCm()}};
-}
-
-control::PidGains axisFrom(const config::JsonFields& f, double filterS) {
-    const auto g =
-        control::PidGains::fromOperatorUnits(f.number("kp_deg_per_cm"), f.number("ki_deg_per_cm_s"),
-                                             f.number("kd_deg_s_per_cm"), filterS);
-    f.rejectUnknownKeys();
-    return g;
-}
 
 nlohmann::json ballJson(const vision::BallDetectorSettings& b) {
     const auto& h = b.hsv;
@@ -99,35 +86,23 @@ nlohmann::json sequenceJson(const std::vector<control::SequenceTarget>& targets)
 
 std::string profileToJson(const Profile& p) {
     const auto& s = p.settings;
-    nlohmann::json j = {
-        {"schema_version", Profile::kSchemaVersion},
-        {"ball", ballJson(s.ball)},
-        {"gains",
-         {{"x", axisJson(s.gains.x)},
-          {"y", axisJson(s.gains.y)},
-          {"derivative_filter_s", s.gains.x.derivativeFilterS},
-          {"estimator",
-           {{"actuation_delay_s", s.gains.estimator.actuationDelayS},
-            {"acceleration_noise_mps2", s.gains.estimator.accelerationNoiseMps2},
-            {"bias_drift_mps2_per_root_s", s.gains.estimator.biasDriftMps2PerRootS}}}}},
-        {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
-        {"planned_moves", s.plannedMoves},
-        {"sequence", sequenceJson(s.target.sequence)},
-        {"trims_us", s.trimUs},
-        {"camera",
-         {{"source", sourceName(p.camera.source)},
-          {"index", p.camera.index},
-          {"width", p.camera.width},
-          {"height", p.camera.height},
-          {"fps", p.camera.fps},
-          {"video", p.camera.videoPath}}},
-        {"calibration_file", p.calibrationFile}};
-    if (p.levelReference) {
-        std::vector<double> rotation;
-        for (int i = 0; i < 9; ++i)
-            rotation.push_back(p.levelReference->boardToCamera.val[i]);
-        j["level_reference"] = {{"board_to_camera", rotation}, {"date", p.levelReference->date}};
-    }
+    nlohmann::json j = {{"schema_version", Profile::kSchemaVersion},
+                        {"ball", ballJson(s.ball)},
+                        {"gains", gainsJson(s.gains)},
+                        {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
+                        {"planned_moves", s.plannedMoves},
+                        {"sequence", sequenceJson(s.target.sequence)},
+                        {"trims_us", s.trimUs},
+                        {"camera",
+                         {{"source", sourceName(p.camera.source)},
+                          {"index", p.camera.index},
+                          {"width", p.camera.width},
+                          {"height", p.camera.height},
+                          {"fps", p.camera.fps},
+                          {"video", p.camera.videoPath}}},
+                        {"calibration_file", p.calibrationFile}};
+    if (p.levelReference)
+        j["level_reference"] = levelReferenceJson(*p.levelReference);
     return j.dump(2) + "\n";
 }
 
@@ -140,26 +115,7 @@ Profile loadProfile(const std::string& path) {
     Profile p;
     auto& s = p.settings;
     ballFrom(root.object("ball"), &s.ball);
-    {
-        const auto g = root.object("gains");
-        const double filterS = g.number("derivative_filter_s");
-        s.gains.x = axisFrom(g.object("x"), filterS);
-        s.gains.y = axisFrom(g.object("y"), filterS);
-        // Profiles written before the estimator was tuned have none: its defaults then.
-        if (g.has("estimator")) {
-            const auto e = g.object("estimator");
-            auto& t = s.gains.estimator;
-            t.actuationDelayS = e.numberOr("actuation_delay_s", t.actuationDelayS);
-            t.accelerationNoiseMps2 =
-                e.numberOr("acceleration_noise_mps2", t.accelerationNoiseMps2);
-            t.biasDriftMps2PerRootS =
-                e.numberOr("bias_drift_mps2_per_root_s", t.biasDriftMps2PerRootS);
-            if (auto problem = t.validate(); !problem.empty())
-                e.fail("", problem);
-            e.rejectUnknownKeys();
-        }
-        g.rejectUnknownKeys();
-    }
+    s.gains = gainsFrom(root.object("gains"));
     {
         const auto l = root.object("limits");
         const double limitDeg = l.positive("tilt_limit_deg");
@@ -196,20 +152,8 @@ Profile loadProfile(const std::string& path) {
     if (p.camera.source == FeedKind::Recording && !p.camera.videoPath.empty() &&
         !std::filesystem::exists(p.camera.videoPath))
         root.fail("camera.video", "'" + p.camera.videoPath + "' does not exist");
-    if (root.has("level_reference")) {
-        const auto l = root.object("level_reference");
-        const auto rotation = l.numbers("board_to_camera");
-        if (rotation.size() != 9)
-            l.fail("board_to_camera", "needs 9 values (a 3x3 rotation, row by row)");
-        vision::LevelReference level;
-        for (int i = 0; i < 9; ++i)
-            level.boardToCamera.val[i] = rotation[i];
-        if (const std::string problem = level.validate(); !problem.empty())
-            l.fail("board_to_camera", problem);
-        level.date = l.textOr("date", "");
-        l.rejectUnknownKeys();
-        p.levelReference = level;
-    }
+    if (root.has("level_reference"))
+        p.levelReference = levelReferenceFrom(root.object("level_reference"));
     root.rejectUnknownKeys();
     if (const std::string problem = p.validate(); !problem.empty())
         throw config::ConfigError(path + ": " + problem);

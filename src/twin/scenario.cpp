@@ -5,6 +5,7 @@
 #include <map>
 
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/config/schema_upgrade.hpp"
 
 namespace ballplate::twin {
 namespace {
@@ -12,19 +13,19 @@ namespace {
 // Shipped scenarios, written in the same format users write, and parsed by the same code.
 const std::map<std::string, const char*>& builtins() {
     static const std::map<std::string, const char*> table = {
-        {"step", R"({"schema_version": 1, "name": "step", "duration_s": 8,
+        {"step", R"({"schema_version": 2, "name": "step", "duration_s": 8,
                      "ball": {"x_m": 0.10, "y_m": 0.0},
                      "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})"},
-        {"push", R"({"schema_version": 1, "name": "push", "duration_s": 8,
+        {"push", R"({"schema_version": 2, "name": "push", "duration_s": 8,
                      "pushes": [{"t_s": 1.0, "vx_mps": 0.20, "vy_mps": -0.10}]})"},
-        {"circle", R"({"schema_version": 1, "name": "circle", "duration_s": 18,
+        {"circle", R"({"schema_version": 2, "name": "circle", "duration_s": 18,
                        "ball": {"x_m": 0.05, "y_m": 0.0},
                        "trajectory": {"kind": "circle", "radius_m": 0.05, "period_s": 6,
                                       "start_s": 0}})"},
-        {"figure8", R"({"schema_version": 1, "name": "figure8", "duration_s": 24,
+        {"figure8", R"({"schema_version": 2, "name": "figure8", "duration_s": 24,
                         "trajectory": {"kind": "figure8", "radius_m": 0.07, "period_s": 8,
                                        "start_s": 0}})"},
-        {"fast-circle", R"({"schema_version": 1, "name": "fast-circle", "duration_s": 16,
+        {"fast-circle", R"({"schema_version": 2, "name": "fast-circle", "duration_s": 16,
                             "ball": {"x_m": 0.08, "y_m": 0.0},
                             "trajectory": {"kind": "circle", "radius_m": 0.08, "period_s": 4,
                                            "start_s": 0}})"},
@@ -38,7 +39,7 @@ const std::map<std::string, const char*>& builtins() {
                             "timeout_s": 5},
                            {"x_m": 0.06, "y_m": 0.0, "tolerance_m": 0.015, "dwell_s": 2,
                             "timeout_s": 5}]})"},
-        {"hold", R"({"schema_version": 1, "name": "hold", "duration_s": 10,
+        {"hold", R"({"schema_version": 2, "name": "hold", "duration_s": 10,
                      "setpoints": [{"t_s": 0, "x_m": 0.03, "y_m": -0.02}],
                      "ball": {"x_m": 0.03, "y_m": -0.02}})"},
     };
@@ -143,13 +144,14 @@ double Scenario::lastEventS() const {
     return last;
 }
 
-Scenario parseScenario(const nlohmann::json& json, const std::string& sourceName) {
+Scenario parseScenario(const nlohmann::json& original, const std::string& sourceName) {
+    nlohmann::json json = original;
+    // Version 2 only added fields: a version 1 file reads as it is.
+    const int version = config::upgradeSchema(
+        json, "scenario", sourceName, kScenarioSchemaVersion,
+        {{1, "sequences, path laps and end times are new; nothing else changed", {}}});
     const config::JsonFields root(json, sourceName);
-    const int version = root.integer("schema_version");
-    if (version != 1 && version != kScenarioSchemaVersion)
-        root.fail("schema_version", "unsupported version " + std::to_string(version) +
-                                        " (expected 1 or " +
-                                        std::to_string(kScenarioSchemaVersion) + ")");
+    (void)root.integer("schema_version");  // checked above
     auto needsVersion2 = [&](const config::JsonFields& fields, const std::string& key) {
         if (version < 2)
             fields.fail(key, "needs schema_version 2");

@@ -16,6 +16,9 @@
 #include <vector>
 #include "../run_ballplate.hpp"
 #include "../test_paths.hpp"
+#include "ballplate/config/rig_config.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
+#include "ballplate/vision/camera_calibration.hpp"
 
 namespace {
 
@@ -331,6 +334,45 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
         EXPECT_NEAR(std::hypot(seen[i][7] - truth[i][7], seen[i][8] - truth[i][8]), 0.0, 1.5)
             << "ball, frame " << i;
     }
+}
+
+// A recording the window made names its camera in the info beside it: `vision` then needs no
+// --calib and sees what it sees with --calib; without that info it asks for one.
+TEST(Cli, VisionTakesARecordingsOwnCalibrationFromItsInfo) {
+    const std::string dir = ::testing::TempDir() + "ballplate_recorded_" + std::to_string(getpid());
+    std::filesystem::remove_all(dir);
+    const std::string scenario = ::testing::TempDir() + "recorded.json";
+    std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.3,
+        "ball": {"x_m": 0.03, "y_m": 0.02}})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    const Outcome asked = runBallplate("vision --source " + dir + " --csv " + dir + "/a.csv");
+    EXPECT_EQ(asked.exitCode, 64);
+    EXPECT_NE(asked.out.find("--calib FILE is needed"), std::string::npos) << asked.out;
+
+    const auto rig =
+        ballplate::config::loadRigConfig(ballplate::testing::sourcePath("calib/rig.json"));
+    ballplate::pipeline::LoopSnapshot seen;
+    seen.feedKind = ballplate::pipeline::FeedKind::Twin;
+    seen.camera = std::make_shared<ballplate::vision::CameraCalibration>(
+        ballplate::vision::loadCameraCalibration(dir + "/camera.yml"));
+    ballplate::pipeline::saveRecordingInfo(
+        ballplate::pipeline::recordingInfoPath(dir),
+        ballplate::pipeline::recordingInfoNow(
+            rig, "", ballplate::pipeline::LoopSettings::forRig(rig), &seen));
+    const Outcome own = runBallplate("vision --source " + dir + " --csv " + dir + "/own.csv");
+    ASSERT_EQ(own.exitCode, 0) << own.out;
+    EXPECT_NE(own.out.find("using the calibration " + dir + " was recorded with"),
+              std::string::npos)
+        << own.out;
+    const Outcome given = runBallplate("vision --source " + dir + " --calib " + dir +
+                                       "/camera.yml --csv " + dir + "/given.csv");
+    ASSERT_EQ(given.exitCode, 0) << given.out;
+    const auto ownRows = readCsv(dir + "/own.csv");
+    ASSERT_EQ(ownRows.size(), 10u);  // 0.3 s at 30 fps, frame 0 included
+    EXPECT_EQ(ownRows, readCsv(dir + "/given.csv"));
+    for (const auto& row : ownRows)
+        EXPECT_EQ(row[1], 1);  // the plate, every frame
+    std::filesystem::remove(ballplate::pipeline::recordingInfoPath(dir));
 }
 
 // Output on failure (safety rule 12): a failed run leaves the CSV it was given as it was, and a

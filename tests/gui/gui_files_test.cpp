@@ -4,9 +4,15 @@
 #include <QLineEdit>
 #include <QPlainTextEdit>
 #include <QSignalSpy>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
+#include "ballplate/common/event_log.hpp"
+#include "ballplate/common/sha256.hpp"
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
 #include "ballplate/safety/supervisor.hpp"
 #include "commission_dialog.hpp"
 #include "gui_fixture.hpp"
@@ -164,6 +170,66 @@ class GuiFilesTest : public WindowTest {
         QVERIFY2(played > 20 && withBall >= played - 1,
                  qPrintable(QString("%1 shown, %2 with plate and ball").arg(played).arg(withBall)));
         QVERIFY(window->lastMessage().contains("ended"));
+    }
+
+    // A recording says what it came from in a JSON beside it (versions, the rig and its hash,
+    // gains, camera, level, source, times, rows); played back with no calibration named, the
+    // panel shows that and the loop sees through the camera it was recorded with.
+    void aRecordingSaysWhatItCameFromAndPlaysWithItsCamera() {
+        auto window = open(1.0);
+        const QString csv = dir_.filePath("described.csv");
+        const QString video = dir_.filePath("described.avi");
+        QVERIFY(window->startRecording(csv, video));
+        const auto startTicks = window->host().loopTicks();
+        QVERIFY(spinUntil([&] { return window->host().loopTicks() >= startTicks + 40; }, 20.0));
+        window->stopRecording();
+
+        const std::string infoPath = dir_.filePath("described.json").toStdString();
+        pipeline::RecordingInfo info = pipeline::loadRecordingInfo(infoPath);
+        QCOMPARE(QString::fromStdString(info.sourceKind), QString("twin"));
+        QCOMPARE(QString::fromStdString(info.csvFile), QString("described.csv"));
+        QCOMPARE(QString::fromStdString(info.videoFile), QString("described.avi"));
+        QVERIFY(!info.stoppedAt.empty() && info.stoppedAt >= info.startedAt);
+        std::ifstream rows(csv.toStdString());
+        const long lines = std::count(std::istreambuf_iterator<char>(rows), {}, '\n');
+        QCOMPARE(static_cast<long>(info.rows), lines - 1);  // the header is not a row
+        QCOMPARE(QString::fromStdString(info.rigSha256),
+                 QString::fromStdString(
+                     common::sha256Hex(config::rigConfigJson(window->host().rig()).dump())));
+        QVERIFY(info.gains == window->host().settings().gains);
+        QVERIFY(info.calibration);
+        QCOMPARE(info.calibration->cameraMatrix(0, 0), shippedAssets().camera.cameraMatrix(0, 0));
+        QVERIFY(info.levelReference);  // the twin's own, where its camera is
+        bool logged = false;
+        for (const auto& event : common::EventLog::global().recent())
+            logged = logged || (event.category == "recording" &&
+                                event.message.find("stopped described.csv") == 0);
+        QVERIFY(logged);
+
+        // Marked, so the test can tell the recorded camera from the default one.
+        info.calibration->date = "as-recorded";
+        pipeline::saveRecordingInfo(infoPath, info);
+        pipeline::CameraChoice choice;
+        choice.source = pipeline::FeedKind::Recording;
+        choice.videoPath = video.toStdString();
+        window->sourcePanel()->setCameraChoice(choice, QString());
+        window->sourcePanel()->applySource();
+        QVERIFY(window->sourcePanel()->recordingInfoText().contains("recorded "));
+        QVERIFY(window->sourcePanel()->recordingInfoText().contains("calibration it was recorded"));
+        int played = 0, asRecorded = 0;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr s) {
+            if (s->source != choice.videoPath)
+                return;
+            ++played;
+            asRecorded += s->camera && s->camera->date == "as-recorded" && s->plateFound;
+        });
+        QVERIFY(spinUntil([&] { return played >= 10; }, 20.0));
+        QCOMPARE(asRecorded, played);
+
+        // An info file that is not one is said, and the video still plays.
+        { std::ofstream(infoPath) << "{\"schema_version\": 1}"; }
+        window->sourcePanel()->applySource();
+        QVERIFY(window->sourcePanel()->recordingInfoText().contains("unreadable"));
     }
 
     // A profile keeps a camera's level reference: loaded with a recording of the twin, the loop

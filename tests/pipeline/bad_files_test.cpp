@@ -17,6 +17,8 @@
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/pipeline/profile.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
+#include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/twin/scenario.hpp"
 #include "ballplate/twin/twin_params.hpp"
 #include "ballplate/vision/plate_board.hpp"
@@ -42,7 +44,23 @@ std::vector<Format> formats() {
         "ball": {"x_m": 0.06, "y_m": -0.04},
         "pushes": [{"t_s": 0.2, "vx_mps": 0.15, "vy_mps": 0.1}],
         "setpoints": [{"t_s": 1.0, "x_m": 0.02, "y_m": 0.0}]})");
+    const std::string infoPath =
+        (fs::temp_directory_path() / ("ballplate_info_" + std::to_string(::getpid()) + ".json"))
+            .string();
+    pipeline::LoopSnapshot seen;
+    seen.feedKind = pipeline::FeedKind::Camera;
+    seen.source = "camera:0";
+    seen.camera = std::make_shared<vision::CameraCalibration>(pipeline::loadTwinAssets().camera);
+    seen.levelReference = vision::LevelReference{};
+    const config::RigConfig rigConfig = config::parseRigConfig(rig, "rig.json");
+    pipeline::saveRecordingInfo(
+        infoPath, pipeline::recordingInfoNow(rigConfig, "calib/rig.json",
+                                             pipeline::LoopSettings::forRig(rigConfig), &seen));
+    const auto info = config::readJsonFile(infoPath);
+    fs::remove(infoPath);
     return {
+        {"recording info", info,
+         [](const std::string& p) { (void)pipeline::loadRecordingInfo(p); }},
         {"rig", rig, [](const std::string& p) { (void)config::loadRigConfig(p); }},
         {"board", board, [](const std::string& p) { (void)vision::loadPlateBoard(p); }},
         {"profile", nlohmann::json::parse(pipeline::profileToJson(profile)),

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/profile.hpp"
+#include "ballplate/pipeline/recording_info.hpp"
 #include "ballplate/pipeline/telemetry_recorder.hpp"
 #include "loop_fixture.hpp"
 
@@ -311,6 +313,91 @@ TEST(TelemetryRecorder, StartedBeforeAnyFrameTakesTheFirstFramesSize) {
 
 TEST(TelemetryRecorder, RefusesAPlaceItCannotWrite) {
     EXPECT_THROW(TelemetryRecorder("/nonexistent/dir/t.csv", "", 30.0, {}), config::ConfigError);
+}
+
+// What a recording says it came from, as the window writes it: read back whole, and an edited
+// rig (or one that is not a rig) refused.
+TEST(RecordingInfo, RoundTripsAndCatchesAnEditedRig) {
+    const config::RigConfig rig = testing_support::shippedRig();
+    LoopSettings settings = LoopSettings::forRig(rig);
+    settings.gains.x = control::PidGains::fromOperatorUnits(0.9, 0.05, 0.8, 0.02);
+    settings.gains.estimator.actuationDelayS = 0.08;
+    LoopSnapshot seen;
+    seen.feedKind = FeedKind::Camera;
+    seen.source = "camera:2";
+    seen.rigKind = rig::RigKind::Serial;
+    seen.link.firmwareVersion = "ballplate-fw 9.9";
+    seen.camera =
+        std::make_shared<vision::CameraCalibration>(testing_support::shippedAssets().camera);
+    vision::LevelReference level;
+    level.boardToCamera = cv::Matx33d(1, 0, 0, 0, 0.8, -0.6, 0, 0.6, 0.8);
+    seen.levelReference = level;
+    RecordingInfo info = recordingInfoNow(rig, "calib/rig.json", settings, &seen);
+    info.csvFile = "run.csv";
+    info.rows = 1234;
+    const fs::path file = tempFile("run_" + std::to_string(::getpid()) + ".json");
+    saveRecordingInfo(file.string(), info);
+
+    const RecordingInfo back = loadRecordingInfo(file.string());
+    EXPECT_FALSE(back.appVersion.empty());
+    EXPECT_EQ(back.appVersion, info.appVersion);
+    EXPECT_EQ(back.firmwareVersion, "ballplate-fw 9.9");
+    EXPECT_EQ(back.sourceKind, "camera");
+    EXPECT_EQ(back.sourceName, "camera:2");
+    EXPECT_EQ(back.rig, config::rigConfigJson(rig));
+    EXPECT_EQ(back.rigSha256.size(), 64u);
+    EXPECT_NEAR(back.gains.x.kpDegPerCm(), 0.9, 1e-12);
+    EXPECT_DOUBLE_EQ(back.gains.estimator.actuationDelayS, 0.08);
+    ASSERT_TRUE(back.calibration);
+    EXPECT_EQ(back.calibration->cameraMatrix, seen.camera->cameraMatrix);
+    EXPECT_EQ(back.calibration->imageSize, seen.camera->imageSize);
+    ASSERT_TRUE(back.levelReference);
+    EXPECT_EQ(back.levelReference->boardToCamera, level.boardToCamera);
+    EXPECT_EQ(back.rows, 1234u);
+    EXPECT_EQ(recordingInfoPath("/data/run.avi"), "/data/run.json");
+    const auto beside = recordingInfoBeside((file.parent_path() / file.stem()).string() + ".avi");
+    ASSERT_TRUE(beside);
+    EXPECT_EQ(beside->rigSha256, back.rigSha256);
+    EXPECT_NE(describeRecording(back).find("calib/rig.json"), std::string::npos);
+
+    nlohmann::json edited = config::readJsonFile(file.string());
+    edited["rig"]["content"]["limits"]["tilt_limit_deg"] = 25.0;
+    std::ofstream(file, std::ios::trunc) << edited.dump();
+    try {
+        (void)loadRecordingInfo(file.string());
+        ADD_FAILURE() << "an edited rig was taken";
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("rig.sha256: does not match"), std::string::npos)
+            << e.what();
+    }
+    fs::remove(file);
+    EXPECT_FALSE(recordingInfoBeside(file.string() + ".avi"));  // none: nothing to say
+}
+
+// The event log hears what the operator changed, in operator units, and nothing that did not
+// change (a jog or a click on the top view is not news).
+TEST(LoopSettings, ChangesAreSaidInOperatorUnitsAndOnlyWhatChanged) {
+    const LoopSettings before = LoopSettings::forRig(testing_support::shippedRig());
+    LoopSettings after = before;
+    EXPECT_TRUE(settingsChanges(before, after).empty());
+    after.manualTilt = {0.05, 0.0};
+    after.target.point.xM = 0.04;
+    after.mode = LoopMode::Manual;
+    EXPECT_TRUE(settingsChanges(before, after).empty());
+    after.gains.x = control::PidGains::fromOperatorUnits(0.9, before.gains.x.kiDegPerCmS(),
+                                                         before.gains.x.kdDegSPerCm(),
+                                                         before.gains.x.derivativeFilterS);
+    after.tiltLimitRad = degToRad(12.0);
+    after.trimUs[1] = -4.0;
+    after.plannedMoves = !before.plannedMoves;
+    const auto changes = settingsChanges(before, after);
+    ASSERT_EQ(changes.size(), 4u);
+    char kp[64];
+    std::snprintf(kp, sizeof kp, "x Kp %.3f → 0.900 deg/cm", before.gains.x.kpDegPerCm());
+    EXPECT_EQ(changes[0], kp);
+    EXPECT_EQ(changes[1], "tilt limit 20.00 → 12.00°");
+    EXPECT_EQ(changes[2], before.plannedMoves ? "moves as plain steps" : "moves planned");
+    EXPECT_EQ(changes[3], "servo 2 trim 0.0 → -4.0 µs");
 }
 
 }  // namespace

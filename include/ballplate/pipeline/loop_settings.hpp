@@ -56,4 +56,9 @@ struct LoopSettings {
     static LoopSettings forRig(const config::RigConfig& rig);
 };
 
+/// What an operator changed from `before` to `after`, one line each in operator units, for the
+/// event log ("x Kp 0.800 → 0.900 deg/cm"). The mode, the manual tilt (a jog) and the target are
+/// left out: the loop logs its mode, and jogs and clicks are too many to be news.
+std::vector<std::string> settingsChanges(const LoopSettings& before, const LoopSettings& after);
+
 }  // namespace ballplate::pipeline
