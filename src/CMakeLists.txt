@@ -140,6 +140,7 @@ add_library(ballplate_gui STATIC
   ${PROJECT_SOURCE_DIR}/ui/control_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/tuning_panel.ui
   ${PROJECT_SOURCE_DIR}/ui/plots_panel.ui
+  ${PROJECT_SOURCE_DIR}/ui/commission_dialog.ui
 )
 set_target_properties(ballplate_gui PROPERTIES AUTOMOC ON AUTOUIC ON
   AUTOUIC_SEARCH_PATHS ${PROJECT_SOURCE_DIR}/ui)

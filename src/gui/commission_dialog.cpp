@@ -1,16 +1,9 @@
 #include "commission_dialog.hpp"
 
 #include <QCheckBox>
-#include <QDialogButtonBox>
-#include <QFormLayout>
-#include <QHBoxLayout>
-#include <QLabel>
-#include <QLineEdit>
 #include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QPushButton>
-#include <QRadioButton>
-#include <QVBoxLayout>
 #include <nlohmann/json.hpp>
 
 #include "ballplate/commission/on_the_twin.hpp"
@@ -21,16 +14,11 @@
 #include "ballplate/rig/serial_rig.hpp"
 #include "ballplate/safety/supervisor.hpp"
 #include "live_stop_dialogs.hpp"
+#include "ui_commission_dialog.h"
 #include "user_files.hpp"
 
 namespace ballplate::gui {
 namespace {
-
-const char* const kStepTitles[] = {"Servo check: which servo each channel moves, and which way",
-                                   "Level and trims: the horn-level angles that make level level",
-                                   "Servo maps: pulse ↔ angle of each servo from a 27-pose sweep",
-                                   "Timing: dead time, servo slew, camera latency and frame rate",
-                                   "Ball: how it rolls (rolling fraction and damping)"};
 
 QString number(double value, int decimals) {
     return QString::number(value, 'f', decimals);
@@ -90,71 +78,20 @@ QString summary(const commission::CommissionReport& r) {
 
 CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
                                    std::function<RealRigChoice()> realRig, QWidget* parent)
-    : QDialog(parent), rig_(rig), assets_(assets), realRig_(std::move(realRig)) {
-    setWindowTitle(tr("Commission the rig"));
-    resize(720, 520);
-    auto* layout = new QVBoxLayout(this);
-    auto* note = new QLabel(
-        tr("Measures the rig with its own camera, step by step, and fits the twin to it. On the "
-           "real rig it uses the Source panel's serial port, camera and calibration and the "
-           "level reference captured (Manual tilt → This is level), and asks you to take the "
-           "ball off and to put it at the centre; the window must not be using the port or the "
-           "camera meanwhile. On a twin, its parameters come from a twin file (the window's twin "
-           "if none), standing in for a rig the steps are not told about."));
-    note->setWordWrap(true);
-    layout->addWidget(note);
-    auto* where = new QHBoxLayout;
-    onRig_ = new QRadioButton(tr("The real rig (serial port and camera)"));
-    onRig_->setObjectName("commissionOnRig");
-    onTwin_ = new QRadioButton(tr("A twin of a twin file"));
-    onTwin_->setObjectName("commissionOnTwin");
-    onTwin_->setChecked(true);
-    where->addWidget(onTwin_);
-    where->addWidget(onRig_);
-    layout->addLayout(where);
-    const char* names[] = {"servos", "level", "maps", "timing", "ball"};
-    for (int i = 0; i < 5; ++i) {
-        steps_[i] = new QCheckBox(tr(kStepTitles[i]));
-        steps_[i]->setObjectName(QString("commissionStep_%1").arg(names[i]));
-        steps_[i]->setChecked(true);
-        layout->addWidget(steps_[i]);
-    }
-    acceptFix_ = new QCheckBox(
-        tr("If the servo check finds a swapped or reversed servo, use its corrected rig file for "
-           "the rest (untick to stop there and read the findings first)"));
-    acceptFix_->setObjectName("commissionAcceptFix");
-    layout->addWidget(acceptFix_);
-    auto* form = new QFormLayout;
-    auto* fileRow = new QHBoxLayout;
-    twinFile_ = new QLineEdit;
-    twinFile_->setObjectName("commissionTwinFile");
-    twinFile_->setPlaceholderText(tr("the window's twin"));
-    auto* browse = new QPushButton(tr("Browse…"));
-    fileRow->addWidget(twinFile_);
-    fileRow->addWidget(browse);
-    form->addRow(tr("Rig (twin file)"), fileRow);
-    layout->addLayout(form);
-    status_ = new QLabel;
-    status_->setObjectName("commissionStatus");
-    status_->setWordWrap(true);
-    layout->addWidget(status_);
-    log_ = new QPlainTextEdit;
-    log_->setReadOnly(true);
-    log_->setObjectName("commissionLog");
-    layout->addWidget(log_, 1);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Close);
-    run_ = buttons->addButton(tr("&Run"), QDialogButtonBox::ActionRole);
-    run_->setObjectName("commissionRun");
-    write_ = buttons->addButton(tr("&Write files…"), QDialogButtonBox::ActionRole);
-    write_->setObjectName("commissionWrite");
-    write_->setEnabled(false);
-    layout->addWidget(buttons);
-    connect(buttons, &QDialogButtonBox::rejected, this, &CommissionDialog::reject);
-    connect(run_, &QPushButton::clicked, this, [this] {
+    : QDialog(parent),
+      ui_(std::make_unique<Ui::CommissionDialog>()),
+      rig_(rig),
+      assets_(assets),
+      realRig_(std::move(realRig)) {
+    ui_->setupUi(this);
+    steps_ = {ui_->commissionStep_servos, ui_->commissionStep_level, ui_->commissionStep_maps,
+              ui_->commissionStep_timing, ui_->commissionStep_ball};
+    connect(ui_->closeButton, &QPushButton::clicked, this, &CommissionDialog::reject);
+    connect(ui_->commissionRun, &QPushButton::clicked, this, [this] {
         if (const QString refusal = start(); !refusal.isEmpty())
-            status_->setText(refusal);
+            ui_->commissionStatus->setText(refusal);
     });
-    connect(write_, &QPushButton::clicked, this, [this] {
+    connect(ui_->commissionWrite, &QPushButton::clicked, this, [this] {
         const QString rigPath = chooseFileToSave(
             this, tr("Rig file"), proposedUserFile("calib", "rig.json"), tr("JSON (*.json)"));
         if (rigPath.isEmpty())
@@ -164,13 +101,13 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
                 ? QString()
                 : chooseFileToSave(this, tr("Twin file"), proposedUserFile("calib", "twin.json"),
                                    tr("JSON (*.json)"));
-        status_->setText(writeFiles(rigPath, twinPath));
+        ui_->commissionStatus->setText(writeFiles(rigPath, twinPath));
     });
-    connect(browse, &QPushButton::clicked, this, [this] {
-        const QString file =
-            chooseFileToOpen(this, tr("Twin file"), twinFile_->text(), tr("JSON (*.json)"));
+    connect(ui_->browseTwinFile, &QPushButton::clicked, this, [this] {
+        const QString file = chooseFileToOpen(this, tr("Twin file"),
+                                              ui_->commissionTwinFile->text(), tr("JSON (*.json)"));
         if (!file.isEmpty())
-            twinFile_->setText(file);
+            ui_->commissionTwinFile->setText(file);
     });
 }
 
@@ -205,7 +142,7 @@ QString CommissionDialog::start() {
     RealRigChoice real;
     std::shared_ptr<safety::Seat> seat;
     twin::TwinParams truth = assets_.twin;
-    if (onRig_->isChecked()) {
+    if (ui_->commissionOnRig->isChecked()) {
         real = realRig_ ? realRig_() : RealRigChoice{};
         if (real.loopHoldsTheCamera)
             return tr(
@@ -227,22 +164,23 @@ QString CommissionDialog::start() {
                 "then Manual tilt → This is level)");
     } else {
         try {
-            if (!twinFile_->text().trimmed().isEmpty())
-                truth = twin::loadTwinParamsFile(twinFile_->text().trimmed().toStdString());
+            if (!ui_->commissionTwinFile->text().trimmed().isEmpty())
+                truth = twin::loadTwinParamsFile(
+                    ui_->commissionTwinFile->text().trimmed().toStdString());
         } catch (const std::exception& e) {
             return QString::fromUtf8(e.what());
         }
     }
     report_.reset();
-    write_->setEnabled(false);
-    run_->setEnabled(false);
-    log_->clear();
-    status_->setStyleSheet({});
-    status_->setText(tr("Commissioning…"));
+    ui_->commissionWrite->setEnabled(false);
+    ui_->commissionRun->setEnabled(false);
+    ui_->commissionLog->clear();
+    ui_->commissionStatus->setStyleSheet({});
+    ui_->commissionStatus->setText(tr("Commissioning…"));
     finished_ = false;
     stopRequested_ = false;
-    const bool acceptFix = acceptFix_->isChecked();
-    const bool onRig = onRig_->isChecked();
+    const bool acceptFix = ui_->commissionAcceptFix->isChecked();
+    const bool onRig = ui_->commissionOnRig->isChecked();
     worker_ = std::thread([this, steps, truth, acceptFix, onRig, real, seat] {
         if (onRig)
             runOnRealRig(steps, real, *seat);
@@ -334,7 +272,7 @@ bool CommissionDialog::ask(const QString& question) {
     QMetaObject::invokeMethod(
         this,
         [this, question] {
-            status_->setText(question);
+            ui_->commissionStatus->setText(question);
             questionBox_ = new QMessageBox(QMessageBox::Question, tr("Commission the rig"),
                                            question, QMessageBox::Ok | QMessageBox::Cancel, this);
             questionBox_->setAttribute(Qt::WA_DeleteOnClose);
@@ -370,35 +308,36 @@ void CommissionDialog::answer(bool goOn) {
 }
 
 void CommissionDialog::useRealRig(bool real) {
-    (real ? onRig_ : onTwin_)->setChecked(true);
+    (real ? ui_->commissionOnRig : ui_->commissionOnTwin)->setChecked(true);
 }
 
 void CommissionDialog::showStep(commission::Step step) {
     const auto all = commission::allSteps();
     const auto at = std::find(all.begin(), all.end(), step) - all.begin();
-    status_->setText(tr("Running: %1…").arg(tr(kStepTitles[at])));
-    log_->appendPlainText(tr("%1…").arg(QString::fromStdString(commission::stepName(step))));
+    ui_->commissionStatus->setText(tr("Running: %1…").arg(steps_[at]->text()));
+    ui_->commissionLog->appendPlainText(
+        tr("%1…").arg(QString::fromStdString(commission::stepName(step))));
 }
 
 void CommissionDialog::finish(const commission::CommissionReport& report, const QString& error) {
     finished_ = true;
     join();
-    run_->setEnabled(true);
+    ui_->commissionRun->setEnabled(true);
     const bool ok = error.isEmpty() && report.succeeded();
     if (error.isEmpty()) {
         report_ = report;
-        log_->appendPlainText(summary(report));
+        ui_->commissionLog->appendPlainText(summary(report));
     }
     const QString message =
         ok ? tr("Commissioned: every step ran. Write the files to use what was found.")
            : tr("Stopped: %1. No file written; the plate is level.")
                  .arg(error.isEmpty() ? QString::fromStdString(report.failure) : error);
-    status_->setText(message);
-    status_->setStyleSheet(ok ? QString() : "color: #b00000; font-weight: bold;");
+    ui_->commissionStatus->setText(message);
+    ui_->commissionStatus->setStyleSheet(ok ? QString() : "color: #b00000; font-weight: bold;");
     // A wiring finding that stopped the run can still be put right in the file.
-    write_->setEnabled(ok || wiringFixOnly());
-    write_->setText(ok || !wiringFixOnly() ? tr("&Write files…")
-                                           : tr("&Write the corrected rig file…"));
+    ui_->commissionWrite->setEnabled(ok || wiringFixOnly());
+    ui_->commissionWrite->setText(ok || !wiringFixOnly() ? tr("&Write files…")
+                                                         : tr("&Write the corrected rig file…"));
     emit finished(ok, message);
 }
 
@@ -431,14 +370,14 @@ QString CommissionDialog::writeFiles(const QString& rigPath, const QString& twin
 }
 
 QString CommissionDialog::status() const {
-    return status_->text();
+    return ui_->commissionStatus->text();
 }
 
 void CommissionDialog::reject() {
     if (busy()) {
         stopRequested_ = true;
         asked_.notify_all();
-        status_->setText(tr("Stopping after this step…"));
+        ui_->commissionStatus->setText(tr("Stopping after this step…"));
         return;
     }
     QDialog::reject();

@@ -20,11 +20,10 @@
 
 class QCheckBox;
 class QMessageBox;
-class QRadioButton;
-class QLabel;
-class QLineEdit;
-class QPlainTextEdit;
-class QPushButton;
+
+namespace Ui {
+class CommissionDialog;
+}
 
 namespace ballplate::gui {
 
@@ -93,18 +92,11 @@ class CommissionDialog : public QDialog {
     // Shows each step as it starts and stops the run when asked to.
     void followRun(commission::Operator& person);
 
+    std::unique_ptr<Ui::CommissionDialog> ui_;
     config::RigConfig rig_;
     pipeline::TwinAssets assets_;
-    std::array<QCheckBox*, 5> steps_{};
+    std::array<QCheckBox*, 5> steps_{};  // the form's, in commission::allSteps() order
     std::function<RealRigChoice()> realRig_;
-    QRadioButton* onTwin_ = nullptr;
-    QRadioButton* onRig_ = nullptr;
-    QCheckBox* acceptFix_ = nullptr;
-    QLineEdit* twinFile_ = nullptr;
-    QLabel* status_ = nullptr;
-    QPlainTextEdit* log_ = nullptr;
-    QPushButton* run_ = nullptr;
-    QPushButton* write_ = nullptr;
     std::thread worker_;
     std::atomic<bool> finished_{false};
     std::atomic<bool> stopRequested_{false};
