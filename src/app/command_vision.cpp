@@ -29,7 +29,8 @@ constexpr const char* kVisionHelp =
     R"(usage: ballplate vision --source PATH [--calib FILE] [--csv FILE] [--board FILE] [--rig FILE]
                         [--level FILE | --capture-level FILE [--level-frames N]]
 
-Runs the plate and ball pipeline on a video file, a folder of images (read in file-name order),
+Runs the plate and ball pipeline on a video file, a folder of images (.png, .jpg, .jpeg, .bmp,
+.tif, .tiff, read in file-name order),
 a camera (camera:N) or the twin's rendered camera running a scenario on the rig of --rig
 (twin:SCENARIO, a file or built-in name) and writes one CSV row per frame:
   frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm

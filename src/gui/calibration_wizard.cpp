@@ -307,7 +307,7 @@ void CalibrationWizard::showResult() {
     const auto& k = result_->cameraMatrix;
     resultText_->setText(
         tr("RMS %1 px over %2 views\nfx %3  fy %4  cx %5  cy %6  (pixels, %7 × %8)")
-            .arg(result_->reprojectionErrorPx, 0, 'f', 3)
+            .arg(result_->reprojectionErrorPx.value_or(0.0), 0, 'f', 3)
             .arg(session_->views().size())
             .arg(k(0, 0), 0, 'f', 1)
             .arg(k(1, 1), 0, 'f', 1)

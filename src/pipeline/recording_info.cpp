@@ -169,7 +169,9 @@ std::string describeRecording(const RecordingInfo& info) {
         const auto& c = *info.calibration;
         text += "\ncalibration " + (c.file.empty() ? std::string("(made in the window)") : c.file) +
                 ", " + std::to_string(c.imageSize.width) + "×" +
-                std::to_string(c.imageSize.height) + ", " + fixed(c.reprojectionErrorPx, 2) + " px";
+                std::to_string(c.imageSize.height) + ", " +
+                (c.reprojectionErrorPx ? fixed(*c.reprojectionErrorPx, 2) + " px"
+                                       : std::string("residual not known"));
     }
     text += info.levelReference ? "; level reference " + (info.levelReference->date.empty()
                                                               ? std::string("kept")

@@ -74,10 +74,11 @@ vision::LevelReference levelReferenceFrom(const config::JsonFields& l) {
 
 nlohmann::json calibrationJson(const vision::CameraCalibration& c) {
     return {{"camera_matrix", std::vector<double>(c.cameraMatrix.val, c.cameraMatrix.val + 9)},
-            {"distortion", std::vector<double>(c.distortion.val, c.distortion.val + 5)},
+            {"distortion", c.distortion},
             {"image_width", c.imageSize.width},
             {"image_height", c.imageSize.height},
-            {"reprojection_error_px", c.reprojectionErrorPx},
+            {"reprojection_error_px",
+             c.reprojectionErrorPx ? nlohmann::json(*c.reprojectionErrorPx) : nlohmann::json()},
             {"board", c.board},
             {"date", c.date},
             {"file", c.file}};
@@ -100,16 +101,17 @@ vision::CameraCalibration calibrationFrom(const config::JsonFields& f) {
         f.fail("camera_matrix",
                "needs focal lengths of 1..1e6 px, a centre within ±16384 px, no skew and a last "
                "row 0 0 1");
-    const auto distortion = f.numbers("distortion");
-    if (distortion.size() != 5)
-        f.fail("distortion", "needs 5 values (k1 k2 p1 p2 k3)");
-    for (int i = 0; i < 5; ++i) {
-        if (!within(distortion[i], -1000.0, 1000.0))
+    c.distortion = f.numbers("distortion");
+    const std::size_t n = c.distortion.size();
+    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+        f.fail("distortion", "needs 4, 5, 8, 12 or 14 values (OpenCV's models)");
+    for (double d : c.distortion) {
+        if (!within(d, -1000.0, 1000.0))
             f.fail("distortion", "each coefficient must lie within ±1000");
-        c.distortion.val[i] = distortion[i];
     }
     c.imageSize = {f.integerIn("image_width", 16, 16384), f.integerIn("image_height", 16, 16384)};
-    c.reprojectionErrorPx = f.numberInOr("reprojection_error_px", 0.0, 0.0, 100.0, "px");
+    if (f.has("reprojection_error_px") && !f.raw().at("reprojection_error_px").is_null())
+        c.reprojectionErrorPx = f.numberIn("reprojection_error_px", 0.0, 100.0, "px");
     c.board = f.textOr("board", "");
     c.date = f.textOr("date", "");
     c.file = f.textOr("file", "");

@@ -142,8 +142,7 @@ std::optional<CameraCalibration> CalibrationSession::calibrate() {
     calibrated_ = true;
     CameraCalibration result;
     result.cameraMatrix = cv::Matx33d(k);
-    for (int i = 0; i < 5; ++i)
-        result.distortion[i] = dist.at<double>(i);
+    result.distortion.assign(dist.begin<double>(), dist.end<double>());
     result.imageSize = imageSize_;
     result.reprojectionErrorPx = rms;
     result.board = board_.describe();

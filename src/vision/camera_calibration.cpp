@@ -40,6 +40,33 @@ cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std
     return m;
 }
 
+// The distortion in any of the lengths OpenCV's models use, as a row or a column.
+std::vector<double> readDistortion(const cv::FileStorage& fs, const std::string& path) {
+    const std::string key = "distortion_coefficients";
+    const cv::FileNode node = fs[key];
+    if (node.empty())
+        fail(path, key, "missing");
+    cv::Mat m;
+    try {
+        node >> m;
+    } catch (const cv::Exception&) {
+        fail(path, key, "not a matrix");
+    }
+    const std::size_t n = m.total();
+    if (m.empty() || (m.rows != 1 && m.cols != 1) ||
+        (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
+        fail(path, key,
+             "needs 4, 5, 8, 12 or 14 values in a row (OpenCV's models), not " +
+                 std::to_string(m.rows) + "x" + std::to_string(m.cols));
+    m.convertTo(m, CV_64F);
+    std::vector<double> values(m.begin<double>(), m.end<double>());
+    for (double v : values) {
+        if (!std::isfinite(v) || std::abs(v) > 1000.0)
+            fail(path, key, "each coefficient must be finite and within ±1000");
+    }
+    return values;
+}
+
 int readPositiveInt(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
     const cv::FileNode node = fs[key];
     if (node.empty())
@@ -86,7 +113,8 @@ CameraCalibration CameraCalibration::scaledTo(const cv::Size& size) const {
     scaled.cameraMatrix(0, 2) = sx * (cameraMatrix(0, 2) + 0.5) - 0.5;
     scaled.cameraMatrix(1, 2) = sy * (cameraMatrix(1, 2) + 0.5) - 0.5;
     scaled.imageSize = size;
-    scaled.reprojectionErrorPx = reprojectionErrorPx * std::sqrt(sx * sy);
+    if (reprojectionErrorPx)
+        scaled.reprojectionErrorPx = *reprojectionErrorPx * std::sqrt(sx * sy);
     return scaled;
 }
 
@@ -96,18 +124,18 @@ CameraCalibration loadCameraCalibration(const std::string& path) {
     c.imageSize = {readPositiveInt(fs, path, "image_width"),
                    readPositiveInt(fs, path, "image_height")};
     c.cameraMatrix = cv::Matx33d(readMatrix(fs, path, "camera_matrix", 3, 3));
-    const cv::Mat dist = readMatrix(fs, path, "distortion_coefficients", 1, 5);
-    for (int i = 0; i < 5; ++i)
-        c.distortion[i] = dist.at<double>(0, i);
+    c.distortion = readDistortion(fs, path);
     checkIntrinsics(c, path, "camera_matrix");
+    // Other tools' files often leave the residual out: then it is not known.
     const cv::FileNode rms = fs["avg_reprojection_error"];
-    if (rms.empty())
-        fail(path, "avg_reprojection_error", "missing");
-    if (!rms.isReal() && !rms.isInt())
-        fail(path, "avg_reprojection_error", "must be a number");
-    c.reprojectionErrorPx = static_cast<double>(rms);
-    if (!(c.reprojectionErrorPx >= 0))
-        fail(path, "avg_reprojection_error", "must be >= 0");
+    if (!rms.empty()) {
+        if (!rms.isReal() && !rms.isInt())
+            fail(path, "avg_reprojection_error", "must be a number");
+        const double px = static_cast<double>(rms);
+        if (!(px >= 0 && px <= 100))
+            fail(path, "avg_reprojection_error", "must be within 0..100 px");
+        c.reprojectionErrorPx = px;
+    }
     if (!fs["board"].empty())
         c.board = static_cast<std::string>(fs["board"]);
     if (!fs["date"].empty())
@@ -122,14 +150,17 @@ void saveCameraCalibration(const std::string& path, const CameraCalibration& c) 
     fs << "image_width" << c.imageSize.width << "image_height" << c.imageSize.height;
     fs << "camera_matrix" << cv::Mat(c.cameraMatrix);
     fs << "distortion_coefficients" << cv::Mat(c.distortion).reshape(1, 1);
-    fs << "avg_reprojection_error" << c.reprojectionErrorPx;
+    if (c.reprojectionErrorPx)
+        fs << "avg_reprojection_error" << *c.reprojectionErrorPx;
     fs << "board" << c.board << "date" << c.date;
     config::writeFileAtomically(path, fs.releaseAndGetString());
     common::logEvent(common::LogLevel::Info, "vision",
                      "camera calibration saved to " + path + " (" +
                          std::to_string(c.imageSize.width) + "x" +
                          std::to_string(c.imageSize.height) + ", RMS " +
-                         std::to_string(c.reprojectionErrorPx) + " px)");
+                         (c.reprojectionErrorPx ? std::to_string(*c.reprojectionErrorPx)
+                                                : std::string("not known")) +
+                         " px)");
 }
 
 CameraCalibration importLegacyJsonCalibration(const std::string& path, const cv::Size& imageSize) {
@@ -137,7 +168,7 @@ CameraCalibration importLegacyJsonCalibration(const std::string& path, const cv:
     const config::JsonFields root(json, path);
     CameraCalibration c;
     c.imageSize = imageSize;
-    c.reprojectionErrorPx = root.number("ret");
+    c.reprojectionErrorPx = root.numberIn("ret", 0.0, 100.0, "px");
     if (!root.has("mtx"))
         root.fail("mtx", "missing");
     if (!root.has("dist"))

@@ -10,6 +10,13 @@
 
 namespace ballplate::vision {
 
+std::string imageExtensionList() {
+    std::string list;
+    for (std::string_view ext : kImageExtensions)
+        list += (list.empty() ? "" : ", ") + std::string(ext);
+    return list;
+}
+
 FrameSource::FrameSource(const std::string& source, int width, int height, double fps)
     : source_(source) {
     namespace fs = std::filesystem;
@@ -42,12 +49,14 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
         for (const auto& entry : fs::directory_iterator(source)) {
             std::string ext = entry.path().extension().string();
             std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-            if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp")
+            if (std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) !=
+                kImageExtensions.end())
                 files_.push_back(entry.path().string());
         }
         std::sort(files_.begin(), files_.end());
         if (files_.empty())
-            throw config::ConfigError(source + ": no images (.png, .jpg, .bmp) in this folder");
+            throw config::ConfigError(source + ": no images (" + imageExtensionList() +
+                                      ") in this folder");
         return;
     }
     if (!fs::exists(source))

@@ -12,12 +12,38 @@
 namespace ballplate::vision {
 namespace {
 
+// Every predefined dictionary of OpenCV 4.6's aruco module, by the name OpenCV gives it.
 const std::map<std::string, int>& dictionaries() {
-    static const std::map<std::string, int> table = {
-        {"DICT_4X4_50", cv::aruco::DICT_4X4_50}, {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-        {"DICT_5X5_50", cv::aruco::DICT_5X5_50}, {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-        {"DICT_6X6_50", cv::aruco::DICT_6X6_50}, {"DICT_6X6_250", cv::aruco::DICT_6X6_250}};
+    using namespace cv::aruco;
+    static const std::map<std::string, int> table = {{"DICT_4X4_50", DICT_4X4_50},
+                                                     {"DICT_4X4_100", DICT_4X4_100},
+                                                     {"DICT_4X4_250", DICT_4X4_250},
+                                                     {"DICT_4X4_1000", DICT_4X4_1000},
+                                                     {"DICT_5X5_50", DICT_5X5_50},
+                                                     {"DICT_5X5_100", DICT_5X5_100},
+                                                     {"DICT_5X5_250", DICT_5X5_250},
+                                                     {"DICT_5X5_1000", DICT_5X5_1000},
+                                                     {"DICT_6X6_50", DICT_6X6_50},
+                                                     {"DICT_6X6_100", DICT_6X6_100},
+                                                     {"DICT_6X6_250", DICT_6X6_250},
+                                                     {"DICT_6X6_1000", DICT_6X6_1000},
+                                                     {"DICT_7X7_50", DICT_7X7_50},
+                                                     {"DICT_7X7_100", DICT_7X7_100},
+                                                     {"DICT_7X7_250", DICT_7X7_250},
+                                                     {"DICT_7X7_1000", DICT_7X7_1000},
+                                                     {"DICT_ARUCO_ORIGINAL", DICT_ARUCO_ORIGINAL},
+                                                     {"DICT_APRILTAG_16h5", DICT_APRILTAG_16h5},
+                                                     {"DICT_APRILTAG_25h9", DICT_APRILTAG_25h9},
+                                                     {"DICT_APRILTAG_36h10", DICT_APRILTAG_36h10},
+                                                     {"DICT_APRILTAG_36h11", DICT_APRILTAG_36h11}};
     return table;
+}
+
+std::string dictionaryNames() {
+    std::string names;
+    for (const auto& [name, id] : dictionaries())
+        names += (names.empty() ? "" : ", ") + name;
+    return names;
 }
 
 constexpr double kMmPerInch = 25.4;
@@ -51,11 +77,20 @@ PlateBoard loadPlateBoard(const std::string& path) {
     PlateBoard b;
     b.dictionaryName = f.text("dictionary");
     if (!dictionaries().count(b.dictionaryName))
-        f.fail("dictionary", "unknown ArUco dictionary");
+        f.fail("dictionary", "unknown ArUco dictionary '" + b.dictionaryName +
+                                 "'; OpenCV 4.6 has " + dictionaryNames());
     // 3 squares is the least a ChArUco board has; 40 a side fills a plate with 1 cm squares
     // (1000 squares took OpenCV 1.8 GB before it asserted).
     b.squaresX = f.integerIn("squares_x", 3, 40);
     b.squaresY = f.integerIn("squares_y", 3, 40);
+    // A ChArUco board puts a marker in every other square; the dictionary must have as many.
+    const int markers = b.squaresX * b.squaresY / 2;
+    const int codes =
+        cv::aruco::getPredefinedDictionary(dictionaries().at(b.dictionaryName))->bytesList.rows;
+    if (markers > codes)
+        f.fail("dictionary", b.dictionaryName + " has " + std::to_string(codes) + " markers; a " +
+                                 std::to_string(b.squaresX) + "x" + std::to_string(b.squaresY) +
+                                 " board needs " + std::to_string(markers));
     b.squareM = f.numberIn("square_m", 0.002, 0.5, "m");
     b.markerM = f.positive("marker_m");
     if (b.markerM >= b.squareM)

@@ -160,12 +160,12 @@ class GuiTest : public WindowTest {
         QCOMPARE(wizard->session()->views().size(), before - 1);
         const auto& k = wizard->result()->cameraMatrix;
         qInfo("fx %.1f fy %.1f cx %.1f cy %.1f rms %.3f px from %zu views", k(0, 0), k(1, 1),
-              k(0, 2), k(1, 2), wizard->result()->reprojectionErrorPx, before - 1);
+              k(0, 2), k(1, 2), wizard->result()->reprojectionErrorPx.value_or(-1), before - 1);
         // The twin's camera is fx = fy = 1100, centre (639.5, 359.5): within 1 %, as the
         // vision issue's bound for rendered views is 0.5 % with hand-picked ones.
         QVERIFY(std::abs(k(0, 0) - 1100) < 11 && std::abs(k(1, 1) - 1100) < 11);
         QVERIFY(std::abs(k(0, 2) - 639.5) < 6.4 && std::abs(k(1, 2) - 359.5) < 3.6);
-        QVERIFY(wizard->result()->reprojectionErrorPx < 0.5);
+        QVERIFY(wizard->result()->reprojectionErrorPx.value_or(1.0) < 0.5);
         const double fx = k(0, 0);
         QVERIFY(wizard->grab().save(screenshotDir() + "/wizard_result.png"));
         wizard->next();

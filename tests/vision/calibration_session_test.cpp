@@ -51,13 +51,13 @@ TEST_F(Calibration, RecoversKnownIntrinsicsFromRenderedViews) {
     ASSERT_TRUE(result.has_value());
     std::printf("fx %.2f fy %.2f cx %.2f cy %.2f k1 %.4f rms %.3f px from %d views\n",
                 result->cameraMatrix(0, 0), result->cameraMatrix(1, 1), result->cameraMatrix(0, 2),
-                result->cameraMatrix(1, 2), result->distortion[0], result->reprojectionErrorPx,
-                kept);
+                result->cameraMatrix(1, 2), result->distortion[0],
+                result->reprojectionErrorPx.value_or(-1), kept);
     EXPECT_NEAR(result->cameraMatrix(0, 0), 1100, 0.005 * 1100);
     EXPECT_NEAR(result->cameraMatrix(1, 1), 1100, 0.005 * 1100);
     EXPECT_NEAR(result->cameraMatrix(0, 2), 639.5, 0.005 * 639.5);
     EXPECT_NEAR(result->cameraMatrix(1, 2), 359.5, 0.005 * 359.5);
-    EXPECT_LT(result->reprojectionErrorPx, 0.5);
+    EXPECT_LT(result->reprojectionErrorPx.value_or(1.0), 0.5);
     EXPECT_EQ(result->imageSize, truth.imageSize);
     EXPECT_FALSE(result->date.empty());
     // Every view has its own error, and the worst can be dropped.

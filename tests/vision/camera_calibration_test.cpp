@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/calib3d.hpp>
 
 #include "../test_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -33,7 +34,7 @@ TEST(CameraCalibration, ShipsTheC270ValuesFromTheSpec) {
     EXPECT_DOUBLE_EQ(c.cameraMatrix(1, 2), 236.83);
     EXPECT_DOUBLE_EQ(c.distortion[1], 0.6879);
     EXPECT_DOUBLE_EQ(c.distortion[4], -1.5255);
-    EXPECT_DOUBLE_EQ(c.reprojectionErrorPx, 0.157);
+    EXPECT_EQ(c.reprojectionErrorPx, 0.157);
 }
 
 TEST(CameraCalibration, SurvivesASaveAndLoad) {
@@ -58,7 +59,7 @@ TEST(CameraCalibration, ImportsTheOldJson) {
     const CameraCalibration c = importLegacyJsonCalibration(path, {640, 480});
     EXPECT_DOUBLE_EQ(c.cameraMatrix(0, 2), 336.37);
     EXPECT_DOUBLE_EQ(c.distortion[2], -0.0037);
-    EXPECT_DOUBLE_EQ(c.reprojectionErrorPx, 0.157);
+    EXPECT_EQ(c.reprojectionErrorPx, 0.157);
     const std::string broken =
         writeTemp("broken.json", R"({"ret": 0.1, "mtx": [[1, 2]], "dist": []})");
     try {
@@ -67,6 +68,56 @@ TEST(CameraCalibration, ImportsTheOldJson) {
     } catch (const config::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("mtx"), std::string::npos) << e.what();
     }
+}
+
+// Other tools write the distortion of OpenCV's richer models (8, 12, 14 coefficients) or the
+// plain 4, as a row or a column, and often no residual: each is read as it is, and projects
+// the same as OpenCV does with it; other lengths are refused naming the ones read.
+TEST(CameraCalibration, ReadsEveryDistortionModelAndAnOptionalResidual) {
+    const std::vector<double> model14 = {-0.21, 0.08,  0.001,   -0.0007, -0.012, 0.3,  0.05,
+                                         0.02,  0.001, -0.0005, 0.0004,  0.0002, 0.01, -0.008};
+    for (int n : {4, 5, 8, 12, 14}) {
+        for (bool column : {false, true}) {
+            const std::vector<double> d(model14.begin(), model14.begin() + n);
+            std::string data;
+            for (double v : d)
+                data += (data.empty() ? "" : ", ") + std::to_string(v);
+            const std::string path =
+                writeTemp("model" + std::to_string(n) + ".yml",
+                          "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 720\n"
+                          "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                          "   data: [ 900., 0., 640., 0., 905., 360., 0., 0., 1. ]\n"
+                          "distortion_coefficients: !!opencv-matrix\n   rows: " +
+                              std::to_string(column ? n : 1) +
+                              "\n   cols: " + std::to_string(column ? 1 : n) +
+                              "\n   dt: d\n   data: [ " + data + " ]\n");
+            const CameraCalibration c = loadCameraCalibration(path);
+            ASSERT_EQ(c.distortion.size(), static_cast<std::size_t>(n));
+            for (int i = 0; i < n; ++i)
+                EXPECT_NEAR(c.distortion[i], d[i], 1e-6) << n << " coefficients, #" << i;
+            EXPECT_FALSE(c.reprojectionErrorPx) << "no residual in the file";
+            // A point near the corner, where the higher terms matter, projects as OpenCV's own.
+            std::vector<cv::Point3d> point = {{0.55, -0.3, 1.0}};
+            std::vector<cv::Point2d> ours, theirs;
+            cv::projectPoints(point, cv::Vec3d(), cv::Vec3d(), cv::Mat(c.cameraMatrix),
+                              cv::Mat(c.distortion), ours);
+            cv::projectPoints(point, cv::Vec3d(), cv::Vec3d(), cv::Mat(c.cameraMatrix), cv::Mat(d),
+                              theirs);
+            EXPECT_LT(cv::norm(ours[0] - theirs[0]), 1e-3) << n;
+            const std::string saved = ::testing::TempDir() + "model_saved.yml";
+            saveCameraCalibration(saved, c);
+            EXPECT_EQ(loadCameraCalibration(saved).distortion.size(), static_cast<std::size_t>(n));
+        }
+    }
+    const std::string six =
+        writeTemp("model6.yml",
+                  "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                  "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                  "   data: [ 700., 0., 320., 0., 700., 240., 0., 0., 1. ]\n"
+                  "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 6\n   dt: d\n"
+                  "   data: [ 0., 0., 0., 0., 0., 0. ]\n");
+    EXPECT_NE(rejection(six).find("needs 4, 5, 8, 12 or 14 values"), std::string::npos)
+        << rejection(six);
 }
 
 TEST(CameraCalibration, ScalesToAnotherResolutionOfTheSameAspect) {

@@ -137,7 +137,7 @@ TEST(IndependentFrames, APoseThatFitsItsCornersBadlyIsRefused) {
     ASSERT_TRUE(good.found) << good.reason;
     EXPECT_LT(good.reprojectionPx, 0.5);
     CameraCalibration wrong = right;
-    wrong.distortion = cv::Vec<double, 5>::all(0.0);
+    wrong.distortion.assign(wrong.distortion.size(), 0.0);
     PlateDetector misled(board, wrong);
     const PlateObservation refused = misled.detect(image);
     std::printf("the right calibration fits at %.2f px; without its distortion the pose is %s\n",

@@ -77,6 +77,64 @@ TEST(PlateBoard, BadFieldsAreNamed) {
     }
 }
 
+std::string boardFile(const std::string& dictionary, int squares) {
+    const std::string path = ::testing::TempDir() + "dictionary_board.json";
+    std::ofstream(path) << R"({"schema_version": 1, "dictionary": ")" << dictionary
+                        << R"(", "squares_x": )" << squares << R"(, "squares_y": )" << squares
+                        << R"(, "square_m": 0.036, "marker_m": 0.030,
+        "plate_centre_in_board_m": [0.09, 0.09], "plate_radius_m": 0.15})";
+    return path;
+}
+
+std::string refusal(const std::string& path) {
+    try {
+        loadPlateBoard(path);
+    } catch (const config::ConfigError& e) {
+        return e.what();
+    }
+    return "loaded";
+}
+
+// Every predefined dictionary of OpenCV 4.6 by its name: each gives a board of that many bits
+// and codes, whose printed markers are found; an unknown name lists the ones there are, and a
+// dictionary with fewer codes than the board has markers is refused before OpenCV asserts.
+TEST(PlateBoard, EveryPredefinedDictionaryIsKnownByItsName) {
+    struct Known {
+        const char* name;
+        int bits, codes;
+    };
+    const Known all[] = {{"DICT_4X4_50", 4, 50},           {"DICT_4X4_100", 4, 100},
+                         {"DICT_4X4_250", 4, 250},         {"DICT_4X4_1000", 4, 1000},
+                         {"DICT_5X5_50", 5, 50},           {"DICT_5X5_100", 5, 100},
+                         {"DICT_5X5_250", 5, 250},         {"DICT_5X5_1000", 5, 1000},
+                         {"DICT_6X6_50", 6, 50},           {"DICT_6X6_100", 6, 100},
+                         {"DICT_6X6_250", 6, 250},         {"DICT_6X6_1000", 6, 1000},
+                         {"DICT_7X7_50", 7, 50},           {"DICT_7X7_100", 7, 100},
+                         {"DICT_7X7_250", 7, 250},         {"DICT_7X7_1000", 7, 1000},
+                         {"DICT_ARUCO_ORIGINAL", 5, 1024}, {"DICT_APRILTAG_16h5", 4, 30},
+                         {"DICT_APRILTAG_25h9", 5, 35},    {"DICT_APRILTAG_36h10", 6, 2320},
+                         {"DICT_APRILTAG_36h11", 6, 587}};
+    for (const Known& k : all) {
+        const PlateBoard b = loadPlateBoard(boardFile(k.name, 5));
+        const auto dictionary = b.charucoBoard()->dictionary;
+        EXPECT_EQ(dictionary->markerSize, k.bits) << k.name;
+        EXPECT_EQ(dictionary->bytesList.rows, k.codes) << k.name;
+        std::vector<std::vector<cv::Point2f>> corners;
+        std::vector<int> ids;
+        cv::aruco::detectMarkers(renderPlateSticker(b, 150), dictionary, corners, ids,
+                                 PlateBoard::detectorParameters());
+        EXPECT_EQ(ids.size(), 12u) << k.name;
+    }
+    const std::string unknown = refusal(boardFile("DICT_9X9_1", 5));
+    EXPECT_NE(unknown.find("unknown ArUco dictionary 'DICT_9X9_1'"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("DICT_7X7_100"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("DICT_APRILTAG_36h11"), std::string::npos) << unknown;
+    const std::string tooFew = refusal(boardFile("DICT_APRILTAG_16h5", 9));
+    EXPECT_NE(tooFew.find("DICT_APRILTAG_16h5 has 30 markers; a 9x9 board needs 40"),
+              std::string::npos)
+        << tooFew;
+}
+
 // A board of 1000 squares a side took OpenCV 1.8 GB before it asserted: refused by its range.
 TEST(PlateBoard, ABoardTooLargeForAPlateIsRefusedBeforeOpenCvBuildsIt) {
     const std::string path = ::testing::TempDir() + "huge_board.json";

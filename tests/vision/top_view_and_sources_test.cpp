@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -95,6 +99,42 @@ TEST(FrameSource, AMissingCameraIsAClearError) {
     }
     EXPECT_THROW(FrameSource("camera:x"), config::ConfigError);
     EXPECT_THROW(FrameSource("/nonexistent/video.avi"), config::ConfigError);
+}
+
+// A folder of stills from another tool: TIFF and .jpeg as well as PNG, JPEG and BMP, matched in
+// any case, read in name order; anything else is left alone, and an empty folder says what is
+// read.
+TEST(FrameSource, AFolderReadsEveryImageKindInNameOrder) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::path(::testing::TempDir()) / ("ballplate_stills_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::vector<std::pair<std::string, int>> stills = {
+        {"a.TIF", 10}, {"b.jpeg", 20}, {"c.tiff", 30}, {"d.png", 40}, {"e.Jpg", 50}, {"f.bmp", 60}};
+    for (const auto& [name, width] : stills)
+        ASSERT_TRUE(cv::imwrite((dir / name).string(),
+                                cv::Mat(16, width, CV_8UC3, cv::Scalar(0, 128, 255))))
+            << name;
+    std::ofstream(dir / "notes.txt") << "not an image";
+    FrameSource source(dir.string());
+    cv::Mat frame;
+    for (const auto& [name, width] : stills) {
+        ASSERT_TRUE(source.next(&frame)) << name;
+        EXPECT_EQ(frame.cols, width) << name;
+    }
+    EXPECT_FALSE(source.next(&frame));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    try {
+        FrameSource empty(dir.string());
+        FAIL() << "an empty folder opened";
+    } catch (const config::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(".png, .jpg, .jpeg, .bmp, .tif, .tiff"),
+                  std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(dir);
 }
 
 TEST(Lighting, TheBallIsFoundWhateverSideTheLightComesFrom) {

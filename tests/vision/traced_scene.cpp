@@ -95,8 +95,7 @@ CameraCalibration DivisionLens::fittedCalibration() const {
     c.reprojectionErrorPx = cv::calibrateCamera(objects, images, size, k, dist, rvecs, tvecs,
                                                 cv::CALIB_USE_INTRINSIC_GUESS);
     c.cameraMatrix = cv::Matx33d(k);
-    for (int i = 0; i < 5; ++i)
-        c.distortion[i] = dist.at<double>(i);
+    c.distortion.assign(dist.begin<double>(), dist.end<double>());
     c.imageSize = size;
     return c;
 }

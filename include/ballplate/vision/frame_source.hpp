@@ -1,5 +1,8 @@
 #pragma once
 
+#include <array>
+#include <string_view>
+
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
@@ -9,6 +12,12 @@
 #include "ballplate/vision/frame_reader.hpp"
 
 namespace ballplate::vision {
+
+/// The image files a folder source reads, lower case (a file's extension matches in any case).
+inline constexpr std::array<std::string_view, 6> kImageExtensions = {".png", ".jpg", ".jpeg",
+                                                                     ".bmp", ".tif", ".tiff"};
+/// kImageExtensions for people: ".png, .jpg, …".
+std::string imageExtensionList();
 
 /// Camera frames from "camera:N" (a camera by index), a video file, or a folder of images (read
 /// in file-name order). Every failure is a config::ConfigError that says which source and why.
