@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
@@ -18,6 +19,7 @@
 #include "ballplate/twin/scenario_camera.hpp"
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/frame_source.hpp"
+#include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "commands.hpp"
@@ -28,12 +30,13 @@ namespace {
 constexpr const char* kVisionHelp =
     R"(usage: ballplate vision --source PATH [--calib FILE] [--csv FILE] [--board FILE] [--rig FILE]
                         [--level FILE | --capture-level FILE [--level-frames N]]
+                        [--stills | --fps N]
 
 Runs the plate and ball pipeline on a video file, a folder of images (.png, .jpg, .jpeg, .bmp,
 .tif, .tiff, read in file-name order),
 a camera (camera:N) or the twin's rendered camera running a scenario on the rig of --rig
 (twin:SCENARIO, a file or built-in name) and writes one CSV row per frame:
-  frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm
+  frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,pose,corners_used,reason
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (the plate frame of calib/README.md:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
 by --level (the plate's pose captured while commanded level), or else to a camera looking
@@ -41,7 +44,14 @@ straight down. --capture-level FILE averages the plate's pose over the first N f
 the board (--level-frames, 30 unless given; show the plate commanded level and still), stores it
 as the level reference with its spread, and measures every frame's tilt against it; a source
 that ends sooner writes nothing. Without --csv the rows go to standard output (and the capture's
-summary to standard error). --calib may be left out for a recording the window made: the
+summary to standard error). The frames are a stream, as the live loop sees them: the plate's pose
+is tracked and gated (too few corners or markers, a poor fit, a turn or shift no plate makes
+between frames at the source's frame rate, or --fps N for a folder, 30 unless given); with
+--stills each frame is judged alone (photographs that are not a sequence). pose is corners, markers
+(a pose from the markers alone), held (this frame's was refused or missing; the last one is
+kept a moment for the ball) or none; corners_used counts the ChArUco corners of the pose used
+this frame; reason says why a frame's pose was refused. Standard error ends with one line
+counting the refusals by reason. --calib may be left out for a recording the window made: the
 calibration (and level reference) it was recorded with are read from the .json beside it.
 )";
 
@@ -53,8 +63,11 @@ Runs the scenario on the digital twin, renders what its camera sees at the camer
 DIR/camera.yml, the calibration the frames were rendered with.
 )";
 
+// What render writes as the truth; vision adds how each pose came about.
 constexpr const char* kCsvHeader =
     "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm\n";
+constexpr const char* kVisionCsvHeader =
+    "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,pose,corners_used,reason\n";
 
 // Tilt (α, β) from a plate normal seen by a camera looking straight down (image x = plate +x).
 kinematics::Tilt tiltSeenFromAbove(const cv::Vec3d& normalInCamera) {
@@ -81,7 +94,15 @@ void writeRow(std::ostream& out, int frame, bool plate, const kinematics::Tilt& 
               double reprojPx, bool ball, const cv::Point2d& ballM) {
     out << frame << ',' << int(plate) << ',' << radToDeg(tilt.alphaRad) << ','
         << radToDeg(tilt.betaRad) << ',' << corners << ',' << reprojPx << ',' << int(ball) << ','
-        << 1000 * ballM.x << ',' << 1000 * ballM.y << '\n';
+        << 1000 * ballM.x << ',' << 1000 * ballM.y;
+}
+
+// A reason as one CSV cell: no separators or quotes inside.
+std::string csvCell(std::string text) {
+    std::replace(text.begin(), text.end(), ',', ';');
+    std::replace(text.begin(), text.end(), '"', '\'');
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    return text;
 }
 
 vision::PlateBoard boardFrom(const CliArgs& args) {
@@ -138,7 +159,9 @@ int runVisionCommand(int argc, char** argv) {
         .option("--board", 1)
         .option("--level", 1)
         .option("--capture-level", 1)
-        .option("--level-frames", 1);
+        .option("--level-frames", 1)
+        .option("--stills", 0)
+        .option("--fps", 1);
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const vision::PlateBoard board = boardFrom(args);
@@ -152,55 +175,80 @@ int runVisionCommand(int argc, char** argv) {
     // it was, and the file is written whole (or the failure told) at the end.
     std::ostringstream rows;
     std::ostream& out = args.has("--csv") ? static_cast<std::ostream&>(rows) : std::cout;
-    out << kCsvHeader << std::setprecision(6);
+    out << kVisionCsvHeader << std::setprecision(6);
 
     const bool capturing = args.has("--capture-level");
     const int levelFrames = static_cast<int>(
         args.has("--level-frames") ? args.wholeIn("--level-frames", 1, 10000) : 30);
+    const bool stills = args.has("--stills");
+    if (stills && args.has("--fps"))
+        throw UsageError("--stills judges each frame alone: it takes no --fps");
+    const double fps = args.has("--fps")            ? args.number("--fps")
+                       : source.obtainedFps() > 0.0 ? source.obtainedFps()
+                                                    : 30.0;
+    if (!(fps > 0.0 && fps <= 1000.0))
+        throw UsageError("--fps must be within (0, 1000]");
     struct Seen {
-        vision::PlateObservation plate;
+        vision::PlateInFrame plate;
         vision::BallObservation ball;
     };
     std::vector<Seen> waiting;  // frames seen before the level they are measured against
     std::vector<vision::PlateObservation> levelPoses;
     int index = 0, plates = 0, balls = 0;
+    std::map<std::string, int> refusals;  // by reason
     auto write = [&](const Seen& seen) {
+        const vision::PlateObservation& fresh = seen.plate.tracked.pose;
+        const bool used = seen.plate.tracked.state == vision::TrackedPlate::State::Fresh;
         kinematics::Tilt tilt;
-        if (seen.plate.found)
-            tilt =
-                level ? level->tiltOf(seen.plate) : tiltSeenFromAbove(seen.plate.normalInCamera());
-        writeRow(out, index++, seen.plate.found, tilt, seen.plate.corners,
-                 seen.plate.reprojectionPx, seen.ball.found, seen.ball.plateM);
-        plates += seen.plate.found;
+        if (used)
+            tilt = level ? level->tiltOf(fresh) : tiltSeenFromAbove(fresh.normalInCamera());
+        writeRow(out, index++, used, tilt, seen.plate.seen.corners,
+                 seen.plate.seen.found ? seen.plate.seen.reprojectionPx : 0.0, seen.ball.found,
+                 seen.ball.plateM);
+        const char* pose = used ? (fresh.fromMarkers ? "markers" : "corners")
+                           : seen.plate.tracked.usable() ? "held"
+                                                         : "none";
+        out << ',' << pose << ',' << (used ? fresh.corners : 0) << ','
+            << csvCell(used ? std::string() : seen.plate.problem) << '\n';
+        plates += used;
         balls += seen.ball.found;
+        if (!used)
+            ++refusals[seen.plate.problem.empty() ? "no plate" : seen.plate.problem];
     };
 
     cv::Mat frame;
-    std::unique_ptr<vision::PlateDetector> plateDetector;
-    std::unique_ptr<vision::BallDetector> ballDetector;
+    long framesSeen = 0;
+    std::unique_ptr<vision::FrameTracker> eye;
+    auto tellLevel = [&] {
+        if (eye && level)  // the print faces out along the board's −z
+            eye->setLevelNormal(level->boardToCamera * cv::Vec3d(0, 0, -1));
+    };
     while (source.next(&frame)) {
-        if (!plateDetector) {  // the camera's resolution is known with its first frame
-            const vision::CameraCalibration camera = calibration.scaledTo(frame.size());
-            plateDetector = std::make_unique<vision::PlateDetector>(board, camera);
-            ballDetector = std::make_unique<vision::BallDetector>(board, camera,
-                                                                  vision::BallDetectorSettings{});
+        if (!eye) {  // the camera's resolution is known with its first frame
+            eye = std::make_unique<vision::FrameTracker>(board, calibration.scaledTo(frame.size()),
+                                                         vision::BallDetectorSettings{});
+            tellLevel();
         }
+        if (stills)
+            eye->reset();  // each photograph alone
         Seen seen;
-        seen.plate = plateDetector->detect(frame);
-        seen.ball = ballDetector->detect(frame, seen.plate);
+        seen.plate = eye->plate(frame, framesSeen++ / fps);
+        seen.ball = eye->ball(frame, seen.plate.usable);
         const bool stillCapturing = capturing && static_cast<int>(levelPoses.size()) < levelFrames;
         if (!stillCapturing) {
             write(seen);
             continue;
         }
         // A pose from the markers alone is degrees off in tilt: only full-board poses count.
-        if (seen.plate.found && !seen.plate.fromMarkers)
-            levelPoses.push_back(seen.plate);
+        const bool fresh = seen.plate.tracked.state == vision::TrackedPlate::State::Fresh;
+        if (fresh && !seen.plate.tracked.pose.fromMarkers)
+            levelPoses.push_back(seen.plate.tracked.pose);
         waiting.push_back(seen);
         if (static_cast<int>(levelPoses.size()) == levelFrames) {
             const std::string path = args.values("--capture-level").at(0);
             level = vision::LevelReference::average(levelPoses);
             vision::saveLevelReference(path, *level);
+            tellLevel();
             (args.has("--csv") ? std::cout : std::cerr)
                 << "{\"level_frames\": " << level->frames
                 << ", \"level_spread_deg\": " << level->spreadDeg << "}\n";
@@ -216,6 +264,14 @@ int runVisionCommand(int argc, char** argv) {
                                   " frames showed the board before the source ended; no level "
                                   "reference written");
     }
+    std::string refused;
+    int refusedFrames = 0;
+    for (const auto& [why, count] : refusals) {
+        refused += (refused.empty() ? ": " : "; ") + why + " " + std::to_string(count);
+        refusedFrames += count;
+    }
+    std::cerr << "ballplate vision: " << index << " frames, " << plates << " with a pose, "
+              << refusedFrames << " without" << refused << "\n";
     if (args.has("--csv")) {
         writeRows(args.values("--csv").at(0), rows.str());
         std::cout << "{\"frames\": " << index << ", \"plate_found\": " << plates
@@ -258,6 +314,7 @@ int runRenderCommand(int argc, char** argv) {
             throw config::ConfigError(dir + name + ": cannot write");
         writeRow(truth, frames++, true, {s.plate.alphaRad, s.plate.betaRad}, corners, 0.0,
                  frame.ballOnPlate, {s.ball.xM, s.ball.yM});
+        truth << '\n';
     }
     vision::saveCameraCalibration(dir + "/camera.yml", camera);
     std::cout << "{\"frames\": " << frames << ", \"out\": \"" << dir << "\"}\n";

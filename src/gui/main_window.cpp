@@ -526,7 +526,14 @@ void MainWindow::showStatus(const SnapshotPtr& s) {
     announceBall(s);
     fpsLabel_->setText(tr("%1 fps").arg(s->fps, 0, 'f', 1));
     latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
-    plateLabel_->setText(s->plateFound ? tr("plate ✔") : tr("plate ✘"));
+    // A lost plate says why (the board hidden, too few corners, a jump no plate makes): the last
+    // reason stays beside it until the plate is back.
+    if (s->plateFound)
+        plateLabel_->setText(tr("plate ✔"));
+    else
+        plateLabel_->setText(s->plateProblem.empty()
+                                 ? tr("plate ✘")
+                                 : tr("plate ✘ %1").arg(QString::fromStdString(s->plateProblem)));
     if (!s->rigKind) {
         linkLabel_->setText(tr("no rig"));  // a real camera and no serial link
     } else if (s->rigKind == rig::RigKind::Twin) {

@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +11,9 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -296,16 +300,31 @@ TEST(Cli, EveryCommandHasHelp) {
     }
 }
 
-std::vector<std::vector<double>> readCsv(const std::string& path) {
+// Every row's cells, the header left out.
+std::vector<std::vector<std::string>> readCells(const std::string& path) {
     std::ifstream in(path);
     std::string line;
     std::getline(in, line);  // header
-    std::vector<std::vector<double>> rows;
+    std::vector<std::vector<std::string>> rows;
     while (std::getline(in, line)) {
-        std::vector<double> row;
+        std::vector<std::string> row;
         std::stringstream cells(line);
         for (std::string cell; std::getline(cells, cell, ',');)
-            row.push_back(std::stod(cell));
+            row.push_back(cell);
+        if (!line.empty() && line.back() == ',')
+            row.emplace_back();  // an empty last cell
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+// The numeric columns render's truth and vision share (frame … y_mm), as numbers.
+std::vector<std::vector<double>> readCsv(const std::string& path) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& cells : readCells(path)) {
+        std::vector<double> row;
+        for (std::size_t i = 0; i < std::min<std::size_t>(cells.size(), 9); ++i)
+            row.push_back(std::stod(cells[i]));
         rows.push_back(row);
     }
     return rows;
@@ -334,6 +353,68 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
         EXPECT_NEAR(std::hypot(seen[i][7] - truth[i][7], seen[i][8] - truth[i][8]), 0.0, 1.5)
             << "ball, frame " << i;
     }
+}
+
+// Each row says how its pose came about, the end of the run counts the refusals by reason, and
+// a stream is gated as the live loop gates it: a frame whose board is swapped for one seen 40°
+// away is a jump no plate makes, refused as such, while judged alone (--stills) it is a pose.
+TEST(Cli, VisionSaysHowEachPoseCameAboutAndWhyOneWasRefused) {
+    const std::string dir = ::testing::TempDir() + "ballplate_reasons_" + std::to_string(getpid());
+    std::filesystem::remove_all(dir);
+    const std::string scenario = ::testing::TempDir() + "reasons.json";
+    std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.3,
+        "ball": {"x_m": 0.03, "y_m": 0.02}})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    // Frame 5 as a camera turned 12° about its vertical axis would see it (the homography
+    // K·R·K⁻¹), and frame 7 a blank: the turn in 1/30 s is faster than any plate turns (300°/s),
+    // the blank has no board.
+    const auto camera = ballplate::vision::loadCameraCalibration(dir + "/camera.yml");
+    const cv::Mat k(camera.cameraMatrix);
+    cv::Mat r;
+    cv::Rodrigues(cv::Vec3d(0, 12 * CV_PI / 180, 0), r);
+    const cv::Mat still = cv::imread(dir + "/frame_00005.png");
+    ASSERT_FALSE(still.empty());
+    cv::Mat turned;
+    cv::warpPerspective(still, turned, k * r * k.inv(), still.size(), cv::INTER_LINEAR,
+                        cv::BORDER_REPLICATE);
+    ASSERT_TRUE(cv::imwrite(dir + "/frame_00005.png", turned));
+    ASSERT_TRUE(
+        cv::imwrite(dir + "/frame_00007.png", cv::Mat(still.size(), CV_8UC3, cv::Scalar::all(90))));
+    const std::string calib = dir + "/camera.yml";
+    const Outcome stream =
+        runBallplate("vision --source " + dir + " --calib " + calib + " --csv " + dir + "/s.csv");
+    ASSERT_EQ(stream.exitCode, 0) << stream.out;
+    const auto rows = readCells(dir + "/s.csv");
+    ASSERT_EQ(rows.size(), 10u);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        ASSERT_EQ(rows[i].size(), 12u) << "row " << i;
+        if (i == 5 || i == 7)
+            continue;
+        EXPECT_EQ(rows[i][1], "1") << "row " << i;
+        EXPECT_EQ(rows[i][9], "corners") << "row " << i;
+        EXPECT_EQ(rows[i][10], rows[i][4]) << "all the corners seen are used, row " << i;
+        EXPECT_EQ(rows[i][11], "") << "row " << i;
+    }
+    EXPECT_EQ(rows[5][1], "0");
+    EXPECT_EQ(rows[5][9], "held");
+    EXPECT_EQ(rows[5][10], "0");
+    EXPECT_EQ(rows[5][11], "the plate cannot turn that fast");
+    EXPECT_EQ(rows[7][9], "held");
+    EXPECT_NE(rows[7][11], "");
+    EXPECT_NE(stream.out.find("ballplate vision: 10 frames, 8 with a pose, 2 without: "),
+              std::string::npos)
+        << stream.out;
+    EXPECT_NE(stream.out.find("the plate cannot turn that fast 1"), std::string::npos)
+        << stream.out;
+    const Outcome alone = runBallplate("vision --source " + dir + " --calib " + calib +
+                                       " --stills --csv " + dir + "/a.csv");
+    ASSERT_EQ(alone.exitCode, 0) << alone.out;
+    const auto stillRows = readCells(dir + "/a.csv");
+    ASSERT_EQ(stillRows.size(), 10u);
+    EXPECT_EQ(stillRows[5][1], "1");
+    EXPECT_EQ(stillRows[5][9], "corners");
+    EXPECT_EQ(stillRows[7][9], "none");
+    std::filesystem::remove_all(dir);
 }
 
 // A recording the window made names its camera in the info beside it: `vision` then needs no
