@@ -51,6 +51,7 @@ add_library(ballplate_core STATIC
   vision/corner_strength.cpp
   vision/saddle_refinement.cpp
   vision/plate_detector.cpp
+  vision/board_diagnosis.cpp
   vision/plate_tracker.cpp
   vision/level_reference.cpp
   vision/top_view.cpp

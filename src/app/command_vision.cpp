@@ -18,6 +18,7 @@
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/scenario_camera.hpp"
 #include "ballplate/vision/ball_detector.hpp"
+#include "ballplate/vision/board_diagnosis.hpp"
 #include "ballplate/vision/frame_source.hpp"
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/level_reference.hpp"
@@ -218,6 +219,8 @@ int runVisionCommand(int argc, char** argv) {
 
     cv::Mat frame;
     long framesSeen = 0;
+    cv::Mat probe;  // the frame with the most markers
+    int probeMarkers = -1;
     std::unique_ptr<vision::FrameTracker> eye;
     auto tellLevel = [&] {
         if (eye && level)  // the print faces out along the board's −z
@@ -233,6 +236,10 @@ int runVisionCommand(int argc, char** argv) {
             eye->reset();  // each photograph alone
         Seen seen;
         seen.plate = eye->plate(frame, framesSeen++ / fps);
+        if (seen.plate.seen.markers > probeMarkers) {  // the frame to say why by, if need be
+            probeMarkers = seen.plate.seen.markers;
+            probe = frame.clone();
+        }
         seen.ball = eye->ball(frame, seen.plate.usable);
         const bool stillCapturing = capturing && static_cast<int>(levelPoses.size()) < levelFrames;
         if (!stillCapturing) {
@@ -272,8 +279,16 @@ int runVisionCommand(int argc, char** argv) {
     }
     std::cerr << "ballplate vision: " << index << " frames, " << plates << " with a pose, "
               << refusedFrames << " without" << refused << "\n";
-    if (args.has("--csv")) {
+    if (args.has("--csv"))
         writeRows(args.values("--csv").at(0), rows.str());
+    // A board file that does not match the print finds nothing in any frame: say why, not 0.
+    if (index > 0 && plates == 0) {
+        const std::string why =
+            vision::diagnoseBoard(probe, board, calibration.scaledTo(probe.size()));
+        throw config::ConfigError(args.values("--source").at(0) + ": no frame showed the board (" +
+                                  board.describe() + ")" + (why.empty() ? "" : ": " + why));
+    }
+    if (args.has("--csv")) {
         std::cout << "{\"frames\": " << index << ", \"plate_found\": " << plates
                   << ", \"ball_found\": " << balls << "}\n";
     }

@@ -50,6 +50,17 @@ constexpr double kMmPerInch = 25.4;
 
 }  // namespace
 
+std::vector<std::string> arucoDictionaryNames() {
+    std::vector<std::string> names;
+    for (const auto& [name, id] : dictionaries())
+        names.push_back(name);
+    return names;
+}
+
+cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name) {
+    return cv::aruco::getPredefinedDictionary(dictionaries().at(name));
+}
+
 cv::Ptr<cv::aruco::CharucoBoard> PlateBoard::charucoBoard() const {
     return cv::aruco::CharucoBoard::create(
         squaresX, squaresY, static_cast<float>(squareM), static_cast<float>(markerM),

@@ -417,6 +417,40 @@ TEST(Cli, VisionSaysHowEachPoseCameAboutAndWhyOneWasRefused) {
     std::filesystem::remove_all(dir);
 }
 
+// A board file that does not match the print is said, not a run of plate=0 rows that exits 0:
+// the wrong dictionary names the one printed, the wrong size the size the markers fit.
+TEST(Cli, VisionSaysWhenTheBoardFileDoesNotMatchThePrint) {
+    const std::string dir = ::testing::TempDir() + "ballplate_mismatch_" + std::to_string(getpid());
+    std::filesystem::remove_all(dir);
+    const std::string scenario = ::testing::TempDir() + "mismatch.json";
+    std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.1})";
+    ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
+    nlohmann::json board;
+    std::ifstream(ballplate::testing::sourcePath("calib/plate_board.json")) >> board;
+    auto visionWith = [&](const std::string& name, const nlohmann::json& file) {
+        std::ofstream(dir + "/" + name) << file.dump();
+        return runBallplate("vision --source " + dir + " --calib " + dir + "/camera.yml --board " +
+                            dir + "/" + name + " --csv " + dir + "/rows.csv");
+    };
+    nlohmann::json otherDictionary = board;
+    otherDictionary["dictionary"] = "DICT_6X6_250";
+    const Outcome dictionary = visionWith("six.json", otherDictionary);
+    EXPECT_EQ(dictionary.exitCode, 65) << dictionary.out;
+    EXPECT_NE(dictionary.out.find("no frame showed the board"), std::string::npos)
+        << dictionary.out;
+    EXPECT_NE(dictionary.out.find("no DICT_6X6_250 markers, but 12 of DICT_4X4_50"),
+              std::string::npos)
+        << dictionary.out;
+    EXPECT_EQ(readCsv(dir + "/rows.csv").size(), 4u) << "the rows are written all the same";
+    nlohmann::json otherSize = board;
+    otherSize["squares_x"] = 7;
+    const Outcome size = visionWith("seven.json", otherSize);
+    EXPECT_EQ(size.exitCode, 65) << size.out;
+    EXPECT_NE(size.out.find("board 7×5 expected, the markers fit 5×5"), std::string::npos)
+        << size.out;
+    std::filesystem::remove_all(dir);
+}
+
 // A recording the window made names its camera in the info beside it: `vision` then needs no
 // --calib and sees what it sees with --calib; without that info it asks for one.
 TEST(Cli, VisionTakesARecordingsOwnCalibrationFromItsInfo) {

@@ -3,6 +3,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <string>
+#include <vector>
 
 namespace ballplate::vision {
 
@@ -24,6 +25,11 @@ struct PlateBoard {
     /// One line describing the board, for calibration files.
     std::string describe() const;
 };
+
+/// The names of OpenCV 4.6's predefined ArUco dictionaries, as board files name them.
+std::vector<std::string> arucoDictionaryNames();
+/// The predefined dictionary `name`; throws std::out_of_range for an unknown name.
+cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name);
 
 /// Reads and checks a board file; throws config::ConfigError naming the file and the field.
 PlateBoard loadPlateBoard(const std::string& path);
