@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -256,9 +257,17 @@ int runVisionCommand(int argc, char** argv) {
             level = vision::LevelReference::average(levelPoses);
             vision::saveLevelReference(path, *level);
             tellLevel();
+            // The still plate's fits are this camera's corner noise: later poses are held to it.
+            std::vector<double> fits;
+            for (const auto& pose : levelPoses)
+                fits.push_back(pose.reprojectionPx);
+            const double noisePx = median(fits);
+            eye->setCornerNoisePx(noisePx);
             (args.has("--csv") ? std::cout : std::cerr)
                 << "{\"level_frames\": " << level->frames
-                << ", \"level_spread_deg\": " << level->spreadDeg << "}\n";
+                << ", \"level_spread_deg\": " << level->spreadDeg
+                << ", \"corner_noise_px\": " << noisePx
+                << ", \"pose_fit_limit_px\": " << eye->poseFitLimitPx() << "}\n";
             for (const Seen& s : waiting)
                 write(s);
             waiting.clear();

@@ -153,9 +153,14 @@ void ManualPanel::showSnapshot(const SnapshotPtr& s) {
     } else if (!s->levelCaptureProblem.empty()) {
         ui_->levelState->setText(QString::fromStdString(s->levelCaptureProblem));
     } else if (s->levelReference && s->levelReference->frames > 1) {
-        ui_->levelState->setText(QString::fromUtf8("Level from %1 frames, spread %2°")
-                                     .arg(s->levelReference->frames)
-                                     .arg(s->levelReference->spreadDeg, 0, 'f', 3));
+        QString text = QString::fromUtf8("Level from %1 frames, spread %2°")
+                           .arg(s->levelReference->frames)
+                           .arg(s->levelReference->spreadDeg, 0, 'f', 3);
+        if (s->cornerNoisePx)
+            text += tr("; corners fit %1 px, so a pose may fit within %2 px")
+                        .arg(*s->cornerNoisePx, 0, 'f', 2)
+                        .arg(s->poseFitLimitPx, 0, 'f', 2);
+        ui_->levelState->setText(text);
     }
     if (!ui_->state->text().startsWith(tr("Refused"))) {
         QString text = s->mode == pipeline::LoopMode::Balance

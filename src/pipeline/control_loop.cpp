@@ -424,8 +424,13 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
         target_.observe(nowS, measurement);
     s.setpoint = target_.at(nowS);
     target_.describe(nowS, &s);
-    if (level_.observe(lastUsablePlate_, lastSentTilt_, s.mode, &s))
+    if (level_.observe(lastUsablePlate_, lastSentTilt_, s.mode, &s)) {
         tellEyeTheLevel();
+        if (const auto fit = level_.stillFitPx())  // this camera's own noise, measured
+            eye_.setCornerNoisePx(*fit);
+    }
+    s.cornerNoisePx = level_.stillFitPx();
+    s.poseFitLimitPx = eye_.poseFitLimitPx();
     const control::Setpoint led = target_.at(nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
 
 namespace ballplate::pipeline {
@@ -63,6 +64,10 @@ bool LevelCapture::observe(const vision::PlateObservation& plate, const kinemati
         poses_.push_back(plate);
     if (wanted_ > 0 && static_cast<int>(poses_.size()) >= wanted_) {
         reference_ = vision::LevelReference::average(poses_);
+        std::vector<double> fits;
+        for (const auto& pose : poses_)
+            fits.push_back(pose.reprojectionPx);
+        stillFitPx_ = median(fits);
         wanted_ = 0;
         poses_.clear();
         changed = true;

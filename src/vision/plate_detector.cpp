@@ -39,12 +39,14 @@ constexpr int kTrackedWindowRadiusPx = 5;  // the half-width of a tracked corner
 constexpr double kMinCornerStrength = 60.0;
 // A corner's distance from where the markers' pose puts it that always counts as agreeing.
 constexpr double kMinCornerDriftPx = 1.5;
-// A whole-board pose fitting its corners worse than this (RMS) is refused. Measured fits: the
-// twin's frames 0.16 px at worst, the independent ray-traced ones (noise σ 2–4, blur up to 1.2 px,
-// 6–16 corners) 0.45 px at worst (both printed by vision_tests); corners that noisy would be
-// unusable anyway, so a fit past twice the worst measured is a wrong calibration or board file,
-// a bent print or a corner on the wrong edge, not a measurement.
-constexpr double kMaxReprojectionPx = 1.0;
+// The fit a pose may have comes from the camera's own noise (reprojectionLimitPx). Measured fits:
+// the twin's frames 0.16 px at worst, the independent ray-traced ones (noise σ 2–4, blur up to
+// 1.2 px, 6–16 corners) 0.45 px at worst (both printed by vision_tests): the floor keeps those,
+// four times the noise keeps a real camera's good views, and a fit past that is a wrong
+// calibration or board file, a bent print or a corner on the wrong edge, not a measurement.
+constexpr double kFitFloorPx = 0.6;
+constexpr double kFitPerNoise = 4.0;
+constexpr double kFitUnknownNoisePx = 1.0;
 // How far the ball may have moved since it was seen, as a share of its radius: 4 mm at the
 // fastest paths' 0.13 m/s over a 30 fps frame is a fifth of its 2 cm radius.
 constexpr double kBallMotionShare = 0.25;
@@ -107,6 +109,16 @@ PlateObservation PlateDetector::poseFromMarkers(
         return out;
     }
     out.fromMarkers = true;
+    out.coverage = coverageOf(objectPoints, true);
+    // As strict as a pose from the corners: the markers' corners are less precise, not excused.
+    if (out.reprojectionPx > maxReprojectionPx_) {
+        std::ostringstream why;
+        why << std::fixed << std::setprecision(2) << "the markers' pose fits at "
+            << out.reprojectionPx << " px RMS (this camera's views fit within "
+            << maxReprojectionPx_ << " px)";
+        out.reason = why.str();
+        return out;
+    }
     out.found = true;
     return out;
 }
@@ -187,11 +199,39 @@ cv::Vec3d PlateObservation::normalInCamera() const {
     return -cv::Vec3d(r(0, 2), r(1, 2), r(2, 2));
 }
 
+double reprojectionLimitPx(std::optional<double> noisePx) {
+    if (!noisePx)
+        return kFitUnknownNoisePx;
+    return std::max(kFitFloorPx, kFitPerNoise * *noisePx);
+}
+
 PlateDetector::PlateDetector(const PlateBoard& board, const CameraCalibration& camera)
     : board_(board),
       camera_(camera),
       charuco_(board.charucoBoard()),
-      parameters_(PlateBoard::detectorParameters()) {}
+      parameters_(PlateBoard::detectorParameters()),
+      maxReprojectionPx_(reprojectionLimitPx(camera.reprojectionErrorPx)) {}
+
+double PlateDetector::coverageOf(const std::vector<cv::Point3f>& objectPoints, bool markers) const {
+    auto hullArea = [](const std::vector<cv::Point3f>& points) {
+        std::vector<cv::Point2f> flat, hull;
+        for (const auto& p : points)
+            flat.emplace_back(p.x, p.y);
+        if (flat.size() < 3)
+            return 0.0;
+        cv::convexHull(flat, hull);
+        return cv::contourArea(hull);
+    };
+    std::vector<cv::Point3f> all;
+    if (markers) {
+        for (const auto& marker : charuco_->objPoints)
+            all.insert(all.end(), marker.begin(), marker.end());
+    } else {
+        all = charuco_->chessboardCorners;
+    }
+    const double whole = hullArea(all);
+    return whole > 0.0 ? hullArea(objectPoints) / whole : 0.0;
+}
 
 namespace {
 
@@ -259,9 +299,10 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
     }
     out.reprojectionPx = rootMeanSquare(residuals);
     // A corner that slid onto another saddle leaves a residual no outlier pass removes.
-    if (out.reprojectionPx > kMaxTrackedReprojectionPx)
+    if (out.reprojectionPx > std::min(kMaxTrackedReprojectionPx, maxReprojectionPx_))
         return PlateObservation{};
     out.corners = static_cast<int>(ids.size());
+    out.coverage = coverageOf(cornerObjectPoints(ids), false);
     out.markers = previous.markers;
     out.cornerPixels = corners;
     out.found = true;
@@ -353,11 +394,13 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     }
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
-    if (out.reprojectionPx > kMaxReprojectionPx) {
+    out.coverage = coverageOf(cornerObjectPoints(cornerIds), false);
+    if (out.reprojectionPx > maxReprojectionPx_) {
         std::ostringstream why;
         why << std::fixed << std::setprecision(2) << "the board's pose fits its corners at "
-            << out.reprojectionPx << " px RMS (a good view fits within " << kMaxReprojectionPx
-            << " px): is the calibration this camera's, and the board file this print's?";
+            << out.reprojectionPx << " px RMS (this camera's views fit within "
+            << maxReprojectionPx_ << " px): is the calibration this camera's, and the board file "
+            << "this print's?";
         out.reason = why.str();
         return out;
     }

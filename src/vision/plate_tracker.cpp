@@ -21,6 +21,12 @@ std::string PlateTracker::implausible(const PlateObservation& o, double timeS) c
         return "too few corners";
     if (o.reprojectionPx > settings_.maxReprojectionPx)
         return "reprojection error too large";
+    if (o.coverage < settings_.minCoverage)
+        return "the " + std::string(o.fromMarkers ? "markers" : "corners") + " span " +
+               std::to_string(static_cast<int>(std::lround(100 * o.coverage))) +
+               " % of the board (a pose needs " +
+               std::to_string(static_cast<int>(std::lround(100 * settings_.minCoverage))) +
+               " %): too bunched or in a line to be sure of";
     if (!lastGood_)
         return {};
     const double dt = timeS - lastGoodS_;

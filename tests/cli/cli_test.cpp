@@ -536,9 +536,20 @@ TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
     std::smatch summary;
     ASSERT_TRUE(std::regex_search(
         o.out, summary,
-        std::regex(R"re(\{"level_frames": 30, "level_spread_deg": ([0-9.e-]+)\})re")))
+        std::regex(
+            R"re(\{"level_frames": 30, "level_spread_deg": ([0-9.e-]+), "corner_noise_px": ([0-9.e-]+), "pose_fit_limit_px": ([0-9.e-]+)\})re")))
         << o.out;
     const double spreadDeg = std::stod(summary[1]);
+    // The still plate's fits are the camera's noise, and later poses are held to four times it
+    // (at least 0.6 px).
+    std::vector<double> fits;
+    for (const auto& row : readCsv(dir + "/seen.csv"))
+        if (fits.size() < 30 && row[1] == 1)
+            fits.push_back(row[5]);
+    ASSERT_EQ(fits.size(), 30u);
+    std::nth_element(fits.begin(), fits.begin() + 15, fits.end());  // the upper median
+    EXPECT_NEAR(std::stod(summary[2]), fits[15], 1e-6);
+    EXPECT_NEAR(std::stod(summary[3]), std::max(0.6, 4 * std::stod(summary[2])), 1e-5);
     std::stringstream file;
     file << std::ifstream(level).rdbuf();
     EXPECT_NE(file.str().find("frames: 30"), std::string::npos) << file.str();

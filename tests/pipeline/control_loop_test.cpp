@@ -141,6 +141,12 @@ TEST(ControlLoop, ALevelCaptureAveragesFramesOfTheStillPlate) {
     EXPECT_LT(loop->levelReference()->spreadDeg, 0.05);
     ASSERT_TRUE(s.levelReference.has_value());
     EXPECT_EQ(s.levelReference->frames, 20);
+    // The still plate's fits are the camera's noise (the twin's renders fit at 0.02–0.12 px),
+    // and poses are held to four times it, at least 0.6 px.
+    ASSERT_TRUE(s.cornerNoisePx.has_value());
+    EXPECT_GT(*s.cornerNoisePx, 0.0);
+    EXPECT_LT(*s.cornerNoisePx, 0.15);
+    EXPECT_DOUBLE_EQ(s.poseFitLimitPx, std::max(0.6, 4.0 * *s.cornerNoisePx));
     settings.mode = LoopMode::Manual;
     settings.manualTilt = {degToRad(-4.0), degToRad(5.0)};
     s = runTicks(*loop, settings, 30);

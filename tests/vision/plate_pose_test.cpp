@@ -8,6 +8,7 @@
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/plate_detector.hpp"
+#include "ballplate/vision/plate_tracker.hpp"
 #include "rendered_scene.hpp"
 
 namespace ballplate::vision {
@@ -241,6 +242,54 @@ TEST_F(PlatePose, CornersByTheBallsOutlineAreLeftOut) {
         trackedBlind.corners, cornersNearTheBall(trackedBlind), normalErrorDeg(truth, trackedBlind),
         tracked.corners, normalErrorDeg(truth, tracked), searched.corners,
         normalErrorDeg(truth, searched));
+}
+
+// Only one corner of the board in sight: the detector still fits a pose to what little it sees,
+// but its points span a small part of the board, and the tracker refuses it saying so; the
+// whole board spans it all.
+TEST_F(PlatePose, APoseFromOneCornerOfTheBoardIsRefusedForItsSpread) {
+    const kinematics::PlatePose level{};
+    const cv::Mat image = renderer.render(level);
+    const PlateObservation whole = detector.detect(image);
+    ASSERT_TRUE(whole.found);
+    EXPECT_GT(whole.coverage, 0.9);
+    // The first row of corners bounds the board's first squares; keep a growing patch around
+    // the first corner until the detector fits a pose to it.
+    const cv::Point2f first = whole.cornerPixels.front();
+    const double squarePx = cv::norm(whole.cornerPixels[1] - whole.cornerPixels[0]);
+    bool refusedOne = false;
+    for (double squares = 1.0; squares <= 2.5 && !refusedOne; squares += 0.25) {
+        const int half = static_cast<int>(squares * squarePx);
+        const cv::Rect keep = cv::Rect(cv::Point(int(first.x) - half, int(first.y) - half),
+                                       cv::Size(2 * half, 2 * half)) &
+                              cv::Rect(0, 0, image.cols, image.rows);
+        cv::Mat patch(image.size(), image.type(), cv::Scalar::all(128));
+        image(keep).copyTo(patch(keep));
+        const PlateObservation seen = PlateDetector(board, renderer.camera()).detect(patch);
+        if (!seen.found || seen.coverage >= 0.2)
+            continue;
+        PlateTracker tracker;
+        const TrackedPlate tracked = tracker.update(seen, 0.0);
+        EXPECT_FALSE(tracked.usable());
+        EXPECT_NE(tracked.rejected.find("of the board (a pose needs 20 %)"), std::string::npos)
+            << tracked.rejected;
+        refusedOne = true;
+    }
+    EXPECT_TRUE(refusedOne) << "no patch gave a pose of bunched points to refuse";
+}
+
+// The fit a pose may have follows the camera: four times its noise (a still plate's fit, or
+// the calibration's residual), never under 0.6 px, and 1 px when nothing is known.
+TEST(PoseFitLimit, FollowsTheCamerasOwnNoise) {
+    EXPECT_DOUBLE_EQ(reprojectionLimitPx(std::nullopt), 1.0);
+    EXPECT_DOUBLE_EQ(reprojectionLimitPx(0.07), 0.6);  // 1 px is not good enough there
+    EXPECT_DOUBLE_EQ(reprojectionLimitPx(0.3), 1.2);   // a depth camera's 1.05 px views pass
+    CameraCalibration noisy = twinCamera();
+    noisy.reprojectionErrorPx = 0.5;
+    EXPECT_DOUBLE_EQ(PlateDetector(plateBoard(), noisy).maxReprojectionPx(), 2.0);
+    PlateDetector measured(plateBoard(), noisy);
+    measured.setCornerNoisePx(0.1);  // a still plate says the camera is better than that
+    EXPECT_DOUBLE_EQ(measured.maxReprojectionPx(), 0.6);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ PlateObservation pose(double tiltDeg, double reprojPx = 0.3, int corners = 16) {
     o.corners = corners;
     o.markers = 12;
     o.reprojectionPx = reprojPx;
+    o.coverage = 1.0;
     return o;
 }
 
@@ -88,6 +89,27 @@ TEST(PlateTracker, TheShiftGateFollowsThePlatesCentreNotTheBoardsCorner) {
     // A gate on the board's origin would refuse it.
     const double originSpeed = cv::norm(turned(rateDegPerS * dt).tvec - turned(0.0).tvec) / dt;
     EXPECT_GT(originSpeed, 0.5);
+}
+
+// Corners bunched in one part of the board, or in a line, fix its tilt badly: refused with how
+// much of the board they span, whether from corners or from the markers alone.
+TEST(PlateTracker, APoseOfBunchedPointsIsRefusedSayingHowLittleTheySpan) {
+    PlateTracker tracker;
+    PlateObservation bunched = pose(0.0);
+    bunched.coverage = 0.11;  // four corners of one square of the shipped board
+    const TrackedPlate refused = tracker.update(bunched, 0.0);
+    EXPECT_FALSE(refused.usable());
+    EXPECT_EQ(refused.rejected,
+              "the corners span 11 % of the board (a pose needs 20 %): too bunched or in a line "
+              "to be sure of");
+    PlateObservation markers = pose(0.0);
+    markers.fromMarkers = true;
+    markers.coverage = 0.15;
+    EXPECT_NE(tracker.update(markers, 0.1).rejected.find("the markers span 15 %"),
+              std::string::npos);
+    PlateObservation spread = pose(0.0);
+    spread.coverage = 0.25;
+    EXPECT_EQ(tracker.update(spread, 0.2).state, TrackedPlate::State::Fresh);
 }
 
 TEST(PlateTracker, NothingBeforeTheFirstPoseIsLost) {

@@ -32,8 +32,13 @@ class LevelCapture {
     bool observe(const vision::PlateObservation& plate, const kinematics::Tilt& sentTilt,
                  LoopMode mode, LoopSnapshot* snapshot);
 
+    /// The median fit of the last multi-frame capture's poses: the camera's corner noise on a
+    /// still plate (none until one is taken).
+    std::optional<double> stillFitPx() const { return stillFitPx_; }
+
   private:
     void drop(std::string why);
+    std::optional<double> stillFitPx_;
 
     std::optional<vision::LevelReference> reference_;
     std::vector<vision::PlateObservation> poses_;  // of a capture under way

@@ -62,7 +62,10 @@ struct LoopSnapshot {
     /// The level reference in use (on the twin its own), with how many frames made it and
     /// their spread.
     std::optional<vision::LevelReference> levelReference;
-    int levelCaptureFrames = 0;       ///< poses collected by a level capture under way
+    int levelCaptureFrames = 0;  ///< poses collected by a level capture under way
+    /// The camera's corner noise a level capture measured (median fit of its still poses).
+    std::optional<double> cornerNoisePx;
+    double poseFitLimitPx = 0.0;      ///< the largest fit a pose may have now (from the noise)
     std::string levelCaptureProblem;  ///< why the last level capture was dropped, if it was
     bool ballFound = false;
     std::string ballProblem;

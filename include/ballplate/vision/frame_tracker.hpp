@@ -39,6 +39,12 @@ class FrameTracker {
     void setCamera(const CameraCalibration& camera);
     /// Forgets the plate and the ball (a new camera, a new scene).
     void reset();
+    /// The camera's corner noise as a still plate showed it (px RMS fit): poses are then held
+    /// to its fit (reprojectionLimitPx) rather than to the calibration's, until the camera
+    /// changes.
+    void setCornerNoisePx(double noisePx) { plates_.setCornerNoisePx(noisePx); }
+    /// The largest RMS fit a pose may have now.
+    double poseFitLimitPx() const { return plates_.maxReprojectionPx(); }
     /// The board normal (camera frame) of the level plate, if known: with no recent pose it
     /// decides between the two planar solutions of a fresh search.
     void setLevelNormal(const std::optional<cv::Vec3d>& normalInCamera) {

@@ -19,11 +19,20 @@ struct PlateObservation {
     int corners = 0;              ///< ChArUco corners used for the pose
     double reprojectionPx = 0.0;  ///< RMS of the corners against the pose
     bool fromMarkers = false;     ///< too few ChArUco corners: the markers' own corners were used
+    /// The share (0..1) of the board's corner area that the points of the pose span: a few
+    /// corners bunched together or in a line fix the pose badly.
+    double coverage = 0.0;
     std::vector<std::vector<cv::Point2f>> markerPixels;  ///< markers found (none when tracked)
     std::vector<cv::Point2f> cornerPixels;               ///< the ChArUco corners of the pose
     /// The board's normal in the camera frame (pointing out of the printed side).
     cv::Vec3d normalInCamera() const;
 };
+
+/// The largest RMS fit a pose may have on a camera whose corners scatter by `noisePx` (a still
+/// plate's fit, or else the calibration's residual): four times that, at least 0.6 px; 1 px when
+/// nothing is known. (A good view fits near the camera's own noise; one fitting far worse is a
+/// wrong calibration, board file or corner.)
+double reprojectionLimitPx(std::optional<double> noisePx);
 
 /// ChArUco pose of the plate: markers, interpolated corners, board pose, and its quality.
 class PlateDetector {
@@ -42,6 +51,11 @@ class PlateDetector {
     void setExpectedNormal(const std::optional<cv::Vec3d>& normalInCamera) {
         expectedNormal_ = normalInCamera;
     }
+    /// The camera's corner noise measured on a still plate (px RMS fit), which sets the fit a
+    /// pose may have (reprojectionLimitPx) in place of the calibration's residual.
+    void setCornerNoisePx(double noisePx) { maxReprojectionPx_ = reprojectionLimitPx(noisePx); }
+    /// The largest RMS fit a pose may have now.
+    double maxReprojectionPx() const { return maxReprojectionPx_; }
     /// Where the ball was last seen (centre and radius, px): corners whose refinement window
     /// would reach its outline are left out of the pose, since its edge pulls their fit.
     void setBallToAvoid(const std::optional<cv::Vec3d>& centreAndRadiusPx) {
@@ -81,6 +95,9 @@ class PlateDetector {
     cv::Ptr<cv::aruco::DetectorParameters> parameters_;
     std::optional<cv::Vec3d> expectedNormal_;
     std::optional<cv::Vec3d> ballToAvoid_;
+    double maxReprojectionPx_;
+    // The share of the board's corner (or marker) area that `objectPoints` span.
+    double coverageOf(const std::vector<cv::Point3f>& objectPoints, bool markers) const;
 };
 
 }  // namespace ballplate::vision

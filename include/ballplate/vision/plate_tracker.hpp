@@ -10,6 +10,9 @@ namespace ballplate::vision {
 /// When a plate pose is believable.
 struct PlateTrackerSettings {
     int minCorners = 4;
+    /// The share of the board's corner area a pose's points must span: four corners of one
+    /// square (11 % of the shipped board's) or a row of them leave the tilt ambiguous by degrees.
+    double minCoverage = 0.2;
     double maxReprojectionPx = 2.0;
     double maxTurnDegPerS = 300.0;  ///< MG996R servos turn the plate at about 200°/s at most
     double maxShiftMPerS = 0.5;     ///< the plate's centre barely moves at all
