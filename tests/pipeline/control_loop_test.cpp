@@ -10,6 +10,7 @@
 
 #include "ballplate/control/trajectory.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
+#include "ballplate/pipeline/level_capture.hpp"
 #include "loop_fixture.hpp"
 
 namespace ballplate::pipeline {
@@ -266,39 +267,6 @@ TEST(ControlLoop, ALostBallLevelsThePlate) {
     EXPECT_LT(tiltDeg(s.commandTilt), 0.01);
 }
 
-// Half the board under a hand: the pose comes from the markers alone, which is degrees off in
-// tilt, so it is not taken as the level reference.
-TEST(ControlLoop, AMarkerOnlyPoseIsNotTakenAsLevel) {
-    const fs::path folder = fs::temp_directory_path() / "ballplate_half_board";
-    fs::create_directories(folder);
-    const auto rig = shippedRig();
-    const auto assets = shippedAssets();
-    {
-        const twin::CameraRenderer renderer(
-            assets.camera, twin::CameraPose::twinCamera(rig.geometry.neutralHeightM), assets.board);
-        kinematics::PlatePose level;
-        level.heightM = rig.geometry.neutralHeightM;
-        cv::Mat frame = renderer.render(level);
-        cv::rectangle(frame, cv::Rect(0, 0, 720, 720), cv::Scalar(200, 120, 40), cv::FILLED);
-        for (int i = 0; i < 3; ++i)
-            cv::imwrite((folder / cv::format("f%d.png", i)).string(), frame);
-    }
-    ControlLoop loop(rig, assets.board, assets.camera,
-                     std::make_unique<CaptureFeed>(folder.string(), 0, 0, 0, 500.0));
-    LoopSettings level;
-    level.mode = LoopMode::Level;
-    const LoopSnapshot seen = loop.tick(level).value();
-    ASSERT_TRUE(seen.plateFound) << seen.plateProblem;
-    try {
-        loop.captureLevelReference();
-        ADD_FAILURE() << "a marker-only pose was taken as level";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("too little of the board"), std::string::npos);
-    }
-    EXPECT_FALSE(loop.levelReference().has_value());
-    fs::remove_all(folder);
-}
-
 // Frames with no board in them (a hand over the lens): no plate, no ball, a level plate, and
 // nothing that is not a number.
 TEST(ControlLoop, AHiddenBoardIsReportedAndThePlateStaysLevel) {
@@ -397,4 +365,29 @@ TEST(FrameExposure, ARecordingKeepsItsOwnTimesAndTheLatencyIsChecked) {
 }
 
 }  // namespace
+// Only a whole-board pose of a plate commanded level becomes the level: none, one from the
+// markers alone (degrees off in tilt) or one commanded elsewhere is refused, saying which.
+TEST(LevelCapture, TakesOnlyAWholeBoardPoseOfAPlateCommandedLevel) {
+    LevelCapture capture;
+    vision::PlateObservation plate;
+    EXPECT_THROW(capture.start(plate, {}, {}, 1), std::runtime_error);
+    plate.found = true;
+    plate.fromMarkers = true;
+    try {
+        capture.start(plate, {}, {}, 1);
+        ADD_FAILURE() << "a marker-only pose was taken as level";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("too little of the board"), std::string::npos);
+    }
+    EXPECT_FALSE(capture.reference().has_value());
+    plate.fromMarkers = false;
+    EXPECT_FALSE(capture.start(plate, {degToRad(2.0), 0.0}, {}, 1));
+    LoopSnapshot s;
+    capture.observe(plate, {}, LoopMode::Level, &s);
+    EXPECT_NE(s.levelCaptureProblem.find("commanded to α 2.00°"), std::string::npos)
+        << s.levelCaptureProblem;
+    EXPECT_TRUE(capture.start(plate, {}, {}, 1));
+    EXPECT_TRUE(capture.reference().has_value());
+}
+
 }  // namespace ballplate::pipeline

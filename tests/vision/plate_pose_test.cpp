@@ -114,11 +114,18 @@ TEST_F(PlatePose, TrackingDoesNotConfirmAPoseWhereThereIsNoBoard) {
     EXPECT_LT(normalErrorDeg(level, seen), 0.3);
 }
 
-TEST_F(PlatePose, HalfTheBoardCoveredStillGivesAPose) {
+TEST_F(PlatePose, HalfTheBoardCoveredGivesAMarkerPoseHeldToTheCamerasFit) {
     const kinematics::PlatePose truth{degToRad(5), degToRad(-4), 0.0, 0.0, 0.0, 0.10};
     cv::Mat image = renderer.render(truth);
     cv::rectangle(image, cv::Rect(0, 0, 640, 720), cv::Scalar(200, 120, 40), cv::FILLED);  // a hand
-    const PlateObservation seen = detector.detect(image);
+    // The markers' own corners fit about 1.2 px: on the twin's exact camera (0.6 px allowed)
+    // that pose is refused, saying so; a camera whose corners scatter by 0.5 px allows 2 px.
+    const PlateObservation strict = detector.detect(image);
+    EXPECT_FALSE(strict.found);
+    EXPECT_NE(strict.reason.find("the markers' pose fits at"), std::string::npos) << strict.reason;
+    CameraCalibration noisy = renderer.camera();
+    noisy.reprojectionErrorPx = 0.5;
+    const PlateObservation seen = PlateDetector(board, noisy).detect(image);
     ASSERT_TRUE(seen.found) << seen.reason << " markers " << seen.markers;
     EXPECT_LT(seen.markers, 12);
     EXPECT_TRUE(seen.fromMarkers);  // the visible ChArUco corners are collinear here
