@@ -7,6 +7,7 @@ target_include_directories(bp_protocol PUBLIC ${BALLPLATE_FIRMWARE_DIR})
 add_library(ballplate_core STATIC
   common/event_log.cpp
   common/sha256.cpp
+  common/version.cpp
   config/json_fields.cpp
   config/schema_upgrade.cpp
   config/rig_config.cpp

@@ -135,8 +135,11 @@ int finish(const commission::CommissionReport& report, nlohmann::json out, const
     out["identified_twin"] = twin::twinParamsJson(report.identifiedTwin())["twin"];
     if (args.has("--write") && report.succeeded()) {
         const std::string twinPath = args.text("--twin-out", "");
-        commission::writeCommissionFiles(report, rigPath, twinPath);
-        out["written"] = {{"rig", rigPath}, {"rig_backup", rigPath + ".bak"}, {"twin", twinPath}};
+        const bool kept = commission::writeCommissionFiles(report, rigPath, twinPath);
+        out["written"] = {
+            {"rig", rigPath},
+            {"rig_backup", kept ? nlohmann::json(rigPath + ".bak") : nlohmann::json()},
+            {"twin", twinPath}};
     }
     std::cout << out.dump(2) << "\n";
     if (!report.succeeded()) {
@@ -231,8 +234,10 @@ int runCommissionCommand(int argc, char** argv) {
     nlohmann::json out = commission::commissionReportJson(report);
     out["rig"] = serial.name();
     if (report.servoCheck && report.servoCheck->fixed && args.has("--fix") && args.has("--write")) {
-        config::saveRigConfig(rigPath, *report.servoCheck->fixed);
-        out["written"] = {{"rig", rigPath}, {"rig_backup", rigPath + ".bak"}};
+        const bool kept = config::saveRigConfig(rigPath, *report.servoCheck->fixed);
+        out["written"] = {
+            {"rig", rigPath},
+            {"rig_backup", kept ? nlohmann::json(rigPath + ".bak") : nlohmann::json()}};
         std::cerr << "the corrected rig file is written; connect again and let the link make "
                      "the firmware's channels match it, then run the remaining steps\n";
     }

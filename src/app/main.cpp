@@ -3,8 +3,10 @@
 #include <vector>
 
 #include "ballplate/common/event_log.hpp"
+#include "ballplate/common/version.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/config/session_log.hpp"
+#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "ballplate/twin/twin_params.hpp"
 #include "commands.hpp"
@@ -16,6 +18,7 @@ constexpr const char* kUsage = R"(usage: ballplate [COMMAND] [OPTIONS]
 
 With no command, opens the operator's window on the digital twin when a display is present;
 without one, runs the twin headless and prints how it balances.
+--version prints this build's version and the firmware it ships.
 Commands (each takes --help):
   gui    the operator's window (--twin-speed X: the twin's clock against the wall, default 1;
          --twin FILE; --rig FILE)
@@ -78,6 +81,11 @@ int runGuiCommand(int argc, char** argv, int first) {
 
 int dispatch(int argc, char** argv) {
     using namespace ballplate::app;
+    if (argc >= 2 && (std::string(argv[1]) == "--version" || std::string(argv[1]) == "version")) {
+        std::cout << "ballplate " << ballplate::common::appVersion() << " (firmware "
+                  << ballplate::link::shippedFirmwareVersion() << ")\n";
+        return 0;
+    }
     if (argc < 2 || std::string(argv[1]).rfind("--", 0) == 0) {
         if (wantsHelp(argc, argv, 1)) {
             std::cout << kUsage;

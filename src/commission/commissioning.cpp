@@ -286,7 +286,7 @@ void requireWritableFolder(const std::string& path) {
 
 }  // namespace
 
-void writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
+bool writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
                           const std::string& twinPath) {
     if (!report.succeeded())
         throw config::ConfigError("commissioning did not finish (" + report.failure +
@@ -302,7 +302,7 @@ void writeCommissionFiles(const CommissionReport& report, const std::string& rig
     // still the old one, with no backup made of it.
     if (!twinPath.empty())
         config::writeFileAtomically(twinPath, twinJson.dump(2) + "\n");
-    config::saveRigConfig(rigPath, report.after);
+    return config::saveRigConfig(rigPath, report.after);
 }
 
 }  // namespace ballplate::commission

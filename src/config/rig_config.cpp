@@ -148,10 +148,11 @@ nlohmann::json rigConfigJson(const RigConfig& config) {
     return json;
 }
 
-void saveRigConfig(const std::string& path, const RigConfig& config) {
+bool saveRigConfig(const std::string& path, const RigConfig& config) {
     const nlohmann::json json = rigConfigJson(config);
     parseRigConfig(json, path);  // never write a file the loader would refuse
-    if (std::filesystem::exists(path)) {
+    const bool replacing = std::filesystem::exists(path);
+    if (replacing) {
         std::error_code error;
         std::filesystem::copy_file(path, path + ".bak",
                                    std::filesystem::copy_options::overwrite_existing, error);
@@ -160,7 +161,10 @@ void saveRigConfig(const std::string& path, const RigConfig& config) {
                               ".bak: " + error.message());
     }
     writeFileAtomically(path, json.dump(2) + "\n");
-    common::logEvent(common::LogLevel::Info, "config", "rig file written: " + path);
+    common::logEvent(common::LogLevel::Info, "config",
+                     "rig file written: " + path +
+                         (replacing ? " (the old one kept as " + path + ".bak)" : " (new)"));
+    return replacing;
 }
 
 RigConfig loadRigConfig(const std::string& path) {

@@ -346,27 +346,32 @@ bool CommissionDialog::wiringFixOnly() const {
 }
 
 QString CommissionDialog::writeFiles(const QString& rigPath, const QString& twinPath) {
+    // Only a file that was there is kept: say which happened.
+    auto kept = [&](bool backup) {
+        return backup ? tr("the old one kept as %1.bak").arg(rigPath) : tr("a new file");
+    };
     if (wiringFixOnly()) {
+        bool backup = false;
         try {
-            config::saveRigConfig(rigPath.toStdString(), *report_->servoCheck->fixed);
+            backup = config::saveRigConfig(rigPath.toStdString(), *report_->servoCheck->fixed);
         } catch (const std::exception& e) {
             return QString::fromUtf8(e.what());
         }
-        return tr("Wrote the corrected channels and directions to %1 (the old one kept as "
-                  "%1.bak); start the window with it, connect, let it write the firmware's "
-                  "settings, and commission again.")
-            .arg(rigPath);
+        return tr("Wrote the corrected channels and directions to %1 (%2); start the window with "
+                  "it, connect, let it write the firmware's settings, and commission again.")
+            .arg(rigPath, kept(backup));
     }
     if (!report_ || !report_->succeeded())
         return tr("nothing to write: no commissioning ran to the end");
+    bool backup = false;
     try {
-        commission::writeCommissionFiles(*report_, rigPath.toStdString(), twinPath.toStdString());
+        backup = commission::writeCommissionFiles(*report_, rigPath.toStdString(),
+                                                  twinPath.toStdString());
     } catch (const std::exception& e) {
         return QString::fromUtf8(e.what());
     }
-    return tr("Wrote %1 (the old one kept as %1.bak)%2; the window uses the new rig file from "
-              "its next start.")
-        .arg(rigPath, twinPath.isEmpty() ? QString() : tr(" and %1").arg(twinPath));
+    return tr("Wrote %1 (%2)%3; the window uses the new rig file from its next start.")
+        .arg(rigPath, kept(backup), twinPath.isEmpty() ? QString() : tr(" and %1").arg(twinPath));
 }
 
 QString CommissionDialog::status() const {

@@ -6,6 +6,7 @@
 
 #include "ballplate/common/sha256.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/common/version.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/settings_json.hpp"
 
@@ -44,7 +45,7 @@ std::string localTimeNowIso() {
 RecordingInfo recordingInfoNow(const config::RigConfig& rig, const std::string& rigFile,
                                const LoopSettings& settings, const LoopSnapshot* latest) {
     RecordingInfo info;
-    info.appVersion = BALLPLATE_VERSION_TEXT;
+    info.appVersion = common::appVersion();
     info.startedAt = localTimeNowIso();
     info.rigFile = rigFile;
     info.rig = config::rigConfigJson(rig);

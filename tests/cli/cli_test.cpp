@@ -451,6 +451,26 @@ TEST(Cli, VisionSaysWhenTheBoardFileDoesNotMatchThePrint) {
     std::filesystem::remove_all(dir);
 }
 
+// --version names this build and the firmware it ships, as the project's own files say them.
+TEST(Cli, VersionNamesTheBuildAndItsFirmware) {
+    std::stringstream cmake, codes;
+    cmake << std::ifstream(ballplate::testing::sourcePath("CMakeLists.txt")).rdbuf();
+    codes << std::ifstream(ballplate::testing::sourcePath("firmware/ballplate_firmware/bp_codes.h"))
+                 .rdbuf();
+    std::smatch project, firmware;
+    const std::string cmakeText = cmake.str(), codesText = codes.str();
+    ASSERT_TRUE(std::regex_search(cmakeText, project,
+                                  std::regex(R"re(project\(ballplate VERSION ([0-9.]+))re")));
+    ASSERT_TRUE(
+        std::regex_search(codesText, firmware, std::regex(R"re(BP_FIRMWARE_VERSION "([^"]+)")re")));
+    for (const char* spelling : {"--version", "version"}) {
+        const Outcome o = runBallplate(spelling);
+        EXPECT_EQ(o.exitCode, 0) << o.out;
+        EXPECT_EQ(o.out,
+                  "ballplate " + project[1].str() + " (firmware " + firmware[1].str() + ")\n");
+    }
+}
+
 // A recording the window made names its camera in the info beside it: `vision` then needs no
 // --calib and sees what it sees with --calib; without that info it asks for one.
 TEST(Cli, VisionTakesARecordingsOwnCalibrationFromItsInfo) {

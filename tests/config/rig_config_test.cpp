@@ -150,7 +150,7 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
     const std::string path = dir + "/rig.json";
     std::filesystem::copy_file(testing::sourcePath("calib/rig.json"), path,
                                std::filesystem::copy_options::overwrite_existing);
-    saveRigConfig(path, config);
+    EXPECT_TRUE(saveRigConfig(path, config));  // there was one to keep
     const RigConfig back = loadRigConfig(path);
     EXPECT_EQ(rigConfigJson(back), rigConfigJson(config));
     EXPECT_DOUBLE_EQ(back.servos[1].hornLevelDeg, 11.375);
@@ -158,6 +158,12 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
     EXPECT_EQ(back.cameraLatencyS, 0.085);
     EXPECT_EQ(loadRigConfig(path + ".bak").servos[0].channel, 0);  // the file as it was
     EXPECT_FALSE(loadRigConfig(path + ".bak").cameraLatencyS);     // optional: absent there
+    // A new file has nothing to keep, and no .bak appears.
+    const std::string fresh = dir + "/fresh_rig.json";
+    std::filesystem::remove(fresh);
+    std::filesystem::remove(fresh + ".bak");
+    EXPECT_FALSE(saveRigConfig(fresh, config));
+    EXPECT_FALSE(std::filesystem::exists(fresh + ".bak"));
     auto json = rigConfigJson(config);
     json["camera_latency_s"] = 3.0;
     EXPECT_THROW(parseRigConfig(json, "rig.json"), ConfigError);

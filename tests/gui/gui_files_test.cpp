@@ -380,8 +380,17 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(child<QPushButton>(dialog, "commissionWrite")->isEnabled());
 
         const QString rigPath = dir_.filePath("rig.json"), twinPath = dir_.filePath("twin.json");
+        // Written where there was none, the message says so and claims no backup.
+        const QString fresh = dir_.filePath("fresh_rig.json");
+        const QString wroteFresh = dialog->writeFiles(fresh, QString());
+        QVERIFY2(wroteFresh.contains("(a new file)") && !wroteFresh.contains(".bak"),
+                 qPrintable(wroteFresh));
+        QVERIFY(!QFileInfo::exists(fresh + ".bak"));
         std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath.toStdString());
-        QVERIFY2(dialog->writeFiles(rigPath, twinPath).startsWith("Wrote"), qPrintable(rigPath));
+        const QString wrote = dialog->writeFiles(rigPath, twinPath);
+        QVERIFY2(
+            wrote.startsWith("Wrote") && wrote.contains("the old one kept as " + rigPath + ".bak"),
+            qPrintable(wrote));
         const auto written = config::loadRigConfig(rigPath.toStdString());
         QCOMPARE(written.servos[0].hornLevelDeg, report.after.servos[0].hornLevelDeg);
         QVERIFY(QFileInfo::exists(rigPath + ".bak"));

@@ -84,9 +84,10 @@ CommissionReport commissionOnSeat(safety::Seat& seat, PlateProbe& probe,
 nlohmann::json commissionReportJson(const CommissionReport& report);
 
 /// Writes what a successful run identified: the rig file (the old one kept as .bak) and, if
-/// `twinPath` is not empty, a twin parameter file. Throws config::ConfigError (then neither
-/// file changed) if the run failed or a file cannot be written.
-void writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
+/// `twinPath` is not empty, a twin parameter file. Returns whether an old rig file was kept as
+/// .bak. Throws config::ConfigError (then neither file changed) if the run failed or a file
+/// cannot be written.
+bool writeCommissionFiles(const CommissionReport& report, const std::string& rigPath,
                           const std::string& twinPath);
 
 }  // namespace ballplate::commission

@@ -52,7 +52,8 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
 nlohmann::json rigConfigJson(const RigConfig& config);
 
 /// Writes `config` to `path` atomically after checking it reads back; an existing file is kept
-/// as `path`.bak first. Throws ConfigError (and leaves the old file) on any problem.
-void saveRigConfig(const std::string& path, const RigConfig& config);
+/// as `path`.bak first. Returns whether there was one to keep. Throws ConfigError (and leaves
+/// the old file) on any problem.
+bool saveRigConfig(const std::string& path, const RigConfig& config);
 
 }  // namespace ballplate::config
