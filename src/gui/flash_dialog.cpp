@@ -24,12 +24,16 @@ FlashDialog::FlashDialog(QWidget* parent) : QDialog(parent) {
     resize(640, 420);
     auto* layout = new QVBoxLayout(this);
     auto* form = new QFormLayout;
+    auto* portRow = new QHBoxLayout;
     port_ = new QComboBox;
     port_->setObjectName("flashPort");
     port_->setEditable(true);
-    for (const std::string& p : link::listSerialPorts())
-        port_->addItem(QString::fromStdString(p));
-    form->addRow(tr("Port"), port_);
+    auto* refresh = new QPushButton(tr("&Refresh"));
+    refresh->setObjectName("flashRefresh");
+    refresh->setAutoDefault(false);
+    portRow->addWidget(port_, 1);
+    portRow->addWidget(refresh);
+    form->addRow(tr("Port"), portRow);
     auto* hexRow = new QHBoxLayout;
     hex_ = new QLineEdit(QString::fromStdString(config::findDataFile(config::kShippedFirmwareHex)));
     hex_->setObjectName("flashHex");
@@ -64,12 +68,29 @@ FlashDialog::FlashDialog(QWidget* parent) : QDialog(parent) {
     layout->addWidget(buttons);
     connect(buttons, &QDialogButtonBox::rejected, this, &FlashDialog::reject);
     connect(flash_, &QPushButton::clicked, this, [this] { startFlash(); });
+    connect(refresh, &QPushButton::clicked, this, &FlashDialog::refreshPorts);
+    refreshPorts();
     connect(browse, &QPushButton::clicked, this, [this] {
         const QString file =
             chooseFileToOpen(this, tr("Firmware"), hex_->text(), tr("Intel HEX (*.hex)"));
         if (!file.isEmpty())
             hex_->setText(file);
     });
+}
+
+void FlashDialog::refreshPorts() {
+    const QString typed = port_->currentText();
+    port_->clear();
+    for (const std::string& p : link::listSerialPorts())
+        port_->addItem(QString::fromStdString(p));
+    if (port_->count() == 0) {
+        port_->setEditText(typed);
+        status_->setText(
+            tr("No serial port found (/dev/ttyACM*, /dev/ttyUSB*): plug the Uno in "
+               "by USB and press Refresh, or type its port."));
+    } else {
+        status_->setText(tr("%n serial port(s) found.", nullptr, port_->count()));
+    }
 }
 
 FlashDialog::~FlashDialog() {
@@ -86,8 +107,15 @@ QString FlashDialog::startFlash(const QString& requested) {
         return tr("already flashing");
     join();
     const QString port = requested.isEmpty() ? port_->currentText().trimmed() : requested;
-    if (port.isEmpty())
-        return status_->text();
+    if (port.isEmpty()) {
+        const QString refusal =
+            port_->count() == 0
+                ? tr("No serial port to flash: plug the Uno in by USB and press Refresh, or type "
+                     "its port.")
+                : tr("Choose the Uno's port first (Refresh lists them).");
+        status_->setText(refusal);
+        return refusal;
+    }
     // A port another seat holds (the loop's connection, a commissioning run): the supervisor
     // says who and how to free it, rather than avrdude's "port busy".
     if (const std::string holder = safety::Supervisor::global().holderOf(port.toStdString());

@@ -44,6 +44,8 @@ class FlashDialog : public QDialog {
     void reject() override;  // closing waits for nothing, but not while avrdude writes
 
   private:
+    // Lists the serial ports again; with none, says how to get one.
+    void refreshPorts();
     void showProgress(const link::FlashProgress& progress);
     void finish(bool ok, const QString& message, const QString& log);
     void join();

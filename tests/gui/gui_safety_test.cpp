@@ -2,8 +2,10 @@
 // wheel, a ball lost, a missing camera or port, closing.
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QElapsedTimer>
 #include <QFileDialog>
+#include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
 #include <QMenuBar>
@@ -11,6 +13,8 @@
 #include <QTimer>
 #include <QToolButton>
 
+#include "ballplate/link/serial_port.hpp"
+#include "flash_dialog.hpp"
 #include "gui_fixture.hpp"
 #include "log_panel.hpp"
 
@@ -248,6 +252,31 @@ class GuiSafetyTest : public WindowTest {
         qInfo("%s", qPrintable(window->lastMessage()));
         QVERIFY(spinUntil([&] { return connect->isEnabled(); }, 2.0));
         QCOMPARE(QString::fromStdString(window->host().latest()->rigName), QString("digital twin"));
+    }
+
+    // The flash dialog with no port says so, instead of a Flash that does nothing, and offers
+    // Refresh, which lists the ports there are (none on a machine without an Uno).
+    void theFlashDialogWithNoPortSaysSoAndOffersRefresh() {
+        auto window = open();
+        FlashDialog* dialog = window->openFlashDialog();
+        auto* port = child<QComboBox>(dialog, "flashPort");
+        auto* status = child<QLabel>(dialog, "flashStatus");
+        const auto ports = link::listSerialPorts();
+        QCOMPARE(port->count(), static_cast<int>(ports.size()));
+        if (ports.empty())
+            QVERIFY2(status->text().contains("No serial port found"), qPrintable(status->text()));
+        port->setEditText(QString());
+        child<QPushButton>(dialog, "flashButton")->click();
+        QVERIFY(!dialog->busy());
+        const QString said = status->text();
+        QVERIFY2(said.contains(ports.empty() ? "No serial port to flash" : "Choose the Uno's port"),
+                 qPrintable(said));
+        port->setEditText("/dev/ttyACM-typed");
+        child<QPushButton>(dialog, "flashRefresh")->click();
+        QCOMPARE(port->count(), static_cast<int>(ports.size()));
+        if (ports.empty())  // what was typed stays for the operator
+            QCOMPARE(port->currentText(), QString("/dev/ttyACM-typed"));
+        dialog->close();
     }
 
     // Closing levels the plate, stops the loop and saves the session.
