@@ -38,22 +38,9 @@ void ballFrom(const config::JsonFields& b, vision::BallDetectorSettings* out) {
     b.rejectUnknownKeys();
 }
 
-// The profile's words for the kinds of source.
-const char* sourceName(FeedKind kind) {
-    switch (kind) {
-        case FeedKind::Camera:
-            return "camera";
-        case FeedKind::Recording:
-            return "video";
-        case FeedKind::Twin:
-            break;
-    }
-    return "twin";
-}
-
 bool sourceFromName(const std::string& name, FeedKind* kind) {
     for (FeedKind k : {FeedKind::Twin, FeedKind::Camera, FeedKind::Recording}) {
-        if (name == sourceName(k)) {
+        if (name == feedKindName(k)) {
             *kind = k;
             return true;
         }
@@ -94,7 +81,7 @@ std::string profileToJson(const Profile& p) {
                         {"sequence", sequenceJson(s.target.sequence)},
                         {"trims_us", s.trimUs},
                         {"camera",
-                         {{"source", sourceName(p.camera.source)},
+                         {{"source", feedKindName(p.camera.source)},
                           {"index", p.camera.index},
                           {"width", p.camera.width},
                           {"height", p.camera.height},

@@ -13,18 +13,6 @@
 namespace ballplate::pipeline {
 namespace {
 
-const char* sourceKindName(FeedKind kind) {
-    switch (kind) {
-        case FeedKind::Camera:
-            return "camera";
-        case FeedKind::Recording:
-            return "video";
-        case FeedKind::Twin:
-            break;
-    }
-    return "twin";
-}
-
 std::string fixed(double value, int decimals) {
     char text[64];
     std::snprintf(text, sizeof text, "%.*f", decimals, value);
@@ -55,7 +43,7 @@ RecordingInfo recordingInfoNow(const config::RigConfig& rig, const std::string& 
     info.tiltLimitRad = settings.tiltLimitRad;
     info.sourceKind = "unknown";  // until the loop has shown a frame
     if (latest) {
-        info.sourceKind = sourceKindName(latest->feedKind);
+        info.sourceKind = feedKindName(latest->feedKind);
         info.sourceName = latest->source;
         if (latest->rigKind == rig::RigKind::Serial)
             info.firmwareVersion = latest->link.firmwareVersion;

@@ -15,8 +15,8 @@ namespace {
     throw config::ConfigError(path + ": " + key + ": " + problem);
 }
 
-cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
-                   int rows, int cols) {
+// The matrix under `key`, of any shape; refused when missing or not a matrix.
+cv::Mat readAnyMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
     const cv::FileNode node = fs[key];
     if (node.empty())
         fail(path, key, "missing");
@@ -28,6 +28,12 @@ cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std
     }
     if (m.empty())
         fail(path, key, "not a matrix");
+    return m;
+}
+
+cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
+                   int rows, int cols) {
+    cv::Mat m = readAnyMatrix(fs, path, key);
     if (m.total() != static_cast<std::size_t>(rows * cols)) {
         fail(path, key, "needs " + std::to_string(rows) + "x" + std::to_string(cols) + " values");
     }
@@ -43,18 +49,9 @@ cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std
 // The distortion in any of the lengths OpenCV's models use, as a row or a column.
 std::vector<double> readDistortion(const cv::FileStorage& fs, const std::string& path) {
     const std::string key = "distortion_coefficients";
-    const cv::FileNode node = fs[key];
-    if (node.empty())
-        fail(path, key, "missing");
-    cv::Mat m;
-    try {
-        node >> m;
-    } catch (const cv::Exception&) {
-        fail(path, key, "not a matrix");
-    }
+    cv::Mat m = readAnyMatrix(fs, path, key);
     const std::size_t n = m.total();
-    if (m.empty() || (m.rows != 1 && m.cols != 1) ||
-        (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
+    if ((m.rows != 1 && m.cols != 1) || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
         fail(path, key,
              "needs 4, 5, 8, 12 or 14 values in a row (OpenCV's models), not " +
                  std::to_string(m.rows) + "x" + std::to_string(m.cols));

@@ -19,6 +19,19 @@ enum class FeedKind {
     Recording,  ///< a video file or an image folder, played back
 };
 
+/// The word files use for `kind`: "twin", "camera" or "video".
+inline const char* feedKindName(FeedKind kind) {
+    switch (kind) {
+        case FeedKind::Camera:
+            return "camera";
+        case FeedKind::Recording:
+            return "video";
+        case FeedKind::Twin:
+            break;
+    }
+    return "twin";
+}
+
 /// Where the loop's frames come from; next() paces the loop (it waits for the frame).
 class FrameFeed {
   public:
