@@ -9,7 +9,6 @@
 #include <optional>
 #include <sstream>
 
-#include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -258,10 +257,7 @@ int runVisionCommand(int argc, char** argv) {
             vision::saveLevelReference(path, *level);
             tellLevel();
             // The still plate's fits are this camera's corner noise: later poses are held to it.
-            std::vector<double> fits;
-            for (const auto& pose : levelPoses)
-                fits.push_back(pose.reprojectionPx);
-            const double noisePx = median(fits);
+            const double noisePx = vision::cornerNoisePx(levelPoses);
             eye->setCornerNoisePx(noisePx);
             (args.has("--csv") ? std::cout : std::cerr)
                 << "{\"level_frames\": " << level->frames

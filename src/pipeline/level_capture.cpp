@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/vision/plate_detector.hpp"
 
 namespace ballplate::pipeline {
 
@@ -64,10 +64,7 @@ bool LevelCapture::observe(const vision::PlateObservation& plate, const kinemati
         poses_.push_back(plate);
     if (wanted_ > 0 && static_cast<int>(poses_.size()) >= wanted_) {
         reference_ = vision::LevelReference::average(poses_);
-        std::vector<double> fits;
-        for (const auto& pose : poses_)
-            fits.push_back(pose.reprojectionPx);
-        stillFitPx_ = median(fits);
+        stillFitPx_ = vision::cornerNoisePx(poses_);
         wanted_ = 0;
         poses_.clear();
         changed = true;

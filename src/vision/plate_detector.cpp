@@ -199,37 +199,52 @@ cv::Vec3d PlateObservation::normalInCamera() const {
     return -cv::Vec3d(r(0, 2), r(1, 2), r(2, 2));
 }
 
+double cornerNoisePx(const std::vector<PlateObservation>& stillPoses) {
+    std::vector<double> fits;
+    for (const auto& pose : stillPoses)
+        fits.push_back(pose.reprojectionPx);
+    return median(fits);
+}
+
 double reprojectionLimitPx(std::optional<double> noisePx) {
     if (!noisePx)
         return kFitUnknownNoisePx;
     return std::max(kFitFloorPx, kFitPerNoise * *noisePx);
 }
 
+namespace {
+
+// The area of the convex hull of board points (their x and y: the board is the plane z = 0).
+double hullArea(const std::vector<cv::Point3f>& points) {
+    std::vector<cv::Point2f> flat, hull;
+    for (const auto& p : points)
+        flat.emplace_back(p.x, p.y);
+    if (flat.size() < 3)
+        return 0.0;
+    cv::convexHull(flat, hull);
+    return cv::contourArea(hull);
+}
+
+double markerArea(const cv::aruco::CharucoBoard& board) {
+    std::vector<cv::Point3f> all;
+    for (const auto& marker : board.objPoints)
+        all.insert(all.end(), marker.begin(), marker.end());
+    return hullArea(all);
+}
+
+}  // namespace
+
 PlateDetector::PlateDetector(const PlateBoard& board, const CameraCalibration& camera)
     : board_(board),
       camera_(camera),
       charuco_(board.charucoBoard()),
       parameters_(PlateBoard::detectorParameters()),
-      maxReprojectionPx_(reprojectionLimitPx(camera.reprojectionErrorPx)) {}
+      maxReprojectionPx_(reprojectionLimitPx(camera.reprojectionErrorPx)),
+      cornerAreaM2_(hullArea(charuco_->chessboardCorners)),
+      markerAreaM2_(markerArea(*charuco_)) {}
 
 double PlateDetector::coverageOf(const std::vector<cv::Point3f>& objectPoints, bool markers) const {
-    auto hullArea = [](const std::vector<cv::Point3f>& points) {
-        std::vector<cv::Point2f> flat, hull;
-        for (const auto& p : points)
-            flat.emplace_back(p.x, p.y);
-        if (flat.size() < 3)
-            return 0.0;
-        cv::convexHull(flat, hull);
-        return cv::contourArea(hull);
-    };
-    std::vector<cv::Point3f> all;
-    if (markers) {
-        for (const auto& marker : charuco_->objPoints)
-            all.insert(all.end(), marker.begin(), marker.end());
-    } else {
-        all = charuco_->chessboardCorners;
-    }
-    const double whole = hullArea(all);
+    const double whole = markers ? markerAreaM2_ : cornerAreaM2_;
     return whole > 0.0 ? hullArea(objectPoints) / whole : 0.0;
 }
 

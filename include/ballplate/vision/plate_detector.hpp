@@ -34,6 +34,10 @@ struct PlateObservation {
 /// wrong calibration, board file or corner.)
 double reprojectionLimitPx(std::optional<double> noisePx);
 
+/// The camera's corner noise shown by poses of a still plate: the median of their fits (px RMS);
+/// 0 for none.
+double cornerNoisePx(const std::vector<PlateObservation>& stillPoses);
+
 /// ChArUco pose of the plate: markers, interpolated corners, board pose, and its quality.
 class PlateDetector {
   public:
@@ -96,6 +100,8 @@ class PlateDetector {
     std::optional<cv::Vec3d> expectedNormal_;
     std::optional<cv::Vec3d> ballToAvoid_;
     double maxReprojectionPx_;
+    double cornerAreaM2_;  // the whole board's corners span this (convex hull, board plane)
+    double markerAreaM2_;  // and its markers' corners this
     // The share of the board's corner (or marker) area that `objectPoints` span.
     double coverageOf(const std::vector<cv::Point3f>& objectPoints, bool markers) const;
 };
