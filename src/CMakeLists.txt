@@ -38,9 +38,11 @@ add_library(ballplate_core STATIC
   twin/scenario.cpp
   twin/closed_loop.cpp
   twin/metrics.cpp
+  twin/twin_population.cpp
   tuning/performance.cpp
   tuning/second_order_design.cpp
   tuning/gain_tuner.cpp
+  tuning/population_check.cpp
   link/serial_port.cpp
   link/firmware_link.cpp
   link/intel_hex.cpp
@@ -78,6 +80,7 @@ add_library(ballplate_core STATIC
   pipeline/loop_service.cpp
   pipeline/twin_setup.cpp
   pipeline/settings_json.cpp
+  pipeline/gains_file.cpp
   pipeline/recording_info.cpp
   pipeline/profile.cpp
   pipeline/telemetry_recorder.cpp

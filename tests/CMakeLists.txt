@@ -75,6 +75,7 @@ ballplate_test(twin_tests
   twin/closed_loop_test.cpp
   twin/scenario_camera_test.cpp
   twin/rendered_eye_test.cpp
+  twin/twin_population_test.cpp
 )
 ballplate_test(safety_tests
   safety/supervisor_test.cpp
@@ -118,7 +119,7 @@ ballplate_gui_test(gui_tests gui/gui_test.cpp
   wizardCalibratesOnRenderedViews stepAndPushTestATuning pathGeneratorDrivesTheSetpoint
   plotsScrollPauseAndTimeAStep settlingStartsAfreshWithANewSource guiDoesNotSlowTheLoop
   writesPanelScreenshots takesTheLevelOverFramesAndShowsItsSpread tunesFromTheModelOnlyWhenApplied
-  setpointChangesArePlannedMovesUnlessPlain)
+  setpointChangesArePlannedMovesUnlessPlain loadsAGainsFileWhole)
 ballplate_gui_test(gui_top_view_tests gui/gui_top_view_test.cpp
   topViewClickMovesTheSetpoint topViewClicksBuildAndRunASequence
   topViewPreviewsAMovesDurationBeforeTheClick topViewSequencesRunPathsRoundClickedPoints)

@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "ballplate/pipeline/gains_file.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
 #include "commands.hpp"
@@ -10,8 +11,8 @@ namespace ballplate::app {
 namespace {
 
 constexpr const char* kSimHelp =
-    R"(usage: ballplate sim --scenario FILE|NAME [--gains KP KI KD] [--seed N]
-                     [--no-estimator] [--csv FILE] [--rig FILE] [--twin FILE]
+    R"(usage: ballplate sim --scenario FILE|NAME [--gains KP KI KD | --gains-file FILE]
+                     [--seed N] [--no-estimator] [--csv FILE] [--rig FILE] [--twin FILE]
 
 Runs the closed loop on the digital twin (camera model, controller, exact IK, servo map,
 PCA9685 ticks, servos with speed limit, dead band and backlash, ball physics) and prints JSON
@@ -23,6 +24,8 @@ metrics:
   max_tilt_deg   largest commanded tilt from level
   fell           the ball left the plate (fell_at_s says when)
 Gains are per axis in operator units: KP deg/cm, KI deg/(cm*s), KD deg*s/cm.
+--gains-file FILE takes every controller value from a gains file (`ballplate tune --out`
+writes one): both axes, the derivative filter and the estimator's prediction and noise.
 Built-in scenarios: step (10 cm step to the centre), push, circle, fast-circle (r 8 cm in
 4 s), figure8, hold, sequence (four targets with 2 s dwells).
 --twin FILE runs the scenario on the twin of a twin parameter file (as `ballplate tune` takes)
@@ -38,7 +41,7 @@ int runSimCommand(int argc, char** argv) {
     }
     CliArgs args;
     args.option("--scenario", 1).option("--gains", 3).option("--csv", 1).option("--seed", 1);
-    args.option("--no-estimator", 0).option("--twin", 1);
+    args.option("--no-estimator", 0).option("--twin", 1).option("--gains-file", 1);
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const config::RigConfig rig = loadRigFromArgs(args);
@@ -52,7 +55,11 @@ int runSimCommand(int argc, char** argv) {
         }
         scenario.seed = static_cast<std::uint64_t>(seed);
     }
+    if (args.has("--gains") && args.has("--gains-file"))
+        throw UsageError("give --gains or --gains-file, not both");
     control::ControllerGains gains = control::defaultControllerGains();
+    if (args.has("--gains-file"))
+        gains = pipeline::loadGainsFile(args.values("--gains-file").at(0));
     if (args.has("--gains")) {
         const control::PidGains axis = control::PidGains::fromOperatorUnits(
             args.number("--gains", 0), args.number("--gains", 1), args.number("--gains", 2),

@@ -1,8 +1,11 @@
 #include <chrono>
 #include <iostream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "ballplate/common/version.hpp"
+#include "ballplate/pipeline/gains_file.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "commands.hpp"
 #include "sim_report.hpp"
@@ -11,28 +14,36 @@ namespace ballplate::app {
 namespace {
 
 constexpr const char* kTuneHelp =
-    R"(usage: ballplate tune [--settle S] [--overshoot P] [--twin FILE] [--rig FILE]
+    R"(usage: ballplate tune [--settle S] [--overshoot P] [--twin FILE] [--rig FILE] [--out FILE]
 
-Designs the controller for a 10 cm step that settles within 5 mm in S seconds and overshoots
-by at most P % (default 5), on the digital twin with the parameters of FILE (a twin parameter
-file, {"schema_version": 1, "twin": {...}} with the keys of a scenario's "twin"; default: the
-twin's defaults). Without --settle: as fast as that twin allows.
+Designs the controller for a 10 cm planned step that settles within 5 mm in at most S seconds
+and overshoots by at most P % (default 5), on the digital twin with the parameters of FILE (a
+twin parameter file, {"schema_version": 1, "twin": {...}} with the keys of a scenario's "twin";
+default: the twin's defaults). Without --settle: as fast as that twin allows.
 
 Pole placement on the ball's double integrator gives a family of PD designs; each is run on the
 twin (dead time, servo slew, backlash, dead band, PWM ticks, camera rate and noise) and the one
-whose step meets the request with the best push and hold is chosen. Prints JSON: the gains,
-the design, the figures the search predicted, the same design measured on other noise, and the
-current default gains measured beside them. Nothing is applied. Exits 3 when the request is
-faster than the twin can go, with the fastest figures it reached.
+whose step meets the request with the best push and hold is chosen; the default gains are a
+candidate too. The best few are then checked on other noise with every test (planned and plain
+step, push, hold, circle, sequence): the first that drops the ball nowhere and, asked for the
+fastest, steps no slower than the defaults (within 5 %) is the answer. Prints JSON: the gains,
+the design, the figures on that other noise (seeds 7-18; `sim --gains-file` reproduces them),
+and the default gains measured beside them. Nothing is applied. --out FILE writes every tuned
+value (gains, derivative filter, the estimator's prediction and noise) as a gains file for
+`sim --gains-file`, the window's Load gains... and profiles. Exits 3 when the request is out of
+reach, naming the fastest design found (nothing is written then).
 )";
 
 nlohmann::json performanceJson(const tuning::Performance& p) {
     return {{"step_settling_s", optionalJson(p.stepSettlingS)},
             {"step_overshoot_pct", optionalJson(p.stepOvershootPct)},
+            {"plain_step_settling_s", optionalJson(p.plainStepSettlingS)},
+            {"plain_step_overshoot_pct", optionalJson(p.plainStepOvershootPct)},
             {"push_settling_s", optionalJson(p.pushSettlingS)},
             {"hold_rms_mm", optionalJson(p.holdRmsMm)},
             {"max_tilt_deg", p.maxTiltDeg},
-            {"fell", p.fell}};
+            {"fell", p.fell},
+            {"circle_and_sequence_ran", p.pathsRan}};
 }
 
 nlohmann::json gainsJson(const control::ControllerGains& g) {
@@ -60,7 +71,7 @@ int runTuneCommand(int argc, char** argv) {
         return 0;
     }
     CliArgs args;
-    args.option("--settle", 1).option("--overshoot", 1).option("--twin", 1);
+    args.option("--settle", 1).option("--overshoot", 1).option("--twin", 1).option("--out", 1);
     declareRigOption(args);
     args.parse(argc, argv, 2);
     const config::RigConfig rig = loadRigFromArgs(args);
@@ -77,7 +88,7 @@ int runTuneCommand(int argc, char** argv) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-    const nlohmann::json out = {
+    nlohmann::json out = {
         {"request",
          {{"settle_s", optionalJson(request.settlingS)}, {"overshoot_pct", request.overshootPct}}},
         {"met", result.met},
@@ -90,11 +101,30 @@ int runTuneCommand(int argc, char** argv) {
         {"default_gains", gainsJson(request.current)},
         {"default_gains_measured", performanceJson(result.currentMeasured)},
         {"not_better_than_defaults_on", result.notBetterOn},
+        {"gains_in_use_kept", result.chosen.inUse},
         {"twin_runs", result.twinRuns},
-        {"seconds", seconds}};
+        {"seconds", seconds},
+        {"gains_file", nullptr}};
+    if (result.met && args.has("--out")) {
+        std::ostringstream note;
+        note.precision(3);
+        note << "tuned by ballplate " << common::appVersion() << " on "
+             << (args.has("--twin") ? "the twin " + args.values("--twin").at(0)
+                                    : std::string("the default twin"))
+             << ", asked "
+             << (request.settlingS ? std::to_string(*request.settlingS).substr(0, 4) + " s"
+                                   : std::string("as fast as it goes"))
+             << " with at most " << request.overshootPct << " % overshoot; planned step "
+             << result.measured.stepSettlingS.value_or(-1.0) << " s on seeds 7-18";
+        pipeline::saveGainsFile(args.values("--out").at(0), result.chosen.gains, note.str());
+        out["gains_file"] = args.values("--out").at(0);
+    }
     std::cout << out.dump(2) << "\n";
     if (!result.met) {
         std::cerr << "ballplate tune: " << result.refusal << "\n";
+        if (args.has("--out"))
+            std::cerr << "ballplate tune: nothing written to " << args.values("--out").at(0)
+                      << "\n";
         return 3;
     }
     return 0;

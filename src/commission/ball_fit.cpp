@@ -124,7 +124,8 @@ LinearFit fitFor(const std::vector<Roll>& rolls, double c, double ballRadiusM) {
 
 Result<std::array<double, 3>> pulsesForTilt(const config::RigConfig& rig,
                                             const kinematics::Tilt& tilt) {
-    const auto ik = kinematics::solveExactIk(rig.geometry, tilt, rig.geometry.neutralHeightM);
+    // Through the reachable set, so the rig's tilt limit holds here as in every other path.
+    const auto ik = rig.reachableTilt().solve(tilt);
     if (!ik)
         return Result<std::array<double, 3>>::failure(ik.error());
     return rig.servoMap().pulsesUsFor(ik.value().servoRad);

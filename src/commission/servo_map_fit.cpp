@@ -6,6 +6,7 @@
 
 #include "ballplate/common/units.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
+#include "ballplate/kinematics/reachable_tilt.hpp"
 #include "two_sided.hpp"
 
 namespace ballplate::commission {
@@ -51,7 +52,10 @@ Result<ServoMapFit> fitServoMaps(PlateProbe& probe, const config::RigConfig& rig
     if (const auto datum = detail::ensureHeightDatum(probe, rig); !datum)
         return Result<ServoMapFit>::failure(datum.error());
     for (const Pose& pose : sweepPoses(rig, sweepDeg, side)) {
-        const auto ik = kinematics::solveExactIk(rig.geometry, pose.tilt, pose.heightM);
+        // Through the reachable set at the pose's height: the rig's tilt limit holds here too.
+        const kinematics::ReachableTilt reach(rig.geometry, rig.servoMap(), rig.tiltLimitRad,
+                                              pose.heightM);
+        const auto ik = reach.solve(pose.tilt);
         if (!ik)
             continue;
         const auto command = rig.servoMap().pulsesUsFor(ik.value().servoRad);

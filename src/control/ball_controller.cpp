@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "ballplate/common/rolling_ball.hpp"
-#include "ballplate/control/tilt_limit.hpp"
 
 namespace ballplate::control {
 namespace {
@@ -98,7 +97,9 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
         // A move shorter than a few camera noise widths is no move: the loops hold the target.
         if (std::hypot(target.xM - from.xM, target.yM - from.yM) < kShortestMoveM)
             from = {target.xM, target.yM};
-        move_.emplace(from, PathPoint{target.xM, target.yM}, nowS, *moveLimits_);
+        // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
+        move_.emplace(from, PathPoint{target.xM, target.yM}, nowS,
+                      moveLimits_->forLoopDelay(loopDelayS_));
     }
     // The acceleration is fed forward earlier than the position is aimed at, by the time the
     // plate takes to reach the tilt.
@@ -185,6 +186,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     double ffX = 0.0;
     double ffY = 0.0;
     if (ball.seen) {
+        loopDelayS_ = std::max(0.0, nowS - ball.timeS) + setpointLeadS();
         out.dtS = haveLastTime_ ? ball.timeS - lastTimeS_ : 0.0;
         const Setpoint setpoint = plan(ball, target, nowS);
         if (gains_.accelerationFeedforward) {
@@ -224,7 +226,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     }
 
     const kinematics::Tilt wanted{-uy, ux};
-    out.tilt = reach_.clamp(limitMagnitude(wanted, tiltLimitRad_));
+    out.tilt = reach_.clamp(kinematics::limitTiltFromLevel(wanted, tiltLimitRad_));
     out.saturated = std::abs(out.tilt.alphaRad - wanted.alphaRad) > 1e-12 ||
                     std::abs(out.tilt.betaRad - wanted.betaRad) > 1e-12;
     x_.applied(out.tilt.betaRad - ffX);

@@ -59,6 +59,17 @@ MoveLimits MoveLimits::forRig(double tiltLimitRad, double servoSpeedDegPerS,
     return limits;
 }
 
+MoveLimits MoveLimits::forLoopDelay(double loopDelayS) const {
+    MoveLimits limits = *this;
+    if (!(loopDelayS > 0.0) || !std::isfinite(loopDelayS))
+        return limits;
+    const double tiltRateRadPerS = kMoveTiltPerLoopDelayRad / loopDelayS;
+    const double feedforwardTiltRad = std::asin(maxAccelerationMps2 / kRollingAccelerationMps2);
+    limits.maxJerkMps3 = std::min(
+        maxJerkMps3, kRollingAccelerationMps2 * std::cos(feedforwardTiltRad) * tiltRateRadPerS);
+    return limits;
+}
+
 PlannedMove::PlannedMove(PathPoint from, PathPoint to, double startS, const MoveLimits& limits)
     : from_(from), to_(to), startS_(startS) {
     if (auto problem = limits.validate(); !problem.empty())

@@ -1,9 +1,14 @@
 #include "control_panel.hpp"
 
+#include <QFileDialog>
+#include <QFileInfo>
 #include <cmath>
 
+#include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/pipeline/gains_file.hpp"
 #include "ui_control_panel.h"
+#include "user_files.hpp"
 
 namespace ballplate::gui {
 namespace {
@@ -44,6 +49,7 @@ ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
         if (!refreshing_)
             host_.changeSettings([plain](pipeline::LoopSettings& s) { s.plannedMoves = !plain; });
     });
+    connect(ui_->loadGains, &QPushButton::clicked, this, &ControlPanel::chooseGainsFile);
     connect(ui_->stepButton, &QPushButton::clicked, this, &ControlPanel::step);
     connect(ui_->pushButton, &QPushButton::clicked, this, &ControlPanel::pushBall);
     connect(ui_->dropButton, &QPushButton::clicked, this, &ControlPanel::dropBall);
@@ -66,6 +72,39 @@ void ControlPanel::pushGains() {
     });
     if (!problem.isEmpty())
         ui_->state->setText(tr("Gains not applied: %1").arg(problem));
+}
+
+void ControlPanel::chooseGainsFile() {
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Load gains"), proposedUserFile("gains", QString()), tr("Gains (*.json)"));
+    if (!path.isEmpty())
+        loadGainsFrom(path);
+}
+
+bool ControlPanel::loadGainsFrom(const QString& path) {
+    const QString name = QFileInfo(path).fileName();
+    control::ControllerGains gains;
+    std::string note;
+    try {
+        gains = pipeline::loadGainsFile(path.toStdString());
+        note = pipeline::gainsFileNote(path.toStdString());
+    } catch (const std::exception& e) {
+        ui_->gainsSource->setText(tr("Not loaded: %1").arg(QString::fromStdString(e.what())));
+        common::logEvent(common::LogLevel::Warning, "files",
+                         std::string("gains file refused: ") + e.what());
+        return false;
+    }
+    const QString problem =
+        host_.changeSettings([&](pipeline::LoopSettings& s) { s.gains = gains; });
+    if (!problem.isEmpty()) {
+        ui_->gainsSource->setText(tr("Not applied: %1").arg(problem));
+        return false;
+    }
+    ui_->gainsSource->setText(note.empty()
+                                  ? tr("From %1").arg(name)
+                                  : tr("From %1: %2").arg(name, QString::fromStdString(note)));
+    common::logEvent(common::LogLevel::Info, "files", "gains loaded from " + path.toStdString());
+    return true;
 }
 
 void ControlPanel::pushTarget() {

@@ -26,6 +26,9 @@ class ControlPanel : public QWidget {
     void pushBall();
     /// Places a new ball on the twin at a random spot.
     void dropBall();
+    /// Applies every value of the gains file at `path` (both axes, the derivative filter and
+    /// the estimator) and says so; a file that cannot be read changes nothing and says why.
+    bool loadGainsFrom(const QString& path);
 
   signals:
     /// The operator disturbed the ball on purpose (push, new ball): settling counts anew.
@@ -33,6 +36,7 @@ class ControlPanel : public QWidget {
 
   private:
     void pushGains();
+    void chooseGainsFile();
     void pushTarget();
     void refresh();
     void showSnapshot(const SnapshotPtr& snapshot);

@@ -26,6 +26,26 @@ Tilt tiltFromNormal(const Eigen::Vector3d& normal) {
     return {std::asin(std::clamp(-n.y(), -1.0, 1.0)), std::atan2(n.x(), n.z())};
 }
 
+double tiltFromLevelRad(const Tilt& tilt) {
+    return std::acos(std::clamp(std::cos(tilt.alphaRad) * std::cos(tilt.betaRad), -1.0, 1.0));
+}
+
+Tilt limitTiltFromLevel(const Tilt& tilt, double limitRad) {
+    if (!(tiltFromLevelRad(tilt) > limitRad))
+        return tilt;
+    // The angle from level grows with the scale along a ray (under 90°), so bisection finds the
+    // largest scale inside; the lower end is kept, so the result never lies past the limit.
+    double inside = 0.0;
+    double outside = 1.0;
+    for (int i = 0; i < 60; ++i) {
+        const double middle = 0.5 * (inside + outside);
+        (tiltFromLevelRad({middle * tilt.alphaRad, middle * tilt.betaRad}) <= limitRad ? inside
+                                                                                       : outside) =
+            middle;
+    }
+    return {inside * tilt.alphaRad, inside * tilt.betaRad};
+}
+
 double angleBetweenRad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     // atan2 of cross and dot stays accurate for the tiny angles the round-trip tests check.
     return std::atan2(a.cross(b).norm(), a.dot(b));

@@ -12,10 +12,11 @@ ReachableTilt::ReachableTilt(const RigGeometry& geometry, const ServoMap& servos
     : geometry_(geometry), servos_(servos), tiltLimitRad_(tiltLimitRad), heightM_(heightM) {}
 
 Result<IkSolution> ReachableTilt::solve(const Tilt& tilt) const {
-    if (std::abs(tilt.alphaRad) > tiltLimitRad_ || std::abs(tilt.betaRad) > tiltLimitRad_) {
+    if (!(tiltFromLevelRad(tilt) <= tiltLimitRad_)) {
         std::ostringstream reason;
         reason << "tilt (" << radToDeg(tilt.alphaRad) << ", " << radToDeg(tilt.betaRad)
-               << ") deg exceeds the limit of " << radToDeg(tiltLimitRad_) << " deg per axis";
+               << ") deg is " << radToDeg(tiltFromLevelRad(tilt))
+               << " deg from level, past the limit of " << radToDeg(tiltLimitRad_) << " deg";
         return Result<IkSolution>::failure(reason.str());
     }
     Result<IkSolution> ik = solveExactIk(geometry_, tilt, heightM_);
@@ -32,7 +33,9 @@ double ReachableTilt::maxTiltRad(double directionRad) const {
     const double s = std::sin(directionRad);
     auto along = [&](double magnitude) { return Tilt{magnitude * c, magnitude * s}; };
     double inside = 0.0;
-    double outside = tiltLimitRad_ * std::sqrt(2.0) + 1e-9;
+    // Off an axis the angle from level is a little less than the magnitude (20°, 20° is 28°
+    // from level), so the ray is searched to twice the limit; under 90° it stays monotonic.
+    double outside = std::min(2.0 * tiltLimitRad_ + 1e-9, 1.5);
     if (!reachable(along(inside)))
         return 0.0;
     if (reachable(along(outside)))

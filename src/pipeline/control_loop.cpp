@@ -8,7 +8,7 @@
 
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
-#include "ballplate/control/tilt_limit.hpp"
+
 #include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::pipeline {
@@ -247,8 +247,8 @@ ControlLoop::Command ControlLoop::decide(LoopMode mode, const control::BallMeasu
         }
         case LoopMode::Manual: {
             controller_.disable();
-            command.tilt =
-                reach_.clamp(control::limitMagnitude(settings.manualTilt, settings.tiltLimitRad));
+            command.tilt = reach_.clamp(
+                kinematics::limitTiltFromLevel(settings.manualTilt, settings.tiltLimitRad));
             command.saturated = command.tilt.alphaRad != settings.manualTilt.alphaRad ||
                                 command.tilt.betaRad != settings.manualTilt.betaRad;
             break;
@@ -434,6 +434,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     const control::Setpoint led = target_.at(nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);
+    s.moveLoopDelayS = controller_.loopDelayS();
     if (const auto& move = controller_.move(); move && controller_.enabled()) {
         s.moveDurationS = move->durationS();
         s.moveLeftS = std::max(0.0, move->endS() - nowS);

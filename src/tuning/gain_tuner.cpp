@@ -13,11 +13,11 @@
 namespace ballplate::tuning {
 namespace {
 
-// The search judges each design on three noise seeds; the result is then measured on six others
-// (the hold's RMS scatters from seed to seed), and so are the gains in use, for the comparison
-// the operator sees.
+// The search judges each design on three noise seeds; the best few are then checked on twelve
+// others, and so are the gains in use, for the comparison the operator sees: with a rig's play,
+// a stiff design's step grazes the 5 mm band on one seed in six or so, which six seeds miss.
 const std::vector<std::uint64_t> kDesignSeeds = {1, 2, 3};
-const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9, 10, 11, 12};
+const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
 // The grid: damping ratios around the one the overshoot asks for, by design settling times
 // from faster than any rig here to slower than any request.
 constexpr double kDampingFactors[] = {0.7, 0.85, 1.0, 1.2, 1.45, 1.75};
@@ -28,18 +28,25 @@ constexpr int kRefineSteps = 4;
 // The shortlist: designs whose step is within this of the best (off the asked time, or slower
 // than the fastest), judged on all three tests.
 constexpr double kShortlistShare = 0.05;
-constexpr double kFastestShortlistShare = 0.5;
+constexpr double kFastestShortlistShare = 0.15;
 constexpr std::size_t kShortlistSize = 16;
 // The estimator is then retuned for the best few: how much unmodelled acceleration it expects
 // (low: it trusts the model and smooths noise; high: it follows a push sooner) and how fast it
 // lets the plate's offset drift (high: a push's error leaves the offset sooner).
 constexpr std::size_t kRetuned = 6;
-constexpr double kAccelerationNoises[] = {0.03, 0.05, 0.1, 0.2};
-constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1};
+// A slow camera wants a fast drift: the bias term then takes up what the model misses over the
+// long prediction (rolling loss, the servos' lag), which otherwise overshoots a planned step.
+constexpr double kAccelerationNoises[] = {0.03, 0.1, 0.3};
+constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1, 0.2, 0.4};
+// The grid's second pass, when no design settles with the estimator's defaults.
+constexpr double kFastDriftNoise = 0.1;
+constexpr double kFastDrift = 0.2;
 // A design holds better than the gains in use when its hold RMS is under this share of theirs.
 constexpr double kHoldMargin = 0.95;
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
+// How many of the best designs are checked on fresh noise, in order, before the gains in use.
+constexpr std::size_t kValidated = 4;
 
 // Long enough to see a slow request settle, and whether a fast one stays settled.
 double stepDurationFor(const TuneRequest& request) {
@@ -63,6 +70,9 @@ class Search {
 
     double stepDurationS = 0.0;
     int twinRuns = 0;
+    /// Hold a point of overshoot in hand (see stepOk); dropped when no design meets it, and the
+    /// check on fresh noise then holds the overshoot to the request itself.
+    bool keepMargin = true;
 
     Candidate candidate(double zeta, double settlingS) const {
         Candidate c;
@@ -76,7 +86,8 @@ class Search {
         forEachInParallel(
             request_.threads, static_cast<int>(candidates.size()),
             [&](int i) { merge(candidates[i], tests); }, progress_, from, to);
-        const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold);
+        const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold) +
+                            int(tests.plainStep) + 2 * int(tests.paths);
         twinRuns += static_cast<int>(candidates.size() * kDesignSeeds.size()) * perSeed;
     }
 
@@ -84,15 +95,24 @@ class Search {
     // overshoot varies by about that much, and past 5 % a 10 cm step leaves the 5 mm band
     // again, which doubles its settling time.
     bool stepOk(const Candidate& c) const {
-        const double limit = std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0);
+        const double limit =
+            keepMargin ? std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0)
+                       : request_.overshootPct;
         return !c.performance.fell && c.performance.stepSettlingS &&
                c.performance.stepOvershootPct.value_or(0.0) <= limit;
     }
-    // How far a step is from the request: off the asked time (a share), or its settling time.
+    // How far a step is from the request: later than the asked time (a share; 0 when it settles
+    // in time), or its settling time. A planned step's time is mostly the plan's, so a request
+    // is a bound, not a target: any design settling within it will do.
     double stepMiss(const Candidate& c) const {
         const double s = *c.performance.stepSettlingS;
-        return request_.settlingS ? std::abs(s - *request_.settlingS) / *request_.settlingS : s;
+        return request_.settlingS ? std::max(0.0, s - *request_.settlingS) / *request_.settlingS
+                                  : s;
     }
+    // Among designs that miss equally (all in time), the quicker first: the shortlist then holds
+    // the stiffer designs that recover from a push sooner, not only the softest that still
+    // make the time.
+    double stepOffAsked(const Candidate& c) const { return *c.performance.stepSettlingS; }
     bool closeToBest(const Candidate& c, double bestMiss) const {
         return stepOk(c) &&
                stepMiss(c) <= (request_.settlingS ? bestMiss + kShortlistShare
@@ -105,7 +125,13 @@ class Search {
             measureOverSeeds(rig_, twin_, c.gains, kDesignSeeds, tests, stepDurationS);
         if (tests.step) {
             c.performance.stepSettlingS = p.stepSettlingS;
+            c.performance.typicalStepSettlingS = p.typicalStepSettlingS;
             c.performance.stepOvershootPct = p.stepOvershootPct;
+        }
+        if (tests.plainStep) {
+            c.performance.plainStepSettlingS = p.plainStepSettlingS;
+            c.performance.typicalPlainStepSettlingS = p.typicalPlainStepSettlingS;
+            c.performance.plainStepOvershootPct = p.plainStepOvershootPct;
         }
         if (tests.push)
             c.performance.pushSettlingS = p.pushSettlingS;
@@ -122,19 +148,37 @@ class Search {
 };
 
 bool complete(const Candidate& c) {
-    return !c.performance.fell && c.performance.stepSettlingS && c.performance.pushSettlingS &&
-           c.performance.holdRmsMm;
+    return !c.performance.fell && c.performance.stepSettlingS && c.performance.plainStepSettlingS &&
+           c.performance.pushSettlingS && c.performance.holdRmsMm;
 }
 
-// Push settling and hold RMS together, each against the best of the lot (and the step too when
-// the request is "as fast as it goes"): lower is better.
+// Asked for the fastest, tuned gains must not make either step slower than the gains in use
+// do, give or take this share (settling times are sampled every 10 ms and vary by seed).
+constexpr double kNoSlowerShare = 0.05;
+// On the check's own seeds the bar is the gains in use exactly: a worst seed's settling time
+// jumps when the ball grazes the 5 mm band, so the 5 % is kept for noise the check never saw.
+constexpr double kCheckedNoSlowerShare = 0.0;
+
+// Each step no slower on its worst seed and on its median seed (on one seed: the same).
+bool noSlowerThan(const Performance& p, const Performance& q, double share = kNoSlowerShare) {
+    auto within = [&](const std::optional<double>& mine, const std::optional<double>& theirs) {
+        return !theirs || (mine && *mine <= (1.0 + share) * *theirs);
+    };
+    return within(p.stepSettlingS, q.stepSettlingS) &&
+           within(p.plainStepSettlingS, q.plainStepSettlingS) &&
+           within(p.typicalStepSettlingS, q.typicalStepSettlingS) &&
+           within(p.typicalPlainStepSettlingS, q.typicalPlainStepSettlingS);
+}
+
+// Push settling and hold RMS together, each against the best of the lot: lower is better. The
+// step is not scored: the shortlist holds only designs whose step is near the best (or near
+// the time asked), and a planned step's time is mostly the plan's.
 class Scorer {
   public:
-    Scorer(const std::vector<Candidate>& lot, bool fastest) : fastest_(fastest) {
+    explicit Scorer(const std::vector<Candidate>& lot) {
         for (const auto& c : lot) {
             if (!complete(c))
                 continue;
-            step_ = std::min(step_, *c.performance.stepSettlingS);
             push_ = std::min(push_, *c.performance.pushSettlingS);
             hold_ = std::min(hold_, *c.performance.holdRmsMm);
         }
@@ -142,16 +186,12 @@ class Scorer {
     double operator()(const Candidate& c) const {
         if (!complete(c))
             return 1e18;
-        double score = *c.performance.pushSettlingS / std::max(push_, 1e-3) +
-                       *c.performance.holdRmsMm / std::max(hold_, 1e-6);
-        if (fastest_)
-            score += *c.performance.stepSettlingS / std::max(step_, 1e-3);
-        return score;
+        return *c.performance.pushSettlingS / std::max(push_, 1e-3) +
+               *c.performance.holdRmsMm / std::max(hold_, 1e-6);
     }
 
   private:
-    bool fastest_;
-    double step_ = 1e9, push_ = 1e9, hold_ = 1e9;
+    double push_ = 1e9, hold_ = 1e9;
 };
 
 bool beats(const Candidate& c, const Candidate& current) {
@@ -171,20 +211,24 @@ bool anyBeats(const std::vector<Candidate>& candidates, const Candidate& current
                        [&](const auto& c) { return complete(c) && beats(c, current); });
 }
 
-// The best-scoring complete candidate; among those no worse than `current` on step, push and
-// hold if there are any. Null if none is complete.
-const Candidate* choose(const std::vector<Candidate>& candidates, const Candidate& current,
-                        bool fastest) {
-    const Scorer score(candidates, fastest);
-    const bool someBeat = anyBeats(candidates, current);
-    const Candidate* chosen = nullptr;
+// The complete candidates best first: those no worse than `current` on step, push and hold
+// ahead of the rest, each group by score. With `noSlower`, only those no slower than `current`
+// on either step count.
+std::vector<Candidate> ranked(const std::vector<Candidate>& candidates, const Candidate& current,
+                              bool noSlower) {
+    const Scorer score(candidates);
+    std::vector<Candidate> out;
     for (const auto& c : candidates) {
-        if (!complete(c) || (someBeat && !beats(c, current)))
-            continue;
-        if (!chosen || score(c) < score(*chosen))
-            chosen = &c;
+        if (complete(c) && (!noSlower || noSlowerThan(c.performance, current.performance)))
+            out.push_back(c);
     }
-    return chosen;
+    std::stable_sort(out.begin(), out.end(), [&](const Candidate& a, const Candidate& b) {
+        const bool aBeats = beats(a, current), bBeats = beats(b, current);
+        if (aBeats != bBeats)
+            return aBeats;
+        return score(a) < score(b);
+    });
+    return out;
 }
 
 }  // namespace
@@ -222,25 +266,32 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
     if (auto problem = twin.validate(); !problem.empty())
         throw std::invalid_argument("twin: " + problem);
     TuneResult result;
+    const bool fastest = !request.settlingS;
     const double zeta0 = dampingRatioForOvershoot(request.overshootPct);
     result.analytic = designForSettling(zeta0, request.settlingS.value_or(kFastestDesignS));
     Search search(rig, twin, request, progress);
     search.stepDurationS = stepDurationFor(request);
-    auto finishWith = [&](TuneResult& r) -> TuneResult& {
-        r.currentMeasured =
-            measureOverSeeds(rig, twin, request.current, kCheckSeeds, {}, search.stepDurationS);
-        r.twinRuns = search.twinRuns + 3 * static_cast<int>(kCheckSeeds.size());
-        return r;
-    };
+    const Tests stepOnly{true, false, false};
+    const Tests theRest{false, true, true, true, false};
 
-    // 1. The grid, the step only.
+    // 0. The gains in use, on every test the search scores: the bar tuned gains must clear.
+    Candidate current;
+    current.gains = request.current;
+    current.inUse = true;
+    {
+        std::vector<Candidate> inUse{current};
+        search.run(inUse, {true, true, true, true, false}, 0.0, 0.04);
+        current = inUse.front();
+    }
+
+    // 1. The grid, the planned step only.
     std::vector<Candidate> grid;
     for (double factor : kDampingFactors) {
         for (int k = 0; k < kSettlingSteps; ++k)
             grid.push_back(
                 search.candidate(zeta0 * factor, kFastestDesignS * std::pow(gridRatio(), k)));
     }
-    search.run(grid, {true, false, false}, 0.0, 0.35);
+    search.run(grid, stepOnly, 0.04, 0.35);
     auto usableOf = [&](const std::vector<Candidate>& all) {
         std::vector<Candidate> usable;
         std::copy_if(all.begin(), all.end(), std::back_inserter(usable),
@@ -249,66 +300,104 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
     };
     std::vector<Candidate> usable = usableOf(grid);
     if (usable.empty()) {
-        // A rig that only settles slowly: give every design twice as long.
+        // A slow camera: the grid again with the estimator's bias drifting faster, and every
+        // design given twice as long in case the rig only settles slowly.
         search.stepDurationS *= 2.0;
-        search.run(grid, {true, false, false}, 0.35, 0.45);
+        for (auto& c : grid) {
+            c.gains.estimator.accelerationNoiseMps2 = kFastDriftNoise;
+            c.gains.estimator.biasDriftMps2PerRootS = kFastDrift;
+            c.performance = {};
+        }
+        search.run(grid, stepOnly, 0.35, 0.45);
         usable = usableOf(grid);
     }
     if (usable.empty()) {
+        search.keepMargin = false;
+        usable = usableOf(grid);
+    }
+    if (search.stepOk(current))
+        usable.push_back(current);  // the gains in use are a design like any other
+    if (usable.empty()) {
         std::ostringstream why;
-        why << "no design the search tried settles a 10 cm step on this twin within "
+        why.precision(3);
+        why << "no design the search tried, nor the gains in use, settles a 10 cm planned step on "
+               "this twin within "
             << search.stepDurationS << " s with at most " << request.overshootPct << " % overshoot";
+        const Candidate* quickest = nullptr;
+        for (const auto& c : grid) {
+            if (!c.performance.fell && c.performance.stepSettlingS &&
+                (!quickest || *c.performance.stepSettlingS < *quickest->performance.stepSettlingS))
+                quickest = &c;
+        }
+        if (quickest) {
+            why << "; the fastest design found settles in " << *quickest->performance.stepSettlingS
+                << " s with " << quickest->performance.stepOvershootPct.value_or(0.0)
+                << " % overshoot";
+            result.chosen = *quickest;
+            result.predicted = quickest->performance;
+        }
         result.refusal = why.str();
-        return finishWith(result);
+        result.currentMeasured = measureOverSeeds(rig, twin, request.current, kCheckSeeds,
+                                                  Tests::all(), search.stepDurationS);
+        result.twinRuns = search.twinRuns + 6 * static_cast<int>(kCheckSeeds.size());
+        return result;
     }
     auto byStep = [&](const Candidate& a, const Candidate& b) {
-        return search.stepMiss(a) < search.stepMiss(b);
+        const double missA = search.stepMiss(a), missB = search.stepMiss(b);
+        if (missA != missB)
+            return missA < missB;
+        return search.stepOffAsked(a) < search.stepOffAsked(b);
     };
     std::sort(usable.begin(), usable.end(), byStep);
 
-    // 2. Finer in settling time and damping round the best (the grid is coarse there).
-    const SecondOrderDesign best = usable.front().design;
-    std::vector<Candidate> refined;
-    for (double dz : {0.92, 1.0, 1.08}) {
-        for (int k = 0; k < kRefineSteps; ++k) {
-            const double f = std::pow(gridRatio(), -1.0 + 2.0 * (k + 0.5) / kRefineSteps);
-            refined.push_back(search.candidate(best.dampingRatio * dz, best.settlingS() * f));
+    // 2. Finer in settling time and damping round the best designed one (the grid is coarse).
+    const auto bestDesigned =
+        std::find_if(usable.begin(), usable.end(), [&](const Candidate& c) { return !c.inUse; });
+    if (bestDesigned != usable.end()) {
+        const SecondOrderDesign best = bestDesigned->design;
+        std::vector<Candidate> refined;
+        for (double dz : {0.92, 1.0, 1.08}) {
+            for (int k = 0; k < kRefineSteps; ++k) {
+                const double f = std::pow(gridRatio(), -1.0 + 2.0 * (k + 0.5) / kRefineSteps);
+                Candidate c = search.candidate(best.dampingRatio * dz, best.settlingS() * f);
+                c.gains.estimator = bestDesigned->gains.estimator;  // the pass it came from
+                refined.push_back(c);
+            }
         }
+        search.run(refined, stepOnly, 0.45, 0.5);
+        for (auto& c : usableOf(refined))
+            usable.push_back(c);
+        std::sort(usable.begin(), usable.end(), byStep);
     }
-    search.run(refined, {true, false, false}, 0.45, 0.5);
-    for (auto& c : usableOf(refined))
-        usable.push_back(c);
-    std::sort(usable.begin(), usable.end(), byStep);
 
-    // 3. The shortlist, and the gains in use beside it, on push and hold too.
+    // 3. The shortlist on the plain step, push and hold too.
     const double bestMiss = search.stepMiss(usable.front());
     std::vector<Candidate> shortlist;
     for (const auto& c : usable) {
-        if (search.closeToBest(c, bestMiss) && shortlist.size() < kShortlistSize)
+        if (!c.inUse && search.closeToBest(c, bestMiss) && shortlist.size() < kShortlistSize)
             shortlist.push_back(c);
     }
-    Candidate current;
-    current.gains = request.current;
-    shortlist.push_back(current);
-    search.run(shortlist, {false, true, true}, 0.5, 0.65);
-    current = shortlist.back();
-    shortlist.pop_back();
-    {
-        std::vector<Candidate> gainsInUse{current};
-        search.run(gainsInUse, {true, false, false}, 0.65, 0.66);
-        current = gainsInUse.front();
-    }
+    search.run(shortlist, theRest, 0.5, 0.62);
 
     // 4. The estimator retuned for the best few of the shortlist.
-    std::vector<Candidate> ranked = shortlist;
-    const Scorer score(ranked, !request.settlingS);
-    std::stable_sort(ranked.begin(), ranked.end(),
-                     [&](const Candidate& a, const Candidate& b) { return score(a) < score(b); });
+    // The gains in use on the check's fresh noise, every test. Asked for the fastest, tuned
+    // gains must step no slower than these, when these keep the ball and the overshoot asked:
+    // gains that are quicker only by overshooting more set no bar.
+    result.currentMeasured = measureOverSeeds(rig, twin, request.current, kCheckSeeds, Tests::all(),
+                                              search.stepDurationS);
+    search.twinRuns += 6 * static_cast<int>(kCheckSeeds.size());
+    auto meetsRequest = [&](const Performance& p) {
+        return !p.fell && p.stepSettlingS &&
+               p.stepOvershootPct.value_or(0.0) <= request.overshootPct;
+    };
+    const bool currentMeets = meetsRequest(result.currentMeasured);
+    const bool holdToCurrent = fastest && currentMeets;
+    std::vector<Candidate> best = ranked(shortlist, current, holdToCurrent);
     std::vector<Candidate> retuned;
-    for (std::size_t i = 0; i < std::min(kRetuned, ranked.size()); ++i) {
+    for (std::size_t i = 0; i < std::min(kRetuned, best.size()); ++i) {
         for (double noise : kAccelerationNoises) {
             for (double drift : kBiasDrifts) {
-                Candidate c = ranked[i];
+                Candidate c = best[i];
                 if (c.gains.estimator.accelerationNoiseMps2 == noise &&
                     c.gains.estimator.biasDriftMps2PerRootS == drift)
                     continue;
@@ -319,7 +408,7 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
             }
         }
     }
-    search.run(retuned, {true, true, true}, 0.66, 0.95);
+    search.run(retuned, {true, true, true, true, false}, 0.62, 0.85);
     for (const auto& c : retuned) {
         if (search.closeToBest(c, bestMiss))
             shortlist.push_back(c);
@@ -327,46 +416,91 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
 
     // 5. Asked for the fastest, when nothing beats the gains in use everywhere (a twin they
     // already hold well), the slower designs that still step sooner than they do get their
-    // chance on push and hold. (A settling time asked keeps the designs near it.)
-    if (!anyBeats(shortlist, current) && !request.settlingS && current.performance.stepSettlingS) {
+    // chance. (A settling time asked keeps the designs near it.)
+    if (fastest && !anyBeats(shortlist, current) && current.performance.stepSettlingS) {
         std::vector<Candidate> slower;
         for (const auto& c : usable) {
-            if (!search.closeToBest(c, bestMiss) &&
+            if (!c.inUse && !search.closeToBest(c, bestMiss) &&
                 *c.performance.stepSettlingS <= *current.performance.stepSettlingS &&
                 slower.size() < kShortlistSize)
                 slower.push_back(c);
         }
-        search.run(slower, {false, true, true}, 0.95, 0.97);
+        search.run(slower, theRest, 0.85, 0.88);
         shortlist.insert(shortlist.end(), slower.begin(), slower.end());
     }
+    if (complete(current) && search.closeToBest(current, bestMiss))
+        shortlist.push_back(current);  // the gains in use compete, when they meet the request
+    best = ranked(shortlist, current, holdToCurrent);
 
-    const Candidate* chosen = choose(shortlist, current, !request.settlingS);
-    if (!chosen)
-        chosen = &shortlist.front();
+    // 6. The best few on noise the search never saw, every test including the circle and the
+    // sequence: the first that keeps the ball and the overshoot asked (and, asked for the
+    // fastest, is no slower than the gains in use there) is the answer; else the gains in use,
+    // if they do; else nothing is met, and the closest one tried is named.
+    result.twinRuns = search.twinRuns;
+    const Candidate* chosen = nullptr;
+    const Candidate* closest = nullptr;
+    Performance closestMeasured;
+    for (std::size_t i = 0; i < std::min(kValidated, best.size()) && !chosen; ++i) {
+        const Performance measured = measureOverSeeds(rig, twin, best[i].gains, kCheckSeeds,
+                                                      Tests::all(), search.stepDurationS);
+        result.twinRuns += 6 * static_cast<int>(kCheckSeeds.size());
+        if (progress && !progress(0.88 + 0.1 * (i + 1) / kValidated))
+            throw TuneCancelled();
+        if (meetsRequest(measured) &&
+            (!holdToCurrent ||
+             noSlowerThan(measured, result.currentMeasured, kCheckedNoSlowerShare))) {
+            chosen = &best[i];
+            result.measured = measured;
+        } else if (!measured.fell && measured.stepSettlingS && !closest) {
+            closest = &best[i];
+            closestMeasured = measured;
+        }
+    }
+    if (!chosen && currentMeets) {
+        chosen = &current;  // nothing the search found does better here than what is in use
+        result.measured = result.currentMeasured;
+    }
+    bool met = chosen != nullptr;
+    if (!chosen && closest) {
+        chosen = closest;
+        result.measured = closestMeasured;
+    }
+    if (!chosen) {
+        chosen = best.empty() ? &usable.front() : &best.front();
+        result.measured = measureOverSeeds(rig, twin, chosen->gains, kCheckSeeds, Tests::all(),
+                                           search.stepDurationS);
+    }
     result.chosen = *chosen;
     result.predicted = chosen->performance;
-    const Performance& q = current.performance;
-    if (!noWorse(chosen->performance.stepSettlingS, q.stepSettlingS))
+    const Performance& q = result.currentMeasured;
+    if (!noWorse(result.measured.stepSettlingS, q.stepSettlingS))
         result.notBetterOn.push_back("step");
-    if (!noWorse(chosen->performance.pushSettlingS, q.pushSettlingS))
+    if (!noWorse(result.measured.plainStepSettlingS, q.plainStepSettlingS))
+        result.notBetterOn.push_back("plain step");
+    if (!noWorse(result.measured.pushSettlingS, q.pushSettlingS))
         result.notBetterOn.push_back("push");
-    if (!noWorse(chosen->performance.holdRmsMm, q.holdRmsMm))
+    if (!noWorse(result.measured.holdRmsMm, q.holdRmsMm))
         result.notBetterOn.push_back("hold");
-
-    // 6. The chosen design on noise the search never saw, and the verdict.
-    result.measured =
-        measureOverSeeds(rig, twin, chosen->gains, kCheckSeeds, {}, search.stepDurationS);
-    finishWith(result);
-    result.twinRuns += 3 * static_cast<int>(kCheckSeeds.size());
     if (progress && !progress(1.0))
         throw TuneCancelled();
-    const double reached = *chosen->performance.stepSettlingS;
+
+    std::ostringstream why;
+    why.precision(3);
+    if (!met) {
+        why << "no design the search tried, nor the gains in use, keeps the ball on the plate "
+               "through the step, push, hold, circle and sequence with at most "
+            << request.overshootPct << " % overshoot on fresh noise";
+        if (!result.measured.fell && result.measured.stepSettlingS)
+            why << "; the closest settles in " << *result.measured.stepSettlingS << " s with "
+                << result.measured.stepOvershootPct.value_or(0.0) << " % overshoot";
+        result.refusal = why.str();
+        return result;
+    }
+    const double reached = *result.measured.stepSettlingS;
     if (request.settlingS && reached > (1.0 + kSettlingTolerance) * *request.settlingS) {
-        std::ostringstream why;
-        why.precision(3);
         why << "this rig cannot settle a 10 cm step in " << *request.settlingS << " s with at most "
             << request.overshootPct << " % overshoot: the fastest the twin reached is " << reached
-            << " s with " << chosen->performance.stepOvershootPct.value_or(0.0) << " % overshoot";
+            << " s with " << result.measured.stepOvershootPct.value_or(0.0) << " % overshoot";
         result.refusal = why.str();
         return result;
     }

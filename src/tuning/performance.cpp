@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "ballplate/common/median.hpp"
+
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
 
@@ -18,11 +20,11 @@ twin::Scenario onTwin(twin::Scenario scenario, const twin::TwinParams& twin, std
 
 // The same shapes as the shipped "step", "push" and "hold" scenarios, so a tuning's figures
 // and `ballplate sim`'s can be compared.
-twin::Scenario stepTest(const twin::TwinParams& twin, std::uint64_t seed, double durationS) {
+twin::Scenario stepTest(const twin::TwinParams& twin, std::uint64_t seed, double durationS,
+                        bool planned) {
     twin::Scenario scenario = twin::builtinScenario("step");
     scenario.durationS = durationS;
-    // The feedback loop is designed on the plain step; planned moves ride on top of it.
-    scenario.plannedMoves = false;
+    scenario.plannedMoves = planned;
     return onTwin(scenario, twin, seed);
 }
 
@@ -47,13 +49,25 @@ Performance measurePerformance(const config::RigConfig& rig, const twin::TwinPar
     };
     if (tests.step) {
         const twin::RunMetrics m = run(stepTest(twin, seed, stepDurationS));
-        performance.stepSettlingS = m.settlingS;
+        performance.stepSettlingS = performance.typicalStepSettlingS = m.settlingS;
         performance.stepOvershootPct = m.overshootPct;
+    }
+    if (tests.plainStep) {
+        const twin::RunMetrics m = run(stepTest(twin, seed, stepDurationS, false));
+        performance.plainStepSettlingS = performance.typicalPlainStepSettlingS = m.settlingS;
+        performance.plainStepOvershootPct = m.overshootPct;
     }
     if (tests.push)
         performance.pushSettlingS = run(pushTest(twin, seed)).settlingS;
     if (tests.hold)
         performance.holdRmsMm = run(holdTest(twin, seed)).rmsMm;
+    if (tests.paths) {
+        for (const char* name : {"circle", "sequence"}) {
+            twin::Scenario path = twin::builtinScenario(name);
+            run(onTwin(path, twin, seed));
+        }
+        performance.pathsRan = true;
+    }
     return performance;
 }
 
@@ -81,9 +95,24 @@ Performance acrossSeeds(const std::vector<Performance>& perSeed) {
     };
     all.stepSettlingS = worst(&Performance::stepSettlingS);
     all.stepOvershootPct = worst(&Performance::stepOvershootPct);
+    all.plainStepSettlingS = worst(&Performance::plainStepSettlingS);
+    auto middle = [&](auto field) -> std::optional<double> {
+        std::vector<double> values;
+        for (const auto& p : perSeed) {
+            if (!(p.*field))
+                return std::nullopt;
+            values.push_back(*(p.*field));
+        }
+        return median(values);
+    };
+    all.typicalStepSettlingS = middle(&Performance::stepSettlingS);
+    all.typicalPlainStepSettlingS = middle(&Performance::plainStepSettlingS);
+    all.plainStepOvershootPct = worst(&Performance::plainStepOvershootPct);
     all.pushSettlingS = mean(&Performance::pushSettlingS);
     all.holdRmsMm = mean(&Performance::holdRmsMm);
+    all.pathsRan = true;
     for (const auto& p : perSeed) {
+        all.pathsRan = all.pathsRan && p.pathsRan;
         all.maxTiltDeg = std::max(all.maxTiltDeg, p.maxTiltDeg);
         all.fell = all.fell || p.fell;
     }

@@ -12,10 +12,6 @@ double errorM(const SimSample& s) {
     return std::hypot(s.ball.xM - s.setpoint.xM, s.ball.yM - s.setpoint.yM);
 }
 
-double tiltFromLevelDeg(const kinematics::Tilt& t) {
-    return radToDeg(std::acos(std::clamp(std::cos(t.alphaRad) * std::cos(t.betaRad), -1.0, 1.0)));
-}
-
 std::optional<double> worstOver(const SimRun& run, double fromS) {
     std::optional<double> worst;
     for (const auto& s : run.samples) {
@@ -46,7 +42,8 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario) {
     m.fell = run.fellAtS.has_value();
     m.fellAtS = run.fellAtS;
     for (const auto& s : run.samples)
-        m.maxTiltDeg = std::max(m.maxTiltDeg, tiltFromLevelDeg(s.commandTilt));
+        m.maxTiltDeg =
+            std::max(m.maxTiltDeg, radToDeg(kinematics::tiltFromLevelRad(s.commandTilt)));
     if (run.samples.empty() || m.fell)
         return m;
 

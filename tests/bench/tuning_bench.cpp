@@ -1,11 +1,21 @@
-// The tuning's figures side by side with the default gains', on the default twin and on three
-// twins that differ from it, in one run: `build/bench/tuning_bench`.
+// The tuning's figures side by side with the default gains', on the default twin and three
+// named twins, then over a seeded population of drawn rigs, in one run:
+// `build/bench/tuning_bench [RIGS]` (RIGS drawn rigs, 30 unless given; 0 skips them).
+// `build/bench/tuning_bench --write-twins RIGS DIR` writes the drawn rigs as twin files
+// (DIR/rig_00.json, …) for `ballplate sim --twin` and `ballplate tune --twin`.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
+#include <vector>
 
+#include "ballplate/common/median.hpp"
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/config/json_fields.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
+#include "ballplate/tuning/population_check.hpp"
+#include "ballplate/twin/twin_population.hpp"
 #include "bench_figures.hpp"
 
 using namespace ballplate;
@@ -14,18 +24,116 @@ namespace {
 
 void row(const char* twinName, const char* who, const control::ControllerGains& g,
          const tuning::Performance& p) {
-    std::printf("%-26s %-9s %5.2f %5.2f %5.0f %5.2f %5.2f | %6s %6s %6s %6s %5s\n", twinName, who,
-                g.x.kpDegPerCm(), g.x.kdDegSPerCm(), 1000 * g.estimator.actuationDelayS,
+    std::printf("%-26s %-9s %5.2f %5.2f %5.0f %5.2f %5.2f | %6s %6s %6s %6s %6s %5s\n", twinName,
+                who, g.x.kpDegPerCm(), g.x.kdDegSPerCm(), 1000 * g.estimator.actuationDelayS,
                 g.estimator.accelerationNoiseMps2, g.estimator.biasDriftMps2PerRootS,
                 bench::figure(p.stepSettlingS, "%.2f").c_str(),
                 bench::figure(p.stepOvershootPct, "%.1f").c_str(),
+                bench::figure(p.plainStepSettlingS, "%.2f").c_str(),
                 bench::figure(p.pushSettlingS, "%.2f").c_str(),
                 bench::figure(p.holdRmsMm, "%.2f").c_str(), p.fell ? "yes" : "no");
 }
 
 }  // namespace
 
-int main() {
+double share(int count, int of) {
+    return of > 0 ? 100.0 * count / of : 0.0;
+}
+
+constexpr std::uint64_t kPopulationSeed = 2026;
+
+void population(const config::RigConfig& rig, int count) {
+    std::printf(
+        "\nPopulation: %d rigs drawn with seed %llu (latency 20-180 ms, 15-120 fps, 150-600 "
+        "deg/s,\nplay 0-2 deg, band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's "
+        "scale +-4 %%),\njudged on held-out seeds 101-106: planned / plain step settling (s), the "
+        "median seed, F: dropped anywhere.\n\n",
+        count, static_cast<unsigned long long>(kPopulationSeed));
+    std::printf("%3s %-96s | %-15s | %-15s | %5s %s\n", "#", "rig", "defaults", "tuned", "asked",
+                "verdict");
+    int served = 0, refused = 0, slower = 0, slowerWorst = 0, dropped = 0, passes = 0,
+        askedServed = 0, askedTried = 0, defaultsPass = 0, defaultsDropped = 0,
+        defaultsUnsettled = 0;
+    std::vector<double> tunedSteps, defaultSteps;
+    double tuneSeconds = 0.0;
+    int index = 0;
+    for (const auto& twin : twin::drawTwins(count, kPopulationSeed)) {
+        const tuning::RigVerdict v = tuning::judgeTuning(rig, twin, true);
+        tuneSeconds += v.fastestTuneS;
+        served += v.served();
+        refused += !v.served();
+        slower += v.served() && v.slowerThanDefaults();
+        slowerWorst += v.served() && v.slowerOnItsWorstSeed();
+        dropped += v.served() && v.tunedDropped();
+        passes += v.tunerPasses();
+        if (v.asked) {
+            ++askedTried;
+            askedServed += v.asked->met;
+        }
+        defaultsPass += v.defaultsPass();
+        defaultsDropped += v.defaults.fell;
+        defaultsUnsettled += !v.defaults.fell && !v.defaultsPass();
+        if (v.tuned.typicalStepSettlingS && v.defaults.typicalStepSettlingS) {
+            tunedSteps.push_back(*v.tuned.typicalStepSettlingS);
+            defaultSteps.push_back(*v.defaults.typicalStepSettlingS);
+        }
+        std::string verdict = v.tunerPasses() ? "pass" : "FAIL";
+        if (!v.served())
+            verdict += " refused: " + v.fastest.refusal;
+        if (v.served() && v.slowerThanDefaults())
+            verdict += " slower";
+        if (v.served() && v.tunedDropped())
+            verdict += " dropped";
+        if (!v.defaultsPass())
+            verdict += v.defaults.fell ? "; defaults drop" : "; defaults do not settle in 8 s";
+        std::printf("%3d %-96s | %6s %6s %1s | %6s %6s %1s | %5s %s\n", index++,
+                    twin::describeDrawnTwin(twin).c_str(),
+                    bench::figure(v.defaults.typicalStepSettlingS, "%.2f").c_str(),
+                    bench::figure(v.defaults.typicalPlainStepSettlingS, "%.2f").c_str(),
+                    v.defaults.fell ? "F" : "",
+                    bench::figure(v.tuned.typicalStepSettlingS, "%.2f").c_str(),
+                    bench::figure(v.tuned.typicalPlainStepSettlingS, "%.2f").c_str(),
+                    v.tuned.fell ? "F" : "", v.asked ? (v.asked->met ? "met" : "REF") : "-",
+                    verdict.c_str());
+        std::fflush(stdout);
+    }
+    std::printf(
+        "\ntune, as fast as it goes: served %.0f %%, refused %.0f %%, slower than the "
+        "defaults %.0f %% (on the worst seed %.0f %%), dropped %.0f %%; passes %.0f %% "
+        "(%d of %d)\n",
+        share(served, count), share(refused, count), share(slower, count),
+        share(slowerWorst, count), share(dropped, count), share(passes, count), passes, count);
+    std::printf("tune, asked 1.25x the time it reached: served %.0f %% (%d of %d)\n",
+                share(askedServed, askedTried), askedServed, askedTried);
+    std::printf(
+        "default gains: settle the planned step without a drop on %.0f %% (%d of %d); "
+        "drop %.0f %%, do not settle within 8 s %.0f %%\n",
+        share(defaultsPass, count), defaultsPass, count, share(defaultsDropped, count),
+        share(defaultsUnsettled, count));
+    if (!tunedSteps.empty())
+        std::printf(
+            "median over the rigs of the typical planned step where both settle: tuned "
+            "%.2f s, defaults %.2f s (%zu rigs)\n",
+            median(tunedSteps), median(defaultSteps), tunedSteps.size());
+    std::printf("a tune as fast as it goes took %.1f s on average on this machine\n",
+                tuneSeconds / std::max(1, count));
+}
+
+int writeTwins(int count, const std::string& dir) {
+    int index = 0;
+    for (const auto& twin : twin::drawTwins(count, kPopulationSeed)) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/rig_%02d.json", index++);
+        config::writeFileAtomically(dir + name, twin::twinParamsJson(twin).dump(2) + "\n");
+    }
+    std::printf("%d twin files in %s\n", count, dir.c_str());
+    return 0;
+}
+
+int main(int argc, char** argv) {
+    if (argc == 4 && std::string(argv[1]) == "--write-twins")
+        return writeTwins(std::atoi(argv[2]), argv[3]);
+    const int rigs = argc > 1 ? std::atoi(argv[1]) : 30;
     const config::RigConfig rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
     struct Case {
         const char* name;
@@ -45,12 +153,14 @@ int main() {
     fastCamera.twin.cameraLatencyS = 0.020;
 
     std::printf(
-        "10 cm step (settling to 5 mm, overshoot), push (settling), hold (RMS), on noise\n"
-        "the search never saw (seeds 7-12); the three other twins asked \"as fast as it\n"
-        "goes, 5 %% overshoot\". Gains: Kp deg/cm, Kd deg*s/cm; the estimator's prediction\n"
-        "ms, acceleration noise m/s^2 and bias drift m/s^2 per root s.\n\n");
-    std::printf("%-26s %-9s %5s %5s %5s %5s %5s | %6s %6s %6s %6s %5s\n", "twin", "gains", "Kp",
-                "Kd", "pred", "accel", "drift", "step_s", "os_%", "push_s", "hold", "fell");
+        "10 cm planned step (settling to 5 mm, overshoot), the plain step (settling), push\n"
+        "(settling), hold (RMS), on noise the search never saw (seeds 7-18); fell counts the\n"
+        "circle and the sequence too. The three other twins asked \"as fast as it goes, 5 %%\n"
+        "overshoot\". Gains: Kp deg/cm, Kd deg*s/cm; the estimator's prediction ms,\n"
+        "acceleration noise m/s^2 and bias drift m/s^2 per root s.\n\n");
+    std::printf("%-26s %-9s %5s %5s %5s %5s %5s | %6s %6s %6s %6s %6s %5s\n", "twin", "gains", "Kp",
+                "Kd", "pred", "accel", "drift", "step_s", "os_%", "plain", "push_s", "hold",
+                "fell");
     for (const Case& c : {defaults, slowCamera, slowServos, fastCamera}) {
         const auto started = std::chrono::steady_clock::now();
         const tuning::TuneResult r = tuning::tuneController(rig, c.twin, c.request);
@@ -64,5 +174,7 @@ int main() {
         std::printf("%-26s %d twin runs in %.1f s%s\n", "", r.twinRuns, seconds,
                     worse.empty() ? "" : ("; not better on:" + worse).c_str());
     }
+    if (rigs > 0)
+        population(rig, rigs);
     return 0;
 }

@@ -52,11 +52,22 @@ TEST(Cli, IkOfAnUnreachablePoseFailsWithTheReason) {
     EXPECT_NE(o.out.find("unreachable"), std::string::npos) << o.out;
 }
 
-TEST(Cli, IkOutsideTheServoRangeSaysSoButStillAnswers) {
+// (20°, 20°) is 28° from level: past the rig file's 20°, and under a 35° limit past servo 3's
+// pulse range. Either way the angles are still given.
+TEST(Cli, IkOutsideTheTiltLimitOrTheServoRangeSaysSoButStillAnswers) {
     const auto out = runJson("ik --alpha 20 --beta 20");
     EXPECT_FALSE(out["reachable"].get<bool>());
     EXPECT_TRUE(out["pulse_us"].is_null());
-    EXPECT_NE(out["limit"].get<std::string>().find("servo 3"), std::string::npos);
+    EXPECT_NE(out["limit"].get<std::string>().find("from level"), std::string::npos);
+    EXPECT_EQ(out["servo_deg"].size(), 3u);
+    nlohmann::json rig;
+    std::ifstream(ballplate::testing::sourcePath("calib/rig.json")) >> rig;
+    rig["limits"]["tilt_limit_deg"] = 35.0;
+    const std::string wide = ::testing::TempDir() + "wide_limit_rig.json";
+    std::ofstream(wide) << rig.dump(2);
+    const auto servo = runJson("ik --alpha 20 --beta 20 --rig " + wide);
+    EXPECT_FALSE(servo["reachable"].get<bool>());
+    EXPECT_NE(servo["limit"].get<std::string>().find("servo 3"), std::string::npos);
 }
 
 TEST(Cli, FkInvertsIk) {
@@ -97,29 +108,57 @@ TEST(Cli, SimTakesGainsInOperatorUnits) {
     EXPECT_NEAR(m["gains"]["kd_deg_s_per_cm"].get<double>(), 0.40, 1e-12);
 }
 
-TEST(Cli, TuneDesignsForATwinFileAndTheSimRunsThatTwin) {
-    const std::string file = ::testing::TempDir() + "fast_camera_twin.json";
+// Tuned gains travel whole: `tune --out` writes a gains file, and `sim --gains-file` on the
+// same twin and the same seeds (7-18) gives exactly the figures tune printed, for the planned
+// step and the plain one (tune reports each step by its worst seed).
+TEST(Cli, TuneWritesAGainsFileThatSimReproducesOnTheSameSeeds) {
+    const std::string dir = ::testing::TempDir();
+    const std::string file = dir + "fast_camera_twin.json";
+    const std::string gainsFile = dir + "fast_camera_gains.json";
     std::ofstream(file) << R"({"schema_version": 1, "twin": {"camera_fps": 60,
                                                           "camera_latency_s": 0.02}})";
-    const auto t = runJson("tune --settle 1.0 --overshoot 5 --twin " + file);
-    EXPECT_TRUE(t["met"].get<bool>());
-    EXPECT_NEAR(t["measured"]["step_settling_s"].get<double>(), 1.0, 0.2);
+    const auto t =
+        runJson("tune --settle 1.0 --overshoot 5 --twin " + file + " --out " + gainsFile);
+    ASSERT_TRUE(t["met"].get<bool>());
+    EXPECT_LE(t["measured"]["step_settling_s"].get<double>(), 1.0 * 1.2);
     EXPECT_LE(t["measured"]["step_overshoot_pct"].get<double>(), 8.0);
-    // The tuned gains in `ballplate sim` on the same twin file give the figures tune predicted
-    // (tune designs on the plain step; the built-in step is a planned move).
-    const std::string plainStep = ::testing::TempDir() + "plain_step.json";
+    const std::string plainStep = dir + "plain_step.json";
     std::ofstream(plainStep) << R"({"schema_version": 2, "name": "plain", "duration_s": 8,
         "moves": "step", "ball": {"x_m": 0.10, "y_m": 0.0},
         "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
-    const auto& g = t["gains"];
-    const auto m = runJson("sim --scenario " + plainStep + " --twin " + file + " --gains " +
-                           std::to_string(g["kp_deg_per_cm"].get<double>()) + " 0 " +
-                           std::to_string(g["kd_deg_s_per_cm"].get<double>()));
-    EXPECT_NEAR(m["settling_s"].get<double>(), 1.0, 0.2);
-    const Outcome refused = runBallplate("tune --settle 0.3");
+    double plannedWorst = 0.0, plainWorst = 0.0;
+    for (int seed = 7; seed <= 18; ++seed) {
+        const std::string common =
+            " --twin " + file + " --gains-file " + gainsFile + " --seed " + std::to_string(seed);
+        plannedWorst = std::max(
+            plannedWorst, runJson("sim --scenario step" + common)["settling_s"].get<double>());
+        plainWorst =
+            std::max(plainWorst,
+                     runJson("sim --scenario " + plainStep + common)["settling_s"].get<double>());
+    }
+    EXPECT_NEAR(plannedWorst, t["measured"]["step_settling_s"].get<double>(), 1e-9);
+    EXPECT_NEAR(plainWorst, t["measured"]["plain_step_settling_s"].get<double>(), 1e-9);
+    // The file holds what the two-number --gains cannot: the estimator's tuned values.
+    const auto written = nlohmann::json::parse(std::ifstream(gainsFile));
+    EXPECT_NEAR(written["gains"]["estimator"]["actuation_delay_s"].get<double>(),
+                t["gains"]["actuation_delay_s"].get<double>(), 1e-12);
+    EXPECT_NEAR(written["gains"]["estimator"]["acceleration_noise_mps2"].get<double>(),
+                t["gains"]["acceleration_noise_mps2"].get<double>(), 1e-12);
+    EXPECT_NEAR(written["gains"]["x"]["kp_deg_per_cm"].get<double>(),
+                t["gains"]["kp_deg_per_cm"].get<double>(), 1e-12);
+
+    const Outcome both =
+        runBallplate("sim --scenario step --gains 1 0 1 --gains-file " + gainsFile);
+    EXPECT_EQ(both.exitCode, 64) << both.out;  // a usage error
+    const Outcome missingGains = runBallplate("sim --scenario step --gains-file /nowhere/g.json");
+    EXPECT_NE(missingGains.exitCode, 0);
+    EXPECT_NE(missingGains.out.find("/nowhere/g.json"), std::string::npos) << missingGains.out;
+    const Outcome refused = runBallplate("tune --settle 0.3 --out " + dir + "never.json");
     EXPECT_EQ(refused.exitCode, 3) << refused.out;
     EXPECT_NE(refused.out.find("cannot settle a 10 cm step in 0.3 s"), std::string::npos)
         << refused.out;
+    EXPECT_NE(refused.out.find("nothing written"), std::string::npos) << refused.out;
+    EXPECT_FALSE(std::ifstream(dir + "never.json").good());
     const Outcome missing = runBallplate("tune --twin /nowhere/twin.json");
     EXPECT_NE(missing.exitCode, 0);
     EXPECT_NE(missing.out.find("/nowhere/twin.json"), std::string::npos) << missing.out;

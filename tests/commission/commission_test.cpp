@@ -13,6 +13,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/kinematics/forward_kinematics.hpp"
 #include "ballplate/kinematics/inverse_kinematics.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
 #include "ballplate/tuning/performance.hpp"
@@ -210,16 +211,19 @@ void checkTheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne() {
     const twin::TwinParams identified = report_->identifiedTwin();
     const twin::TwinParams hidden = hiddenAgainst(bench_->rig, file);
     const control::ControllerGains gains = control::defaultControllerGains();
-    const tuning::Tests stepOnly{true, false, false};
-    const auto onHidden = tuning::measureOverSeeds(file, hidden, gains, {1, 2, 3}, stepOnly);
+    // The plain step: the feedback loop alone, whose settling the rig's timing and ball decide
+    // (a planned step's is mostly the plan's).
+    const tuning::Tests plainStep{false, false, false, true, false};
+    const auto onHidden = tuning::measureOverSeeds(file, hidden, gains, {1, 2, 3}, plainStep);
     const auto onIdentified =
-        tuning::measureOverSeeds(file, identified, gains, {1, 2, 3}, stepOnly);
-    ASSERT_TRUE(onHidden.stepSettlingS && onIdentified.stepSettlingS);
-    std::cout << "10 cm step settles in " << *onHidden.stepSettlingS << " s on the hidden twin, "
-              << *onIdentified.stepSettlingS << " s on the identified one\n";
+        tuning::measureOverSeeds(file, identified, gains, {1, 2, 3}, plainStep);
+    ASSERT_TRUE(onHidden.plainStepSettlingS && onIdentified.plainStepSettlingS);
+    std::cout << "10 cm plain step settles in " << *onHidden.plainStepSettlingS
+              << " s on the hidden twin, " << *onIdentified.plainStepSettlingS
+              << " s on the identified one\n";
     EXPECT_FALSE(onHidden.fell || onIdentified.fell);
-    EXPECT_NEAR(*onIdentified.stepSettlingS, *onHidden.stepSettlingS,
-                0.10 * *onHidden.stepSettlingS);
+    EXPECT_NEAR(*onIdentified.plainStepSettlingS, *onHidden.plainStepSettlingS,
+                0.10 * *onHidden.plainStepSettlingS);
 }
 
 void checkWritesTheRigFileWithABackupAndATwinFileThatReadBack() {
@@ -276,6 +280,32 @@ TEST(Commission, FindsAHiddenRigThroughItsOwnCamera) {
     }
     report_.reset();
     bench_.reset();
+}
+
+// The sweep of the servo maps stays inside the rig file's tilt limit from level: on a rig
+// limited to 7°, the ±12° grid keeps only its poses within 7°, and no pulses commanded in the
+// run put the plate past it.
+TEST(Commission, TheServoSweepKeepsInsideTheRigsTiltLimit) {
+    Bench bench(twin::TwinParams{});
+    bench.rig.tiltLimitRad = degToRad(7.0);
+    double steepestDeg = 0.0;
+    Operator person = operatorOnTheTwin(bench.feed, false);
+    person.wantsToStop = [&] {
+        kinematics::ServoAngles angles{};
+        for (int leg = 0; leg < 3; ++leg)
+            angles[leg] = bench.rig.servoMap().servoRadFor(leg, bench.probe.commanded()[leg]);
+        if (const auto pose = kinematics::solveFk(bench.rig.geometry, angles)) {
+            steepestDeg =
+                std::max(steepestDeg, radToDeg(kinematics::tiltFromLevelRad(
+                                          {pose.value().alphaRad, pose.value().betaRad})));
+        }
+        return false;
+    };
+    const CommissionReport report = commissionRig(bench.probe, bench.rig, {Step::ServoMaps},
+                                                  bench.feed.rig().health().roundTripS, person);
+    ASSERT_TRUE(report.succeeded()) << report.failure;
+    EXPECT_LE(steepestDeg, 7.0 + 1e-6);
+    EXPECT_GT(steepestDeg, 5.5);  // the ±6° poses ran
 }
 
 TEST(Commission, ACameraWithoutFrameStampsFindsTheSameLatency) {

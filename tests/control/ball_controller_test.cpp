@@ -130,7 +130,7 @@ TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
     ControlOutput out;
     for (int k = 0; k < 90; ++k)  // 3 s far off the setpoint, on both axes
         out = c.update({true, 0.12, 0.10, k / 30.0}, {}, k / 30.0 + 0.05);
-    EXPECT_LE(std::hypot(out.tilt.alphaRad, out.tilt.betaRad), degToRad(5.0) + 1e-9);
+    EXPECT_LE(kinematics::tiltFromLevelRad(out.tilt), degToRad(5.0) + 1e-9);
     EXPECT_TRUE(out.saturated);
     // Without the operator's limit the same ball asks for far more (the rig's own 20°).
     BallController free(reach,

@@ -118,6 +118,31 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     EXPECT_FALSE(controller.move());
 }
 
+// A move is planned as gently as the loop's delay asks: its tilt turns at most 6° over one loop
+// delay (camera latency and actuation), so with a 150 ms camera the same 10 cm move takes longer
+// than with a 20 ms one, and a fast loop keeps the servos' quarter speed.
+TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
+    const MoveLimits limits = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
+    const double feedforwardTilt = std::asin(limits.maxAccelerationMps2 / kRollingAccelerationMps2);
+    auto tiltRateOf = [&](const MoveLimits& l) {
+        return l.maxJerkMps3 / (kRollingAccelerationMps2 * std::cos(feedforwardTilt));
+    };
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180)), kMoveTiltPerLoopDelayRad / 0.180, 1e-9);
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.020)), tiltRateOf(limits), 1e-9);
+    EXPECT_EQ(limits.forLoopDelay(0.180).maxAccelerationMps2, limits.maxAccelerationMps2);
+    auto durationWithLatency = [&](double latencyS) {
+        BallController controller(reach(), defaultControllerGains());
+        controller.setMoveLimits(limits);
+        controller.enable({}, {}, {0.0, 0.0});
+        controller.update({true, 0.1, 0.0, 0.0}, {0.0, 0.0}, latencyS);
+        return controller.move()->durationS();
+    };
+    const double fast = durationWithLatency(0.020), slow = durationWithLatency(0.150);
+    EXPECT_GT(slow, fast + 0.1);
+    // The plan for the fast camera is the rig's own: the servos' quarter speed binds.
+    EXPECT_NEAR(fast, PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, limits).durationS(), 1e-9);
+}
+
 TEST(BallController, WithoutMoveLimitsASetpointStillJumps) {
     BallController controller(reach(), defaultControllerGains());
     controller.enable({}, {}, {0.0, 0.0});

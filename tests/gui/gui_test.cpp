@@ -3,6 +3,7 @@
 #include <QSignalSpy>
 #include <QtCharts/QLineSeries>
 #include "../test_time.hpp"
+#include "ballplate/pipeline/gains_file.hpp"
 #include "gui_fixture.hpp"
 #include "tuning_panel.hpp"
 
@@ -64,6 +65,47 @@ class GuiTest : public WindowTest {
             5.0));
         QCOMPARE(gains.y.kdDegSPerCm(), 0.55);
         QCOMPARE(gains.y.kpDegPerCm(), control::defaultControllerGains().y.kpDegPerCm());
+    }
+
+    // A gains file (as `ballplate tune --out` writes) comes in whole: both axes, the filter and
+    // the estimator's prediction and noise reach the loop; a bad file changes nothing.
+    void loadsAGainsFileWhole() {
+        auto window = open();
+        control::ControllerGains tuned = control::defaultControllerGains();
+        tuned.x = tuned.y = control::PidGains::fromOperatorUnits(1.1, 0.0, 0.85, 0.03);
+        tuned.estimator.actuationDelayS = 0.042;
+        tuned.estimator.accelerationNoiseMps2 = 0.2;
+        tuned.estimator.biasDriftMps2PerRootS = 0.03;
+        const QTemporaryDir dir;
+        const QString path = dir.filePath("tuned.json");
+        pipeline::saveGainsFile(path.toStdString(), tuned, "tuned for the test");
+        ControlPanel* panel = window->controlPanel();
+        QVERIFY(panel->loadGainsFrom(path));
+        control::ControllerGains gains;
+        QVERIFY(spinUntil(
+            [&] {
+                gains = readOnLoop<control::ControllerGains>(
+                    window->host(), [](pipeline::ControlLoop& l) { return l.gains(); });
+                return std::abs(gains.x.kpDegPerCm() - 1.1) < 1e-9;
+            },
+            5.0));
+        QCOMPARE(gains.y.kdDegSPerCm(), 0.85);
+        QCOMPARE(gains.x.derivativeFilterS, 0.03);
+        QCOMPARE(gains.estimator.actuationDelayS, 0.042);
+        QCOMPARE(gains.estimator.accelerationNoiseMps2, 0.2);
+        QCOMPARE(gains.estimator.biasDriftMps2PerRootS, 0.03);
+        QVERIFY(child<QLabel>(panel, "gainsSource")->text().contains("tuned for the test"));
+        QCOMPARE(child<QDoubleSpinBox>(panel, "kpY")->value(), 1.1);
+
+        const QString bad = dir.filePath("bad.json");
+        QFile file(bad);
+        QVERIFY(file.open(QIODevice::WriteOnly));
+        file.write(R"({"schema_version": 1, "gains": {"x": {"kp_deg_per_cm": "fast"}}})");
+        file.close();
+        QVERIFY(!panel->loadGainsFrom(bad));
+        QVERIFY(child<QLabel>(panel, "gainsSource")->text().startsWith("Not loaded"));
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 1.1);
+        QCOMPARE(window->host().settings().gains.estimator.actuationDelayS, 0.042);
     }
 
     // Manual tilt is refused while the controller runs; with it off, the twin's plate follows.

@@ -39,11 +39,13 @@ TEST_F(ExactIk, EveryBallJointLiesInItsLegPlane) {
 // The acceptance bound of the foundation issue: 0.01° over every reachable pose of the box.
 TEST_F(ExactIk, ForwardKinematicsReproducesTheCommandedNormalOverTheReachableBox) {
     int checked = 0;
+    int withinLimit = 0;
     double worstDeg = 0.0;
     PlatePose previous{0, 0, 0, 0, 0, rig.geometry.neutralHeightM};
     for (double alphaDeg = -20.0; alphaDeg <= 20.0; alphaDeg += 1.0) {
         for (double betaDeg = -20.0; betaDeg <= 20.0; betaDeg += 1.0) {
             const Tilt tilt{degToRad(alphaDeg), degToRad(betaDeg)};
+            withinLimit += tiltFromLevelRad(tilt) <= rig.tiltLimitRad ? 1 : 0;
             const auto ik = reach.solve(tilt);
             if (!ik)
                 continue;
@@ -60,8 +62,9 @@ TEST_F(ExactIk, ForwardKinematicsReproducesTheCommandedNormalOverTheReachableBox
         }
     }
     EXPECT_LT(worstDeg, 0.01);
-    // The box has 41 × 41 poses; only the corners the servos cannot reach drop out.
-    EXPECT_GT(checked, 41 * 41 * 9 / 10);
+    // Of the box's 41 × 41 poses, those within 20° of level (about π/4 of them); the servos
+    // reach every one.
+    EXPECT_EQ(checked, withinLimit);
 }
 
 TEST_F(ExactIk, ParasiticShiftGrowsWithTilt) {

@@ -20,14 +20,40 @@ TEST_F(Reachable, AlongAnAxisTheLimitIsTheConfiguredTwentyDegrees) {
     EXPECT_NEAR(radToDeg(reach.maxTiltRad(kPi / 2)), 20.0, 1e-4);
 }
 
-TEST_F(Reachable, TheSetIsNotASquare) {
-    // The box corner (20°, 20°) would be 28.3° away; servo 3's pulse range cuts it short.
-    const double diagonalDeg = radToDeg(reach.maxTiltRad(kPi / 4));
-    EXPECT_LT(diagonalDeg, 28.0);
-    EXPECT_GT(diagonalDeg, 20.0);
-    EXPECT_FALSE(reach.reachable({degToRad(20.0), degToRad(20.0)}));
-    EXPECT_NE(reach.solve({degToRad(20.0), degToRad(20.0)}).error().find("servo"),
-              std::string::npos);
+TEST_F(Reachable, TheLimitIsOnTheTiltFromLevelInEveryDirection) {
+    for (double directionDeg = 0.0; directionDeg < 360.0; directionDeg += 15.0) {
+        const double direction = degToRad(directionDeg);
+        const double edge = reach.maxTiltRad(direction);
+        const Tilt at{edge * std::cos(direction), edge * std::sin(direction)};
+        EXPECT_LE(tiltFromLevelRad(at), rig.tiltLimitRad + 1e-12) << directionDeg;
+        // The servos reach further than 20° all round, so the limit is what stops the ray.
+        EXPECT_NEAR(radToDeg(tiltFromLevelRad(at)), 20.0, 1e-4) << directionDeg;
+    }
+    // 20° about each axis at once is 28° from level.
+    const auto corner = reach.solve({degToRad(20.0), degToRad(20.0)});
+    ASSERT_FALSE(corner.ok());
+    EXPECT_NE(corner.error().find("from level"), std::string::npos) << corner.error();
+}
+
+TEST_F(Reachable, UnderAWiderLimitTheServosCutTheDiagonalShort) {
+    ReachableTilt wide(rig.geometry, rig.servoMap(), degToRad(35.0), rig.geometry.neutralHeightM);
+    // (20°, 20°) is 28° from level, inside 35°; servo 3's pulse range refuses it.
+    const auto corner = wide.solve({degToRad(20.0), degToRad(20.0)});
+    ASSERT_FALSE(corner.ok());
+    EXPECT_NE(corner.error().find("servo"), std::string::npos) << corner.error();
+    EXPECT_LT(radToDeg(wide.maxTiltRad(kPi / 4)), 28.0);
+}
+
+TEST(TiltFromLevel, IsTheAngleOfTheNormalAndTheLimitScalesAlongTheRay) {
+    const Tilt t{degToRad(12.0), degToRad(-9.0)};
+    EXPECT_NEAR(tiltFromLevelRad(t), angleBetweenRad(tiltNormal(t), Eigen::Vector3d::UnitZ()),
+                1e-12);
+    const Tilt limited = limitTiltFromLevel(t, degToRad(10.0));
+    EXPECT_NEAR(radToDeg(tiltFromLevelRad(limited)), 10.0, 1e-9);
+    EXPECT_LE(tiltFromLevelRad(limited), degToRad(10.0));
+    EXPECT_NEAR(limited.betaRad / limited.alphaRad, t.betaRad / t.alphaRad, 1e-12);
+    const Tilt inside = limitTiltFromLevel(t, degToRad(30.0));
+    EXPECT_EQ(inside, t);
 }
 
 TEST_F(Reachable, EdgeFoundByBisectionIsReachableAndJustBeyondIsNot) {

@@ -16,6 +16,7 @@
 #include "../test_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/pipeline/gains_file.hpp"
 #include "ballplate/pipeline/profile.hpp"
 #include "ballplate/pipeline/recording_info.hpp"
 #include "ballplate/pipeline/twin_setup.hpp"
@@ -58,6 +59,9 @@ std::vector<Format> formats() {
                                              pipeline::LoopSettings::forRig(rigConfig), &seen));
     const auto info = config::readJsonFile(infoPath);
     fs::remove(infoPath);
+    pipeline::saveGainsFile(infoPath, control::defaultControllerGains(), "the defaults");
+    const auto gains = config::readJsonFile(infoPath);
+    fs::remove(infoPath);
     return {
         {"recording info", info,
          [](const std::string& p) { (void)pipeline::loadRecordingInfo(p); }},
@@ -68,6 +72,7 @@ std::vector<Format> formats() {
         {"twin", twin::twinParamsJson(twin::TwinParams{}),
          [](const std::string& p) { (void)twin::loadTwinParamsFile(p); }},
         {"scenario", scenario, [](const std::string& p) { (void)twin::loadScenarioFile(p); }},
+        {"gains", gains, [](const std::string& p) { (void)pipeline::loadGainsFile(p); }},
     };
 }
 

@@ -106,6 +106,29 @@ TEST(ControlLoop, ManualTiltMovesTheTwinsPlateAndIsClampedToTheLimit) {
     EXPECT_NEAR(radToDeg(s.twinPlateTilt.alphaRad), 8.0, 0.5);
 }
 
+// The live loop bounds every command by the tilt from level, in a jog and under the
+// controller: a diagonal jog of 18° on each axis (25° from level) and a far diagonal setpoint
+// that saturates the controller both stay within the 20° of the rig file.
+TEST(ControlLoop, NoCommandIsPastTheRigsTiltLimitFromLevel) {
+    auto loop = twinLoop();
+    const double limitDeg = radToDeg(shippedRig().tiltLimitRad);
+    LoopSettings settings;
+    settings.mode = LoopMode::Manual;
+    settings.manualTilt = {degToRad(18.0), degToRad(18.0)};
+    LoopSnapshot s = runTicks(*loop, settings, 10);
+    EXPECT_TRUE(s.commandSaturated);
+    EXPECT_NEAR(radToDeg(kinematics::tiltFromLevelRad(s.commandTilt)), limitDeg, 1e-6);
+    settings.mode = LoopMode::Balance;
+    settings.target.point = {0.09, 0.09};
+    double steepestDeg = 0.0;
+    for (int i = 0; i < 60; ++i) {
+        s = loop->tick(settings).value();
+        steepestDeg = std::max(steepestDeg, radToDeg(kinematics::tiltFromLevelRad(s.commandTilt)));
+    }
+    EXPECT_LE(steepestDeg, limitDeg + 1e-9);
+    EXPECT_GT(steepestDeg, 0.5 * limitDeg);  // the setpoint asks for a steep tilt
+}
+
 // On the rig the operator levels the plate and captures the reference; tilts are then measured
 // against it (here off by no more than the level's own tick rounding and the vision error).
 TEST(ControlLoop, ACapturedLevelReferenceMeasuresTiltsAgainstIt) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
@@ -22,6 +23,23 @@ class ClosedLoop : public ::testing::Test {
     }
     SimRun last;
 };
+
+// The rig file's tilt limit bounds the plate's tilt from level in every direction: a 12° rig
+// stepping the ball along the diagonal, planned and plain, never commands past 12° (the
+// diagonal is where a limit per axis let 17° through).
+TEST_F(ClosedLoop, NoCommandIsPastTheRigsTiltLimitFromLevel) {
+    rig.tiltLimitRad = degToRad(12.0);
+    for (bool planned : {true, false}) {
+        Scenario step = builtinScenario("step");
+        step.initialBall = {0.09, 0.09, 0.0, 0.0};
+        step.plannedMoves = planned;
+        const RunMetrics m = run(step);
+        EXPECT_LE(m.maxTiltDeg, 12.0 + 1e-9) << (planned ? "planned" : "plain");
+        // The plain step asks for more than the limit gives, so the limit is what bounds it; a
+        // planned move asks for half the limit and the feedback adds to it.
+        EXPECT_GT(m.maxTiltDeg, planned ? 6.0 : 11.0) << (planned ? "planned" : "plain");
+    }
+}
 
 // The foundation issue's acceptance: a 10 cm step with the default gains and the twin's default
 // defaults settles to ±5 mm within 1.5 s, overshoots at most 10 % and holds under 1 mm RMS.

@@ -17,7 +17,7 @@ inline constexpr int kRigSchemaVersion = 1;
 /// Everything `calib/rig.json` says about the rig: geometry, limits and servo calibration.
 struct RigConfig {
     kinematics::RigGeometry geometry;
-    double tiltLimitRad = 0.0;         ///< per-axis mechanical tilt limit (α and β each)
+    double tiltLimitRad = 0.0;         ///< the most the plate may tilt from level, any direction
     double pwmFrequencyHz = 0.0;       ///< PCA9685 output frequency
     double pca9685OscillatorHz = 0.0;  ///< PCA9685 clock as trimmed (25 MHz nominal)
     double ballRadiusM = 0.0;  ///< the ball's radius (its centre is this far above the plate)

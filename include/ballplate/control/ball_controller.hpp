@@ -62,6 +62,9 @@ class BallController {
     /// How far ahead of `nowS` the setpoint passed to update() should be taken: the loops act on
     /// the ball as the estimator predicts it when the command lands, so a moving setpoint must
     /// be taken at that same instant, or the ball trails it by its speed times this lead.
+    /// The loop's delay at the last measurement: how old it was when it came, plus the
+    /// commands' own delay. New moves are planned as gently as it asks.
+    double loopDelayS() const { return loopDelayS_; }
     double setpointLeadS() const {
         return estimator_.params().enabled ? gains_.estimator.actuationDelayS : 0.0;
     }
@@ -81,6 +84,7 @@ class BallController {
     bool enabled_ = false;
     double lastTimeS_ = 0.0;
     double commandIntervalS_ = 1.0 / 30.0;  // between measurements, hence between commands
+    double loopDelayS_ = 0.0;
     bool haveLastTime_ = false;
     kinematics::Tilt lastTilt_{};
     std::optional<MoveLimits> moveLimits_;

@@ -36,6 +36,13 @@ Eigen::Vector3d tiltNormal(const Tilt& tilt);
 /// The tilt (α, β) whose normal is `normal` (need not be unit length).
 Tilt tiltFromNormal(const Eigen::Vector3d& normal);
 
+/// How far `tilt` turns the plate from level: the angle between its normal and vertical. This is
+/// the tilt's magnitude every limit is on.
+double tiltFromLevelRad(const Tilt& tilt);
+
+/// `tilt` scaled down along its own direction until it is at most `limitRad` from level.
+Tilt limitTiltFromLevel(const Tilt& tilt, double limitRad);
+
 /// The angle between two directions, in radians.
 double angleBetweenRad(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 

@@ -6,8 +6,9 @@
 
 namespace ballplate::kinematics {
 
-/// The set of tilts the rig can really take: inside the per-axis tilt limit, solvable by the
-/// exact IK, and with every servo inside its pulse range. Used as the controller's output limit.
+/// The set of tilts the rig can really take: at most the tilt limit from level (in any direction),
+/// solvable by the exact IK, and with every servo inside its pulse range. Every path to the
+/// servos (live loop, twin runs, tuning, commissioning, jogging) goes through it.
 class ReachableTilt {
   public:
     /// The set at plate height `heightM`.

@@ -70,10 +70,13 @@ struct LoopSnapshot {
     bool ballFound = false;
     std::string ballProblem;
     double ballXM = 0.0, ballYM = 0.0;
-    control::Setpoint setpoint;       ///< the operator's target (or the path's point)
-    control::Setpoint reference;      ///< what the loops aim at now: the planned move's point
-    double moveDurationS = 0.0;       ///< the planned move toward the target (0: none)
-    double moveLeftS = 0.0;           ///< how much of it is still to run
+    control::Setpoint setpoint;   ///< the operator's target (or the path's point)
+    control::Setpoint reference;  ///< what the loops aim at now: the planned move's point
+    double moveDurationS = 0.0;   ///< the planned move toward the target (0: none)
+    double moveLeftS = 0.0;       ///< how much of it is still to run
+    /// The loop's delay as the controller last saw it (camera latency and actuation): a new
+    /// move is planned as gently as that asks (MoveLimits::forLoopDelay).
+    double moveLoopDelayS = 0.0;
     int sequenceTargets = 0;          ///< targets of the running sequence (0: none)
     int sequenceIndex = 0;            ///< the current one, from 0 (== count once finished)
     bool sequenceFinished = false;    ///< every target done or given up

@@ -32,13 +32,14 @@ struct Candidate {
     SecondOrderDesign design;  ///< the pole placement the gains come from
     control::ControllerGains gains;
     Performance performance;  ///< the step only, unless the candidate was shortlisted
+    bool inUse = false;       ///< these are the gains in use, not a design (`design` is unset)
 };
 
 /// The outcome of a tuning: the chosen settings or a refusal, and the figures behind either.
 struct TuneResult {
     bool met = false;             ///< the request can be met; the chosen gains meet it
     std::string refusal;          ///< why not, with the fastest figures the rig reaches
-    Candidate chosen;             ///< met: the design to apply; refused: the fastest design found
+    Candidate chosen;             ///< met: the gains to apply; refused: the fastest design found
     SecondOrderDesign analytic;   ///< what pole placement alone gives for the request
     Performance predicted;        ///< the chosen design on the twin runs the search used
     Performance measured;         ///< the same on runs with other noise (fresh seeds)

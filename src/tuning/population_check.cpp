@@ -1,0 +1,85 @@
+#include "ballplate/tuning/population_check.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace ballplate::tuning {
+namespace {
+
+// The allowance: tuned gains may step up to 5 % slower than the defaults.
+constexpr double kSlowerShare = 0.05;
+// Asked for a time, the tuner is asked 1.25× what it reached as fast as it goes: a request
+// that is in reach, so a refusal would be wrong.
+constexpr double kAskedOverFastest = 1.25;
+// What `tune` asks unless told: at most 5 % overshoot.
+constexpr double kAskedOvershootPct = 5.0;
+// The shipped step scenario's length: settling later than that is not settling.
+constexpr double kSettledWithinS = 8.0;
+
+bool slower(const std::optional<double>& tuned, const std::optional<double>& defaults) {
+    return defaults && (!tuned || *tuned > (1.0 + kSlowerShare) * *defaults);
+}
+
+}  // namespace
+
+bool RigVerdict::defaultsMeetOvershoot() const {
+    return defaults.stepOvershootPct && *defaults.stepOvershootPct <= kAskedOvershootPct;
+}
+
+bool RigVerdict::slowerThanDefaults() const {
+    if (!defaultsMeetOvershoot())
+        return false;  // quicker only by overshooting past the request: no bar to clear
+    return slower(tuned.typicalStepSettlingS, defaults.typicalStepSettlingS) ||
+           slower(tuned.typicalPlainStepSettlingS, defaults.typicalPlainStepSettlingS);
+}
+
+bool RigVerdict::slowerOnItsWorstSeed() const {
+    if (!defaultsMeetOvershoot())
+        return false;
+    return slower(tuned.stepSettlingS, defaults.stepSettlingS) ||
+           slower(tuned.plainStepSettlingS, defaults.plainStepSettlingS);
+}
+
+bool RigVerdict::defaultsPass() const {
+    return defaults.stepSettlingS && *defaults.stepSettlingS <= kSettledWithinS && !defaults.fell;
+}
+
+bool RigVerdict::tunerPasses() const {
+    return served() && !slowerThanDefaults() && !tunedDropped();
+}
+
+std::vector<std::uint64_t> heldOutSeeds() {
+    return {101, 102, 103, 104, 105, 106};
+}
+
+namespace {
+
+constexpr double kHeldOutDurationS = 16.0;  // long enough to see any step the tuner accepts
+
+}  // namespace
+
+RigVerdict judgeTuning(const config::RigConfig& rig, const twin::TwinParams& twin, bool alsoAsked,
+                       unsigned threads) {
+    RigVerdict v;
+    TuneRequest request;
+    request.threads = threads;
+    const auto started = std::chrono::steady_clock::now();
+    v.fastest = tuneController(rig, twin, request);
+    v.fastestTuneS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    v.defaults = measureOverSeeds(rig, twin, request.current, heldOutSeeds(), Tests::all(),
+                                  kHeldOutDurationS);
+    if (v.fastest.met)
+        v.tuned = measureOverSeeds(rig, twin, v.fastest.chosen.gains, heldOutSeeds(), Tests::all(),
+                                   kHeldOutDurationS);
+    if (alsoAsked && v.fastest.met && v.fastest.measured.stepSettlingS) {
+        v.askedSettlingS =
+            std::clamp(kAskedOverFastest * *v.fastest.measured.stepSettlingS, 0.2, 10.0);
+        TuneRequest asked = request;
+        asked.settlingS = v.askedSettlingS;
+        v.asked = tuneController(rig, twin, asked);
+    }
+    return v;
+}
+
+}  // namespace ballplate::tuning
