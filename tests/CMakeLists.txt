@@ -58,6 +58,7 @@ ballplate_test(vision_tests
   vision/top_view_and_sources_test.cpp
   vision/traced_scene.cpp
   vision/independent_frames_test.cpp
+  vision/real_photographs_test.cpp
 )
 ballplate_test(control_tests
   control/pid_axis_test.cpp
@@ -131,6 +132,7 @@ ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
 ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
   playsARecordedVideoBack aRecordingSaysWhatItCameFromAndPlaysWithItsCamera
+  thePlateCrossSaysWhyThePlateIsNotSeen
   aProfileBringsItsLevelReferenceToTheCamera
   commissionsATwinAndWritesTheFilesOnlyWhenAsked theWindowsTwinIsTheTwinFilesRig
   commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera)

@@ -119,6 +119,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     ballLabel_ = new QLabel;
     ballLabel_->setObjectName("ballState");
     plateLabel_ = new QLabel;
+    plateLabel_->setObjectName("plateState");
     linkLabel_ = new QLabel;
     recordLabel_ = new QLabel;
     modeLabel_ = new QLabel;

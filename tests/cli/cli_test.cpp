@@ -256,8 +256,7 @@ TEST(Cli, FractionsWhereWholeNumbersBelongAreRefused) {
 // refusal names the file and, where there is one, the field.
 TEST(Cli, BadInputIsRefusedNamingWhatIsWrong) {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / "ballplate_bad_input";
-    fs::remove_all(dir);
+    const fs::path dir = ballplate::testing::scratchFolder("ballplate_bad_input");
     fs::create_directories(dir / "text_png");
     fs::create_directories(dir / "huge_png");
     auto write = [&](const fs::path& path, const std::string& text) {

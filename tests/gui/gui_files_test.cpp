@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <opencv2/imgcodecs.hpp>
 
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/sha256.hpp"
@@ -230,6 +231,29 @@ class GuiFilesTest : public WindowTest {
         { std::ofstream(infoPath) << "{\"schema_version\": 1}"; }
         window->sourcePanel()->applySource();
         QVERIFY(window->sourcePanel()->recordingInfoText().contains("unreadable"));
+    }
+
+    // Frames with no board in them (a hand over the lens) say why beside "plate ✘"; the reason
+    // goes when the plate is back (the frames end and the twin takes over).
+    void thePlateCrossSaysWhyThePlateIsNotSeen() {
+        auto window = open(1.0);
+        const QDir folder(dir_.filePath("blank_frames"));
+        QVERIFY(folder.mkpath("."));
+        for (int i = 0; i < 30; ++i)
+            cv::imwrite(folder.filePath(QString("f%1.png").arg(i, 3, 10, QChar('0'))).toStdString(),
+                        cv::Mat(720, 1280, CV_8UC3, cv::Scalar(20, 20, 20)));
+        pipeline::CameraChoice choice;
+        choice.source = pipeline::FeedKind::Recording;
+        choice.videoPath = folder.path().toStdString();
+        window->sourcePanel()->setCameraChoice(
+            choice,
+            QString::fromStdString(ballplate::testing::sourcePath("calib/twin_camera.yml")));
+        window->sourcePanel()->applySource();
+        auto* plate = child<QLabel>(window.get(), "plateState");
+        QVERIFY2(spinUntil([&] { return plate->text() == "plate ✘ no markers"; }, 20.0),
+                 qPrintable(plate->text()));
+        QVERIFY2(spinUntil([&] { return plate->text() == "plate ✔"; }, 20.0),
+                 qPrintable(plate->text()));
     }
 
     // A profile keeps a camera's level reference: loaded with a recording of the twin, the loop

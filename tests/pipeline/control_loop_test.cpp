@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../test_paths.hpp"
 #include "ballplate/twin/camera_renderer.hpp"
 
 #include <cmath>
@@ -293,8 +294,7 @@ TEST(ControlLoop, ALostBallLevelsThePlate) {
 // Frames with no board in them (a hand over the lens): no plate, no ball, a level plate, and
 // nothing that is not a number.
 TEST(ControlLoop, AHiddenBoardIsReportedAndThePlateStaysLevel) {
-    const fs::path folder = fs::temp_directory_path() / "ballplate_blank_frames";
-    fs::create_directories(folder);
+    const fs::path folder = ballplate::testing::scratchFolder("ballplate_blank_frames");
     for (int i = 0; i < 5; ++i)
         cv::imwrite((folder / cv::format("f%d.png", i)).string(),
                     cv::Mat(720, 1280, CV_8UC3, cv::Scalar(20, 20, 20)));

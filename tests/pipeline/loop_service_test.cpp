@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "../test_paths.hpp"
 #include "../test_time.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/loop_service.hpp"
@@ -63,7 +64,7 @@ TEST(LoopService, AppliesSettingsFromAnotherThreadAndLevelsOnStop) {
 // A recording that ends (or a camera that fails) is reported, and the loop carries on with the
 // fallback feed instead of stopping.
 TEST(LoopService, FallsBackToTheTwinWhenTheFeedEnds) {
-    const fs::path folder = fs::temp_directory_path() / "ballplate_feed_end";
+    const fs::path folder = ballplate::testing::scratchFolder("ballplate_feed_end");
     writeTwinFrames(folder, 3);
     const auto rig = shippedRig();
     const auto assets = shippedAssets();

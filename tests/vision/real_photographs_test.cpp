@@ -1,0 +1,153 @@
+// The pipeline on real photographs, not rendered ones: OpenCV's ChArUco tutorial pictures of a
+// printed 5×7 board (DICT_6X6_250) taken with a 640×480 camera, and that camera's calibration
+// as OpenCV published it (tests/vision/photographs/README.md names the source and licence). The
+// reference is plain OpenCV: its marker detection, corner interpolation and board pose.
+#include <gtest/gtest.h>
+
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
+#include "ballplate/vision/calibration_session.hpp"
+#include "ballplate/vision/plate_detector.hpp"
+
+namespace ballplate::vision {
+namespace {
+
+std::string photo(const std::string& name) {
+    return ballplate::testing::sourcePath("tests/vision/photographs/" + name);
+}
+
+const std::vector<std::string>& photoNames() {
+    static const std::vector<std::string> names{"img_00.jpg", "img_01.jpg", "img_02.jpg",
+                                                "img_03.jpg", "chocclusion_original.jpg"};
+    return names;
+}
+
+cv::Mat readPhoto(const std::string& name) {
+    cv::Mat image = cv::imread(photo(name));
+    if (image.empty())
+        throw std::runtime_error("cannot read " + photo(name));
+    return image;
+}
+
+// The board pose as a user of plain OpenCV 4.6 gets it: default detector settings.
+std::optional<cv::Vec3d> plainOpenCvRotation(const cv::Mat& image, const PlateBoard& board,
+                                             const CameraCalibration& camera) {
+    const auto charuco = board.charucoBoard();
+    std::vector<std::vector<cv::Point2f>> markers;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(image, charuco->dictionary, markers, ids);
+    if (ids.empty())
+        return std::nullopt;
+    const cv::Mat k(camera.cameraMatrix), dist(camera.distortion);
+    std::vector<cv::Point2f> corners;
+    std::vector<int> cornerIds;
+    cv::aruco::interpolateCornersCharuco(markers, ids, image, charuco, corners, cornerIds, k, dist);
+    cv::Vec3d rvec, tvec;
+    if (!cv::aruco::estimatePoseCharucoBoard(corners, cornerIds, charuco, k, dist, rvec, tvec))
+        return std::nullopt;
+    return rvec;
+}
+
+// The angle of the rotation taking one board orientation to the other.
+double rotationBetweenDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
+    cv::Matx33d ra, rb;
+    cv::Rodrigues(a, ra);
+    cv::Rodrigues(b, rb);
+    cv::Vec3d difference;
+    cv::Rodrigues(ra.t() * rb, difference);
+    return radToDeg(cv::norm(difference));
+}
+
+double normalBetweenDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
+    cv::Matx33d ra, rb;
+    cv::Rodrigues(a, ra);
+    cv::Rodrigues(b, rb);
+    const cv::Vec3d na(ra(0, 2), ra(1, 2), ra(2, 2)), nb(rb(0, 2), rb(1, 2), rb(2, 2));
+    return radToDeg(std::acos(std::min(1.0, na.dot(nb))));
+}
+
+TEST(RealPhotographs, EveryViewGivesAPoseThatAgreesWithPlainOpenCv) {
+    const PlateBoard board = loadPlateBoard(photo("board.json"));
+    const CameraCalibration camera = loadCameraCalibration(photo("camera.yml"));
+    const PlateDetector plates(board, camera);
+    int refused = 0;
+    double worstNormalDeg = 0, worstRotationDeg = 0, worstFitPx = 0;
+    for (const std::string& name : photoNames()) {
+        const cv::Mat image = readPhoto(name);
+        const PlateObservation ours = plates.detect(image);
+        const auto reference = plainOpenCvRotation(image, board, camera);
+        ASSERT_TRUE(reference) << name << ": plain OpenCV finds no pose";
+        if (!ours.found) {
+            ++refused;
+            ADD_FAILURE() << name << " refused: " << ours.reason;
+            continue;
+        }
+        const double normalDeg = normalBetweenDeg(ours.rvec, *reference);
+        const double rotationDeg = rotationBetweenDeg(ours.rvec, *reference);
+        std::printf("%-26s corners %2d  fit %.3f px  normal %.3f deg  rotation %.3f deg\n",
+                    name.c_str(), ours.corners, ours.reprojectionPx, normalDeg, rotationDeg);
+        worstNormalDeg = std::max(worstNormalDeg, normalDeg);
+        worstRotationDeg = std::max(worstRotationDeg, rotationDeg);
+        worstFitPx = std::max(worstFitPx, ours.reprojectionPx);
+        EXPECT_FALSE(ours.fromMarkers) << name;
+        // The bar for an accepted pose: within 1° of the reference.
+        EXPECT_LT(rotationDeg, 1.0) << name;
+    }
+    std::printf(
+        "real photographs: %zu views, %d refused, worst normal %.3f deg, worst rotation "
+        "%.3f deg from plain OpenCV, worst fit %.3f px\n",
+        photoNames().size(), refused, worstNormalDeg, worstRotationDeg, worstFitPx);
+    EXPECT_EQ(refused, 0);
+}
+
+// The fit a pose may have follows this camera's residual (0.18 px), so a good view passes and a
+// pose fitting several times worse than the camera's own noise does not.
+TEST(RealPhotographs, TheFitLimitComesFromThisCamerasResidual) {
+    const CameraCalibration camera = loadCameraCalibration(photo("camera.yml"));
+    ASSERT_TRUE(camera.reprojectionErrorPx);
+    const PlateDetector plates(loadPlateBoard(photo("board.json")), camera);
+    EXPECT_NEAR(plates.maxReprojectionPx(), reprojectionLimitPx(camera.reprojectionErrorPx), 1e-12);
+    EXPECT_LT(plates.maxReprojectionPx(), 1.0);
+    for (const std::string& name : photoNames())
+        EXPECT_LT(plates.detect(readPhoto(name)).reprojectionPx, plates.maxReprojectionPx())
+            << name;
+}
+
+// The wizard's calibration, from the four photographs OpenCV calibrated this camera with, comes
+// out near OpenCV's own result. Four views fix focal length and centre only loosely (OpenCV's
+// own fit from them carries a k3 of 2.95), so the bar is 2 % (they agree within 1 %), not a pixel.
+TEST(RealPhotographs, TheWizardsCalibrationFromTheSameViewsIsNearOpenCvs) {
+    const PlateBoard board = loadPlateBoard(photo("board.json"));
+    const CameraCalibration published = loadCameraCalibration(photo("camera.yml"));
+    CaptureRules rules;
+    rules.minNoveltyPx =
+        0;  // OpenCV chose these views; two of them differ by less than live use asks
+    CalibrationSession session(board, published.imageSize, rules);
+    for (const char* name : {"img_00.jpg", "img_01.jpg", "img_02.jpg", "img_03.jpg"})
+        ASSERT_EQ(session.add(readPhoto(name)), CaptureVerdict::Kept) << name;
+    const auto ours = session.calibrate();
+    ASSERT_TRUE(ours);
+    const auto& a = ours->cameraMatrix;
+    const auto& b = published.cameraMatrix;
+    std::printf(
+        "wizard fx %.1f fy %.1f cx %.1f cy %.1f residual %.3f px; OpenCV's fx %.1f fy "
+        "%.1f cx %.1f cy %.1f residual %.3f px\n",
+        a(0, 0), a(1, 1), a(0, 2), a(1, 2), ours->reprojectionErrorPx.value_or(-1), b(0, 0),
+        b(1, 1), b(0, 2), b(1, 2), published.reprojectionErrorPx.value_or(-1));
+    EXPECT_NEAR(a(0, 0) / b(0, 0), 1.0, 0.02);
+    EXPECT_NEAR(a(1, 1) / b(1, 1), 1.0, 0.02);
+    EXPECT_NEAR(a(0, 2), b(0, 2), 0.02 * published.imageSize.width);
+    EXPECT_NEAR(a(1, 2), b(1, 2), 0.02 * published.imageSize.height);
+    EXPECT_LT(ours->reprojectionErrorPx.value_or(99), 0.3);
+}
+
+}  // namespace
+}  // namespace ballplate::vision
