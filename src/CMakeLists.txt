@@ -28,6 +28,8 @@ add_library(ballplate_core STATIC
   control/estimator_tuning.cpp
   control/trajectory.cpp
   control/move_planner.cpp
+  control/move_plan.cpp
+  control/setpoint_stream.cpp
   control/sequence.cpp
   control/rounded_loop.cpp
   twin/twin_params.cpp
@@ -85,6 +87,7 @@ add_library(ballplate_core STATIC
   pipeline/profile.cpp
   pipeline/telemetry_recorder.cpp
   pipeline/telemetry_stream.cpp
+  pipeline/setpoint_listener.cpp
   commission/plate_probe.cpp
   commission/two_sided.cpp
   commission/servo_check.cpp

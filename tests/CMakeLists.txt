@@ -66,6 +66,7 @@ ballplate_test(control_tests
   control/ball_estimator_test.cpp
   control/trajectory_test.cpp
   control/move_planner_test.cpp
+  control/move_plan_test.cpp
   control/sequence_test.cpp
 )
 ballplate_test(twin_tests
@@ -77,6 +78,7 @@ ballplate_test(twin_tests
   twin/scenario_camera_test.cpp
   twin/rendered_eye_test.cpp
   twin/twin_population_test.cpp
+  twin/setpoint_stream_test.cpp
 )
 ballplate_test(safety_tests
   safety/supervisor_test.cpp
@@ -92,6 +94,7 @@ ballplate_test(pipeline_tests
   pipeline/loop_service_test.cpp
   pipeline/profile_and_recorder_test.cpp
   pipeline/telemetry_stream_test.cpp
+  pipeline/setpoint_listener_test.cpp
   pipeline/bad_files_test.cpp
 )
 
@@ -130,7 +133,8 @@ ballplate_gui_test(gui_safety_tests gui/gui_safety_test.cpp
   aMissingSerialPortIsReported closingLevelsThePlate stopKeysFollowTheRule
   theStopButtonStaysLiveBesideEveryDialog theFlashDialogWithNoPortSaysSoAndOffersRefresh)
 ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
-  badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp restoresTheLastSession
+  badProfileIsRefusedWithAMessage recordsTelemetry streamsTelemetryOverUdp takesSetpointsOverUdp
+  restoresTheLastSession
   playsARecordedVideoBack aRecordingSaysWhatItCameFromAndPlaysWithItsCamera
   thePlateCrossSaysWhyThePlateIsNotSeen
   aProfileBringsItsLevelReferenceToTheCamera

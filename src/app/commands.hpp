@@ -1,8 +1,11 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/control/trajectory.hpp"
+#include "ballplate/pipeline/setpoint_listener.hpp"
 #include "cli_args.hpp"
 
 namespace ballplate::app {
@@ -38,9 +41,13 @@ struct LiveRun {
     double plateS = 0.0, ballS = 0.0, controlS = 0.0, sendS = 0.0, totalS = 0.0;  ///< medians
     double rmsM = 0.0;  ///< ball error over the second half
     bool fell = false;
+    std::string setpoints;                           ///< where setpoints came from, if listened for
+    std::optional<control::PathPoint> lastSetpoint;  ///< the last setpoint in force
 };
-/// The GUI's loop on the twin's rendered camera for `seconds` of twin time, holding the centre.
-LiveRun runLive(const config::RigConfig& rig, double seconds, double speed);
+/// The GUI's loop on the twin's rendered camera for `seconds` of twin time, holding the centre
+/// or, with `listen`, the setpoints arriving there over UDP.
+LiveRun runLive(const config::RigConfig& rig, double seconds, double speed,
+                const std::optional<pipeline::ListenAddress>& listen = std::nullopt);
 /// `ballplate live`: the GUI's pipeline on the twin, headless, with its rate and timings.
 int runLiveCommand(int argc, char** argv);
 /// `ballplate` with no display: the shipped scenarios on the twin, summarised.

@@ -57,6 +57,8 @@ void BallController::setMoveLimits(const std::optional<MoveLimits>& limits) {
     }
     moveLimits_ = limits;
     move_.reset();
+    stream_.clear();
+    following_ = false;
 }
 
 namespace {
@@ -67,13 +69,33 @@ bool isFixedPoint(const Setpoint& s) {
     return s.vxMps == 0.0 && s.vyMps == 0.0 && s.axMps2 == 0.0 && s.ayMps2 == 0.0;
 }
 
-bool sameTarget(const PlannedMove& move, const Setpoint& target) {
+bool sameTarget(const MovePlan& move, const Setpoint& target) {
     return std::abs(move.to().xM - target.xM) < 1e-9 && std::abs(move.to().yM - target.yM) < 1e-9;
 }
 
 }  // namespace
 
+Setpoint BallController::streamAt(double timeS) const {
+    // A point is seen at the first frame after it came: a third of a frame late on average over
+    // streams slower and faster than the frames (measured: docs/control.md).
+    const double streamS = timeS + commandIntervalS_ / 3.0;
+    const double dueS = stream_.dueS();
+    if (streamS <= dueS || !moveLimits_)
+        return stream_.at(streamS);
+    // The next point is late: slow down toward the last one from where the path was when it
+    // was due, so that if the stream has ended the setpoint is stopping already, and if the
+    // point was only late the path takes up again within a hair of where it left off.
+    if (!overdue_ || overdueFromS_ != dueS) {
+        overdue_ = MovePlan::fromMotion(stream_.at(dueS), stream_.last(), dueS,
+                                        moveLimits_->forLoopDelay(loopDelayS_));
+        overdueFromS_ = dueS;
+    }
+    return overdue_->at(streamS);
+}
+
 Setpoint BallController::referenceAt(const Setpoint& target, double timeS) const {
+    if (following_ && isFixedPoint(target))
+        return streamAt(timeS);
     if (move_ && isFixedPoint(target) && sameTarget(*move_, target))
         return move_->at(timeS);
     return target;
@@ -82,28 +104,40 @@ Setpoint BallController::referenceAt(const Setpoint& target, double timeS) const
 Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& target, double nowS) {
     if (!moveLimits_ || !isFixedPoint(target)) {
         move_.reset();
+        stream_.clear();
+        following_ = false;
         return target;
     }
-    if (!move_ || !sameTarget(*move_, target)) {
-        // From where the setpoint is now (mid-move: where the move had got to), or from the
-        // ball when nothing was planned yet.
-        PathPoint from{ball.xM, ball.yM};
-        if (move_) {
-            const Setpoint was = move_->at(nowS);
-            from = {was.xM, was.yM};
-        } else if (!ball.seen) {
-            from = {target.xM, target.yM};
-        }
+    const double aimS = nowS + setpointLeadS();
+    const PathPoint point{target.xM, target.yM};
+    // Where a stream's path had got to, before this point changes it.
+    const std::optional<Setpoint> streamed =
+        following_ ? std::optional<Setpoint>(streamAt(nowS)) : std::nullopt;
+    stream_.note(point, aimS);
+    following_ = stream_.flowing(aimS, commandIntervalS_);
+    if (following_) {
+        move_.reset();
+        return streamAt(aimS);
+    }
+    // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
+    const MoveLimits limits = moveLimits_->forLoopDelay(loopDelayS_);
+    if (streamed) {
+        // The stream stopped or jumped: stop from where its path was going, then make for the
+        // point.
+        move_ = MovePlan::fromMotion(*streamed, point, nowS, limits);
+    } else if (move_ && !sameTarget(*move_, target)) {
+        // Mid-move or after it: from where the setpoint is going, keeping its speed.
+        move_->retarget(point, nowS, limits);
+    } else if (!move_) {
+        // From the ball when nothing was planned yet (or the target if it is not seen).
+        PathPoint from = ball.seen ? PathPoint{ball.xM, ball.yM} : point;
         // A move shorter than a few camera noise widths is no move: the loops hold the target.
         if (std::hypot(target.xM - from.xM, target.yM - from.yM) < kShortestMoveM)
-            from = {target.xM, target.yM};
-        // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
-        move_.emplace(from, PathPoint{target.xM, target.yM}, nowS,
-                      moveLimits_->forLoopDelay(loopDelayS_));
+            from = point;
+        move_.emplace(from, point, nowS, limits);
     }
     // The acceleration is fed forward earlier than the position is aimed at, by the time the
     // plate takes to reach the tilt.
-    const double aimS = nowS + setpointLeadS();
     Setpoint aim = move_->at(aimS);
     const double tiltS = aimS + moveLimits_->feedforwardLeadS;
     const Setpoint ahead = move_->at(tiltS);
@@ -144,6 +178,8 @@ void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasu
                             const Setpoint& setpoint) {
     enabled_ = true;
     move_.reset();
+    stream_.clear();
+    following_ = false;
     lastTilt_ = reach_.clamp(currentTilt);
     estimator_.reset();
     if (ball.seen) {
@@ -167,6 +203,8 @@ void BallController::disable() {
     haveLastTime_ = false;
     lastTilt_ = {};
     move_.reset();
+    stream_.clear();
+    following_ = false;
     estimator_.reset();
 }
 

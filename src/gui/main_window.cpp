@@ -125,8 +125,10 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     modeLabel_ = new QLabel;
     modeLabel_->setObjectName("modeLabel");
     streamLabel_ = new QLabel;
+    setpointsLabel_ = new QLabel;
+    setpointsLabel_->setObjectName("setpointsSource");
     for (QLabel* label : {modeLabel_, fpsLabel_, latencyLabel_, ballLabel_, plateLabel_, linkLabel_,
-                          recordLabel_, streamLabel_})
+                          recordLabel_, streamLabel_, setpointsLabel_})
         statusBar()->addPermanentWidget(label);
     buildSafetyBar();
     buildMenus();
@@ -308,6 +310,18 @@ void MainWindow::buildMenus() {
             startStreaming(target);
     });
     record->addAction(tr("Stop &streaming"), this, &MainWindow::stopStreaming);
+    record->addSeparator();
+    record->addAction(tr("Take setpoints from UDP…"), this, [this] {
+        bool ok = false;
+        const QString address =
+            askForText(this, tr("Setpoints from UDP"),
+                       tr("Listen for {\"x_m\": …, \"y_m\": …} datagrams on [host:]port (127.0.0.1 "
+                          "unless a host is given):"),
+                       listenAddress_, &ok);
+        if (ok)
+            startListening(address);
+    });
+    record->addAction(tr("Stop taking setpoints"), this, &MainWindow::stopListening);
 
     QMenu* tools = menuBar()->addMenu(tr("&Tools"));
     tools->addAction(stopAction_);
@@ -399,6 +413,29 @@ bool MainWindow::startStreaming(const QString& target) {
     streamLabel_->setText(tr("⇢ UDP %1").arg(streamTarget_));
     tell(tr("Streaming telemetry to %1").arg(streamTarget_), false);
     return true;
+}
+
+bool MainWindow::startListening(const QString& address) {
+    std::shared_ptr<pipeline::SetpointListener> listener;
+    try {
+        listener = std::make_shared<pipeline::SetpointListener>(
+            pipeline::ListenAddress::parse(address.trimmed().toStdString()),
+            host_->rig().geometry.plateRadiusM);
+    } catch (const std::exception& e) {
+        tell(tr("Not taking setpoints: %1").arg(QString::fromUtf8(e.what())), true);
+        return false;
+    }
+    listenAddress_ = QString::fromStdString(listener->address().text());
+    // The loop's thread owns it from here; the status bar shows what it hears.
+    host_->service().post(
+        [listener](pipeline::ControlLoop& loop) { loop.listenForSetpoints(listener); });
+    tell(tr("Taking setpoints from UDP %1").arg(listenAddress_), false);
+    return true;
+}
+
+void MainWindow::stopListening() {
+    host_->service().post([](pipeline::ControlLoop& loop) { loop.listenForSetpoints(nullptr); });
+    setpointsLabel_->clear();
 }
 
 void MainWindow::stopStreaming() {
@@ -527,6 +564,10 @@ void MainWindow::showStatus(const SnapshotPtr& s) {
     announceBall(s);
     fpsLabel_->setText(tr("%1 fps").arg(s->fps, 0, 'f', 1));
     latencyLabel_->setText(tr("latency %1 ms").arg(s->timings.endToEndS * 1000.0, 0, 'f', 0));
+    setpointsLabel_->setText(
+        s->setpointSource.empty()
+            ? QString()
+            : tr("setpoints ⇠ %1").arg(QString::fromStdString(s->setpointSource)));
     // A lost plate says why (the board hidden, too few corners, a jump no plate makes): the last
     // reason stays beside it until the plate is back.
     if (s->plateFound)

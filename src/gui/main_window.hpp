@@ -62,6 +62,12 @@ class MainWindow : public QMainWindow {
     /// with the reason shown, if the target is not one.
     bool startStreaming(const QString& target);
     void stopStreaming();
+    /// Takes the fixed setpoint from JSON datagrams ({"x_m": …, "y_m": …}) arriving on UDP at
+    /// "[host:]port" (127.0.0.1 unless a host is given); false, with the reason shown, if the
+    /// address is not one or is taken.
+    bool startListening(const QString& address);
+    /// The operator's own setpoint again.
+    void stopListening();
     /// Opens the calibration wizard (non-modal); returns it.
     class CalibrationWizard* openCalibrationWizard();
     /// Opens Tools → Flash firmware (non-modal); returns it.
@@ -117,6 +123,8 @@ class MainWindow : public QMainWindow {
     QLabel* recordLabel_ = nullptr;
     QLabel* streamLabel_ = nullptr;
     QString streamTarget_ = "127.0.0.1:9870";
+    QLabel* setpointsLabel_ = nullptr;
+    QString listenAddress_ = "127.0.0.1:9871";
     QLabel* modeLabel_ = nullptr;
     QLabel* faultBanner_ = nullptr;
     QAction* stopAction_ = nullptr;

@@ -396,6 +396,27 @@ void ControlLoop::describe(const Frame& frame, LoopSnapshot* s) {
     }
 }
 
+void ControlLoop::listenForSetpoints(std::shared_ptr<SetpointListener> listener) {
+    setpoints_ = std::move(listener);
+    if (setpoints_)
+        common::logEvent(common::LogLevel::Info, "setpoints",
+                         "listening on UDP " + setpoints_->address().text());
+}
+
+TargetSettings ControlLoop::targetNow(double nowS, LoopSnapshot* s) {
+    TargetSettings target = good_.target;
+    if (!setpoints_)
+        return target;
+    setpoints_->poll(nowS);
+    s->setpointSource = setpoints_->describe(nowS);
+    // Only a fixed point gives way: a path, drawn path or sequence the operator chose runs on.
+    const bool fixedPoint =
+        !target.trajectory && target.drawnPath.empty() && target.sequence.empty();
+    if (fixedPoint && setpoints_->latest())
+        target.point = {setpoints_->latest()->xM, setpoints_->latest()->yM};
+    return target;
+}
+
 std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     LoopSnapshot s;
     applySettings(settings, &s);
@@ -419,7 +440,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
     s.mode = effectiveMode();
-    target_.take(good_.target, nowS);  // a new target (and sequence) starts now
+    target_.take(targetNow(nowS, &s), nowS);  // a new target (and sequence) starts now
     if (s.mode == LoopMode::Balance)
         target_.observe(nowS, measurement);
     s.setpoint = target_.at(nowS);

@@ -3,6 +3,7 @@
 #include <QCheckBox>
 #include <QLineEdit>
 #include <QPlainTextEdit>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <algorithm>
 #include <filesystem>
@@ -118,6 +119,43 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(window->host().loopTicks() - ticksBefore >= 30u);
         QVERIFY2(last.startsWith("{\"timestamp\":") && last.contains("\"ball_x_m\":"),
                  qPrintable(last));
+    }
+
+    // Record → Take setpoints from UDP: the loop's setpoint follows the datagrams sent to the
+    // address, the status bar says where setpoints come from, and stopping gives the operator's
+    // point back.
+    void takesSetpointsOverUdp() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(!window->startListening("nowhere:port"));
+        QVERIFY(window->lastMessage().contains("port"));
+        QVERIFY(window->startListening("127.0.0.1:0"));
+        const QRegularExpressionMatch match =
+            QRegularExpression("UDP 127\\.0\\.0\\.1:(\\d+)").match(window->lastMessage());
+        QVERIFY2(match.hasMatch(), qPrintable(window->lastMessage()));
+        const int sender = ::socket(AF_INET, SOCK_DGRAM, 0);
+        QVERIFY(sender >= 0);
+        sockaddr_in to{};
+        to.sin_family = AF_INET;
+        to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        to.sin_port = htons(static_cast<uint16_t>(match.captured(1).toInt()));
+        const QByteArray datagram = R"({"x_m": 0.03, "y_m": -0.02})";
+        auto* label = child<QLabel>(window.get(), "setpointsSource");
+        QVERIFY2(spinUntil(
+                     [&] {
+                         ::sendto(sender, datagram.constData(), datagram.size(), 0,
+                                  reinterpret_cast<sockaddr*>(&to), sizeof to);
+                         return last && std::abs(last->setpoint.xM - 0.03) < 1e-9 &&
+                                std::abs(last->setpoint.yM + 0.02) < 1e-9 &&
+                                label->text().contains("setpoints ⇠ UDP 127.0.0.1:");
+                     },
+                     20.0),
+                 qPrintable(label->text()));
+        ::close(sender);
+        window->stopListening();
+        QVERIFY(spinUntil([&] { return label->text().isEmpty() && last->setpointSource.empty(); },
+                          20.0));
     }
 
     // What the operator set is there again at the next start, and so is the window layout.

@@ -3,10 +3,11 @@
 #include <optional>
 
 #include "ballplate/control/ball_estimator.hpp"
-#include "ballplate/control/move_planner.hpp"
+#include "ballplate/control/move_plan.hpp"
 #include "ballplate/control/pid_axis.hpp"
 #include "ballplate/control/pid_gains.hpp"
 #include "ballplate/control/setpoint.hpp"
+#include "ballplate/control/setpoint_stream.hpp"
 #include "ballplate/kinematics/reachable_tilt.hpp"
 
 namespace ballplate::control {
@@ -49,12 +50,15 @@ class BallController {
     /// returns level and keeps no state.
     ControlOutput update(const BallMeasurement& ball, const Setpoint& setpoint, double nowS);
     /// With limits, a change of a fixed setpoint becomes a planned move from where the setpoint
-    /// was (the first from the ball), started at the step that sees it; without, the setpoint
-    /// jumps. Throws std::invalid_argument if the limits are invalid.
+    /// is going (the first from the ball), started at the step that sees it, and fixed
+    /// setpoints that keep coming (a stream) are followed as the path through them; without,
+    /// the setpoint jumps. Throws std::invalid_argument if the limits are invalid.
     void setMoveLimits(const std::optional<MoveLimits>& limits);
     const std::optional<MoveLimits>& moveLimits() const { return moveLimits_; }
     /// The move under way or last made, if any.
-    const std::optional<PlannedMove>& move() const { return move_; }
+    const std::optional<MovePlan>& move() const { return move_; }
+    /// Whether the fixed setpoints are coming as a stream, followed as a path.
+    bool following() const { return following_; }
     /// What the loops aim at for `target` at `timeS`: the planned move's setpoint while it
     /// runs toward that target, else the target itself.
     Setpoint referenceAt(const Setpoint& target, double timeS) const;
@@ -88,7 +92,14 @@ class BallController {
     bool haveLastTime_ = false;
     kinematics::Tilt lastTilt_{};
     std::optional<MoveLimits> moveLimits_;
-    std::optional<PlannedMove> move_;
+    std::optional<MovePlan> move_;
+    SetpointStream stream_;
+    bool following_ = false;  // the stream flowed at the last step
+    // While the stream's next point is late: the setpoint slowing toward its last point.
+    mutable std::optional<MovePlan> overdue_;
+    mutable double overdueFromS_ = 0.0;
+    // The stream's path at `timeS`, allowing for the frames it is seen at.
+    Setpoint streamAt(double timeS) const;
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.
     Setpoint plan(const BallMeasurement& ball, const Setpoint& target, double nowS);
 };

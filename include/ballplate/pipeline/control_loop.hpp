@@ -13,6 +13,7 @@
 #include "ballplate/pipeline/frame_feed.hpp"
 #include "ballplate/pipeline/level_capture.hpp"
 #include "ballplate/pipeline/loop_snapshot.hpp"
+#include "ballplate/pipeline/setpoint_listener.hpp"
 #include "ballplate/pipeline/target_runner.hpp"
 #include "ballplate/pipeline/twin_feed.hpp"
 #include "ballplate/safety/rig_watch.hpp"
@@ -92,6 +93,12 @@ class ControlLoop {
     /// firmware's watchdog.
     void holdLevel();
 
+    /// Takes fixed setpoints from `listener` from now on, in place of the operator's point (a
+    /// path, drawn path or sequence still runs as chosen); null: the operator's point again.
+    void listenForSetpoints(std::shared_ptr<SetpointListener> listener);
+    /// The setpoint listener, if one is attached.
+    const SetpointListener* setpointListener() const { return setpoints_.get(); }
+
     /// Whether there is a frame source (none after one failed without a fallback).
     bool hasFeed() const { return feed_ != nullptr; }
     /// The frame source, for people.
@@ -127,6 +134,8 @@ class ControlLoop {
     void primePlanner();
     void forgetPlate();
     void tellEyeTheLevel();
+    // The target this tick: the operator's, its point replaced by the listener's latest.
+    TargetSettings targetNow(double nowS, LoopSnapshot* snapshot);
 
     config::RigConfig rig_;
     vision::PlateBoard board_;
@@ -149,6 +158,7 @@ class ControlLoop {
     kinematics::Tilt lastCommandTilt_;       // asked of the plate, before the servos' rounding
     LoopMode loggedMode_ = LoopMode::Level;  // the mode in force that the event log last heard
     TargetRunner target_;
+    std::shared_ptr<SetpointListener> setpoints_;
     unsigned long long ticks_ = 0;
     double lastTickS_ = -1.0;
     double meanIntervalS_ = 0.0;

@@ -53,6 +53,8 @@ struct LoopSnapshot {
     cv::Mat mask;                                             ///< the ball mask, when asked for
     ImageOverlay overlay;
     std::string source;  ///< the feed's name, for people
+    /// Where the fixed setpoint comes from when not the operator: "UDP 127.0.0.1:9871: …".
+    std::string setpointSource;
     FeedKind feedKind = FeedKind::Twin;
     bool plateFound = false;
     std::string plateProblem;

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <deque>
+
+#include "ballplate/control/setpoint.hpp"
+#include "ballplate/control/trajectory.hpp"
+
+namespace ballplate::control {
+
+/// Fixed setpoints that keep coming, each a small step soon after the last (a program's or a
+/// joystick's points, a path sent point by point): recognised as a stream and followed as the
+/// path through its latest points, which moves planned to each point in turn cannot follow.
+class SetpointStream {
+  public:
+    /// Points a stream is recognised by: this many, each soon after and near the one before.
+    static constexpr int kPoints = 4;
+    /// The longest gap between a stream's points, and the longest step.
+    static constexpr double kMaxGapS = 0.25;
+    static constexpr double kMaxStepM = 0.02;
+
+    /// Notes `point`, meant for `timeS`, when it differs from the last one noted.
+    void note(PathPoint point, double timeS);
+    /// Whether the points make a stream that still flows at `timeS`: the latest kPoints came
+    /// each within kMaxGapS and kMaxStepM of the one before, and the next is not overdue (a
+    /// gap after the last, seen up to half of `frameS` late).
+    bool flowing(double timeS, double frameS) const;
+    /// When the next point is due at the stream's steady rate.
+    double dueS() const;
+    /// The path through the latest points at `timeS`, with its velocity and acceleration: a
+    /// turn of steady speed and radius fitted to them (a line when they barely bend), so a curve
+    /// is followed, not cut.
+    Setpoint at(double timeS) const;
+    /// The latest point noted.
+    PathPoint last() const { return points_.empty() ? PathPoint{} : points_.back().point; }
+    /// Forgets every point.
+    void clear() { points_.clear(); }
+
+  private:
+    struct Noted {
+        PathPoint point;
+        double timeS;
+    };
+    std::deque<Noted> points_;
+    // The times the points were meant for, as a steady rate: the first's, the gap, the last's.
+    struct Steady {
+        double firstS, gapS, lastS;
+    };
+    Steady steady() const;
+};
+
+}  // namespace ballplate::control
