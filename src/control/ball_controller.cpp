@@ -76,9 +76,14 @@ bool sameTarget(const MovePlan& move, const Setpoint& target) {
 }  // namespace
 
 Setpoint BallController::streamAt(double timeS) const {
-    // A point is seen at the first frame after it came: a third of a frame late on average over
-    // streams slower and faster than the frames (measured: docs/control.md).
-    const double streamS = timeS + commandIntervalS_ / 3.0;
+    // A point is seen at the first frame after it came: half a frame late on average when the
+    // stream is slower than the frames, half its own gap (unknown, under a frame) when faster,
+    // so that every frame brings a point: a quarter of a frame is taken then.
+    const double frameS = commandIntervalS_;
+    const double framesPerPoint = stream_.gapS() / frameS;
+    const double lateS =
+        frameS * (0.25 + 0.25 * std::clamp(2.0 * (framesPerPoint - 1.0), 0.0, 1.0));
+    const double streamS = timeS + lateS;
     const double dueS = stream_.dueS();
     if (streamS <= dueS || !moveLimits_)
         return stream_.at(streamS);

@@ -13,6 +13,7 @@
 #include "ballplate/control/trajectory.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
+#include "ballplate/twin/twin_population.hpp"
 
 namespace ballplate::twin {
 namespace {
@@ -97,6 +98,36 @@ TEST(SetpointStream, ACircleFedAsPointsIsFollowedNearlyAsWellAsThePath) {
     }
 }
 
+// The same across rigs drawn from the tuning population (latency, frame rate, servo speed,
+// play, dead band, trims, one servo's scale): wherever the path is followed without dropping
+// the ball, the points every 20, 50 and 100 ms drop nothing either, and on at least 9 in 10 of
+// the rig-and-rate draws they are followed within 1.5 × the path's error there.
+TEST(SetpointStream, ACircleFedAsPointsIsFollowedOnDrawnRigs) {
+    int runs = 0, within = 0;
+    for (const TwinParams& drawn : drawTwins(12, 29)) {
+        Scenario path = circleAs(0.0, 1);
+        path.twin = drawn;
+        const SimRun asPath = runClosedLoop(rig(), path, control::defaultControllerGains());
+        if (asPath.fellAtS)
+            continue;  // the defaults do not hold this rig's circle: nothing to compare with
+        const double pathMm = rmsFromTheCircleMm(asPath);
+        for (double everyS : {0.020, 0.050, 0.100}) {
+            Scenario stream = circleAs(everyS, 1);
+            stream.twin = drawn;
+            const SimRun asPoints = runClosedLoop(rig(), stream, control::defaultControllerGains());
+            EXPECT_FALSE(asPoints.fellAtS) << describeDrawnTwin(drawn) << ", every " << everyS;
+            const double streamMm = rmsFromTheCircleMm(asPoints);
+            ++runs;
+            within += !asPoints.fellAtS && streamMm <= 1.5 * pathMm;
+            std::printf("%s: path %.2f mm, points every %.0f ms %.2f mm\n",
+                        describeDrawnTwin(drawn).c_str(), pathMm, everyS * 1000, streamMm);
+        }
+    }
+    std::printf("drawn rigs: %d of %d runs within 1.5 x the path's error\n", within, runs);
+    ASSERT_GE(runs, 24);
+    EXPECT_GE(within, 0.9 * runs);
+}
+
 // A step given once is one planned move, as before streams were followed: the 10 cm step
 // settles within 0.75 s and overshoots at most 3 % (0.67 s and 1.2 % measured), on three seeds.
 TEST(SetpointStream, AStepGivenOnceStillMovesAsAPlannedMove) {
@@ -112,7 +143,7 @@ TEST(SetpointStream, AStepGivenOnceStillMovesAsAPlannedMove) {
 }
 
 // A dense stream along a straight line (10 cm in 2 s, a point every 20 ms) that ends: the ball
-// comes to rest at the end. It passes the end by 8.3–8.7 mm on these seeds (the stream is
+// comes to rest at the end. It passes the end by 8.2–8.3 mm on these seeds (the stream is
 // known to have ended only once its next point is overdue, and the ball then stops from 5 cm/s
 // within the move limits); the bar is a centimetre, and closing it is open work.
 TEST(SetpointStream, ADenseLineThatEndsComesToRestAtItsEnd) {

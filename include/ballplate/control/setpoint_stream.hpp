@@ -26,6 +26,8 @@ class SetpointStream {
     bool flowing(double timeS, double frameS) const;
     /// When the next point is due at the stream's steady rate.
     double dueS() const;
+    /// The steady gap between the points (0 with fewer than two).
+    double gapS() const { return points_.size() < 2 ? 0.0 : steady().gapS; }
     /// The path through the latest points at `timeS`, with its velocity and acceleration: a
     /// turn of steady speed and radius fitted to them (a line when they barely bend), so a curve
     /// is followed, not cut.
