@@ -97,4 +97,17 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario) {
     return m;
 }
 
+double rmsFromPathM(const SimRun& run, const control::TrajectorySpec& spec, double fromS) {
+    double sum = 0.0;
+    int n = 0;
+    for (const SimSample& s : run.samples) {
+        if (s.timeS < fromS)
+            continue;
+        const control::Setpoint p = control::trajectorySetpoint(spec, s.timeS);
+        sum += std::pow(s.ball.xM - p.xM, 2) + std::pow(s.ball.yM - p.yM, 2);
+        ++n;
+    }
+    return n == 0 ? 0.0 : std::sqrt(sum / n);
+}
+
 }  // namespace ballplate::twin

@@ -258,6 +258,16 @@ Scenario builtinScenario(const std::string& name) {
     return parseScenario(config::parseJsonText(it->second, "built-in " + name), name);
 }
 
+std::vector<SetpointChange> setpointsAlong(const control::TrajectorySpec& spec, double everyS,
+                                           double durationS) {
+    std::vector<SetpointChange> points;
+    for (int k = 0; k * everyS < durationS; ++k) {
+        const control::Setpoint p = control::trajectorySetpoint(spec, k * everyS);
+        points.push_back({k * everyS, p.xM, p.yM});
+    }
+    return points;
+}
+
 std::vector<std::string> builtinScenarioNames() {
     std::vector<std::string> names;
     for (const auto& entry : builtins())

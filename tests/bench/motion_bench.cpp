@@ -133,6 +133,49 @@ int main() {
                 return slowest;
             });
 
+    // A path given as fixed setpoints, as a program outside would send it (the stream is
+    // recognised and followed through its latest points), beside the same path given as one.
+    std::printf(
+        "\nSetpoints fed as points: a 6 cm circle in 3 s, RMS from the circle after the "
+        "first lap (mm), seed 1\n");
+    control::TrajectorySpec ring;
+    ring.kind = control::TrajectoryKind::Circle;
+    ring.radiusM = 0.06;
+    ring.periodS = 3.0;
+    auto ringAs = [&](double everyS) {
+        twin::Scenario s = twin::builtinScenario("hold");
+        s.pushes.clear();
+        s.durationS = 9.0;
+        s.initialBall = {0.06, 0.0, 0.0, 0.0};
+        if (everyS > 0.0)
+            s.setpoints = twin::setpointsAlong(ring, everyS, s.durationS);
+        else
+            s.trajectory = twin::ScheduledTrajectory{ring, 0.0, std::nullopt};
+        return 1000.0 * twin::rmsFromPathM(twin::runClosedLoop(rig, s, gains), ring, 3.0);
+    };
+    const double asPath = ringAs(0.0);
+    std::printf("  as a path                 %.2f\n", asPath);
+    for (double everyS : {0.020, 0.050, 0.100}) {
+        const double asPoints = ringAs(everyS);
+        std::printf("  points every %3.0f ms       %.2f (%.2f x the path's)\n", everyS * 1000,
+                    asPoints, asPoints / asPath);
+    }
+    twin::Scenario line = twin::builtinScenario("hold");
+    line.pushes.clear();
+    line.initialBall = {-0.05, 0.0, 0.0, 0.0};
+    line.durationS = 5.0;
+    line.setpoints.clear();
+    for (int k = 0; k <= 100; ++k)
+        line.setpoints.push_back({0.02 * k, -0.05 + 0.001 * k, 0.0});
+    const twin::SimRun lineRun = twin::runClosedLoop(rig, line, gains);
+    double furthestM = -1.0;
+    for (const auto& sample : lineRun.samples)
+        furthestM = std::max(furthestM, sample.ball.xM);
+    std::printf(
+        "  a 10 cm line at 5 cm/s, a point every 20 ms: the ball passes its end by %.1f mm "
+        "(a stream is seen to end only when its next point is overdue)\n",
+        (furthestM - 0.05) * 1000);
+
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
     const twin::Scenario sequence = twin::builtinScenario("sequence");
     const twin::SimRun run = twin::runClosedLoop(rig, sequence, gains);

@@ -53,27 +53,13 @@ Scenario circleAs(double everyS, std::uint64_t seed) {
         s.trajectory = ScheduledTrajectory{spec, 0.0, std::nullopt};
         return s;
     }
-    s.setpoints.clear();
-    for (int k = 0; k * everyS < s.durationS; ++k) {
-        const control::Setpoint p = control::trajectorySetpoint(spec, k * everyS);
-        s.setpoints.push_back({k * everyS, p.xM, p.yM});
-    }
+    s.setpoints = setpointsAlong(spec, everyS, s.durationS);
     return s;
 }
 
 // The ball against the circle at the same instant, after the first lap.
 double rmsFromTheCircleMm(const SimRun& run) {
-    const control::TrajectorySpec spec = issueCircle();
-    double sum = 0.0;
-    int n = 0;
-    for (const SimSample& s : run.samples) {
-        if (s.timeS < spec.periodS)
-            continue;
-        const control::Setpoint p = control::trajectorySetpoint(spec, s.timeS);
-        sum += std::pow(s.ball.xM - p.xM, 2) + std::pow(s.ball.yM - p.yM, 2);
-        ++n;
-    }
-    return 1000.0 * std::sqrt(sum / std::max(n, 1));
+    return 1000.0 * rmsFromPathM(run, issueCircle(), issueCircle().periodS);
 }
 
 // The issue's test: a 6 cm circle in 3 s fed as setpoints every 20, 50 and 100 ms is followed

@@ -24,4 +24,8 @@ struct RunMetrics {
 /// Computes the metrics of `run` of `scenario`.
 RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario);
 
+/// The RMS distance of the ball from `spec` at the same instant, from `fromS` on (metres): how
+/// well a path was followed whatever form it was given in (a path, or points along it).
+double rmsFromPathM(const SimRun& run, const control::TrajectorySpec& spec, double fromS);
+
 }  // namespace ballplate::twin

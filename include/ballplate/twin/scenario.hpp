@@ -85,6 +85,10 @@ Scenario loadScenarioFile(const std::string& path);
 Scenario builtinScenario(const std::string& name);
 /// The names builtinScenario accepts.
 std::vector<std::string> builtinScenarioNames();
+/// `spec` as fixed setpoints every `everyS` over `durationS`, each the path's point at its
+/// time: the path as a program outside would stream it.
+std::vector<SetpointChange> setpointsAlong(const control::TrajectorySpec& spec, double everyS,
+                                           double durationS);
 /// A file path if `nameOrPath` names an existing file, otherwise a built-in scenario.
 Scenario resolveScenario(const std::string& nameOrPath);
 
