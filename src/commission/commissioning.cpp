@@ -241,6 +241,7 @@ nlohmann::json commissionReportJson(const CommissionReport& r) {
         out["level"] = {{"iterations", r.level->iterations},
                         {"initial_tilt_deg", r.level->initialTiltDeg},
                         {"residual_tilt_deg", r.level->residualTiltDeg},
+                        {"pwm_step_tilt_deg", r.level->pwmStepTiltDeg},
                         {"spread_deg", r.level->spreadDeg},
                         {"correction_deg", triple(r.level->correctionDeg)},
                         {"play_deg", triple(r.level->playDeg)}};

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/common/units.hpp"
+#include "ballplate/kinematics/forward_kinematics.hpp"
 #include "two_sided.hpp"
 
 namespace ballplate::commission {
@@ -18,10 +20,30 @@ double tiltMagnitudeDeg(const kinematics::Tilt& tilt) {
     return radToDeg(kinematics::angleBetweenRad(kinematics::tiltNormal(tilt), {0, 0, 1}));
 }
 
+double pwmStepTiltDeg(const config::RigConfig& rig) {
+    const double tickUs = actuation::PulsePlanner(rig).timing().tickUs();
+    const kinematics::ServoMap map = rig.servoMap();
+    const kinematics::ServoAngles level = rig.levelServoRad();
+    const auto pulses = map.pulsesUsFor(level);
+    const auto base = kinematics::solveFk(rig.geometry, level);
+    if (!pulses || !base)
+        return 0.0;
+    double largestDeg = 0.0;
+    for (int leg = 0; leg < 3; ++leg) {
+        kinematics::ServoAngles stepped = level;
+        stepped[leg] = map.servoRadFor(leg, pulses.value()[leg] + tickUs);
+        if (const auto moved = kinematics::solveFk(rig.geometry, stepped, &base.value()))
+            largestDeg = std::max(largestDeg, radToDeg(kinematics::angleBetweenRad(
+                                                  moved.value().normal(), base.value().normal())));
+    }
+    return largestDeg;
+}
+
 Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& rig,
                                   int maxIterations) {
     LevelTrims out;
     out.trimmed = rig;
+    out.pwmStepTiltDeg = pwmStepTiltDeg(rig);
     const kinematics::ServoAngles levelRad = rig.levelServoRad();
     if (const auto datum = detail::establishHeightDatum(probe, rig); !datum)
         return Result<LevelTrims>::failure(datum.error());

@@ -35,9 +35,17 @@ QString summary(const commission::CommissionReport& r) {
                                 nlohmann::json(r.servoCheck->findings).dump())));
     }
     if (r.level) {
-        lines << QObject::tr("Level: tilt %1° → %2° in %3 corrections; trims %4°, %5°, %6°")
+        // The residual against what the pulses can do: each servo's pulse is rounded by up to
+        // half a PCA9685 step, and three such roundings can add up to one step's tilt.
+        const double boundDeg = r.level->pwmStepTiltDeg;
+        lines << QObject::tr(
+                     "Level: %1° off at the start, %2° after %3 corrections (%4 the %5° "
+                     "the PCA9685's steps allow); trims %6°, %7°, %8°")
                      .arg(number(r.level->initialTiltDeg, 2), number(r.level->residualTiltDeg, 2))
                      .arg(r.level->iterations)
+                     .arg(r.level->residualTiltDeg <= boundDeg + 1e-9 ? QObject::tr("within")
+                                                                      : QObject::tr("beyond"))
+                     .arg(number(boundDeg, 2))
                      .arg(number(r.level->correctionDeg[0], 2),
                           number(r.level->correctionDeg[1], 2),
                           number(r.level->correctionDeg[2], 2));

@@ -81,6 +81,7 @@ void PlotsPanel::add(const SnapshotPtr& s) {
     if (!samples_.empty() && s->timeS < samples_.back().t) {
         samples_.clear();  // a new source restarted the clock: nothing before it counts
         lastStepS_.reset();
+        stats_.settlingS.reset();
         lastOutsideS_ = s->timeS;
     }
     samples_.push_back({s->timeS, mToCm(s->ballXM), mToCm(s->ballYM), mToCm(s->setpoint.xM),
@@ -109,18 +110,28 @@ void PlotsPanel::updateStats(const pipeline::LoopSnapshot& s) {
     stats_.rmsErrorMm.reset();
     if (n > 0)
         stats_.rmsErrorMm = std::sqrt(sum / n);
-    if (std::hypot(s.setpoint.xM - lastSetX_, s.setpoint.yM - lastSetY_) > kStepM ||
-        std::exchange(restartSettling_, false)) {
+    const double setpointMovedM = std::hypot(s.setpoint.xM - lastSetX_, s.setpoint.yM - lastSetY_);
+    if (setpointMovedM > kStepM || std::exchange(restartSettling_, false)) {
         lastStepS_ = s.timeS;
         lastOutsideS_ = s.timeS;
+        stats_.settlingS.reset();
+    }
+    // A path, drawn path or stream moves the setpoint on every tick: nothing settles, and the
+    // last "step" would otherwise be timed for as long as the path runs.
+    movingTarget_ = s.setpoint.vxMps != 0.0 || s.setpoint.vyMps != 0.0 ||
+                    (setpointMovedM > 0.0 && setpointMovedM <= kStepM);
+    if (movingTarget_) {
+        lastStepS_.reset();
+        stats_.settlingS.reset();
     }
     lastSetX_ = s.setpoint.xM;
     lastSetY_ = s.setpoint.yM;
     const double error = std::hypot(s.ballXM - s.setpoint.xM, s.ballYM - s.setpoint.yM);
     if (!s.ballFound || error > kSettledM)
         lastOutsideS_ = s.timeS;
-    stats_.settlingS.reset();
-    if (lastStepS_ && s.timeS - lastOutsideS_ > 0.5)
+    // Settled once the ball has stayed in the band for half a second; the figure then stands
+    // until the next step, whatever the ball does later.
+    if (lastStepS_ && !stats_.settlingS && s.timeS - lastOutsideS_ > 0.5)
         stats_.settlingS = lastOutsideS_ - *lastStepS_;
     stats_.fps = s.fps;
     stats_.plateMs = 1000 * s.timings.plateS;
@@ -129,7 +140,8 @@ void PlotsPanel::updateStats(const pipeline::LoopSnapshot& s) {
     stats_.endToEndMs = 1000 * s.timings.endToEndS;
     const QString rms =
         stats_.rmsErrorMm ? tr("%1 mm").arg(*stats_.rmsErrorMm, 0, 'f', 2) : tr("– (no ball)");
-    QString settling = !lastStepS_        ? tr("no step yet")
+    QString settling = movingTarget_      ? tr("– (a moving target)")
+                       : !lastStepS_      ? tr("no step yet")
                        : stats_.settlingS ? tr("%1 s").arg(*stats_.settlingS, 0, 'f', 2)
                                           : tr("settling…");
     ui_->stats->setText(tr("RMS error  %1\nsettling   %2\nrate       %3 fps\nplate      %4 ms\n"

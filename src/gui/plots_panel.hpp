@@ -30,7 +30,9 @@ class PlotsPanel : public QWidget {
     /// The stats box's numbers, for the status bar and tests.
     struct Stats {
         std::optional<double> rmsErrorMm;  ///< over the window; none without a ball seen
-        std::optional<double> settlingS;   ///< after the last step, once within 5 mm
+        /// After the last step, once the ball has stayed within 5 mm for 0.5 s; none while the
+        /// target moves.
+        std::optional<double> settlingS;
         double fps = 0.0;
         double plateMs = 0.0, ballMs = 0.0, controlMs = 0.0, endToEndMs = 0.0;
     };
@@ -59,6 +61,7 @@ class PlotsPanel : public QWidget {
     double lastSetX_ = 0.0, lastSetY_ = 0.0;
     double lastOutsideS_ = 0.0;
     bool restartSettling_ = false;
+    bool movingTarget_ = false;  // the setpoint moves (a path): settling does not apply
 };
 
 }  // namespace ballplate::gui

@@ -172,8 +172,10 @@ void checkTrimsWithinPointFifteenDegreesAndPulseMapsWithinThreeMicroseconds() {
         // The fitted map explains the poses better than the file's did.
         EXPECT_LT(report_->maps->residualAfterUs[leg], report_->maps->residualBeforeUs[leg]);
     }
-    // The level command now comes out level within the PCA9685's pulse steps (4.9 µs, about
-    // 0.15° of plate).
+    // The level command now comes out level within the PCA9685's pulse steps: each of three
+    // pulses rounded by half a 4.9 µs step can add up to the tilt of one step.
+    EXPECT_GT(report_->level->pwmStepTiltDeg, 0.05);
+    EXPECT_LT(report_->level->residualTiltDeg, report_->level->pwmStepTiltDeg);
     EXPECT_LT(report_->level->residualTiltDeg, 0.2);
     EXPECT_GT(report_->level->initialTiltDeg, 0.5);
 }

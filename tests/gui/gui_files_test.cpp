@@ -438,7 +438,15 @@ class GuiFilesTest : public WindowTest {
             QVERIFY2(std::abs((found[leg] - foundMean) - (truth[leg] - mean)) < 0.15,
                      qPrintable(QString("servo %1: %2").arg(leg + 1).arg(found[leg])));
         QVERIFY(std::abs(report.timing->cameraLatencyS - 0.08) < 0.01);
-        QVERIFY(child<QPlainTextEdit>(dialog, "commissionLog")->toPlainText().contains("Timing: "));
+        const QString log = child<QPlainTextEdit>(dialog, "commissionLog")->toPlainText();
+        QVERIFY(log.contains("Timing: "));
+        // The level's residual is read against the PCA9685 step that bounds it.
+        QVERIFY(report.level->pwmStepTiltDeg > 0.05 && report.level->pwmStepTiltDeg < 1.0);
+        QVERIFY2(log.contains(QString("after %1 corrections (within the %2° the PCA9685's steps "
+                                      "allow)")
+                                  .arg(report.level->iterations)
+                                  .arg(report.level->pwmStepTiltDeg, 0, 'f', 2)),
+                 qPrintable(log));
         QVERIFY(child<QPushButton>(dialog, "commissionWrite")->isEnabled());
 
         const QString rigPath = dir_.filePath("rig.json"), twinPath = dir_.filePath("twin.json");

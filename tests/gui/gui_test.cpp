@@ -329,6 +329,28 @@ class GuiTest : public WindowTest {
         QVERIFY(spinUntil([&] { return timeAxis()->max() > before + 0.5; }, 5.0));
     }
 
+    // Settling applies to a step: on a path the stats say "a moving target" and time nothing,
+    // however long it runs; after a step the figure stands once the ball has settled.
+    void settlingIsForStepsNotPaths() {
+        auto window = open(2.0);
+        PlotsPanel* plots = window->plotsPanel();
+        auto* stats = child<QLabel>(plots, "stats");
+        child<QComboBox>(window->controlPanel(), "pathKind")->setCurrentIndex(1);  // circle
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && last->timeS > 4.0; }, 20.0));
+        QVERIFY2(stats->text().contains("a moving target"), qPrintable(stats->text()));
+        QVERIFY(!plots->stats().settlingS.has_value());
+        child<QComboBox>(window->controlPanel(), "pathKind")->setCurrentIndex(0);  // a point
+        window->controlPanel()->step();
+        QVERIFY(spinUntil([&] { return plots->stats().settlingS.has_value(); }, 15.0));
+        const double settled = *plots->stats().settlingS;
+        QVERIFY2(settled > 0.21 && settled < 2.0, qPrintable(QString::number(settled)));
+        const double settledAt = last->timeS;
+        QVERIFY(spinUntil([&] { return last->timeS > settledAt + 2.0; }, 10.0));
+        QCOMPARE(*plots->stats().settlingS, settled);
+    }
+
     // Settling is timed from a step on the current clock: a new source starts it afresh.
     void settlingStartsAfreshWithANewSource() {
         auto window = open(2.0);

@@ -14,8 +14,12 @@ struct LevelTrims {
     std::array<double, 3> correctionDeg{};  ///< new minus old horn-level angle, per servo
     double initialTiltDeg = 0.0;            ///< the level command's tilt before
     double residualTiltDeg = 0.0;           ///< and after
-    double spreadDeg = 0.0;                 ///< the frames' spread in the last reading
-    std::array<double, 3> playDeg{};        ///< dead band and gear play seen at level
+    /// The plate tilt one PCA9685 step of one servo gives near level: each pulse is rounded by
+    /// up to half a step and three roundings can add up to this, so a residual within it is as
+    /// level as the pulses can set the plate.
+    double pwmStepTiltDeg = 0.0;
+    double spreadDeg = 0.0;           ///< the frames' spread in the last reading
+    std::array<double, 3> playDeg{};  ///< dead band and gear play seen at level
     int iterations = 0;
 };
 
@@ -27,6 +31,9 @@ struct LevelTrims {
 /// where it was. Sets the probe's height datum.
 Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& rig,
                                   int maxIterations = 5);
+
+/// The largest plate tilt one PCA9685 step (one tick of the pulse) of one servo gives at level.
+double pwmStepTiltDeg(const config::RigConfig& rig);
 
 /// The angle between a tilt's normal and the vertical, in degrees.
 double tiltMagnitudeDeg(const kinematics::Tilt& tilt);
