@@ -181,9 +181,56 @@ void ControlPanel::refresh() {
     refreshing_ = false;
 }
 
+QString ControlPanel::runningText(const pipeline::LoopSnapshot& s) {
+    if (s.stopped)
+        return tr("Stopped: nothing runs");
+    if (s.mode != pipeline::LoopMode::Balance)
+        return s.mode == pipeline::LoopMode::Manual ? tr("Not balancing: manual tilt")
+                                                    : tr("Not balancing: the plate is held level");
+    switch (s.targetKind) {
+        case pipeline::TargetKind::Sequence:
+            if (s.sequenceFinished)
+                return s.sequenceSucceeded ? tr("Sequence done: %1 targets in %2 s")
+                                                 .arg(s.sequenceTargets)
+                                                 .arg(s.sequenceElapsedS, 0, 'f', 1)
+                                           : tr("Sequence ended with a target given up, after %1 s")
+                                                 .arg(s.sequenceElapsedS, 0, 'f', 1);
+            return tr("Running a sequence: target %1 of %2, %3 s on it")
+                .arg(s.sequenceIndex + 1)
+                .arg(s.sequenceTargets)
+                .arg(s.sequenceTargetS, 0, 'f', 1);
+        case pipeline::TargetKind::Path: {
+            const control::TrajectorySpec& path = *s.path;
+            const QString kind = path.kind == control::TrajectoryKind::Circle ? tr("circle")
+                                 : path.kind == control::TrajectoryKind::FigureEight
+                                     ? tr("figure-eight")
+                                     : tr("square");
+            return tr("Running a %1, %2 cm, %3 s a lap: lap %4")
+                .arg(kind)
+                .arg(mToCm(path.radiusM), 0, 'f', 1)
+                .arg(path.periodS, 0, 'f', 1)
+                .arg(static_cast<int>(s.targetElapsedS / path.periodS) + 1);
+        }
+        case pipeline::TargetKind::DrawnPath:
+            return tr("Running the drawn path (%1 points) at %2 cm/s, for %3 s")
+                .arg(s.drawnPathPoints)
+                .arg(mToCm(s.drawnPathSpeedMps), 0, 'f', 1)
+                .arg(s.targetElapsedS, 0, 'f', 0);
+        case pipeline::TargetKind::Point:
+            break;
+    }
+    const QString point = tr("Holding (%1, %2) cm")
+                              .arg(mToCm(s.setpoint.xM), 0, 'f', 1)
+                              .arg(mToCm(s.setpoint.yM), 0, 'f', 1);
+    return s.setpointSource.empty()
+               ? point
+               : tr("%1, from %2").arg(point, QString::fromStdString(s.setpointSource));
+}
+
 void ControlPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
+    ui_->running->setText(runningText(*s));
     // With a real rig attached the twin only runs beside it, held level: its ball is not
     // the operator's to play with then.
     const bool realRig = s->rigKind == rig::RigKind::Serial;

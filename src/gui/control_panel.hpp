@@ -30,6 +30,10 @@ class ControlPanel : public QWidget {
     /// the estimator) and says so; a file that cannot be read changes nothing and says why.
     bool loadGainsFrom(const QString& path);
 
+    /// What the loop runs, in the operator's words: the point held (and where it comes from),
+    /// the path and its lap, the drawn path, or the sequence and its progress.
+    static QString runningText(const pipeline::LoopSnapshot& snapshot);
+
   signals:
     /// The operator disturbed the ball on purpose (push, new ball): settling counts anew.
     void disturbed();

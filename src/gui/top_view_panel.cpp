@@ -219,8 +219,11 @@ void TopViewPanel::setDraftTargets(std::vector<control::SequenceTarget> targets)
 
 void TopViewPanel::showDraft(const QString& problem) {
     ui_->runSequence->setEnabled(!draft_.empty());
-    const QString list =
-        draft_.empty() ? tr("no targets") : tr("%n target(s) to run", "", int(draft_.size()));
+    // Once a draft runs it is the loop's sequence: the list then says so, not "no targets".
+    const QString list = !draft_.empty() ? tr("%n target(s) to run", "", int(draft_.size()))
+                         : host_.settings().target.sequence.empty()
+                             ? tr("no targets: click the top view to add some")
+                             : tr("the sequence runs; click to plan another");
     ui_->sequenceList->setText(problem.isEmpty() ? list : list + tr(" (%1)").arg(problem));
     ui_->view->update();
 }

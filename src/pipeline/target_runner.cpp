@@ -43,6 +43,16 @@ control::Setpoint TargetRunner::at(double nowS) const {
 }
 
 void TargetRunner::describe(double nowS, LoopSnapshot* s) const {
+    if (!target_)
+        return;
+    s->targetElapsedS = nowS - startS_;
+    s->targetKind = sequence_             ? TargetKind::Sequence
+                    : target_->trajectory ? TargetKind::Path
+                    : drawnLoop_          ? TargetKind::DrawnPath
+                                          : TargetKind::Point;
+    s->path = target_->trajectory;
+    s->drawnPathPoints = static_cast<int>(target_->drawnPath.size());
+    s->drawnPathSpeedMps = target_->drawnPathSpeedMps;
     if (!sequence_)
         return;
     s->sequenceTargets = static_cast<int>(sequence_->targets().size());

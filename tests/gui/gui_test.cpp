@@ -277,6 +277,10 @@ class GuiTest : public WindowTest {
     // The path generator: choosing a circle makes the loop's setpoint go round it.
     void pathGeneratorDrivesTheSetpoint() {
         auto window = open(2.0);
+        SnapshotPtr latest;
+        keepLatest(*window, latest);
+        QVERIFY(spinUntil([&] { return latest != nullptr; }, 10.0));
+        QCOMPARE(ControlPanel::runningText(*latest), QString("Holding (0.0, 0.0) cm"));
         child<QDoubleSpinBox>(window->controlPanel(), "pathRadius")->setValue(4.0);
         child<QComboBox>(window->controlPanel(), "pathKind")->setCurrentIndex(1);  // circle
         const auto& target = window->host().settings().target;
@@ -297,6 +301,9 @@ class GuiTest : public WindowTest {
         });
         QVERIFY(spinUntil([&] { return maxAngle - minAngle > 3.0; }, 15.0));
         QVERIFY(onCircle);
+        QVERIFY2(ControlPanel::runningText(*latest).startsWith(
+                     "Running a circle, 4.0 cm, 8.0 s a lap: lap "),
+                 qPrintable(ControlPanel::runningText(*latest)));
     }
 
     // The plots scroll with the loop and stand still while paused; the stats box times a step.

@@ -1,5 +1,6 @@
 // The operator's window's top view, on the digital twin: clicks set the setpoint or build
 // sequences of points and paths, and hovering previews a move's duration.
+#include "control_panel.hpp"
 #include "gui_fixture.hpp"
 
 using namespace ballplate;
@@ -124,8 +125,15 @@ class GuiTopViewTest : public WindowTest {
         QVERIFY(spinUntil([&] { return last->sequenceTargets == 2; }, 10.0));
         QVERIFY(spinUntil(
             [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Target"); }, 5.0));
+        // What runs is said as the loop runs it, and the emptied draft is not "no targets".
+        QVERIFY2(ControlPanel::runningText(*last).startsWith("Running a sequence: target "),
+                 qPrintable(ControlPanel::runningText(*last)));
+        QCOMPARE(child<QLabel>(top, "sequenceList")->text(),
+                 QString("the sequence runs; click to plan another"));
         QVERIFY(spinUntil([&] { return last->sequenceFinished; }, 30.0));
         QVERIFY(last->sequenceSucceeded);
+        QVERIFY2(ControlPanel::runningText(*last).startsWith("Sequence done: 2 targets in "),
+                 qPrintable(ControlPanel::runningText(*last)));
         QVERIFY(spinUntil(
             [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Sequence done"); },
             5.0));
@@ -133,6 +141,8 @@ class GuiTopViewTest : public WindowTest {
         clickAt(0.02, 0.02);
         QVERIFY(window->host().settings().target.sequence.empty());
         QVERIFY(std::abs(window->host().settings().target.point.xM - 0.02) < 0.002);
+        QVERIFY(spinUntil([&] { return ControlPanel::runningText(*last).startsWith("Holding ("); },
+                          5.0));
     }
 
     // A click can add a path round the clicked point for some laps: one that would leave the

@@ -29,6 +29,9 @@ struct StageTimings {
     double endToEndS = 0.0;  ///< exposure to pulses sent
 };
 
+/// What the loop's target is: a fixed point, a generated path, a drawn path or a sequence.
+enum class TargetKind { Point, Path, DrawnPath, Sequence };
+
 /// What the camera view draws over the image, already in image pixels.
 struct ImageOverlay {
     std::vector<std::vector<cv::Point2f>> markerCorners;  ///< when markers were searched for
@@ -79,6 +82,12 @@ struct LoopSnapshot {
     /// The loop's delay as the controller last saw it (camera latency and actuation): a new
     /// move is planned as gently as that asks (MoveLimits::forLoopDelay).
     double moveLoopDelayS = 0.0;
+    /// The kind of target the loop runs (a sequence's own targets are in the fields below).
+    TargetKind targetKind = TargetKind::Point;
+    std::optional<control::TrajectorySpec> path;  ///< the generated path, when that runs
+    int drawnPathPoints = 0;                      ///< the drawn path's points, when that runs
+    double drawnPathSpeedMps = 0.0;
+    double targetElapsedS = 0.0;      ///< since the target in force was taken up
     int sequenceTargets = 0;          ///< targets of the running sequence (0: none)
     int sequenceIndex = 0;            ///< the current one, from 0 (== count once finished)
     bool sequenceFinished = false;    ///< every target done or given up

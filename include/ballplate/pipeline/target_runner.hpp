@@ -26,7 +26,7 @@ class TargetRunner {
     void observe(double nowS, const control::BallMeasurement& ball);
     /// The setpoint at `nowS`, kept on the plate. Needs a target taken.
     control::Setpoint at(double nowS) const;
-    /// Writes the running sequence's progress into `snapshot` (nothing without a sequence).
+    /// Writes what runs into `snapshot`: the kind of target, its path, and a sequence's progress.
     void describe(double nowS, LoopSnapshot* snapshot) const;
 
   private:
