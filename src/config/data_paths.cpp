@@ -55,6 +55,17 @@ std::string findDataFile(const std::string& relative) {
     return relative;
 }
 
+std::string findManual() {
+    std::error_code error;
+    const fs::path exe = fs::canonical("/proc/self/exe", error);
+    const fs::path build = fs::weakly_canonical(BALLPLATE_BUILD_DIR, error);
+    const fs::path manual =
+        !exe.empty() && isInside(exe, build)
+            ? fs::path(BALLPLATE_SOURCE_DIR) / "README.md"
+            : exe.parent_path().parent_path() / "share" / "doc" / "ballplate" / "README.md";
+    return fs::is_regular_file(manual, error) ? manual.string() : std::string();
+}
+
 fs::path userConfigDir() {
     return xdgBase("XDG_CONFIG_HOME", ".config") / "ballplate";
 }

@@ -4,6 +4,7 @@
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDateTime>
+#include <QDesktopServices>
 #include <QDir>
 #include <QDockWidget>
 #include <QKeyEvent>
@@ -18,7 +19,12 @@
 #include <QTextEdit>
 #include <QToolBar>
 #include <QToolButton>
+#include <QUrl>
+#include <opencv2/core/version.hpp>
 
+#include "ballplate/common/version.hpp"
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/rig/alarm.hpp"
 #include "ballplate/safety/supervisor.hpp"
 #include "operator_habits.hpp"
@@ -345,6 +351,52 @@ void MainWindow::buildMenus() {
         showDialog(box);
     });
     keys->setObjectName("stopKeysAction");
+    QAction* shortcuts = help->addAction(tr("&Keyboard shortcuts…"), this, [this] {
+        auto* box = new QMessageBox(QMessageBox::Information, tr("Keyboard shortcuts"),
+                                    shortcutsText(), QMessageBox::Ok, this);
+        box->setObjectName("shortcutsHelp");
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        showDialog(box);
+    });
+    shortcuts->setObjectName("shortcutsAction");
+    QAction* manual = help->addAction(tr("Operator's &manual (README)"), this, [this] {
+        const std::string path = config::findManual();
+        if (path.empty() ||
+            !QDesktopServices::openUrl(QUrl::fromLocalFile(QString::fromStdString(path))))
+            tell(path.empty() ? tr("The manual (README.md) is not installed here")
+                              : tr("No program to open %1").arg(QString::fromStdString(path)),
+                 true);
+    });
+    manual->setObjectName("manualAction");
+    help->addSeparator();
+    QAction* about = help->addAction(tr("&About ballplate"), this, [this] {
+        auto* box = new QMessageBox(QMessageBox::Information, tr("About ballplate"), aboutText(),
+                                    QMessageBox::Ok, this);
+        box->setObjectName("aboutBox");
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        showDialog(box);
+    });
+    about->setObjectName("aboutAction");
+}
+
+QString MainWindow::shortcutsText() {
+    return stopKeysText() +
+           tr("\n\nManual tilt panel (with the focus in it): the arrow keys tilt the plate by the "
+              "jog step (Up/Down about x, Right/Left about y), Home levels it.\n"
+              "Ctrl+O opens a profile, Ctrl+Shift+S saves one, Ctrl+Q quits (the plate is "
+              "levelled first).\n"
+              "Numbers apply on Enter or when the field loses the focus; the mouse wheel changes "
+              "a field only once it has the focus.");
+}
+
+QString MainWindow::aboutText() {
+    return tr("ballplate %1\nFirmware %2, serial protocol %3\nBuilt with GCC %4, Qt %5, "
+              "OpenCV %6\nA ball balanced on a camera-watched, servo-tilted plate.")
+        .arg(QString::fromStdString(common::appVersion()),
+             QString::fromStdString(link::shippedFirmwareVersion()))
+        .arg(link::shippedProtocolVersion())
+        .arg(QStringLiteral(__VERSION__), QStringLiteral(QT_VERSION_STR),
+             QStringLiteral(CV_VERSION));
 }
 
 QString MainWindow::stopKeysText() {

@@ -90,6 +90,10 @@ class MainWindow : public QMainWindow {
     bool eventFilter(QObject* watched, QEvent* event) override;
     // The stop keys' rule, for Help and people.
     static QString stopKeysText();
+    /// Help → Keyboard shortcuts: the stop keys, jogging, files, and how fields apply.
+    static QString shortcutsText();
+    /// Help → About: this build's version, the firmware and protocol it ships, what built it.
+    static QString aboutText();
     // Whether `widget` is this window, one of its menus or one of its dialogs.
     bool isOurs(const QWidget* widget) const;
     // Whether `widget` takes typed text, so Space must type there rather than stop.

@@ -12,6 +12,7 @@
 
 #include "ballplate/link/firmware_link.hpp"
 #include "ballplate/link/intel_hex.hpp"
+#include "bp_protocol.h"
 
 extern char** environ;
 
@@ -162,6 +163,10 @@ std::string tail(const std::string& log, int lines) {
 
 std::string shippedFirmwareVersion() {
     return BALLPLATE_FIRMWARE_VERSION;
+}
+
+int shippedProtocolVersion() {
+    return BP_PROTOCOL_VERSION;
 }
 
 std::vector<std::string> avrdudeArguments(const FlashRequest& request) {

@@ -13,6 +13,9 @@
 #include <QTimer>
 #include <QToolButton>
 
+#include "ballplate/common/version.hpp"
+#include "ballplate/config/data_paths.hpp"
+#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/link/serial_port.hpp"
 #include "flash_dialog.hpp"
 #include "gui_fixture.hpp"
@@ -352,6 +355,34 @@ class GuiSafetyTest : public WindowTest {
         auto* help = window->findChild<QMessageBox*>("stopKeysHelp");
         QVERIFY(help && help->text().contains("Space: unless a text field"));
         help->close();
+    }
+
+    // Help says the keys (stopping, jogging, files), opens the manual, and About names this
+    // build, the firmware it ships and that firmware's protocol.
+    void helpSaysTheKeysTheManualAndTheVersion() {
+        auto window = open(2.0);
+        window->findChild<QAction*>("shortcutsAction")->trigger();
+        auto* keys = window->findChild<QMessageBox*>("shortcutsHelp");
+        QVERIFY(keys);
+        for (const char* said :
+             {"Esc: always", "arrow keys tilt the plate", "Home levels it", "Ctrl+O", "on Enter"})
+            QVERIFY2(keys->text().contains(said), said);
+        keys->close();
+        window->findChild<QAction*>("aboutAction")->trigger();
+        auto* about = window->findChild<QMessageBox*>("aboutBox");
+        QVERIFY(about);
+        QVERIFY2(about->text().contains(
+                     QString("ballplate %1").arg(QString::fromStdString(common::appVersion()))),
+                 qPrintable(about->text()));
+        QVERIFY(
+            about->text().contains(QString("Firmware %1, serial protocol %2")
+                                       .arg(QString::fromStdString(link::shippedFirmwareVersion()))
+                                       .arg(link::shippedProtocolVersion())));
+        about->close();
+        // From the build tree the manual is the source tree's README.
+        QCOMPARE(QString::fromStdString(config::findManual()),
+                 QString::fromStdString(ballplate::testing::sourcePath("README.md")));
+        QVERIFY(window->findChild<QAction*>("manualAction"));
     }
 };
 

@@ -18,6 +18,10 @@ inline constexpr const char* kShippedFirmwareHex = "firmware/ballplate_firmware.
 /// error names it.
 std::string findDataFile(const std::string& relative);
 
+/// The operator's manual (README.md): the source tree's when running from the build folder,
+/// else the installed copy in share/doc/ballplate; empty if neither is there.
+std::string findManual();
+
 /// The user's settings folder: $XDG_CONFIG_HOME/ballplate (by default ~/.config/ballplate).
 std::filesystem::path userConfigDir();
 

@@ -46,6 +46,8 @@ constexpr std::size_t kUnoProgramBytes = 32256;
 
 /// The firmware version this build ships (firmware/ballplate_firmware/bp_codes.h).
 std::string shippedFirmwareVersion();
+/// The serial protocol version that firmware speaks.
+int shippedProtocolVersion();
 
 /// avrdude's arguments (without the program name) for `request`: ATmega328P over the Arduino
 /// (STK500v1) bootloader at its baud rate, writing and verifying flash without a chip erase.
