@@ -92,7 +92,11 @@ QString TopViewPanel::previewMove(QPointF px) {
     } else {
         const control::PathPoint from{s->setpoint.xM, s->setpoint.yM};
         const double cm = 100.0 * std::hypot(to.x - from.xM, to.y - from.yM);
-        if (!limits) {
+        // Within a few camera noise widths of the setpoint a click moves nothing.
+        constexpr double kNoMoveCm = 0.2;
+        if (cm < kNoMoveCm) {
+            text = tr("The setpoint is here");
+        } else if (!limits) {
             text = tr("A click here: a plain step of %1 cm").arg(cm, 0, 'f', 1);
         } else {
             const control::PlannedMove move(from, {to.x, to.y}, 0.0,

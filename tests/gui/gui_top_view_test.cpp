@@ -96,9 +96,14 @@ class GuiTopViewTest : public WindowTest {
         // take that pixel's share of it.
         QVERIFY2(std::abs(planned - previewS) < 0.02,
                  qPrintable(QString("previewed %1 s, planned %2 s").arg(previewS).arg(planned)));
-        // With plain steps the preview says so.
+        // Over the setpoint itself there is no move to preview.
+        QVERIFY(spinUntil([&] { return std::abs(last->setpoint.xM - toX) < 1e-9; }, 5.0));
+        const cv::Point2d here = vision::topViewPixel({last->setpoint.xM, last->setpoint.yM});
+        QCOMPARE(top->previewMove(QPointF(here.x, here.y)), QString("The setpoint is here"));
+        // With plain steps the preview says so (for a point away from the setpoint now there).
         child<QCheckBox>(window->controlPanel(), "plainSteps")->setChecked(true);
-        QVERIFY(top->previewMove(QPointF(px.x, px.y)).startsWith("A click here: a plain step"));
+        const cv::Point2d away = vision::topViewPixel({-x, 0.03});
+        QVERIFY(top->previewMove(QPointF(away.x, away.y)).startsWith("A click here: a plain step"));
     }
 
     // With "Clicks add targets", clicks on the top view build a sequence that runs only on Run;

@@ -89,8 +89,6 @@ TEST(Tuning, TheDefaultTwinGetsTheSettlingAndOvershootAsked) {
         EXPECT_FALSE(p->fell);
     }
     EXPECT_LE(result.measured.stepOvershootPct.value_or(0.0), 5.0);
-    for (const Performance* p : {&result.predicted, &result.measured}) {
-    }
     std::cout << "default twin, asked 1.2 s / 5 %: settles " << *result.measured.stepSettlingS
               << " s, overshoot " << result.measured.stepOvershootPct.value_or(0.0) << " %\n";
 }
@@ -127,17 +125,6 @@ std::vector<OtherTwin> otherTwins() {
     return {{"150 ms, 15 fps", slowCamera},
             {"200 deg/s, 1.5 deg play", slowServos},
             {"60 fps, 20 ms", fastCamera}};
-}
-
-// The hold's RMS over many seeds the search never saw: one seed's figure scatters by about 8 %,
-// so six seeds cannot tell apart two designs that hold within a few per cent of each other
-// (at 60 fps the defaults already hold about as well as the ball's noise allows).
-double holdOverManySeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
-                         const control::ControllerGains& gains) {
-    std::vector<std::uint64_t> seeds;
-    for (std::uint64_t seed = 101; seed <= 124; ++seed)
-        seeds.push_back(seed);
-    return measureOverSeeds(rig, twin, gains, seeds, {false, false, true}).holdRmsMm.value();
 }
 
 // Gains tuned for another twin, judged on seeds neither the search nor its own check saw, with
@@ -185,8 +172,9 @@ TEST(Tuning, ServesRigsDrawnFromThePopulation) {
                       << (v.served() ? (v.tunedDropped() ? "dropped" : "slower")
                                      : v.fastest.refusal)
                       << "\n";
-        if (v.served())
+        if (v.served()) {
             EXPECT_FALSE(v.tunedDropped()) << twin::describeDrawnTwin(twin);
+        }
     }
     std::cout << passes << " of " << count << " drawn rigs served\n";
     EXPECT_GE(passes, 3);
