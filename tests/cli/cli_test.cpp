@@ -188,11 +188,10 @@ TEST(Cli, SimReportsEachTargetOfASequence) {
 }
 
 TEST(Cli, BadArgumentsFailWithAMessage) {
-    for (const char* args :
-         {"ik --alpha ten --beta 0", "ik --alpha 1", "sim", "frobnicate",
-          "sim --scenario step --gains 1 2", "sim --scenario nowhere",
-          "sim --scenario step --gains -1 0 0", "fk --servo 1 2 3 --rig /nope",
-          "live --setpoints 99999", "live --setpoints nowhere:9871"}) {
+    for (const char* args : {"ik --alpha ten --beta 0", "ik --alpha 1", "sim", "frobnicate",
+                             "sim --scenario step --gains 1 2", "sim --scenario nowhere",
+                             "sim --scenario step --gains -1 0 0", "fk --servo 1 2 3 --rig /nope",
+                             "live --setpoints 99999", "live --setpoints nowhere:9871"}) {
         const Outcome o = runBallplate(args);
         EXPECT_NE(o.exitCode, 0) << args;
         EXPECT_NE(o.out.find("ballplate"), std::string::npos) << args << ": " << o.out;
