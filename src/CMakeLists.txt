@@ -135,6 +135,7 @@ add_library(ballplate_gui STATIC
   gui/operator_habits.cpp
   gui/live_stop_dialogs.cpp
   gui/log_panel.cpp
+  gui/mode_selector.cpp
   gui/main_window.cpp
   gui/gui_main.cpp
   gui/flash_dialog.cpp

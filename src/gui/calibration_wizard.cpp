@@ -339,6 +339,7 @@ bool CalibrationWizard::save() {
         const vision::CameraCalibration calibration = *result_;
         host_.post(
             [calibration](pipeline::ControlLoop& loop) { loop.setCalibration(calibration); });
+        emit calibrationInUse(savePath_->text());
     }
     return true;
 }

@@ -45,6 +45,10 @@ class CalibrationWizard : public QWizard {
 
     void done(int result) override;
 
+  signals:
+    /// The calibration saved at `path` is the one the loop uses from now on.
+    void calibrationInUse(QString path);
+
   private:
     QWizardPage* makeBoardPage();
     QWizardPage* makeCapturePage();

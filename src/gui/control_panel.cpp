@@ -23,14 +23,6 @@ const control::TrajectoryKind kKinds[] = {
 ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::ControlPanel>()) {
     ui_->setupUi(this);
-    connect(ui_->enable, &QCheckBox::toggled, this, [this](bool on) {
-        if (refreshing_)
-            return;
-        host_.changeSettings([on](pipeline::LoopSettings& s) {
-            s.mode = on ? pipeline::LoopMode::Balance : pipeline::LoopMode::Level;
-            s.manualTilt = {};
-        });
-    });
     for (QDoubleSpinBox* spin : {ui_->kpX, ui_->kiX, ui_->kdX, ui_->kpY, ui_->kiY, ui_->kdY})
         connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
                 [this] { pushGains(); });
@@ -157,7 +149,6 @@ void ControlPanel::dropBall() {
 void ControlPanel::refresh() {
     refreshing_ = true;
     const auto& s = host_.settings();
-    ui_->enable->setChecked(s.mode == pipeline::LoopMode::Balance);
     ui_->tiltLimit->setValue(radToDeg(s.tiltLimitRad));
     ui_->kpX->setValue(s.gains.x.kpDegPerCm());
     ui_->kiX->setValue(s.gains.x.kiDegPerCmS());
@@ -182,8 +173,10 @@ void ControlPanel::refresh() {
 }
 
 QString ControlPanel::runningText(const pipeline::LoopSnapshot& s) {
+    if (safety::isLatched(s.arming))
+        return tr("Stopped: nothing runs until the stop is cleared");
     if (s.stopped)
-        return tr("Stopped: nothing runs");
+        return tr("Held level: choose Manual or Balance to move the plate");
     if (s.mode != pipeline::LoopMode::Balance)
         return s.mode == pipeline::LoopMode::Manual ? tr("Not balancing: manual tilt")
                                                     : tr("Not balancing: the plate is held level");

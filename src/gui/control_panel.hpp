@@ -12,7 +12,7 @@ class ControlPanel;
 
 namespace ballplate::gui {
 
-/// The controller: on and off, per-axis gains in deg/cm units, the tilt limit, the setpoint,
+/// The controller: per-axis gains in deg/cm units, the tilt limit, the setpoint,
 /// the path generator, and step and push buttons for testing a tuning on the twin.
 class ControlPanel : public QWidget {
     Q_OBJECT

@@ -80,6 +80,24 @@ std::vector<safety::StopOutcome> LoopHost::stopEveryRig() {
     return outcomes;
 }
 
+QString LoopHost::chooseMode(pipeline::LoopMode mode, kinematics::Tilt manualTilt) {
+    if (const QString problem = changeSettings([&](pipeline::LoopSettings& s) {
+            s.mode = mode;
+            s.manualTilt = mode == pipeline::LoopMode::Manual ? manualTilt : kinematics::Tilt{};
+        });
+        !problem.isEmpty())
+        return problem;
+    post([](pipeline::ControlLoop& loop) { loop.operatorChoseMode(); });
+    const bool wasBalancing = latest_ && !latest_->stopped &&
+                              latest_->mode == pipeline::LoopMode::Balance && latest_->ballFound;
+    if (wasBalancing && mode != pipeline::LoopMode::Balance)
+        emit modeNote(mode == pipeline::LoopMode::Level
+                          ? tr("Level: the controller is off and nothing holds the ball; it "
+                               "rolls off unless you take it")
+                          : tr("Manual: the controller is off; the ball rolls as you tilt"));
+    return {};
+}
+
 void LoopHost::clearFault() {
     post([](pipeline::ControlLoop& loop) { loop.clearFault(); });
 }

@@ -55,6 +55,11 @@ class LoopHost : public QObject {
     /// byte), the loop holds the plate level from its next tick, and the settings go to Level
     /// so nothing restarts by itself. Says what each seat did.
     std::vector<safety::StopOutcome> stopEveryRig();
+    /// The operator chose `mode` (the mode selector, a jog, Home, Tools → Level): the settings
+    /// take it, and a plate held level since a connect or a clear takes it at the next tick; a
+    /// latched stop does not (Clear first). Leaving Balance with a ball on the plate says, in
+    /// modeNote, that nothing holds the ball now. Returns the problem, if the settings refused.
+    QString chooseMode(pipeline::LoopMode mode, kinematics::Tilt manualTilt = {});
     /// The operator acknowledged the fault: the loop clears it and the firmware's alarm.
     void clearFault();
     /// Runs `request` on the loop's thread before its next tick.
@@ -78,6 +83,8 @@ class LoopHost : public QObject {
     void settingsReplaced();
     /// Some setting changed (from any panel): panels showing it update, without pushing back.
     void settingsEdited();
+    /// What the operator should know about the mode just chosen (the ball is free to roll).
+    void modeNote(QString message);
     /// The loop reported a problem (a camera that failed, a request that threw).
     void loopError(QString message);
 

@@ -38,6 +38,7 @@
 #include "live_stop_dialogs.hpp"
 #include "log_panel.hpp"
 #include "manual_panel.hpp"
+#include "mode_selector.hpp"
 #include "plots_panel.hpp"
 #include "profile_actions.hpp"
 #include "recording_control.hpp"
@@ -118,6 +119,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     connect(control_, &ControlPanel::disturbed, plots_, &PlotsPanel::restartSettling);
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::loopError, this, [this](QString m) { tell(m, true); });
+    connect(host_.get(), &LoopHost::modeNote, this, [this](QString m) { tell(m, false); });
     connect(host_.get(), &LoopHost::snapshotReady, this, &MainWindow::showStatus);
 
     fpsLabel_ = new QLabel;
@@ -190,19 +192,22 @@ void MainWindow::buildSafetyBar() {
             "QToolButton:pressed { background: #8e0000; }");
     }
     bar->addSeparator();
+    modes_ = new ModeSelector(*host_, *bar, this);
+    bar->addSeparator();
     faultBanner_ = new QLabel;
     faultBanner_->setObjectName("faultBanner");
     faultBanner_->setStyleSheet(
         "QLabel { background: #b71c1c; color: white; font-weight: bold; padding: 6px 10px; }");
     faultBanner_->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
     faultBanner_->setWordWrap(true);
-    bar->addWidget(faultBanner_);
+    // A toolbar shows its widgets by their actions' visibility, not the widgets' own.
+    faultAction_ = bar->addWidget(faultBanner_);
     clearAction_ = bar->addAction(tr("Clear"), this, [this] { host_->clearFault(); });
     clearAction_->setObjectName("clearFaultAction");
     clearAction_->setToolTip(
         tr("Acknowledge: clears the stop and the firmware's alarm; the plate stays level until "
            "you choose Balance or Manual again"));
-    faultBanner_->setVisible(false);
+    faultAction_->setVisible(false);
     clearAction_->setVisible(false);
 }
 
@@ -498,6 +503,8 @@ void MainWindow::stopStreaming() {
 CalibrationWizard* MainWindow::openCalibrationWizard() {
     auto* wizard = new CalibrationWizard(*host_, this);
     wizard->setAttribute(Qt::WA_DeleteOnClose);
+    connect(wizard, &CalibrationWizard::calibrationInUse, source_,
+            &SourcePanel::setCalibrationFile);
     guardOperatorInputs(wizard);
     tell(tr("Calibrating: the controller is off and the plate level until the wizard closes"),
          false);
@@ -560,7 +567,7 @@ QString MainWindow::modeText() const {
 }
 
 QString MainWindow::faultText() const {
-    return faultBanner_->isVisible() ? faultBanner_->text() : QString();
+    return faultAction_->isVisible() ? faultBanner_->text() : QString();
 }
 
 void MainWindow::showFault(const SnapshotPtr& s) {
@@ -582,10 +589,13 @@ void MainWindow::showFault(const SnapshotPtr& s) {
     }
     shownFault_ = s->fault;
     if (banner.isEmpty() && s->stopped)
-        banner = tr("Stopped: choose Balance or Manual to move the plate again");
+        banner = tr("Held level%1: choose Manual or Balance to move the plate again")
+                     .arg(s->armingReason.empty()
+                              ? QString()
+                              : tr(" (%1)").arg(QString::fromStdString(s->armingReason)));
     const bool show = !banner.isEmpty();
     faultBanner_->setText(banner);
-    faultBanner_->setVisible(show);
+    faultAction_->setVisible(show);
     clearAction_->setVisible(show && (s->link.alarm != 0 || !s->fault.empty()));
     QString mode = s->link.alarm != 0                       ? tr("Alarm")
                    : s->stopped                             ? tr("Stopped")

@@ -80,6 +80,10 @@ class MainWindow : public QMainWindow {
     void emergencyStop();
     /// What the status bar says the loop is doing: Level, Manual, Balance, Stopped or Alarm.
     QString modeText() const;
+    /// The mode selector in the safety bar.
+    class ModeSelector* modeSelector() const {
+        return modes_;
+    }
     /// The banner's text while a fault or alarm holds the plate (empty when hidden).
     QString faultText() const;
 
@@ -130,7 +134,9 @@ class MainWindow : public QMainWindow {
     QLabel* setpointsLabel_ = nullptr;
     QString listenAddress_ = "127.0.0.1:9871";
     QLabel* modeLabel_ = nullptr;
+    class ModeSelector* modes_ = nullptr;
     QLabel* faultBanner_ = nullptr;
+    QAction* faultAction_ = nullptr;  // the banner's place in the safety bar
     QAction* stopAction_ = nullptr;
     QAction* clearAction_ = nullptr;
     std::string shownFault_;

@@ -34,7 +34,6 @@ ManualPanel::ManualPanel(LoopHost& host, QWidget* parent)
         if (!refreshing_)
             requestTilt(ui_->alpha->value(), deg);
     });
-    connect(ui_->levelButton, &QPushButton::clicked, this, &ManualPanel::level);
     connect(ui_->captureLevel, &QPushButton::clicked, this, [this] {
         host_.post([](pipeline::ControlLoop& loop) { loop.captureLevelReference(kLevelFrames); });
     });
@@ -49,15 +48,14 @@ ManualPanel::ManualPanel(LoopHost& host, QWidget* parent)
 ManualPanel::~ManualPanel() = default;
 
 bool ManualPanel::requestTilt(double alphaDeg, double betaDeg) {
-    if (host_.settings().mode == pipeline::LoopMode::Balance) {
-        ui_->state->setText(tr("Refused: the controller is on. Switch it off to jog by hand."));
+    if (const QString why = jogRefusal(host_.latest()); !why.isEmpty()) {
+        ui_->state->setText(tr("Refused: %1").arg(why));
         refresh();  // put the sliders back where the loop is
         return false;
     }
-    const QString problem = host_.changeSettings([&](pipeline::LoopSettings& s) {
-        s.mode = pipeline::LoopMode::Manual;
-        s.manualTilt = {degToRad(alphaDeg), degToRad(betaDeg)};
-    });
+    // A jog is the operator's choice of Manual: a plate held level since a connect takes it.
+    const QString problem =
+        host_.chooseMode(pipeline::LoopMode::Manual, {degToRad(alphaDeg), degToRad(betaDeg)});
     if (!problem.isEmpty()) {
         ui_->state->setText(problem);
         return false;
@@ -66,10 +64,19 @@ bool ManualPanel::requestTilt(double alphaDeg, double betaDeg) {
 }
 
 void ManualPanel::level() {
-    host_.changeSettings([](pipeline::LoopSettings& s) {
-        s.mode = pipeline::LoopMode::Level;
-        s.manualTilt = {};
-    });
+    host_.chooseMode(pipeline::LoopMode::Level);
+}
+
+QString ManualPanel::jogRefusal(const SnapshotPtr& s) const {
+    if (!s)  // the loop has not run yet: it will run the settings' mode
+        return host_.settings().mode == pipeline::LoopMode::Balance
+                   ? tr("the controller is balancing; choose Manual above to jog by hand")
+                   : QString();
+    if (safety::isLatched(s->arming) || s->link.alarm != 0)
+        return tr("a stop is latched; Clear it, then jog");
+    if (s->mode == pipeline::LoopMode::Balance)
+        return tr("the controller is balancing; choose Manual above to jog by hand");
+    return {};
 }
 
 void ManualPanel::pushTrims() {
@@ -111,7 +118,6 @@ void ManualPanel::refresh() {
     refreshing_ = true;
     const auto& s = host_.settings();
     const double limit = radToDeg(s.tiltLimitRad);
-    const bool controllerOff = s.mode != pipeline::LoopMode::Balance;
     for (QDoubleSpinBox* spin : {ui_->alpha, ui_->beta})
         spin->setRange(-limit, limit);
     for (QSlider* slider : {ui_->alphaSlider, ui_->betaSlider})
@@ -122,18 +128,21 @@ void ManualPanel::refresh() {
     ui_->beta->setValue(beta);
     ui_->alphaSlider->setValue(qRound(alpha * 10));
     ui_->betaSlider->setValue(qRound(beta * 10));
-    for (QWidget* w : std::initializer_list<QWidget*>{ui_->alpha, ui_->beta, ui_->alphaSlider,
-                                                      ui_->betaSlider, ui_->jogStep})
-        w->setEnabled(controllerOff);
     ui_->trim1->setValue(s.trimUs[0]);
     ui_->trim2->setValue(s.trimUs[1]);
     ui_->trim3->setValue(s.trimUs[2]);
-    if (controllerOff && ui_->state->text().startsWith(tr("Refused")))
-        ui_->state->clear();
     refreshing_ = false;
 }
 
 void ManualPanel::showSnapshot(const SnapshotPtr& s) {
+    // The jog controls follow what the loop runs, not the settings: a plate held level since a
+    // connect may be jogged whatever mode the settings last had.
+    const bool mayJog = jogRefusal(s).isEmpty();
+    for (QWidget* w : std::initializer_list<QWidget*>{ui_->alpha, ui_->beta, ui_->alphaSlider,
+                                                      ui_->betaSlider, ui_->jogStep})
+        w->setEnabled(mayJog);
+    if (mayJog && ui_->state->text().startsWith(tr("Refused")))
+        ui_->state->clear();
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     QLabel* angles[] = {ui_->angle1, ui_->angle2, ui_->angle3};
@@ -163,11 +172,10 @@ void ManualPanel::showSnapshot(const SnapshotPtr& s) {
         ui_->levelState->setText(text);
     }
     if (!ui_->state->text().startsWith(tr("Refused"))) {
-        QString text = s->mode == pipeline::LoopMode::Balance
-                           ? tr("The controller is on; switch it off to jog.")
-                           : tr("Command %1°, %2°")
-                                 .arg(radToDeg(s->commandTilt.alphaRad), 0, 'f', 1)
-                                 .arg(radToDeg(s->commandTilt.betaRad), 0, 'f', 1);
+        QString text = !mayJog ? tr("Not now: %1.").arg(jogRefusal(s))
+                               : tr("Command %1°, %2°")
+                                     .arg(radToDeg(s->commandTilt.alphaRad), 0, 'f', 1)
+                                     .arg(radToDeg(s->commandTilt.betaRad), 0, 'f', 1);
         if (s->commandSaturated && s->mode == pipeline::LoopMode::Manual)
             text += tr(" (limited: beyond the reachable tilt)");
         if (!s->commandProblem.empty())

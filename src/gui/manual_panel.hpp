@@ -11,8 +11,8 @@ class ManualPanel;
 
 namespace ballplate::gui {
 
-/// Jogging the plate by hand: α and β sliders and spin boxes, arrow-key jogging, a level
-/// button, the servo angles and pulses, and the servo trims. Only while the controller is off.
+/// Jogging the plate by hand: α and β sliders and spin boxes, arrow-key jogging (Home levels),
+/// the servo angles and pulses, and the servo trims. Not while the loop balances or is stopped.
 class ManualPanel : public QWidget {
     Q_OBJECT
   public:
@@ -23,6 +23,8 @@ class ManualPanel : public QWidget {
     bool requestTilt(double alphaDeg, double betaDeg);
     /// Levels the plate (also switches the controller off: levelling is always safe).
     void level();
+    /// Why jogging is refused while the loop runs as `snapshot` says (empty: it is not).
+    QString jogRefusal(const SnapshotPtr& snapshot) const;
 
   protected:
     void keyPressEvent(QKeyEvent* event) override;

@@ -43,8 +43,12 @@ QString ProfileActions::load(const QString& path) {
     if (!profile.settings.target.sequence.empty())
         topView_.setDraftTargets(profile.settings.target.sequence);
     const pipeline::CameraChoice before = source_.cameraChoice();
-    source_.setCameraChoice(profile.camera, QString::fromStdString(profile.calibrationFile));
-    if (before.source != profile.camera.source || profile.camera.source != pipeline::FeedKind::Twin)
+    const QString calibrationBefore = source_.calibrationFile();
+    const QString calibration = QString::fromStdString(profile.calibrationFile);
+    source_.setCameraChoice(profile.camera, calibration);
+    // The twin is restarted only for another source or another calibration.
+    if (before.source != profile.camera.source ||
+        profile.camera.source != pipeline::FeedKind::Twin || calibration != calibrationBefore)
         source_.applySource(profile.levelReference);
     return {};
 }

@@ -1,5 +1,6 @@
 #include "source_panel.hpp"
 
+#include <QFileInfo>
 #include <QMessageBox>
 
 #include "ballplate/config/data_paths.hpp"
@@ -96,17 +97,38 @@ void SourcePanel::setCameraChoice(const pipeline::CameraChoice& c, const QString
     ui_->calibrationPath->setText(calibration);
 }
 
+void SourcePanel::setCalibrationFile(const QString& calibrationFile) {
+    ui_->calibrationPath->setText(calibrationFile);
+}
+
 void SourcePanel::applySource(const std::optional<vision::LevelReference>& level) {
     const pipeline::CameraChoice choice = cameraChoice();
     if (choice.source == pipeline::FeedKind::Twin) {
         const config::RigConfig rig = host_.rig();
         const pipeline::TwinAssets assets = host_.assets();
         const double speed = host_.twinSpeed();
-        host_.post([rig, assets, speed](pipeline::ControlLoop& loop) {
+        // The twin's camera is known exactly; a calibration named here (the wizard's, run on
+        // the twin) is used instead, as it was when it was saved.
+        vision::CameraCalibration calibration = assets.camera;
+        const QString named = ui_->calibrationPath->text();
+        if (!named.isEmpty()) {
+            try {
+                calibration =
+                    vision::loadCameraCalibration(config::findDataFile(named.toStdString()));
+            } catch (const std::exception& e) {
+                emit problem(tr("Calibration %1 not used (%2): the twin's own camera instead")
+                                 .arg(named, QString::fromUtf8(e.what())));
+                ui_->calibrationPath->clear();
+            }
+        }
+        host_.post([rig, assets, speed, calibration](pipeline::ControlLoop& loop) {
             loop.setFeed(pipeline::makeTwinFeed(rig, assets, speed));
-            loop.setCalibration(assets.camera);
+            loop.setCalibration(calibration);
         });
-        ui_->sourceState->setText(tr("digital twin"));
+        ui_->sourceState->setText(
+            named.isEmpty() || ui_->calibrationPath->text().isEmpty()
+                ? tr("digital twin")
+                : tr("digital twin, calibration %1").arg(QFileInfo(named).fileName()));
         return;
     }
     std::string calibrationPath = ui_->calibrationPath->text().toStdString();

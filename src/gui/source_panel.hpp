@@ -28,6 +28,8 @@ class SourcePanel : public QWidget {
     QString chosenPort() const;
     /// Shows a choice from a profile (and uses it if it differs from the running one).
     void setCameraChoice(const pipeline::CameraChoice& choice, const QString& calibrationFile);
+    /// Names the calibration the loop already uses (the wizard's), so profiles keep it.
+    void setCalibrationFile(const QString& calibrationFile);
     /// Switches the loop to the chosen source (opening a camera happens off both threads), with
     /// the level reference saved for that camera if there is one.
     void applySource(const std::optional<vision::LevelReference>& level = std::nullopt);

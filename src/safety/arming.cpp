@@ -53,6 +53,13 @@ bool ArmingState::armForRun() {
     return true;
 }
 
+void ArmingState::choose() {
+    if (state_ != Arming::Disarmed)
+        return;
+    state_ = Arming::Level;
+    reason_.clear();
+}
+
 Arming ArmingState::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
     if (isLatched(state_))
         return state_;

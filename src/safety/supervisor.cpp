@@ -150,6 +150,13 @@ bool Seat::armForRun() {
     return changeState([&] { return state_.armForRun(); });
 }
 
+void Seat::choose() {
+    changeState([&] {
+        state_.choose();
+        return 0;
+    });
+}
+
 Arming Seat::follow(bool wantsMotion, bool mayMove, const std::string& whyNot) {
     return changeState([&] { return state_.follow(wantsMotion, mayMove, whyNot); });
 }

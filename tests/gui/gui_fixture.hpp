@@ -41,6 +41,7 @@
 #include "image_view.hpp"
 #include "main_window.hpp"
 #include "manual_panel.hpp"
+#include "mode_selector.hpp"
 #include "plots_panel.hpp"
 #include "source_panel.hpp"
 #include "top_view_panel.hpp"

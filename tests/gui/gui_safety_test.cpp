@@ -64,7 +64,7 @@ class GuiSafetyTest : public WindowTest {
                      },
                      5.0),
                  qPrintable(window->logPanel()->text()));
-        QVERIFY(!child<QCheckBox>(window->controlPanel(), "enable")->isChecked());
+        QCOMPARE(window->modeSelector()->shown(), QString("Stopped"));
         // Level is commanded at once. The servos then stop short of it by up to half their dead
         // band, half a PWM step and half their gear play (2.5 µs, 2.4 µs at 11.1 µs per degree,
         // and 0.25°: 0.7° of horn); the worst pattern of those (one horn against the other two)
@@ -84,8 +84,92 @@ class GuiSafetyTest : public WindowTest {
         window->findChild<QAction*>("clearFaultAction")->trigger();
         QVERIFY(spinUntil([&] { return !last->stopped && window->faultText().isEmpty(); }, 5.0));
         QCOMPARE(window->modeText(), QString("mode: Level"));
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(true);
+        QVERIFY(window->modeSelector()->choose("Balance"));
         QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Balance; }, 5.0));
+    }
+
+    // One mode control, always what the loop runs: Level, Manual and Balance each take one
+    // click; leaving Balance says the ball is free; a stop shows Stopped until cleared, and
+    // after a wizard closed on a stop (which restores Balance in the settings) the plate is
+    // shown level, as the loop holds it, and one click on Manual jogs it. No empty banner.
+    void theModeSelectorShowsWhatTheLoopRuns() {
+        auto window = open(2.0);
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        ModeSelector* modes = window->modeSelector();
+        auto* banner = window->findChild<QLabel*>("faultBanner");
+        bool bannerWithoutText = false;
+        QObject::connect(&window->host(), &LoopHost::snapshotReady, [&](SnapshotPtr) {
+            QTimer::singleShot(0, [&] {  // after the window has shown this snapshot
+                bannerWithoutText = bannerWithoutText ||
+                                    (banner->isVisible() && banner->text().trimmed().isEmpty());
+            });
+        });
+        const auto runs = [&](pipeline::LoopMode mode, const char* shown) {
+            return spinUntil([&] { return last && last->mode == mode && modes->shown() == shown; },
+                             5.0);
+        };
+        QVERIFY(runs(pipeline::LoopMode::Balance, "Balance"));
+        QVERIFY(spinUntil([&] { return last->ballFound; }, 5.0));
+        QVERIFY(!banner->isVisible());
+
+        QVERIFY(modes->choose("Level"));
+        QVERIFY2(window->lastMessage().contains("nothing holds the ball"),
+                 qPrintable(window->lastMessage()));
+        QVERIFY(runs(pipeline::LoopMode::Level, "Level"));
+        QVERIFY(modes->choose("Manual"));
+        QVERIFY(runs(pipeline::LoopMode::Manual, "Manual"));
+        QVERIFY(modes->choose("Balance"));
+        QVERIFY(runs(pipeline::LoopMode::Balance, "Balance"));
+        QVERIFY(!banner->isVisible());
+
+        // A stop while the wizard is open; the wizard closes.
+        CalibrationWizard* wizard = window->openCalibrationWizard();
+        QVERIFY(runs(pipeline::LoopMode::Level, "Level"));
+        window->emergencyStop();
+        QVERIFY(spinUntil([&] { return last->stopped && modes->shown() == "Stopped"; }, 5.0));
+        QVERIFY(spinUntil([&] { return banner->isVisible() && banner->text().contains("E-stop"); },
+                          5.0));
+        wizard->reject();
+        QVERIFY(spinUntil([&] { return !wizard->isVisible(); }, 5.0));
+        QCOMPARE(window->host().settings().mode, pipeline::LoopMode::Balance);
+        QTest::qWait(200);
+        QCOMPARE(modes->shown(), QString("Stopped"));
+        QVERIFY2(!modes->choose("Balance"), "Balance chosen through a latched stop");
+        QVERIFY(!modes->choose("Manual"));
+        QVERIFY(!child<QSlider>(window->manualPanel(), "alphaSlider")->isEnabled());
+
+        window->findChild<QAction*>("clearFaultAction")->trigger();
+        // Cleared: held level whatever the settings say, and shown so.
+        QVERIFY(spinUntil(
+            [&] { return last->arming == safety::Arming::Disarmed && modes->shown() == "Level"; },
+            5.0));
+        QTest::qWait(200);
+        QCOMPARE(last->mode, pipeline::LoopMode::Level);
+        QCOMPARE(modes->shown(), QString("Level"));
+        QVERIFY2(window->faultText().contains("choose Manual or Balance"),
+                 qPrintable(window->faultText()));
+        QVERIFY(child<QSlider>(window->manualPanel(), "alphaSlider")->isEnabled());
+        QVERIFY(modes->choose("Manual"));
+        QVERIFY(runs(pipeline::LoopMode::Manual, "Manual"));
+        QVERIFY(window->manualPanel()->requestTilt(3.0, 0.0));
+        QVERIFY(spinUntil(
+            [&] { return std::abs(radToDeg(last->commandTilt.alphaRad) - 3.0) < 0.05; }, 5.0));
+        // Tools → Level the plate is the selector's Level.
+        QVERIFY(modes->choose("Balance"));
+        QVERIFY(runs(pipeline::LoopMode::Balance, "Balance"));
+        window->controlPanel()->dropBall();  // the last one may have rolled off
+        QVERIFY(spinUntil([&] { return last->ballFound && last->twinBallOnPlate; }, 5.0));
+        QAction* levelThePlate = nullptr;
+        for (QAction* a : window->findChildren<QAction*>())
+            if (a->text() == "&Level the plate")
+                levelThePlate = a;
+        QVERIFY(levelThePlate);
+        levelThePlate->trigger();
+        QVERIFY2(window->lastMessage().contains("nothing holds the ball"),
+                 qPrintable(window->lastMessage()));
+        QVERIFY(runs(pipeline::LoopMode::Level, "Level"));
+        QVERIFY2(!bannerWithoutText, "an empty banner was shown");
     }
 
     // No dialog blocks STOP. With a file dialog (waited on, as exec() waits) or a message box
@@ -97,9 +181,11 @@ class GuiSafetyTest : public WindowTest {
         SnapshotPtr last;
         keepLatest(*window, last);
         QVERIFY(spinUntil([&] { return last != nullptr; }, 10.0));
-        auto* enable = child<QCheckBox>(window->controlPanel(), "enable");
         auto* stopButton = window->findChild<QToolButton*>("stopButton");
-        QVERIFY(enable && stopButton);
+        // The mode selector's Level: a click that goes through turns the controller off.
+        QWidget* levelButton = window->findChild<QToolBar*>("safety")->widgetForAction(
+            window->findChild<QAction*>("modeLevel"));
+        QVERIFY(stopButton && levelButton);
         QVERIFY(bringToFront(window->controlPanel()));
         const auto balancing = [&] {
             return window->host().settings().mode == pipeline::LoopMode::Balance;
@@ -107,7 +193,7 @@ class GuiSafetyTest : public WindowTest {
         const auto rearm = [&] {
             window->findChild<QAction*>("clearFaultAction")->trigger();
             QVERIFY(spinUntil([&] { return !last->stopped; }, 5.0));
-            enable->setChecked(true);
+            QVERIFY(window->modeSelector()->choose("Balance"));
             QVERIFY(spinUntil([&] { return balancing(); }, 5.0));
         };
         const auto clickAsTheWindowSystemDoes = [](QWidget* widget) {
@@ -141,8 +227,8 @@ class GuiSafetyTest : public WindowTest {
                 return;
             if (!clicked) {
                 clicked = true;
-                clickAsTheWindowSystemDoes(enable);  // would turn the controller off
-                otherClickIgnored = enable->isChecked() && balancing();
+                clickAsTheWindowSystemDoes(levelButton);  // would turn the controller off
+                otherClickIgnored = balancing();
                 clickAsTheWindowSystemDoes(stopButton);
             }
             stoppedBesideTheFileDialog = last->stopped;
@@ -162,7 +248,7 @@ class GuiSafetyTest : public WindowTest {
         window->findChild<QAction*>("stopKeysAction")->trigger();
         QMessageBox* help = visible(static_cast<QMessageBox*>(nullptr));
         QVERIFY(help);
-        clickAsTheWindowSystemDoes(enable);
+        clickAsTheWindowSystemDoes(levelButton);
         QVERIFY2(balancing(), "a click on the window went through beside the message box");
         clickAsTheWindowSystemDoes(stopButton);
         QVERIFY(spinUntil([&] { return last->stopped; }, 5.0));
@@ -171,8 +257,8 @@ class GuiSafetyTest : public WindowTest {
         rearm();
         // With no dialog open, the window takes clicks again.
         QVERIFY(spinUntil([&] { return !visible(static_cast<QMessageBox*>(nullptr)); }, 5.0));
-        clickAsTheWindowSystemDoes(enable);
-        QVERIFY(!enable->isChecked());
+        clickAsTheWindowSystemDoes(levelButton);
+        QVERIFY(!balancing());
     }
 
     // A value that reaches the loop applies on Enter, not per keystroke: typing "2.5" over a
@@ -197,7 +283,7 @@ class GuiSafetyTest : public WindowTest {
         auto* path = child<QComboBox>(window->controlPanel(), "pathKind");
         auto* tilt = child<QDoubleSpinBox>(window->controlPanel(), "tiltLimit");
         window->activateWindow();
-        child<QCheckBox>(window->controlPanel(), "enable")->setFocus();
+        child<QCheckBox>(window->controlPanel(), "plainSteps")->setFocus();
         const int before = path->currentIndex();
         const double limitBefore = tilt->value();
         for (QWidget* w : {static_cast<QWidget*>(path), static_cast<QWidget*>(tilt)}) {
@@ -285,7 +371,7 @@ class GuiSafetyTest : public WindowTest {
     // Closing levels the plate, stops the loop and saves the session.
     void closingLevelsThePlate() {
         auto window = open();
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(window->modeSelector()->choose("Manual"));
         QVERIFY(window->manualPanel()->requestTilt(9.0, 0.0));
         SnapshotPtr last;
         QObject::connect(&window->host(), &LoopHost::snapshotReady,

@@ -112,16 +112,17 @@ class GuiTest : public WindowTest {
     void manualTiltMovesThePlateOnlyWithTheControllerOff() {
         auto window = open();
         ManualPanel* manual = window->manualPanel();
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        QVERIFY(spinUntil([&] { return last && last->mode == pipeline::LoopMode::Balance; }, 10.0));
         QVERIFY(!manual->requestTilt(6.0, -2.0));
         QVERIFY(window->host().settings().mode == pipeline::LoopMode::Balance);
         QVERIFY(!child<QSlider>(manual, "alphaSlider")->isEnabled());
 
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(window->modeSelector()->choose("Level"));
+        QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Level; }, 5.0));
         QVERIFY(child<QSlider>(manual, "alphaSlider")->isEnabled());
         QVERIFY(manual->requestTilt(6.0, -2.0));
-        SnapshotPtr last;
-        QObject::connect(&window->host(), &LoopHost::snapshotReady,
-                         [&](SnapshotPtr s) { last = s; });
         // Within half a degree: one PCA9685 tick turns a horn 0.44°.
         QVERIFY(spinUntil(
             [&] {
@@ -163,7 +164,7 @@ class GuiTest : public WindowTest {
         QVERIFY(!window->manualPanel()->visibleRegion().isEmpty());
         capture->click();  // the controller is on: the plate moves
         QVERIFY(spinUntil([&] { return !last->levelCaptureProblem.empty(); }, 10.0));
-        child<QCheckBox>(window->controlPanel(), "enable")->setChecked(false);
+        QVERIFY(window->modeSelector()->choose("Level"));
         QVERIFY(spinUntil([&] { return last->mode == pipeline::LoopMode::Level; }, 5.0));
         const double settledAtS = last->timeS + 1.0;  // the plate comes to rest at level
         QVERIFY(spinUntil([&] { return last->timeS > settledAtS; }, 10.0));
@@ -252,6 +253,26 @@ class GuiTest : public WindowTest {
             measured, worstDeg);
         QVERIFY(measured > 3);
         QVERIFY2(worstDeg < 0.3, qPrintable(QString("%1 deg off").arg(worstDeg)));
+
+        // Profiles and the last session keep the calibration in use: the Source panel names
+        // it, and a window started on that session runs with it.
+        QCOMPARE(window->sourcePanel()->calibrationFile(), file);
+        QCOMPARE(QString::fromStdString(window->currentProfile().calibrationFile), file);
+        const QString session = dir_.filePath("wizard_session.json");
+        QVERIFY(window->saveProfileFile(session));
+        window.reset();
+        GuiOptions options;
+        options.sessionFile = session;
+        MainWindow again(shippedRig(), shippedAssets(), options);
+        again.show();
+        QCOMPARE(again.sourcePanel()->calibrationFile(), file);
+        QVERIFY(spinUntil(
+            [&] {
+                return readOnLoop<double>(again.host(), [](pipeline::ControlLoop& l) {
+                           return l.calibration().cameraMatrix(0, 0);
+                       }) == fx;
+            },
+            10.0));
     }
 
     // The twin's step and push buttons, for trying a tuning: the setpoint jumps 10 cm, and a push

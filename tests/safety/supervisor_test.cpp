@@ -36,6 +36,28 @@ TEST(Arming, NoMotionWithoutALiveSourceAndNoSilentRearmWhenItReturns) {
     EXPECT_EQ(state.follow(true, true), Arming::Armed);
 }
 
+// The window's mode selector: an explicit choice stands for the Level first and the mode after,
+// so one click arms a seat held level since a connect; it never ends a latched stop.
+TEST(Arming, AnExplicitChoiceArmsAHeldLevelSeatButNeverALatchedOne) {
+    ArmingState state(Arming::Level);
+    state.disarm("connected");
+    state.choose();
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+    state.disarm("the source changed");
+    state.choose();
+    EXPECT_EQ(state.follow(true, false, "not live"), Arming::Disarmed)
+        << "a choice does not make a recording live";
+    EXPECT_EQ(state.reason(), "not live");
+    state.latch(Arming::Stopped, "E-stop");
+    state.choose();
+    EXPECT_EQ(state.follow(true, true), Arming::Stopped);
+    EXPECT_EQ(state.reason(), "E-stop");
+    state.clear();
+    EXPECT_EQ(state.follow(true, true), Arming::Disarmed) << "the clear alone arms nothing";
+    state.choose();
+    EXPECT_EQ(state.follow(true, true), Arming::Armed);
+}
+
 TEST(Arming, ALatchedStopLastsUntilClearedAndTheClearDisarms) {
     ArmingState state(Arming::Level);
     ASSERT_EQ(state.follow(true, true), Arming::Armed);

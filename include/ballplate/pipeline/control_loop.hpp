@@ -87,6 +87,10 @@ class ControlLoop {
     void raiseFault(const std::string& why);
     /// The operator acknowledged the fault: clears it and the firmware's alarm.
     void clearFault();
+    /// The operator chose the settings' mode just now: a plate held level since a connect or a
+    /// clear takes it from the next tick (a latched stop does not; a real rig still moves only
+    /// from a live camera).
+    void operatorChoseMode() { seat_->choose(); }
     /// The fault in force, empty if none.
     std::string fault() const { return seat_->fault(); }
     /// With no frame source: sends level to the attached rig, so it is held, not left to the

@@ -45,6 +45,10 @@ class ArmingState {
     /// The operator started a run that moves the rig itself (commissioning): Armed, unless a
     /// stop is latched (then false).
     bool armForRun();
+    /// The operator chose a mode just now (the window's mode selector): a seat held level since
+    /// a connect or a clear counts it as choosing Level first, so the next follow may arm. A
+    /// latched stop stays latched.
+    void choose();
     /// One tick of the operator's wish: `wantsMotion` (Manual or Balance chosen, else Level) and
     /// whether motion is allowed at all now (`mayMove`: a real rig only with a live camera).
     /// Returns the state in force for this tick.

@@ -61,6 +61,8 @@ class Seat {
     void clear();
     /// The operator started a run that moves the rig by itself (see ArmingState::armForRun).
     bool armForRun();
+    /// The operator chose a mode just now (see ArmingState::choose).
+    void choose();
     /// One tick of the operator's wish (see ArmingState::follow).
     Arming follow(bool wantsMotion, bool mayMove, const std::string& whyNot = {});
 
