@@ -128,6 +128,7 @@ add_library(ballplate_gui STATIC
   gui/manual_panel.cpp
   gui/control_panel.cpp
   gui/tuning_panel.cpp
+  gui/plot_navigator.cpp
   gui/plots_panel.cpp
   gui/calibration_wizard.cpp
   gui/profile_actions.cpp

@@ -13,6 +13,7 @@ namespace ballplate::gui {
 DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::DetectionPanel>()) {
     ui_->setupUi(this);
+    ui_->mask->setMinimumSize(120, 80);  // below the sliders, in what height is left
     pair(ui_->hueMinSlider, ui_->hueMin);
     pair(ui_->hueMaxSlider, ui_->hueMax);
     pair(ui_->satMinSlider, ui_->satMin);

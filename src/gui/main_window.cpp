@@ -8,6 +8,7 @@
 #include <QDir>
 #include <QDockWidget>
 #include <QKeyEvent>
+#include <QLayout>
 #include <QLineEdit>
 #include <QMenu>
 #include <QMenuBar>
@@ -16,7 +17,9 @@
 #include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
+#include <QTabBar>
 #include <QTextEdit>
+#include <QTimer>
 #include <QToolBar>
 #include <QToolButton>
 #include <QUrl>
@@ -50,6 +53,9 @@
 namespace ballplate::gui {
 namespace {
 
+// Below this width the window has one side column of panels, not two.
+constexpr int kTwoColumnsFromPx = 1200;
+
 // A recording's proposed name: the time it starts, so recordings do not overwrite each other.
 QString recordingName() {
     return "telemetry_" + QDateTime::currentDateTime().toString("yyyyMMdd_HHmmss") + ".csv";
@@ -59,6 +65,11 @@ QDockWidget* dock(QMainWindow* window, QWidget* panel, const QString& title, con
                   Qt::DockWidgetArea area) {
     auto* d = new QDockWidget(title, window);
     d->setObjectName(name);  // QSettings keys the layout by object name
+    // Tighter than the style's spacing, so each panel shows whole in a 1280 × 800 window.
+    for (QLayout* layout : panel->findChildren<QLayout*>()) {
+        layout->setSpacing(4);
+        layout->setContentsMargins(4, 4, 4, 4);
+    }
     // A panel may be squeezed below its natural size (a laptop screen) and scrolls instead.
     auto* scroll = new QScrollArea;
     scroll->setWidget(panel);
@@ -87,31 +98,20 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     tuning_ = new TuningPanel(*host_);
     plots_ = new PlotsPanel(*host_);
     log_ = new LogPanel;
-    QDockWidget* sourceDock = dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
-    QDockWidget* controlDock =
-        dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
-    QDockWidget* manualDock =
-        dock(this, manual_, tr("Manual tilt"), "manual", Qt::LeftDockWidgetArea);
-    QDockWidget* tuningDock = dock(this, tuning_, tr("Tuning"), "tuning", Qt::LeftDockWidgetArea);
-    tabifyDockWidget(sourceDock, manualDock);
-    tabifyDockWidget(manualDock, tuningDock);
-    manualDock->raise();  // the tab that was in front before the tuning panel came
-    controlDock->raise();
-    QDockWidget* topDock = dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
+    dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
+    dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
+    dock(this, manual_, tr("Manual tilt"), "manual", Qt::LeftDockWidgetArea);
+    dock(this, tuning_, tr("Tuning"), "tuning", Qt::LeftDockWidgetArea);
     QDockWidget* detectionDock =
         dock(this, detection_, tr("Ball detection"), "detection", Qt::RightDockWidgetArea);
-    tabifyDockWidget(topDock, detectionDock);
-    topDock->raise();
+    dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
+    dock(this, topView_->takeSequenceControls(), tr("Sequence"), "sequence",
+         Qt::LeftDockWidgetArea);
     connect(detectionDock, &QDockWidget::visibilityChanged, detection_,
             &DetectionPanel::setMaskWanted);
-    QDockWidget* plotsDock = dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
-    QDockWidget* logDock = dock(this, log_, tr("Log"), "log", Qt::BottomDockWidgetArea);
-    tabifyDockWidget(plotsDock, logDock);
-    plotsDock->raise();
-    // A first layout that shows the panels whole on a 1600 × 1000 window; the operator's own
-    // layout, once saved, replaces it.
-    resizeDocks({controlDock, topDock}, {470, 470}, Qt::Horizontal);
-    resizeDocks({plotsDock}, {250}, Qt::Vertical);
+    dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
+    dock(this, log_, tr("Log"), "log", Qt::BottomDockWidgetArea);
+    arrangeDocks();
 
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_, *topView_);
     recording_ = std::make_unique<RecordingControl>(*host_, options.rigFile);
@@ -120,6 +120,10 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::loopError, this, [this](QString m) { tell(m, true); });
     connect(host_.get(), &LoopHost::modeNote, this, [this](QString m) { tell(m, false); });
+    connect(&OperatorNotices::instance(), &OperatorNotices::notice, this, [this](QString m) {
+        lastMessage_ = m;
+        statusBar()->showMessage(m, 5000);
+    });
     connect(host_.get(), &LoopHost::snapshotReady, this, &MainWindow::showStatus);
 
     fpsLabel_ = new QLabel;
@@ -148,7 +152,11 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
 
     QSettings layout;
     restoreGeometry(layout.value("window/geometry").toByteArray());
-    restoreState(layout.value("window/state").toByteArray());
+    restoredLayout_ = restoreState(layout.value("window/state").toByteArray());
+    keepDockTabsWhole();
+    for (QDockWidget* d : findChildren<QDockWidget*>())  // the operator re-docks: new tab bars
+        connect(d, &QDockWidget::dockLocationChanged, this, &MainWindow::keepDockTabsWhole,
+                Qt::QueuedConnection);
     if (options_.restoreSession && QFile::exists(sessionFile()))
         loadProfileFile(sessionFile());
     host_->start();
@@ -163,6 +171,97 @@ MainWindow::~MainWindow() {
     // reaches for the host. So they go first, while it is still there.
     qDeleteAll(findChildren<QDockWidget*>(QString(), Qt::FindDirectChildrenOnly));
     delete takeCentralWidget();
+}
+
+void MainWindow::resetLayout() {
+    arrangeDocks();
+    sizeDocksForTheWindow();
+}
+
+void MainWindow::arrangeDocks() {
+    const auto find = [this](const char* name) { return findChild<QDockWidget*>(name); };
+    QDockWidget* source = find("source");
+    QDockWidget* control = find("control");
+    QDockWidget* sequence = find("sequence");
+    QDockWidget* manual = find("manual");
+    QDockWidget* tuning = find("tuning");
+    QDockWidget* topView = find("topview");
+    QDockWidget* detection = find("detection");
+    QDockWidget* plots = find("plots");
+    QDockWidget* log = find("log");
+    const std::pair<QDockWidget*, Qt::DockWidgetArea> areas[] = {
+        {control, Qt::LeftDockWidgetArea},    {sequence, Qt::LeftDockWidgetArea},
+        {source, Qt::LeftDockWidgetArea},     {manual, Qt::LeftDockWidgetArea},
+        {tuning, Qt::LeftDockWidgetArea},     {topView, Qt::RightDockWidgetArea},
+        {detection, Qt::RightDockWidgetArea}, {plots, Qt::BottomDockWidgetArea},
+        {log, Qt::BottomDockWidgetArea}};
+    // Re-docking a shown window's panels grows it to their natural sizes: it keeps its own.
+    const QSize keep = size();
+    for (const auto& [d, area] : areas) {
+        d->setFloating(false);
+        removeDockWidget(d);
+        addDockWidget(area, d);
+        d->show();
+    }
+    // Each column is one group of tabs, so every panel has the column's whole height: on the
+    // left Control (in front), Sequence (beside the top view it is clicked on), Manual tilt,
+    // Tuning and Source; on the right the top view and the detection; plots and the log along
+    // the bottom.
+    tabifyDockWidget(control, sequence);
+    tabifyDockWidget(sequence, manual);
+    tabifyDockWidget(manual, tuning);
+    tabifyDockWidget(tuning, source);
+    control->raise();
+    // A narrow window has one side column: the top view and the detection join its tabs.
+    if (width() < kTwoColumnsFromPx) {
+        tabifyDockWidget(tuning, topView);
+        tabifyDockWidget(topView, detection);
+        control->raise();
+    } else {
+        tabifyDockWidget(topView, detection);
+        topView->raise();
+    }
+    tabifyDockWidget(plots, log);
+    plots->raise();
+    if (isVisible() && !isMaximized() && !isFullScreen())
+        resize(keep);
+    keepDockTabsWhole();
+}
+
+void MainWindow::sizeDocksForTheWindow() {
+    // Side columns as wide as the panels' forms ask, the camera taking what is left, plots a
+    // fifth of the height.
+    const int width = std::max(1024, this->width());
+    const int height = std::max(700, this->height());
+    const int left = std::clamp(width * 34 / 100, 430, 520);
+    const int right = std::clamp(width * 30 / 100, 330, 480);
+    if (width < kTwoColumnsFromPx)
+        resizeDocks({findChild<QDockWidget*>("control")}, {left}, Qt::Horizontal);
+    else
+        resizeDocks({findChild<QDockWidget*>("control"), findChild<QDockWidget*>("topview")},
+                    {left, right}, Qt::Horizontal);
+    resizeDocks({findChild<QDockWidget*>("plots")}, {std::clamp(height * 24 / 100, 185, 250)},
+                Qt::Vertical);
+}
+
+void MainWindow::showEvent(QShowEvent* event) {
+    QMainWindow::showEvent(event);
+    // The first layout is made for the window as it first shows (one side column or two, and
+    // their widths); a saved one is the operator's and stays as it was. Sizes are set once the
+    // layout has taken the window's size.
+    if (!layoutSized_ && !restoredLayout_) {
+        arrangeDocks();
+        QTimer::singleShot(0, this, &MainWindow::sizeDocksForTheWindow);
+    }
+    layoutSized_ = true;
+}
+
+void MainWindow::keepDockTabsWhole() {
+    // Dock tabs scroll rather than cut their names to "So…/Man…".
+    for (QTabBar* bar : findChildren<QTabBar*>()) {
+        bar->setElideMode(Qt::ElideNone);
+        bar->setUsesScrollButtons(true);
+    }
 }
 
 void MainWindow::buildSafetyBar() {
@@ -346,6 +445,9 @@ void MainWindow::buildMenus() {
     QMenu* view = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* d : findChildren<QDockWidget*>())
         view->addAction(d->toggleViewAction());
+    view->addSeparator();
+    QAction* reset = view->addAction(tr("&Reset layout"), this, &MainWindow::resetLayout);
+    reset->setObjectName("resetLayoutAction");
 
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     QAction* keys = help->addAction(tr("&Stopping keys…"), this, [this] {

@@ -76,6 +76,9 @@ class MainWindow : public QMainWindow {
     class CommissionDialog* openCommissionDialog();
     /// The last message shown to the operator (for tests and the log).
     QString lastMessage() const { return lastMessage_; }
+    /// View → Reset layout: every panel docked and shown where the default layout has it,
+    /// sized for the window as it is now.
+    void resetLayout();
     /// The E-stop (the toolbar's Stop, Esc, Space, Tools → Stop the plate).
     void emergencyStop();
     /// What the status bar says the loop is doing: Level, Manual, Balance, Stopped or Alarm.
@@ -89,6 +92,7 @@ class MainWindow : public QMainWindow {
 
   protected:
     void closeEvent(QCloseEvent* event) override;
+    void showEvent(QShowEvent* event) override;
     // Esc stops the plate whatever has the focus; Space too, unless a text field or a dialog
     // should have it (stopKeysText says the rule).
     bool eventFilter(QObject* watched, QEvent* event) override;
@@ -106,6 +110,11 @@ class MainWindow : public QMainWindow {
   private:
     void buildMenus();
     void buildSafetyBar();
+    void keepDockTabsWhole();
+    // Docks each panel where the default layout has it (one side column or two, by the
+    // window's width), as tabs.
+    void arrangeDocks();
+    void sizeDocksForTheWindow();
     void showFault(const SnapshotPtr& snapshot);
     void announceBall(const SnapshotPtr& snapshot);
     void showStatus(const SnapshotPtr& snapshot);
@@ -146,6 +155,8 @@ class MainWindow : public QMainWindow {
     std::unique_ptr<RecordingControl> recording_;
     QString lastMessage_;
     bool closed_ = false;
+    bool restoredLayout_ = false;  // the operator's saved layout was put back
+    bool layoutSized_ = false;
 };
 
 }  // namespace ballplate::gui

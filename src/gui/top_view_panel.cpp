@@ -33,7 +33,7 @@ QImage blankPlate() {
 TopViewPanel::TopViewPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::TopViewPanel>()) {
     ui_->setupUi(this);
-    ui_->view->setMinimumSize(300, 300);
+    ui_->view->setMinimumSize(160, 160);
     ui_->view->setImage(blankPlate());
     ui_->view->setOverlayPainter([this](QPainter& p) { paintOverlay(p); });
     connect(&host_, &LoopHost::snapshotReady, this, &TopViewPanel::showSnapshot);
@@ -252,11 +252,18 @@ void TopViewPanel::showSequence(const pipeline::LoopSnapshot& s) {
     }
 }
 
+QWidget* TopViewPanel::takeSequenceControls() {
+    ui_->outer->removeWidget(ui_->sequenceGroup);
+    ui_->sequenceGroup->setTitle(QString());  // its dock names it
+    return ui_->sequenceGroup;
+}
+
 void TopViewPanel::showSnapshot(const SnapshotPtr& s) {
+    if (!ui_->sequenceGroup->visibleRegion().isEmpty())
+        showSequence(*s);
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     shown_ = s;
-    showSequence(*s);
     if (s->plateFound && s->camera && !s->frame.empty()) {
         vision::PlateObservation plate;
         plate.found = true;

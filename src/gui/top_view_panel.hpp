@@ -24,6 +24,9 @@ class TopViewPanel : public QWidget {
     explicit TopViewPanel(LoopHost& host, QWidget* parent = nullptr);
     ~TopViewPanel() override;
     ImageView* view() const;
+    /// The sequence's controls (targets, tolerance, Run), taken out of this panel to be shown
+    /// beside it in a dock of their own; the panel keeps driving them.
+    QWidget* takeSequenceControls();
     /// Shows (and returns) how long the planned move to the point under the mouse at `px`
     /// would take, from the setpoint now, before any click.
     QString previewMove(QPointF px);

@@ -104,6 +104,15 @@ inline std::unique_ptr<MainWindow> openWindow(
     return window;
 }
 
+/// The Sequence dock (the top view's targets, tolerance and Run), brought to the front.
+inline QWidget* sequencePanel(MainWindow& window) {
+    auto* dock = window.findChild<QDockWidget*>("sequence");
+    if (!dock)
+        qFatal("no Sequence dock");
+    dock->raise();
+    return dock;
+}
+
 /// Keeps `last` the newest snapshot the window has seen.
 inline void keepLatest(MainWindow& window, SnapshotPtr& last) {
     QObject::connect(&window.host(), &LoopHost::snapshotReady,

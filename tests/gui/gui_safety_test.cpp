@@ -277,6 +277,47 @@ class GuiSafetyTest : public WindowTest {
         QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 2.5);
     }
 
+    // A value typed beyond a field's range is cut to it and says so, never silently dropped to a
+    // digit ("25" where 20° is the most would otherwise become 2°); a value applied is
+    // acknowledged; nothing the field did not change is.
+    void aValueCutToItsRangeSaysSoAndAnAppliedOneIsAcknowledged() {
+        auto window = open();
+        window->activateWindow();
+        auto* kp = child<QDoubleSpinBox>(window->controlPanel(), "kpX");
+        kp->setFocus();
+        kp->selectAll();
+        QTest::keyClicks(kp, "2.5");
+        QTest::keyClick(kp, Qt::Key_Return);
+        QVERIFY2(spinUntil([&] { return window->lastMessage() == "applied: 2.500"; }, 2.0),
+                 qPrintable(window->lastMessage()));
+        QCOMPARE(window->host().settings().gains.x.kpDegPerCm(), 2.5);
+
+        auto* limit = child<QDoubleSpinBox>(window->controlPanel(), "tiltLimit");
+        const double most = limit->maximum();
+        limit->setFocus();
+        limit->selectAll();
+        QTest::keyClicks(limit, "10");
+        QTest::keyClick(limit, Qt::Key_Return);
+        QVERIFY2(spinUntil([&] { return window->lastMessage() == "applied: 10.0°"; }, 2.0),
+                 qPrintable(window->lastMessage()));
+        limit->selectAll();
+        QTest::keyClicks(limit, QString::number(most + 5, 'f', 0));
+        QTest::qWait(50);
+        QTest::keyClick(limit, Qt::Key_Return);
+        const QString said = QString("%1: the most is %2; applied: %2°")
+                                 .arg(most + 5, 0, 'f', 0)
+                                 .arg(most, 0, 'f', 1);
+        QVERIFY2(spinUntil([&] { return window->lastMessage() == said; }, 2.0),
+                 qPrintable(window->lastMessage() + " (expected " + said + ")"));
+        QCOMPARE(limit->value(), most);
+
+        // Enter on a field left as it was says nothing new.
+        kp->setFocus();
+        QTest::keyClick(kp, Qt::Key_Return);
+        QTest::qWait(100);
+        QCOMPARE(window->lastMessage(), said);
+    }
+
     // The mouse wheel over a combo box without focus scrolls the panel, and changes nothing.
     void theWheelChangesNothingWithoutFocus() {
         auto window = open();

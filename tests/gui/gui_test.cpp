@@ -357,6 +357,88 @@ class GuiTest : public WindowTest {
         QVERIFY(spinUntil([&] { return timeAxis()->max() > before + 0.5; }, 5.0));
     }
 
+    // The plots as a PlotJuggler user works them: a labelled time axis, a colour for each line,
+    // values autoscaled to the data (a held ball's millimetres, not a fixed ±15 cm), wheel zoom
+    // about the cursor, drag pan and a cursor readout, also while paused, and a double-click
+    // back to following the loop.
+    void plotsZoomPanReadAndAutoscale() {
+        auto window = open(2.0);
+        PlotsPanel* plots = window->plotsPanel();
+        QVERIFY(bringToFront(plots));
+        auto* view = child<QtCharts::QChartView>(plots, "positionChart");
+        QWidget* area = view->viewport();
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        // Ten seconds of a ball held at the centre fill the window.
+        QVERIFY(spinUntil([&] { return last && last->timeS > 16.0; }, 40.0));
+        auto* timeAxis =
+            static_cast<QtCharts::QValueAxis*>(view->chart()->axes(Qt::Horizontal).front());
+        QCOMPARE(timeAxis->titleText(), QString("time (s)"));
+        QSet<QRgb> colours;
+        for (auto* series : view->chart()->series())
+            colours.insert(static_cast<QtCharts::QLineSeries*>(series)->pen().color().rgb());
+        QCOMPARE(colours.size(), 4);  // ball x, y and their setpoints, each its own
+        const auto [low, high] = plots->valueRange(PlotsPanel::Position);
+        int points = 0;
+        for (auto* series : view->chart()->series())
+            for (const QPointF& p : static_cast<QtCharts::QLineSeries*>(series)->points()) {
+                QVERIFY2(p.y() >= low && p.y() <= high,
+                         qPrintable(QString("%1 outside %2..%3").arg(p.y()).arg(low).arg(high)));
+                ++points;
+            }
+        QVERIFY(points > 100);
+        QVERIFY2(high - low < 3.0, qPrintable(QString("a span of %1 cm").arg(high - low)));
+
+        const auto timeAt = [&](QPoint px) {
+            return view->chart()->mapToValue(view->chart()->mapFromScene(view->mapToScene(px))).x();
+        };
+        const QPoint centre = area->rect().center();
+        const double atS = timeAt(centre);
+        const auto [s0, e0] = plots->timeRange();
+        QWheelEvent notch(QPointF(centre), QPointF(area->mapToGlobal(centre)), QPoint(),
+                          QPoint(0, 120), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+        QApplication::sendEvent(area, &notch);
+        const auto [s1, e1] = plots->timeRange();
+        QVERIFY(!plots->following());
+        QVERIFY2(std::abs((e1 - s1) - 0.8 * (e0 - s0)) < 1e-6,
+                 qPrintable(QString("%1 s of %2").arg(e1 - s1).arg(e0 - s0)));
+        // About the cursor: the time under it stays where it was.
+        QVERIFY(std::abs((atS - s1) / (e1 - s1) - (atS - s0) / (e0 - s0)) < 1e-6);
+        QTest::qWait(400);  // new data does not move a zoomed view
+        QCOMPARE(plots->timeRange(), std::make_pair(s1, e1));
+
+        // Paused, a drag to the right by 60 px shows earlier data by 60 px of time.
+        child<QCheckBox>(plots, "pause")->setChecked(true);
+        const double sPerPx = (e1 - s1) / view->chart()->plotArea().width();
+        // (Moves go in as events: QTest::mouseMove moves the cursor, which offscreen is nothing.)
+        const auto moveTo = [&](QPoint px, Qt::MouseButtons held) {
+            QMouseEvent move(QEvent::MouseMove, QPointF(px), Qt::NoButton, held, Qt::NoModifier);
+            QApplication::sendEvent(area, &move);
+        };
+        QTest::mousePress(area, Qt::LeftButton, Qt::NoModifier, centre);
+        moveTo(centre + QPoint(60, 0), Qt::LeftButton);
+        QTest::mouseRelease(area, Qt::LeftButton, Qt::NoModifier, centre + QPoint(60, 0));
+        const auto [s2, e2] = plots->timeRange();
+        QVERIFY2(std::abs((s1 - s2) - 60 * sPerPx) < 2 * sPerPx,
+                 qPrintable(QString("moved %1 s for %2").arg(s1 - s2).arg(60 * sPerPx)));
+        QCOMPARE(e2 - s2, e1 - s1);
+
+        // The readout names the sample nearest the cursor's time, while paused.
+        moveTo(centre, Qt::NoButton);
+        const QString readout = plots->readout(PlotsPanel::Position);
+        QVERIFY2(readout.startsWith("t "), qPrintable(readout));
+        const double readS = readout.section(' ', 1, 1).toDouble();
+        QVERIFY2(std::abs(readS - timeAt(centre)) < 0.2,  // snapshots come every 40 ms (0.08 s
+                 qPrintable(readout));                    // of twin time at twice real time)
+
+        // A double-click: following again, at the window's length, autoscaled.
+        QTest::mouseDClick(area, Qt::LeftButton, Qt::NoModifier, centre);
+        QVERIFY(plots->following());
+        QVERIFY(!child<QCheckBox>(plots, "pause")->isChecked());
+        const auto [s3, e3] = plots->timeRange();
+        QCOMPARE(e3 - s3, child<QDoubleSpinBox>(plots, "window")->value());
+    }
+
     // Settling applies to a step: on a path the stats say "a moving target" and time nothing,
     // however long it runs; after a step the figure stands once the ball has settled.
     void settlingIsForStepsNotPaths() {
@@ -398,11 +480,12 @@ class GuiTest : public WindowTest {
         const double pushedAt = last->timeS;
         QVERIFY(spinUntil([&] { return last->timeS > pushedAt + 0.2; }, 5.0));
         QVERIFY(!plots->stats().settlingS.has_value());
-        // Value axes keep a decimal: a ±1° range would otherwise read "1, 1, 0, −1, −1".
+        // Value axes keep decimals: a ±1° range would otherwise read "1, 1, 0, −1, −1", and an
+        // autoscaled hold spans millimetres.
         auto* tilt = child<QtCharts::QChartView>(plots, "tiltChart");
         QCOMPARE(static_cast<QtCharts::QValueAxis*>(tilt->chart()->axes(Qt::Vertical).front())
                      ->labelFormat(),
-                 QString("%.1f"));
+                 QString("%.2f"));
     }
 
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the

@@ -114,8 +114,8 @@ class GuiTopViewTest : public WindowTest {
         auto window = openOnTheTopView(last);
         QVERIFY(window);
         TopViewPanel* top = window->topViewPanel();
-        child<QCheckBox>(top, "addTargets")->setChecked(true);
-        child<QDoubleSpinBox>(top, "sequenceDwell")->setValue(0.5);
+        child<QCheckBox>(sequencePanel(*window), "addTargets")->setChecked(true);
+        child<QDoubleSpinBox>(sequencePanel(*window), "sequenceDwell")->setValue(0.5);
         ImageView* view = top->view();
         auto clickAt = [&](double xM, double yM) {
             QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widgetAt(view, xM, yM));
@@ -124,25 +124,34 @@ class GuiTopViewTest : public WindowTest {
         clickAt(-0.04, 0.04);
         QCOMPARE(top->draftTargets().size(), std::size_t(2));
         QVERIFY(window->host().settings().target.sequence.empty());  // nothing runs yet
-        child<QPushButton>(top, "runSequence")->click();
+        child<QPushButton>(sequencePanel(*window), "runSequence")->click();
         QCOMPARE(window->host().settings().target.sequence.size(), std::size_t(2));
         QVERIFY(top->draftTargets().empty());
         QVERIFY(spinUntil([&] { return last->sequenceTargets == 2; }, 10.0));
         QVERIFY(spinUntil(
-            [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Target"); }, 5.0));
+            [&] {
+                return child<QLabel>(sequencePanel(*window), "sequenceState")
+                    ->text()
+                    .startsWith("Target");
+            },
+            5.0));
         // What runs is said as the loop runs it, and the emptied draft is not "no targets".
         QVERIFY2(ControlPanel::runningText(*last).startsWith("Running a sequence: target "),
                  qPrintable(ControlPanel::runningText(*last)));
-        QCOMPARE(child<QLabel>(top, "sequenceList")->text(),
+        QCOMPARE(child<QLabel>(sequencePanel(*window), "sequenceList")->text(),
                  QString("the sequence runs; click to plan another"));
         QVERIFY(spinUntil([&] { return last->sequenceFinished; }, 30.0));
         QVERIFY(last->sequenceSucceeded);
         QVERIFY2(ControlPanel::runningText(*last).startsWith("Sequence done: 2 targets in "),
                  qPrintable(ControlPanel::runningText(*last)));
         QVERIFY(spinUntil(
-            [&] { return child<QLabel>(top, "sequenceState")->text().startsWith("Sequence done"); },
+            [&] {
+                return child<QLabel>(sequencePanel(*window), "sequenceState")
+                    ->text()
+                    .startsWith("Sequence done");
+            },
             5.0));
-        child<QCheckBox>(top, "addTargets")->setChecked(false);
+        child<QCheckBox>(sequencePanel(*window), "addTargets")->setChecked(false);
         clickAt(0.02, 0.02);
         QVERIFY(window->host().settings().target.sequence.empty());
         QVERIFY(std::abs(window->host().settings().target.point.xM - 0.02) < 0.002);
@@ -162,18 +171,20 @@ class GuiTopViewTest : public WindowTest {
         auto clickAt = [&](double xM, double yM) {
             QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widgetAt(view, xM, yM));
         };
-        child<QCheckBox>(top, "addTargets")->setChecked(true);
-        child<QDoubleSpinBox>(top, "sequenceDwell")->setValue(0.5);
-        auto* kind = child<QComboBox>(top, "targetKind");
-        QVERIFY(!child<QDoubleSpinBox>(top, "targetRadius")->isEnabled());
+        child<QCheckBox>(sequencePanel(*window), "addTargets")->setChecked(true);
+        child<QDoubleSpinBox>(sequencePanel(*window), "sequenceDwell")->setValue(0.5);
+        auto* kind = child<QComboBox>(sequencePanel(*window), "targetKind");
+        QVERIFY(!child<QDoubleSpinBox>(sequencePanel(*window), "targetRadius")->isEnabled());
         kind->setCurrentIndex(kind->findText("circle"));
-        QVERIFY(child<QDoubleSpinBox>(top, "targetRadius")->isEnabled());
-        child<QDoubleSpinBox>(top, "targetRadius")->setValue(4.0);
-        child<QDoubleSpinBox>(top, "targetPeriod")->setValue(3.0);
-        child<QSpinBox>(top, "targetLaps")->setValue(1);
+        QVERIFY(child<QDoubleSpinBox>(sequencePanel(*window), "targetRadius")->isEnabled());
+        child<QDoubleSpinBox>(sequencePanel(*window), "targetRadius")->setValue(4.0);
+        child<QDoubleSpinBox>(sequencePanel(*window), "targetPeriod")->setValue(3.0);
+        child<QSpinBox>(sequencePanel(*window), "targetLaps")->setValue(1);
         clickAt(0.10, 0.0);  // 4 cm round 10 cm out reaches 14 cm: past where the ball may go
         QVERIFY(top->draftTargets().empty());
-        QVERIFY(child<QLabel>(top, "sequenceList")->text().contains("leaves the plate"));
+        QVERIFY(child<QLabel>(sequencePanel(*window), "sequenceList")
+                    ->text()
+                    .contains("leaves the plate"));
         const double cx = 0.03, cy = -0.01;
         clickAt(cx, cy);
         kind->setCurrentIndex(kind->findText("point"));
@@ -187,7 +198,7 @@ class GuiTopViewTest : public WindowTest {
         QCOMPARE(lap.laps, 1);
         QVERIFY(!top->draftTargets()[1].path);
 
-        child<QPushButton>(top, "runSequence")->click();
+        child<QPushButton>(sequencePanel(*window), "runSequence")->click();
         QCOMPARE(window->host().settings().target.sequence.size(), std::size_t(2));
         // The running lap is drawn in cyan on its circle, and not inside it.
         auto cyanNear = [&](const QImage& image, QPoint at) {
@@ -229,7 +240,7 @@ class GuiTopViewTest : public WindowTest {
         // The profile keeps the sequence; loading it brings it back to run, not running.
         const QString file = dir_.filePath("laps.json");
         QVERIFY(window->saveProfileFile(file));
-        child<QPushButton>(top, "clearSequence")->click();
+        child<QPushButton>(sequencePanel(*window), "clearSequence")->click();
         QVERIFY(window->host().settings().target.sequence.empty());
         QVERIFY(window->loadProfileFile(file));
         QVERIFY(window->host().settings().target.sequence.empty());
