@@ -191,6 +191,8 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
         }
         if (!why.empty())
             report.failure = stepName(step) + ": " + why;
+        else
+            person.stepEnds(step, report);
     }
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);

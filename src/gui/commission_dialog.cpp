@@ -24,17 +24,17 @@ QString number(double value, int decimals) {
     return QString::number(value, 'f', decimals);
 }
 
-// The report in the units operators use.
-QString summary(const commission::CommissionReport& r) {
+// What `step` found, in the units operators use.
+QStringList stepSummary(commission::Step step, const commission::CommissionReport& r) {
     QStringList lines;
-    if (r.servoCheck) {
+    if (step == commission::Step::ServoCheck && r.servoCheck) {
         lines << (r.servoCheck->allRight()
                       ? QObject::tr("Servos: each channel moves its own servo the right way")
                       : QObject::tr("Servos: %1")
                             .arg(QString::fromStdString(
                                 nlohmann::json(r.servoCheck->findings).dump())));
     }
-    if (r.level) {
+    if (step == commission::Step::Level && r.level) {
         // The residual against what the pulses can do: each servo's pulse is rounded by up to
         // half a PCA9685 step, and three such roundings can add up to one step's tilt.
         const double boundDeg = r.level->pwmStepTiltDeg;
@@ -50,7 +50,7 @@ QString summary(const commission::CommissionReport& r) {
                           number(r.level->correctionDeg[1], 2),
                           number(r.level->correctionDeg[2], 2));
     }
-    if (r.maps) {
+    if (step == commission::Step::ServoMaps && r.maps) {
         for (int leg = 0; leg < 3; ++leg) {
             lines << QObject::tr("Servo %1: %2 µs level, %3 µs/°, fit %4 → %5 µs RMS, play %6°")
                          .arg(leg + 1)
@@ -61,7 +61,7 @@ QString summary(const commission::CommissionReport& r) {
                               number(r.maps->playDeg[leg], 2));
         }
     }
-    if (r.timing) {
+    if (step == commission::Step::Timing && r.timing) {
         lines << QObject::tr(
                      "Timing: %1 ms command → frame (%2 ms to motion, %3 ms camera%4), "
                      "servos %5°/s, %6 fps ± %7 ms")
@@ -74,10 +74,18 @@ QString summary(const commission::CommissionReport& r) {
                           number(1.0 / r.timing->frameIntervalS, 1),
                           number(1000 * r.timing->frameJitterS, 1));
     }
-    if (r.ball) {
+    if (step == commission::Step::Ball && r.ball) {
         lines << QObject::tr("Ball: rolling fraction %1 (3/5 hollow, 5/7 solid), damping %2 /s")
                      .arg(number(r.ball->rollingFraction, 3), number(r.ball->dampingPerS, 2));
     }
+    return lines;
+}
+
+// The whole report, step by step.
+QString summary(const commission::CommissionReport& r) {
+    QStringList lines;
+    for (const commission::Step step : commission::allSteps())
+        lines << stepSummary(step, r);
     lines << QObject::tr("Took %1 s of rig time").arg(number(r.durationS, 1));
     return lines.join("\n");
 }
@@ -95,6 +103,7 @@ CommissionDialog::CommissionDialog(const config::RigConfig& rig, const pipeline:
     steps_ = {ui_->commissionStep_servos, ui_->commissionStep_level, ui_->commissionStep_maps,
               ui_->commissionStep_timing, ui_->commissionStep_ball};
     connect(ui_->closeButton, &QPushButton::clicked, this, &CommissionDialog::reject);
+    connect(ui_->commissionStop, &QPushButton::clicked, this, &CommissionDialog::stop);
     connect(ui_->commissionRun, &QPushButton::clicked, this, [this] {
         if (const QString refusal = start(); !refusal.isEmpty())
             ui_->commissionStatus->setText(refusal);
@@ -182,6 +191,7 @@ QString CommissionDialog::start() {
     report_.reset();
     ui_->commissionWrite->setEnabled(false);
     ui_->commissionRun->setEnabled(false);
+    ui_->commissionStop->setEnabled(true);
     ui_->commissionLog->clear();
     ui_->commissionStatus->setStyleSheet({});
     ui_->commissionStatus->setText(tr("Commissioning…"));
@@ -207,6 +217,12 @@ void CommissionDialog::followRun(commission::Operator& person) {
     person.stepStarts = [this](commission::Step step) {
         QMetaObject::invokeMethod(
             this, [this, step] { showStep(step); }, Qt::QueuedConnection);
+    };
+    person.stepEnds = [this](commission::Step step, const commission::CommissionReport& soFar) {
+        const QString found = stepSummary(step, soFar).join("\n");
+        QMetaObject::invokeMethod(
+            this, [this, found] { ui_->commissionLog->appendPlainText(found); },
+            Qt::QueuedConnection);
     };
     person.wantsToStop = [this] { return stopRequested_.load(); };
 }
@@ -331,6 +347,7 @@ void CommissionDialog::finish(const commission::CommissionReport& report, const 
     finished_ = true;
     join();
     ui_->commissionRun->setEnabled(true);
+    ui_->commissionStop->setEnabled(false);
     const bool ok = error.isEmpty() && report.succeeded();
     if (error.isEmpty()) {
         report_ = report;
@@ -386,11 +403,17 @@ QString CommissionDialog::status() const {
     return ui_->commissionStatus->text();
 }
 
+void CommissionDialog::stop() {
+    if (!busy())
+        return;
+    stopRequested_ = true;
+    asked_.notify_all();
+    ui_->commissionStatus->setText(tr("Stopping at the next frame; the plate goes level…"));
+}
+
 void CommissionDialog::reject() {
     if (busy()) {
-        stopRequested_ = true;
-        asked_.notify_all();
-        ui_->commissionStatus->setText(tr("Stopping after this step…"));
+        stop();  // closing asks a running commissioning to stop first
         return;
     }
     QDialog::reject();

@@ -67,6 +67,8 @@ class CommissionDialog : public QDialog {
     QString pendingQuestion() const;
     /// Answers it (true: done, go on; false: stop the run).
     void answer(bool goOn);
+    /// The Stop button: the run ends at its next camera frame, the plate commanded level.
+    void stop();
 
   signals:
     /// A run ended; `ok` when every step ran.

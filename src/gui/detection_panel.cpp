@@ -9,6 +9,11 @@
 #include "user_files.hpp"
 
 namespace ballplate::gui {
+namespace {
+
+constexpr qint64 kPickedShownMs = 4000;
+
+}  // namespace
 
 DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::DetectionPanel>()) {
@@ -49,6 +54,10 @@ DetectionPanel::DetectionPanel(LoopHost& host, QWidget* parent)
             showWarning(this, tr("Not loaded"), QString::fromUtf8(e.what()));
         }
     });
+    connect(ui_->pickColour, &QPushButton::toggled, this, [this](bool picking) {
+        ui_->state->setText(picking ? tr("Now click the ball in the camera view") : QString());
+        picked_ = false;
+    });
     connect(&host_, &LoopHost::snapshotReady, this, &DetectionPanel::showSnapshot);
     connect(&host_, &LoopHost::settingsReplaced, this, &DetectionPanel::refresh);
     refresh();
@@ -81,6 +90,7 @@ void DetectionPanel::refresh() {
 void DetectionPanel::push() {
     if (refreshing_)
         return;
+    picked_ = false;  // the window picked is no longer the one in force
     const QString problem = host_.changeSettings([this](pipeline::LoopSettings& s) {
         s.ball.hsv = {ui_->hueMin->value(), ui_->hueMax->value(), ui_->satMin->value(),
                       ui_->satMax->value(), ui_->valMin->value(), ui_->valMax->value()};
@@ -105,6 +115,8 @@ void DetectionPanel::pickColour(QPointF imagePx, const SnapshotPtr& shown) {
     }
     host_.changeSettings([&](pipeline::LoopSettings& s) { s.ball.hsv = *range; });
     refresh();
+    picked_ = true;
+    pickedAt_.start();
     ui_->state->setText(tr("Picked H %1–%2, S ≥ %3, V ≥ %4")
                             .arg(range->hueMin)
                             .arg(range->hueMax)
@@ -117,20 +129,43 @@ void DetectionPanel::setMaskWanted(bool wanted) {
         host_.changeSettings([wanted](pipeline::LoopSettings& s) { s.wantMask = wanted; });
 }
 
+bool DetectionPanel::onlyPartOfTheBall(const pipeline::LoopSnapshot& s) {
+    // A whole ball's mask fills nearly its outline even with its shadow side dim; a mask that
+    // keeps only the highlight or one side is a fraction of it.
+    return s.ballFound && s.overlay.ballExpectedRadiusPx > 0.0f &&
+           s.overlay.ballRadiusPx < kPartOfTheBall * s.overlay.ballExpectedRadiusPx;
+}
+
+QString DetectionPanel::ballStateText(const pipeline::LoopSnapshot& s) {
+    if (!s.ballFound)
+        return tr("no ball: %1").arg(QString::fromStdString(s.ballProblem));
+    if (onlyPartOfTheBall(s))
+        return tr("⚠ only part of the ball is in the mask: r = %1 px where the whole ball is %2 px "
+                  "(lower S min or V min, or pick again)")
+            .arg(s.overlay.ballRadiusPx, 0, 'f', 1)
+            .arg(s.overlay.ballExpectedRadiusPx, 0, 'f', 1);
+    return tr("ball found, r = %1 px (the whole ball: %2 px)")
+        .arg(s.overlay.ballRadiusPx, 0, 'f', 1)
+        .arg(s.overlay.ballExpectedRadiusPx, 0, 'f', 1);
+}
+
 void DetectionPanel::showSnapshot(const SnapshotPtr& s) {
     if (visibleRegion().isEmpty())
         return;  // hidden, or a tab behind another
     if (!s->mask.empty())
         ui_->mask->setImage(toQImage(s->mask, ui_->mask->size() * devicePixelRatioF()),
                             QSize(s->mask.cols, s->mask.rows));
+    // What was picked stays in sight a few seconds, then the detection's own state.
+    if (picked_ && pickedAt_.elapsed() > kPickedShownMs)
+        picked_ = false;
+    if (ui_->pickColour->isChecked() || picked_)
+        return;
     if (!s->settingsProblem.empty()) {
         ui_->state->setText(
             tr("Loop kept its last settings: %1").arg(QString::fromStdString(s->settingsProblem)));
-    } else if (!ui_->state->text().startsWith(tr("Picked"))) {
-        ui_->state->setText(
-            s->ballFound ? tr("ball found, r = %1 px").arg(s->overlay.ballRadiusPx, 0, 'f', 1)
-                         : tr("no ball: %1").arg(QString::fromStdString(s->ballProblem)));
+        return;
     }
+    ui_->state->setText(ballStateText(*s));
 }
 
 }  // namespace ballplate::gui

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QWidget>
 #include <memory>
 
@@ -29,6 +30,14 @@ class DetectionPanel : public QWidget {
     /// Asks the loop for the ball mask (it costs the loop time) only while it can be seen.
     void setMaskWanted(bool wanted);
 
+    /// The blob found is far smaller than the whole ball would be there: the mask keeps only a
+    /// part of it (a highlight, one side), and its centre is not the ball's.
+    static bool onlyPartOfTheBall(const pipeline::LoopSnapshot& snapshot);
+    /// The detection's state in words: found (and how whole), only a part, or why not.
+    static QString ballStateText(const pipeline::LoopSnapshot& snapshot);
+    /// Below this share of the whole ball's radius a blob is only a part of it.
+    static constexpr float kPartOfTheBall = 0.6f;
+
   private:
     void push();
     void showSnapshot(const SnapshotPtr& snapshot);
@@ -37,6 +46,8 @@ class DetectionPanel : public QWidget {
     LoopHost& host_;
     std::unique_ptr<Ui::DetectionPanel> ui_;
     bool refreshing_ = false;
+    bool picked_ = false;  // "Picked …" is on show
+    QElapsedTimer pickedAt_;
 };
 
 }  // namespace ballplate::gui

@@ -718,9 +718,10 @@ void MainWindow::announceBall(const SnapshotPtr& s) {
     ballWasFound_ = s->ballFound;
     ballWasOnPlate_ = s->twinBallOnPlate;
     // The camera may still show a ball the twin knows has gone over the edge (latency).
-    ballLabel_->setText(!s->twinBallOnPlate ? tr("ball fell off")
-                        : s->ballFound      ? tr("ball ✔")
-                                            : tr("ball lost"));
+    ballLabel_->setText(!s->twinBallOnPlate                     ? tr("ball fell off")
+                        : DetectionPanel::onlyPartOfTheBall(*s) ? tr("ball ⚠ only part in the mask")
+                        : s->ballFound                          ? tr("ball ✔")
+                                                                : tr("ball lost"));
 }
 
 void MainWindow::showStatus(const SnapshotPtr& s) {

@@ -1,5 +1,6 @@
 #include "top_view_panel.hpp"
 
+#include <QFontMetricsF>
 #include <QPainter>
 #include <array>
 #include <cmath>
@@ -13,6 +14,8 @@
 
 namespace ballplate::gui {
 namespace {
+
+constexpr int kLabelPx = 13;  // a target's number on screen
 
 constexpr double kClickPx = 6.0;         // a press that moved less than this is a click
 constexpr double kPathSpacingM = 0.005;  // drawn points closer than this add nothing
@@ -276,6 +279,26 @@ void TopViewPanel::showSnapshot(const SnapshotPtr& s) {
     }
 }
 
+void TopViewPanel::drawLabel(QPainter& p, QPointF at, const QString& text, QColor colour) const {
+    // The overlay is drawn in the image's 600 px and shown scaled: the label is sized for the
+    // screen (13 px, bold) and boxed dark, so it reads on the white plate at any size.
+    const double scale = std::max(1e-6, p.transform().m11());
+    QFont font = p.font();
+    font.setBold(true);
+    font.setPixelSize(std::max(1, qRound(kLabelPx / scale)));
+    p.save();
+    p.setFont(font);
+    const QRectF box = QFontMetricsF(font).boundingRect(text).translated(at).adjusted(
+        -3 / scale, -1 / scale, 3 / scale, 1 / scale);
+    p.setPen(Qt::NoPen);
+    p.setBrush(QColor(0, 0, 0, 190));
+    p.drawRoundedRect(box, 3 / scale, 3 / scale);
+    p.setPen(colour);
+    p.drawText(at, text);
+    p.restore();
+    labelsShown_.push_back(p.transform().mapRect(box).toAlignedRect());
+}
+
 void TopViewPanel::paintOverlay(QPainter& p) const {
     const double radiusPx = host_.rig().geometry.plateRadiusM * vision::kTopViewPxPerM;
     const QPointF centre = topPixel(0, 0);
@@ -291,6 +314,7 @@ void TopViewPanel::paintOverlay(QPainter& p) const {
     }
     // Sequence targets: the running ones in cyan, the clicked ones (not yet running) in white,
     // each numbered in the order they will be reached; a path is drawn as one lap of it.
+    labelsShown_.clear();
     auto drawTargets = [&](const std::vector<control::SequenceTarget>& targets, QColor colour) {
         int n = 1;
         for (const auto& t : targets) {
@@ -302,10 +326,10 @@ void TopViewPanel::paintOverlay(QPainter& p) const {
                 for (const auto& point : control::trajectoryOutline(*t.path))
                     lap << topPixel(point.xM, point.yM);
                 p.drawPolygon(lap);
-                p.drawText(at + QPointF(4, -4), tr("%1 (×%2)").arg(n++).arg(t.laps));
+                drawLabel(p, at + QPointF(4, -4), tr("%1 (×%2)").arg(n++).arg(t.laps), colour);
             } else {
                 p.drawEllipse(at, 9.0, 9.0);
-                p.drawText(at + QPointF(11, -11), QString::number(n++));
+                drawLabel(p, at + QPointF(11, -11), QString::number(n++), colour);
             }
         }
     };

@@ -27,6 +27,8 @@ class TopViewPanel : public QWidget {
     /// The sequence's controls (targets, tolerance, Run), taken out of this panel to be shown
     /// beside it in a dock of their own; the panel keeps driving them.
     QWidget* takeSequenceControls();
+    /// Where the last paint put the targets' numbers, in the view's pixels.
+    const std::vector<QRect>& targetLabelsShown() const { return labelsShown_; }
     /// Shows (and returns) how long the planned move to the point under the mouse at `px`
     /// would take, from the setpoint now, before any click.
     QString previewMove(QPointF px);
@@ -48,6 +50,8 @@ class TopViewPanel : public QWidget {
   private:
     void showSnapshot(const SnapshotPtr& snapshot);
     void paintOverlay(QPainter& painter) const;
+    // A target's number: boxed, in screen-sized type whatever the view's scale.
+    void drawLabel(QPainter& painter, QPointF at, const QString& text, QColor colour) const;
     void finishStroke(QPointF lastPx);
     void addTarget(control::PathPoint at);
     double reachM() const;  // how far from the centre the ball's centre may be sent
@@ -55,6 +59,7 @@ class TopViewPanel : public QWidget {
     LoopHost& host_;
     std::unique_ptr<Ui::TopViewPanel> ui_;
     SnapshotPtr shown_;
+    mutable std::vector<QRect> labelsShown_;      // where the last paint put the targets' numbers
     std::vector<QPointF> stroke_;                 // top-view pixels of the drag in progress
     std::vector<control::SequenceTarget> draft_;  // sequence targets clicked, not yet running
     void showDraft(const QString& problem = {});  // the clicked targets, and why one was not

@@ -357,6 +357,7 @@ void ControlLoop::perceive(const Frame& frame, LoopSnapshot* s, vision::BallObse
     s->overlay.ballFound = ball->found;
     s->overlay.ballCentre = cv::Point2f(ball->imageCentre);
     s->overlay.ballRadiusPx = static_cast<float>(ball->radiusPx);
+    s->overlay.ballExpectedRadiusPx = static_cast<float>(ball->expectedRadiusPx);
     s->timings.ballS = secondsSince(ballStart);
 }
 

@@ -66,6 +66,22 @@ std::optional<cv::Point2d> BallDetector::pixelToPlate(const cv::Point2d& pixel,
                        -(hit[1] - board_.plateCentreInBoardM.y));
 }
 
+double BallDetector::expectedRadiusPx(const cv::Point2d& plateM,
+                                      const PlateObservation& plate) const {
+    // The ball's centre in the board frame (z into the print), then in the camera's.
+    const cv::Vec3d inBoard(plateM.x + board_.plateCentreInBoardM.x,
+                            board_.plateCentreInBoardM.y - plateM.y, -settings_.ballRadiusM);
+    cv::Matx33d r;
+    cv::Rodrigues(plate.rvec, r);
+    const cv::Vec3d inCamera = r * inBoard + cv::Vec3d(plate.tvec);
+    const double distanceM = cv::norm(inCamera);
+    if (!(distanceM > settings_.ballRadiusM))
+        return 0.0;
+    const double focalPx = 0.5 * (camera_.cameraMatrix(0, 0) + camera_.cameraMatrix(1, 1));
+    // A sphere's outline subtends asin(R / d) from its centre's direction.
+    return focalPx * std::tan(std::asin(settings_.ballRadiusM / distanceM));
+}
+
 BallObservation BallDetector::detect(const cv::Mat& bgr, const PlateObservation& plate,
                                      std::optional<cv::Point2d> predictedPx) const {
     if (!plate.found) {
@@ -216,6 +232,7 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
                    (bestBox.br().y >= window.height && window.br().y < frame.br().y);
     }
     out.found = true;
+    out.expectedRadiusPx = expectedRadiusPx(out.plateM, plate);
     return out;
 }
 

@@ -405,6 +405,27 @@ class GuiFilesTest : public WindowTest {
     // Tools → Commission the rig: the chosen steps run in the background on a twin of a twin
     // file (the window's own loop carries on), the findings are shown, and the rig and twin
     // files are written only when asked and only after a run in which every step ran.
+    // The Stop button ends a commissioning run at its next frame: stopped by the operator,
+    // nothing to write, the plate commanded level.
+    void commissioningStopsOnItsStopButton() {
+        auto window = open();
+        CommissionDialog* dialog = window->openCommissionDialog();
+        auto* stop = child<QPushButton>(dialog, "commissionStop");
+        QVERIFY(!stop->isEnabled());
+        QSignalSpy ended(dialog, &CommissionDialog::finished);
+        QCOMPARE(dialog->start(), QString());
+        QVERIFY(stop->isEnabled());
+        QVERIFY(spinUntil([&] { return dialog->status().startsWith("Running"); }, 30.0));
+        stop->click();
+        QVERIFY(ended.wait(120000));  // the run's end, not a time budget
+        QVERIFY(!ended.at(0).at(0).toBool());
+        QVERIFY2(dialog->status().contains("stopped by the operator"),
+                 qPrintable(dialog->status()));
+        QVERIFY(!stop->isEnabled());
+        QVERIFY(!child<QPushButton>(dialog, "commissionWrite")->isEnabled());
+        QVERIFY(dialog->report() && !dialog->report()->succeeded());
+    }
+
     void commissionsATwinAndWritesTheFilesOnlyWhenAsked() {
         auto window = open();
         CommissionDialog* dialog = window->openCommissionDialog();
@@ -440,6 +461,9 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(std::abs(report.timing->cameraLatencyS - 0.08) < 0.01);
         const QString log = child<QPlainTextEdit>(dialog, "commissionLog")->toPlainText();
         QVERIFY(log.contains("Timing: "));
+        // Each step's findings as it finishes: the level's before the timing step starts.
+        const int levelFound = log.indexOf("Level: "), timingStarts = log.indexOf("timing…");
+        QVERIFY2(levelFound >= 0 && timingStarts > levelFound, qPrintable(log));
         // The level's residual is read against the PCA9685 step that bounds it.
         QVERIFY(report.level->pwmStepTiltDeg > 0.05 && report.level->pwmStepTiltDeg < 1.0);
         QVERIFY2(log.contains(QString("after %1 corrections (within the %2° the PCA9685's steps "

@@ -488,6 +488,61 @@ class GuiTest : public WindowTest {
                  QString("%.2f"));
     }
 
+    // The detection panel says what to do and what it sees: after Pick from camera, "click the
+    // ball"; the picked window's words give way to the detection's state once a setting moves;
+    // a mask that keeps only part of the ball (V min too high keeps its lit side) is warned of,
+    // there and in the status bar, not shown as a ball found.
+    void detectionSaysWhatToDoAndWarnsOfAPartBall() {
+        auto window = open(2.0);
+        DetectionPanel* detection = window->detectionPanel();
+        QVERIFY(bringToFront(detection));
+        SnapshotPtr last;
+        keepLatest(*window, last);
+        auto* state = child<QLabel>(detection, "state");
+        auto* ballState = window->findChild<QLabel*>("ballState");
+        QVERIFY(spinUntil([&] { return last && last->ballFound && last->plateFound; }, 10.0));
+        QVERIFY2(spinUntil([&] { return state->text().startsWith("ball found"); }, 5.0),
+                 qPrintable(state->text()));
+        qInfo("the whole ball: r %.1f px found, %.1f px expected", last->overlay.ballRadiusPx,
+              last->overlay.ballExpectedRadiusPx);
+        QVERIFY(!DetectionPanel::onlyPartOfTheBall(*last));
+        QCOMPARE(ballState->text(), QString("ball ✔"));
+
+        child<QPushButton>(detection, "pickColour")->click();
+        QVERIFY2(state->text().contains("click the ball"), qPrintable(state->text()));
+        detection->pickColour(QPointF(last->overlay.ballCentre.x, last->overlay.ballCentre.y),
+                              last);
+        QVERIFY2(state->text().startsWith("Picked"), qPrintable(state->text()));
+        QTest::qWait(300);
+        QVERIFY(state->text().startsWith("Picked"));  // stays a moment, to be read
+        child<QSpinBox>(detection, "erode")->setValue(2);
+        QVERIFY2(spinUntil([&] { return !state->text().startsWith("Picked"); }, 5.0),
+                 qPrintable(state->text()));
+
+        // V min raised step by step keeps less and less of the shaded ball: the lit part alone
+        // comes before nothing at all, and is warned of.
+        child<QSpinBox>(detection, "erode")->setValue(1);
+        auto* valMin = child<QSpinBox>(detection, "valMin");
+        bool warned = false;
+        for (int v = valMin->value(); v <= 255 && !warned; v += 8) {
+            valMin->setValue(v);
+            const auto tick = last->tick;
+            QVERIFY(spinUntil([&] { return last->tick > tick + 3; }, 5.0));  // the new mask
+            QTest::qWait(60);                                              // shown
+            const bool part = DetectionPanel::onlyPartOfTheBall(*last);
+            QCOMPARE(state->text().contains("only part of the ball"), part);
+            if (part) {
+                qInfo("V min %d: r %.1f px of %.1f", v, last->overlay.ballRadiusPx,
+                      last->overlay.ballExpectedRadiusPx);
+                QVERIFY(last->overlay.ballRadiusPx <
+                        DetectionPanel::kPartOfTheBall * last->overlay.ballExpectedRadiusPx);
+                warned = true;
+            }
+        }
+        QVERIFY2(warned, "no V min kept only part of the ball");
+        QVERIFY(spinUntil([&] { return ballState->text().contains("only part"); }, 5.0));
+    }
+
     // The GUI repaint never slows the loop: at the twin's real-time pace, the loop's rate with the
     // window open stays within 5 % of the same loop headless, measured in this run.
     void guiDoesNotSlowTheLoop() {

@@ -106,6 +106,39 @@ class GuiTopViewTest : public WindowTest {
         QVERIFY(top->previewMove(QPointF(away.x, away.y)).startsWith("A click here: a plain step"));
     }
 
+    // The targets' numbers read on the plate at the size the top view has: screen-sized type
+    // (at least 12 px tall) on a dark box, light figures, whatever the view's scale.
+    void topViewTargetNumbersAreReadable() {
+        SnapshotPtr last;
+        auto window = openOnTheTopView(last);
+        QVERIFY(window);
+        TopViewPanel* top = window->topViewPanel();
+        child<QCheckBox>(sequencePanel(*window), "addTargets")->setChecked(true);
+        ImageView* view = top->view();
+        for (const auto& [xM, yM] : {std::pair{0.05, 0.0}, std::pair{-0.04, 0.04}})
+            QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, widgetAt(view, xM, yM));
+        QCOMPARE(top->draftTargets().size(), std::size_t(2));
+        const QImage shown = view->grab().toImage();  // paints, and notes where the numbers went
+        const std::vector<QRect> labels = top->targetLabelsShown();
+        QCOMPARE(labels.size(), std::size_t(2));
+        const double scale = view->imageToWidget().m11();
+        qInfo("the top view at %.2f of its image; labels %d and %d px tall", scale,
+              labels[0].height(), labels[1].height());
+        for (const QRect& label : labels) {
+            QVERIFY2(label.height() >= 12, qPrintable(QString("%1 px").arg(label.height())));
+            int dark = 0, light = 0, all = 0;
+            for (int y = label.top() + 1; y < label.bottom(); ++y)
+                for (int x = label.left() + 1; x < label.right(); ++x) {
+                    const int grey = qGray(shown.pixel(x, y));
+                    dark += grey < 80;
+                    light += grey > 200;
+                    ++all;
+                }
+            QVERIFY2(dark > all / 2 && light > all / 20,
+                     qPrintable(QString("%1 dark, %2 light of %3").arg(dark).arg(light).arg(all)));
+        }
+    }
+
     // With "Clicks add targets", clicks on the top view build a sequence that runs only on Run;
     // the panel then tells which target is on and when all are done; a plain click afterwards
     // is a setpoint again and ends the sequence.

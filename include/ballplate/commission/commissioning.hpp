@@ -60,6 +60,9 @@ struct Operator {
             [](const std::vector<std::string>&, const config::RigConfig&) { return false; };
     /// Told as each step starts.
     std::function<void(Step)> stepStarts = [](Step) {};
+    /// Told as each step ends well, with the report so far (that step's findings in it).
+    std::function<void(Step, const CommissionReport&)> stepEnds = [](Step,
+                                                                     const CommissionReport&) {};
     /// Asked before every camera frame: true stops the run there (the plate is levelled).
     std::function<bool()> wantsToStop = [] { return false; };
 };

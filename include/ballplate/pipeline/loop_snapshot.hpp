@@ -42,6 +42,7 @@ struct ImageOverlay {
     bool ballFound = false;
     cv::Point2f ballCentre;
     float ballRadiusPx = 0.0f;
+    float ballExpectedRadiusPx = 0.0f;  ///< the whole ball's, where it was found (0: unknown)
     bool setpointValid = false;
     cv::Point2f setpoint;
     std::vector<cv::Point2f> path;

@@ -51,6 +51,9 @@ struct BallObservation {
     std::string reason;
     cv::Point2d imageCentre;  ///< enclosing-circle centre, pixels
     double radiusPx = 0.0;
+    /// The image radius the whole ball has where it was found (from the plate's pose and the
+    /// ball's size): a blob far smaller is a part of it, a mask that keeps only its highlight.
+    double expectedRadiusPx = 0.0;
     double roundness = 0.0;
     cv::Point2d
         plateM;  ///< the ball's contact point in the plate frame (+x right, +y up in the top view)
@@ -69,6 +72,9 @@ class BallDetector {
                            std::optional<cv::Point2d> predictedPx = std::nullopt) const;
     /// The cleaned colour mask of a whole frame (255 where the ball's colour is), for display.
     cv::Mat mask(const cv::Mat& bgr) const;
+    /// The image radius of the whole ball resting at `plateM` on `plate` (its centre's distance
+    /// from the camera and the lens's focal length).
+    double expectedRadiusPx(const cv::Point2d& plateM, const PlateObservation& plate) const;
     /// The pixel → plate mapping alone (ray meets the plane `heightM` above the plate); nothing
     /// if the ray never meets that plane in front of the camera.
     std::optional<cv::Point2d> pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
