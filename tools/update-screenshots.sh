@@ -6,3 +6,5 @@ set -e
 mkdir -p assets/screenshots
 BALLPLATE_SCREENSHOTS="$(pwd)/assets/screenshots" QT_QPA_PLATFORM=offscreen \
   build/tests/gui_tests writesPanelScreenshots wizardCalibratesOnRenderedViews
+BALLPLATE_SCREENSHOTS="$(pwd)/assets/screenshots" QT_QPA_PLATFORM=offscreen \
+  build/tests/gui_layout_tests theDefaultLayoutFitsEachScreen

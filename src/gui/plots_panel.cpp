@@ -33,8 +33,8 @@ const QColor kPlate(44, 160, 44), kBallStage(140, 86, 75), kTick(127, 127, 127);
 QChart* makeChart(const QString& title, const QStringList& names, QLineSeries** series,
                   QValueAxis** timeAxis, QValueAxis** valueAxis, const QString& unit) {
     auto* chart = new QChart();
-    // The plot's name heads its value axis rather than the chart: a title line would take the
-    // height a plot has least of in a laptop's window.
+    // No title line: it would take the height a plot has least of in a laptop's window. The
+    // legend names the lines; the tooltip names the plot.
     chart->setToolTip(title);
     chart->legend()->setAlignment(Qt::AlignTop);  // one line, leaving the height to the plot
     chart->setMargins(QMargins(2, 2, 2, 2));
@@ -45,7 +45,7 @@ QChart* makeChart(const QString& title, const QStringList& names, QLineSeries** 
     (*timeAxis)->setTickCount(6);
     (*timeAxis)->setTitleText(QObject::tr("time (s)"));
     *valueAxis = new QValueAxis();
-    (*valueAxis)->setTitleText(QString("%1 (%2)").arg(title, unit));
+    (*valueAxis)->setTitleText(unit);
     (*valueAxis)->setLabelFormat("%.2f");  // a ±1° range would read "1, 1, 0, −1, −1"
     (*valueAxis)->setTickCount(5);
     for (QValueAxis* axis : {*timeAxis, *valueAxis}) {
