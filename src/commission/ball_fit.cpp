@@ -200,6 +200,7 @@ Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
         return Result<BallRoll>::failure("the level pose: " + levelPulses.error());
     std::vector<Roll> rolls;
     BallRoll out;
+    probe.planWork(static_cast<int>(plans.size()));
     for (const RollPlan& plan : plans) {
         probe.command(levelPulses.value());
         auto ready = ballReadyInTheCentre(probe);
@@ -219,6 +220,7 @@ Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
             return Result<BallRoll>::failure(rolled.error());
         rolls.push_back(rolled.value());
         out.frames += static_cast<int>(rolled.value().size());
+        probe.unitDone();
     }
     out.rolls = static_cast<int>(rolls.size());
 

@@ -183,6 +183,9 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
         if (!report.failure.empty())
             break;  // the ball stayed on the plate
         person.stepStarts(step);
+        probe.setProgress([&person, step](int done, int planned, double elapsedS) {
+            person.progress(step, done, planned, elapsedS);
+        });
         std::string why;
         try {
             why = runStep(step, probe, report, person);
@@ -194,6 +197,7 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
         else
             person.stepEnds(step, report);
     }
+    probe.setProgress(nullptr);
     probe.setStopCheck(nullptr);  // levelling needs frames
     endLevel(probe, report.after);
     report.durationS = probe.nowS() - startS;

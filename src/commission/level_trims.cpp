@@ -47,6 +47,7 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
     const kinematics::ServoAngles levelRad = rig.levelServoRad();
     if (const auto datum = detail::establishHeightDatum(probe, rig); !datum)
         return Result<LevelTrims>::failure(datum.error());
+    probe.planWork(maxIterations + 1);  // at most; a level found sooner ends it sooner
     for (int iteration = 0;; ++iteration) {
         const auto pulses = out.trimmed.servoMap().pulsesUsFor(levelRad);
         if (!pulses)
@@ -54,6 +55,7 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
         const auto reading = detail::readBothSides(probe, pulses.value());
         if (!reading)
             return Result<LevelTrims>::failure(reading.error());
+        probe.unitDone();
         const StillReading& seen = reading.value().mean;
         const double tiltDeg = tiltMagnitudeDeg(seen.tilt);
         if (iteration == 0) {

@@ -178,4 +178,18 @@ Result<StillReading> PlateProbe::still(double settleS, int frames, bool asNeutra
     return Result<StillReading>::success(out);
 }
 
+void PlateProbe::planWork(int units) {
+    planned_ = units;
+    done_ = 0;
+    plannedAtS_ = nowS_;
+    if (progress_)
+        progress_(done_, planned_, 0.0);
+}
+
+void PlateProbe::unitDone() {
+    done_ = std::min(done_ + 1, planned_);
+    if (progress_)
+        progress_(done_, planned_, nowS_ - plannedAtS_);
+}
+
 }  // namespace ballplate::commission

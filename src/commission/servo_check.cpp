@@ -45,9 +45,11 @@ Result<ServoCheck> checkServos(PlateProbe& probe, const config::RigConfig& rig) 
     if (!level)
         return Result<ServoCheck>::failure("the rig file's level pose: " + level.error());
     probe.command(level.value());
+    probe.planWork(4);  // the rest pose, then each servo's move and return
     const auto base = probe.still(3 * detail::kSettleS, detail::kStillFrames);
     if (!base)
         return Result<ServoCheck>::failure(base.error());
+    probe.unitDone();
 
     const auto columns = tiltColumns(rig);
     ServoCheck check;
@@ -60,6 +62,7 @@ Result<ServoCheck> checkServos(PlateProbe& probe, const config::RigConfig& rig) 
         const auto back = probe.still(detail::kSettleS, detail::kStillFrames);
         if (!moved || !back)
             return Result<ServoCheck>::failure(!moved ? moved.error() : back.error());
+        probe.unitDone();
         // The servo whose own tilt direction explains the change, and by how much it turned.
         const Eigen::Vector2d change(moved.value().tilt.alphaRad - back.value().tilt.alphaRad,
                                      moved.value().tilt.betaRad - back.value().tilt.betaRad);

@@ -51,7 +51,14 @@ Result<ServoMapFit> fitServoMaps(PlateProbe& probe, const config::RigConfig& rig
     ServoMapFit out;
     if (const auto datum = detail::ensureHeightDatum(probe, rig); !datum)
         return Result<ServoMapFit>::failure(datum.error());
-    for (const Pose& pose : sweepPoses(rig, sweepDeg, side)) {
+    const std::vector<Pose> poses = sweepPoses(rig, sweepDeg, side);
+    probe.planWork(static_cast<int>(poses.size()));
+    for (const Pose& pose : poses) {
+        // Counted as each pose ends, read or skipped as out of reach.
+        struct Counted {
+            PlateProbe& probe;
+            ~Counted() { probe.unitDone(); }
+        } counted{probe};
         // Through the reachable set at the pose's height: the rig's tilt limit holds here too.
         const kinematics::ReachableTilt reach(rig.geometry, rig.servoMap(), rig.tiltLimitRad,
                                               pose.heightM);

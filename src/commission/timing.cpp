@@ -69,8 +69,9 @@ Result<RigTiming> measureTiming(PlateProbe& probe, const config::RigConfig& rig,
     if (const auto datum = detail::ensureHeightDatum(probe, rig); !datum)
         return Result<RigTiming>::failure(datum.error());
     const double stepRad = degToRad(stepDeg);
+    probe.planWork(3 * 2 * repeats);  // a ramp each way per servo, `repeats` times
     for (int leg = 0; leg < 3; ++leg) {
-        for (int k = 0; k < 2 * repeats; ++k) {
+        for (int k = 0; k < 2 * repeats; ++k, probe.unitDone()) {
             const double from = k % 2 == 0 ? -stepRad : stepRad;
             kinematics::ServoAngles start = level, end = level;
             start[leg] += from;

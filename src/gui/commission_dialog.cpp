@@ -224,7 +224,36 @@ void CommissionDialog::followRun(commission::Operator& person) {
             this, [this, found] { ui_->commissionLog->appendPlainText(found); },
             Qt::QueuedConnection);
     };
+    person.progress = [this](commission::Step step, int done, int planned, double elapsedS) {
+        QMetaObject::invokeMethod(
+            this,
+            [this, step, done, planned, elapsedS] { showProgress(step, done, planned, elapsedS); },
+            Qt::QueuedConnection);
+    };
     person.wantsToStop = [this] { return stopRequested_.load(); };
+}
+
+void CommissionDialog::showProgress(commission::Step step, int done, int planned, double elapsedS) {
+    if (!busy() || stopRequested_)
+        return;
+    const auto all = commission::allSteps();
+    const auto at = std::find(all.begin(), all.end(), step) - all.begin();
+    const std::vector<commission::Step> chosen = chosenSteps();
+    const auto nth = std::find(chosen.begin(), chosen.end(), step) - chosen.begin() + 1;
+    QString text = tr("Running step %1 of %2, %3: %4 of %5 done")
+                       .arg(nth)
+                       .arg(chosen.size())
+                       .arg(steps_[at]->text().section(':', 0, 0))  // "Timing", not its details
+                       .arg(done)
+                       .arg(planned);
+    // The time left from this step's own pace so far; the level's corrections stop as soon as
+    // it is level, so its figure is an upper bound.
+    if (done > 0 && done < planned)
+        text +=
+            (step == commission::Step::Level ? tr(", at most %1 s left") : tr(", about %1 s left"))
+                .arg(qRound(elapsedS / done * (planned - done)));
+    ui_->commissionStatus->setText(text);
+    emit progressed(text);
 }
 
 void CommissionDialog::runOnTwin(const std::vector<commission::Step>& steps,

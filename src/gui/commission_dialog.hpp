@@ -73,6 +73,8 @@ class CommissionDialog : public QDialog {
   signals:
     /// A run ended; `ok` when every step ran.
     void finished(bool ok, QString message);
+    /// How the running step goes ("Running step 2 of 3, Level: 1 of 7 done, at most 9 s left").
+    void progressed(QString text);
 
   protected:
     void reject() override;  // closing asks a running commissioning to stop first
@@ -82,6 +84,7 @@ class CommissionDialog : public QDialog {
     // The last run stopped at a wiring finding whose corrected rig file can be written.
     bool wiringFixOnly() const;
     void showStep(commission::Step step);
+    void showProgress(commission::Step step, int done, int planned, double elapsedS);
     void finish(const commission::CommissionReport& report, const QString& error);
     void join();
     void runOnTwin(const std::vector<commission::Step>& steps, const twin::TwinParams& truth,

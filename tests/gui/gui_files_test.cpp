@@ -437,6 +437,7 @@ class GuiFilesTest : public WindowTest {
             child<QCheckBox>(dialog, ("commissionStep_" + std::string(off)).c_str())
                 ->setChecked(false);
         QSignalSpy ended(dialog, &CommissionDialog::finished);
+        QSignalSpy progressed(dialog, &CommissionDialog::progressed);
         const auto ticksBefore = window->host().loopTicks();
         QCOMPARE(dialog->start(), QString());
         QVERIFY(dialog->busy());
@@ -461,6 +462,30 @@ class GuiFilesTest : public WindowTest {
         QVERIFY(std::abs(report.timing->cameraLatencyS - 0.08) < 0.01);
         const QString log = child<QPlainTextEdit>(dialog, "commissionLog")->toPlainText();
         QVERIFY(log.contains("Timing: "));
+        // Progress within each step, with the time left from the step's own pace: the level's
+        // corrections counted against their most, the timing's ramps one by one.
+        QStringList said;
+        for (const auto& call : progressed)
+            said << call.at(0).toString();
+        QVERIFY2(!said.filter(QRegularExpression("^Running step 1 of 2, Level and trims: 1 of "
+                                                 "\\d+ done, at most \\d+ s left$"))
+                      .isEmpty(),
+                 qPrintable(said.join("\n")));
+        const QRegularExpression ramp(
+            "^Running step 2 of 2, Timing: (\\d+) of (\\d+) done(, about (\\d+) s left)?$");
+        std::vector<int> ramps;
+        int planned = 0;
+        for (const QString& text : said)
+            if (const auto m = ramp.match(text); m.hasMatch()) {
+                ramps.push_back(m.captured(1).toInt());
+                planned = m.captured(2).toInt();
+                // Time left is said between the first ramp and the last.
+                QCOMPARE(m.captured(4).isEmpty(), ramps.back() == 0 || ramps.back() == planned);
+            }
+        QCOMPARE(planned, 24);  // a ramp each way per servo, four times
+        for (int done = 0; done <= planned; ++done)
+            QVERIFY2(std::count(ramps.begin(), ramps.end(), done) == 1,
+                     qPrintable(said.join("\n")));
         // Each step's findings as it finishes: the level's before the timing step starts.
         const int levelFound = log.indexOf("Level: "), timingStarts = log.indexOf("timing…");
         QVERIFY2(levelFound >= 0 && timingStarts > levelFound, qPrintable(log));

@@ -63,6 +63,9 @@ struct Operator {
     /// Told as each step ends well, with the report so far (that step's findings in it).
     std::function<void(Step, const CommissionReport&)> stepEnds = [](Step,
                                                                      const CommissionReport&) {};
+    /// Told as a step's work goes: `done` of `planned` units in `elapsedS` of rig time.
+    std::function<void(Step, int done, int planned, double elapsedS)> progress = [](Step, int, int,
+                                                                                    double) {};
     /// Asked before every camera frame: true stops the run there (the plate is levelled).
     std::function<bool()> wantsToStop = [] { return false; };
 };

@@ -93,6 +93,16 @@ class PlateProbe {
     double nowS() const { return nowS_; }
     /// Frames read so far.
     long frames() const { return frames_; }
+
+    /// How a step's work goes: `done` of `planned` units (poses, ramps, rolls, corrections) in
+    /// `elapsedS` of loop-clock time since the step planned it.
+    using Progress = std::function<void(int done, int planned, double elapsedS)>;
+    /// Where the progress goes (nothing: nowhere).
+    void setProgress(Progress progress) { progress_ = std::move(progress); }
+    /// A step plans `units` of work from now (an upper bound where it may finish early).
+    void planWork(int units);
+    /// One unit of the planned work is done.
+    void unitDone();
     const config::RigConfig& rig() const { return rigConfig_; }
 
   private:
@@ -113,6 +123,9 @@ class PlateProbe {
     double nowS_ = 0.0;
     long frames_ = 0;
     std::function<bool()> stop_;
+    Progress progress_;
+    int planned_ = 0, done_ = 0;
+    double plannedAtS_ = 0.0;
     unsigned long long refusedAtStart_ = 0;
 };
 
