@@ -450,22 +450,23 @@ void MainWindow::buildMenus() {
     reset->setObjectName("resetLayoutAction");
 
     QMenu* help = menuBar()->addMenu(tr("&Help"));
-    QAction* keys = help->addAction(tr("&Stopping keys…"), this, [this] {
-        auto* box = new QMessageBox(QMessageBox::Information, tr("Stopping the plate"),
-                                    stopKeysText(), QMessageBox::Ok, this);
-        box->setObjectName("stopKeysHelp");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        showDialog(box);
-    });
-    keys->setObjectName("stopKeysAction");
-    QAction* shortcuts = help->addAction(tr("&Keyboard shortcuts…"), this, [this] {
-        auto* box = new QMessageBox(QMessageBox::Information, tr("Keyboard shortcuts"),
-                                    shortcutsText(), QMessageBox::Ok, this);
-        box->setObjectName("shortcutsHelp");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        showDialog(box);
-    });
-    shortcuts->setObjectName("shortcutsAction");
+    // A Help entry that shows `text` in a box nothing waits on.
+    const auto addInformation = [this, help](const QString& entry, const QString& title,
+                                             const QString& text, const char* actionName,
+                                             const char* boxName) {
+        QAction* action = help->addAction(entry, this, [this, title, text, boxName] {
+            auto* box =
+                new QMessageBox(QMessageBox::Information, title, text, QMessageBox::Ok, this);
+            box->setObjectName(boxName);
+            box->setAttribute(Qt::WA_DeleteOnClose);
+            showDialog(box);
+        });
+        action->setObjectName(actionName);
+    };
+    addInformation(tr("&Stopping keys…"), tr("Stopping the plate"), stopKeysText(),
+                   "stopKeysAction", "stopKeysHelp");
+    addInformation(tr("&Keyboard shortcuts…"), tr("Keyboard shortcuts"), shortcutsText(),
+                   "shortcutsAction", "shortcutsHelp");
     QAction* manual = help->addAction(tr("Operator's &manual (README)"), this, [this] {
         const std::string path = config::findManual();
         if (path.empty() ||
@@ -476,14 +477,8 @@ void MainWindow::buildMenus() {
     });
     manual->setObjectName("manualAction");
     help->addSeparator();
-    QAction* about = help->addAction(tr("&About ballplate"), this, [this] {
-        auto* box = new QMessageBox(QMessageBox::Information, tr("About ballplate"), aboutText(),
-                                    QMessageBox::Ok, this);
-        box->setObjectName("aboutBox");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        showDialog(box);
-    });
-    about->setObjectName("aboutAction");
+    addInformation(tr("&About ballplate"), tr("About ballplate"), aboutText(), "aboutAction",
+                   "aboutBox");
 }
 
 QString MainWindow::shortcutsText() {

@@ -68,13 +68,11 @@ void ManualPanel::level() {
 }
 
 QString ManualPanel::jogRefusal(const SnapshotPtr& s) const {
-    if (!s)  // the loop has not run yet: it will run the settings' mode
-        return host_.settings().mode == pipeline::LoopMode::Balance
-                   ? tr("the controller is balancing; choose Manual above to jog by hand")
-                   : QString();
-    if (safety::isLatched(s->arming) || s->link.alarm != 0)
+    if (s && (safety::isLatched(s->arming) || s->link.alarm != 0))
         return tr("a stop is latched; Clear it, then jog");
-    if (s->mode == pipeline::LoopMode::Balance)
+    // Before the loop's first tick, it will run the settings' mode.
+    const pipeline::LoopMode running = s ? s->mode : host_.settings().mode;
+    if (running == pipeline::LoopMode::Balance)
         return tr("the controller is balancing; choose Manual above to jog by hand");
     return {};
 }

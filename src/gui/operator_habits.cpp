@@ -17,16 +17,18 @@
 namespace ballplate::gui {
 namespace {
 
+// A number field's range and how it writes a number, whichever kind of spin box it is.
 struct Range {
     double least, most;
     int decimals;
+    QString prefix, suffix;
 };
 
 std::optional<Range> rangeOf(const QAbstractSpinBox& spin) {
     if (const auto* d = qobject_cast<const QDoubleSpinBox*>(&spin))
-        return Range{d->minimum(), d->maximum(), d->decimals()};
+        return Range{d->minimum(), d->maximum(), d->decimals(), d->prefix(), d->suffix()};
     if (const auto* i = qobject_cast<const QSpinBox*>(&spin))
-        return Range{double(i->minimum()), double(i->maximum()), 0};
+        return Range{double(i->minimum()), double(i->maximum()), 0, i->prefix(), i->suffix()};
     return std::nullopt;
 }
 
@@ -56,16 +58,11 @@ OperatorNotices& OperatorNotices::instance() {
 
 std::optional<double> RangeReporter::typedValue(const QAbstractSpinBox& spin, const QString& text) {
     QString number = text;
-    if (const auto* d = qobject_cast<const QDoubleSpinBox*>(&spin)) {
-        if (number.startsWith(d->prefix()))
-            number.remove(0, d->prefix().size());
-        if (number.endsWith(d->suffix()))
-            number.chop(d->suffix().size());
-    } else if (const auto* i = qobject_cast<const QSpinBox*>(&spin)) {
-        if (number.startsWith(i->prefix()))
-            number.remove(0, i->prefix().size());
-        if (number.endsWith(i->suffix()))
-            number.chop(i->suffix().size());
+    if (const std::optional<Range> range = rangeOf(spin)) {
+        if (number.startsWith(range->prefix))
+            number.remove(0, range->prefix.size());
+        if (number.endsWith(range->suffix))
+            number.chop(range->suffix.size());
     }
     bool ok = false;
     const double value = QLocale().toDouble(number.trimmed(), &ok);
@@ -105,12 +102,8 @@ bool RangeReporter::eventFilter(QObject* watched, QEvent* event) {
             if (cut.isEmpty())
                 return;
             const double end = *value > range->most ? range->most : range->least;
-            QString shown = QLocale().toString(end, 'f', range->decimals);
-            if (const auto* d = qobject_cast<QDoubleSpinBox*>(guarded.data()))
-                shown = d->prefix() + shown + d->suffix();
-            else if (const auto* i = qobject_cast<QSpinBox*>(guarded.data()))
-                shown = i->prefix() + shown + i->suffix();
-            edit->setText(shown);
+            edit->setText(range->prefix + QLocale().toString(end, 'f', range->decimals) +
+                          range->suffix);
             guarded->setProperty("cutNotice", cut);
             say(guarded, cut);
         });

@@ -528,7 +528,7 @@ class GuiTest : public WindowTest {
             valMin->setValue(v);
             const auto tick = last->tick;
             QVERIFY(spinUntil([&] { return last->tick > tick + 3; }, 5.0));  // the new mask
-            QTest::qWait(60);                                              // shown
+            QTest::qWait(60);                                                // shown
             const bool part = DetectionPanel::onlyPartOfTheBall(*last);
             QCOMPARE(state->text().contains("only part of the ball"), part);
             if (part) {
