@@ -133,6 +133,7 @@ add_library(ballplate_gui STATIC
   gui/calibration_wizard.cpp
   gui/profile_actions.cpp
   gui/recording_control.cpp
+  gui/tuner_offer.cpp
   gui/operator_habits.cpp
   gui/live_stop_dialogs.cpp
   gui/log_panel.cpp

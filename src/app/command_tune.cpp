@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ballplate/common/units.hpp"
 #include "ballplate/common/version.hpp"
 #include "ballplate/pipeline/gains_file.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
@@ -53,7 +54,8 @@ nlohmann::json gainsJson(const control::ControllerGains& g) {
             {"derivative_filter_s", g.x.derivativeFilterS},
             {"actuation_delay_s", g.estimator.actuationDelayS},
             {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
-            {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS}};
+            {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS},
+            {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)}};
 }
 
 nlohmann::json designJson(const tuning::SecondOrderDesign& d) {

@@ -91,8 +91,9 @@ Setpoint BallController::streamAt(double timeS) const {
     // was due, so that if the stream has ended the setpoint is stopping already, and if the
     // point was only late the path takes up again within a hair of where it left off.
     if (!overdue_ || overdueFromS_ != dueS) {
-        overdue_ = MovePlan::fromMotion(stream_.at(dueS), stream_.last(), dueS,
-                                        moveLimits_->forLoopDelay(loopDelayS_));
+        overdue_ = MovePlan::fromMotion(
+            stream_.at(dueS), stream_.last(), dueS,
+            moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad));
         overdueFromS_ = dueS;
     }
     return overdue_->at(streamS);
@@ -125,7 +126,8 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
         return streamAt(aimS);
     }
     // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
-    const MoveLimits limits = moveLimits_->forLoopDelay(loopDelayS_);
+    const MoveLimits limits =
+        moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad);
     if (streamed) {
         // The stream stopped or jumped: stop from where its path was going, then make for the
         // point.

@@ -59,11 +59,13 @@ MoveLimits MoveLimits::forRig(double tiltLimitRad, double servoSpeedDegPerS,
     return limits;
 }
 
-MoveLimits MoveLimits::forLoopDelay(double loopDelayS) const {
+MoveLimits MoveLimits::forLoopDelay(double loopDelayS, double tiltPerLoopDelayRad) const {
     MoveLimits limits = *this;
     if (!(loopDelayS > 0.0) || !std::isfinite(loopDelayS))
         return limits;
-    const double tiltRateRadPerS = kMoveTiltPerLoopDelayRad / loopDelayS;
+    if (!(tiltPerLoopDelayRad > 0.0) || !std::isfinite(tiltPerLoopDelayRad))
+        tiltPerLoopDelayRad = kMoveTiltPerLoopDelayRad;
+    const double tiltRateRadPerS = tiltPerLoopDelayRad / loopDelayS;
     const double feedforwardTiltRad = std::asin(maxAccelerationMps2 / kRollingAccelerationMps2);
     limits.maxJerkMps3 = std::min(
         maxJerkMps3, kRollingAccelerationMps2 * std::cos(feedforwardTiltRad) * tiltRateRadPerS);

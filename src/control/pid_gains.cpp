@@ -54,6 +54,13 @@ std::string PidGains::validate() const {
     return {};
 }
 
+namespace {
+
+constexpr double kLeastMoveTiltRad = 0.5 * kPi / 180.0;
+constexpr double kMostMoveTiltRad = 20.0 * kPi / 180.0;
+
+}  // namespace
+
 std::string ControllerGains::validate() const {
     if (auto problem = x.validate(); !problem.empty())
         return "x axis: " + problem;
@@ -61,6 +68,9 @@ std::string ControllerGains::validate() const {
         return "y axis: " + problem;
     if (auto problem = estimator.validate(); !problem.empty())
         return "estimator: " + problem;
+    if (!std::isfinite(moveTiltPerLoopDelayRad) || moveTiltPerLoopDelayRad < kLeastMoveTiltRad ||
+        moveTiltPerLoopDelayRad > kMostMoveTiltRad)
+        return "a move's tilt per loop delay must be 0.5..20 deg";
     return {};
 }
 

@@ -47,6 +47,7 @@
 #include "recording_control.hpp"
 #include "source_panel.hpp"
 #include "top_view_panel.hpp"
+#include "tuner_offer.hpp"
 #include "tuning_panel.hpp"
 #include "user_files.hpp"
 
@@ -115,6 +116,13 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
 
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_, *topView_);
     recording_ = std::make_unique<RecordingControl>(*host_, options.rigFile);
+    auto* tunerOffer = new TunerOffer(*host_, this);
+    connect(tunerOffer, &TunerOffer::tuneAsked, this, [this] {
+        if (QDockWidget* tuning = findChild<QDockWidget*>("tuning")) {
+            tuning->show();
+            tuning->raise();
+        }
+    });
     connect(camera_, &CameraPanel::pixelClicked, detection_, &DetectionPanel::pickColour);
     connect(control_, &ControlPanel::disturbed, plots_, &PlotsPanel::restartSettling);
     connect(source_, &SourcePanel::problem, this, [this](QString m) { tell(m, true); });

@@ -46,6 +46,7 @@ class MainWindow : public QMainWindow {
     ManualPanel* manualPanel() const { return manual_; }
     ControlPanel* controlPanel() const { return control_; }
     PlotsPanel* plotsPanel() const { return plots_; }
+    TuningPanel* tuningPanel() const { return tuning_; }
     class LogPanel* logPanel() const {
         return log_;
     }

@@ -102,8 +102,9 @@ QString TopViewPanel::previewMove(QPointF px) {
         } else if (!limits) {
             text = tr("A click here: a plain step of %1 cm").arg(cm, 0, 'f', 1);
         } else {
-            const control::PlannedMove move(from, {to.x, to.y}, 0.0,
-                                            limits->forLoopDelay(s->moveLoopDelayS));
+            const control::PlannedMove move(
+                from, {to.x, to.y}, 0.0,
+                limits->forLoopDelay(s->moveLoopDelayS, s->moveTiltPerLoopDelayRad));
             text = tr("A click here: a %1 s move of %2 cm")
                        .arg(move.durationS(), 0, 'f', 2)
                        .arg(cm, 0, 'f', 1);

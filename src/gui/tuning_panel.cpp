@@ -6,6 +6,7 @@
 #include <QtCharts/QValueAxis>
 #include <cmath>
 
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "live_stop_dialogs.hpp"
@@ -41,11 +42,16 @@ QString describe(const tuning::Performance& p) {
 }
 
 QString describeGains(const control::ControllerGains& g) {
-    return QString::asprintf(
+    QString text = QString::asprintf(
         "Kp %.3f, Ki %.3f, Kd %.3f, derivative filter %.0f ms, prediction "
         "%.0f ms",
         g.x.kpDegPerCm(), g.x.kiDegPerCmS(), g.x.kdDegSPerCm(), 1000.0 * g.x.derivativeFilterS,
         1000.0 * g.estimator.actuationDelayS);
+    if (g.moveTiltPerLoopDelayRad != control::kMoveTiltPerLoopDelayRad)
+        text += QObject::tr(", gentler moves (%1° per loop delay, not %2°)")
+                    .arg(radToDeg(g.moveTiltPerLoopDelayRad), 0, 'f', 1)
+                    .arg(radToDeg(control::kMoveTiltPerLoopDelayRad), 0, 'f', 1);
+    return text;
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "ballplate/common/units.hpp"
+
 namespace ballplate::pipeline {
 namespace {
 
@@ -29,7 +31,8 @@ nlohmann::json gainsJson(const control::ControllerGains& gains) {
             {"estimator",
              {{"actuation_delay_s", e.actuationDelayS},
               {"acceleration_noise_mps2", e.accelerationNoiseMps2},
-              {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS}}}};
+              {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS}}},
+            {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)}};
 }
 
 control::ControllerGains gainsFrom(const config::JsonFields& g) {
@@ -47,6 +50,8 @@ control::ControllerGains gainsFrom(const config::JsonFields& g) {
             e.fail("", problem);
         e.rejectUnknownKeys();
     }
+    gains.moveTiltPerLoopDelayRad = degToRad(
+        g.numberOr("move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)));
     g.rejectUnknownKeys();
     if (const std::string problem = gains.validate(); !problem.empty())
         g.fail("", problem);

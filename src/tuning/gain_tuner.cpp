@@ -8,6 +8,7 @@
 
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/common/units.hpp"
 #include "parallel_runs.hpp"
 
 namespace ballplate::tuning {
@@ -41,6 +42,9 @@ constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1, 0.2, 0.4};
 // The grid's second pass, when no design settles with the estimator's defaults.
 constexpr double kFastDriftNoise = 0.1;
 constexpr double kFastDrift = 0.2;
+// Then gentler moves (the tilt's turn per loop delay, 6° by default): on a slow camera with
+// play the move's own turn, not the gains, decides the overshoot.
+constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
 // A design holds better than the gains in use when its hold RMS is under this share of theirs.
 constexpr double kHoldMargin = 0.95;
 // A request is met when the twin's step settles within this share of the asked time.
@@ -308,7 +312,16 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
             c.gains.estimator.biasDriftMps2PerRootS = kFastDrift;
             c.performance = {};
         }
-        search.run(grid, stepOnly, 0.35, 0.45);
+        search.run(grid, stepOnly, 0.35, 0.4);
+        usable = usableOf(grid);
+    }
+    for (std::size_t i = 0; i < std::size(kGentlerMoveTiltsDeg) && usable.empty(); ++i) {
+        for (auto& c : grid) {
+            c.gains.moveTiltPerLoopDelayRad = degToRad(kGentlerMoveTiltsDeg[i]);
+            c.performance = {};
+        }
+        const double share = 0.05 / std::size(kGentlerMoveTiltsDeg);
+        search.run(grid, stepOnly, 0.4 + share * i, 0.4 + share * (i + 1));
         usable = usableOf(grid);
     }
     if (usable.empty()) {
@@ -360,7 +373,9 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
             for (int k = 0; k < kRefineSteps; ++k) {
                 const double f = std::pow(gridRatio(), -1.0 + 2.0 * (k + 0.5) / kRefineSteps);
                 Candidate c = search.candidate(best.dampingRatio * dz, best.settlingS() * f);
-                c.gains.estimator = bestDesigned->gains.estimator;  // the pass it came from
+                // The pass it came from: its estimator and its moves.
+                c.gains.estimator = bestDesigned->gains.estimator;
+                c.gains.moveTiltPerLoopDelayRad = bestDesigned->gains.moveTiltPerLoopDelayRad;
                 refined.push_back(c);
             }
         }
@@ -416,8 +431,38 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
 
     // 5. Asked for the fastest, when nothing beats the gains in use everywhere (a twin they
     // already hold well), the slower designs that still step sooner than they do get their
-    // chance. (A settling time asked keeps the designs near it.)
-    if (fastest && !anyBeats(shortlist, current) && current.performance.stepSettlingS) {
+    // chance. (A settling time asked keeps the designs near it.) When every design on the
+    // shortlist drops the ball somewhere (stiff gains on slow servos with play lose it to a
+    // push), softer ones get theirs, with gentler moves too (soft gains overshoot more):
+    // spread over all of them, fastest first.
+    const bool noneComplete = std::none_of(shortlist.begin(), shortlist.end(), complete);
+    if (fastest && noneComplete) {
+        std::vector<Candidate> pool;
+        for (const auto& c : usable) {
+            if (!c.inUse && !search.closeToBest(c, bestMiss))
+                pool.push_back(c);
+        }
+        const double gridTiltRad = grid.front().gains.moveTiltPerLoopDelayRad;
+        for (double tiltDeg : kGentlerMoveTiltsDeg) {
+            if (degToRad(tiltDeg) >= gridTiltRad)
+                continue;
+            std::vector<Candidate> gentle = grid;
+            for (auto& c : gentle) {
+                c.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
+                c.performance = {};
+            }
+            search.run(gentle, stepOnly, 0.85, 0.86);
+            for (auto& c : usableOf(gentle))
+                pool.push_back(c);
+        }
+        std::sort(pool.begin(), pool.end(), byStep);
+        std::vector<Candidate> softer;
+        const std::size_t stride = std::max<std::size_t>(1, pool.size() / kShortlistSize);
+        for (std::size_t i = 0; i < pool.size() && softer.size() < kShortlistSize; i += stride)
+            softer.push_back(pool[i]);
+        search.run(softer, theRest, 0.86, 0.88);
+        shortlist.insert(shortlist.end(), softer.begin(), softer.end());
+    } else if (fastest && !anyBeats(shortlist, current) && current.performance.stepSettlingS) {
         std::vector<Candidate> slower;
         for (const auto& c : usable) {
             if (!c.inUse && !search.closeToBest(c, bestMiss) &&
@@ -454,6 +499,31 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
         } else if (!measured.fell && measured.stepSettlingS && !closest) {
             closest = &best[i];
             closestMeasured = measured;
+        }
+    }
+    // None kept the overshoot on fresh noise, nor do the gains in use: the same designs with
+    // gentler moves, since on a slow camera with play the move's turn decides the overshoot.
+    std::vector<Candidate> gentler;
+    if (!chosen && !currentMeets) {
+        for (std::size_t i = 0; i < std::min(kValidated, best.size()); ++i) {
+            for (double tiltDeg : kGentlerMoveTiltsDeg) {
+                if (degToRad(tiltDeg) >= best[i].gains.moveTiltPerLoopDelayRad)
+                    continue;
+                Candidate c = best[i];
+                c.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
+                gentler.push_back(c);
+            }
+        }
+    }
+    for (std::size_t i = 0; i < gentler.size() && !chosen; ++i) {
+        const Performance measured = measureOverSeeds(rig, twin, gentler[i].gains, kCheckSeeds,
+                                                      Tests::all(), search.stepDurationS);
+        result.twinRuns += 6 * static_cast<int>(kCheckSeeds.size());
+        if (progress && !progress(0.98))
+            throw TuneCancelled();
+        if (meetsRequest(measured)) {
+            chosen = &gentler[i];
+            result.measured = measured;
         }
     }
     if (!chosen && currentMeets) {

@@ -40,8 +40,12 @@ bool RigVerdict::slowerOnItsWorstSeed() const {
            slower(tuned.plainStepSettlingS, defaults.plainStepSettlingS);
 }
 
+bool survives(const Performance& measured) {
+    return measured.stepSettlingS && *measured.stepSettlingS <= kSettledWithinS && !measured.fell;
+}
+
 bool RigVerdict::defaultsPass() const {
-    return defaults.stepSettlingS && *defaults.stepSettlingS <= kSettledWithinS && !defaults.fell;
+    return survives(defaults);
 }
 
 bool RigVerdict::tunerPasses() const {
@@ -58,6 +62,11 @@ constexpr double kHeldOutDurationS = 16.0;  // long enough to see any step the t
 
 }  // namespace
 
+Performance measureHeldOut(const config::RigConfig& rig, const twin::TwinParams& twin,
+                           const control::ControllerGains& gains) {
+    return measureOverSeeds(rig, twin, gains, heldOutSeeds(), Tests::all(), kHeldOutDurationS);
+}
+
 RigVerdict judgeTuning(const config::RigConfig& rig, const twin::TwinParams& twin, bool alsoAsked,
                        unsigned threads) {
     RigVerdict v;
@@ -67,11 +76,9 @@ RigVerdict judgeTuning(const config::RigConfig& rig, const twin::TwinParams& twi
     v.fastest = tuneController(rig, twin, request);
     v.fastestTuneS =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    v.defaults = measureOverSeeds(rig, twin, request.current, heldOutSeeds(), Tests::all(),
-                                  kHeldOutDurationS);
+    v.defaults = measureHeldOut(rig, twin, request.current);
     if (v.fastest.met)
-        v.tuned = measureOverSeeds(rig, twin, v.fastest.chosen.gains, heldOutSeeds(), Tests::all(),
-                                   kHeldOutDurationS);
+        v.tuned = measureHeldOut(rig, twin, v.fastest.chosen.gains);
     if (alsoAsked && v.fastest.met && v.fastest.measured.stepSettlingS) {
         v.askedSettlingS =
             std::clamp(kAskedOverFastest * *v.fastest.measured.stepSettlingS, 0.2, 10.0);

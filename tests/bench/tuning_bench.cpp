@@ -1,8 +1,11 @@
 // The tuning's figures side by side with the default gains', on the default twin and three
 // named twins, then over a seeded population of drawn rigs, in one run:
-// `build/bench/tuning_bench [RIGS]` (RIGS drawn rigs, 30 unless given; 0 skips them).
+// `build/bench/tuning_bench [RIGS [SEED]]` (RIGS rigs drawn with SEED, 30 and 2026 unless given;
+// 0 skips them).
 // `build/bench/tuning_bench --write-twins RIGS DIR` writes the drawn rigs as twin files
 // (DIR/rig_00.json, …) for `ballplate sim --twin` and `ballplate tune --twin`.
+// `build/bench/tuning_bench --defaults RIGS [SEED]` compares the default gains with variants of
+// them over RIGS rigs drawn with SEED (2026 unless given).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +14,7 @@
 #include <vector>
 
 #include "ballplate/common/median.hpp"
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
@@ -42,13 +46,13 @@ double share(int count, int of) {
 
 constexpr std::uint64_t kPopulationSeed = 2026;
 
-void population(const config::RigConfig& rig, int count) {
+void population(const config::RigConfig& rig, int count, std::uint64_t seed) {
     std::printf(
         "\nPopulation: %d rigs drawn with seed %llu (latency 20-180 ms, 15-120 fps, 150-600 "
         "deg/s,\nplay 0-2 deg, band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's "
         "scale +-4 %%),\njudged on held-out seeds 101-106: planned / plain step settling (s), the "
         "median seed, F: dropped anywhere.\n\n",
-        count, static_cast<unsigned long long>(kPopulationSeed));
+        count, static_cast<unsigned long long>(seed));
     std::printf("%3s %-96s | %-15s | %-15s | %5s %s\n", "#", "rig", "defaults", "tuned", "asked",
                 "verdict");
     int served = 0, refused = 0, slower = 0, slowerWorst = 0, dropped = 0, passes = 0,
@@ -57,7 +61,7 @@ void population(const config::RigConfig& rig, int count) {
     std::vector<double> tunedSteps, defaultSteps;
     double tuneSeconds = 0.0;
     int index = 0;
-    for (const auto& twin : twin::drawTwins(count, kPopulationSeed)) {
+    for (const auto& twin : twin::drawTwins(count, seed)) {
         const tuning::RigVerdict v = tuning::judgeTuning(rig, twin, true);
         tuneSeconds += v.fastestTuneS;
         served += v.served();
@@ -130,10 +134,66 @@ int writeTwins(int count, const std::string& dir) {
     return 0;
 }
 
+// The shipped default gains beside variants of them (the estimator's bias drift, gentler
+// moves), on the default twin (seeds 7-18) and by their survival over the population.
+int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed) {
+    struct Variant {
+        const char* name;
+        control::ControllerGains gains;
+    };
+    const control::ControllerGains shipped = control::defaultControllerGains();
+    std::vector<Variant> variants{{"shipped", shipped}};
+    for (double drift : {0.17, 0.2}) {
+        control::ControllerGains g = shipped;
+        g.estimator.biasDriftMps2PerRootS = drift;
+        variants.push_back({drift == 0.17 ? "drift 0.17" : "drift 0.2", g});
+    }
+    control::ControllerGains gentle = shipped;
+    gentle.moveTiltPerLoopDelayRad = degToRad(4.0);
+    variants.push_back({"4 deg moves", gentle});
+    const auto twins = twin::drawTwins(count, seed);
+    std::printf(
+        "Default gains and variants: the default twin on seeds 7-18 (planned step worst "
+        "seed, plain step,\npush, hold), then %d rigs drawn with seed %llu on seeds "
+        "101-106: settled within 8 s, nothing dropped.\n\n",
+        count, static_cast<unsigned long long>(seed));
+    std::printf("%-18s %5s %5s | %6s %6s %6s %6s %6s | %s\n", "gains", "drift", "move", "step_s",
+                "os_%", "plain", "push_s", "hold", "survive (failing rigs)");
+    const std::vector<std::uint64_t> checkSeeds{7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
+    for (const Variant& v : variants) {
+        const tuning::Performance p =
+            tuning::measureOverSeeds(rig, {}, v.gains, checkSeeds, tuning::Tests::all(), 8.0);
+        int survived = 0;
+        std::string failing;
+        for (std::size_t i = 0; i < twins.size(); ++i) {
+            if (tuning::survives(tuning::measureHeldOut(rig, twins[i], v.gains)))
+                ++survived;
+            else
+                failing += " " + std::to_string(i);
+        }
+        std::printf("%-18s %5.2f %5.1f | %6s %6s %6s %6s %6s | %.0f %% (%d of %d;%s)\n", v.name,
+                    v.gains.estimator.biasDriftMps2PerRootS,
+                    radToDeg(v.gains.moveTiltPerLoopDelayRad),
+                    bench::figure(p.stepSettlingS, "%.2f").c_str(),
+                    bench::figure(p.stepOvershootPct, "%.1f").c_str(),
+                    bench::figure(p.plainStepSettlingS, "%.2f").c_str(),
+                    bench::figure(p.pushSettlingS, "%.2f").c_str(),
+                    bench::figure(p.holdRmsMm, "%.2f").c_str(), share(survived, count), survived,
+                    count, failing.empty() ? " none" : failing.c_str());
+        std::fflush(stdout);
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     if (argc == 4 && std::string(argv[1]) == "--write-twins")
         return writeTwins(std::atoi(argv[2]), argv[3]);
+    if ((argc == 3 || argc == 4) && std::string(argv[1]) == "--defaults")
+        return compareDefaults(config::loadRigConfig(config::findDataFile("calib/rig.json")),
+                               std::atoi(argv[2]),
+                               argc == 4 ? std::strtoull(argv[3], nullptr, 10) : kPopulationSeed);
     const int rigs = argc > 1 ? std::atoi(argv[1]) : 30;
+    const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : kPopulationSeed;
     const config::RigConfig rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
     struct Case {
         const char* name;
@@ -175,6 +235,6 @@ int main(int argc, char** argv) {
                     worse.empty() ? "" : ("; not better on:" + worse).c_str());
     }
     if (rigs > 0)
-        population(rig, rigs);
+        population(rig, rigs, seed);
     return 0;
 }

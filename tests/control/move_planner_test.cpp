@@ -127,20 +127,34 @@ TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
     auto tiltRateOf = [&](const MoveLimits& l) {
         return l.maxJerkMps3 / (kRollingAccelerationMps2 * std::cos(feedforwardTilt));
     };
-    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180)), kMoveTiltPerLoopDelayRad / 0.180, 1e-9);
-    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.020)), tiltRateOf(limits), 1e-9);
-    EXPECT_EQ(limits.forLoopDelay(0.180).maxAccelerationMps2, limits.maxAccelerationMps2);
-    auto durationWithLatency = [&](double latencyS) {
-        BallController controller(reach(), defaultControllerGains());
+    const double sixDeg = kMoveTiltPerLoopDelayRad;
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, sixDeg)), sixDeg / 0.180, 1e-9);
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.020, sixDeg)), tiltRateOf(limits), 1e-9);
+    EXPECT_EQ(limits.forLoopDelay(0.180, sixDeg).maxAccelerationMps2, limits.maxAccelerationMps2);
+    // A tilt per delay that is no number is the default, never an unlimited turn.
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, std::nan(""))), sixDeg / 0.180, 1e-9);
+    auto durationWith = [&](double latencyS, const ControllerGains& gains) {
+        BallController controller(reach(), gains);
         controller.setMoveLimits(limits);
         controller.enable({}, {}, {0.0, 0.0});
         controller.update({true, 0.1, 0.0, 0.0}, {0.0, 0.0}, latencyS);
         return controller.move()->durationS();
     };
-    const double fast = durationWithLatency(0.020), slow = durationWithLatency(0.150);
+    const double fast = durationWith(0.020, defaultControllerGains()),
+                 slow = durationWith(0.150, defaultControllerGains());
     EXPECT_GT(slow, fast + 0.1);
     // The plan for the fast camera is the rig's own: the servos' quarter speed binds.
     EXPECT_NEAR(fast, PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, limits).durationS(), 1e-9);
+    // Gains that ask for a gentler turn get a longer move, as the limits for that turn plan it.
+    ControllerGains gentle = defaultControllerGains();
+    gentle.moveTiltPerLoopDelayRad = degToRad(3.0);
+    const double loopDelayS = 0.150 + BallController(reach(), gentle).setpointLeadS();
+    EXPECT_NEAR(
+        durationWith(0.150, gentle),
+        PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, limits.forLoopDelay(loopDelayS, degToRad(3.0)))
+            .durationS(),
+        1e-6);
+    EXPECT_GT(durationWith(0.150, gentle), slow + 0.05);
 }
 
 TEST(BallController, WithoutMoveLimitsASetpointStillJumps) {

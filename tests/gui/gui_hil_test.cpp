@@ -1,6 +1,7 @@
 // The operator's window driving the real firmware on a simulated Uno over a pty.
 #include <fcntl.h>
 #include <unistd.h>
+#include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QMessageBox>
@@ -25,6 +26,7 @@
 #include "plate_on_the_uno.hpp"
 #include "simulated_uno.hpp"
 #include "source_panel.hpp"
+#include "tuning_panel.hpp"
 
 using namespace ballplate;
 using namespace ballplate::gui;
@@ -65,6 +67,20 @@ class GuiHilTest : public QObject {
         window.sourcePanel()->connectSerial(QString::fromStdString(port));
         QVERIFY(
             spinUntil([&] { return last && last->rigName == port && last->link.connected; }, 15.0));
+        // The shipped gains do not suit every rig: connected with them, the window offers the
+        // tuner, without blocking anything; Open Tuning shows the Tuning panel.
+        QMessageBox* offer = nullptr;
+        QVERIFY(spinUntil(
+            [&] { return (offer = window.findChild<QMessageBox*>("tunerOffer")) != nullptr; },
+            3.0));
+        QVERIFY(offer->text().contains("shipped gains"));
+        QCOMPARE(offer->windowModality(), Qt::NonModal);
+        auto* tuningDock = window.findChild<QDockWidget*>("tuning");
+        tuningDock->close();  // closed by the operator earlier: Open Tuning shows it again
+        QVERIFY(spinUntil([&] { return !window.tuningPanel()->isVisible(); }, 2.0));
+        offer->findChild<QPushButton*>("tunerOfferYes")->click();
+        QVERIFY(spinUntil([&] { return window.tuningPanel()->isVisible(); }, 2.0));
+        QVERIFY(spinUntil([&] { return !window.findChild<QMessageBox*>("tunerOffer"); }, 2.0));
         QVERIFY(spinUntil(
             [&] {
                 return window.sourcePanel()->findChild<QLabel*>("firmwareVersion")->text() ==
@@ -201,6 +217,8 @@ class GuiHilTest : public QObject {
                           [&] { return std::abs(uno.pca().pulseUs(channel0) - levelUs) > 30; }));
         QTest::qWait(300);
         const double tiltedUs = last->pulsesUs[0];
+        // Once a connection: the alarms and stops above asked nothing again.
+        QVERIFY(!window.findChild<QMessageBox*>("tunerOffer"));
         window.sourcePanel()->disconnectSerial();
         QVERIFY(spinUntil([&] { return last && last->rigKind != rig::RigKind::Serial; }, 5.0));
         QTest::qWait(500);  // LEVEL eases the servos at about 1000 µs/s
@@ -228,6 +246,10 @@ class GuiHilTest : public QObject {
         MainWindow& window = *opened;
         SnapshotPtr last;
         keepLatest(window, last);
+        // Gains of the operator's own (tuned, loaded): the tuner is not offered.
+        window.host().changeSettings([](pipeline::LoopSettings& s) {
+            s.gains.x = s.gains.y = control::PidGains::fromOperatorUnits(1.6, 0.0, 0.8, 0.02);
+        });
         window.sourcePanel()->connectSerial(QString::fromStdString(uno.portPath()));
         QMessageBox* question = nullptr;
         QVERIFY(spinUntil(
@@ -238,6 +260,7 @@ class GuiHilTest : public QObject {
             15.0));
         QVERIFY2(question->text().contains("neu1: firmware 1100, rig file 1086"),
                  qPrintable(question->text()));
+        QVERIFY(!window.findChild<QMessageBox*>("tunerOffer"));
         question->button(QMessageBox::Yes)->click();
         QVERIFY(spinUntil(
             [&] { return last && last->link.connected && last->link.settingsMismatch.empty(); },

@@ -40,12 +40,6 @@ const std::vector<Named> kMainControls = {
     {"plots", {"pause", "window"}},
 };
 
-QDockWidget* dockOf(QWidget* w) {
-    while (w && !qobject_cast<QDockWidget*>(w))
-        w = w->parentWidget();
-    return static_cast<QDockWidget*>(w);
-}
-
 QScrollArea* scrollOf(QWidget* w) {
     while (w && !qobject_cast<QScrollArea*>(w))
         w = w->parentWidget();

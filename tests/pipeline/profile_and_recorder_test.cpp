@@ -33,6 +33,7 @@ Profile sampleProfile() {
     p.settings.gains.x = control::PidGains::fromOperatorUnits(1.2, 0.1, 0.6, 0.02);
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
     p.settings.gains.estimator = {0.045, 0.2, 0.03};
+    p.settings.gains.moveTiltPerLoopDelayRad = degToRad(4.5);
     control::SequenceTarget target;
     target.point = {0.04, -0.02};
     target.dwellS = 1.5;
@@ -68,6 +69,7 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03}));
+    EXPECT_NEAR(radToDeg(p.settings.gains.moveTiltPerLoopDelayRad), 4.5, 1e-12);
     ASSERT_EQ(p.settings.target.sequence.size(), 2u);
     EXPECT_TRUE(p.settings.target.sequence == sampleProfile().settings.target.sequence);
     EXPECT_FALSE(p.settings.plannedMoves);
@@ -135,6 +137,10 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
     EXPECT_NE(
         refused(replaced("\"bias_drift_mps2_per_root_s\"", "\"bias_drift\"")).find("bias_drift"),
         std::string::npos);
+    EXPECT_NE(refused(replaced("\"move_tilt_per_loop_delay_deg\": 4.5",
+                               "\"move_tilt_per_loop_delay_deg\": 0.1"))
+                  .find("a move's tilt per loop delay must be 0.5..20 deg"),
+              std::string::npos);
     EXPECT_NE(refused(replaced("\"source\": \"camera\"", "\"source\": \"webcam\"")).find("source"),
               std::string::npos);
     EXPECT_NE(refused(replaced("0.8,", "0.9,")).find("level_reference.board_to_camera"),
@@ -152,14 +158,17 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
 }
 
-// A profile written before the estimator was tuned loads with the estimator's defaults.
+// A profile written before the estimator and the move's turn were tuned loads with their
+// defaults.
 TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     nlohmann::json json = nlohmann::json::parse(profileToJson(sampleProfile()));
     json["gains"].erase("estimator");
+    json["gains"].erase("move_tilt_per_loop_delay_deg");
     const fs::path file = tempFile("old_profile.json");
     std::ofstream(file) << json.dump();
     const Profile p = loadProfile(file.string());
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{}));
+    EXPECT_DOUBLE_EQ(p.settings.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad);
     EXPECT_NEAR(p.settings.gains.x.kpDegPerCm(), 1.2, 1e-12);
     fs::remove(file);
 }

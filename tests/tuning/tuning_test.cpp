@@ -153,13 +153,37 @@ TEST(Tuning, GainsTunedForAnotherTwinAreNoSlowerThanTheDefaultsThereAndDropNothi
     }
 }
 
+// A slow camera on slow servos with play (170 ms, 83 fps, 192 deg/s, 1.8 deg): the default
+// gains overshoot the planned step past the 5 % asked, and stiffer designs lose the ball to a
+// push. Softer gains with moves gentler than the default 6 deg per loop delay are served, and
+// on the check's fresh noise they keep the overshoot asked and drop nothing.
+TEST(Tuning, ASlowRigWithPlayIsServedWithGentlerMoves) {
+    twin::TwinParams slowWithPlay;
+    slowWithPlay.cameraLatencyS = 0.170;
+    slowWithPlay.cameraFps = 83.0;
+    slowWithPlay.servoSpeedDegPerS = 192.0;
+    slowWithPlay.servoBacklashDeg = 1.8;
+    const TuneResult r = tuneController(shippedRig(), slowWithPlay, TuneRequest{});
+    ASSERT_TRUE(r.met) << r.refusal;
+    EXPECT_GT(r.currentMeasured.stepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_LT(r.chosen.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad - 1e-9);
+    EXPECT_LE(r.measured.stepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_FALSE(r.measured.fell);
+    EXPECT_TRUE(r.measured.pathsRan);
+    std::cout << "moves " << radToDeg(r.chosen.gains.moveTiltPerLoopDelayRad)
+              << " deg per loop delay, Kp " << r.chosen.gains.x.kpDegPerCm() << ", planned step "
+              << bench(r.measured.stepSettlingS) << " s (defaults "
+              << bench(r.currentMeasured.stepSettlingS) << " s, "
+              << bench(r.currentMeasured.stepOvershootPct) << " %)\n";
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
-// there that drop the ball nowhere, on held-out noise. Three of these four pass; the fourth
-// (17 fps, 1.2° play, servo 3's map 3 % off) is refused: every design's planned step, and the
-// defaults', overshoots past the 5 % asked (the bench's 20 rigs: docs/tuning.md). The test
-// holds that line and names each rig that fails.
+// there that drop the ball nowhere, on held-out noise. All four pass; the fourth (17 fps, 1.2°
+// play, servo 3's map 3 % off) only with moves gentler than the default 6° per loop delay:
+// with those every design's planned step, and the defaults', overshoots past the 5 % asked
+// (the bench's 20 rigs: docs/tuning.md). The test names each rig that fails.
 TEST(Tuning, ServesRigsDrawnFromThePopulation) {
     const config::RigConfig rig = shippedRig();
     int passes = 0, count = 0;
@@ -167,6 +191,9 @@ TEST(Tuning, ServesRigsDrawnFromThePopulation) {
         const RigVerdict v = judgeTuning(rig, twin, false);
         ++count;
         passes += v.tunerPasses();
+        std::cout << twin::describeDrawnTwin(twin) << ": moves "
+                  << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
+                  << " deg per loop delay\n";
         if (!v.tunerPasses())
             std::cout << twin::describeDrawnTwin(twin) << ": "
                       << (v.served() ? (v.tunedDropped() ? "dropped" : "slower")
@@ -177,7 +204,7 @@ TEST(Tuning, ServesRigsDrawnFromThePopulation) {
         }
     }
     std::cout << passes << " of " << count << " drawn rigs served\n";
-    EXPECT_GE(passes, 3);
+    EXPECT_EQ(passes, 4);
 }
 
 // The default gains settle the planned step within 8 s and drop the ball nowhere (step, circle,

@@ -8,6 +8,12 @@
 
 namespace ballplate::control {
 
+/// How far a move's tilt may turn over one loop delay unless the gains say otherwise: 6°. A 50 ms
+/// camera (80 ms with the actuation) keeps nearly the servos' quarter speed (75 of 88°/s: the step
+/// 0.68 s, not 0.67); a 157 ms one is held to 32°/s, where the default gains' planned step
+/// overshoots 4–5 % instead of 14 % (docs/control.md).
+inline constexpr double kMoveTiltPerLoopDelayRad = 6.0 * 3.14159265358979323846 / 180.0;
+
 /// What a planned move may ask of the ball: the acceleration the feedforward tilt gives and how
 /// fast that acceleration may change (the plate's tilt rate, through the servos' slew).
 struct MoveLimits {
@@ -32,16 +38,10 @@ struct MoveLimits {
     static MoveLimits forRig(double tiltLimitRad, double servoSpeedDegPerS, double servoResponseS);
     /// These limits for a loop that sees the ball `loopDelayS` after it was where it was and
     /// whose commands act later still (camera latency plus actuation): the move's tilt changes by
-    /// at most kMoveTiltPerLoopDelayRad over one loop delay, since the feedback corrects the move's
+    /// at most `tiltPerLoopDelayRad` over one loop delay, since the feedback corrects the move's
     /// errors only that late, and a faster turn past it leaves the ball overshooting the end.
-    MoveLimits forLoopDelay(double loopDelayS) const;
+    MoveLimits forLoopDelay(double loopDelayS, double tiltPerLoopDelayRad) const;
 };
-
-/// How far a move's tilt may turn over one loop delay: 6°. A 50 ms camera (80 ms with the
-/// actuation) keeps nearly the servos' quarter speed (75 of 88°/s: the step 0.68 s, not 0.67);
-/// a 157 ms one is held to 32°/s, where the default gains' planned step overshoots 4–5 %
-/// instead of 14 % (docs/control.md).
-inline constexpr double kMoveTiltPerLoopDelayRad = 6.0 * 3.14159265358979323846 / 180.0;
 
 /// A straight move of the setpoint from one point to another, along a jerk-limited bang-bang
 /// profile: the acceleration ramps to its limit, holds, ramps through zero to the opposite

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "ballplate/control/estimator_tuning.hpp"
+#include "ballplate/control/move_planner.hpp"
 
 namespace ballplate::control {
 
@@ -27,13 +28,17 @@ struct PidGains {
     bool operator==(const PidGains&) const = default;
 };
 
-/// The gains of both axes, whether the trajectory's acceleration is fed forward, and the ball
-/// estimator's tuning (how far ahead it predicts, how much it trusts the model).
+/// The gains of both axes, whether the trajectory's acceleration is fed forward, the ball
+/// estimator's tuning (how far ahead it predicts, how much it trusts the model) and how briskly
+/// a planned move's tilt may turn.
 struct ControllerGains {
     PidGains x;
     PidGains y;
     bool accelerationFeedforward = true;
     EstimatorTuning estimator;
+    /// How far a planned move's tilt may turn over one loop delay (MoveLimits::forLoopDelay):
+    /// a slow camera with play overshoots less with a gentler turn, which the tuner may choose.
+    double moveTiltPerLoopDelayRad = kMoveTiltPerLoopDelayRad;
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;

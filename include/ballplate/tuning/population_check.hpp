@@ -44,6 +44,14 @@ struct RigVerdict {
 /// The seeds the verdicts are judged on (the tuner designs on 1–3 and checks on 7–18): 101–106.
 std::vector<std::uint64_t> heldOutSeeds();
 
+/// `gains` on `twin` of `rig`, every test, on the held-out seeds: the measure of a verdict.
+Performance measureHeldOut(const config::RigConfig& rig, const twin::TwinParams& twin,
+                           const control::ControllerGains& gains);
+
+/// Gains measured so settle the planned step within the shipped step's 8 s on every seed and
+/// drop the ball nowhere (RigVerdict::defaultsPass).
+bool survives(const Performance& measured);
+
 /// Tunes `twin` of `rig` as fast as it goes (and, if `alsoAsked`, for 1.25× the time that
 /// reached) and measures the tuned and the default gains on the held-out seeds, every test.
 RigVerdict judgeTuning(const config::RigConfig& rig, const twin::TwinParams& twin, bool alsoAsked,
