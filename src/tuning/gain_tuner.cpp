@@ -429,14 +429,14 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
             shortlist.push_back(c);
     }
 
-    // 5. Asked for the fastest, when nothing beats the gains in use everywhere (a twin they
-    // already hold well), the slower designs that still step sooner than they do get their
-    // chance. (A settling time asked keeps the designs near it.) When every design on the
-    // shortlist drops the ball somewhere (stiff gains on slow servos with play lose it to a
-    // push), softer ones get theirs, with gentler moves too (soft gains overshoot more):
-    // spread over all of them, fastest first.
+    // 5. When every design on the shortlist drops the ball somewhere (stiff gains on slow
+    // servos with play lose it to a push), softer ones get their chance, with gentler moves too
+    // (soft gains overshoot more): spread over all of them, nearest the request first. Else,
+    // asked for the fastest, when nothing beats the gains in use everywhere (a twin they
+    // already hold well), the slower designs that still step sooner than they do get theirs.
+    // (A settling time asked keeps the designs near it.)
     const bool noneComplete = std::none_of(shortlist.begin(), shortlist.end(), complete);
-    if (fastest && noneComplete) {
+    if (noneComplete) {
         std::vector<Candidate> pool;
         for (const auto& c : usable) {
             if (!c.inUse && !search.closeToBest(c, bestMiss))
