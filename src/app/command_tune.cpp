@@ -96,7 +96,7 @@ int runTuneCommand(int argc, char** argv) {
         {"met", result.met},
         {"refusal", result.refusal.empty() ? nlohmann::json() : nlohmann::json(result.refusal)},
         {"gains", gainsJson(result.chosen.gains)},
-        {"design", designJson(result.chosen.design)},
+        {"design", result.chosen.designed ? designJson(result.chosen.design) : nlohmann::json()},
         {"pole_placement_alone", designJson(result.analytic)},
         {"predicted", performanceJson(result.predicted)},
         {"measured", performanceJson(result.measured)},

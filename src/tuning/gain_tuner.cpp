@@ -282,6 +282,7 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
     Candidate current;
     current.gains = request.current;
     current.inUse = true;
+    current.designed = false;
     {
         std::vector<Candidate> inUse{current};
         search.run(inUse, {true, true, true, true, false}, 0.0, 0.04);
@@ -401,8 +402,10 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
     result.currentMeasured = measureOverSeeds(rig, twin, request.current, kCheckSeeds, Tests::all(),
                                               search.stepDurationS);
     search.twinRuns += 6 * static_cast<int>(kCheckSeeds.size());
+    // The planned step in the overshoot asked, and the plain step settled too: gains whose
+    // plain step never settles on some seed serve no one who turns planning off.
     auto meetsRequest = [&](const Performance& p) {
-        return !p.fell && p.stepSettlingS &&
+        return !p.fell && p.stepSettlingS && p.plainStepSettlingS &&
                p.stepOvershootPct.value_or(0.0) <= request.overshootPct;
     };
     const bool currentMeets = meetsRequest(result.currentMeasured);
@@ -501,17 +504,23 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
             closestMeasured = measured;
         }
     }
-    // None kept the overshoot on fresh noise, nor do the gains in use: the same designs with
-    // gentler moves, since on a slow camera with play the move's turn decides the overshoot.
+    // None kept the overshoot on fresh noise, nor do the gains in use: the same designs, and
+    // then the gains in use, with gentler moves, since on a slow camera with play the move's
+    // turn decides the overshoot.
     std::vector<Candidate> gentler;
     if (!chosen && !currentMeets) {
-        for (std::size_t i = 0; i < std::min(kValidated, best.size()); ++i) {
+        std::vector<const Candidate*> again;
+        for (std::size_t i = 0; i < std::min(kValidated, best.size()); ++i)
+            again.push_back(&best[i]);
+        again.push_back(&current);
+        for (const Candidate* c : again) {
             for (double tiltDeg : kGentlerMoveTiltsDeg) {
-                if (degToRad(tiltDeg) >= best[i].gains.moveTiltPerLoopDelayRad)
+                if (degToRad(tiltDeg) >= c->gains.moveTiltPerLoopDelayRad)
                     continue;
-                Candidate c = best[i];
-                c.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
-                gentler.push_back(c);
+                Candidate gentle = *c;
+                gentle.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
+                gentle.inUse = false;  // no longer the gains in use
+                gentler.push_back(gentle);
             }
         }
     }

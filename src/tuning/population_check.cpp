@@ -20,6 +20,11 @@ bool slower(const std::optional<double>& tuned, const std::optional<double>& def
     return defaults && (!tuned || *tuned > (1.0 + kSlowerShare) * *defaults);
 }
 
+// A step the defaults settle that the tuned gains never do is slower, whatever the overshoot.
+bool unsettled(const std::optional<double>& tuned, const std::optional<double>& defaults) {
+    return defaults && !tuned;
+}
+
 }  // namespace
 
 bool RigVerdict::defaultsMeetOvershoot() const {
@@ -27,6 +32,9 @@ bool RigVerdict::defaultsMeetOvershoot() const {
 }
 
 bool RigVerdict::slowerThanDefaults() const {
+    if (unsettled(tuned.typicalStepSettlingS, defaults.typicalStepSettlingS) ||
+        unsettled(tuned.typicalPlainStepSettlingS, defaults.typicalPlainStepSettlingS))
+        return true;
     if (!defaultsMeetOvershoot())
         return false;  // quicker only by overshooting past the request: no bar to clear
     return slower(tuned.typicalStepSettlingS, defaults.typicalStepSettlingS) ||
@@ -34,6 +42,9 @@ bool RigVerdict::slowerThanDefaults() const {
 }
 
 bool RigVerdict::slowerOnItsWorstSeed() const {
+    if (unsettled(tuned.stepSettlingS, defaults.stepSettlingS) ||
+        unsettled(tuned.plainStepSettlingS, defaults.plainStepSettlingS))
+        return true;
     if (!defaultsMeetOvershoot())
         return false;
     return slower(tuned.stepSettlingS, defaults.stepSettlingS) ||

@@ -2,7 +2,7 @@
 // named twins, then over a seeded population of drawn rigs, in one run:
 // `build/bench/tuning_bench [RIGS [SEED]]` (RIGS rigs drawn with SEED, 30 and 2026 unless given;
 // 0 skips them).
-// `build/bench/tuning_bench --write-twins RIGS DIR` writes the drawn rigs as twin files
+// `build/bench/tuning_bench --write-twins RIGS DIR [SEED]` writes the drawn rigs as twin files
 // (DIR/rig_00.json, …) for `ballplate sim --twin` and `ballplate tune --twin`.
 // `build/bench/tuning_bench --defaults RIGS [SEED]` compares the default gains with variants of
 // them over RIGS rigs drawn with SEED (2026 unless given).
@@ -123,9 +123,9 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed) {
                 tuneSeconds / std::max(1, count));
 }
 
-int writeTwins(int count, const std::string& dir) {
+int writeTwins(int count, const std::string& dir, std::uint64_t seed) {
     int index = 0;
-    for (const auto& twin : twin::drawTwins(count, kPopulationSeed)) {
+    for (const auto& twin : twin::drawTwins(count, seed)) {
         char name[32];
         std::snprintf(name, sizeof name, "/rig_%02d.json", index++);
         config::writeFileAtomically(dir + name, twin::twinParamsJson(twin).dump(2) + "\n");
@@ -186,8 +186,9 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
 }
 
 int main(int argc, char** argv) {
-    if (argc == 4 && std::string(argv[1]) == "--write-twins")
-        return writeTwins(std::atoi(argv[2]), argv[3]);
+    if ((argc == 4 || argc == 5) && std::string(argv[1]) == "--write-twins")
+        return writeTwins(std::atoi(argv[2]), argv[3],
+                          argc == 5 ? std::strtoull(argv[4], nullptr, 10) : kPopulationSeed);
     if ((argc == 3 || argc == 4) && std::string(argv[1]) == "--defaults")
         return compareDefaults(config::loadRigConfig(config::findDataFile("calib/rig.json")),
                                std::atoi(argv[2]),

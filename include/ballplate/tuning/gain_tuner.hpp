@@ -33,6 +33,7 @@ struct Candidate {
     control::ControllerGains gains;
     Performance performance;  ///< the step only, unless the candidate was shortlisted
     bool inUse = false;       ///< these are the gains in use, not a design (`design` is unset)
+    bool designed = true;     ///< the gains come from `design` (not the gains in use, moved)
 };
 
 /// The outcome of a tuning: the chosen settings or a refusal, and the figures behind either.
