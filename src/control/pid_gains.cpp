@@ -56,8 +56,8 @@ std::string PidGains::validate() const {
 
 namespace {
 
-constexpr double kLeastMoveTiltRad = 0.5 * kPi / 180.0;
-constexpr double kMostMoveTiltRad = 20.0 * kPi / 180.0;
+constexpr double kLeastMoveTiltRad = degToRad(0.5);
+constexpr double kMostMoveTiltRad = degToRad(20.0);
 
 }  // namespace
 

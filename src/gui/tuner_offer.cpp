@@ -15,15 +15,16 @@ bool TunerOffer::worthOffering(const control::ControllerGains& gains) {
 }
 
 void TunerOffer::watch(const SnapshotPtr& s) {
-    const bool connected = s->rigKind == rig::RigKind::Serial && s->link.connected;
-    // Once a connection: a link that drops and retries is the same connection.
-    const bool serial = s->rigKind == rig::RigKind::Serial;
-    if (connected && !connected_ && worthOffering(host_.settings().gains))
+    // Once a connection: a serial rig whose link drops and retries is the same connection.
+    if (s->rigKind != rig::RigKind::Serial) {
+        askedThisConnection_ = false;
+        return;
+    }
+    if (!s->link.connected || askedThisConnection_)
+        return;
+    askedThisConnection_ = true;
+    if (worthOffering(host_.settings().gains))
         ask();
-    if (connected)
-        connected_ = true;
-    else if (!serial)
-        connected_ = false;
 }
 
 void TunerOffer::ask() {

@@ -30,7 +30,7 @@ class TunerOffer : public QObject {
 
     LoopHost& host_;
     QWidget* parent_;
-    bool connected_ = false;
+    bool askedThisConnection_ = false;
 };
 
 }  // namespace ballplate::gui

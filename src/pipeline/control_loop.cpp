@@ -457,7 +457,6 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);
     s.moveLoopDelayS = controller_.loopDelayS();
-    s.moveTiltPerLoopDelayRad = controller_.gains().moveTiltPerLoopDelayRad;
     if (const auto& move = controller_.move(); move && controller_.enabled()) {
         s.moveDurationS = move->durationS();
         s.moveLeftS = std::max(0.0, move->endS() - nowS);

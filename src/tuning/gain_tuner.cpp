@@ -61,6 +61,15 @@ double gridRatio() {
     return std::pow(kSlowestDesignS / kFastestDesignS, 1.0 / (kSettlingSteps - 1));
 }
 
+// `lot` again with moves turning `tiltRad` per loop delay, to be measured afresh.
+std::vector<Candidate> withMoves(std::vector<Candidate> lot, double tiltRad) {
+    for (auto& c : lot) {
+        c.gains.moveTiltPerLoopDelayRad = tiltRad;
+        c.performance = {};
+    }
+    return lot;
+}
+
 bool noWorse(const std::optional<double>& mine, const std::optional<double>& theirs) {
     return mine && (!theirs || *mine <= *theirs);
 }
@@ -317,10 +326,7 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
         usable = usableOf(grid);
     }
     for (std::size_t i = 0; i < std::size(kGentlerMoveTiltsDeg) && usable.empty(); ++i) {
-        for (auto& c : grid) {
-            c.gains.moveTiltPerLoopDelayRad = degToRad(kGentlerMoveTiltsDeg[i]);
-            c.performance = {};
-        }
+        grid = withMoves(std::move(grid), degToRad(kGentlerMoveTiltsDeg[i]));
         const double share = 0.05 / std::size(kGentlerMoveTiltsDeg);
         search.run(grid, stepOnly, 0.4 + share * i, 0.4 + share * (i + 1));
         usable = usableOf(grid);
@@ -449,11 +455,7 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
         for (double tiltDeg : kGentlerMoveTiltsDeg) {
             if (degToRad(tiltDeg) >= gridTiltRad)
                 continue;
-            std::vector<Candidate> gentle = grid;
-            for (auto& c : gentle) {
-                c.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
-                c.performance = {};
-            }
+            std::vector<Candidate> gentle = withMoves(grid, degToRad(tiltDeg));
             search.run(gentle, stepOnly, 0.85, 0.86);
             for (auto& c : usableOf(gentle))
                 pool.push_back(c);

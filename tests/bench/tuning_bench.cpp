@@ -142,15 +142,18 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         control::ControllerGains gains;
     };
     const control::ControllerGains shipped = control::defaultControllerGains();
-    std::vector<Variant> variants{{"shipped", shipped}};
-    for (double drift : {0.17, 0.2}) {
+    auto variant = [&](const char* name, double drift, double tiltRad) {
         control::ControllerGains g = shipped;
         g.estimator.biasDriftMps2PerRootS = drift;
-        variants.push_back({drift == 0.17 ? "drift 0.17" : "drift 0.2", g});
-    }
-    control::ControllerGains gentle = shipped;
-    gentle.moveTiltPerLoopDelayRad = degToRad(4.0);
-    variants.push_back({"4 deg moves", gentle});
+        g.moveTiltPerLoopDelayRad = tiltRad;
+        return Variant{name, g};
+    };
+    const double shippedDrift = shipped.estimator.biasDriftMps2PerRootS;
+    const double shippedTiltRad = shipped.moveTiltPerLoopDelayRad;
+    const std::vector<Variant> variants{{"shipped", shipped},
+                                        variant("drift 0.17", 0.17, shippedTiltRad),
+                                        variant("drift 0.2", 0.2, shippedTiltRad),
+                                        variant("4 deg moves", shippedDrift, degToRad(4.0))};
     const auto twins = twin::drawTwins(count, seed);
     std::printf(
         "Default gains and variants: the default twin on seeds 7-18 (planned step worst "

@@ -83,8 +83,6 @@ struct LoopSnapshot {
     /// The loop's delay as the controller last saw it (camera latency and actuation): a new
     /// move is planned as gently as that asks (MoveLimits::forLoopDelay).
     double moveLoopDelayS = 0.0;
-    /// How far a move's tilt may turn over that delay, from the gains in use.
-    double moveTiltPerLoopDelayRad = control::kMoveTiltPerLoopDelayRad;
     /// The kind of target the loop runs (a sequence's own targets are in the fields below).
     TargetKind targetKind = TargetKind::Point;
     std::optional<control::TrajectorySpec> path;  ///< the generated path, when that runs
