@@ -25,6 +25,7 @@ add_library(ballplate_core STATIC
   control/pid_axis.cpp
   control/ball_controller.cpp
   control/ball_estimator.cpp
+  control/hold_watch.cpp
   control/estimator_tuning.cpp
   control/trajectory.cpp
   control/move_planner.cpp

@@ -64,6 +64,7 @@ ballplate_test(control_tests
   control/pid_axis_test.cpp
   control/ball_controller_test.cpp
   control/ball_estimator_test.cpp
+  control/hold_watch_test.cpp
   control/trajectory_test.cpp
   control/move_planner_test.cpp
   control/move_plan_test.cpp

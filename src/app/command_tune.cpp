@@ -55,6 +55,7 @@ nlohmann::json gainsJson(const control::ControllerGains& g) {
             {"actuation_delay_s", g.estimator.actuationDelayS},
             {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
             {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS},
+            {"held_bias_drift_share", g.estimator.heldBiasDriftShare},
             {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)}};
 }
 

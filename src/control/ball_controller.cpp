@@ -20,6 +20,14 @@ double limitFeedforward(double tiltRad, double limitRad) {
     return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
 }
 
+// A ball held at a point: within this of it for this long. The band is five noise widths
+// (0.3 mm) and well inside the 5 mm a step is settled by. A rig with gear play holds its ball
+// only by the tilt's jitter, which a slow drift calms: the plate then floats in the play and the
+// ball wanders out. Within 1.5 mm for 2 s keeps that rig's ball held as before (a longer wait
+// at the point, on the rigs drawn with play), at 1 s or 2 mm some of them wandered past 5 mm.
+constexpr double kHeldBandM = 0.0015;
+constexpr double kHeldForS = 2.0;
+
 }  // namespace
 
 BallController::BallController(const kinematics::ReachableTilt& reach, const ControllerGains& gains,
@@ -30,7 +38,8 @@ BallController::BallController(const kinematics::ReachableTilt& reach, const Con
       gains_(gains),
       x_(gains.x),
       y_(gains.y),
-      estimator_(estimator, gains.estimator) {
+      estimator_(estimator, gains.estimator),
+      hold_(kHeldBandM, kHeldForS) {
     if (auto problem = gains.validate(); !problem.empty())
         throw std::invalid_argument(problem);
 }
@@ -181,6 +190,19 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
     return aim;
 }
 
+void BallController::watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS) {
+    const bool atRest =
+        isFixedPoint(target) && !following_ && (!move_ || nowS + setpointLeadS() >= move_->endS());
+    const bool held =
+        hold_.note(atRest, std::hypot(ball.xM - target.xM, ball.yM - target.yM), ball.timeS);
+    estimator_.setBiasDriftShare(held ? gains_.estimator.heldBiasDriftShare : 1.0);
+}
+
+void BallController::endHold() {
+    hold_.reset();
+    estimator_.setBiasDriftShare(1.0);
+}
+
 void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
                             const Setpoint& setpoint) {
     enabled_ = true;
@@ -189,6 +211,7 @@ void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasu
     following_ = false;
     lastTilt_ = reach_.clamp(currentTilt);
     estimator_.reset();
+    hold_.reset();
     if (ball.seen) {
         // A planned move starts where the ball is: the loops start from there too.
         const bool planned = moveLimits_ && isFixedPoint(setpoint);
@@ -213,6 +236,7 @@ void BallController::disable() {
     stream_.clear();
     following_ = false;
     estimator_.reset();
+    hold_.reset();
 }
 
 ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint& target,
@@ -242,6 +266,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
         double xM = ball.xM, yM = ball.yM;
         double vxMps = PidAxis::kDifferentiate, vyMps = PidAxis::kDifferentiate;
         if (estimator_.params().enabled) {
+            watchHold(ball, target, nowS);
             estimator_.measure(ball);
             const EstimatedBall predicted = estimator_.predictForCommandAt(nowS);
             xM = predicted.xM;
@@ -265,6 +290,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
         lastTimeS_ = ball.timeS;
         haveLastTime_ = true;
     } else {
+        endHold();
         ux = x_.updateWithoutMeasurement(limitX);
         uy = y_.updateWithoutMeasurement(limitY);
         haveLastTime_ = false;

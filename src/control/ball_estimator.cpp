@@ -49,8 +49,21 @@ void BallEstimator::retune(const EstimatorTuning& tuning) {
     tuning_ = tuning;
 }
 
+void BallEstimator::setBiasDriftShare(double share) {
+    if (!(share >= 0.0 && share <= 1.0))
+        throw std::invalid_argument("bias drift share must be 0..1");
+    // Out of a hold the offset may have changed while it was learnt slowly: it is as uncertain
+    // again as when the hold began, or the shrunk variance would learn the change late.
+    if (biasDriftShare_ == 1.0 && share < 1.0)
+        heldFromBiasVariance_ = covariance_(2, 2);
+    else if (biasDriftShare_ < 1.0 && share == 1.0)
+        covariance_(2, 2) = std::max(covariance_(2, 2), heldFromBiasVariance_);
+    biasDriftShare_ = share;
+}
+
 void BallEstimator::reset() {
     initialised_ = false;
+    biasDriftShare_ = 1.0;
     commands_.clear();
 }
 
@@ -147,7 +160,8 @@ void BallEstimator::measure(const BallMeasurement& m) {
         Eigen::Matrix3d f;
         f << 1.0, dt, 0.5 * dt * dt, 0.0, 1.0, dt, 0.0, 0.0, 1.0;
         const double qa = tuning_.accelerationNoiseMps2 * tuning_.accelerationNoiseMps2;
-        const double qb = tuning_.biasDriftMps2PerRootS * tuning_.biasDriftMps2PerRootS;
+        const double drift = biasDriftShare_ * tuning_.biasDriftMps2PerRootS;
+        const double qb = drift * drift;
         Eigen::Matrix3d noise = Eigen::Matrix3d::Zero();
         noise.topLeftCorner<2, 2>() << qa * std::pow(dt, 4) / 4.0, qa * std::pow(dt, 3) / 2.0,
             qa * std::pow(dt, 3) / 2.0, qa * dt * dt;

@@ -13,6 +13,8 @@ std::string EstimatorTuning::validate() const {
     if (!std::isfinite(biasDriftMps2PerRootS) || biasDriftMps2PerRootS < 0.0 ||
         biasDriftMps2PerRootS > 10.0)
         return "bias drift must be 0..10 m/s² per √s";
+    if (!std::isfinite(heldBiasDriftShare) || heldBiasDriftShare < 0.0 || heldBiasDriftShare > 1.0)
+        return "held bias drift share must be 0..1";
     return {};
 }
 

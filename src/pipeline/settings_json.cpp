@@ -31,7 +31,8 @@ nlohmann::json gainsJson(const control::ControllerGains& gains) {
             {"estimator",
              {{"actuation_delay_s", e.actuationDelayS},
               {"acceleration_noise_mps2", e.accelerationNoiseMps2},
-              {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS}}},
+              {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS},
+              {"held_bias_drift_share", e.heldBiasDriftShare}}},
             {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)}};
 }
 
@@ -46,6 +47,7 @@ control::ControllerGains gainsFrom(const config::JsonFields& g) {
         t.actuationDelayS = e.numberOr("actuation_delay_s", t.actuationDelayS);
         t.accelerationNoiseMps2 = e.numberOr("acceleration_noise_mps2", t.accelerationNoiseMps2);
         t.biasDriftMps2PerRootS = e.numberOr("bias_drift_mps2_per_root_s", t.biasDriftMps2PerRootS);
+        t.heldBiasDriftShare = e.numberOr("held_bias_drift_share", t.heldBiasDriftShare);
         if (auto problem = t.validate(); !problem.empty())
             e.fail("", problem);
         e.rejectUnknownKeys();

@@ -13,6 +13,12 @@ using namespace ballplate;
 
 namespace {
 
+struct HoldFigure {
+    double meanMm = 0.0;
+    double lowMm = 1e9;
+    double highMm = 0.0;
+};
+
 twin::Scenario step(bool planned) {
     twin::Scenario s = twin::builtinScenario("step");
     s.plannedMoves = planned;
@@ -79,17 +85,68 @@ int main() {
                 bench::figure(sq.rmsMm, "%.2f").c_str(), bench::figure(sq.worstMm, "%.2f").c_str());
     // The hold is noise-limited: one seed's figure scatters by ±0.04 mm, so the mean of five and
     // their range are what compare.
-    double holdSum = 0.0, holdLow = 1e9, holdHigh = 0.0;
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-        twin::Scenario hold = twin::builtinScenario("hold");
-        hold.seed = seed;
-        const double rms = metrics(hold).rmsMm.value_or(99.0);
-        holdSum += rms;
-        holdLow = std::min(holdLow, rms);
-        holdHigh = std::max(holdHigh, rms);
-    }
-    std::printf("  hold (mean of seeds 1-5)  %.3f (seeds %.3f-%.3f)\n", holdSum / 5.0, holdLow,
-                holdHigh);
+    auto holdOverSeeds = [&](const control::ControllerGains& g, double cameraNoiseM,
+                             std::uint64_t firstSeed = 1, std::uint64_t lastSeed = 5) {
+        HoldFigure f;
+        const double seeds = static_cast<double>(lastSeed - firstSeed + 1);
+        for (std::uint64_t seed = firstSeed; seed <= lastSeed; ++seed) {
+            twin::Scenario hold = twin::builtinScenario("hold");
+            hold.seed = seed;
+            hold.twin.cameraNoiseM = cameraNoiseM;
+            const double rms =
+                twin::computeMetrics(twin::runClosedLoop(rig, hold, g), hold).rmsMm.value_or(99.0);
+            f.meanMm += rms / seeds;
+            f.lowMm = std::min(f.lowMm, rms);
+            f.highMm = std::max(f.highMm, rms);
+        }
+        return f;
+    };
+    const double noiseM = twin::TwinParams{}.cameraNoiseM;
+    const HoldFigure hold = holdOverSeeds(gains, noiseM);
+    control::ControllerGains fullDrift = gains;
+    fullDrift.estimator.heldBiasDriftShare = 1.0;
+    std::printf("  hold (mean of seeds 1-5)  %.3f (seeds %.3f-%.3f)\n", hold.meanMm, hold.lowMm,
+                hold.highMm);
+    const HoldFigure atFullDrift = holdOverSeeds(fullDrift, noiseM);
+    std::printf("    with the offset drifting as fast held as moving  %.3f (seeds %.3f-%.3f)\n",
+                atFullDrift.meanMm, atFullDrift.lowMm, atFullDrift.highMm);
+    std::printf("    without camera noise (what the servos alone leave)  %.3f\n",
+                holdOverSeeds(gains, 0.0).meanMm);
+    // The floor: the best hold any of the loop's settings that trade noise against response
+    // reach on this twin and its noise, whatever they would do to a step. The best of many on
+    // seeds 1-5 is partly the luck of those seeds, so it is chosen there and measured, beside
+    // the shipped gains, on seeds 11-30.
+    control::ControllerGains floorGains = gains;
+    double bestMm = 1e9;
+    std::string floorDesign;
+    for (double kp : {1.0, 1.4, 2.0})
+        for (double kd : {0.5, 0.7, 1.0})
+            for (double accelerationNoise : {0.02, 0.03, 0.1})
+                for (double drift : {0.0, 0.007}) {
+                    control::ControllerGains g = gains;
+                    g.x = g.y = control::PidGains::fromOperatorUnits(kp, 0.0, kd,
+                                                                     gains.x.derivativeFilterS);
+                    g.estimator.accelerationNoiseMps2 = accelerationNoise;
+                    g.estimator.biasDriftMps2PerRootS = drift;
+                    g.estimator.heldBiasDriftShare = 1.0;
+                    const double mm = holdOverSeeds(g, noiseM).meanMm;
+                    if (mm < bestMm) {
+                        bestMm = mm;
+                        floorGains = g;
+                        char text[96];
+                        std::snprintf(text, sizeof text,
+                                      "Kp %.1f, Kd %.1f, acceleration noise %.2f, drift %.3f", kp,
+                                      kd, accelerationNoise, drift);
+                        floorDesign = text;
+                    }
+                }
+    const HoldFigure floor = holdOverSeeds(floorGains, noiseM, 11, 30);
+    const HoldFigure shipped = holdOverSeeds(gains, noiseM, 11, 30);
+    std::printf(
+        "    floor: the best of 54 hold designs on seeds 1-5 (%s; %.3f there), on seeds 11-30  "
+        "%.3f\n    the hold on seeds 11-30  %.3f, %+.0f %% from the floor\n",
+        floorDesign.c_str(), bestMm, floor.meanMm, shipped.meanMm,
+        100.0 * (shipped.meanMm - floor.meanMm) / floor.meanMm);
 
     // Both sensors are noisy (the rendered frames carry sensor noise), so each figure is the mean
     // of seeds 1-5, with the model's shortfall from the rendered figure as a share of the model's.
@@ -122,6 +179,7 @@ int main() {
     circleTwoLaps.durationS = 8.0;
     compare("circle r 8 cm, 4 s, RMS", circleTwoLaps, "mm", rms);
     compare("figure-eight r 7 cm, 8 s, RMS", twin::builtinScenario("figure8"), "mm", rms);
+    compare("hold, RMS", twin::builtinScenario("hold"), "mm", rms);
     compare("sequence, slowest target reached", twin::builtinScenario("sequence"), "s",
             [](const twin::SimRun& r, const twin::Scenario&) {
                 std::optional<double> slowest;

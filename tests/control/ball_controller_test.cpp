@@ -7,6 +7,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/control/ball_controller.hpp"
+#include "ballplate/control/move_planner.hpp"
 
 namespace ballplate::control {
 namespace {
@@ -118,6 +119,55 @@ TEST_F(Controller, LostBallHoldsTheIntegralTiltOnly) {
     // About a second of a 3 cm error at Ki = 0.5 rad/(m·s): the integral leans toward −x.
     EXPECT_NEAR(lost.tilt.betaRad, -0.5 * 0.03 * 30 * 0.033, 0.002);
     EXPECT_DOUBLE_EQ(lost.tilt.betaRad, stillLost.tilt.betaRad);
+}
+
+// A ball kept near a still setpoint is held after 2 s within 1.5 mm, and the estimator's offset
+// then drifts by the held share; a ball 2 mm out, a lost ball or a new target ends the hold at
+// once, and a planned move is no hold until it has ended.
+TEST_F(Controller, ABallKeptAtAStillSetpointIsHeldAndAnythingElseEndsTheHold) {
+    ControllerGains gains = defaultControllerGains();
+    BallController c(reach, gains);
+    c.setMoveLimits(MoveLimits::forRig(degToRad(20.0), 353.0, 0.015));
+    const Setpoint target{0.03, -0.02};
+    c.enable({}, {true, 0.03, -0.02, 0.0}, target);
+    double t = 0.0;
+    auto frame = [&](double xM, double yM, const Setpoint& to, bool seen = true) {
+        t += 1.0 / 30.0;
+        c.update({seen, xM, yM, t}, to, t + 0.05);
+    };
+    while (t < 1.9) {
+        frame(0.0305, -0.0205, target);
+        EXPECT_FALSE(c.holding()) << t;
+    }
+    for (int k = 0; k < 6; ++k)
+        frame(0.0305, -0.0205, target);
+    EXPECT_TRUE(c.holding());
+    frame(0.032, -0.0205, target);  // 2 mm out
+    EXPECT_FALSE(c.holding());
+    for (int k = 0; k < 70; ++k)
+        frame(0.03, -0.02, target);
+    EXPECT_TRUE(c.holding());
+    frame(0.03, -0.02, target, false);
+    EXPECT_FALSE(c.holding());
+    // A new target 5 cm away is a planned move: the hold counts from its end, even with the
+    // ball (somehow) at the target all along.
+    const Setpoint next{-0.02, -0.02};
+    frame(0.03, -0.02, next);
+    ASSERT_TRUE(c.move().has_value());
+    const double endS = c.move()->endS();
+    ASSERT_GT(endS - t, 0.3);
+    double heldAtS = 0.0;
+    while (heldAtS == 0.0 && t < endS + 3.0) {
+        frame(-0.02, -0.02, next);
+        if (c.holding())
+            heldAtS = t;
+    }
+    // A frame's time is its exposure, 50 ms before it is used, and the loops aim the lead
+    // (30 ms) past that: the first frame at rest is within a frame of the end less both, and
+    // 2 s of frames from it (to a frame: their times add up in floating point) is the hold.
+    const double firstAtRestS = endS - 0.05 - c.setpointLeadS();
+    EXPECT_GE(heldAtS, firstAtRestS + 2.0 - 1e-9);
+    EXPECT_LE(heldAtS, firstAtRestS + 2.0 + 2.0 / 30.0 + 1e-9);
 }
 
 // The operator's limit bites inside the controller (so the PID's anti-windup and the

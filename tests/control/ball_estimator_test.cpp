@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -73,6 +74,65 @@ TEST(BallEstimator, LearnsAPlateOffsetAsBias) {
     EXPECT_NEAR(estimator.predictAt(3.0).biasXMps2, hidden, 0.2 * hidden);
 }
 
+// A still ball under 0.3 mm of noise at 30 fps: the offset the filter learns wanders with the
+// noise, less at a held share of the drift. An offset that then appears (the plate's play
+// turned over) is learnt nearly as fast as by a filter never held once the share is back at 1,
+// and hardly while it stays low.
+TEST(BallEstimator, AHeldShareSteadiesTheOffsetAndLeavingItLearnsAChangeAsFast) {
+    const EstimatorTuning tuning{0.0, 0.1, 0.14};
+    BallEstimator never(quietParams(), tuning), left(quietParams(), tuning),
+        stays(quietParams(), tuning);
+    const double hidden = kRolling * std::sin(degToRad(0.5));
+    std::mt19937 random(5);
+    std::normal_distribution<double> noise(0.0, 0.0003);
+    double wanderNever = 0.0, wanderHeld = 0.0;
+    int wanderCount = 0;
+    BallEstimator* filters[] = {&never, &left, &stays};
+    double learnt[3] = {};
+    for (BallEstimator* e : filters)
+        e->commandSent(-1.0, {});
+    for (int k = 0; k <= 210; ++k) {
+        const double t = k / 30.0;
+        if (k == 30) {
+            left.setBiasDriftShare(0.05);
+            stays.setBiasDriftShare(0.05);
+        }
+        if (k == 186)  // 0.2 s after the offset appears, as a ball 1.5 mm out would end a hold
+            left.setBiasDriftShare(1.0);
+        const double since = std::max(0.0, t - 6.0);
+        const BallMeasurement m{true, 0.5 * hidden * since * since + noise(random), noise(random),
+                                t};
+        for (BallEstimator* e : filters)
+            e->measure(m);
+        if (k >= 187 && k < 197) {  // the first third of a second after the hold ended
+            for (int i = 0; i < 3; ++i)
+                learnt[i] += filters[i]->predictAt(t).biasXMps2 / 10.0;
+        }
+        if (t >= 3.0 && t < 6.0) {
+            wanderNever += std::pow(never.predictAt(t).biasXMps2, 2);
+            wanderHeld += std::pow(left.predictAt(t).biasXMps2, 2);
+            ++wanderCount;
+        }
+    }
+    EXPECT_LT(std::sqrt(wanderHeld / wanderCount), 0.5 * std::sqrt(wanderNever / wanderCount));
+    // Over the third of a second after the hold ended: the never-held filter has most of the
+    // offset, the one out of the hold most of that (36 % if its offset stayed as certain as the
+    // hold had made it), the one still held little of it.
+    EXPECT_NEAR(learnt[0], hidden, 0.3 * hidden);
+    EXPECT_GT(learnt[1], 0.6 * learnt[0]);
+    EXPECT_LT(learnt[2], 0.3 * learnt[0]);
+}
+
+TEST(BallEstimator, AHeldShareOutside0To1IsRefusedAndAResetEndsIt) {
+    BallEstimator estimator(quietParams());
+    EXPECT_THROW(estimator.setBiasDriftShare(1.5), std::invalid_argument);
+    EXPECT_THROW(estimator.setBiasDriftShare(std::nan("")), std::invalid_argument);
+    estimator.setBiasDriftShare(0.05);
+    EXPECT_DOUBLE_EQ(estimator.biasDriftShare(), 0.05);
+    estimator.reset();
+    EXPECT_DOUBLE_EQ(estimator.biasDriftShare(), 1.0);
+}
+
 TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
     BallEstimator estimator(quietParams());
     EXPECT_FALSE(estimator.predictAt(0.0).valid);
@@ -103,6 +163,7 @@ TEST(BallEstimator, InvalidParamsAreRefused) {
     EXPECT_THROW(estimator.retune({0.6, 0.1, 0.05}), std::invalid_argument);
     EXPECT_THROW(estimator.retune({0.03, 0.0, 0.05}), std::invalid_argument);
     EXPECT_THROW(estimator.retune({0.03, 0.1, std::nan("")}), std::invalid_argument);
+    EXPECT_THROW(estimator.retune({0.03, 0.1, 0.05, 1.2}), std::invalid_argument);
     EXPECT_DOUBLE_EQ(estimator.tuning().actuationDelayS, 0.030);
 }
 

@@ -32,7 +32,7 @@ Profile sampleProfile() {
     p.settings.ball.minRadiusPx = 9;
     p.settings.gains.x = control::PidGains::fromOperatorUnits(1.2, 0.1, 0.6, 0.02);
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
-    p.settings.gains.estimator = {0.045, 0.2, 0.03};
+    p.settings.gains.estimator = {0.045, 0.2, 0.03, 0.25};
     p.settings.gains.moveTiltPerLoopDelayRad = degToRad(4.5);
     control::SequenceTarget target;
     target.point = {0.04, -0.02};
@@ -68,7 +68,7 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_NEAR(p.settings.gains.x.kiDegPerCmS(), 0.1, 1e-12);
     EXPECT_NEAR(p.settings.gains.y.kdDegSPerCm(), 0.7, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
-    EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03}));
+    EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03, 0.25}));
     EXPECT_NEAR(radToDeg(p.settings.gains.moveTiltPerLoopDelayRad), 4.5, 1e-12);
     ASSERT_EQ(p.settings.target.sequence.size(), 2u);
     EXPECT_TRUE(p.settings.target.sequence == sampleProfile().settings.target.sequence);
@@ -158,13 +158,22 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
 }
 
-// A profile written before the estimator and the move's turn were tuned loads with their
-// defaults.
+// A profile written before the estimator, the move's turn or the held share were tuned loads
+// with their defaults.
 TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     nlohmann::json json = nlohmann::json::parse(profileToJson(sampleProfile()));
     json["gains"].erase("estimator");
     json["gains"].erase("move_tilt_per_loop_delay_deg");
     const fs::path file = tempFile("old_profile.json");
+    {
+        // Written before the held share: the estimator's other values, the share's default.
+        nlohmann::json olderEstimator = nlohmann::json::parse(profileToJson(sampleProfile()));
+        olderEstimator["gains"]["estimator"].erase("held_bias_drift_share");
+        std::ofstream(file) << olderEstimator.dump();
+        const control::EstimatorTuning e = loadProfile(file.string()).settings.gains.estimator;
+        EXPECT_DOUBLE_EQ(e.biasDriftMps2PerRootS, 0.03);
+        EXPECT_DOUBLE_EQ(e.heldBiasDriftShare, control::EstimatorTuning{}.heldBiasDriftShare);
+    }
     std::ofstream(file) << json.dump();
     const Profile p = loadProfile(file.string());
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{}));

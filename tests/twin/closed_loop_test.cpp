@@ -267,3 +267,51 @@ TEST_F(ClosedLoop, LongerCameraLatencyIsCompensatedFromTheTimestamps) {
 
 }  // namespace
 }  // namespace ballplate::twin
+
+namespace ballplate::twin {
+namespace {
+
+// A held ball: the estimator's offset drifts by a twentieth while the ball is held, so camera
+// noise turns into less tilt. On the default twin, seeds 1-5: 0.30 mm RMS against 0.48 mm at
+// the full drift (docs/control.md has the floor beside them, 0.24 mm); 0.33 mm leaves room for
+// the seeds' spread of ±0.04 mm.
+TEST_F(ClosedLoop, AHeldBallIsHeldCloserWhileTheOffsetDriftsSlowly) {
+    auto meanHoldMm = [&](double heldShare) {
+        control::ControllerGains gains = control::defaultControllerGains();
+        gains.estimator.heldBiasDriftShare = heldShare;
+        double sum = 0.0;
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            Scenario hold = builtinScenario("hold");
+            hold.seed = seed;
+            sum += run(hold, gains).rmsMm.value();
+        }
+        return sum / 5.0;
+    };
+    const double held = meanHoldMm(control::EstimatorTuning{}.heldBiasDriftShare);
+    const double full = meanHoldMm(1.0);
+    EXPECT_LT(held, 0.33);
+    EXPECT_GT(full, 1.4 * held);
+}
+
+// Gear play holds its ball only through the tilt's jitter, which the slow drift calms: a rig
+// with 1.6° of play, 8.8 µs of dead band, a 95 fps camera 86 ms late (one of the tuning
+// population's) keeps its ball within 5 mm from 3 s to 16 s after the step on all six held-out
+// seeds, as at the full drift; when a hold began after 1 s within 2 mm, four of them wandered out.
+TEST_F(ClosedLoop, ARigWithPlayStaysSettledWhileItsBallIsHeld) {
+    for (std::uint64_t seed = 101; seed <= 106; ++seed) {
+        Scenario step = builtinScenario("step");
+        step.durationS = 16.0;
+        step.seed = seed;
+        step.twin.servoBacklashDeg = 1.6067;
+        step.twin.servoDeadBandUs = 8.787;
+        step.twin.cameraFps = 94.80;
+        step.twin.cameraLatencyS = 0.08618;
+        step.twin.servoSpeedDegPerS = 554.5;
+        const RunMetrics m = run(step);
+        ASSERT_TRUE(m.settlingS.has_value()) << "seed " << seed;
+        EXPECT_LT(*m.settlingS, 3.0) << "seed " << seed;
+    }
+}
+
+}  // namespace
+}  // namespace ballplate::twin

@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "ballplate/control/ball_estimator.hpp"
+#include "ballplate/control/hold_watch.hpp"
 #include "ballplate/control/move_plan.hpp"
 #include "ballplate/control/pid_axis.hpp"
 #include "ballplate/control/pid_gains.hpp"
@@ -57,6 +58,9 @@ class BallController {
     const std::optional<MoveLimits>& moveLimits() const { return moveLimits_; }
     /// The move under way or last made, if any.
     const std::optional<MovePlan>& move() const { return move_; }
+    /// Whether the ball is held at a point (the setpoint at rest, the ball close for a while):
+    /// the estimator's offset then drifts by the tuning's held share.
+    bool holding() const { return hold_.held(); }
     /// Whether the fixed setpoints are coming as a stream, followed as a path.
     bool following() const { return following_; }
     /// What the loops aim at for `target` at `timeS`: the planned move's setpoint while it
@@ -85,6 +89,7 @@ class BallController {
     PidAxis x_;
     PidAxis y_;
     BallEstimator estimator_;
+    HoldWatch hold_;
     bool enabled_ = false;
     double lastTimeS_ = 0.0;
     double commandIntervalS_ = 1.0 / 30.0;  // between measurements, hence between commands
@@ -98,6 +103,10 @@ class BallController {
     // While the stream's next point is late: the setpoint slowing toward its last point.
     mutable std::optional<MovePlan> overdue_;
     mutable double overdueFromS_ = 0.0;
+    // Lets the estimator's offset drift slowly while the ball is held at a point.
+    void watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS);
+    // An unseen ball is not held.
+    void endHold();
     // The stream's path at `timeS`, allowing for the frames it is seen at.
     Setpoint streamAt(double timeS) const;
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.

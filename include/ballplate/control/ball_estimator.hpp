@@ -63,8 +63,13 @@ class BallEstimator {
     /// next steps (throws std::invalid_argument if invalid).
     void retune(const EstimatorTuning& tuning);
     const EstimatorTuning& tuning() const { return tuning_; }
+    /// Scales the tuning's bias drift from the next measurement on (1: as tuned; a held ball's
+    /// offset changes more slowly than a moving one's). Throws std::invalid_argument unless
+    /// the share is within 0..1.
+    void setBiasDriftShare(double share);
+    double biasDriftShare() const { return biasDriftShare_; }
 
-    /// Forgets the state and the command history.
+    /// Forgets the state, the command history and any hold's share of the drift.
     void reset();
     /// Records a tilt command sent at `sentS`; it moves the plate the tuning's delay later.
     void commandSent(double sentS, const kinematics::Tilt& tilt);
@@ -100,6 +105,8 @@ class BallEstimator {
 
     EstimatorParams params_;
     EstimatorTuning tuning_;
+    double biasDriftShare_ = 1.0;
+    double heldFromBiasVariance_ = 0.0;  // the offset's variance as a hold began
     bool initialised_ = false;
     double stateTimeS_ = 0.0;
     State state_ = State::Zero();

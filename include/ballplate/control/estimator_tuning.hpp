@@ -13,6 +13,10 @@ struct EstimatorTuning {
     /// late: at 0.05 the default gains left 10 of 30 drawn rigs unsettled after 8 s, at 0.14
     /// two (holding 0.53 mm on the default twin instead of 0.36; docs/tuning.md).
     double biasDriftMps2PerRootS = 0.14;
+    /// The share of that drift while the ball is held at a point (BallController's hold): a
+    /// held ball's offset changes slowly, and a fast drift turns camera noise into tilt
+    /// (0.48 mm RMS held on the default twin at 1, 0.30 at 0.05; docs/control.md).
+    double heldBiasDriftShare = 0.05;
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
