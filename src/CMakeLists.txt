@@ -26,6 +26,7 @@ add_library(ballplate_core STATIC
   control/ball_controller.cpp
   control/ball_estimator.cpp
   control/hold_watch.cpp
+  control/lap_learner.cpp
   control/estimator_tuning.cpp
   control/trajectory.cpp
   control/move_planner.cpp

@@ -65,6 +65,7 @@ ballplate_test(control_tests
   control/ball_controller_test.cpp
   control/ball_estimator_test.cpp
   control/hold_watch_test.cpp
+  control/lap_learner_test.cpp
   control/trajectory_test.cpp
   control/move_planner_test.cpp
   control/move_plan_test.cpp
@@ -92,6 +93,7 @@ ballplate_test(commission_tests
 )
 ballplate_test(pipeline_tests
   pipeline/control_loop_test.cpp
+  pipeline/target_runner_test.cpp
   pipeline/loop_service_test.cpp
   pipeline/profile_and_recorder_test.cpp
   pipeline/telemetry_stream_test.cpp

@@ -41,6 +41,10 @@ ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
         if (!refreshing_)
             host_.changeSettings([plain](pipeline::LoopSettings& s) { s.plannedMoves = !plain; });
     });
+    connect(ui_->learnLaps, &QCheckBox::toggled, this, [this](bool learn) {
+        if (!refreshing_)
+            host_.changeSettings([learn](pipeline::LoopSettings& s) { s.learnLaps = learn; });
+    });
     connect(ui_->loadGains, &QPushButton::clicked, this, &ControlPanel::chooseGainsFile);
     connect(ui_->stepButton, &QPushButton::clicked, this, &ControlPanel::step);
     connect(ui_->pushButton, &QPushButton::clicked, this, &ControlPanel::pushBall);
@@ -169,6 +173,7 @@ void ControlPanel::refresh() {
     }
     ui_->pathKind->setCurrentIndex(kind);
     ui_->plainSteps->setChecked(!s.plannedMoves);
+    ui_->learnLaps->setChecked(s.learnLaps);
     refreshing_ = false;
 }
 
@@ -198,11 +203,17 @@ QString ControlPanel::runningText(const pipeline::LoopSnapshot& s) {
                                  : path.kind == control::TrajectoryKind::FigureEight
                                      ? tr("figure-eight")
                                      : tr("square");
-            return tr("Running a %1, %2 cm, %3 s a lap: lap %4")
-                .arg(kind)
-                .arg(mToCm(path.radiusM), 0, 'f', 1)
-                .arg(path.periodS, 0, 'f', 1)
-                .arg(static_cast<int>(s.targetElapsedS / path.periodS) + 1);
+            const QString running = tr("Running a %1, %2 cm, %3 s a lap: lap %4")
+                                        .arg(kind)
+                                        .arg(mToCm(path.radiusM), 0, 'f', 1)
+                                        .arg(path.periodS, 0, 'f', 1)
+                                        .arg(static_cast<int>(s.targetElapsedS / path.periodS) + 1);
+            if (s.lapsLearnt < 0)
+                return running;
+            if (s.lapsLearnt == 0)
+                return tr("%1, learning from the next lap").arg(running);
+            return s.lapsLearnt == 1 ? tr("%1, learnt from 1 lap").arg(running)
+                                     : tr("%1, learnt from %2 laps").arg(running).arg(s.lapsLearnt);
         }
         case pipeline::TargetKind::DrawnPath:
             return tr("Running the drawn path (%1 points) at %2 cm/s, for %3 s")

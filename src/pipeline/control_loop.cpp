@@ -442,6 +442,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.timeS = frame.exposureS;
     s.mode = effectiveMode();
     target_.take(targetNow(nowS, &s), nowS);  // a new target (and sequence) starts now
+    target_.learnLaps(good_.learnLaps);
     if (s.mode == LoopMode::Balance)
         target_.observe(nowS, measurement);
     s.setpoint = target_.at(nowS);
@@ -453,7 +454,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     }
     s.cornerNoisePx = level_.stillFitPx();
     s.poseFitLimitPx = eye_.poseFitLimitPx();
-    const control::Setpoint led = target_.at(nowS + controller_.setpointLeadS());
+    const control::Setpoint led = target_.aimAt(nowS + controller_.setpointLeadS());
     send(decide(s.mode, measurement, led, nowS), nowS, &s);
     s.reference = controller_.referenceAt(s.setpoint, nowS);
     s.moveLoopDelayS = controller_.loopDelayS();

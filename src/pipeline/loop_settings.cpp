@@ -46,6 +46,8 @@ std::vector<std::string> settingsChanges(const LoopSettings& a, const LoopSettin
     noteChange(&out, "tilt limit", radToDeg(a.tiltLimitRad), radToDeg(b.tiltLimitRad), "°", 2);
     if (a.plannedMoves != b.plannedMoves)
         out.push_back(b.plannedMoves ? "moves planned" : "moves as plain steps");
+    if (a.learnLaps != b.learnLaps)
+        out.push_back(b.learnLaps ? "paths learnt lap by lap" : "paths not learnt");
     for (int leg = 0; leg < 3; ++leg)
         noteChange(&out, ("servo " + std::to_string(leg + 1) + " trim").c_str(), a.trimUs[leg],
                    b.trimUs[leg], "µs", 1);

@@ -78,6 +78,7 @@ std::string profileToJson(const Profile& p) {
                         {"gains", gainsJson(s.gains)},
                         {"limits", {{"tilt_limit_deg", radToDeg(s.tiltLimitRad)}}},
                         {"planned_moves", s.plannedMoves},
+                        {"learn_laps", s.learnLaps},
                         {"sequence", sequenceJson(s.target.sequence)},
                         {"trims_us", s.trimUs},
                         {"camera",
@@ -112,6 +113,7 @@ Profile loadProfile(const std::string& path) {
         l.rejectUnknownKeys();
     }
     s.plannedMoves = root.booleanOr("planned_moves", true);
+    s.learnLaps = root.booleanOr("learn_laps", false);
     for (const auto& item : root.objectsOr("sequence"))
         s.target.sequence.push_back(twin::parseSequenceTarget(item));
     const auto trims = root.numbers("trims_us");

@@ -40,6 +40,7 @@ RecordingInfo recordingInfoNow(const config::RigConfig& rig, const std::string& 
     info.rigSha256 = common::sha256Hex(info.rig.dump());
     info.gains = settings.gains;
     info.plannedMoves = settings.plannedMoves;
+    info.learnLaps = settings.learnLaps;
     info.tiltLimitRad = settings.tiltLimitRad;
     info.sourceKind = "unknown";  // until the loop has shown a frame
     if (latest) {
@@ -71,6 +72,7 @@ void saveRecordingInfo(const std::string& path, const RecordingInfo& info) {
         {"rig", {{"file", info.rigFile}, {"sha256", info.rigSha256}, {"content", info.rig}}},
         {"gains", gainsJson(info.gains)},
         {"planned_moves", info.plannedMoves},
+        {"learn_laps", info.learnLaps},
         {"tilt_limit_deg", radToDeg(info.tiltLimitRad)},
         {"files", {{"csv", info.csvFile}, {"video", info.videoFile}}}};
     if (info.calibration)
@@ -114,6 +116,7 @@ RecordingInfo loadRecordingInfo(const std::string& path) {
     }
     info.gains = gainsFrom(root.object("gains"));
     info.plannedMoves = root.booleanOr("planned_moves", true);
+    info.learnLaps = root.booleanOr("learn_laps", false);
     info.tiltLimitRad = degToRad(root.numberInOr("tilt_limit_deg", 20.0, 0.1, 45.0, "deg"));
     if (root.has("calibration"))
         info.calibration = calibrationFrom(root.object("calibration"));
@@ -152,7 +155,8 @@ std::string describeRecording(const RecordingInfo& info) {
             ", y Kp " + fixed(info.gains.y.kpDegPerCm(), 3) + " Ki " +
             fixed(info.gains.y.kiDegPerCmS(), 3) + " Kd " + fixed(info.gains.y.kdDegSPerCm(), 3) +
             ", delay " + fixed(1000.0 * info.gains.estimator.actuationDelayS, 0) + " ms, " +
-            (info.plannedMoves ? "planned moves" : "plain steps") + ", limit " +
+            (info.plannedMoves ? "planned moves" : "plain steps") +
+            (info.learnLaps ? ", paths learnt lap by lap" : "") + ", limit " +
             fixed(radToDeg(info.tiltLimitRad), 1) + "°";
     if (info.calibration) {
         const auto& c = *info.calibration;

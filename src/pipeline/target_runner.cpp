@@ -16,11 +16,47 @@ void TargetRunner::take(const TargetSettings& target, double nowS) {
     drawnLoop_.reset();
     if (!target.drawnPath.empty())
         drawnLoop_.emplace(control::drawnPathLoop(target.drawnPath, target.drawnPathSpeedMps));
+    startLearning();
+}
+
+void TargetRunner::learnLaps(bool on) {
+    if (on == learnLaps_)
+        return;
+    learnLaps_ = on;
+    startLearning();
+}
+
+void TargetRunner::startLearning() {
+    laps_.reset();
+    if (learnLaps_ && target_ && target_->trajectory && target_->sequence.empty())
+        laps_.emplace(target_->trajectory->periodS);
 }
 
 void TargetRunner::observe(double nowS, const control::BallMeasurement& ball) {
     if (sequence_)
         sequence_->observe(nowS, ball);
+    if (laps_ && ball.seen && ball.timeS >= startS_) {
+        // The error from the path where the ball was seen, not from the aim.
+        const control::Setpoint path = at(ball.timeS);
+        laps_->observe(ball.timeS - startS_, path.xM - ball.xM, path.yM - ball.yM);
+    }
+}
+
+control::Setpoint TargetRunner::aimAt(double nowS) const {
+    control::Setpoint sp = at(nowS);
+    if (!laps_ || nowS < startS_)
+        return sp;
+    const control::Setpoint c = laps_->correctionAt(nowS - startS_);
+    sp.xM += c.xM;
+    sp.yM += c.yM;
+    sp.vxMps += c.vxMps;
+    sp.vyMps += c.vyMps;
+    const double r = std::hypot(sp.xM, sp.yM);
+    if (r > mostRadiusM_) {
+        sp.xM *= mostRadiusM_ / r;
+        sp.yM *= mostRadiusM_ / r;
+    }
+    return sp;
 }
 
 control::Setpoint TargetRunner::at(double nowS) const {
@@ -53,6 +89,7 @@ void TargetRunner::describe(double nowS, LoopSnapshot* s) const {
     s->path = target_->trajectory;
     s->drawnPathPoints = static_cast<int>(target_->drawnPath.size());
     s->drawnPathSpeedMps = target_->drawnPathSpeedMps;
+    s->lapsLearnt = laps_ ? laps_->lapsLearnt() : -1;
     if (!sequence_)
         return;
     s->sequenceTargets = static_cast<int>(sequence_->targets().size());

@@ -9,6 +9,7 @@
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/control/ball_controller.hpp"
+#include "ballplate/control/lap_learner.hpp"
 #include "ballplate/twin/camera_model.hpp"
 #include "ballplate/twin/digital_twin.hpp"
 #include "ballplate/twin/rendered_eye.hpp"
@@ -79,8 +80,25 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     std::optional<control::SequenceRunner> sequence;
     if (!scenario.sequence.empty())
         sequence.emplace(scenario.sequence, 0.0);
-    auto targetAt = [&](double timeS) {
+    auto pathAt = [&](double timeS) {
         return sequence ? sequence->setpointAt(timeS) : scenario.setpointAt(timeS);
+    };
+    // Learning laps: the loops aim at the path plus what earlier laps taught; the error is
+    // always taken from the path itself.
+    std::optional<control::LapLearner> laps;
+    if (scenario.learnLaps && scenario.trajectory)
+        laps.emplace(scenario.trajectory->spec.periodS);
+    auto lapTimeOf = [&](double timeS) { return timeS - scenario.trajectory->startS; };
+    auto targetAt = [&](double timeS) {
+        control::Setpoint sp = pathAt(timeS);
+        if (laps && lapTimeOf(timeS) >= 0.0) {
+            const control::Setpoint c = laps->correctionAt(lapTimeOf(timeS));
+            sp.xM += c.xM;
+            sp.yM += c.yM;
+            sp.vxMps += c.vxMps;
+            sp.vyMps += c.vyMps;
+        }
+        return sp;
     };
     controller.enable({}, {}, targetAt(0.0));
 
@@ -107,6 +125,10 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             const control::BallMeasurement seen = camera.take();
             if (sequence)
                 sequence->observe(now, seen);
+            if (laps && seen.seen) {
+                const control::Setpoint path = pathAt(seen.timeS);
+                laps->observe(lapTimeOf(seen.timeS), path.xM - seen.xM, path.yM - seen.yM);
+            }
             const control::ControlOutput out =
                 controller.update(seen, targetAt(now + controller.setpointLeadS()), now);
             ++run.controlSteps;
@@ -127,7 +149,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             const auto& pose = twin.platePose();
             run.samples.push_back({now,
                                    twin.ball(),
-                                   controller.referenceAt(targetAt(now), now),
+                                   laps ? pathAt(now) : controller.referenceAt(targetAt(now), now),
                                    lastCommand,
                                    {pose.alphaRad, pose.betaRad},
                                    pose,

@@ -232,6 +232,9 @@ Scenario parseScenario(const nlohmann::json& original, const std::string& source
     if (moves != "planned" && moves != "step")
         root.fail("moves", "must be \"planned\" or \"step\"");
     s.plannedMoves = moves == "planned";
+    s.learnLaps = root.booleanOr("learn_laps", false);
+    if (s.learnLaps && !s.trajectory)
+        root.fail("learn_laps", "learns the laps of a trajectory: this scenario has none");
     // Bound a run's work, whatever mix of duration and step asks for it (about a minute).
     constexpr double kMaxPhysicsSteps = 2.4e6;
     if (s.durationS / s.twin.physicsStepS > kMaxPhysicsSteps) {

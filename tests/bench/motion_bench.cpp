@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/twin/closed_loop.hpp"
@@ -74,6 +75,28 @@ int main() {
                 bench::figure(metrics(circle).rmsMm, "%.2f").c_str());
     std::printf("  figure-eight r 7 cm, 8 s  %s\n",
                 bench::figure(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
+    // Learnt lap by lap: laps 4-20, mean of seeds 1-3 (the lap's own RMS from the path).
+    auto learntFromLapFour = [&](twin::Scenario s, bool learn) {
+        const double lapS = s.trajectory->spec.periodS;
+        s.durationS = 20 * lapS;
+        s.learnLaps = learn;
+        double sum = 0.0;
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            s.seed = seed;
+            sum += 1000.0 *
+                   twin::rmsFromPathM(twin::runClosedLoop(rig, s, gains), s.trajectory->spec,
+                                      3 * lapS) /
+                   3.0;
+        }
+        return sum;
+    };
+    for (const auto& [name, scenario] :
+         {std::pair{"circle r 8 cm, 4 s", twin::builtinScenario("fast-circle")},
+          std::pair{"figure-eight r 7 cm, 8 s", twin::builtinScenario("figure8")}}) {
+        std::printf(
+            "  %-24s  from lap 4 of 20, seeds 1-3: %.2f not learnt, %.2f learnt lap by lap\n", name,
+            learntFromLapFour(scenario, false), learntFromLapFour(scenario, true));
+    }
     twin::Scenario square = circle;
     square.trajectory->spec.kind = control::TrajectoryKind::Square;
     square.trajectory->spec.periodS = 8.0;  // 8 cm sides at 4 cm/s
@@ -180,6 +203,13 @@ int main() {
     compare("circle r 8 cm, 4 s, RMS", circleTwoLaps, "mm", rms);
     compare("figure-eight r 7 cm, 8 s, RMS", twin::builtinScenario("figure8"), "mm", rms);
     compare("hold, RMS", twin::builtinScenario("hold"), "mm", rms);
+    twin::Scenario learnt = circle;
+    learnt.durationS = 6 * 4.0;
+    learnt.learnLaps = true;
+    compare("circle learnt lap by lap, laps 4-6, RMS", learnt, "mm",
+            [](const twin::SimRun& r, const twin::Scenario& s) {
+                return std::optional(1000.0 * twin::rmsFromPathM(r, s.trajectory->spec, 12.0));
+            });
     compare("sequence, slowest target reached", twin::builtinScenario("sequence"), "s",
             [](const twin::SimRun& r, const twin::Scenario&) {
                 std::optional<double> slowest;

@@ -325,6 +325,25 @@ class GuiTest : public WindowTest {
         QVERIFY2(ControlPanel::runningText(*latest).startsWith(
                      "Running a circle, 4.0 cm, 8.0 s a lap: lap "),
                  qPrintable(ControlPanel::runningText(*latest)));
+        // Learn laps: a 4 s lap is watched, then learnt from; the setpoint stays the circle's
+        // (what the loops aim at moves, not the path); unticked, the learning goes.
+        child<QDoubleSpinBox>(window->controlPanel(), "pathPeriod")->setValue(4.0);
+        auto* learn = child<QCheckBox>(window->controlPanel(), "learnLaps");
+        QVERIFY(!learn->isChecked());
+        learn->setChecked(true);
+        QVERIFY(window->host().settings().learnLaps);
+        QVERIFY(spinUntil(
+            [&] {
+                return ControlPanel::runningText(*latest).endsWith("learning from the next lap");
+            },
+            10.0));
+        QVERIFY2(spinUntil([&] { return latest->lapsLearnt >= 1; }, 30.0),
+                 qPrintable(ControlPanel::runningText(*latest)));
+        QVERIFY2(ControlPanel::runningText(*latest).contains(", learnt from "),
+                 qPrintable(ControlPanel::runningText(*latest)));
+        QVERIFY(onCircle);
+        learn->setChecked(false);
+        QVERIFY(spinUntil([&] { return latest->lapsLearnt == -1; }, 10.0));
     }
 
     // The plots scroll with the loop and stand still while paused; the stats box times a step.

@@ -44,6 +44,7 @@ Profile sampleProfile() {
     lapsRound.timeoutS = 20.0;
     p.settings.target.sequence = {target, lapsRound};
     p.settings.plannedMoves = false;
+    p.settings.learnLaps = true;
     p.settings.tiltLimitRad = degToRad(12.0);
     p.settings.trimUs = {5.0, -3.0, 0.0};
     p.camera = {FeedKind::Camera, 1, 1280, 720, 60.0, ""};
@@ -73,6 +74,7 @@ TEST(Profile, RoundTripsEverySetting) {
     ASSERT_EQ(p.settings.target.sequence.size(), 2u);
     EXPECT_TRUE(p.settings.target.sequence == sampleProfile().settings.target.sequence);
     EXPECT_FALSE(p.settings.plannedMoves);
+    EXPECT_TRUE(p.settings.learnLaps);
     EXPECT_NEAR(radToDeg(p.settings.tiltLimitRad), 12.0, 1e-12);
     EXPECT_DOUBLE_EQ(p.settings.trimUs[1], -3.0);
     EXPECT_EQ(p.camera.source, FeedKind::Camera);
@@ -408,14 +410,16 @@ TEST(LoopSettings, ChangesAreSaidInOperatorUnitsAndOnlyWhatChanged) {
     after.tiltLimitRad = degToRad(12.0);
     after.trimUs[1] = -4.0;
     after.plannedMoves = !before.plannedMoves;
+    after.learnLaps = !before.learnLaps;
     const auto changes = settingsChanges(before, after);
-    ASSERT_EQ(changes.size(), 4u);
+    ASSERT_EQ(changes.size(), 5u);
     char kp[64];
     std::snprintf(kp, sizeof kp, "x Kp %.3f → 0.900 deg/cm", before.gains.x.kpDegPerCm());
     EXPECT_EQ(changes[0], kp);
     EXPECT_EQ(changes[1], "tilt limit 20.00 → 12.00°");
     EXPECT_EQ(changes[2], before.plannedMoves ? "moves as plain steps" : "moves planned");
-    EXPECT_EQ(changes[3], "servo 2 trim 0.0 → -4.0 µs");
+    EXPECT_EQ(changes[3], before.learnLaps ? "paths not learnt" : "paths learnt lap by lap");
+    EXPECT_EQ(changes[4], "servo 2 trim 0.0 → -4.0 µs");
 }
 
 }  // namespace

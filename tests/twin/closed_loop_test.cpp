@@ -315,3 +315,66 @@ TEST_F(ClosedLoop, ARigWithPlayStaysSettledWhileItsBallIsHeld) {
 
 }  // namespace
 }  // namespace ballplate::twin
+
+namespace ballplate::twin {
+namespace {
+
+// Each lap's RMS error from the path (the samples' setpoint is the path itself when laps are
+// learnt), for laps wholly inside the run.
+std::vector<double> lapRmsMm(const SimRun& run, double lapS) {
+    std::vector<double> sum, count;
+    for (const SimSample& s : run.samples) {
+        const auto lap = static_cast<std::size_t>(s.timeS / lapS);
+        if (lap >= sum.size()) {
+            sum.resize(lap + 1, 0.0);
+            count.resize(lap + 1, 0.0);
+        }
+        sum[lap] += std::pow(s.ball.xM - s.setpoint.xM, 2) + std::pow(s.ball.yM - s.setpoint.yM, 2);
+        count[lap] += 1.0;
+    }
+    std::vector<double> rms;
+    for (std::size_t lap = 0; lap + 1 < sum.size(); ++lap)
+        rms.push_back(1000.0 * std::sqrt(sum[lap] / count[lap]));
+    return rms;
+}
+
+double meanOf(const std::vector<double>& v, std::size_t from, std::size_t to) {
+    double sum = 0.0;
+    for (std::size_t i = from; i < to; ++i)
+        sum += v[i];
+    return sum / static_cast<double>(to - from);
+}
+
+// The 8 cm circle in 4 s, 20 laps, learnt lap by lap against the same run without: on the default
+// twin, under 100 ms of camera latency and with 1° of play, learning takes out a fifth or more of
+// the error from the fourth lap on (seeds 1-3 of the bench: 0.89 -> 0.53, 1.11 -> 0.77, 0.84 ->
+// 0.65 mm), and the last five laps are no worse than laps 4-8 (it does not diverge).
+TEST_F(ClosedLoop, APathThatRepeatsIsLearntLapByLapAndStaysLearnt) {
+    struct Case {
+        const char* name;
+        double latencyS;
+        double playDeg;
+    };
+    for (const Case& c : {Case{"default", 0.050, 0.5}, Case{"100 ms latency", 0.100, 0.5},
+                          Case{"1 deg play", 0.050, 1.0}}) {
+        std::vector<double> laps[2];
+        for (int learn = 0; learn < 2; ++learn) {
+            Scenario circle = builtinScenario("fast-circle");
+            circle.durationS = 20 * 4.0 + 0.5;
+            circle.twin.cameraLatencyS = c.latencyS;
+            circle.twin.servoBacklashDeg = c.playDeg;
+            circle.learnLaps = learn == 1;
+            const RunMetrics m = run(circle);
+            ASSERT_FALSE(m.fell) << c.name;
+            laps[learn] = lapRmsMm(last, 4.0);
+            ASSERT_EQ(laps[learn].size(), 20u) << c.name;
+        }
+        const double without = meanOf(laps[0], 3, 20), with = meanOf(laps[1], 3, 20);
+        EXPECT_LT(with, 0.8 * without) << c.name;
+        EXPECT_LE(meanOf(laps[1], 15, 20), 1.1 * meanOf(laps[1], 3, 8)) << c.name;
+        std::printf("%s: laps 4-20 %.2f mm learnt, %.2f mm not\n", c.name, with, without);
+    }
+}
+
+}  // namespace
+}  // namespace ballplate::twin

@@ -113,6 +113,20 @@ TEST(Scenario, SetpointChangesArePlannedMovesUnlessPlainStepsAreAsked) {
     EXPECT_NE(rejection(json).find("moves"), std::string::npos);
 }
 
+TEST(Scenario, LapsAreLearntOnlyWhenAskedAndOnlyOfATrajectory) {
+    auto json = minimal();
+    json["trajectory"] = {{"kind", "circle"}, {"radius_m", 0.05}, {"period_s", 4}};
+    EXPECT_FALSE(parseScenario(json, "t").learnLaps);
+    json["learn_laps"] = true;
+    EXPECT_TRUE(parseScenario(json, "t").learnLaps);
+    json.erase("trajectory");
+    EXPECT_NE(rejection(json).find("learn_laps: learns the laps of a trajectory"),
+              std::string::npos)
+        << rejection(json);
+    json["learn_laps"] = "yes";
+    EXPECT_NE(rejection(json).find("learn_laps"), std::string::npos);
+}
+
 TEST(Scenario, SequencesAndPathEndsNeedVersionTwo) {
     auto json = minimal();
     json["sequence"] = {

@@ -46,6 +46,8 @@ struct LoopSettings {
     TargetSettings target;
     /// A new setpoint is approached along a planned move (false: the setpoint jumps).
     bool plannedMoves = true;
+    /// A generated path's repeating error is learnt lap by lap (control::LapLearner).
+    bool learnLaps = false;
     std::array<double, 3> trimUs{0.0, 0.0, 0.0};  ///< added to each servo's pulse
     bool wantMask = false;                        ///< the ball mask costs time; only on request
 

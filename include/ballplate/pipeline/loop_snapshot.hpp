@@ -88,6 +88,8 @@ struct LoopSnapshot {
     std::optional<control::TrajectorySpec> path;  ///< the generated path, when that runs
     int drawnPathPoints = 0;                      ///< the drawn path's points, when that runs
     double drawnPathSpeedMps = 0.0;
+    /// Laps a generated path has learnt from; −1 when its laps are not learnt.
+    int lapsLearnt = -1;
     double targetElapsedS = 0.0;      ///< since the target in force was taken up
     int sequenceTargets = 0;          ///< targets of the running sequence (0: none)
     int sequenceIndex = 0;            ///< the current one, from 0 (== count once finished)

@@ -27,6 +27,7 @@ struct RecordingInfo {
     std::string rigSha256;  ///< of rig.dump(): recomputable from the file
     control::ControllerGains gains;
     bool plannedMoves = true;
+    bool learnLaps = false;
     double tiltLimitRad = 0.0;
     std::optional<vision::CameraCalibration> calibration;
     std::optional<vision::LevelReference> levelReference;

@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include "ballplate/control/lap_learner.hpp"
 #include "ballplate/control/rounded_loop.hpp"
 #include "ballplate/control/sequence.hpp"
 #include "ballplate/pipeline/loop_settings.hpp"
@@ -22,10 +23,15 @@ class TargetRunner {
     void take(const TargetSettings& target, double nowS);
     /// Forgets the target: the next take() starts it afresh (a new clock).
     void reset() { target_.reset(); }
-    /// A sequence advances by where the ball is; call it only while the controller drives it.
+    /// Whether a generated path's laps are learnt from now on (off: what was learnt goes).
+    void learnLaps(bool on);
+    /// A sequence advances by where the ball is, a learnt path learns from it; call it only
+    /// while the controller drives the ball.
     void observe(double nowS, const control::BallMeasurement& ball);
     /// The setpoint at `nowS`, kept on the plate. Needs a target taken.
     control::Setpoint at(double nowS) const;
+    /// What the loops aim at, at `nowS`: the setpoint and what the path's laps taught.
+    control::Setpoint aimAt(double nowS) const;
     /// Writes what runs into `snapshot`: the kind of target, its path, and a sequence's progress.
     void describe(double nowS, LoopSnapshot* snapshot) const;
 
@@ -34,7 +40,10 @@ class TargetRunner {
     std::optional<TargetSettings> target_;
     std::optional<control::SequenceRunner> sequence_;
     std::optional<control::RoundedLoop> drawnLoop_;  // the drawn path, rounded once
+    bool learnLaps_ = false;
+    std::optional<control::LapLearner> laps_;  // a generated path's, while its laps are learnt
     double startS_ = 0.0;
+    void startLearning();
 };
 
 }  // namespace ballplate::pipeline

@@ -62,6 +62,8 @@ struct Scenario {
     /// "moves": "planned" (the default): each setpoint change is a planned move from the
     /// previous target; "step": the setpoint jumps.
     bool plannedMoves = true;
+    /// "learn_laps": true: the path's repeating error is learnt lap by lap (control::LapLearner).
+    bool learnLaps = false;
 
     /// The setpoint in force at `timeS`.
     control::Setpoint setpointAt(double timeS) const;
