@@ -9,6 +9,8 @@ namespace {
 
 // A lap is learnt from only if this share of its points was seen (a lost ball, a pause).
 constexpr double kLeastSeenShare = 0.8;
+// Beyond this many laps a path's time is no count of laps (and would not fit one).
+constexpr double kMostLaps = 1e12;
 
 }  // namespace
 
@@ -22,7 +24,8 @@ LapLearner::LapLearner(double periodS, const Settings& settings)
         !(settings.smoothShare >= 0.0 && settings.smoothShare <= 0.25) ||
         !(settings.mostM > 0.0 && std::isfinite(settings.mostM)))
         throw std::invalid_argument(
-            "lap learning: bins 8..10000, gain (0, 1], lead within the lap");
+            "lap learning: bins 8..10000, gain (0, 1], lead within the lap, smoothing 0..0.25 "
+            "of it, a positive bound");
     reset();
 }
 
@@ -40,7 +43,8 @@ int LapLearner::binOf(double tS) const {
 }
 
 void LapLearner::observe(double tS, double errorXM, double errorYM) {
-    if (!std::isfinite(tS) || !std::isfinite(errorXM) || !std::isfinite(errorYM) || tS < 0.0)
+    if (!std::isfinite(errorXM) || !std::isfinite(errorYM) || !(tS >= 0.0) ||
+        !(tS / periodS_ < kMostLaps))
         return;
     const long lap = static_cast<long>(std::floor(tS / periodS_));
     if (lap != lap_) {

@@ -86,6 +86,8 @@ TEST(LapLearner, TheCorrectionIsBoundedAndAMostlyUnseenLapTeachesNothing) {
     EXPECT_EQ(learner.lapsLearnt(), 0);
     EXPECT_DOUBLE_EQ(learner.correctionAt(1.0).xM, 0.0);
     learner.observe(std::nan(""), 0.1, 0.1);
+    learner.observe(1e300, 0.1, 0.1);
+    learner.observe(-1.0, 0.1, 0.1);
     learner.observe(1.0, std::nan(""), 0.1);
     EXPECT_DOUBLE_EQ(learner.correctionAt(1.0).yM, 0.0);
 }
