@@ -60,6 +60,11 @@ void LapLearner::observe(double tS, double errorXM, double errorYM) {
     ++errorCount_[k];
 }
 
+void LapLearner::observe(double tS, const Setpoint& path, const BallMeasurement& ball) {
+    if (ball.seen)
+        observe(tS, path.xM - ball.xM, path.yM - ball.yM);
+}
+
 void LapLearner::learnLap() {
     const int n = settings_.bins;
     // Bins no frame fell in (a camera slower than the bins) take their nearest seen
@@ -124,6 +129,18 @@ Setpoint LapLearner::correctionAt(double tS) const {
     c.vxMps = (correction_[next].xM - correction_[k].xM) / binS;
     c.vyMps = (correction_[next].yM - correction_[k].yM) / binS;
     return c;
+}
+
+Setpoint LapLearner::aimAt(const Setpoint& path, double tS) const {
+    Setpoint aim = path;
+    if (!(tS >= 0.0))
+        return aim;
+    const Setpoint c = correctionAt(tS);
+    aim.xM += c.xM;
+    aim.yM += c.yM;
+    aim.vxMps += c.vxMps;
+    aim.vyMps += c.vyMps;
+    return aim;
 }
 
 }  // namespace ballplate::control

@@ -35,22 +35,18 @@ void TargetRunner::startLearning() {
 void TargetRunner::observe(double nowS, const control::BallMeasurement& ball) {
     if (sequence_)
         sequence_->observe(nowS, ball);
-    if (laps_ && ball.seen && ball.timeS >= startS_) {
-        // The error from the path where the ball was seen, not from the aim.
-        const control::Setpoint path = at(ball.timeS);
-        laps_->observe(ball.timeS - startS_, path.xM - ball.xM, path.yM - ball.yM);
-    }
+    // The error from the path where the ball was seen, not from the aim.
+    if (laps_)
+        laps_->observe(ball.timeS - startS_, at(ball.timeS), ball);
 }
 
 control::Setpoint TargetRunner::aimAt(double nowS) const {
-    control::Setpoint sp = at(nowS);
-    if (!laps_ || nowS < startS_)
-        return sp;
-    const control::Setpoint c = laps_->correctionAt(nowS - startS_);
-    sp.xM += c.xM;
-    sp.yM += c.yM;
-    sp.vxMps += c.vxMps;
-    sp.vyMps += c.vyMps;
+    if (!laps_)
+        return at(nowS);
+    return keptOnPlate(laps_->aimAt(at(nowS), nowS - startS_));
+}
+
+control::Setpoint TargetRunner::keptOnPlate(control::Setpoint sp) const {
     const double r = std::hypot(sp.xM, sp.yM);
     if (r > mostRadiusM_) {
         sp.xM *= mostRadiusM_ / r;
@@ -70,12 +66,7 @@ control::Setpoint TargetRunner::at(double nowS) const {
         sp = control::trajectorySetpoint(*target.trajectory, t);
     else if (drawnLoop_)
         sp = drawnLoop_->at(target.drawnPathSpeedMps * std::max(0.0, t), target.drawnPathSpeedMps);
-    const double r = std::hypot(sp.xM, sp.yM);
-    if (r > mostRadiusM_) {
-        sp.xM *= mostRadiusM_ / r;
-        sp.yM *= mostRadiusM_ / r;
-    }
-    return sp;
+    return keptOnPlate(sp);
 }
 
 void TargetRunner::describe(double nowS, LoopSnapshot* s) const {

@@ -90,15 +90,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
         laps.emplace(scenario.trajectory->spec.periodS);
     auto lapTimeOf = [&](double timeS) { return timeS - scenario.trajectory->startS; };
     auto targetAt = [&](double timeS) {
-        control::Setpoint sp = pathAt(timeS);
-        if (laps && lapTimeOf(timeS) >= 0.0) {
-            const control::Setpoint c = laps->correctionAt(lapTimeOf(timeS));
-            sp.xM += c.xM;
-            sp.yM += c.yM;
-            sp.vxMps += c.vxMps;
-            sp.vyMps += c.vyMps;
-        }
-        return sp;
+        return laps ? laps->aimAt(pathAt(timeS), lapTimeOf(timeS)) : pathAt(timeS);
     };
     controller.enable({}, {}, targetAt(0.0));
 
@@ -125,10 +117,8 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             const control::BallMeasurement seen = camera.take();
             if (sequence)
                 sequence->observe(now, seen);
-            if (laps && seen.seen) {
-                const control::Setpoint path = pathAt(seen.timeS);
-                laps->observe(lapTimeOf(seen.timeS), path.xM - seen.xM, path.yM - seen.yM);
-            }
+            if (laps)
+                laps->observe(lapTimeOf(seen.timeS), pathAt(seen.timeS), seen);
             const control::ControlOutput out =
                 controller.update(seen, targetAt(now + controller.setpointLeadS()), now);
             ++run.controlSteps;

@@ -31,8 +31,13 @@ class LapLearner {
     /// only watched (it holds the path's start); each later lap, once over, is learnt from if
     /// most of it was seen.
     void observe(double tS, double errorXM, double errorYM);
+    /// The same for the ball as seen (nothing when unseen) against the path's setpoint there.
+    void observe(double tS, const Setpoint& path, const BallMeasurement& ball);
     /// The correction to add to the path's setpoint `tS` into the path (its velocity too).
     Setpoint correctionAt(double tS) const;
+    /// What the loops aim at: the path's setpoint `tS` into the path plus the correction there
+    /// (the path itself before it starts).
+    Setpoint aimAt(const Setpoint& path, double tS) const;
     /// Laps learnt from so far.
     int lapsLearnt() const { return lapsLearnt_; }
     /// Forgets what was learnt (a new path).

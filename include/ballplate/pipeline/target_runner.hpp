@@ -44,6 +44,8 @@ class TargetRunner {
     std::optional<control::LapLearner> laps_;  // a generated path's, while its laps are learnt
     double startS_ = 0.0;
     void startLearning();
+    // `sp` moved onto the plate: within mostRadiusM_ of its centre.
+    control::Setpoint keptOnPlate(control::Setpoint sp) const;
 };
 
 }  // namespace ballplate::pipeline
