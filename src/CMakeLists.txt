@@ -141,6 +141,9 @@ add_library(ballplate_gui STATIC
   gui/log_panel.cpp
   gui/mode_selector.cpp
   gui/main_window.cpp
+  gui/main_window_keys.cpp
+  gui/main_window_layout.cpp
+  gui/main_window_menus.cpp
   gui/gui_main.cpp
   gui/flash_dialog.cpp
   gui/commission_dialog.cpp

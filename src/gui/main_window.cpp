@@ -1,35 +1,16 @@
 #include "main_window.hpp"
 
+#include <QAction>
 #include <QApplication>
 #include <QCloseEvent>
-#include <QComboBox>
-#include <QDateTime>
-#include <QDesktopServices>
-#include <QDir>
 #include <QDockWidget>
-#include <QKeyEvent>
-#include <QLayout>
-#include <QLineEdit>
-#include <QMenu>
-#include <QMenuBar>
+#include <QFile>
 #include <QMessageBox>
-#include <QPlainTextEdit>
-#include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
-#include <QTabBar>
-#include <QTextEdit>
-#include <QTimer>
-#include <QToolBar>
-#include <QToolButton>
-#include <QUrl>
-#include <opencv2/core/version.hpp>
 
-#include "ballplate/common/version.hpp"
 #include "ballplate/config/data_paths.hpp"
-#include "ballplate/link/firmware_flasher.hpp"
 #include "ballplate/rig/alarm.hpp"
-#include "ballplate/safety/supervisor.hpp"
 #include "operator_habits.hpp"
 
 #include "calibration_wizard.hpp"
@@ -41,7 +22,6 @@
 #include "live_stop_dialogs.hpp"
 #include "log_panel.hpp"
 #include "manual_panel.hpp"
-#include "mode_selector.hpp"
 #include "plots_panel.hpp"
 #include "profile_actions.hpp"
 #include "recording_control.hpp"
@@ -49,39 +29,8 @@
 #include "top_view_panel.hpp"
 #include "tuner_offer.hpp"
 #include "tuning_panel.hpp"
-#include "user_files.hpp"
 
 namespace ballplate::gui {
-namespace {
-
-// Below this width the window has one side column of panels, not two.
-constexpr int kTwoColumnsFromPx = 1200;
-
-// A recording's proposed name: the time it starts, so recordings do not overwrite each other.
-QString recordingName() {
-    return "telemetry_" + QDateTime::currentDateTime().toString("yyyyMMdd_HHmmss") + ".csv";
-}
-
-QDockWidget* dock(QMainWindow* window, QWidget* panel, const QString& title, const QString& name,
-                  Qt::DockWidgetArea area) {
-    auto* d = new QDockWidget(title, window);
-    d->setObjectName(name);  // QSettings keys the layout by object name
-    // Tighter than the style's spacing, so each panel shows whole in a 1280 × 800 window.
-    for (QLayout* layout : panel->findChildren<QLayout*>()) {
-        layout->setSpacing(4);
-        layout->setContentsMargins(4, 4, 4, 4);
-    }
-    // A panel may be squeezed below its natural size (a laptop screen) and scrolls instead.
-    auto* scroll = new QScrollArea;
-    scroll->setWidget(panel);
-    scroll->setWidgetResizable(true);
-    scroll->setFrameShape(QFrame::NoFrame);
-    d->setWidget(scroll);
-    window->addDockWidget(area, d);
-    return d;
-}
-
-}  // namespace
 
 MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets& assets,
                        const GuiOptions& options, QWidget* parent)
@@ -99,20 +48,7 @@ MainWindow::MainWindow(const config::RigConfig& rig, const pipeline::TwinAssets&
     tuning_ = new TuningPanel(*host_);
     plots_ = new PlotsPanel(*host_);
     log_ = new LogPanel;
-    dock(this, source_, tr("Source"), "source", Qt::LeftDockWidgetArea);
-    dock(this, control_, tr("Control"), "control", Qt::LeftDockWidgetArea);
-    dock(this, manual_, tr("Manual tilt"), "manual", Qt::LeftDockWidgetArea);
-    dock(this, tuning_, tr("Tuning"), "tuning", Qt::LeftDockWidgetArea);
-    QDockWidget* detectionDock =
-        dock(this, detection_, tr("Ball detection"), "detection", Qt::RightDockWidgetArea);
-    dock(this, topView_, tr("Top view"), "topview", Qt::RightDockWidgetArea);
-    dock(this, topView_->takeSequenceControls(), tr("Sequence"), "sequence",
-         Qt::LeftDockWidgetArea);
-    connect(detectionDock, &QDockWidget::visibilityChanged, detection_,
-            &DetectionPanel::setMaskWanted);
-    dock(this, plots_, tr("Plots"), "plots", Qt::BottomDockWidgetArea);
-    dock(this, log_, tr("Log"), "log", Qt::BottomDockWidgetArea);
-    arrangeDocks();
+    buildDocks();
 
     profiles_ = std::make_unique<ProfileActions>(*host_, *source_, *topView_);
     recording_ = std::make_unique<RecordingControl>(*host_, options.rigFile);
@@ -181,344 +117,10 @@ MainWindow::~MainWindow() {
     delete takeCentralWidget();
 }
 
-void MainWindow::resetLayout() {
-    arrangeDocks();
-    sizeDocksForTheWindow();
-}
-
-void MainWindow::arrangeDocks() {
-    const auto find = [this](const char* name) { return findChild<QDockWidget*>(name); };
-    QDockWidget* source = find("source");
-    QDockWidget* control = find("control");
-    QDockWidget* sequence = find("sequence");
-    QDockWidget* manual = find("manual");
-    QDockWidget* tuning = find("tuning");
-    QDockWidget* topView = find("topview");
-    QDockWidget* detection = find("detection");
-    QDockWidget* plots = find("plots");
-    QDockWidget* log = find("log");
-    const std::pair<QDockWidget*, Qt::DockWidgetArea> areas[] = {
-        {control, Qt::LeftDockWidgetArea},    {sequence, Qt::LeftDockWidgetArea},
-        {source, Qt::LeftDockWidgetArea},     {manual, Qt::LeftDockWidgetArea},
-        {tuning, Qt::LeftDockWidgetArea},     {topView, Qt::RightDockWidgetArea},
-        {detection, Qt::RightDockWidgetArea}, {plots, Qt::BottomDockWidgetArea},
-        {log, Qt::BottomDockWidgetArea}};
-    // Re-docking a shown window's panels grows it to their natural sizes: it keeps its own.
-    const QSize keep = size();
-    for (const auto& [d, area] : areas) {
-        d->setFloating(false);
-        removeDockWidget(d);
-        addDockWidget(area, d);
-        d->show();
-    }
-    // Each column is one group of tabs, so every panel has the column's whole height: on the
-    // left Control (in front), Sequence (beside the top view it is clicked on), Manual tilt,
-    // Tuning and Source; on the right the top view and the detection; plots and the log along
-    // the bottom.
-    tabifyDockWidget(control, sequence);
-    tabifyDockWidget(sequence, manual);
-    tabifyDockWidget(manual, tuning);
-    tabifyDockWidget(tuning, source);
-    control->raise();
-    // A narrow window has one side column: the top view and the detection join its tabs.
-    if (width() < kTwoColumnsFromPx) {
-        tabifyDockWidget(tuning, topView);
-        tabifyDockWidget(topView, detection);
-        control->raise();
-    } else {
-        tabifyDockWidget(topView, detection);
-        topView->raise();
-    }
-    tabifyDockWidget(plots, log);
-    plots->raise();
-    if (isVisible() && !isMaximized() && !isFullScreen())
-        resize(keep);
-    keepDockTabsWhole();
-}
-
-void MainWindow::sizeDocksForTheWindow() {
-    // Side columns as wide as the panels' forms ask, the camera taking what is left, plots a
-    // fifth of the height.
-    const int width = std::max(1024, this->width());
-    const int height = std::max(700, this->height());
-    const int left = std::clamp(width * 34 / 100, 430, 520);
-    const int right = std::clamp(width * 30 / 100, 330, 480);
-    if (width < kTwoColumnsFromPx)
-        resizeDocks({findChild<QDockWidget*>("control")}, {left}, Qt::Horizontal);
-    else
-        resizeDocks({findChild<QDockWidget*>("control"), findChild<QDockWidget*>("topview")},
-                    {left, right}, Qt::Horizontal);
-    resizeDocks({findChild<QDockWidget*>("plots")}, {std::clamp(height * 24 / 100, 185, 250)},
-                Qt::Vertical);
-}
-
-void MainWindow::showEvent(QShowEvent* event) {
-    QMainWindow::showEvent(event);
-    // The first layout is made for the window as it first shows (one side column or two, and
-    // their widths); a saved one is the operator's and stays as it was. Sizes are set once the
-    // layout has taken the window's size.
-    if (!layoutSized_ && !restoredLayout_) {
-        arrangeDocks();
-        QTimer::singleShot(0, this, &MainWindow::sizeDocksForTheWindow);
-    }
-    layoutSized_ = true;
-}
-
-void MainWindow::keepDockTabsWhole() {
-    // Dock tabs scroll rather than cut their names to "So…/Man…".
-    for (QTabBar* bar : findChildren<QTabBar*>()) {
-        bar->setElideMode(Qt::ElideNone);
-        bar->setUsesScrollButtons(true);
-    }
-}
-
-void MainWindow::buildSafetyBar() {
-    auto* bar = new QToolBar(tr("Safety"), this);
-    bar->setObjectName("safety");
-    bar->setMovable(false);
-    bar->setFloatable(false);
-    bar->toggleViewAction()->setVisible(false);  // it cannot be hidden
-    addToolBar(Qt::TopToolBarArea, bar);
-    stopAction_ = new QAction(tr("STOP"), this);
-    stopAction_->setObjectName("stopAction");
-    stopAction_->setToolTip(
-        tr("Stop the plate now: level, controller off. Esc always; Space unless a text field "
-           "has the focus or a dialog is in front"));
-    stopAction_->setShortcuts({QKeySequence(Qt::Key_Escape), QKeySequence(Qt::Key_Space)});
-    stopAction_->setShortcutContext(Qt::ApplicationShortcut);
-    connect(stopAction_, &QAction::triggered, this, &MainWindow::emergencyStop);
-    bar->addAction(stopAction_);
-    if (auto* button = qobject_cast<QToolButton*>(bar->widgetForAction(stopAction_))) {
-        button->setObjectName("stopButton");
-        button->setFocusPolicy(Qt::NoFocus);
-        exemptFromDialogs(button);  // a click on it stops the plate while any dialog is open
-        button->setMinimumSize(110, 40);
-        button->setStyleSheet(
-            "QToolButton { background: #c62828; color: white; font-weight: bold; font-size: 16px;"
-            " border-radius: 4px; padding: 4px 14px; }"
-            "QToolButton:pressed { background: #8e0000; }");
-    }
-    bar->addSeparator();
-    modes_ = new ModeSelector(*host_, *bar, this);
-    bar->addSeparator();
-    faultBanner_ = new QLabel;
-    faultBanner_->setObjectName("faultBanner");
-    faultBanner_->setStyleSheet(
-        "QLabel { background: #b71c1c; color: white; font-weight: bold; padding: 6px 10px; }");
-    faultBanner_->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
-    faultBanner_->setWordWrap(true);
-    // A toolbar shows its widgets by their actions' visibility, not the widgets' own.
-    faultAction_ = bar->addWidget(faultBanner_);
-    clearAction_ = bar->addAction(tr("Clear"), this, [this] { host_->clearFault(); });
-    clearAction_->setObjectName("clearFaultAction");
-    clearAction_->setToolTip(
-        tr("Acknowledge: clears the stop and the firmware's alarm; the plate stays level until "
-           "you choose Balance or Manual again"));
-    faultAction_->setVisible(false);
-    clearAction_->setVisible(false);
-}
-
-void MainWindow::emergencyStop() {
-    const std::string failures = safety::describeStopFailures(host_->stopEveryRig());
-    if (!failures.empty()) {
-        tell(tr("STOP did not reach every rig: %1").arg(QString::fromStdString(failures)), true);
-        return;
-    }
-    tell(tr("STOP: the plate is levelled and the controller is off"), false);
-}
-
-bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
-    const bool key = event->type() == QEvent::KeyPress || event->type() == QEvent::ShortcutOverride;
-    if (!key || closed_)
-        return QMainWindow::eventFilter(watched, event);
-    auto* keyEvent = static_cast<QKeyEvent*>(event);
-    const bool plain = (keyEvent->modifiers() & ~Qt::KeypadModifier) == Qt::NoModifier;
-    const bool escape = plain && keyEvent->key() == Qt::Key_Escape;
-    const bool space = plain && keyEvent->key() == Qt::Key_Space;
-    auto* widget = qobject_cast<QWidget*>(watched);
-    if (!(escape || space) || !widget || !isOurs(widget))
-        return QMainWindow::eventFilter(watched, event);
-    // The rule (STOP's tooltip and Help → Keys say it): Esc always stops; Space stops unless
-    // a text field has the focus (it types) or a dialog is in front (it presses the button).
-    if (space && (isTextEntry(QApplication::focusWidget()) || widget->window() != this))
-        return QMainWindow::eventFilter(watched, event);
-    if (event->type() == QEvent::ShortcutOverride) {
-        event->accept();  // deliver it as a key press, which the next branch takes
-        return true;
-    }
-    if (!keyEvent->isAutoRepeat())
-        stopAction_->trigger();
-    // An open menu closes as well; a dialog stays open (its Cancel is a click away).
-    return !qobject_cast<QMenu*>(widget->window());
-}
-
-bool MainWindow::isOurs(const QWidget* widget) const {
-    // This window, its menus and its dialogs (the wizard, message boxes, file dialogs), not
-    // another application's.
-    for (const QWidget* w = widget; w; w = w->parentWidget()) {
-        if (w == this)
-            return true;
-    }
-    return false;
-}
-
-bool MainWindow::isTextEntry(const QWidget* widget) {
-    if (qobject_cast<const QLineEdit*>(widget) || qobject_cast<const QTextEdit*>(widget) ||
-        qobject_cast<const QPlainTextEdit*>(widget))
-        return true;
-    const auto* combo = qobject_cast<const QComboBox*>(widget);
-    return combo && combo->isEditable();
-}
-
 QString MainWindow::sessionFile() const {
     if (!options_.sessionFile.isEmpty())
         return options_.sessionFile;
     return QString::fromStdString((config::userConfigDir() / "last_session.json").string());
-}
-
-void MainWindow::buildMenus() {
-    QMenu* file = menuBar()->addMenu(tr("&File"));
-    file->addAction(
-        tr("&Open profile…"), this,
-        [this] {
-            const QString path =
-                chooseFileToOpen(this, tr("Open profile"), {}, tr("Profiles (*.json)"));
-            if (!path.isEmpty())
-                loadProfileFile(path);
-        },
-        QKeySequence::Open);
-    file->addAction(
-        tr("&Save profile as…"), this,
-        [this] {
-            const QString path = chooseFileToSave(this, tr("Save profile"),
-                                                  proposedUserFile("profiles", "profile.json"),
-                                                  tr("Profiles (*.json)"));
-            if (!path.isEmpty())
-                saveProfileFile(path);
-        },
-        QKeySequence::SaveAs);
-    file->addSeparator();
-    file->addAction(tr("&Quit"), this, &QWidget::close, QKeySequence::Quit);
-
-    QMenu* record = menuBar()->addMenu(tr("&Record"));
-    record->addAction(tr("Record &telemetry…"), this, [this] {
-        const QString path =
-            chooseFileToSave(this, tr("Telemetry CSV"),
-                             proposedUserFile("recordings", recordingName()), tr("CSV (*.csv)"));
-        if (!path.isEmpty())
-            startRecording(path, {});
-    });
-    record->addAction(tr("Record telemetry and &video…"), this, [this] {
-        const QString path =
-            chooseFileToSave(this, tr("Telemetry CSV"),
-                             proposedUserFile("recordings", recordingName()), tr("CSV (*.csv)"));
-        if (!path.isEmpty())
-            startRecording(
-                path, QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".avi");
-    });
-    record->addAction(tr("&Stop recording"), this, &MainWindow::stopRecording);
-    record->addSeparator();
-    record->addAction(tr("Stream telemetry over &UDP…"), this, [this] {
-        bool ok = false;
-        const QString target = askForText(
-            this, tr("Stream telemetry"),
-            tr("Every tick as JSON over UDP to (PlotJuggler: UDP server, JSON, port 9870):"),
-            streamTarget_, &ok);
-        if (ok)
-            startStreaming(target);
-    });
-    record->addAction(tr("Stop &streaming"), this, &MainWindow::stopStreaming);
-    record->addSeparator();
-    record->addAction(tr("Take setpoints from UDP…"), this, [this] {
-        bool ok = false;
-        const QString address =
-            askForText(this, tr("Setpoints from UDP"),
-                       tr("Listen for {\"x_m\": …, \"y_m\": …} datagrams on [host:]port (127.0.0.1 "
-                          "unless a host is given):"),
-                       listenAddress_, &ok);
-        if (ok)
-            startListening(address);
-    });
-    record->addAction(tr("Stop taking setpoints"), this, &MainWindow::stopListening);
-
-    QMenu* tools = menuBar()->addMenu(tr("&Tools"));
-    tools->addAction(stopAction_);
-    tools->addSeparator();
-    tools->addAction(tr("&Calibrate the camera…"), this, [this] { openCalibrationWizard(); });
-    tools->addAction(tr("&Level the plate"), this, [this] { manual_->level(); });
-    tools->addSeparator();
-    tools->addAction(tr("C&ommission the rig…"), this, [this] { openCommissionDialog(); });
-    tools->addAction(tr("&Flash firmware…"), this, [this] { openFlashDialog(); });
-
-    QMenu* view = menuBar()->addMenu(tr("&View"));
-    for (QDockWidget* d : findChildren<QDockWidget*>())
-        view->addAction(d->toggleViewAction());
-    view->addSeparator();
-    QAction* reset = view->addAction(tr("&Reset layout"), this, &MainWindow::resetLayout);
-    reset->setObjectName("resetLayoutAction");
-
-    QMenu* help = menuBar()->addMenu(tr("&Help"));
-    // A Help entry that shows `text` in a box nothing waits on.
-    const auto addInformation = [this, help](const QString& entry, const QString& title,
-                                             const QString& text, const char* actionName,
-                                             const char* boxName) {
-        QAction* action = help->addAction(entry, this, [this, title, text, boxName] {
-            auto* box =
-                new QMessageBox(QMessageBox::Information, title, text, QMessageBox::Ok, this);
-            box->setObjectName(boxName);
-            box->setAttribute(Qt::WA_DeleteOnClose);
-            showDialog(box);
-        });
-        action->setObjectName(actionName);
-    };
-    addInformation(tr("&Stopping keys…"), tr("Stopping the plate"), stopKeysText(),
-                   "stopKeysAction", "stopKeysHelp");
-    addInformation(tr("&Keyboard shortcuts…"), tr("Keyboard shortcuts"), shortcutsText(),
-                   "shortcutsAction", "shortcutsHelp");
-    QAction* manual = help->addAction(tr("Operator's &manual (README)"), this, [this] {
-        const std::string path = config::findManual();
-        if (path.empty() ||
-            !QDesktopServices::openUrl(QUrl::fromLocalFile(QString::fromStdString(path))))
-            tell(path.empty() ? tr("The manual (README.md) is not installed here")
-                              : tr("No program to open %1").arg(QString::fromStdString(path)),
-                 true);
-    });
-    manual->setObjectName("manualAction");
-    help->addSeparator();
-    addInformation(tr("&About ballplate"), tr("About ballplate"), aboutText(), "aboutAction",
-                   "aboutBox");
-}
-
-QString MainWindow::shortcutsText() {
-    return stopKeysText() +
-           tr("\n\nManual tilt panel (with the focus in it): the arrow keys tilt the plate by the "
-              "jog step (Up/Down about x, Right/Left about y), Home levels it.\n"
-              "Ctrl+O opens a profile, Ctrl+Shift+S saves one, Ctrl+Q quits (the plate is "
-              "levelled first).\n"
-              "Numbers apply on Enter or when the field loses the focus; the mouse wheel changes "
-              "a field only once it has the focus.");
-}
-
-QString MainWindow::aboutText() {
-    return tr("ballplate %1\nFirmware %2, serial protocol %3\nBuilt with GCC %4, Qt %5, "
-              "OpenCV %6\nA ball balanced on a camera-watched, servo-tilted plate.")
-        .arg(QString::fromStdString(common::appVersion()),
-             QString::fromStdString(link::shippedFirmwareVersion()))
-        .arg(link::shippedProtocolVersion())
-        .arg(QStringLiteral(__VERSION__), QStringLiteral(QT_VERSION_STR),
-             QStringLiteral(CV_VERSION));
-}
-
-QString MainWindow::stopKeysText() {
-    return tr(
-        "STOP levels the plate and turns the controller off, on every connected rig and "
-        "any commissioning run.\n\n"
-        "Esc: always, wherever the focus is, with a menu open or in a dialog.\n"
-        "Space: unless a text field has the focus (Space types there) or a dialog is in "
-        "front (Space presses its button).\n"
-        "The red STOP button: always, also while a dialog is open.\n\n"
-        "Clear ends the stop; the plate stays level until you choose Level, then Manual or "
-        "Balance.");
 }
 
 pipeline::Profile MainWindow::currentProfile() const {

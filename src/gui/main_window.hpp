@@ -109,6 +109,8 @@ class MainWindow : public QMainWindow {
     static bool isTextEntry(const QWidget* widget);
 
   private:
+    // Docks the panels round the camera (main_window_layout.cpp, with the layout's sizing).
+    void buildDocks();
     void buildMenus();
     void buildSafetyBar();
     void keepDockTabsWhole();
