@@ -45,6 +45,8 @@ add_library(ballplate_core STATIC
   twin/twin_population.cpp
   tuning/performance.cpp
   tuning/second_order_design.cpp
+  tuning/candidate_ranking.cpp
+  tuning/design_search.cpp
   tuning/gain_tuner.cpp
   tuning/population_check.cpp
   link/serial_port.cpp

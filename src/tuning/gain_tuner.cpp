@@ -9,16 +9,12 @@
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/rolling_ball.hpp"
 #include "ballplate/common/units.hpp"
-#include "parallel_runs.hpp"
+#include "candidate_ranking.hpp"
+#include "design_search.hpp"
 
 namespace ballplate::tuning {
 namespace {
 
-// The search judges each design on three noise seeds; the best few are then checked on twelve
-// others, and so are the gains in use, for the comparison the operator sees: with a rig's play,
-// a stiff design's step grazes the 5 mm band on one seed in six or so, which six seeds miss.
-const std::vector<std::uint64_t> kDesignSeeds = {1, 2, 3};
-const std::vector<std::uint64_t> kCheckSeeds = {7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
 // The grid: damping ratios around the one the overshoot asks for, by design settling times
 // from faster than any rig here to slower than any request.
 constexpr double kDampingFactors[] = {0.7, 0.85, 1.0, 1.2, 1.45, 1.75};
@@ -26,10 +22,7 @@ constexpr double kFastestDesignS = 0.3;
 constexpr double kSlowestDesignS = 12.0;
 constexpr int kSettlingSteps = 14;
 constexpr int kRefineSteps = 4;
-// The shortlist: designs whose step is within this of the best (off the asked time, or slower
-// than the fastest), judged on all three tests.
-constexpr double kShortlistShare = 0.05;
-constexpr double kFastestShortlistShare = 0.15;
+// The shortlist's size.
 constexpr std::size_t kShortlistSize = 16;
 // The estimator is then retuned for the best few: how much unmodelled acceleration it expects
 // (low: it trusts the model and smooths noise; high: it follows a push sooner) and how fast it
@@ -45,8 +38,6 @@ constexpr double kFastDrift = 0.2;
 // Then gentler moves (the tilt's turn per loop delay, 6° by default): on a slow camera with
 // play the move's own turn, not the gains, decides the overshoot.
 constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
-// A design holds better than the gains in use when its hold RMS is under this share of theirs.
-constexpr double kHoldMargin = 0.95;
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 // How many of the best designs are checked on fresh noise, in order, before the gains in use.
@@ -59,189 +50,6 @@ double stepDurationFor(const TuneRequest& request) {
 
 double gridRatio() {
     return std::pow(kSlowestDesignS / kFastestDesignS, 1.0 / (kSettlingSteps - 1));
-}
-
-// `lot` again with moves turning `tiltRad` per loop delay, to be measured afresh.
-std::vector<Candidate> withMoves(std::vector<Candidate> lot, double tiltRad) {
-    for (auto& c : lot) {
-        c.gains.moveTiltPerLoopDelayRad = tiltRad;
-        c.performance = {};
-    }
-    return lot;
-}
-
-bool noWorse(const std::optional<double>& mine, const std::optional<double>& theirs) {
-    return mine && (!theirs || *mine <= *theirs);
-}
-
-// What one search keeps: the request, the model and the counters.
-class Search {
-  public:
-    Search(const config::RigConfig& rig, const twin::TwinParams& twin, const TuneRequest& request,
-           const TuneProgress& progress)
-        : rig_(rig), twin_(twin), request_(request), progress_(progress) {}
-
-    double stepDurationS = 0.0;
-    int twinRuns = 0;
-    /// Hold a point of overshoot in hand (see stepOk); dropped when no design meets it, and the
-    /// check on fresh noise then holds the overshoot to the request itself.
-    bool keepMargin = true;
-
-    Candidate candidate(double zeta, double settlingS) const {
-        Candidate c;
-        c.design = designForSettling(std::clamp(zeta, 0.3, 2.5), settlingS);
-        c.gains = modelledGains(twin_, c.design);
-        return c;
-    }
-
-    // Measures `tests` of every candidate on the design seeds, on all threads.
-    void run(std::vector<Candidate>& candidates, const Tests& tests, double from, double to) {
-        forEachInParallel(
-            request_.threads, static_cast<int>(candidates.size()),
-            [&](int i) { merge(candidates[i], tests); }, progress_, from, to);
-        const int perSeed = int(tests.step) + int(tests.push) + int(tests.hold) +
-                            int(tests.plainStep) + 2 * int(tests.paths);
-        twinRuns += static_cast<int>(candidates.size() * kDesignSeeds.size()) * perSeed;
-    }
-
-    // The search keeps a point of overshoot in hand: on noise it has not seen a design's
-    // overshoot varies by about that much, and past 5 % a 10 cm step leaves the 5 mm band
-    // again, which doubles its settling time.
-    bool stepOk(const Candidate& c) const {
-        const double limit =
-            keepMargin ? std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0)
-                       : request_.overshootPct;
-        return !c.performance.fell && c.performance.stepSettlingS &&
-               c.performance.stepOvershootPct.value_or(0.0) <= limit;
-    }
-    // How far a step is from the request: later than the asked time (a share; 0 when it settles
-    // in time), or its settling time. A planned step's time is mostly the plan's, so a request
-    // is a bound, not a target: any design settling within it will do.
-    double stepMiss(const Candidate& c) const {
-        const double s = *c.performance.stepSettlingS;
-        return request_.settlingS ? std::max(0.0, s - *request_.settlingS) / *request_.settlingS
-                                  : s;
-    }
-    // Among designs that miss equally (all in time), the quicker first: the shortlist then holds
-    // the stiffer designs that recover from a push sooner, not only the softest that still
-    // make the time.
-    double stepOffAsked(const Candidate& c) const { return *c.performance.stepSettlingS; }
-    bool closeToBest(const Candidate& c, double bestMiss) const {
-        return stepOk(c) &&
-               stepMiss(c) <= (request_.settlingS ? bestMiss + kShortlistShare
-                                                  : bestMiss * (1.0 + kFastestShortlistShare));
-    }
-
-  private:
-    void merge(Candidate& c, const Tests& tests) const {
-        const Performance p =
-            measureOverSeeds(rig_, twin_, c.gains, kDesignSeeds, tests, stepDurationS);
-        if (tests.step) {
-            c.performance.stepSettlingS = p.stepSettlingS;
-            c.performance.typicalStepSettlingS = p.typicalStepSettlingS;
-            c.performance.stepOvershootPct = p.stepOvershootPct;
-        }
-        if (tests.plainStep) {
-            c.performance.plainStepSettlingS = p.plainStepSettlingS;
-            c.performance.typicalPlainStepSettlingS = p.typicalPlainStepSettlingS;
-            c.performance.plainStepOvershootPct = p.plainStepOvershootPct;
-        }
-        if (tests.push)
-            c.performance.pushSettlingS = p.pushSettlingS;
-        if (tests.hold)
-            c.performance.holdRmsMm = p.holdRmsMm;
-        c.performance.maxTiltDeg = std::max(c.performance.maxTiltDeg, p.maxTiltDeg);
-        c.performance.fell = c.performance.fell || p.fell;
-    }
-
-    const config::RigConfig& rig_;
-    const twin::TwinParams& twin_;
-    const TuneRequest& request_;
-    const TuneProgress& progress_;
-};
-
-bool complete(const Candidate& c) {
-    return !c.performance.fell && c.performance.stepSettlingS && c.performance.plainStepSettlingS &&
-           c.performance.pushSettlingS && c.performance.holdRmsMm;
-}
-
-// Asked for the fastest, tuned gains must not make either step slower than the gains in use
-// do, give or take this share (settling times are sampled every 10 ms and vary by seed).
-constexpr double kNoSlowerShare = 0.05;
-// On the check's own seeds the bar is the gains in use exactly: a worst seed's settling time
-// jumps when the ball grazes the 5 mm band, so the 5 % is kept for noise the check never saw.
-constexpr double kCheckedNoSlowerShare = 0.0;
-
-// Each step no slower on its worst seed and on its median seed (on one seed: the same).
-bool noSlowerThan(const Performance& p, const Performance& q, double share = kNoSlowerShare) {
-    auto within = [&](const std::optional<double>& mine, const std::optional<double>& theirs) {
-        return !theirs || (mine && *mine <= (1.0 + share) * *theirs);
-    };
-    return within(p.stepSettlingS, q.stepSettlingS) &&
-           within(p.plainStepSettlingS, q.plainStepSettlingS) &&
-           within(p.typicalStepSettlingS, q.typicalStepSettlingS) &&
-           within(p.typicalPlainStepSettlingS, q.typicalPlainStepSettlingS);
-}
-
-// Push settling and hold RMS together, each against the best of the lot: lower is better. The
-// step is not scored: the shortlist holds only designs whose step is near the best (or near
-// the time asked), and a planned step's time is mostly the plan's.
-class Scorer {
-  public:
-    explicit Scorer(const std::vector<Candidate>& lot) {
-        for (const auto& c : lot) {
-            if (!complete(c))
-                continue;
-            push_ = std::min(push_, *c.performance.pushSettlingS);
-            hold_ = std::min(hold_, *c.performance.holdRmsMm);
-        }
-    }
-    double operator()(const Candidate& c) const {
-        if (!complete(c))
-            return 1e18;
-        return *c.performance.pushSettlingS / std::max(push_, 1e-3) +
-               *c.performance.holdRmsMm / std::max(hold_, 1e-6);
-    }
-
-  private:
-    double push_ = 1e9, hold_ = 1e9;
-};
-
-bool beats(const Candidate& c, const Candidate& current) {
-    const Performance& p = c.performance;
-    const Performance& q = current.performance;
-    // The hold's RMS scatters by a few hundredths of a millimetre from seed to seed: better
-    // counts only beyond that, or noise picks the design that seems to hold as well.
-    const std::optional<double> heldWithMargin =
-        q.holdRmsMm ? std::optional<double>(kHoldMargin * *q.holdRmsMm) : std::nullopt;
-    return noWorse(p.stepSettlingS, q.stepSettlingS) && noWorse(p.pushSettlingS, q.pushSettlingS) &&
-           noWorse(p.holdRmsMm, heldWithMargin);
-}
-
-// Whether a complete candidate is no worse than `current` on step, push and hold.
-bool anyBeats(const std::vector<Candidate>& candidates, const Candidate& current) {
-    return std::any_of(candidates.begin(), candidates.end(),
-                       [&](const auto& c) { return complete(c) && beats(c, current); });
-}
-
-// The complete candidates best first: those no worse than `current` on step, push and hold
-// ahead of the rest, each group by score. With `noSlower`, only those no slower than `current`
-// on either step count.
-std::vector<Candidate> ranked(const std::vector<Candidate>& candidates, const Candidate& current,
-                              bool noSlower) {
-    const Scorer score(candidates);
-    std::vector<Candidate> out;
-    for (const auto& c : candidates) {
-        if (complete(c) && (!noSlower || noSlowerThan(c.performance, current.performance)))
-            out.push_back(c);
-    }
-    std::stable_sort(out.begin(), out.end(), [&](const Candidate& a, const Candidate& b) {
-        const bool aBeats = beats(a, current), bBeats = beats(b, current);
-        if (aBeats != bBeats)
-            return aBeats;
-        return score(a) < score(b);
-    });
-    return out;
 }
 
 }  // namespace
@@ -282,7 +90,7 @@ TuneResult searchGains(const config::RigConfig& rig, const twin::TwinParams& twi
     const bool fastest = !request.settlingS;
     const double zeta0 = dampingRatioForOvershoot(request.overshootPct);
     result.analytic = designForSettling(zeta0, request.settlingS.value_or(kFastestDesignS));
-    Search search(rig, twin, request, progress);
+    DesignSearch search(rig, twin, request, progress);
     search.stepDurationS = stepDurationFor(request);
     const Tests stepOnly{true, false, false};
     const Tests theRest{false, true, true, true, false};
