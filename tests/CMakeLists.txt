@@ -122,12 +122,14 @@ function(ballplate_gui_test name file)
 endfunction()
 ballplate_gui_test(gui_tests gui/gui_test.cpp
   startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesTheLoop
-  manualTiltMovesThePlateOnlyWithTheControllerOff
-  wizardCalibratesOnRenderedViews stepAndPushTestATuning pathGeneratorDrivesTheSetpoint
-  plotsScrollPauseAndTimeAStep plotsZoomPanReadAndAutoscale settlingIsForStepsNotPaths settlingStartsAfreshWithANewSource guiDoesNotSlowTheLoop
-  writesPanelScreenshots takesTheLevelOverFramesAndShowsItsSpread tunesFromTheModelOnlyWhenApplied
-  setpointChangesArePlannedMovesUnlessPlain loadsAGainsFileWhole
+  manualTiltMovesThePlateOnlyWithTheControllerOff wizardCalibratesOnRenderedViews
+  stepAndPushTestATuning guiDoesNotSlowTheLoop writesPanelScreenshots
+  takesTheLevelOverFramesAndShowsItsSpread tunesFromTheModelOnlyWhenApplied loadsAGainsFileWhole
   detectionSaysWhatToDoAndWarnsOfAPartBall)
+ballplate_gui_test(gui_motion_tests gui/gui_motion_test.cpp
+  pathGeneratorDrivesTheSetpoint plotsScrollPauseAndTimeAStep plotsZoomPanReadAndAutoscale
+  settlingIsForStepsNotPaths settlingStartsAfreshWithANewSource
+  setpointChangesArePlannedMovesUnlessPlain)
 ballplate_gui_test(gui_top_view_tests gui/gui_top_view_test.cpp
   topViewClickMovesTheSetpoint topViewClicksBuildAndRunASequence
   topViewPreviewsAMovesDurationBeforeTheClick topViewSequencesRunPathsRoundClickedPoints
@@ -163,7 +165,8 @@ set_tests_properties(Gui.commissionsATwinAndWritesTheFilesOnlyWhenAsked PROPERTI
   TIMEOUT ${BALLPLATE_TUNING_GUI_TIMEOUT})
 
 # The command line, run as a user would run it.
-add_executable(cli_tests cli/cli_test.cpp)
+add_executable(cli_tests cli/cli_commission_test.cpp cli/cli_kinematics_test.cpp
+  cli/cli_options_test.cpp cli/cli_sim_test.cpp cli/cli_vision_test.cpp)
 target_link_libraries(cli_tests PRIVATE ballplate_core GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE BALLPLATE_EXE="$<TARGET_FILE:ballplate>"
   BALLPLATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
