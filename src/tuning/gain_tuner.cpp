@@ -64,6 +64,10 @@ std::string TuneRequest::validate() const {
     return {};
 }
 
+const std::vector<std::uint64_t>& checkSeeds() {
+    return kCheckSeeds;
+}
+
 control::ControllerGains modelledGains(const twin::TwinParams& twin,
                                        const SecondOrderDesign& design) {
     // A quarter frame smooths the frame-to-frame steps of the estimated rate without adding a

@@ -162,7 +162,7 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         count, static_cast<unsigned long long>(seed));
     std::printf("%-18s %5s %5s | %6s %6s %6s %6s %6s | %s\n", "gains", "drift", "move", "step_s",
                 "os_%", "plain", "push_s", "hold", "survive (failing rigs)");
-    const std::vector<std::uint64_t> checkSeeds{7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
+    const std::vector<std::uint64_t>& checkSeeds = tuning::checkSeeds();
     for (const Variant& v : variants) {
         const tuning::Performance p =
             tuning::measureOverSeeds(rig, {}, v.gains, checkSeeds, tuning::Tests::all(), 8.0);

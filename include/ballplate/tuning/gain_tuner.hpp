@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -65,6 +66,10 @@ class TuneCancelled : public std::exception {
 /// quarter of a camera frame.
 control::ControllerGains modelledGains(const twin::TwinParams& twin,
                                        const SecondOrderDesign& design);
+
+/// The noise seeds a tune checks its answer and the gains in use on (seeds 7-18, none of them the
+/// search's own): the figures `tune` prints are these seeds', as `sim --gains-file` runs them.
+const std::vector<std::uint64_t>& checkSeeds();
 
 /// Designs gains for `request` on the twin `twin` of `rig`: pole placement on the ball's double
 /// integrator gives a family of PD designs (damping ratio, settling time); each is run on the
