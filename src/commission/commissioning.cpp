@@ -80,10 +80,8 @@ twin::TwinParams CommissionReport::identifiedTwin(const twin::TwinParams& base) 
     if (play) {
         // The play seen on reversals is the dead band plus the gears' backlash.
         double backlash = 0.0;
-        for (int leg = 0; leg < 3; ++leg) {
-            const auto& servo = after.servos[leg];
-            backlash += std::max(0.0, (*play)[leg] - servo.deadBandUs / servo.usPerDeg) / 3.0;
-        }
+        for (int leg = 0; leg < 3; ++leg)
+            backlash += backlashFromPlayDeg((*play)[leg], after.servos[leg]) / 3.0;
         p.servoBacklashDeg = backlash;
     }
     if (ball) {

@@ -1,6 +1,7 @@
 #include "ballplate/commission/servo_map_fit.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -43,6 +44,18 @@ double rms(const std::vector<double>& values) {
 }
 
 }  // namespace
+
+double backlashFromPlayDeg(double playDeg, const kinematics::ServoCalibration& servo) {
+    return std::clamp(playDeg - servo.deadBandUs / servo.usPerDeg, 0.0, 5.0);
+}
+
+config::RigConfig withBacklashOf(const config::RigConfig& rig, const twin::TwinParams& twin) {
+    config::RigConfig file = rig;
+    for (auto& servo : file.servos)
+        servo.backlashDeg = backlashFromPlayDeg(
+            twin.servoBacklashDeg + twin.servoDeadBandUs / servo.usPerDeg, servo);
+    return file;
+}
 
 Result<ServoMapFit> fitServoMaps(PlateProbe& probe, const config::RigConfig& rig, double sweepDeg,
                                  int side) {
@@ -112,6 +125,10 @@ Result<ServoMapFit> fitServoMaps(PlateProbe& probe, const config::RigConfig& rig
         servo.usPerDeg = std::abs(fit[1]);
         servo.direction = fit[1] >= 0.0 ? 1 : -1;
         servo.hornLevelDeg = (fit[0] - servo.pulseAtZeroDegUs) / servo.usPerDeg;
+        // The pulse planner leads every reversal by half the play it believes in: with the
+        // shipped 0.5° on a rig with 2° the plate lags each reversal, and the bench's drawn rigs
+        // hold their ball at 1.21 mm RMS instead of 0.79 (docs/tuning.md).
+        servo.backlashDeg = backlashFromPlayDeg(out.playDeg[leg], servo);
     }
     return Result<ServoMapFit>::success(out);
 }

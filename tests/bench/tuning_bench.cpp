@@ -4,6 +4,8 @@
 // 0 skips them).
 // `build/bench/tuning_bench --write-twins RIGS DIR [SEED]` writes the drawn rigs as twin files
 // (DIR/rig_00.json, …) for `ballplate sim --twin` and `ballplate tune --twin`.
+// `build/bench/tuning_bench --commissioned RIGS [SEED]` judges the tuner and the default gains on
+// the population only, each rig with the rig file its commissioning writes.
 // `build/bench/tuning_bench --defaults RIGS [SEED]` compares the default gains with variants of
 // them over RIGS rigs drawn with SEED (2026 unless given).
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ballplate/commission/servo_map_fit.hpp"
 #include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
@@ -46,13 +49,18 @@ double share(int count, int of) {
 
 constexpr std::uint64_t kPopulationSeed = 2026;
 
-void population(const config::RigConfig& rig, int count, std::uint64_t seed) {
+// With `asCommissioned`, each rig runs with the rig file its commissioning writes (the servos'
+// play as their sweep finds it), else with the shipped file's 0.5°.
+void population(const config::RigConfig& rig, int count, std::uint64_t seed, bool asCommissioned) {
     std::printf(
         "\nPopulation: %d rigs drawn with seed %llu (latency 20-180 ms, 15-120 fps, 150-600 "
         "deg/s,\nplay 0-2 deg, band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's "
         "scale +-4 %%),\njudged on held-out seeds 101-106: planned / plain step settling (s), the "
         "median seed, F: dropped anywhere.\n\n",
         count, static_cast<unsigned long long>(seed));
+    std::printf("Rig files: %s.\n\n", asCommissioned
+                                          ? "as commissioning writes them (each servo's play)"
+                                          : "the shipped one (0.5 deg of play)");
     std::printf("%3s %-96s | %-15s | %-15s | %5s %s\n", "#", "rig", "defaults", "tuned", "asked",
                 "verdict");
     int served = 0, refused = 0, slower = 0, slowerWorst = 0, dropped = 0, passes = 0,
@@ -62,7 +70,8 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed) {
     double tuneSeconds = 0.0;
     int index = 0;
     for (const auto& twin : twin::drawTwins(count, seed)) {
-        const tuning::RigVerdict v = tuning::judgeTuning(rig, twin, true);
+        const tuning::RigVerdict v = tuning::judgeTuning(
+            asCommissioned ? commission::withBacklashOf(rig, twin) : rig, twin, true);
         tuneSeconds += v.fastestTuneS;
         served += v.served();
         refused += !v.served();
@@ -185,6 +194,32 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
                     count, failing.empty() ? " none" : failing.c_str());
         std::fflush(stdout);
     }
+    // Commissioning's servo sweep writes each servo's play into the rig file, for the pulse
+    // planner to take up on reversals; the shipped file says 0.5° whatever the rig has.
+    std::printf(
+        "\nThe shipped gains on the same rigs, with the rig file as shipped and as "
+        "commissioning writes it\n(each servo's play as the servo sweep sees it): "
+        "survival, mean hold over the rigs (mm)\n");
+    for (const bool asCommissioned : {false, true}) {
+        int survived = 0;
+        double holdSumMm = 0.0;
+        std::string failing;
+        for (std::size_t i = 0; i < twins.size(); ++i) {
+            const tuning::Performance p = tuning::measureHeldOut(
+                asCommissioned ? commission::withBacklashOf(rig, twins[i]) : rig, twins[i],
+                shipped);
+            if (tuning::survives(p))
+                ++survived;
+            else
+                failing += " " + std::to_string(i);
+            holdSumMm += p.holdRmsMm.value_or(0.0) / count;
+        }
+        std::printf("%-28s %.0f %% (%d of %d;%s), hold %.2f mm\n",
+                    asCommissioned ? "rig file from commissioning" : "rig file as shipped",
+                    share(survived, count), survived, count,
+                    failing.empty() ? " none" : failing.c_str(), holdSumMm);
+        std::fflush(stdout);
+    }
     return 0;
 }
 
@@ -196,6 +231,12 @@ int main(int argc, char** argv) {
         return compareDefaults(config::loadRigConfig(config::findDataFile("calib/rig.json")),
                                std::atoi(argv[2]),
                                argc == 4 ? std::strtoull(argv[3], nullptr, 10) : kPopulationSeed);
+    if ((argc == 3 || argc == 4) && std::string(argv[1]) == "--commissioned") {
+        population(config::loadRigConfig(config::findDataFile("calib/rig.json")),
+                   std::atoi(argv[2]),
+                   argc == 4 ? std::strtoull(argv[3], nullptr, 10) : kPopulationSeed, true);
+        return 0;
+    }
     const int rigs = argc > 1 ? std::atoi(argv[1]) : 30;
     const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : kPopulationSeed;
     const config::RigConfig rig = config::loadRigConfig(config::findDataFile("calib/rig.json"));
@@ -239,6 +280,6 @@ int main(int argc, char** argv) {
                     worse.empty() ? "" : ("; not better on:" + worse).c_str());
     }
     if (rigs > 0)
-        population(rig, rigs, seed);
+        population(rig, rigs, seed, false);
     return 0;
 }

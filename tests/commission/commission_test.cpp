@@ -310,6 +310,25 @@ TEST(Commission, TheServoSweepKeepsInsideTheRigsTiltLimit) {
     EXPECT_GT(steepestDeg, 5.5);  // the ±6° poses ran
 }
 
+// The rig file takes each servo's gear play as the sweep sees it on reversals, less the dead
+// band, for the pulse planner to take up: servos with 1.5° where the shipped file says 0.5°,
+// and servos with none. The camera reads a reversal to a few hundredths of a degree of horn.
+TEST(Commission, TheSweepWritesEachServosGearPlayToTheRigFile) {
+    for (double playDeg : {1.5, 0.0}) {
+        twin::TwinParams truth;
+        truth.servoBacklashDeg = playDeg;
+        Bench bench(truth);
+        const CommissionReport report = bench.run({Step::ServoMaps});
+        ASSERT_TRUE(report.succeeded()) << report.failure;
+        for (int leg = 0; leg < 3; ++leg) {
+            std::cout << "servo " << leg + 1 << ": " << playDeg << " deg of play, "
+                      << report.after.servos[leg].backlashDeg << " written\n";
+            EXPECT_DOUBLE_EQ(report.before.servos[leg].backlashDeg, 0.5);
+            EXPECT_NEAR(report.after.servos[leg].backlashDeg, playDeg, 0.15) << leg;
+        }
+    }
+}
+
 TEST(Commission, ACameraWithoutFrameStampsFindsTheSameLatency) {
     twin::TwinParams slowCamera;
     slowCamera.cameraLatencyS = 0.120;

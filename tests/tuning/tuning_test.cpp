@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ballplate/commission/servo_map_fit.hpp"
 #include "ballplate/common/rolling_ball.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -224,6 +225,35 @@ TEST(Tuning, TheDefaultGainsSurviveNineInTenDrawnRigs) {
     }
     std::cout << survive << " of " << twins.size() << " drawn rigs\n";
     EXPECT_GE(survive, 18);
+}
+
+// With the rig file commissioning writes (each servo's play as its sweep finds it), the pulse
+// planner takes up the play on reversals: on ten drawn rigs the default gains settle the step and
+// hold the ball closer than with the shipped file's 0.5° (mean hold 1.2 -> 0.8 mm on the bench's
+// 20 rigs; tuning_bench --defaults). The bar is a fifth closer, and no rig dropped or unsettled.
+TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
+    const config::RigConfig shipped = shippedRig();
+    const Tests stepAndHold{true, false, true, false, false};
+    double shippedHoldMm = 0.0, commissionedHoldMm = 0.0;
+    const auto twins = twin::drawTwins(10, 11);
+    for (const auto& twin : twins) {
+        const auto measure = [&](const config::RigConfig& file) {
+            return measureOverSeeds(file, twin, control::defaultControllerGains(), {101, 102},
+                                    stepAndHold, 8.0);
+        };
+        const Performance before = measure(shipped);
+        const Performance after = measure(commission::withBacklashOf(shipped, twin));
+        std::cout << twin::describeDrawnTwin(twin) << ": hold " << before.holdRmsMm.value_or(-1)
+                  << " -> " << after.holdRmsMm.value_or(-1) << " mm\n";
+        EXPECT_FALSE(after.fell) << twin::describeDrawnTwin(twin);
+        EXPECT_TRUE(after.stepSettlingS) << twin::describeDrawnTwin(twin);
+        ASSERT_TRUE(before.holdRmsMm && after.holdRmsMm);
+        shippedHoldMm += *before.holdRmsMm / twins.size();
+        commissionedHoldMm += *after.holdRmsMm / twins.size();
+    }
+    std::cout << "mean hold " << shippedHoldMm << " mm with the shipped file, "
+              << commissionedHoldMm << " mm with the commissioned one\n";
+    EXPECT_LT(commissionedHoldMm, 0.8 * shippedHoldMm);
 }
 
 TEST(Tuning, ProgressRunsToTheEndAndCanCancel) {
