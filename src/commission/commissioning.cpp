@@ -256,7 +256,10 @@ nlohmann::json commissionReportJson(const CommissionReport& r) {
                        {"us_per_deg", triple(r.maps->usPerDeg)},
                        {"residual_before_us", triple(r.maps->residualBeforeUs)},
                        {"residual_after_us", triple(r.maps->residualAfterUs)},
-                       {"play_deg", triple(r.maps->playDeg)}};
+                       {"play_deg", triple(r.maps->playDeg)},
+                       {"backlash_deg", triple({r.maps->fitted.servos[0].backlashDeg,
+                                                r.maps->fitted.servos[1].backlashDeg,
+                                                r.maps->fitted.servos[2].backlashDeg})}};
     }
     if (r.timing) {
         out["timing"] = {{"end_to_end_s", r.timing->endToEndS},

@@ -52,13 +52,16 @@ QStringList stepSummary(commission::Step step, const commission::CommissionRepor
     }
     if (step == commission::Step::ServoMaps && r.maps) {
         for (int leg = 0; leg < 3; ++leg) {
-            lines << QObject::tr("Servo %1: %2 µs level, %3 µs/°, fit %4 → %5 µs RMS, play %6°")
+            lines << QObject::tr(
+                         "Servo %1: %2 µs level, %3 µs/°, fit %4 → %5 µs RMS, play %6° "
+                         "(backlash %7° for the rig file)")
                          .arg(leg + 1)
                          .arg(number(r.maps->levelPulseUs[leg], 1),
                               number(r.maps->usPerDeg[leg], 3),
                               number(r.maps->residualBeforeUs[leg], 1),
                               number(r.maps->residualAfterUs[leg], 1),
-                              number(r.maps->playDeg[leg], 2));
+                              number(r.maps->playDeg[leg], 2),
+                              number(r.maps->fitted.servos[leg].backlashDeg, 2));
         }
     }
     if (step == commission::Step::Timing && r.timing) {

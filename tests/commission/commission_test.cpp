@@ -325,6 +325,10 @@ TEST(Commission, TheSweepWritesEachServosGearPlayToTheRigFile) {
                       << report.after.servos[leg].backlashDeg << " written\n";
             EXPECT_DOUBLE_EQ(report.before.servos[leg].backlashDeg, 0.5);
             EXPECT_NEAR(report.after.servos[leg].backlashDeg, playDeg, 0.15) << leg;
+            // The report says what the file gets.
+            EXPECT_DOUBLE_EQ(
+                commissionReportJson(report)["maps"]["backlash_deg"][leg].get<double>(),
+                report.after.servos[leg].backlashDeg);
         }
     }
 }
