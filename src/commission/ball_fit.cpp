@@ -243,4 +243,14 @@ Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
     return Result<BallRoll>::success(out);
 }
 
+double rigFileDampingPerS(const BallRoll& roll) {
+    return std::clamp(roll.dampingPerS, 0.0, 5.0);
+}
+
+config::RigConfig withRollingDampingOf(const config::RigConfig& rig, const twin::TwinParams& twin) {
+    config::RigConfig file = rig;
+    file.rollingDampingPerS = std::clamp(twin.rollingDampingPerS, 0.0, 5.0);
+    return file;
+}
+
 }  // namespace ballplate::commission

@@ -91,6 +91,10 @@ twin::TwinParams CommissionReport::identifiedTwin(const twin::TwinParams& base) 
     return p;
 }
 
+config::RigConfig commissionedRigFile(const config::RigConfig& rig, const twin::TwinParams& twin) {
+    return withRollingDampingOf(withBacklashOf(rig, twin), twin);
+}
+
 namespace {
 
 // Runs one step on `report.after`, recording what it found; why it stopped the run, if it did.
@@ -148,6 +152,9 @@ std::string runStep(Step step, PlateProbe& probe, CommissionReport& report,
             if (!ball)
                 return ball.error();
             report.ball = ball.value();
+            // Kept with the rig: the estimator and the feedforward make up the ball's own loss of
+            // speed, which the plate's offset estimate otherwise chases round every path.
+            report.after.rollingDampingPerS = rigFileDampingPerS(ball.value());
             return {};
         }
     }

@@ -259,8 +259,10 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
         out.dtS = haveLastTime_ ? ball.timeS - lastTimeS_ : 0.0;
         const Setpoint setpoint = plan(ball, target, nowS);
         if (gains_.accelerationFeedforward) {
-            ffX = tiltForAcceleration(setpoint.axMps2);
-            ffY = tiltForAcceleration(setpoint.ayMps2);
+            // What the setpoint's motion takes, the ball's own loss of speed made up as well.
+            const double c = estimator_.params().rollingDampingPerS;
+            ffX = tiltForAcceleration(setpoint.axMps2 + c * setpoint.vxMps);
+            ffY = tiltForAcceleration(setpoint.ayMps2 + c * setpoint.vyMps);
         }
         // With the estimator the loops act on the ball as it will be when this command lands.
         double xM = ball.xM, yM = ball.yM;

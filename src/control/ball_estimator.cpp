@@ -33,6 +33,8 @@ std::string EstimatorParams::validate() const {
         return "servo response must be 0..0.2 s";
     if (!std::isfinite(ballRadiusM) || ballRadiusM < 0.0 || ballRadiusM > 0.1)
         return "ball radius must be 0..0.1 m";
+    if (!std::isfinite(rollingDampingPerS) || rollingDampingPerS < 0.0 || rollingDampingPerS > 5.0)
+        return "rolling damping must be 0..5 /s";
     return {};
 }
 
@@ -122,11 +124,19 @@ Eigen::Vector2d BallEstimator::accelerationAt(double timeS) const {
 BallEstimator::State BallEstimator::propagate(const State& state, double t0S, double t1S) const {
     State s = state;
     double t = t0S;
-    auto coast = [&](double untilS) {  // constant acceleration until the next command
+    const double c = params_.rollingDampingPerS;
+    auto coast = [&](double untilS) {  // the command's acceleration until the next one
         const double dt = untilS - t;
         const Eigen::Vector2d a = accelerationAt(t) + s.segment<2>(4);
-        s.head<2>() += s.segment<2>(2) * dt + 0.5 * a * dt * dt;
-        s.segment<2>(2) += a * dt;
+        // v' = a − c·v, solved exactly: v relaxes toward a/c at the rate c. Where c·dt is
+        // tiny the closed form cancels; its series is then within 2e-9 of it.
+        const double cdt = c * dt;
+        const bool tiny = cdt < 1e-4;
+        const double keptS = tiny ? dt * (1.0 - 0.5 * cdt) : -std::expm1(-cdt) / c;
+        const double pushedS2 = tiny ? 0.5 * dt * dt * (1.0 - cdt / 3.0) : (dt - keptS) / c;
+        const Eigen::Vector2d v0 = s.segment<2>(2);
+        s.head<2>() += v0 * keptS + a * pushedS2;
+        s.segment<2>(2) = v0 * (1.0 - c * keptS) + a * keptS;
         t = untilS;
     };
     for (const auto& c : commands_) {
@@ -158,7 +168,8 @@ void BallEstimator::measure(const BallMeasurement& m) {
         const double dt = m.timeS - stateTimeS_;
         state_ = propagate(state_, stateTimeS_, m.timeS);
         Eigen::Matrix3d f;
-        f << 1.0, dt, 0.5 * dt * dt, 0.0, 1.0, dt, 0.0, 0.0, 1.0;
+        const double c = params_.rollingDampingPerS;
+        f << 1.0, dt - 0.5 * c * dt * dt, 0.5 * dt * dt, 0.0, 1.0 - c * dt, dt, 0.0, 0.0, 1.0;
         const double qa = tuning_.accelerationNoiseMps2 * tuning_.accelerationNoiseMps2;
         const double drift = biasDriftShare_ * tuning_.biasDriftMps2PerRootS;
         const double qb = drift * drift;

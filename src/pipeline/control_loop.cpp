@@ -27,10 +27,12 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
     return settings;
 }
 
-// The estimator knows the rig's ball and the servos' response as the twin's defaults do.
+// The estimator knows the rig's ball, how it rolls there, and the servos' response as the
+// twin's defaults do.
 control::EstimatorParams estimatorFor(const config::RigConfig& rig) {
     control::EstimatorParams params;
     params.ballRadiusM = rig.ballRadiusM;
+    params.rollingDampingPerS = rig.rollingDampingPerS;
     params.servoResponseS = twin::TwinParams{}.servoResponseS;
     return params;
 }

@@ -72,6 +72,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     }
     control::EstimatorParams estimatorOnRig = estimator;
     estimatorOnRig.ballRadiusM = rig.ballRadiusM;  // the rig's ball, whatever the caller's default
+    estimatorOnRig.rollingDampingPerS = rig.rollingDampingPerS;
     control::BallController controller(reach, gains, estimatorOnRig);
     if (scenario.plannedMoves)
         controller.setMoveLimits(control::MoveLimits::forRig(

@@ -106,6 +106,27 @@ int main() {
     const twin::RunMetrics sq = metrics(square);
     std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n",
                 bench::figure(sq.rmsMm, "%.2f").c_str(), bench::figure(sq.worstMm, "%.2f").c_str());
+    // A ball that loses speed by itself, with the rig file not knowing it and knowing it (as
+    // commissioning's ball step writes it): the estimator and the feedforward make it up.
+    std::printf("\nRolling damping 0.4 /s, mean of seeds 1-3: rig file without it -> with it\n");
+    config::RigConfig damped = rig;
+    damped.rollingDampingPerS = 0.4;
+    for (const char* name : {"fast-circle", "figure8", "step", "push"}) {
+        double figure[2] = {0.0, 0.0};
+        for (int known = 0; known < 2; ++known) {
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                twin::Scenario s = twin::builtinScenario(name);
+                s.twin.rollingDampingPerS = 0.4;
+                s.seed = seed;
+                const twin::RunMetrics m =
+                    twin::computeMetrics(twin::runClosedLoop(known ? damped : rig, s, gains), s);
+                figure[known] += (s.trajectory ? m.rmsMm : m.settlingS).value_or(99.0) / 3.0;
+            }
+        }
+        const bool path = twin::builtinScenario(name).trajectory.has_value();
+        std::printf("  %-12s %s %.2f -> %.2f\n", name, path ? "RMS mm " : "settles s", figure[0],
+                    figure[1]);
+    }
     // The hold is noise-limited: one seed's figure scatters by ±0.04 mm, so the mean of five and
     // their range are what compare.
     auto holdOverSeeds = [&](const control::ControllerGains& g, double cameraNoiseM,

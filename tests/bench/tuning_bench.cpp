@@ -12,10 +12,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <vector>
 
-#include "ballplate/commission/servo_map_fit.hpp"
+#include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/median.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
@@ -59,7 +60,8 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
         "median seed, F: dropped anywhere.\n\n",
         count, static_cast<unsigned long long>(seed));
     std::printf("Rig files: %s.\n\n", asCommissioned
-                                          ? "as commissioning writes them (each servo's play)"
+                                          ? "as commissioning writes them (each servo's play, "
+                                            "the ball's damping)"
                                           : "the shipped one (0.5 deg of play)");
     std::printf("%3s %-96s | %-15s | %-15s | %5s %s\n", "#", "rig", "defaults", "tuned", "asked",
                 "verdict");
@@ -71,7 +73,7 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
     int index = 0;
     for (const auto& twin : twin::drawTwins(count, seed)) {
         const tuning::RigVerdict v = tuning::judgeTuning(
-            asCommissioned ? commission::withBacklashOf(rig, twin) : rig, twin, true);
+            asCommissioned ? commission::commissionedRigFile(rig, twin) : rig, twin, true);
         tuneSeconds += v.fastestTuneS;
         served += v.served();
         refused += !v.served();
@@ -194,30 +196,45 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
                     count, failing.empty() ? " none" : failing.c_str());
         std::fflush(stdout);
     }
-    // Commissioning's servo sweep writes each servo's play into the rig file, for the pulse
-    // planner to take up on reversals; the shipped file says 0.5° whatever the rig has.
+    // Commissioning writes each servo's play (its sweep) and the ball's damping (its rolls)
+    // into the rig file, for the pulse planner and the estimator to take up; the shipped file
+    // says 0.5° of play and no damping whatever the rig has.
     std::printf(
-        "\nThe shipped gains on the same rigs, with the rig file as shipped and as "
-        "commissioning writes it\n(each servo's play as the servo sweep sees it): "
-        "survival, mean hold over the rigs (mm)\n");
-    for (const bool asCommissioned : {false, true}) {
+        "\nThe shipped gains on the same rigs, seeds 101-106, with the rig file as shipped, with "
+        "the play\ncommissioning's sweep writes, and with its ball's damping too: survival, then "
+        "means over the rigs\nof the typical planned and plain step, the push (s) and the hold "
+        "(mm)\n");
+    struct RigFile {
+        const char* name;
+        std::function<config::RigConfig(const twin::TwinParams&)> of;
+    };
+    const RigFile files[] = {
+        {"rig file as shipped", [&](const twin::TwinParams&) { return rig; }},
+        {"play commissioned",
+         [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); }},
+        {"play and damping",
+         [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); }},
+    };
+    for (const RigFile& file : files) {
         int survived = 0;
-        double holdSumMm = 0.0;
+        double stepS = 0.0, plainS = 0.0, pushS = 0.0, holdMm = 0.0;
         std::string failing;
         for (std::size_t i = 0; i < twins.size(); ++i) {
-            const tuning::Performance p = tuning::measureHeldOut(
-                asCommissioned ? commission::withBacklashOf(rig, twins[i]) : rig, twins[i],
-                shipped);
+            const tuning::Performance p =
+                tuning::measureHeldOut(file.of(twins[i]), twins[i], shipped);
             if (tuning::survives(p))
                 ++survived;
             else
                 failing += " " + std::to_string(i);
-            holdSumMm += p.holdRmsMm.value_or(0.0) / count;
+            // An unsettled figure counts as the 8 s the step is given.
+            stepS += p.typicalStepSettlingS.value_or(8.0) / count;
+            plainS += p.typicalPlainStepSettlingS.value_or(8.0) / count;
+            pushS += p.pushSettlingS.value_or(8.0) / count;
+            holdMm += p.holdRmsMm.value_or(0.0) / count;
         }
-        std::printf("%-28s %.0f %% (%d of %d;%s), hold %.2f mm\n",
-                    asCommissioned ? "rig file from commissioning" : "rig file as shipped",
-                    share(survived, count), survived, count,
-                    failing.empty() ? " none" : failing.c_str(), holdSumMm);
+        std::printf("%-20s %.0f %% (%d of %d;%s), step %.2f, plain %.2f, push %.2f, hold %.2f\n",
+                    file.name, share(survived, count), survived, count,
+                    failing.empty() ? " none" : failing.c_str(), stepS, plainS, pushS, holdMm);
         std::fflush(stdout);
     }
     return 0;

@@ -246,6 +246,12 @@ void checkWritesTheRigFileWithABackupAndATwinFileThatReadBack() {
     // The camera's latency stays with the rig, for a camera that does not stamp its frames.
     ASSERT_TRUE(written.cameraLatencyS);
     EXPECT_DOUBLE_EQ(*written.cameraLatencyS, report_->timing->cameraLatencyS);
+    // So does the ball's damping, for the estimator and the feedforward to make up (the fit's
+    // figure, within the third the roll fit promises of the hidden rig's 0.4 /s).
+    ASSERT_TRUE(report_->ball);
+    EXPECT_DOUBLE_EQ(written.rollingDampingPerS, report_->ball->dampingPerS);
+    EXPECT_NEAR(written.rollingDampingPerS, hiddenRig().rollingDampingPerS,
+                hiddenRig().rollingDampingPerS / 3.0);
     const twin::TwinParams twin = twin::loadTwinParamsFile(twinPath);
     EXPECT_DOUBLE_EQ(twin.servoSpeedDegPerS, report_->timing->slewDegPerS);
     EXPECT_DOUBLE_EQ(twin.cameraLatencyS, report_->timing->cameraLatencyS);

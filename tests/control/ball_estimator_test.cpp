@@ -74,6 +74,40 @@ TEST(BallEstimator, LearnsAPlateOffsetAsBias) {
     EXPECT_NEAR(estimator.predictAt(3.0).biasXMps2, hidden, 0.2 * hidden);
 }
 
+// A ball rolling out over a level plate slows by itself (0.4 /s here, within the population's
+// 0.1–0.6). Knowing that, the filter learns no plate offset from it; not knowing it, it takes the
+// slowing for an offset of about −c·v (−0.07 m/s² at 2 s, 0.7° of tilt a controller would then
+// lean against, and one that turns with the ball's direction round every path).
+TEST(BallEstimator, ABallsOwnLossOfSpeedIsNotTakenForAPlateOffset) {
+    constexpr double kDampingPerS = 0.4, kSpeedMps = 0.3;
+    EstimatorParams knowing = quietParams();
+    knowing.rollingDampingPerS = kDampingPerS;
+    BallEstimator aware(knowing), unaware(quietParams());
+    auto xAt = [](double t) { return kSpeedMps * -std::expm1(-kDampingPerS * t) / kDampingPerS; };
+    std::mt19937 random(9);
+    std::normal_distribution<double> noise(0.0, 0.0003);
+    for (BallEstimator* e : {&aware, &unaware})
+        e->commandSent(-1.0, {});
+    for (int k = 0; k <= 60; ++k) {  // 2 s at 30 fps
+        const double t = k / 30.0;
+        const BallMeasurement m{true, xAt(t) + noise(random), noise(random), t};
+        aware.measure(m);
+        unaware.measure(m);
+    }
+    // The offset each has learnt after 2 s (the noise moves the aware one's by ±0.02 m/s²).
+    EXPECT_LT(std::abs(aware.predictAt(2.0).biasXMps2), 0.025);
+    EXPECT_LT(unaware.predictAt(2.0).biasXMps2, -0.045);
+    EXPECT_NEAR(aware.predictAt(2.0).vxMps, kSpeedMps * std::exp(-kDampingPerS * 2.0), 0.01);
+}
+
+TEST(BallEstimator, RefusesADampingOutsideWhatARigFileHolds) {
+    EstimatorParams p = quietParams();
+    p.rollingDampingPerS = -0.1;
+    EXPECT_THROW(BallEstimator{p}, std::invalid_argument);
+    p.rollingDampingPerS = std::nan("");
+    EXPECT_THROW(BallEstimator{p}, std::invalid_argument);
+}
+
 // A still ball under 0.3 mm of noise at 30 fps: the offset the filter learns wanders with the
 // noise, less at a held share of the drift. An offset that then appears (the plate's play
 // turned over) is learnt nearly as fast as by a filter never held once the share is back at 1,

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ballplate/commission/servo_map_fit.hpp"
+#include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/rolling_ball.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -227,10 +227,11 @@ TEST(Tuning, TheDefaultGainsSurviveNineInTenDrawnRigs) {
     EXPECT_GE(survive, 18);
 }
 
-// With the rig file commissioning writes (each servo's play as its sweep finds it), the pulse
-// planner takes up the play on reversals: on ten drawn rigs the default gains settle the step and
-// hold the ball closer than with the shipped file's 0.5° (mean hold 1.2 -> 0.8 mm on the bench's
-// 20 rigs; tuning_bench --defaults). The bar is a fifth closer, and no rig dropped or unsettled.
+// With the rig file commissioning writes (each servo's play as its sweep finds it, the ball's
+// damping as its rolls do), the pulse planner takes up the play on reversals and the estimator
+// the ball's own slowing: on ten drawn rigs the default gains settle the step and hold the ball
+// closer than with the shipped file (tuning_bench --defaults has the figures over larger draws).
+// The bar is a fifth closer, and no rig dropped or unsettled.
 TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
     const config::RigConfig shipped = shippedRig();
     const Tests stepAndHold{true, false, true, false, false};
@@ -242,7 +243,7 @@ TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
                                     stepAndHold, 8.0);
         };
         const Performance before = measure(shipped);
-        const Performance after = measure(commission::withBacklashOf(shipped, twin));
+        const Performance after = measure(commission::commissionedRigFile(shipped, twin));
         std::cout << twin::describeDrawnTwin(twin) << ": hold " << before.holdRmsMm.value_or(-1)
                   << " -> " << after.holdRmsMm.value_or(-1) << " mm\n";
         EXPECT_FALSE(after.fell) << twin::describeDrawnTwin(twin);

@@ -256,6 +256,34 @@ TEST_F(ClosedLoop, TheCircleThroughRenderedFramesIsWithinAFifthOfTheModelSensors
     EXPECT_LE(std::abs(rmsMm[1] - rmsMm[0]), 0.2 * rmsMm[0]);
 }
 
+// A ball that loses speed by itself (rolling damping 0.4 /s, within the population's 0.1–0.6)
+// trails every path by what it loses, and the plate-offset estimate chases that round the lap.
+// With the damping in the rig file (commissioning's ball step fits it) the estimator and the
+// feedforward make it up: on seeds 1–3 the 8 cm circle fell from 2.7–2.9 mm RMS to 0.89–0.94
+// (the undamped twin's 0.90) and the planned step from 0.72–0.75 s to 0.67–0.68 s.
+TEST_F(ClosedLoop, TheRigFilesRollingDampingIsMadeUpOnPathsAndSteps) {
+    config::RigConfig known = rig;
+    known.rollingDampingPerS = 0.4;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        for (const char* name : {"fast-circle", "step"}) {
+            Scenario s = builtinScenario(name);
+            s.twin.rollingDampingPerS = 0.4;
+            s.seed = seed;
+            const auto gains = control::defaultControllerGains();
+            const RunMetrics unaware = computeMetrics(runClosedLoop(rig, s, gains), s);
+            const RunMetrics aware = computeMetrics(runClosedLoop(known, s, gains), s);
+            ASSERT_FALSE(unaware.fell || aware.fell) << name << " seed " << seed;
+            if (s.trajectory) {
+                EXPECT_LT(*aware.rmsMm, 0.45 * *unaware.rmsMm) << "seed " << seed;
+                EXPECT_LT(*aware.rmsMm, 1.1) << "seed " << seed;
+            } else {
+                ASSERT_TRUE(aware.settlingS && unaware.settlingS) << "seed " << seed;
+                EXPECT_LE(*aware.settlingS, *unaware.settlingS - 0.03) << "seed " << seed;
+            }
+        }
+    }
+}
+
 TEST_F(ClosedLoop, LongerCameraLatencyIsCompensatedFromTheTimestamps) {
     Scenario step = builtinScenario("step");
     step.twin.cameraLatencyS = 0.080;

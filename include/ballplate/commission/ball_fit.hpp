@@ -6,6 +6,7 @@
 #include "ballplate/commission/plate_probe.hpp"
 #include "ballplate/common/result.hpp"
 #include "ballplate/config/rig_config.hpp"
+#include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::commission {
 
@@ -37,5 +38,12 @@ std::vector<RollPlan> defaultRolls();
 Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
                              const std::function<bool()>& recentre,
                              const std::vector<RollPlan>& rolls = defaultRolls());
+
+/// The damping a fit finds, as the rig file keeps it (0..5 /s).
+double rigFileDampingPerS(const BallRoll& roll);
+
+/// `rig` with the rolling damping of `twin`'s ball, as its ball step writes it: for benches
+/// and tests of drawn rigs that were never rolled on.
+config::RigConfig withRollingDampingOf(const config::RigConfig& rig, const twin::TwinParams& twin);
 
 }  // namespace ballplate::commission

@@ -86,6 +86,11 @@ CommissionReport commissionOnSeat(safety::Seat& seat, PlateProbe& probe,
                                   const config::RigConfig& rig, const std::vector<Step>& steps,
                                   double roundTripS, const Operator& person = {});
 
+/// `rig` as a whole commissioning of `twin` writes it, for benches and tests of drawn rigs that
+/// were never commissioned: each servo's play as the sweep finds it (withBacklashOf) and the
+/// ball's rolling damping (withRollingDampingOf).
+config::RigConfig commissionedRigFile(const config::RigConfig& rig, const twin::TwinParams& twin);
+
 /// The report as JSON, for the CLI and the record.
 nlohmann::json commissionReportJson(const CommissionReport& report);
 

@@ -24,6 +24,8 @@ struct EstimatorParams {
     /// The ball's centre above the plate: a tilt step Δ shifts the ball by −3/5·r·Δ (the plate
     /// turns under its raised centre), undone as the tilt goes back.
     double ballRadiusM = 0.020;
+    /// The ball's own loss of speed rolling on the plate: −this·v of acceleration (per second).
+    double rollingDampingPerS = 0.0;
 
     /// The velocity a tilt step `stepRad` (the (β, −α) change) flings a ball at `positionM`
     /// by: 3/5·Δ·(Δ·p)/(2τ); none when servoResponseS is 0.
