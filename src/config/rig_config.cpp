@@ -84,7 +84,8 @@ RigConfig parseRigConfig(const nlohmann::json& json, const std::string& sourceNa
         root.fail("pca9685_oscillator_hz", "must be 20..30 MHz (25 MHz nominal)");
     }
     config.ballRadiusM = root.numberIn("ball_radius_m", 0.002, 0.1, "m");
-    config.rollingDampingPerS = root.numberInOr("rolling_damping_per_s", 0.0, 0.0, 5.0, "/s");
+    if (root.has("rolling_damping_per_s"))
+        config.rollingDampingPerS = root.numberIn("rolling_damping_per_s", 0.0, 5.0, "/s");
     if (root.has("camera_latency_s")) {
         const double latency = root.number("camera_latency_s");
         if (latency < 0.0 || latency > 1.0)
@@ -146,8 +147,8 @@ nlohmann::json rigConfigJson(const RigConfig& config) {
                            {"servos", servos}};
     if (config.cameraLatencyS)
         json["camera_latency_s"] = *config.cameraLatencyS;
-    if (config.rollingDampingPerS > 0.0)
-        json["rolling_damping_per_s"] = config.rollingDampingPerS;
+    if (config.rollingDampingPerS)
+        json["rolling_damping_per_s"] = *config.rollingDampingPerS;
     return json;
 }
 

@@ -27,6 +27,15 @@ double limitFeedforward(double tiltRad, double limitRad) {
 // at the point, on the rigs drawn with play), at 1 s or 2 mm some of them wandered past 5 mm.
 constexpr double kHeldBandM = 0.0015;
 constexpr double kHeldForS = 2.0;
+// While a path's laps are learnt on a commissioned rig (its file holds each servo's play and how
+// its ball slows), the learner takes what repeats round the lap, so the offset estimate needs to
+// keep up only with what does not: half its drift turns less camera noise into tilt. Over laps
+// 4-20 of the 8 cm circle it took the commissioned default twin 0.57 -> 0.46 mm and was closer
+// on each of 20 drawn rigs commissioned. With the shipped file a rig's unknown play and slowing
+// are what the offset must chase: there it helped 14 of 20 drawn rigs and hurt the rest (a 1°
+// rig 0.65 -> 0.71 mm), so it waits for commissioning. A twentieth, as for a held ball, did
+// better on the default twin (0.35 mm) but worse on rigs with more play.
+constexpr double kLearntPathBiasDriftShare = 0.5;
 
 }  // namespace
 
@@ -195,7 +204,11 @@ void BallController::watchHold(const BallMeasurement& ball, const Setpoint& targ
         isFixedPoint(target) && !following_ && (!move_ || nowS + setpointLeadS() >= move_->endS());
     const bool held =
         hold_.note(atRest, std::hypot(ball.xM - target.xM, ball.yM - target.yM), ball.timeS);
-    estimator_.setBiasDriftShare(held ? gains_.estimator.heldBiasDriftShare : 1.0);
+    const bool learnt = lapsLearnt_ && estimator_.params().rollingDampingMeasured;
+    const double share = held     ? gains_.estimator.heldBiasDriftShare
+                         : learnt ? kLearntPathBiasDriftShare
+                                  : 1.0;
+    estimator_.setBiasDriftShare(share);
 }
 
 void BallController::endHold() {

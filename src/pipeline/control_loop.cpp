@@ -32,7 +32,8 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
 control::EstimatorParams estimatorFor(const config::RigConfig& rig) {
     control::EstimatorParams params;
     params.ballRadiusM = rig.ballRadiusM;
-    params.rollingDampingPerS = rig.rollingDampingPerS;
+    params.rollingDampingPerS = rig.rollingDampingPerS.value_or(0.0);
+    params.rollingDampingMeasured = rig.rollingDampingPerS.has_value();
     params.servoResponseS = twin::TwinParams{}.servoResponseS;
     return params;
 }
@@ -445,6 +446,7 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     s.mode = effectiveMode();
     target_.take(targetNow(nowS, &s), nowS);  // a new target (and sequence) starts now
     target_.learnLaps(good_.learnLaps);
+    controller_.setLapsLearnt(target_.learning());
     if (s.mode == LoopMode::Balance)
         target_.observe(nowS, measurement);
     s.setpoint = target_.at(nowS);

@@ -72,7 +72,8 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     }
     control::EstimatorParams estimatorOnRig = estimator;
     estimatorOnRig.ballRadiusM = rig.ballRadiusM;  // the rig's ball, whatever the caller's default
-    estimatorOnRig.rollingDampingPerS = rig.rollingDampingPerS;
+    estimatorOnRig.rollingDampingPerS = rig.rollingDampingPerS.value_or(0.0);
+    estimatorOnRig.rollingDampingMeasured = rig.rollingDampingPerS.has_value();
     control::BallController controller(reach, gains, estimatorOnRig);
     if (scenario.plannedMoves)
         controller.setMoveLimits(control::MoveLimits::forRig(
@@ -93,6 +94,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
     auto targetAt = [&](double timeS) {
         return laps ? laps->aimAt(pathAt(timeS), lapTimeOf(timeS)) : pathAt(timeS);
     };
+    controller.setLapsLearnt(laps.has_value());
     controller.enable({}, {}, targetAt(0.0));
 
     SimRun run;

@@ -76,7 +76,11 @@ int main() {
     std::printf("  figure-eight r 7 cm, 8 s  %s\n",
                 bench::figure(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
     // Learnt lap by lap: laps 4-20, mean of seeds 1-3 (the lap's own RMS from the path).
-    auto learntFromLapFour = [&](twin::Scenario s, bool learn) {
+    // Commissioned: the rig file says how the ball slows (the default twin's not at all), and a
+    // learnt path's offset estimate then drifts at half its rate.
+    config::RigConfig commissioned = rig;
+    commissioned.rollingDampingPerS = 0.0;
+    auto learntFromLapFour = [&](twin::Scenario s, bool learn, const config::RigConfig& file) {
         const double lapS = s.trajectory->spec.periodS;
         s.durationS = 20 * lapS;
         s.learnLaps = learn;
@@ -84,7 +88,7 @@ int main() {
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
             s.seed = seed;
             sum += 1000.0 *
-                   twin::rmsFromPathM(twin::runClosedLoop(rig, s, gains), s.trajectory->spec,
+                   twin::rmsFromPathM(twin::runClosedLoop(file, s, gains), s.trajectory->spec,
                                       3 * lapS) /
                    3.0;
         }
@@ -94,8 +98,10 @@ int main() {
          {std::pair{"circle r 8 cm, 4 s", twin::builtinScenario("fast-circle")},
           std::pair{"figure-eight r 7 cm, 8 s", twin::builtinScenario("figure8")}}) {
         std::printf(
-            "  %-24s  from lap 4 of 20, seeds 1-3: %.2f not learnt, %.2f learnt lap by lap\n", name,
-            learntFromLapFour(scenario, false), learntFromLapFour(scenario, true));
+            "  %-24s  from lap 4 of 20, seeds 1-3: %.2f not learnt, %.2f learnt lap by lap, "
+            "%.2f learnt commissioned\n",
+            name, learntFromLapFour(scenario, false, rig), learntFromLapFour(scenario, true, rig),
+            learntFromLapFour(scenario, true, commissioned));
     }
     twin::Scenario square = circle;
     square.trajectory->spec.kind = control::TrajectoryKind::Square;
@@ -106,27 +112,6 @@ int main() {
     const twin::RunMetrics sq = metrics(square);
     std::printf("  square 8 cm at 4 cm/s     %s (worst %s)\n",
                 bench::figure(sq.rmsMm, "%.2f").c_str(), bench::figure(sq.worstMm, "%.2f").c_str());
-    // A ball that loses speed by itself, with the rig file not knowing it and knowing it (as
-    // commissioning's ball step writes it): the estimator and the feedforward make it up.
-    std::printf("\nRolling damping 0.4 /s, mean of seeds 1-3: rig file without it -> with it\n");
-    config::RigConfig damped = rig;
-    damped.rollingDampingPerS = 0.4;
-    for (const char* name : {"fast-circle", "figure8", "step", "push"}) {
-        double figure[2] = {0.0, 0.0};
-        for (int known = 0; known < 2; ++known) {
-            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-                twin::Scenario s = twin::builtinScenario(name);
-                s.twin.rollingDampingPerS = 0.4;
-                s.seed = seed;
-                const twin::RunMetrics m =
-                    twin::computeMetrics(twin::runClosedLoop(known ? damped : rig, s, gains), s);
-                figure[known] += (s.trajectory ? m.rmsMm : m.settlingS).value_or(99.0) / 3.0;
-            }
-        }
-        const bool path = twin::builtinScenario(name).trajectory.has_value();
-        std::printf("  %-12s %s %.2f -> %.2f\n", name, path ? "RMS mm " : "settles s", figure[0],
-                    figure[1]);
-    }
     // The hold is noise-limited: one seed's figure scatters by ±0.04 mm, so the mean of five and
     // their range are what compare.
     auto holdOverSeeds = [&](const control::ControllerGains& g, double cameraNoiseM,
@@ -296,6 +281,27 @@ int main() {
                 .c_str(),
             bench::figure(r.doneS ? std::optional(*r.doneS - r.startS) : std::nullopt, "%.2f")
                 .c_str());
+    }
+    // A ball that loses speed by itself, with the rig file not knowing it and knowing it (as
+    // commissioning's ball step writes it): the estimator and the feedforward make it up.
+    std::printf("\nRolling damping 0.4 /s, mean of seeds 1-3: rig file without it -> with it\n");
+    config::RigConfig damped = rig;
+    damped.rollingDampingPerS = 0.4;
+    for (const char* name : {"fast-circle", "figure8", "step", "push"}) {
+        double figure[2] = {0.0, 0.0};
+        for (int known = 0; known < 2; ++known) {
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                twin::Scenario s = twin::builtinScenario(name);
+                s.twin.rollingDampingPerS = 0.4;
+                s.seed = seed;
+                const twin::RunMetrics m =
+                    twin::computeMetrics(twin::runClosedLoop(known ? damped : rig, s, gains), s);
+                figure[known] += (s.trajectory ? m.rmsMm : m.settlingS).value_or(99.0) / 3.0;
+            }
+        }
+        const bool path = twin::builtinScenario(name).trajectory.has_value();
+        std::printf("  %-12s %s %.2f -> %.2f\n", name, path ? "RMS mm " : "settles s", figure[0],
+                    figure[1]);
     }
     return 0;
 }

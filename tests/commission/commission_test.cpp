@@ -249,8 +249,9 @@ void checkWritesTheRigFileWithABackupAndATwinFileThatReadBack() {
     // So does the ball's damping, for the estimator and the feedforward to make up (the fit's
     // figure, within the third the roll fit promises of the hidden rig's 0.4 /s).
     ASSERT_TRUE(report_->ball);
-    EXPECT_DOUBLE_EQ(written.rollingDampingPerS, report_->ball->dampingPerS);
-    EXPECT_NEAR(written.rollingDampingPerS, hiddenRig().rollingDampingPerS,
+    ASSERT_TRUE(written.rollingDampingPerS);
+    EXPECT_DOUBLE_EQ(*written.rollingDampingPerS, report_->ball->dampingPerS);
+    EXPECT_NEAR(*written.rollingDampingPerS, hiddenRig().rollingDampingPerS,
                 hiddenRig().rollingDampingPerS / 3.0);
     const twin::TwinParams twin = twin::loadTwinParamsFile(twinPath);
     EXPECT_DOUBLE_EQ(twin.servoSpeedDegPerS, report_->timing->slewDegPerS);

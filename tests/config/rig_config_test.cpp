@@ -86,11 +86,11 @@ TEST(RigConfig, ABallOfNoPhysicalSizeIsRefused) {
 
 TEST(RigConfig, TheBallsRollingDampingIsOptionalAndKeptWhenMeasured) {
     auto json = shippedRig();
-    EXPECT_EQ(parseRigConfig(json, "rig.json").rollingDampingPerS, 0.0);  // absent: not measured
+    EXPECT_FALSE(parseRigConfig(json, "rig.json").rollingDampingPerS);  // absent: not measured
     json["rolling_damping_per_s"] = 0.35;
     const RigConfig measured = parseRigConfig(json, "rig.json");
-    EXPECT_DOUBLE_EQ(measured.rollingDampingPerS, 0.35);
-    EXPECT_DOUBLE_EQ(parseRigConfig(rigConfigJson(measured), "rig.json").rollingDampingPerS, 0.35);
+    EXPECT_EQ(measured.rollingDampingPerS, 0.35);
+    EXPECT_EQ(parseRigConfig(rigConfigJson(measured), "rig.json").rollingDampingPerS, 0.35);
     json["rolling_damping_per_s"] = -0.1;
     expectRejected(json, {"rolling_damping_per_s", "0..5 /s"});
     json["rolling_damping_per_s"] = "slow";

@@ -2,12 +2,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "../test_paths.hpp"
+#include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
+#include "ballplate/twin/twin_population.hpp"
 
 namespace ballplate::twin {
 namespace {
@@ -401,6 +405,56 @@ TEST_F(ClosedLoop, APathThatRepeatsIsLearntLapByLapAndStaysLearnt) {
         EXPECT_LT(with, 0.8 * without) << c.name;
         EXPECT_LE(meanOf(laps[1], 15, 20), 1.1 * meanOf(laps[1], 3, 8)) << c.name;
         std::printf("%s: laps 4-20 %.2f mm learnt, %.2f mm not\n", c.name, with, without);
+    }
+}
+
+// Commissioned (the rig file says how the ball slows: here not at all), a learnt path's offset
+// estimate drifts at half its rate and the learner takes what repeats: over laps 4-20 the
+// default twin's circle is held at 0.46 mm against 0.56 with the shipped file (seed 1), the
+// 100 ms one at 0.61 against 0.77.
+TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
+    config::RigConfig commissioned = rig;
+    commissioned.rollingDampingPerS = 0.0;
+    for (const double latencyS : {0.050, 0.100}) {
+        double mm[2];
+        for (int measured = 0; measured < 2; ++measured) {
+            Scenario circle = builtinScenario("fast-circle");
+            circle.durationS = 20 * 4.0 + 0.5;
+            circle.twin.cameraLatencyS = latencyS;
+            circle.learnLaps = true;
+            const SimRun r = runClosedLoop(measured ? commissioned : rig, circle,
+                                           control::defaultControllerGains());
+            ASSERT_FALSE(r.fellAtS);
+            mm[measured] = meanOf(lapRmsMm(r, 4.0), 3, 20);
+        }
+        EXPECT_LT(mm[1], 0.88 * mm[0]) << latencyS << " s latency";
+    }
+}
+
+// Learning over drawn rigs, each with the rig file its commissioning writes (play and damping):
+// the 8 cm circle over laps 4-20 is closer learnt than not (0.55-0.65 against 0.74-0.92 mm;
+// 1.37 against 1.51 and 0.85 against 1.04 on the two with 1.8-2° of play), and the last five
+// laps are no worse than laps 4-8, on each of six rigs (seed 5).
+TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
+    for (const TwinParams& twin : drawTwins(6, 5)) {
+        const config::RigConfig file = commission::commissionedRigFile(rig, twin);
+        std::vector<double> laps[2];
+        for (int learn = 0; learn < 2; ++learn) {
+            Scenario circle = builtinScenario("fast-circle");
+            circle.durationS = 20 * 4.0 + 0.5;
+            circle.twin = twin;
+            circle.learnLaps = learn == 1;
+            const SimRun r = runClosedLoop(file, circle, control::defaultControllerGains());
+            ASSERT_FALSE(r.fellAtS) << describeDrawnTwin(twin);
+            laps[learn] = lapRmsMm(r, 4.0);
+            ASSERT_EQ(laps[learn].size(), 20u) << describeDrawnTwin(twin);
+        }
+        const double without = meanOf(laps[0], 3, 20), with = meanOf(laps[1], 3, 20);
+        std::printf("%s: laps 4-20 %.2f mm learnt, %.2f mm not; 16-20 %.2f, 4-8 %.2f\n",
+                    describeDrawnTwin(twin).c_str(), with, without, meanOf(laps[1], 15, 20),
+                    meanOf(laps[1], 3, 8));
+        EXPECT_LT(with, 0.95 * without) << describeDrawnTwin(twin);
+        EXPECT_LE(meanOf(laps[1], 15, 20), 1.1 * meanOf(laps[1], 3, 8)) << describeDrawnTwin(twin);
     }
 }
 

@@ -22,8 +22,9 @@ struct RigConfig {
     double pca9685OscillatorHz = 0.0;  ///< PCA9685 clock as trimmed (25 MHz nominal)
     double ballRadiusM = 0.0;  ///< the ball's radius (its centre is this far above the plate)
     /// How fast the rolling ball loses speed by itself on this plate, per second (its
-    /// acceleration less gravity's is −this·v), as commissioning fits it; 0 when not measured.
-    double rollingDampingPerS = 0.0;
+    /// acceleration less gravity's is −this·v), as commissioning fits it (absent: not measured,
+    /// taken as 0).
+    std::optional<double> rollingDampingPerS;
     /// The rig's camera, exposure to frame arrival, as commissioning measured it; used for
     /// frames the camera does not stamp itself (absent: unknown, taken as 0).
     std::optional<double> cameraLatencyS;

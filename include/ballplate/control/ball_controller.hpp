@@ -55,6 +55,10 @@ class BallController {
     /// setpoints that keep coming (a stream) are followed as the path through them; without,
     /// the setpoint jumps. Throws std::invalid_argument if the limits are invalid.
     void setMoveLimits(const std::optional<MoveLimits>& limits);
+    /// Whether the path's laps are being learnt (control::LapLearner): on a commissioned rig
+    /// (the estimator's damping measured) the plate-offset estimate then drifts more slowly,
+    /// since what repeats round the lap is the learner's to take.
+    void setLapsLearnt(bool learnt) { lapsLearnt_ = learnt; }
     const std::optional<MoveLimits>& moveLimits() const { return moveLimits_; }
     /// The move under way or last made, if any.
     const std::optional<MovePlan>& move() const { return move_; }
@@ -100,6 +104,7 @@ class BallController {
     std::optional<MovePlan> move_;
     SetpointStream stream_;
     bool following_ = false;  // the stream flowed at the last step
+    bool lapsLearnt_ = false;
     // While the stream's next point is late: the setpoint slowing toward its last point.
     mutable std::optional<MovePlan> overdue_;
     mutable double overdueFromS_ = 0.0;

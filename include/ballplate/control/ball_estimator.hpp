@@ -26,6 +26,9 @@ struct EstimatorParams {
     double ballRadiusM = 0.020;
     /// The ball's own loss of speed rolling on the plate: −this·v of acceleration (per second).
     double rollingDampingPerS = 0.0;
+    /// Whether that figure was measured (commissioning's ball step, which also finds each
+    /// servo's play): the model then leaves the offset estimate little of the ball's motion.
+    bool rollingDampingMeasured = false;
 
     /// The velocity a tilt step `stepRad` (the (β, −α) change) flings a ball at `positionM`
     /// by: 3/5·Δ·(Δ·p)/(2τ); none when servoResponseS is 0.

@@ -25,6 +25,8 @@ class TargetRunner {
     void reset() { target_.reset(); }
     /// Whether a generated path's laps are learnt from now on (off: what was learnt goes).
     void learnLaps(bool on);
+    /// Whether a generated path's laps are being learnt now.
+    bool learning() const { return laps_.has_value(); }
     /// A sequence advances by where the ball is, a learnt path learns from it; call it only
     /// while the controller drives the ball.
     void observe(double nowS, const control::BallMeasurement& ball);
