@@ -145,6 +145,36 @@ int writeTwins(int count, const std::string& dir, std::uint64_t seed) {
     return 0;
 }
 
+using RigFileOf = std::function<config::RigConfig(const twin::TwinParams&)>;
+
+// Gains over drawn rigs on the held-out seeds, each rig with the rig file `fileOf` gives it:
+// which survive, and the means over the rigs (an unsettled figure counts as the 8 s given).
+struct OverRigs {
+    int survived = 0;
+    std::string failing;  // the indices of the rigs that did not survive
+    double stepS = 0.0, plainS = 0.0, pushS = 0.0, holdMm = 0.0;
+};
+
+OverRigs overRigs(const std::vector<twin::TwinParams>& twins, const RigFileOf& fileOf,
+                  const control::ControllerGains& gains) {
+    OverRigs out;
+    const double n = static_cast<double>(twins.size());
+    for (std::size_t i = 0; i < twins.size(); ++i) {
+        const tuning::Performance p = tuning::measureHeldOut(fileOf(twins[i]), twins[i], gains);
+        if (tuning::survives(p))
+            ++out.survived;
+        else
+            out.failing += " " + std::to_string(i);
+        out.stepS += p.typicalStepSettlingS.value_or(8.0) / n;
+        out.plainS += p.typicalPlainStepSettlingS.value_or(8.0) / n;
+        out.pushS += p.pushSettlingS.value_or(8.0) / n;
+        out.holdMm += p.holdRmsMm.value_or(0.0) / n;
+    }
+    if (out.failing.empty())
+        out.failing = " none";
+    return out;
+}
+
 // The shipped default gains beside variants of them (the estimator's bias drift, gentler
 // moves), on the default twin (seeds 7-18) and by their survival over the population.
 int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed) {
@@ -166,6 +196,7 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
                                         variant("drift 0.2", 0.2, shippedTiltRad),
                                         variant("4 deg moves", shippedDrift, degToRad(4.0))};
     const auto twins = twin::drawTwins(count, seed);
+    const RigFileOf asShipped = [&](const twin::TwinParams&) { return rig; };
     std::printf(
         "Default gains and variants: the default twin on seeds 7-18 (planned step worst "
         "seed, plain step,\npush, hold), then %d rigs drawn with seed %llu on seeds "
@@ -177,14 +208,7 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
     for (const Variant& v : variants) {
         const tuning::Performance p =
             tuning::measureOverSeeds(rig, {}, v.gains, checkSeeds, tuning::Tests::all(), 8.0);
-        int survived = 0;
-        std::string failing;
-        for (std::size_t i = 0; i < twins.size(); ++i) {
-            if (tuning::survives(tuning::measureHeldOut(rig, twins[i], v.gains)))
-                ++survived;
-            else
-                failing += " " + std::to_string(i);
-        }
+        const OverRigs o = overRigs(twins, asShipped, v.gains);
         std::printf("%-18s %5.2f %5.1f | %6s %6s %6s %6s %6s | %.0f %% (%d of %d;%s)\n", v.name,
                     v.gains.estimator.biasDriftMps2PerRootS,
                     radToDeg(v.gains.moveTiltPerLoopDelayRad),
@@ -192,8 +216,8 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
                     bench::figure(p.stepOvershootPct, "%.1f").c_str(),
                     bench::figure(p.plainStepSettlingS, "%.2f").c_str(),
                     bench::figure(p.pushSettlingS, "%.2f").c_str(),
-                    bench::figure(p.holdRmsMm, "%.2f").c_str(), share(survived, count), survived,
-                    count, failing.empty() ? " none" : failing.c_str());
+                    bench::figure(p.holdRmsMm, "%.2f").c_str(), share(o.survived, count),
+                    o.survived, count, o.failing.c_str());
         std::fflush(stdout);
     }
     // Commissioning writes each servo's play (its sweep) and the ball's damping (its rolls)
@@ -206,35 +230,20 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         "(mm)\n");
     struct RigFile {
         const char* name;
-        std::function<config::RigConfig(const twin::TwinParams&)> of;
+        RigFileOf of;
     };
     const RigFile files[] = {
-        {"rig file as shipped", [&](const twin::TwinParams&) { return rig; }},
+        {"rig file as shipped", asShipped},
         {"play commissioned",
          [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); }},
         {"play and damping",
          [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); }},
     };
     for (const RigFile& file : files) {
-        int survived = 0;
-        double stepS = 0.0, plainS = 0.0, pushS = 0.0, holdMm = 0.0;
-        std::string failing;
-        for (std::size_t i = 0; i < twins.size(); ++i) {
-            const tuning::Performance p =
-                tuning::measureHeldOut(file.of(twins[i]), twins[i], shipped);
-            if (tuning::survives(p))
-                ++survived;
-            else
-                failing += " " + std::to_string(i);
-            // An unsettled figure counts as the 8 s the step is given.
-            stepS += p.typicalStepSettlingS.value_or(8.0) / count;
-            plainS += p.typicalPlainStepSettlingS.value_or(8.0) / count;
-            pushS += p.pushSettlingS.value_or(8.0) / count;
-            holdMm += p.holdRmsMm.value_or(0.0) / count;
-        }
+        const OverRigs o = overRigs(twins, file.of, shipped);
         std::printf("%-20s %.0f %% (%d of %d;%s), step %.2f, plain %.2f, push %.2f, hold %.2f\n",
-                    file.name, share(survived, count), survived, count,
-                    failing.empty() ? " none" : failing.c_str(), stepS, plainS, pushS, holdMm);
+                    file.name, share(o.survived, count), o.survived, count, o.failing.c_str(),
+                    o.stepS, o.plainS, o.pushS, o.holdMm);
         std::fflush(stdout);
     }
     return 0;
