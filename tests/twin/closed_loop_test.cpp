@@ -409,9 +409,9 @@ TEST_F(ClosedLoop, APathThatRepeatsIsLearntLapByLapAndStaysLearnt) {
 }
 
 // Commissioned (the rig file says how the ball slows: here not at all), a learnt path's offset
-// estimate drifts at half its rate and the learner takes what repeats: over laps 4-20 the
-// default twin's circle is held at 0.46 mm against 0.56 with the shipped file (seed 1), the
-// 100 ms one at 0.61 against 0.77.
+// estimate drifts at half its rate and the learner takes what repeats: over laps 4-20 (seed 1)
+// the default twin's circle and the 100 ms one are held at most 0.88x as far off as with the
+// shipped file (about 0.8x; motion_bench has the figures over seeds 1-3).
 TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
     config::RigConfig commissioned = rig;
     commissioned.rollingDampingPerS = 0.0;
@@ -432,8 +432,8 @@ TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
 }
 
 // Learning over drawn rigs, each with the rig file its commissioning writes (play and damping):
-// the 8 cm circle over laps 4-20 is closer learnt than not (0.55-0.65 against 0.74-0.92 mm;
-// 1.37 against 1.51 and 0.85 against 1.04 on the two with 1.8-2° of play), and the last five
+// the 8 cm circle over laps 4-20 is closer learnt than not (0.53-0.67 against 0.74-0.92 mm;
+// 1.27 against 1.51 and 0.82 against 1.04 on the two with 1.8-2° of play), and the last five
 // laps are no worse than laps 4-8, on each of six rigs (seed 5).
 TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
     for (const TwinParams& twin : drawTwins(6, 5)) {
@@ -454,7 +454,10 @@ TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
                     describeDrawnTwin(twin).c_str(), with, without, meanOf(laps[1], 15, 20),
                     meanOf(laps[1], 3, 8));
         EXPECT_LT(with, 0.95 * without) << describeDrawnTwin(twin);
-        EXPECT_LE(meanOf(laps[1], 15, 20), 1.1 * meanOf(laps[1], 3, 8)) << describeDrawnTwin(twin);
+        // A lap's RMS scatters by about ±0.05 mm at half a millimetre (camera noise); a learner
+        // that diverges grows without bound.
+        EXPECT_LE(meanOf(laps[1], 15, 20), 1.1 * meanOf(laps[1], 3, 8) + 0.05)
+            << describeDrawnTwin(twin);
     }
 }
 

@@ -17,9 +17,13 @@ class LapLearner {
         /// Share of a lap's error taken into the next: 0.3 learns an 8 cm circle in 4 s to 0.53
         /// mm RMS in four laps on the default twin; 0.5 to 0.58, 0.8 to 0.69 (more noise kept).
         double gain = 0.3;
-        double leadS = 0.1;         ///< an aim moved now shows in the error this much later
-        double smoothShare = 0.03;  ///< half-width of the smoothing along the lap, of the lap
-        double mostM = 0.01;        ///< the correction never moves the aim further than this
+        double leadS = 0.1;  ///< an aim moved now shows in the error this much later
+        /// Half-width of the smoothing along the lap, as a share of it. It keeps out what the
+        /// loop cannot follow: at 3 % a 20 fps, 115 ms rig with 1.7° of play learnt its way into
+        /// a ±10° oscillation and dropped the ball after 17-19 laps of the 8 cm circle in 4 s;
+        /// at 6 % it holds 1.4 mm, and the default twin is no worse (0.57 mm).
+        double smoothShare = 0.06;
+        double mostM = 0.01;  ///< the correction never moves the aim further than this
     };
 
     /// A learner for a lap of `periodS` (throws std::invalid_argument for a lap that is not
