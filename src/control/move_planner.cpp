@@ -45,6 +45,15 @@ std::string MoveLimits::validate() const {
     return {};
 }
 
+double MoveLimits::stoppingDistanceM(double speedMps) const {
+    const double v = std::abs(speedMps), a = maxAccelerationMps2, j = maxJerkMps3;
+    // Below a²/j the acceleration never reaches its limit: a ramp up and down of √(v/j) each,
+    // over which the speed falls symmetrically, so the mean speed is half.
+    if (v <= a * a / j)
+        return v * std::sqrt(v / j);
+    return v * v / (2.0 * a) + v * a / (2.0 * j);
+}
+
 MoveLimits MoveLimits::forTilt(double feedforwardTiltRad, double tiltRateRadPerS) {
     MoveLimits limits;
     limits.maxAccelerationMps2 = kRollingAccelerationMps2 * std::sin(feedforwardTiltRad);

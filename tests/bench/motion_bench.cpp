@@ -261,14 +261,28 @@ int main() {
     line.setpoints.clear();
     for (int k = 0; k <= 100; ++k)
         line.setpoints.push_back({0.02 * k, -0.05 + 0.001 * k, 0.0});
+    auto passedEndMm = [](const twin::SimRun& run) {
+        double furthestM = -1.0;
+        for (const auto& sample : run.samples)
+            furthestM = std::max(furthestM, sample.ball.xM);
+        return (furthestM - 0.05) * 1000;
+    };
     const twin::SimRun lineRun = twin::runClosedLoop(rig, line, gains);
-    double furthestM = -1.0;
+    // How far the ball trails the points while they come steadily (the last 0.25-0.05 s).
+    double behindM = 0.0;
+    int behindSamples = 0;
     for (const auto& sample : lineRun.samples)
-        furthestM = std::max(furthestM, sample.ball.xM);
+        if (sample.timeS > 1.75 && sample.timeS < 1.95) {
+            behindM += -0.05 + 0.05 * sample.timeS - sample.ball.xM;
+            ++behindSamples;
+        }
+    twin::Scenario once = line;
+    once.setpoints = {{0.0, 0.05, 0.0}};
     std::printf(
         "  a 10 cm line at 5 cm/s, a point every 20 ms: the ball passes its end by %.1f mm "
-        "(a stream is seen to end only when its next point is overdue)\n",
-        (furthestM - 0.05) * 1000);
+        "(given once, as a planned move, %.1f mm) and trails the points by %.0f ms\n",
+        passedEndMm(lineRun), passedEndMm(twin::runClosedLoop(rig, once, gains)),
+        1000 * behindM / std::max(1, behindSamples) / 0.05);
 
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
     const twin::Scenario sequence = twin::builtinScenario("sequence");

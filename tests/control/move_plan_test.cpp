@@ -66,6 +66,20 @@ TEST(MovePlan, FromMotionStopsWithinTheLimitsThenMakesForTheTarget) {
                  std::invalid_argument);
 }
 
+// The stopping distance the limits give is the one a stop from steady motion really takes, on
+// both sides of the speed (a²/j) where the acceleration first reaches its limit.
+TEST(MoveLimits, StoppingDistanceIsTheStopsOwn) {
+    for (double v : {0.005, 0.02, 0.05, 0.128, 0.2, 0.4}) {
+        const MovePlan plan = MovePlan::fromMotion({0, 0, v, 0, 0, 0}, {0, 0}, 0.0, kLimits);
+        double furthest = 0.0;
+        for (double t = 0.0; t < plan.endS(); t += 0.0005)
+            furthest = std::max(furthest, plan.at(t).xM);
+        // The stop is sampled every millisecond: within one step's travel, and 1 %.
+        EXPECT_NEAR(kLimits.stoppingDistanceM(v), furthest, 0.01 * furthest + v * 0.001) << v;
+    }
+    EXPECT_EQ(kLimits.stoppingDistanceM(0.0), 0.0);
+}
+
 // Points every 50 ms along a circle become a stream after four, whose path carries the circle's
 // velocity and its acceleration toward the centre; it stops flowing once a point is overdue,
 // and a jump starts it afresh.
@@ -104,6 +118,25 @@ TEST(SetpointStream, PointsAlongALineAreFollowedAsTheLine) {
     EXPECT_NEAR(s.vxMps, 0.05, 1e-9);
     EXPECT_NEAR(s.vyMps, 0.025, 1e-9);
     EXPECT_EQ(s.axMps2, 0.0);
+    EXPECT_EQ(stream.straightness(), 1.0);
+}
+
+// How much a stream is a line: none for a turn of the plate's size, all for a metre's radius
+// and more, in proportion between (a 62.5 cm turn is half of each).
+TEST(SetpointStream, StraightnessGoesFromTurnsToLines) {
+    auto along = [](double radius) {
+        SetpointStream stream;
+        for (int k = 0; k < 6; ++k) {
+            const double angle = 0.002 * k / radius;  // 2 mm apart
+            stream.note({radius * std::sin(angle), radius * (1.0 - std::cos(angle))}, 0.02 * k);
+        }
+        return stream;
+    };
+    EXPECT_EQ(along(0.06).straightness(), 0.0);
+    EXPECT_EQ(along(0.25).straightness(), 0.0);
+    EXPECT_NEAR(along(0.625).straightness(), 0.5, 0.01);
+    EXPECT_EQ(along(1.5).straightness(), 1.0);
+    EXPECT_NEAR(along(0.625).turnRadiusM(), 0.625, 1e-6);
 }
 
 }  // namespace

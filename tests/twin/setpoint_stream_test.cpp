@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "../test_paths.hpp"
 #include "ballplate/config/rig_config.hpp"
@@ -128,29 +129,103 @@ TEST(SetpointStream, AStepGivenOnceStillMovesAsAPlannedMove) {
     }
 }
 
-// A dense stream along a straight line (10 cm in 2 s, a point every 20 ms) that ends: the ball
-// comes to rest at the end. It passes the end by 8.2–8.3 mm on these seeds (the stream is
-// known to have ended only once its next point is overdue, and the ball then stops from 5 cm/s
-// within the move limits); the bar is a centimetre, and closing it is open work.
+// A 10 cm line from 5 cm short of the centre, along `angleRad`, sent as points every `everyS`
+// at `speedMps`, or (when `everyS` is 0) as its end given once.
+struct Line {
+    double speedMps, everyS, angleRad;
+    double dx() const { return std::cos(angleRad); }
+    double dy() const { return std::sin(angleRad); }
+};
+constexpr double kLineM = 0.10;
+
+Scenario along(const Line& line, std::uint64_t seed) {
+    Scenario s = startingOn(issueCircle(), seed);
+    const double x0 = -0.05 * line.dx(), y0 = -0.05 * line.dy();
+    s.initialBall = {x0, y0, 0.0, 0.0};
+    s.setpoints.clear();
+    const double sentS = kLineM / line.speedMps;
+    if (line.everyS <= 0.0) {
+        s.setpoints.push_back({0.0, x0 + kLineM * line.dx(), y0 + kLineM * line.dy()});
+    } else {
+        const int points = static_cast<int>(std::round(sentS / line.everyS));
+        for (int k = 0; k <= points; ++k) {
+            const double d = std::min(kLineM, line.speedMps * line.everyS * k);
+            s.setpoints.push_back({line.everyS * k, x0 + d * line.dx(), y0 + d * line.dy()});
+        }
+    }
+    s.durationS = sentS + 3.0;
+    return s;
+}
+
+// How far the ball went past the line's end, along the line.
+double passedEndM(const SimRun& run, const Line& line) {
+    const double x0 = -0.05 * line.dx(), y0 = -0.05 * line.dy();
+    double furthestM = -1.0;
+    for (const SimSample& s : run.samples)
+        furthestM =
+            std::max(furthestM, (s.ball.xM - x0) * line.dx() + (s.ball.yM - y0) * line.dy());
+    return furthestM - kLineM;
+}
+
+// The issue's test: a dense stream along a straight line (10 cm in 2 s, a point every 20 ms)
+// that ends does not carry the ball past its end: it stays within the 5 mm band a step settles
+// in (2.7-3.6 mm past on these seeds; 8.2 mm when the stream was followed in time up to its
+// end) and comes to rest on it. Its end is known only once the next point is overdue, and the
+// setpoint then needs its stopping distance: a line is followed that much behind its points.
 TEST(SetpointStream, ADenseLineThatEndsComesToRestAtItsEnd) {
+    const Line line{0.05, 0.02, 0.0};
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        Scenario line = startingOn(issueCircle(), seed);
-        line.initialBall = {-0.05, 0.0, 0.0, 0.0};
-        line.setpoints.clear();
-        for (int k = 0; k <= 100; ++k)
-            line.setpoints.push_back({0.02 * k, -0.05 + 0.001 * k, 0.0});
-        line.durationS = 5.0;
-        const SimRun run = runClosedLoop(rig(), line, control::defaultControllerGains());
+        const SimRun run =
+            runClosedLoop(rig(), along(line, seed), control::defaultControllerGains());
         ASSERT_FALSE(run.fellAtS);
-        double furthestM = -1.0;
-        for (const SimSample& s : run.samples)
-            furthestM = std::max(furthestM, s.ball.xM);
-        std::printf("seed %llu: line ends at 50.0 mm, the ball reached %.2f mm, rests at %.2f mm\n",
-                    static_cast<unsigned long long>(seed), furthestM * 1000,
-                    run.samples.back().ball.xM * 1000);
-        EXPECT_LT(furthestM - 0.05, 0.010) << seed;
+        std::printf(
+            "seed %llu: line ends at 50.0 mm, the ball passed it by %.2f mm, rests at "
+            "%.2f mm\n",
+            static_cast<unsigned long long>(seed), passedEndM(run, line) * 1000,
+            run.samples.back().ball.xM * 1000);
+        EXPECT_LT(passedEndM(run, line), 0.005) << seed;
         EXPECT_NEAR(run.samples.back().ball.xM, 0.05, 0.001) << seed;
     }
+}
+
+// The same over rigs drawn from the tuning population, lines at 3, 5 and 10 cm/s sent every 20,
+// 50 and 100 ms in different directions: nine in ten stay within the 5 mm band past the end
+// (71 of 72 measured; 14 of 72 when streams were followed in time up to their end), and the median
+// passes the end by less than the same line's end given once, as one planned move, does there.
+TEST(SetpointStream, LinesThatEndStayNearTheirEndOnDrawnRigs) {
+    std::vector<double> streamedM, plannedM;
+    int angle = 0;
+    for (const TwinParams& drawn : drawTwins(8, 31)) {
+        for (double speedMps : {0.03, 0.05, 0.10})
+            for (double everyS : {0.020, 0.050, 0.100}) {
+                const Line line{speedMps, everyS, 0.9 * angle++};
+                Scenario stream = along(line, 1);
+                stream.twin = drawn;
+                const SimRun streamed =
+                    runClosedLoop(rig(), stream, control::defaultControllerGains());
+                ASSERT_FALSE(streamed.fellAtS) << describeDrawnTwin(drawn);
+                streamedM.push_back(passedEndM(streamed, line));
+                Scenario once = along({speedMps, 0.0, line.angleRad}, 1);
+                once.twin = drawn;
+                const SimRun planned =
+                    runClosedLoop(rig(), once, control::defaultControllerGains());
+                ASSERT_FALSE(planned.fellAtS) << describeDrawnTwin(drawn);
+                plannedM.push_back(passedEndM(planned, line));
+            }
+    }
+    auto median = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+    };
+    const auto within =
+        std::count_if(streamedM.begin(), streamedM.end(), [](double m) { return m <= 0.005; });
+    std::printf(
+        "lines that end: %d of %zu within 5 mm past the end; median %.2f mm past it, "
+        "%.2f mm given once as a planned move; worst %.2f mm\n",
+        static_cast<int>(within), streamedM.size(), 1000 * median(streamedM),
+        1000 * median(plannedM), 1000 * *std::max_element(streamedM.begin(), streamedM.end()));
+    EXPECT_GE(within, 0.9 * streamedM.size());
+    EXPECT_LE(median(streamedM), median(plannedM));
 }
 
 }  // namespace

@@ -108,12 +108,26 @@ class BallController {
     // While the stream's next point is late: the setpoint slowing toward its last point.
     mutable std::optional<MovePlan> overdue_;
     mutable double overdueFromS_ = 0.0;
+    // How far behind a straight stream the setpoint keeps, so it can stop at the latest point
+    // should no other come; and when that was last brought up to date.
+    double brakeLagS_ = 0.0;
+    double brakeLagAtS_ = 0.0;
+    // The brake lag the stream's speed and straightness ask for.
+    double wantedBrakeLagS() const;
+    // The brake lag of a stream just recognised at `aimS`, and its update at each later point.
+    void startBrakeLag(double aimS);
+    void updateBrakeLag(double aimS);
+    // How late the stream's points are seen, on average, through the loop's frames.
+    double streamLateS() const;
     // Lets the estimator's offset drift slowly while the ball is held at a point.
     void watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS);
     // An unseen ball is not held.
     void endHold();
     // The stream's path at `timeS`, allowing for the frames it is seen at.
     Setpoint streamAt(double timeS) const;
+    // Whether the stream's next point is overdue at `timeS`, and the stop made then.
+    bool streamOverdueAt(double timeS) const;
+    const MovePlan& overdueStop() const;
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.
     Setpoint plan(const BallMeasurement& ball, const Setpoint& target, double nowS);
 };

@@ -25,6 +25,9 @@ struct MoveLimits {
 
     /// Empty when usable, otherwise what is wrong.
     std::string validate() const;
+    /// How far a setpoint moving steadily at `speedMps` runs on while it stops within these
+    /// limits: the acceleration ramps to its limit (or as far as the speed needs) and back.
+    double stoppingDistanceM(double speedMps) const;
     /// The limits for a plate that may tilt `feedforwardTiltRad` for the move (the rest of the
     /// tilt budget is left to the feedback loop) and whose tilt changes at most at
     /// `tiltRateRadPerS`.

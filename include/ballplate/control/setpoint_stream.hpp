@@ -1,6 +1,7 @@
 #pragma once
 
 #include <deque>
+#include <optional>
 
 #include "ballplate/control/setpoint.hpp"
 #include "ballplate/control/trajectory.hpp"
@@ -32,6 +33,13 @@ class SetpointStream {
     /// turn of steady speed and radius fitted to them (a line when they barely bend), so a curve
     /// is followed, not cut.
     Setpoint at(double timeS) const;
+    /// The radius of the turn fitted through the latest points: infinite when they make a line.
+    double turnRadiusM() const;
+    /// How much the stream is a line rather than a turn: 0 for a turn tighter than 25 cm, 1
+    /// for a line (a radius over a metre), in proportion between.
+    double straightness() const;
+    /// When the latest point was meant for, at the stream's steady rate.
+    double lastS() const { return points_.size() < 2 ? dueS() : steady().lastS; }
     /// The latest point noted.
     PathPoint last() const { return points_.empty() ? PathPoint{} : points_.back().point; }
     /// Forgets every point.
@@ -48,6 +56,11 @@ class SetpointStream {
         double firstS, gapS, lastS;
     };
     Steady steady() const;
+    // The turn through the points, about their mean: its centre and radius, if they fix one.
+    struct Turn {
+        double centreX, centreY, radiusM;
+    };
+    std::optional<Turn> turn() const;
 };
 
 }  // namespace ballplate::control
