@@ -243,13 +243,13 @@ Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
     return Result<BallRoll>::success(out);
 }
 
-double rigFileDampingPerS(const BallRoll& roll) {
-    return std::clamp(roll.dampingPerS, 0.0, 5.0);
+double rigFileDampingPerS(double dampingPerS) {
+    return std::clamp(dampingPerS, 0.0, 5.0);
 }
 
 config::RigConfig withRollingDampingOf(const config::RigConfig& rig, const twin::TwinParams& twin) {
     config::RigConfig file = rig;
-    file.rollingDampingPerS = std::clamp(twin.rollingDampingPerS, 0.0, 5.0);
+    file.rollingDampingPerS = rigFileDampingPerS(twin.rollingDampingPerS);
     return file;
 }
 

@@ -154,7 +154,7 @@ std::string runStep(Step step, PlateProbe& probe, CommissionReport& report,
             report.ball = ball.value();
             // Kept with the rig: the estimator and the feedforward make up the ball's own loss of
             // speed, which the plate's offset estimate otherwise chases round every path.
-            report.after.rollingDampingPerS = rigFileDampingPerS(ball.value());
+            report.after.rollingDampingPerS = rigFileDampingPerS(ball.value().dampingPerS);
             return {};
         }
     }

@@ -262,7 +262,7 @@ void BallController::watchHold(const BallMeasurement& ball, const Setpoint& targ
         isFixedPoint(target) && !following_ && (!move_ || nowS + setpointLeadS() >= move_->endS());
     const bool held =
         hold_.note(atRest, std::hypot(ball.xM - target.xM, ball.yM - target.yM), ball.timeS);
-    const bool learnt = lapsLearnt_ && estimator_.params().rollingDampingMeasured;
+    const bool learnt = lapsLearnt_ && estimator_.params().rollingDampingPerS.has_value();
     const double share = held     ? gains_.estimator.heldBiasDriftShare
                          : learnt ? kLearntPathBiasDriftShare
                                   : 1.0;
@@ -331,7 +331,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
         const Setpoint setpoint = plan(ball, target, nowS);
         if (gains_.accelerationFeedforward) {
             // What the setpoint's motion takes, the ball's own loss of speed made up as well.
-            const double c = estimator_.params().rollingDampingPerS;
+            const double c = estimator_.params().dampingPerS();
             ffX = tiltForAcceleration(setpoint.axMps2 + c * setpoint.vxMps);
             ffY = tiltForAcceleration(setpoint.ayMps2 + c * setpoint.vyMps);
         }

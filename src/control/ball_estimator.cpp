@@ -33,7 +33,8 @@ std::string EstimatorParams::validate() const {
         return "servo response must be 0..0.2 s";
     if (!std::isfinite(ballRadiusM) || ballRadiusM < 0.0 || ballRadiusM > 0.1)
         return "ball radius must be 0..0.1 m";
-    if (!std::isfinite(rollingDampingPerS) || rollingDampingPerS < 0.0 || rollingDampingPerS > 5.0)
+    if (rollingDampingPerS && (!std::isfinite(*rollingDampingPerS) || *rollingDampingPerS < 0.0 ||
+                               *rollingDampingPerS > 5.0))
         return "rolling damping must be 0..5 /s";
     return {};
 }
@@ -124,7 +125,7 @@ Eigen::Vector2d BallEstimator::accelerationAt(double timeS) const {
 BallEstimator::State BallEstimator::propagate(const State& state, double t0S, double t1S) const {
     State s = state;
     double t = t0S;
-    const double c = params_.rollingDampingPerS;
+    const double c = params_.dampingPerS();
     auto coast = [&](double untilS) {  // the command's acceleration until the next one
         const double dt = untilS - t;
         const Eigen::Vector2d a = accelerationAt(t) + s.segment<2>(4);
@@ -168,7 +169,7 @@ void BallEstimator::measure(const BallMeasurement& m) {
         const double dt = m.timeS - stateTimeS_;
         state_ = propagate(state_, stateTimeS_, m.timeS);
         Eigen::Matrix3d f;
-        const double c = params_.rollingDampingPerS;
+        const double c = params_.dampingPerS();
         f << 1.0, dt - 0.5 * c * dt * dt, 0.5 * dt * dt, 0.0, 1.0 - c * dt, dt, 0.0, 0.0, 1.0;
         const double qa = tuning_.accelerationNoiseMps2 * tuning_.accelerationNoiseMps2;
         const double drift = biasDriftShare_ * tuning_.biasDriftMps2PerRootS;

@@ -9,6 +9,7 @@
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/units.hpp"
 
+#include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/twin_params.hpp"
 
 namespace ballplate::pipeline {
@@ -31,11 +32,8 @@ vision::BallDetectorSettings ballSettingsFor(const config::RigConfig& rig) {
 // twin's defaults do.
 control::EstimatorParams estimatorFor(const config::RigConfig& rig) {
     control::EstimatorParams params;
-    params.ballRadiusM = rig.ballRadiusM;
-    params.rollingDampingPerS = rig.rollingDampingPerS.value_or(0.0);
-    params.rollingDampingMeasured = rig.rollingDampingPerS.has_value();
     params.servoResponseS = twin::TwinParams{}.servoResponseS;
-    return params;
+    return twin::estimatorOnRig(rig, params);
 }
 
 }  // namespace

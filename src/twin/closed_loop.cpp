@@ -50,6 +50,13 @@ void requireFitsRig(const config::RigConfig& rig, const Scenario& scenario) {
 
 }  // namespace
 
+control::EstimatorParams estimatorOnRig(const config::RigConfig& rig,
+                                        control::EstimatorParams estimator) {
+    estimator.ballRadiusM = rig.ballRadiusM;  // the rig's ball, whatever the caller's default
+    estimator.rollingDampingPerS = rig.rollingDampingPerS;
+    return estimator;
+}
+
 SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
                      const control::ControllerGains& gains,
                      const control::EstimatorParams& estimator) {
@@ -70,11 +77,7 @@ SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
             scenario.seed);
         camera.setEye([eye](const DigitalTwin& t) { return eye->look(t); });
     }
-    control::EstimatorParams estimatorOnRig = estimator;
-    estimatorOnRig.ballRadiusM = rig.ballRadiusM;  // the rig's ball, whatever the caller's default
-    estimatorOnRig.rollingDampingPerS = rig.rollingDampingPerS.value_or(0.0);
-    estimatorOnRig.rollingDampingMeasured = rig.rollingDampingPerS.has_value();
-    control::BallController controller(reach, gains, estimatorOnRig);
+    control::BallController controller(reach, gains, estimatorOnRig(rig, estimator));
     if (scenario.plannedMoves)
         controller.setMoveLimits(control::MoveLimits::forRig(
             rig.tiltLimitRad, scenario.twin.servoSpeedDegPerS, scenario.twin.servoResponseS));

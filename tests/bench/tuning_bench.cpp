@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -205,10 +206,13 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
     std::printf("%-18s %5s %5s | %6s %6s %6s %6s %6s | %s\n", "gains", "drift", "move", "step_s",
                 "os_%", "plain", "push_s", "hold", "survive (failing rigs)");
     const std::vector<std::uint64_t>& checkSeeds = tuning::checkSeeds();
+    std::optional<OverRigs> shippedOnShippedFile;  // the first variant's: reused below
     for (const Variant& v : variants) {
         const tuning::Performance p =
             tuning::measureOverSeeds(rig, {}, v.gains, checkSeeds, tuning::Tests::all(), 8.0);
         const OverRigs o = overRigs(twins, asShipped, v.gains);
+        if (!shippedOnShippedFile)
+            shippedOnShippedFile = o;
         std::printf("%-18s %5.2f %5.1f | %6s %6s %6s %6s %6s | %.0f %% (%d of %d;%s)\n", v.name,
                     v.gains.estimator.biasDriftMps2PerRootS,
                     radToDeg(v.gains.moveTiltPerLoopDelayRad),
@@ -230,17 +234,17 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         "(mm)\n");
     struct RigFile {
         const char* name;
-        RigFileOf of;
+        RigFileOf of;  // none: the shipped file, measured above as the shipped variant
     };
     const RigFile files[] = {
-        {"rig file as shipped", asShipped},
+        {"rig file as shipped", {}},
         {"play commissioned",
          [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); }},
         {"play and damping",
          [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); }},
     };
     for (const RigFile& file : files) {
-        const OverRigs o = overRigs(twins, file.of, shipped);
+        const OverRigs o = file.of ? overRigs(twins, file.of, shipped) : *shippedOnShippedFile;
         std::printf("%-20s %.0f %% (%d of %d;%s), step %.2f, plain %.2f, push %.2f, hold %.2f\n",
                     file.name, share(o.survived, count), o.survived, count, o.failing.c_str(),
                     o.stepS, o.plainS, o.pushS, o.holdMm);

@@ -39,8 +39,8 @@ Result<BallRoll> fitBallRoll(PlateProbe& probe, const config::RigConfig& rig,
                              const std::function<bool()>& recentre,
                              const std::vector<RollPlan>& rolls = defaultRolls());
 
-/// The damping a fit finds, as the rig file keeps it (0..5 /s).
-double rigFileDampingPerS(const BallRoll& roll);
+/// A damping found (by a fit, or a twin's), as the rig file keeps it (0..5 /s).
+double rigFileDampingPerS(double dampingPerS);
 
 /// `rig` with the rolling damping of `twin`'s ball, as its ball step writes it: for benches
 /// and tests of drawn rigs that were never rolled on.

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <deque>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -24,11 +25,12 @@ struct EstimatorParams {
     /// The ball's centre above the plate: a tilt step Δ shifts the ball by −3/5·r·Δ (the plate
     /// turns under its raised centre), undone as the tilt goes back.
     double ballRadiusM = 0.020;
-    /// The ball's own loss of speed rolling on the plate: −this·v of acceleration (per second).
-    double rollingDampingPerS = 0.0;
-    /// Whether that figure was measured (commissioning's ball step, which also finds each
-    /// servo's play): the model then leaves the offset estimate little of the ball's motion.
-    bool rollingDampingMeasured = false;
+    /// The ball's own loss of speed rolling on the plate: −this·v of acceleration (per second),
+    /// when measured (commissioning's ball step, which also finds each servo's play: the model
+    /// then leaves the offset estimate little of the ball's motion); taken as 0 when not.
+    std::optional<double> rollingDampingPerS;
+    /// The damping the model uses: the measured one, or none.
+    double dampingPerS() const { return rollingDampingPerS.value_or(0.0); }
 
     /// The velocity a tilt step `stepRad` (the (β, −α) change) flings a ball at `positionM`
     /// by: 3/5·Δ·(Δ·p)/(2τ); none when servoResponseS is 0.

@@ -45,6 +45,11 @@ struct CameraFrame {
 /// The frames a camera at `fps` takes of `run`: frame k at k / fps, from 0 to the run's end.
 std::vector<CameraFrame> cameraFrames(const SimRun& run, double fps);
 
+/// `estimator` as the rig file describes the plate: the rig's ball and, when the file holds it,
+/// how fast that ball loses speed by itself. The loop on the twin and the live loop both use it.
+control::EstimatorParams estimatorOnRig(const config::RigConfig& rig,
+                                        control::EstimatorParams estimator);
+
 /// Runs `scenario` on the twin with the camera model, the controller and the real IK and servo
 /// map in the loop; throws config::ConfigError if the scenario does not fit the rig.
 SimRun runClosedLoop(const config::RigConfig& rig, const Scenario& scenario,
