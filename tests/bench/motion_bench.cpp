@@ -1,6 +1,7 @@
 // Planned moves beside plain steps, paths, a sequence, a twin with worse parts and the rendered
 // camera, in one run: `build/bench/motion_bench`.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -9,6 +10,7 @@
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
 #include "bench_figures.hpp"
+#include "fastest_step.hpp"
 
 using namespace ballplate;
 
@@ -68,6 +70,22 @@ int main() {
         std::printf("%-34s %10.2f %10.2f %10.1f %10.1f%s\n", v.name, settle[0], settle[1],
                     overshoot[0], overshoot[1], fell ? "  (a ball fell)" : "");
     }
+    // The physical limit beside it: the ball's own physics at the rig's tilt limit and the
+    // servos' speed, with no delay and no tilt kept for feedback.
+    const twin::Scenario stepScenario = step(true);
+    const double fromM = std::hypot(stepScenario.initialBall.xM, stepScenario.initialBall.yM);
+    const double tiltRateRadPerS = degToRad(twin::TwinParams{}.servoSpeedDegPerS);
+    const bench::FastestStep turning =
+        bench::fastestStep(fromM, rig.tiltLimitRad, tiltRateRadPerS, true);
+    const bench::FastestStep unflung =
+        bench::fastestStep(fromM, rig.tiltLimitRad, tiltRateRadPerS, false);
+    std::printf(
+        "  physical limit: within 5 mm %.3f s, at rest %.3f s (the whole %.0f deg, servos at "
+        "%.0f deg/s, the\n  plate's turn flinging the ball; without the fling %.3f / %.3f s; "
+        "bang-bang with no slew %.2f s to rest)\n",
+        turning.within5mmS, turning.restS, radToDeg(rig.tiltLimitRad), radToDeg(tiltRateRadPerS),
+        unflung.within5mmS, unflung.restS,
+        2.0 * std::sqrt(fromM / (kRollingAccelerationMps2 * std::sin(rig.tiltLimitRad))));
 
     std::printf("\nPaths, RMS error after the first lap (mm), seed 1\n");
     const twin::Scenario circle = twin::builtinScenario("fast-circle");
