@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "ballplate/control/move_plan.hpp"
 #include "ballplate/control/setpoint_stream.hpp"
@@ -119,6 +120,34 @@ TEST(SetpointStream, PointsAlongALineAreFollowedAsTheLine) {
     EXPECT_NEAR(s.vyMps, 0.025, 1e-9);
     EXPECT_EQ(s.axMps2, 0.0);
     EXPECT_EQ(stream.straightness(), 1.0);
+}
+
+// Points that jitter by half a millimetre about a line (a joystick, a tracker) fit some tight
+// turn among any six; the stream takes them as the line, with no pull toward a centre, on 98 %
+// of 200 draws (197 measured: the F tests pass chance turns about 1 % of the time). The same
+// jitter about a 6 cm circle still shows the circle over the last half second of points, its
+// radius within 10 % on nine in ten (189 measured).
+TEST(SetpointStream, JitterIsNotTakenForATurn) {
+    std::mt19937 draw(7);
+    std::normal_distribution<double> jitter(0.0, 0.0005);
+    int lines = 0, turns = 0, circles = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+        SetpointStream line, circle;
+        for (int k = 0; k < 25; ++k) {
+            const double t = 0.02 * k;
+            line.note({0.05 * t + jitter(draw), jitter(draw)}, t);
+            const double angle = 2.0 * t;  // 12 cm/s round a 6 cm circle
+            circle.note(
+                {0.06 * std::cos(angle) + jitter(draw), 0.06 * std::sin(angle) + jitter(draw)}, t);
+        }
+        const Setpoint s = line.at(0.49);
+        lines += line.straightness() == 1.0 && s.axMps2 == 0.0 && s.ayMps2 == 0.0;
+        turns += std::isfinite(line.turnRadiusM());
+        circles += std::abs(circle.turnRadiusM() - 0.06) < 0.006;
+    }
+    EXPECT_GE(lines, 196);
+    EXPECT_LE(turns, 4);
+    EXPECT_GE(circles, 180);
 }
 
 // How much a stream is a line: none for a turn of the plate's size, all for a metre's radius

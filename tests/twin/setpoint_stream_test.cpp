@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include "../test_paths.hpp"
@@ -226,6 +227,50 @@ TEST(SetpointStream, LinesThatEndStayNearTheirEndOnDrawnRigs) {
         1000 * median(plannedM), 1000 * *std::max_element(streamedM.begin(), streamedM.end()));
     EXPECT_GE(within, 0.9 * streamedM.size());
     EXPECT_LE(median(streamedM), median(plannedM));
+}
+
+// Points that jitter by half a millimetre (a joystick, a program that tracks something) along
+// the line and the circle, at 20 and 50 ms, three seeds: neither drops the ball nor swings the
+// plate. Each six fit some tight turn, which once fed forward its pull toward a centre that
+// flipped with every point: the line dropped the ball on one seed and strayed 4-10 mm sideways
+// on the rest, the circle ran 70 mm off at 20 ms. Now the line strays 0.4-0.8 mm sideways and
+// passes its end by 1.9-2.7 mm; the circle is within 1.5 x the exact path's error (1.4-1.6 mm).
+TEST(SetpointStream, PointsThatJitterAreFollowedWithoutSwingingThePlate) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const SimRun path =
+            runClosedLoop(rig(), circleAs(0.0, seed), control::defaultControllerGains());
+        const double pathMm = rmsFromTheCircleMm(path);
+        for (double everyS : {0.020, 0.050}) {
+            std::mt19937 draw(static_cast<unsigned>(seed));
+            std::normal_distribution<double> jitter(0.0, 0.0005);
+            const Line line{0.05, everyS, 0.0};
+            Scenario straight = along(line, seed);
+            for (SetpointChange& p : straight.setpoints) {
+                p.xM += jitter(draw);
+                p.yM += jitter(draw);
+            }
+            const SimRun onLine = runClosedLoop(rig(), straight, control::defaultControllerGains());
+            ASSERT_FALSE(onLine.fellAtS) << seed << ", every " << everyS;
+            double sideways2 = 0.0;
+            for (const SimSample& s : onLine.samples)
+                sideways2 += s.ball.yM * s.ball.yM / onLine.samples.size();
+            Scenario round = circleAs(everyS, seed);
+            for (SetpointChange& p : round.setpoints) {
+                p.xM += jitter(draw);
+                p.yM += jitter(draw);
+            }
+            const SimRun onCircle = runClosedLoop(rig(), round, control::defaultControllerGains());
+            ASSERT_FALSE(onCircle.fellAtS) << seed << ", every " << everyS;
+            std::printf(
+                "seed %llu, every %.0f ms: the line strays %.2f mm sideways and is passed "
+                "by %.2f mm; the circle %.2f mm RMS (as a path %.2f)\n",
+                static_cast<unsigned long long>(seed), everyS * 1000, 1000 * std::sqrt(sideways2),
+                1000 * passedEndM(onLine, line), rmsFromTheCircleMm(onCircle), pathMm);
+            EXPECT_LT(std::sqrt(sideways2), 0.0015) << seed << ", every " << everyS;
+            EXPECT_LT(passedEndM(onLine, line), 0.005) << seed << ", every " << everyS;
+            EXPECT_LE(rmsFromTheCircleMm(onCircle), 1.5 * pathMm) << seed << ", every " << everyS;
+        }
+    }
 }
 
 }  // namespace

@@ -30,10 +30,11 @@ class SetpointStream {
     /// The steady gap between the points (0 with fewer than two).
     double gapS() const { return points_.size() < 2 ? 0.0 : steady().gapS; }
     /// The path through the latest points at `timeS`, with its velocity and acceleration: a
-    /// turn of steady speed and radius fitted to them (a line when they barely bend), so a curve
-    /// is followed, not cut.
+    /// turn of steady speed and radius fitted to them (a line when they barely bend or only
+    /// jitter), so a curve is followed, not cut.
     Setpoint at(double timeS) const;
-    /// The radius of the turn fitted through the latest points: infinite when they make a line.
+    /// The radius of the turn the latest points make: infinite when no turn explains them
+    /// clearly better than a line (a line, within their jitter).
     double turnRadiusM() const;
     /// How much the stream is a line rather than a turn: 0 for a turn tighter than 25 cm, 1
     /// for a line (a radius over a metre), in proportion between.
@@ -56,11 +57,19 @@ class SetpointStream {
         double firstS, gapS, lastS;
     };
     Steady steady() const;
-    // The turn through the points, about their mean: its centre and radius, if they fix one.
+    // A turn through the latest `count` points: its centre and radius, whether it is clear (it
+    // explains them better than a line by an F statistic over `clearF`), and how many points
+    // it rests on.
     struct Turn {
         double centreX, centreY, radiusM;
+        bool clear;
+        std::size_t count;
     };
+    std::optional<Turn> fitTurn(std::size_t count, double clearF) const;
+    // The turn the stream makes: the last half second's points', or the latest few's.
     std::optional<Turn> turn() const;
+    // When the point at `index` was meant for, at the steady rate of the latest few.
+    double steadyTimeS(std::size_t index) const;
 };
 
 }  // namespace ballplate::control
