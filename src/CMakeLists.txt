@@ -32,6 +32,7 @@ add_library(ballplate_core STATIC
   control/move_planner.cpp
   control/move_plan.cpp
   control/setpoint_stream.cpp
+  control/stream_follower.cpp
   control/sequence.cpp
   control/rounded_loop.cpp
   twin/twin_params.cpp

@@ -69,6 +69,7 @@ ballplate_test(control_tests
   control/trajectory_test.cpp
   control/move_planner_test.cpp
   control/move_plan_test.cpp
+  control/stream_follower_test.cpp
   control/sequence_test.cpp
 )
 ballplate_test(twin_tests

@@ -76,15 +76,11 @@ void BallController::setMoveLimits(const std::optional<MoveLimits>& limits) {
     moveLimits_ = limits;
     move_.reset();
     stream_.clear();
-    following_ = false;
 }
 
 namespace {
 
 constexpr double kShortestMoveM = 0.002;
-// How fast the brake lag behind a straight stream may change, in seconds per second: the
-// setpoint slows by at most this share of the stream's speed while it grows.
-constexpr double kBrakeLagRate = 0.5;
 
 bool isFixedPoint(const Setpoint& s) {
     return s.vxMps == 0.0 && s.vyMps == 0.0 && s.axMps2 == 0.0 && s.ayMps2 == 0.0;
@@ -96,80 +92,15 @@ bool sameTarget(const MovePlan& move, const Setpoint& target) {
 
 }  // namespace
 
-double BallController::streamLateS() const {
-    // A point is seen at the first frame after it came: half a frame late on average when the
-    // stream is slower than the frames, half its own gap (unknown, under a frame) when faster,
-    // so that every frame brings a point: a quarter of a frame is taken then.
-    const double frameS = commandIntervalS_;
-    const double framesPerPoint = stream_.gapS() / frameS;
-    return frameS * (0.25 + 0.25 * std::clamp(2.0 * (framesPerPoint - 1.0), 0.0, 1.0));
-}
-
-bool BallController::streamOverdueAt(double timeS) const {
-    return moveLimits_ && timeS + streamLateS() > stream_.dueS();
-}
-
-const MovePlan& BallController::overdueStop() const {
-    // The next point is late: slow down toward the last one from where the path was when it
-    // was due, so that if the stream has ended the setpoint is stopping already, and if the
-    // point was only late the path takes up again within a hair of where it left off.
-    const double dueS = stream_.dueS();
-    if (!overdue_ || overdueFromS_ != dueS) {
-        overdue_ = MovePlan::fromMotion(
-            stream_.at(dueS - brakeLagS_), stream_.last(), dueS - streamLateS(),
-            moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad));
-        overdueFromS_ = dueS;
-    }
-    return *overdue_;
-}
-
-Setpoint BallController::streamAt(double timeS) const {
-    if (streamOverdueAt(timeS))
-        return overdueStop().at(timeS);
-    return stream_.at(timeS + streamLateS() - brakeLagS_);
-}
-
-double BallController::wantedBrakeLagS() const {
-    // A stream that ends does so without warning: its end is known only once the next point is
-    // overdue, and the setpoint, going at the stream's speed, then needs its stopping distance.
-    // Behind a line by the time both take, the setpoint stops at the latest point, not past it;
-    // a turn is followed in time (its points are where to be then), and its end is passed.
-    const MoveLimits limits =
-        moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad);
-    const Setpoint now = stream_.at(stream_.lastS());
-    const double speedMps = std::hypot(now.vxMps, now.vyMps);
-    const double stopS = speedMps > 1e-6 ? limits.stoppingDistanceM(speedMps) / speedMps : 0.0;
-    return stream_.straightness() * (stream_.dueS() - stream_.lastS() + stopS);
-}
-
-void BallController::startBrakeLag(double aimS) {
-    // The moves planned to the points before the stream was recognised trail it: the lag starts
-    // where they had got to along it (none if ahead, no more than wanted), so the setpoint
-    // neither jumps ahead to the stream nor needs to slow for the lag.
-    brakeLagS_ = 0.0;
-    brakeLagAtS_ = aimS;
-    if (!move_)
-        return;
-    const Setpoint ahead = stream_.at(aimS + streamLateS());
-    const Setpoint planned = move_->at(aimS);
-    const double speed2 = ahead.vxMps * ahead.vxMps + ahead.vyMps * ahead.vyMps;
-    if (speed2 < 1e-12)
-        return;
-    const double behindS =
-        ((ahead.xM - planned.xM) * ahead.vxMps + (ahead.yM - planned.yM) * ahead.vyMps) / speed2;
-    brakeLagS_ = std::clamp(behindS, 0.0, wantedBrakeLagS());
-}
-
-void BallController::updateBrakeLag(double aimS) {
-    // Taken up gradually, so the setpoint only slows while the lag builds.
-    const double stepS = kBrakeLagRate * std::max(0.0, aimS - brakeLagAtS_);
-    brakeLagAtS_ = aimS;
-    brakeLagS_ += std::clamp(wantedBrakeLagS() - brakeLagS_, -stepS, stepS);
+StreamFollower::Loop BallController::streamLoop() const {
+    // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
+    return {commandIntervalS_,
+            moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad)};
 }
 
 Setpoint BallController::referenceAt(const Setpoint& target, double timeS) const {
-    if (following_ && isFixedPoint(target))
-        return streamAt(timeS);
+    if (stream_.following() && isFixedPoint(target))
+        return stream_.at(timeS, streamLoop());
     if (move_ && isFixedPoint(target) && sameTarget(*move_, target))
         return move_->at(timeS);
     return target;
@@ -179,33 +110,24 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
     if (!moveLimits_ || !isFixedPoint(target)) {
         move_.reset();
         stream_.clear();
-        following_ = false;
         return target;
     }
     const double aimS = nowS + setpointLeadS();
     const PathPoint point{target.xM, target.yM};
+    const StreamFollower::Loop loop = streamLoop();
+    const MoveLimits& limits = loop.limits;
     // Where a stream's path had got to, before this point changes it.
     const std::optional<Setpoint> streamed =
-        following_ ? std::optional<Setpoint>(streamAt(nowS)) : std::nullopt;
-    stream_.note(point, aimS);
-    following_ = stream_.flowing(aimS, commandIntervalS_);
-    // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
-    const MoveLimits limits =
-        moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad);
-    if (following_) {
-        if (streamed)
-            updateBrakeLag(aimS);
-        else
-            startBrakeLag(aimS);
+        stream_.following() ? std::optional<Setpoint>(stream_.at(nowS, loop)) : std::nullopt;
+    if (stream_.note(point, aimS, loop, move_)) {
         move_.reset();
-        return streamAt(aimS);
+        return stream_.at(aimS, loop);
     }
     if (streamed) {
-        brakeLagS_ = 0.0;
         // The stream stopped: the stop already under way goes on. Or it jumped: stop from where
         // its path was going, then make for the point.
-        if (overdue_ && overdueFromS_ == stream_.dueS())
-            move_ = *overdue_;
+        if (std::optional<MovePlan> stop = stream_.stopUnderWay())
+            move_ = std::move(stop);
         else
             move_ = MovePlan::fromMotion(*streamed, point, nowS, limits);
     } else if (move_ && !sameTarget(*move_, target)) {
@@ -258,8 +180,8 @@ Setpoint BallController::plan(const BallMeasurement& ball, const Setpoint& targe
 }
 
 void BallController::watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS) {
-    const bool atRest =
-        isFixedPoint(target) && !following_ && (!move_ || nowS + setpointLeadS() >= move_->endS());
+    const bool atRest = isFixedPoint(target) && !stream_.following() &&
+                        (!move_ || nowS + setpointLeadS() >= move_->endS());
     const bool held =
         hold_.note(atRest, std::hypot(ball.xM - target.xM, ball.yM - target.yM), ball.timeS);
     const bool learnt = lapsLearnt_ && estimator_.params().rollingDampingPerS.has_value();
@@ -279,7 +201,6 @@ void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasu
     enabled_ = true;
     move_.reset();
     stream_.clear();
-    following_ = false;
     lastTilt_ = reach_.clamp(currentTilt);
     estimator_.reset();
     hold_.reset();
@@ -305,7 +226,6 @@ void BallController::disable() {
     lastTilt_ = {};
     move_.reset();
     stream_.clear();
-    following_ = false;
     estimator_.reset();
     hold_.reset();
 }

@@ -272,35 +272,49 @@ int main() {
         std::printf("  points every %3.0f ms       %.2f (%.2f x the path's)\n", everyS * 1000,
                     asPoints, asPoints / asPath);
     }
-    twin::Scenario line = twin::builtinScenario("hold");
-    line.pushes.clear();
-    line.initialBall = {-0.05, 0.0, 0.0, 0.0};
-    line.durationS = 5.0;
-    line.setpoints.clear();
-    for (int k = 0; k <= 100; ++k)
-        line.setpoints.push_back({0.02 * k, -0.05 + 0.001 * k, 0.0});
+    // A 10 cm line sent as points that then stop, at three speeds and rates: how far the ball
+    // trails the points while they come (over the 0.2 s before the last but 0.05 s) and passes
+    // the end; the same end given once, as a planned move, beside it.
     auto passedEndMm = [](const twin::SimRun& run) {
         double furthestM = -1.0;
         for (const auto& sample : run.samples)
             furthestM = std::max(furthestM, sample.ball.xM);
         return (furthestM - 0.05) * 1000;
     };
-    const twin::SimRun lineRun = twin::runClosedLoop(rig, line, gains);
-    // How far the ball trails the points while they come steadily (the last 0.25-0.05 s).
-    double behindM = 0.0;
-    int behindSamples = 0;
-    for (const auto& sample : lineRun.samples)
-        if (sample.timeS > 1.75 && sample.timeS < 1.95) {
-            behindM += -0.05 + 0.05 * sample.timeS - sample.ball.xM;
-            ++behindSamples;
-        }
-    twin::Scenario once = line;
+    twin::Scenario once = twin::builtinScenario("hold");
+    once.pushes.clear();
+    once.initialBall = {-0.05, 0.0, 0.0, 0.0};
+    once.durationS = 5.0;
     once.setpoints = {{0.0, 0.05, 0.0}};
     std::printf(
-        "  a 10 cm line at 5 cm/s, a point every 20 ms: the ball passes its end by %.1f mm "
-        "(given once, as a planned move, %.1f mm) and trails the points by %.0f ms\n",
-        passedEndMm(lineRun), passedEndMm(twin::runClosedLoop(rig, once, gains)),
-        1000 * behindM / std::max(1, behindSamples) / 0.05);
+        "  a 10 cm line sent as points (seed 1): the ball trails them by ms (mm), passes the end "
+        "by mm;\n  the same end given once, as a planned move, is passed by %.1f mm\n",
+        passedEndMm(twin::runClosedLoop(rig, once, gains)));
+    for (double speedMps : {0.03, 0.05, 0.10}) {
+        std::printf("    %2.0f cm/s", speedMps * 100);
+        for (double everyS : {0.020, 0.050, 0.100}) {
+            twin::Scenario line = once;
+            const int points = static_cast<int>(std::round(0.1 / speedMps / everyS));
+            line.setpoints.clear();
+            for (int k = 0; k <= points; ++k)
+                line.setpoints.push_back(
+                    {everyS * k, -0.05 + std::min(0.1, speedMps * everyS * k), 0.0});
+            const double endS = 0.1 / speedMps;
+            line.durationS = endS + 3.0;
+            const twin::SimRun run = twin::runClosedLoop(rig, line, gains);
+            double behindM = 0.0;
+            int samples = 0;
+            for (const auto& sample : run.samples)
+                if (sample.timeS > endS - 0.25 && sample.timeS < endS - 0.05) {
+                    behindM += -0.05 + speedMps * sample.timeS - sample.ball.xM;
+                    ++samples;
+                }
+            behindM /= std::max(1, samples);
+            std::printf("   every %3.0f ms: %3.0f ms (%4.1f), %.1f", everyS * 1000,
+                        1000 * behindM / speedMps, 1000 * behindM, passedEndMm(run));
+        }
+        std::printf("\n");
+    }
 
     std::printf("\nSequence: 4 targets 13-16 cm apart (the first 8 cm out), 2 s dwell, 1.5 cm\n");
     const twin::Scenario sequence = twin::builtinScenario("sequence");

@@ -8,7 +8,7 @@
 #include "ballplate/control/pid_axis.hpp"
 #include "ballplate/control/pid_gains.hpp"
 #include "ballplate/control/setpoint.hpp"
-#include "ballplate/control/setpoint_stream.hpp"
+#include "ballplate/control/stream_follower.hpp"
 #include "ballplate/kinematics/reachable_tilt.hpp"
 
 namespace ballplate::control {
@@ -66,7 +66,7 @@ class BallController {
     /// the estimator's offset then drifts by the tuning's held share.
     bool holding() const { return hold_.held(); }
     /// Whether the fixed setpoints are coming as a stream, followed as a path.
-    bool following() const { return following_; }
+    bool following() const { return stream_.following(); }
     /// What the loops aim at for `target` at `timeS`: the planned move's setpoint while it
     /// runs toward that target, else the target itself.
     Setpoint referenceAt(const Setpoint& target, double timeS) const;
@@ -102,32 +102,14 @@ class BallController {
     kinematics::Tilt lastTilt_{};
     std::optional<MoveLimits> moveLimits_;
     std::optional<MovePlan> move_;
-    SetpointStream stream_;
-    bool following_ = false;  // the stream flowed at the last step
+    StreamFollower stream_;
     bool lapsLearnt_ = false;
-    // While the stream's next point is late: the setpoint slowing toward its last point.
-    mutable std::optional<MovePlan> overdue_;
-    mutable double overdueFromS_ = 0.0;
-    // How far behind a straight stream the setpoint keeps, so it can stop at the latest point
-    // should no other come; and when that was last brought up to date.
-    double brakeLagS_ = 0.0;
-    double brakeLagAtS_ = 0.0;
-    // The brake lag the stream's speed and straightness ask for.
-    double wantedBrakeLagS() const;
-    // The brake lag of a stream just recognised at `aimS`, and its update at each later point.
-    void startBrakeLag(double aimS);
-    void updateBrakeLag(double aimS);
-    // How late the stream's points are seen, on average, through the loop's frames.
-    double streamLateS() const;
+    // The loop as the stream follower needs it at this step.
+    StreamFollower::Loop streamLoop() const;
     // Lets the estimator's offset drift slowly while the ball is held at a point.
     void watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS);
     // An unseen ball is not held.
     void endHold();
-    // The stream's path at `timeS`, allowing for the frames it is seen at.
-    Setpoint streamAt(double timeS) const;
-    // Whether the stream's next point is overdue at `timeS`, and the stop made then.
-    bool streamOverdueAt(double timeS) const;
-    const MovePlan& overdueStop() const;
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.
     Setpoint plan(const BallMeasurement& ball, const Setpoint& target, double nowS);
 };
