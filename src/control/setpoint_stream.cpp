@@ -89,9 +89,10 @@ double SetpointStream::steadyTimeS(std::size_t index) const {
 
 std::optional<SetpointStream::Turn> SetpointStream::fitTurn(std::size_t count,
                                                             double clearF) const {
+    // A turn has three parameters: a fourth point at least is needed to test it.
     const int n = static_cast<int>(count);
     const std::size_t first = points_.size() - count;
-    if (n < 3)
+    if (n < 4)
         return std::nullopt;
     Eigen::MatrixXd circle(n, 3);
     Eigen::VectorXd squares(n);
@@ -134,9 +135,8 @@ std::optional<SetpointStream::Turn> SetpointStream::fitTurn(std::size_t count,
 
 std::optional<SetpointStream::Turn> SetpointStream::turn() const {
     // More points (the last half second's, or ten) show a turn through jitter that the latest
-    // few cannot;
-    // a turn only the latest few show (one just begun) must be clearer, since fewer points
-    // fit a turn by chance more easily.
+    // few cannot; a turn only the latest few show (one just begun) must be clearer, since fewer
+    // points fit a turn by chance more easily.
     std::size_t count = std::min(points_.size(), kFewestLongerFitPoints);
     while (count < points_.size() &&
            points_.back().timeS - points_[points_.size() - 1 - count].timeS <= kLongerFitS)
