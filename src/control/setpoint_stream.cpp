@@ -47,6 +47,7 @@ void SetpointStream::note(PathPoint point, double timeS) {
     points_.push_back({point, timeS});
     while (points_.size() > kKeptPoints)
         points_.pop_front();
+    turn_ = findTurn();
 }
 
 bool SetpointStream::flowing(double timeS, double frameS) const {
@@ -133,7 +134,7 @@ std::optional<SetpointStream::Turn> SetpointStream::fitTurn(std::size_t count,
     return Turn{meanX + cx, meanY + cy, radiusM, clear, count};
 }
 
-std::optional<SetpointStream::Turn> SetpointStream::turn() const {
+std::optional<SetpointStream::Turn> SetpointStream::findTurn() const {
     // More points (the last half second's, or ten) show a turn through jitter that the latest
     // few cannot; a turn only the latest few show (one just begun) must be clearer, since fewer
     // points fit a turn by chance more easily.
@@ -152,7 +153,7 @@ std::optional<SetpointStream::Turn> SetpointStream::turn() const {
 
 double SetpointStream::turnRadiusM() const {
     // Points no turn explains clearly make a line, within their jitter.
-    const std::optional<Turn> t = turn();
+    const std::optional<Turn>& t = turn_;
     return t && t->clear ? t->radiusM : std::numeric_limits<double>::infinity();
 }
 
@@ -170,7 +171,7 @@ Setpoint SetpointStream::at(double timeS) const {
     // A turn of steady speed and radius through the points (a line when they barely bend): its
     // velocity and acceleration are the path's, where a polynomial's lag behind on a curve.
     Setpoint s;
-    const std::optional<Turn> fitted = turn();
+    const std::optional<Turn>& fitted = turn_;
     const bool turning = fitted && fitted->clear && fitted->radiusM < kStraightRadiusM;
     const std::size_t count = turning ? fitted->count : std::min(points_.size(), kFitPoints);
     const std::size_t first = points_.size() - count;

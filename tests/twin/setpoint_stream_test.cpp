@@ -243,22 +243,22 @@ TEST(SetpointStream, PointsThatJitterAreFollowedWithoutSwingingThePlate) {
         for (double everyS : {0.020, 0.050}) {
             std::mt19937 draw(static_cast<unsigned>(seed));
             std::normal_distribution<double> jitter(0.0, 0.0005);
+            auto jitterPoints = [&](Scenario& s) {
+                for (SetpointChange& p : s.setpoints) {
+                    p.xM += jitter(draw);
+                    p.yM += jitter(draw);
+                }
+            };
             const Line line{0.05, everyS, 0.0};
             Scenario straight = along(line, seed);
-            for (SetpointChange& p : straight.setpoints) {
-                p.xM += jitter(draw);
-                p.yM += jitter(draw);
-            }
+            jitterPoints(straight);
             const SimRun onLine = runClosedLoop(rig(), straight, control::defaultControllerGains());
             ASSERT_FALSE(onLine.fellAtS) << seed << ", every " << everyS;
             double sideways2 = 0.0;
             for (const SimSample& s : onLine.samples)
                 sideways2 += s.ball.yM * s.ball.yM / onLine.samples.size();
             Scenario round = circleAs(everyS, seed);
-            for (SetpointChange& p : round.setpoints) {
-                p.xM += jitter(draw);
-                p.yM += jitter(draw);
-            }
+            jitterPoints(round);
             const SimRun onCircle = runClosedLoop(rig(), round, control::defaultControllerGains());
             ASSERT_FALSE(onCircle.fellAtS) << seed << ", every " << everyS;
             std::printf(

@@ -44,7 +44,10 @@ class SetpointStream {
     /// The latest point noted.
     PathPoint last() const { return points_.empty() ? PathPoint{} : points_.back().point; }
     /// Forgets every point.
-    void clear() { points_.clear(); }
+    void clear() {
+        points_.clear();
+        turn_.reset();
+    }
 
   private:
     struct Noted {
@@ -66,8 +69,10 @@ class SetpointStream {
         std::size_t count;
     };
     std::optional<Turn> fitTurn(std::size_t count, double clearF) const;
-    // The turn the stream makes: the last half second's points', or the latest few's.
-    std::optional<Turn> turn() const;
+    // The turn the stream makes: the last half second's points', or the latest few's. Found
+    // once per point noted, for every setpoint asked of the points.
+    std::optional<Turn> findTurn() const;
+    std::optional<Turn> turn_;
     // When the point at `index` was meant for, at the steady rate of the latest few.
     double steadyTimeS(std::size_t index) const;
 };
