@@ -16,6 +16,12 @@ const std::map<std::string, const char*>& builtins() {
         {"step", R"({"schema_version": 2, "name": "step", "duration_s": 8,
                      "ball": {"x_m": 0.10, "y_m": 0.0},
                      "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})"},
+        // The operator's step: the ball held 10 cm out until the plate has learnt its offset,
+        // then the setpoint jumps to the centre (the step above starts the controller too).
+        {"held-step", R"({"schema_version": 2, "name": "held-step", "duration_s": 11,
+                          "ball": {"x_m": 0.10, "y_m": 0.0},
+                          "setpoints": [{"t_s": 0, "x_m": 0.10, "y_m": 0.0},
+                                        {"t_s": 3, "x_m": 0.0, "y_m": 0.0}]})"},
         {"push", R"({"schema_version": 2, "name": "push", "duration_s": 8,
                      "pushes": [{"t_s": 1.0, "vx_mps": 0.20, "vy_mps": -0.10}]})"},
         {"circle", R"({"schema_version": 2, "name": "circle", "duration_s": 18,

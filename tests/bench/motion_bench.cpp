@@ -22,8 +22,8 @@ struct HoldFigure {
     double highMm = 0.0;
 };
 
-twin::Scenario step(bool planned) {
-    twin::Scenario s = twin::builtinScenario("step");
+twin::Scenario step(bool planned, bool held = false) {
+    twin::Scenario s = twin::builtinScenario(held ? "held-step" : "step");
     s.plannedMoves = planned;
     return s;
 }
@@ -37,9 +37,12 @@ int main() {
         return twin::computeMetrics(twin::runClosedLoop(rig, s, gains), s);
     };
 
-    std::printf("10 cm step, default gains, mean of seeds 1-5 (settled: last time outside 5 mm)\n");
-    std::printf("%-34s %10s %10s %10s %10s\n", "twin", "plain_s", "planned_s", "plain_os%",
-                "planned_os%");
+    std::printf(
+        "10 cm step, default gains, mean of seeds 1-5 (settled: last time outside 5 mm); the\n"
+        "controller started with the ball at rest 10 cm out (step), and from the ball held there "
+        "for 3 s (held-step)\n");
+    std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s\n", "twin", "plain_s", "planned_s",
+                "plain_os%", "planned_os%", "held_plain_s", "held_plan_s", "held_os%");
     struct Variant {
         const char* name;
         void (*apply)(twin::TwinParams&);
@@ -54,21 +57,23 @@ int main() {
          }},
     };
     for (const Variant& v : variants) {
-        double settle[2] = {0, 0}, overshoot[2] = {0, 0};
+        // Indexed by held * 2 + planned.
+        double settle[4] = {0, 0, 0, 0}, overshoot[4] = {0, 0, 0, 0};
         int fell = 0;
-        for (int planned = 0; planned < 2; ++planned) {
+        for (int run = 0; run < 4; ++run) {
             for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-                twin::Scenario s = step(planned == 1);
+                twin::Scenario s = step(run % 2 == 1, run >= 2);
                 v.apply(s.twin);
                 s.seed = seed;
                 const twin::RunMetrics m = metrics(s);
                 fell += m.fell;
-                settle[planned] += m.settlingS.value_or(99.0) / 5.0;
-                overshoot[planned] += m.overshootPct.value_or(0.0) / 5.0;
+                settle[run] += m.settlingS.value_or(99.0) / 5.0;
+                overshoot[run] += m.overshootPct.value_or(0.0) / 5.0;
             }
         }
-        std::printf("%-34s %10.2f %10.2f %10.1f %10.1f%s\n", v.name, settle[0], settle[1],
-                    overshoot[0], overshoot[1], fell ? "  (a ball fell)" : "");
+        std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f%s\n", v.name, settle[0],
+                    settle[1], overshoot[0], overshoot[1], settle[2], settle[3], overshoot[3],
+                    fell ? "  (a ball fell)" : "");
     }
     // The physical limit beside it: the ball's own physics at the rig's tilt limit and the
     // servos' speed, with no delay and no tilt kept for feedback.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "../test_paths.hpp"
@@ -146,6 +147,34 @@ TEST_F(ClosedLoop, WorsePartsStillSettleTheStepAndDropNothing) {
             Scenario s = builtinScenario(other);
             worsen(s.twin);
             EXPECT_FALSE(run(s).fell) << name << ", " << other;
+        }
+    }
+}
+
+// The operator's step, from a ball the controller has held 10 cm out for 3 s (so the plate's
+// offset is learnt and the ball is still): the planned move settles within 0.8 s with 100 ms of
+// camera latency and with horns off by ±1.5° (0.69 and 0.61 s over seeds 1–5, against 0.78 and
+// 1.00 s when the controller starts with the move), and within 0.62 s on the default twin (0.59),
+// each within 3 % overshoot.
+TEST_F(ClosedLoop, AStepFromAHeldBallSettlesWithinTheTargetsOnWorseParts) {
+    const std::vector<std::tuple<const char*, void (*)(TwinParams&), double>> variants = {
+        {"default twin", [](TwinParams&) {}, 0.62},
+        {"100 ms latency", [](TwinParams& t) { t.cameraLatencyS = 0.100; }, 0.8},
+        {"horns off by 1.5 deg",
+         [](TwinParams& t) {
+             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+         },
+         0.8},
+    };
+    for (const auto& [name, worsen, mostS] : variants) {
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            Scenario step = builtinScenario("held-step");
+            worsen(step.twin);
+            step.seed = seed;
+            const RunMetrics m = run(step);
+            ASSERT_TRUE(m.settlingS) << name << ", seed " << seed;
+            EXPECT_LE(*m.settlingS, mostS) << name << ", seed " << seed;
+            EXPECT_LE(m.overshootPct.value(), 3.0) << name << ", seed " << seed;
         }
     }
 }

@@ -28,7 +28,7 @@ std::string rejection(const nlohmann::json& json) {
 TEST(Scenario, EveryBuiltInParses) {
     const auto names = builtinScenarioNames();
     for (const char* expected :
-         {"step", "push", "circle", "fast-circle", "figure8", "hold", "sequence"}) {
+         {"step", "held-step", "push", "circle", "fast-circle", "figure8", "hold", "sequence"}) {
         EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
     }
     for (const auto& name : names)
@@ -36,6 +36,10 @@ TEST(Scenario, EveryBuiltInParses) {
     const Scenario step = builtinScenario("step");
     EXPECT_DOUBLE_EQ(step.initialBall.xM, 0.10);  // a 10 cm step from rest to the centre
     EXPECT_DOUBLE_EQ(step.setpointAt(1.0).xM, 0.0);
+    const Scenario held = builtinScenario("held-step");  // held 10 cm out, then to the centre
+    EXPECT_DOUBLE_EQ(held.setpointAt(2.9).xM, 0.10);
+    EXPECT_DOUBLE_EQ(held.setpointAt(3.0).xM, 0.0);
+    EXPECT_DOUBLE_EQ(held.lastEventS(), 3.0);
 }
 
 TEST(Scenario, UnknownNameListsTheBuiltIns) {
