@@ -35,25 +35,31 @@ bool RigVerdict::defaultsPlainMeetsOvershoot() const {
     return defaults.plainStepOvershootPct && *defaults.plainStepOvershootPct <= kAskedOvershootPct;
 }
 
+namespace {
+
+using StepFigure = std::optional<double> Performance::*;
+
 // Each step is held to the defaults' time where the defaults keep that step's overshoot within
-// the request: a step quicker only by overshooting past it sets no bar.
-bool RigVerdict::slowerThanDefaults() const {
-    if (unsettled(tuned.typicalStepSettlingS, defaults.typicalStepSettlingS) ||
-        unsettled(tuned.typicalPlainStepSettlingS, defaults.typicalPlainStepSettlingS))
+// the request: a step quicker only by overshooting past it sets no bar. `planned` and `plain`
+// pick which seed's settling times judge (the typical or the worst).
+bool slowerOn(const RigVerdict& v, StepFigure planned, StepFigure plain) {
+    const Performance& t = v.tuned;
+    const Performance& d = v.defaults;
+    if (unsettled(t.*planned, d.*planned) || unsettled(t.*plain, d.*plain))
         return true;
-    return (defaultsMeetOvershoot() &&
-            slower(tuned.typicalStepSettlingS, defaults.typicalStepSettlingS)) ||
-           (defaultsPlainMeetsOvershoot() &&
-            slower(tuned.typicalPlainStepSettlingS, defaults.typicalPlainStepSettlingS));
+    return (v.defaultsMeetOvershoot() && slower(t.*planned, d.*planned)) ||
+           (v.defaultsPlainMeetsOvershoot() && slower(t.*plain, d.*plain));
+}
+
+}  // namespace
+
+bool RigVerdict::slowerThanDefaults() const {
+    return slowerOn(*this, &Performance::typicalStepSettlingS,
+                    &Performance::typicalPlainStepSettlingS);
 }
 
 bool RigVerdict::slowerOnItsWorstSeed() const {
-    if (unsettled(tuned.stepSettlingS, defaults.stepSettlingS) ||
-        unsettled(tuned.plainStepSettlingS, defaults.plainStepSettlingS))
-        return true;
-    return (defaultsMeetOvershoot() && slower(tuned.stepSettlingS, defaults.stepSettlingS)) ||
-           (defaultsPlainMeetsOvershoot() &&
-            slower(tuned.plainStepSettlingS, defaults.plainStepSettlingS));
+    return slowerOn(*this, &Performance::stepSettlingS, &Performance::plainStepSettlingS);
 }
 
 bool survives(const Performance& measured) {
