@@ -278,8 +278,12 @@ TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     EXPECT_TRUE(v.slowerThanDefaults());
     EXPECT_TRUE(v.slowerOnItsWorstSeed());
     EXPECT_FALSE(v.tunerPasses());
+    v.tuned.typicalPlainStepSettlingS = 1.0;  // slower on its worst seed alone
+    EXPECT_FALSE(v.slowerThanDefaults());
+    EXPECT_TRUE(v.slowerOnItsWorstSeed());
     v.defaults.plainStepOvershootPct = 7.0;  // the plain step too is quicker only by overshooting
     EXPECT_FALSE(v.slowerThanDefaults());
+    EXPECT_FALSE(v.slowerOnItsWorstSeed());
 }
 
 TEST(Tuning, ProgressRunsToTheEndAndCanCancel) {
