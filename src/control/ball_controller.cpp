@@ -202,7 +202,7 @@ void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasu
     move_.reset();
     stream_.clear();
     lastTilt_ = reach_.clamp(currentTilt);
-    estimator_.reset();
+    estimator_.reset(lastTilt_);
     hold_.reset();
     if (ball.seen) {
         // A planned move starts where the ball is: the loops start from there too.

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/common/units.hpp"
 
 namespace ballplate::control {
 namespace {
@@ -16,6 +17,15 @@ constexpr double kMaxCoastS = 0.5;
 // first move without taking a fast move's transients for an offset (0.15 did, under 100 ms of
 // camera latency; 0.05 learnt the horns' offset too late for a 1.2 s step).
 constexpr double kInitialBiasMps2 = 0.08;
+// A plate seen tilted against level at the first sight starts the offset there, where the tilt
+// is more than one frame's pose error reaches (plate normal error p95 0.25°, worst 0.31° on the
+// independent frames; docs/vision.md) and less than a plate the rig file calls level can have
+// (horns a few degrees off). Below, the prior covers it; above, the level reference is wrong.
+constexpr double kLeastSeenOffsetRad = degToRad(0.5);
+constexpr double kMostSeenOffsetRad = degToRad(4.0);
+// The plate is still when its last command took effect this long before the exposure (the
+// servos settle on a step in a few of their 15 ms time constants).
+constexpr double kStillAfterS = 0.1;
 
 Eigen::Vector2d ballAcceleration(const kinematics::Tilt& tilt) {
     // R = Ry(β)·Rx(α): +β rolls the ball toward +x, +α toward −y.
@@ -64,10 +74,11 @@ void BallEstimator::setBiasDriftShare(double share) {
     biasDriftShare_ = share;
 }
 
-void BallEstimator::reset() {
+void BallEstimator::reset(const kinematics::Tilt& tiltInForce) {
     initialised_ = false;
     biasDriftShare_ = 1.0;
     commands_.clear();
+    restingAccelerationMps2_ = ballAcceleration(tiltInForce);
 }
 
 BallEstimator::Command BallEstimator::makeCommand(double effectiveS, const kinematics::Tilt& tilt,
@@ -113,7 +124,7 @@ void BallEstimator::replaceLastCommand(const kinematics::Tilt& tilt) {
 }
 
 Eigen::Vector2d BallEstimator::accelerationAt(double timeS) const {
-    Eigen::Vector2d a = Eigen::Vector2d::Zero();
+    Eigen::Vector2d a = restingAccelerationMps2_;
     for (const auto& c : commands_) {
         if (c.effectiveS > timeS)
             break;
@@ -152,13 +163,28 @@ BallEstimator::State BallEstimator::propagate(const State& state, double t0S, do
     return s;
 }
 
+Eigen::Vector2d BallEstimator::seenOffsetMps2(const BallMeasurement& m) const {
+    if (!m.plateTilt || !std::isfinite(m.plateTilt->alphaRad) ||
+        !std::isfinite(m.plateTilt->betaRad))
+        return Eigen::Vector2d::Zero();
+    for (const auto& c : commands_) {
+        if (c.effectiveS > m.timeS - kStillAfterS && c.effectiveS <= m.timeS)
+            return Eigen::Vector2d::Zero();  // the plate may still be turning
+    }
+    const Eigen::Vector2d offset = ballAcceleration(*m.plateTilt) - accelerationAt(m.timeS);
+    const double offsetRad = std::asin(std::min(1.0, offset.norm() / kRollingAccelerationMps2));
+    if (offsetRad < kLeastSeenOffsetRad || offsetRad > kMostSeenOffsetRad)
+        return Eigen::Vector2d::Zero();
+    return offset;
+}
+
 void BallEstimator::measure(const BallMeasurement& m) {
     if (!m.seen || !std::isfinite(m.xM) || !std::isfinite(m.yM))
         return;
     const double r = params_.measurementNoiseM * params_.measurementNoiseM;
     if (!initialised_ || m.timeS - stateTimeS_ > kMaxCoastS || m.timeS < stateTimeS_) {
         const Eigen::Vector2d keptBias =
-            initialised_ ? Eigen::Vector2d(state_.segment<2>(4)) : Eigen::Vector2d::Zero();
+            initialised_ ? Eigen::Vector2d(state_.segment<2>(4)) : seenOffsetMps2(m);
         state_ << m.xM, m.yM, 0.0, 0.0, keptBias;
         // Unknown velocity: a ball can be rolling at up to about 0.5 m/s. The plate's offset
         // (a few tenths of a degree) is kept across a loss: it belongs to the plate.

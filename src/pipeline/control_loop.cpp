@@ -341,6 +341,7 @@ void ControlLoop::perceive(const Frame& frame, LoopSnapshot* s, vision::BallObse
     s->plateRvec = usable.rvec;
     s->plateTvec = usable.tvec;
     lastUsablePlate_ = usable;
+    plateFresh_ = plate.tracked.state == vision::TrackedPlate::State::Fresh;
     if (level_.reference() && usable.found) {
         s->measuredTiltValid = true;
         s->measuredTilt = level_.reference()->tiltOf(usable);
@@ -441,6 +442,8 @@ std::optional<LoopSnapshot> ControlLoop::tick(const LoopSettings& settings) {
     measurement.xM = ball.plateM.x;
     measurement.yM = ball.plateM.y;
     measurement.timeS = frame.exposureS;
+    if (s.measuredTiltValid && plateFresh_)
+        measurement.plateTilt = s.measuredTilt;
     s.mode = effectiveMode();
     target_.take(targetNow(nowS, &s), nowS);  // a new target (and sequence) starts now
     target_.learnLaps(good_.learnLaps);

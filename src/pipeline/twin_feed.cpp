@@ -87,13 +87,7 @@ kinematics::PlatePose TwinFeed::handHeldPose(double timeS) const {
 }
 
 vision::LevelReference TwinFeed::levelReference() const {
-    // Board axes in the level plate's frame: x along +x, y down the print (−y), z into it (−z);
-    // the level plate's frame is the base frame, which the camera pose maps into the camera.
-    const cv::Matx33d boardToPlate(1, 0, 0, 0, -1, 0, 0, 0, -1);
-    vision::LevelReference reference;
-    reference.boardToCamera = renderer_.pose().rotation * boardToPlate;
-    reference.date = "digital twin";
-    return reference;
+    return twin::levelSeenFrom(renderer_.pose());
 }
 
 cv::Mat TwinFeed::renderNow() const {

@@ -35,6 +35,16 @@ cv::Mat pixelGridToUndistorted(const vision::CameraCalibration& camera, cv::Mat*
 
 }  // namespace
 
+vision::LevelReference levelSeenFrom(const CameraPose& pose) {
+    // Board axes in the level plate's frame: x along +x, y down the print (−y), z into it (−z);
+    // the level plate's frame is the base frame, which the camera pose maps into the camera.
+    const cv::Matx33d boardToPlate(1, 0, 0, 0, -1, 0, 0, 0, -1);
+    vision::LevelReference reference;
+    reference.boardToCamera = pose.rotation * boardToPlate;
+    reference.date = "digital twin";
+    return reference;
+}
+
 CameraPose CameraPose::twinCamera(double plateNeutralHeightM) {
     return lookingDown(0.5, plateNeutralHeightM);
 }

@@ -16,6 +16,7 @@ RenderedEye::RenderedEye(const vision::PlateBoard& board, const vision::CameraCa
                          std::uint64_t seed)
     : renderer_(camera, CameraPose::twinCamera(plateNeutralHeightM), board),
       eye_(board, camera, ballSettings(ballRadiusM)),
+      level_(levelSeenFrom(renderer_.pose())),
       ballRadiusM_(ballRadiusM),
       imageNoiseLevels_(imageNoiseLevels),
       seed_(seed) {}
@@ -33,6 +34,8 @@ control::BallMeasurement RenderedEye::look(const DigitalTwin& twin) {
     const vision::PlateInFrame plate = eye_.plate(image, twin.timeS());
     const vision::BallObservation ball = eye_.ball(image, plate.usable);
     control::BallMeasurement m;
+    if (plate.tracked.state == vision::TrackedPlate::State::Fresh)
+        m.plateTilt = level_.tiltOf(plate.usable);
     m.seen = ball.found;
     if (ball.found) {
         m.xM = ball.plateM.x;

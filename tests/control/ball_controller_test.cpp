@@ -29,16 +29,16 @@ class Controller : public ::testing::Test {
 
 TEST_F(Controller, BallRightOfTheSetpointTipsThePlateToRollItLeft) {
     BallController c = enabledPd();
-    c.update({true, 0.05, 0.0, 0.0}, {}, 0.05);
-    const ControlOutput out = c.update({true, 0.05, 0.0, 0.033}, {}, 0.083);
+    c.update({true, 0.05, 0.0, 0.0, {}}, {}, 0.05);
+    const ControlOutput out = c.update({true, 0.05, 0.0, 0.033, {}}, {}, 0.083);
     EXPECT_LT(out.tilt.betaRad, 0.0);  // −β tips +x up, so the ball rolls toward −x
     EXPECT_NEAR(out.tilt.alphaRad, 0.0, 1e-12);
 }
 
 TEST_F(Controller, BallAboveTheSetpointTipsThePlateToRollItDown) {
     BallController c = enabledPd();
-    c.update({true, 0.0, 0.05, 0.0}, {}, 0.05);
-    const ControlOutput out = c.update({true, 0.0, 0.05, 0.033}, {}, 0.083);
+    c.update({true, 0.0, 0.05, 0.0, {}}, {}, 0.05);
+    const ControlOutput out = c.update({true, 0.0, 0.05, 0.033, {}}, {}, 0.083);
     EXPECT_GT(out.tilt.alphaRad, 0.0);  // +α lifts +y, so the ball rolls toward −y
     EXPECT_NEAR(out.tilt.betaRad, 0.0, 1e-12);
 }
@@ -51,8 +51,8 @@ TEST_F(Controller, SaturatesOnTheReachableSetNotTheSquare) {
     c.enable({}, {}, {});
     // Ball at (−x, +y) asks for +β and +α: the 45° direction, where servo 3's range cuts
     // the box corner off.
-    c.update({true, -0.14, 0.14, 0.0}, {}, 0.05);
-    const ControlOutput out = c.update({true, -0.14, 0.14, 0.033}, {}, 0.083);
+    c.update({true, -0.14, 0.14, 0.0, {}}, {}, 0.05);
+    const ControlOutput out = c.update({true, -0.14, 0.14, 0.033, {}}, {}, 0.083);
     EXPECT_TRUE(out.saturated);
     EXPECT_TRUE(reach.reachable(out.tilt));
     const double magnitude = std::hypot(out.tilt.alphaRad, out.tilt.betaRad);
@@ -69,7 +69,7 @@ TEST_F(Controller, NeverSendsNaNOrAnUnreachableTilt) {
         double t = 0.0;
         for (int k = 0; k < 500; ++k) {
             t += 0.033;
-            BallMeasurement m{k % 7 != 0, position(random), position(random), t};
+            BallMeasurement m{k % 7 != 0, position(random), position(random), t, {}};
             if (k % 13 == 0)
                 m.xM = std::nan("");
             if (k % 17 == 0)
@@ -83,7 +83,7 @@ TEST_F(Controller, NeverSendsNaNOrAnUnreachableTilt) {
 
 TEST_F(Controller, DisabledMeansLevel) {
     BallController c(reach, defaultControllerGains());
-    const ControlOutput out = c.update({true, 0.1, 0.1, 0.0}, {}, 0.05);
+    const ControlOutput out = c.update({true, 0.1, 0.1, 0.0, {}}, {}, 0.05);
     EXPECT_EQ(out.tilt.alphaRad, 0.0);
     EXPECT_EQ(out.tilt.betaRad, 0.0);
 }
@@ -95,9 +95,9 @@ TEST_F(Controller, EnableFromAManualTiltDoesNotMoveThePlate) {
     plain.enabled = false;
     BallController c(reach, gains, plain);
     const kinematics::Tilt manual{degToRad(3.0), degToRad(-2.0)};
-    const BallMeasurement ball{true, 0.02, -0.01, 0.0};
+    const BallMeasurement ball{true, 0.02, -0.01, 0.0, {}};
     c.enable(manual, ball, {});
-    const ControlOutput out = c.update({true, 0.02, -0.01, 0.033}, {}, 0.083);
+    const ControlOutput out = c.update({true, 0.02, -0.01, 0.033, {}}, {}, 0.083);
     // Only one step of integration separates the first output from the manual tilt.
     EXPECT_NEAR(out.tilt.alphaRad, manual.alphaRad, 0.5 * 0.02 * 0.033 + 1e-9);
     EXPECT_NEAR(out.tilt.betaRad, manual.betaRad, 0.5 * 0.02 * 0.033 + 1e-9);
@@ -109,12 +109,12 @@ TEST_F(Controller, LostBallHoldsTheIntegralTiltOnly) {
     EstimatorParams plain;
     plain.enabled = false;
     BallController c(reach, gains, plain);
-    c.enable({}, {true, 0.03, 0.0, 0.0}, {});
+    c.enable({}, {true, 0.03, 0.0, 0.0, {}}, {});
     double t = 0.0;
     for (int k = 0; k < 30; ++k)
-        c.update({true, 0.03, 0.0, t += 0.033}, {}, t + 0.05);
-    const ControlOutput lost = c.update({false, 0.0, 0.0, t += 0.033}, {}, t + 0.05);
-    const ControlOutput stillLost = c.update({false, 0.0, 0.0, t += 0.033}, {}, t + 0.05);
+        c.update({true, 0.03, 0.0, t += 0.033, {}}, {}, t + 0.05);
+    const ControlOutput lost = c.update({false, 0.0, 0.0, t += 0.033, {}}, {}, t + 0.05);
+    const ControlOutput stillLost = c.update({false, 0.0, 0.0, t += 0.033, {}}, {}, t + 0.05);
     EXPECT_FALSE(lost.ballSeen);
     // About a second of a 3 cm error at Ki = 0.5 rad/(m·s): the integral leans toward −x.
     EXPECT_NEAR(lost.tilt.betaRad, -0.5 * 0.03 * 30 * 0.033, 0.002);
@@ -129,11 +129,11 @@ TEST_F(Controller, ABallKeptAtAStillSetpointIsHeldAndAnythingElseEndsTheHold) {
     BallController c(reach, gains);
     c.setMoveLimits(MoveLimits::forRig(degToRad(20.0), 353.0, 0.015));
     const Setpoint target{0.03, -0.02};
-    c.enable({}, {true, 0.03, -0.02, 0.0}, target);
+    c.enable({}, {true, 0.03, -0.02, 0.0, {}}, target);
     double t = 0.0;
     auto frame = [&](double xM, double yM, const Setpoint& to, bool seen = true) {
         t += 1.0 / 30.0;
-        c.update({seen, xM, yM, t}, to, t + 0.05);
+        c.update({seen, xM, yM, t, {}}, to, t + 0.05);
     };
     while (t < 1.9) {
         frame(0.0305, -0.0205, target);
@@ -179,7 +179,7 @@ TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
     c.enable({}, {}, {});
     ControlOutput out;
     for (int k = 0; k < 90; ++k)  // 3 s far off the setpoint, on both axes
-        out = c.update({true, 0.12, 0.10, k / 30.0}, {}, k / 30.0 + 0.05);
+        out = c.update({true, 0.12, 0.10, k / 30.0, {}}, {}, k / 30.0 + 0.05);
     EXPECT_LE(kinematics::tiltFromLevelRad(out.tilt), degToRad(5.0) + 1e-9);
     EXPECT_TRUE(out.saturated);
     // Without the operator's limit the same ball asks for far more (the rig's own 20°).
@@ -189,7 +189,7 @@ TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
     free.enable({}, {}, {});
     ControlOutput unlimited;
     for (int k = 0; k < 90; ++k)
-        unlimited = free.update({true, 0.12, 0.10, k / 30.0}, {}, k / 30.0 + 0.05);
+        unlimited = free.update({true, 0.12, 0.10, k / 30.0, {}}, {}, k / 30.0 + 0.05);
     EXPECT_GT(std::hypot(unlimited.tilt.alphaRad, unlimited.tilt.betaRad), degToRad(15.0));
 }
 

@@ -30,7 +30,7 @@ TEST(BallEstimator, TracksVelocityUnderAKnownTilt) {
     double worstLate = 0.0;
     for (int k = 0; k <= 60; ++k) {
         const double t = k / 30.0;
-        estimator.measure({true, 0.5 * a * t * t + noise(random), noise(random), t});
+        estimator.measure({true, 0.5 * a * t * t + noise(random), noise(random), t, {}});
         if (t >= 1.0) {
             worstLate = std::max(worstLate, std::abs(estimator.predictAt(t).vxMps - a * t));
         }
@@ -38,10 +38,64 @@ TEST(BallEstimator, TracksVelocityUnderAKnownTilt) {
     EXPECT_LT(worstLate, 0.010);
 }
 
+BallMeasurement seenOnTiltedPlate(double timeS, const kinematics::Tilt& plateTilt) {
+    BallMeasurement m{true, 0.05, 0.0, timeS, {}};
+    m.plateTilt = plateTilt;
+    return m;
+}
+
+double biasXAfterFirstSight(BallEstimator& estimator, const BallMeasurement& m) {
+    estimator.measure(m);
+    return estimator.predictAt(m.timeS).biasXMps2;
+}
+
+// A plate seen 1.5° off level at the first sight (horns off, the plate still) starts the
+// offset at 3/5·g·sin 1.5°; against a plate held at 5°, at what the extra 1.5° adds. A seen tilt
+// within one frame's pose error (0.3°), one no level plate can have (6°), one seen while the
+// plate may still be turning (its command took effect 50 ms before), or no seen tilt at all,
+// start it at nothing, as before.
+TEST(BallEstimator, APlateSeenTiltedAtTheStartStartsTheOffsetThere) {
+    const double b15 = degToRad(1.5);
+    BallEstimator estimator(quietParams());
+    EXPECT_NEAR(biasXAfterFirstSight(estimator, seenOnTiltedPlate(0.0, {0.0, b15})),
+                kRolling * std::sin(b15), 1e-9);
+    EXPECT_NEAR(estimator.predictAt(0.0).biasYMps2, 0.0, 1e-12);
+    const double b5 = degToRad(5.0), b65 = degToRad(6.5);
+    estimator.reset({0.0, b5});
+    EXPECT_NEAR(biasXAfterFirstSight(estimator, seenOnTiltedPlate(0.0, {0.0, b65})),
+                kRolling * (std::sin(b65) - std::sin(b5)), 1e-9);
+    for (double unsure : {0.3, 6.0}) {
+        estimator.reset();
+        EXPECT_EQ(biasXAfterFirstSight(estimator, seenOnTiltedPlate(0.0, {0.0, degToRad(unsure)})),
+                  0.0)
+            << unsure << " deg";
+    }
+    estimator.reset();
+    estimator.commandSent(0.95 - estimator.tuning().actuationDelayS, {});
+    EXPECT_EQ(biasXAfterFirstSight(estimator, seenOnTiltedPlate(1.0, {0.0, b15})), 0.0);
+    estimator.reset();
+    EXPECT_EQ(biasXAfterFirstSight(estimator, {true, 0.05, 0.0, 0.0, {}}), 0.0);
+    // Only a first sight: a plate seen tilted later is the offset's to learn from the ball.
+    estimator.measure(seenOnTiltedPlate(0.5, {0.0, degToRad(3.0)}));
+    EXPECT_LT(std::abs(estimator.predictAt(0.5).biasXMps2), 0.01);
+}
+
+// The controller switched on with the plate held at 5° (a jog before Balance): the ball rolls
+// under that tilt until the first command takes effect, not under a level plate.
+TEST(BallEstimator, TheTiltInForceAtAResetActsUntilTheFirstCommand) {
+    BallEstimator estimator(quietParams(), {0.03, 0.1, 0.05});
+    const double b5 = degToRad(5.0);
+    estimator.reset({0.0, b5});
+    estimator.measure({true, 0.05, 0.0, 0.0, {}});
+    EXPECT_NEAR(estimator.predictAt(0.2).vxMps, 0.2 * kRolling * std::sin(b5), 1e-9);
+    estimator.commandSent(0.1, {});  // level from 0.13 s
+    EXPECT_NEAR(estimator.predictAt(0.2).vxMps, 0.13 * kRolling * std::sin(b5), 1e-9);
+}
+
 TEST(BallEstimator, PredictionFollowsTheCommandsAlreadySent) {
     BallEstimator estimator(quietParams(), {0.03, 0.1, 0.05});
     for (int k = 0; k <= 30; ++k)
-        estimator.measure({true, 0.0, 0.0, k / 30.0});
+        estimator.measure({true, 0.0, 0.0, k / 30.0, {}});
     // A tilt sent at t = 1 s acts from 1.03 s: at 1.2 s the ball has rolled for 0.17 s.
     const double alpha = degToRad(3.0);
     estimator.commandSent(1.0, {alpha, 0.0});
@@ -57,7 +111,7 @@ TEST(BallEstimator, LatencyCompensationBeatsTheLastMeasurement) {
     const double v = 0.2;  // rolling freely at 20 cm/s on a level plate
     estimator.commandSent(-1.0, {});
     for (int k = 0; k <= 30; ++k)
-        estimator.measure({true, v * k / 30.0, 0.0, k / 30.0});
+        estimator.measure({true, v * k / 30.0, 0.0, k / 30.0, {}});
     const double now = 1.0 + 0.05;  // the camera's 50 ms latency
     EXPECT_NEAR(estimator.predictAt(now).xM, v * now, 0.001);
     EXPECT_GT(std::abs(v * now - v * 1.0), 0.009);  // the raw measurement is 1 cm behind
@@ -69,7 +123,7 @@ TEST(BallEstimator, LearnsAPlateOffsetAsBias) {
     estimator.commandSent(-1.0, {});
     for (int k = 0; k <= 90; ++k) {
         const double t = k / 30.0;
-        estimator.measure({true, 0.5 * hidden * t * t, 0.0, t});
+        estimator.measure({true, 0.5 * hidden * t * t, 0.0, t, {}});
     }
     EXPECT_NEAR(estimator.predictAt(3.0).biasXMps2, hidden, 0.2 * hidden);
 }
@@ -90,7 +144,7 @@ TEST(BallEstimator, ABallsOwnLossOfSpeedIsNotTakenForAPlateOffset) {
         e->commandSent(-1.0, {});
     for (int k = 0; k <= 60; ++k) {  // 2 s at 30 fps
         const double t = k / 30.0;
-        const BallMeasurement m{true, xAt(t) + noise(random), noise(random), t};
+        const BallMeasurement m{true, xAt(t) + noise(random), noise(random), t, {}};
         aware.measure(m);
         unaware.measure(m);
     }
@@ -134,8 +188,8 @@ TEST(BallEstimator, AHeldShareSteadiesTheOffsetAndLeavingItLearnsAChangeAsFast) 
         if (k == 186)  // 0.2 s after the offset appears, as a ball 1.5 mm out would end a hold
             left.setBiasDriftShare(1.0);
         const double since = std::max(0.0, t - 6.0);
-        const BallMeasurement m{true, 0.5 * hidden * since * since + noise(random), noise(random),
-                                t};
+        const BallMeasurement m{
+            true, 0.5 * hidden * since * since + noise(random), noise(random), t, {}};
         for (BallEstimator* e : filters)
             e->measure(m);
         if (k >= 187 && k < 197) {  // the first third of a second after the hold ended
@@ -170,10 +224,10 @@ TEST(BallEstimator, AHeldShareOutside0To1IsRefusedAndAResetEndsIt) {
 TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
     BallEstimator estimator(quietParams());
     EXPECT_FALSE(estimator.predictAt(0.0).valid);
-    estimator.measure({false, 0.1, 0.1, 0.0});
+    estimator.measure({false, 0.1, 0.1, 0.0, {}});
     EXPECT_FALSE(estimator.predictAt(0.0).valid);
-    estimator.measure({true, 0.02, 0.01, 0.0});
-    estimator.measure({true, std::nan(""), 0.01, 0.033});
+    estimator.measure({true, 0.02, 0.01, 0.0, {}});
+    estimator.measure({true, std::nan(""), 0.01, 0.033, {}});
     const EstimatedBall at = estimator.predictAt(0.0);
     EXPECT_TRUE(at.valid);
     EXPECT_DOUBLE_EQ(at.xM, 0.02);
@@ -182,7 +236,7 @@ TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {
 // Commands keep coming while the ball is unseen; what is kept for propagation stays bounded.
 TEST(BallEstimator, CommandsKeptWhileTheBallIsUnseenAreBounded) {
     BallEstimator estimator{EstimatorParams{}};
-    estimator.measure({true, 0.0, 0.0, 0.0});
+    estimator.measure({true, 0.0, 0.0, 0.0, {}});
     for (int k = 1; k <= 30 * 60; ++k)  // a minute at 30 Hz, ball never seen again
         estimator.commandSent(k / 30.0, {0.01, 0.0});
     EXPECT_LE(estimator.commandsKept(), 20u);  // about half a second of them

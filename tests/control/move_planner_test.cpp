@@ -86,7 +86,7 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     controller.setMoveLimits(limits);
     controller.enable({}, {}, {0.0, 0.0});
     double t = 0.0;
-    ControlOutput out = controller.update({true, 0.1, 0.0, t}, {0.0, 0.0}, t + 0.05);
+    ControlOutput out = controller.update({true, 0.1, 0.0, t, {}}, {0.0, 0.0}, t + 0.05);
     ASSERT_TRUE(controller.move());
     EXPECT_NEAR(controller.move()->to().xM, 0.0, 1e-12);
     EXPECT_NEAR(controller.move()->at(controller.move()->startS()).xM, 0.1, 1e-12);
@@ -95,7 +95,7 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     EXPECT_LT(out.tilt.betaRad, 0.0);  // toward −x
     for (int k = 1; k < 3; ++k) {
         t = k / 30.0;
-        out = controller.update({true, 0.1, 0.0, t}, {0.0, 0.0}, t + 0.05);
+        out = controller.update({true, 0.1, 0.0, t, {}}, {0.0, 0.0}, t + 0.05);
         EXPECT_LT(out.tilt.betaRad, 0.0);
         const double now = std::abs(out.tilt.betaRad);
         EXPECT_GT(now, previous);                                    // a ramp, not a step
@@ -108,13 +108,13 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     EXPECT_LT(duration, 1.2);
     // The same target again plans nothing new; another one starts from where the move got to.
     const double firstStart = controller.move()->startS();
-    controller.update({true, 0.1, 0.0, 0.1}, {0.0, 0.0}, 0.15);
+    controller.update({true, 0.1, 0.0, 0.1, {}}, {0.0, 0.0}, 0.15);
     EXPECT_EQ(controller.move()->startS(), firstStart);
-    controller.update({true, 0.1, 0.0, 0.2}, {0.05, 0.0}, 0.25);
+    controller.update({true, 0.1, 0.0, 0.2, {}}, {0.05, 0.0}, 0.25);
     EXPECT_NEAR(controller.move()->to().xM, 0.05, 1e-12);
     EXPECT_LT(controller.move()->at(0.25).xM, 0.1);
     // Paths are never planned over.
-    controller.update({true, 0.1, 0.0, 0.3}, {0.02, 0.0, 0.1, 0.0, 0.0, 0.0}, 0.35);
+    controller.update({true, 0.1, 0.0, 0.3, {}}, {0.02, 0.0, 0.1, 0.0, 0.0, 0.0}, 0.35);
     EXPECT_FALSE(controller.move());
 }
 
@@ -137,7 +137,7 @@ TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
         BallController controller(reach(), gains);
         controller.setMoveLimits(limits);
         controller.enable({}, {}, {0.0, 0.0});
-        controller.update({true, 0.1, 0.0, 0.0}, {0.0, 0.0}, latencyS);
+        controller.update({true, 0.1, 0.0, 0.0, {}}, {0.0, 0.0}, latencyS);
         return controller.move()->durationS();
     };
     const double fast = durationWith(0.020, defaultControllerGains()),
@@ -160,7 +160,7 @@ TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
 TEST(BallController, WithoutMoveLimitsASetpointStillJumps) {
     BallController controller(reach(), defaultControllerGains());
     controller.enable({}, {}, {0.0, 0.0});
-    controller.update({true, 0.1, 0.0, 0.0}, {0.0, 0.0}, 0.05);
+    controller.update({true, 0.1, 0.0, 0.0, {}}, {0.0, 0.0}, 0.05);
     EXPECT_FALSE(controller.move());
     EXPECT_THROW(controller.setMoveLimits(MoveLimits{-1.0, 1.0, 0.0}), std::invalid_argument);
 }

@@ -15,7 +15,7 @@ SequenceTarget point(double x, double y, double dwellS = 1.0, double timeoutS = 
 }
 
 BallMeasurement at(double x, double y, double t) {
-    return {true, x, y, t};
+    return {true, x, y, t, {}};
 }
 
 // The next target starts only once the ball has stayed inside for the whole dwell; leaving
@@ -26,8 +26,8 @@ TEST(Sequence, ATargetIsDoneAfterAnUnbrokenDwell) {
     runner.observe(0.5, at(0.0, 0.0, 0.5));    // far
     runner.observe(1.0, at(0.045, 0.0, 1.0));  // inside from 1.0
     runner.observe(1.6, at(0.05, 0.0, 1.6));
-    runner.observe(1.7, {false, 0.05, 0.0, 1.7});  // lost: not inside
-    runner.observe(1.8, at(0.05, 0.0, 1.8));       // inside again from 1.8
+    runner.observe(1.7, {false, 0.05, 0.0, 1.7, {}});  // lost: not inside
+    runner.observe(1.8, at(0.05, 0.0, 1.8));           // inside again from 1.8
     runner.observe(2.7, at(0.05, 0.0, 2.7));
     EXPECT_EQ(runner.currentIndex(), 0u);
     runner.observe(2.8, at(0.05, 0.0, 2.8));  // 1.0 s since 1.8

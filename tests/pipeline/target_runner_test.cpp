@@ -19,7 +19,7 @@ void runOutside(TargetRunner& runner, double fromS, double laps, double periodS)
     for (double t = fromS; t < fromS + laps * periodS; t += 1.0 / 30.0) {
         const control::Setpoint p = runner.at(t);
         const double r = std::hypot(p.xM, p.yM);
-        runner.observe(t, {true, p.xM * (r + 0.002) / r, p.yM * (r + 0.002) / r, t});
+        runner.observe(t, {true, p.xM * (r + 0.002) / r, p.yM * (r + 0.002) / r, t, {}});
     }
 }
 

@@ -103,7 +103,7 @@ TEST_F(TwinPhysics, TheEstimatorForeseesWhatThePlatesTurnDoesToTheBall) {
     const control::EstimatorTuning tuning;  // the loop's own prediction delay
     control::BallEstimator withTurn(told, tuning), without(gravityOnly, tuning);
     for (auto* e : {&withTurn, &without})
-        e->measure({true, 0.10, 0.0, 0.0});
+        e->measure({true, 0.10, 0.0, 0.0, {}});
     actuation::PulsePlanner planner(rig);
     const double h = rig.geometry.neutralHeightM;
     planner.plan(kinematics::solveExactIk(rig.geometry, {}, h).value());

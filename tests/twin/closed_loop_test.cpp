@@ -179,6 +179,22 @@ TEST_F(ClosedLoop, AStepFromAHeldBallSettlesWithinTheTargetsOnWorseParts) {
     }
 }
 
+// Horns off by ±1.5° leave the level plate 1.5° off in β and 0.8° in α. The camera sees that at
+// the first frame, so the controller starts with the offset known, and the step started with
+// the controller settles within 0.9 s (0.75–0.88 s over seeds 1–5, where learning the offset
+// during the move took 1.00 s on average).
+TEST_F(ClosedLoop, APlateSeenOffLevelAtTheStartIsNotLearntDuringTheMove) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        Scenario step = builtinScenario("step");
+        step.twin.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+        step.seed = seed;
+        const RunMetrics m = run(step);
+        ASSERT_TRUE(m.settlingS) << "seed " << seed;
+        EXPECT_LE(*m.settlingS, 0.9) << "seed " << seed;
+        EXPECT_LE(m.overshootPct.value(), 3.0) << "seed " << seed;
+    }
+}
+
 // Four targets 13–16 cm apart (the first 8 cm from the start) with 2 s dwells and a 1.5 cm
 // tolerance: each is reached within 1.2 s of the previous dwell ending, on three seeds.
 TEST_F(ClosedLoop, ASequenceReachesEachTargetSoonAfterThePreviousDwell) {

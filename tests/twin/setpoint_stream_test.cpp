@@ -89,10 +89,12 @@ TEST(SetpointStream, ACircleFedAsPointsIsFollowedNearlyAsWellAsThePath) {
 // The same across rigs drawn from the tuning population (latency, frame rate, servo speed,
 // play, dead band, trims, one servo's scale): wherever the path is followed without dropping
 // the ball, the points every 20, 50 and 100 ms drop nothing either, and on at least 9 in 10 of
-// the rig-and-rate draws they are followed within 1.5 × the path's error there.
+// the rig-and-rate draws they are followed within 1.5 × the path's error there. 24 rigs (72
+// draws: 68 within, 94 %; 114 of 120 on 40 rigs): on 12 rigs one draw moves the share by 3 %,
+// and the share sat at the bar by chance (33 and 32 of 36).
 TEST(SetpointStream, ACircleFedAsPointsIsFollowedOnDrawnRigs) {
     int runs = 0, within = 0;
-    for (const TwinParams& drawn : drawTwins(12, 29)) {
+    for (const TwinParams& drawn : drawTwins(24, 29)) {
         Scenario path = circleAs(0.0, 1);
         path.twin = drawn;
         const SimRun asPath = runClosedLoop(rig(), path, control::defaultControllerGains());
@@ -112,7 +114,7 @@ TEST(SetpointStream, ACircleFedAsPointsIsFollowedOnDrawnRigs) {
         }
     }
     std::printf("drawn rigs: %d of %d runs within 1.5 x the path's error\n", within, runs);
-    ASSERT_GE(runs, 24);
+    ASSERT_GE(runs, 48);
     EXPECT_GE(within, 0.9 * runs);
 }
 

@@ -76,15 +76,18 @@ class BallEstimator {
     void setBiasDriftShare(double share);
     double biasDriftShare() const { return biasDriftShare_; }
 
-    /// Forgets the state, the command history and any hold's share of the drift.
-    void reset();
+    /// Forgets the state, the command history and any hold's share of the drift; the plate
+    /// holds `tiltInForce` until the first command sent from now on takes effect.
+    void reset(const kinematics::Tilt& tiltInForce = {});
     /// Records a tilt command sent at `sentS`; it moves the plate the tuning's delay later.
     void commandSent(double sentS, const kinematics::Tilt& tilt);
     /// Replaces the tilt of the most recent command (e.g. with what its rounded ticks give).
     void replaceLastCommand(const kinematics::Tilt& tilt);
     /// Commands kept for propagation (bounded: about half a second of them).
     std::size_t commandsKept() const { return commands_.size(); }
-    /// Fuses a measurement (ignored if not seen; the estimate then coasts).
+    /// Fuses a measurement (ignored if not seen; the estimate then coasts). The first one after
+    /// a reset starts the offset at what the plate's seen tilt says, when it carries one, the
+    /// plate is still and the offset is more than one frame's pose error can make.
     void measure(const BallMeasurement& measurement);
     /// The state predicted at `timeS` (not before the last measurement) from commands so far.
     EstimatedBall predictAt(double timeS) const;
@@ -109,6 +112,9 @@ class BallEstimator {
     // Moves `state` from t0 to t1 through the commands in force.
     State propagate(const State& state, double t0S, double t1S) const;
     Eigen::Vector2d accelerationAt(double timeS) const;
+    // The offset a still plate's seen tilt shows against the command in force at `m`'s
+    // exposure; zero when it cannot tell (see measure()).
+    Eigen::Vector2d seenOffsetMps2(const BallMeasurement& m) const;
 
     EstimatorParams params_;
     EstimatorTuning tuning_;
@@ -119,6 +125,7 @@ class BallEstimator {
     State state_ = State::Zero();
     Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();  // per axis; the same for both
     std::deque<Command> commands_;
+    Eigen::Vector2d restingAccelerationMps2_ = Eigen::Vector2d::Zero();  // before any command
 };
 
 }  // namespace ballplate::control

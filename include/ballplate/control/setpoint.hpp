@@ -1,5 +1,9 @@
 #pragma once
 
+#include <optional>
+
+#include "ballplate/kinematics/plate_pose.hpp"
+
 namespace ballplate::control {
 
 /// Where the ball should be, in plate metres, with the path's own velocity and acceleration
@@ -21,6 +25,9 @@ struct BallMeasurement {
     double xM = 0.0;
     double yM = 0.0;
     double timeS = 0.0;
+    /// The plate's tilt against a true level in the same image, when the camera has a level
+    /// reference and a fresh pose of the board (none otherwise).
+    std::optional<kinematics::Tilt> plateTilt;
 };
 
 }  // namespace ballplate::control

@@ -155,6 +155,7 @@ class ControlLoop {
     vision::BallDetectorSettings ballSettings_;  // what eye_ looks for, to spot a change
     vision::FrameTracker eye_;
     vision::PlateObservation lastUsablePlate_;
+    bool plateFresh_ = false;  // the last frame's pose was its own, not one held over
     LevelCapture level_;
     control::BallController controller_;
     actuation::PulsePlanner planner_;

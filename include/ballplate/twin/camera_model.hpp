@@ -17,7 +17,8 @@ class CameraModel {
   public:
     CameraModel(const TwinParams& params, std::uint64_t seed);
 
-    /// What an exposure sees; by default the true ball plus Gaussian noise.
+    /// What an exposure sees; by default the true ball and the plate's true tilt plus Gaussian
+    /// noise.
     using Eye = std::function<control::BallMeasurement(const DigitalTwin&)>;
     /// Sees through `eye` instead (e.g. rendered frames and the real vision pipeline).
     void setEye(Eye eye) { eye_ = std::move(eye); }
@@ -37,7 +38,9 @@ class CameraModel {
     double nextExposureS_ = 0.0;
     long frameIndex_ = 0;
     std::mt19937_64 random_;
+    std::mt19937_64 tiltRandom_;
     std::normal_distribution<double> noise_;
+    std::normal_distribution<double> tiltNoise_;
     std::deque<control::BallMeasurement> pending_;
     Eye eye_;
 };

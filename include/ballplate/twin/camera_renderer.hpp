@@ -5,6 +5,7 @@
 #include "ballplate/kinematics/plate_pose.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
+#include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_board.hpp"
 
 namespace ballplate::twin {
@@ -22,6 +23,9 @@ struct CameraPose {
     /// looking straight down.
     static CameraPose twinCamera(double plateNeutralHeightM);
 };
+
+/// The level reference of a camera at `pose`: the level plate as it sees it, exactly.
+vision::LevelReference levelSeenFrom(const CameraPose& pose);
 
 /// How the exposure differs from an ideal one.
 struct ExposureOptions {

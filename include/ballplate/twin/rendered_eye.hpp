@@ -26,6 +26,7 @@ class RenderedEye {
   private:
     CameraRenderer renderer_;
     vision::FrameTracker eye_;
+    vision::LevelReference level_;
     double ballRadiusM_;
     double imageNoiseLevels_;
     std::uint64_t seed_;
