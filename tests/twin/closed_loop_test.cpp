@@ -477,9 +477,9 @@ TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
 }
 
 // Learning over drawn rigs, each with the rig file its commissioning writes (play and damping):
-// the 8 cm circle over laps 4-20 is closer learnt than not (0.53-0.67 against 0.74-0.92 mm;
-// 1.27 against 1.51 and 0.82 against 1.04 on the two with 1.8-2° of play), and the last five
-// laps are no worse than laps 4-8, on each of six rigs (seed 5).
+// the 8 cm circle over laps 4-20 is closer learnt than not (0.53-0.66 against 0.75-0.92 mm;
+// 1.33 against 1.55 and 0.82 against 1.08 on the two with 1.8-2° of play), and the last five
+// laps are no worse than laps 4-8 beyond a lap's scatter, on each of six rigs (seed 5).
 TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
     for (const TwinParams& twin : drawTwins(6, 5)) {
         const config::RigConfig file = commission::commissionedRigFile(rig, twin);

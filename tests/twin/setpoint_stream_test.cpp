@@ -193,7 +193,7 @@ TEST(SetpointStream, ADenseLineThatEndsComesToRestAtItsEnd) {
 
 // The same over rigs drawn from the tuning population, lines at 3, 5 and 10 cm/s sent every 20,
 // 50 and 100 ms in different directions: nine in ten stay within the 5 mm band past the end
-// (71 of 72 measured; 14 of 72 when streams were followed in time up to their end), and the median
+// (72 of 72 measured; 14 of 72 when streams were followed in time up to their end), and the median
 // passes the end by less than the same line's end given once, as one planned move, does there.
 TEST(SetpointStream, LinesThatEndStayNearTheirEndOnDrawnRigs) {
     std::vector<double> streamedM, plannedM;
