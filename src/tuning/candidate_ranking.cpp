@@ -67,17 +67,6 @@ bool plainNoSlowerThan(const Performance& p, const Performance& q, double share)
            within(p.typicalPlainStepSettlingS, q.typicalPlainStepSettlingS, share);
 }
 
-PlainStepStanding plainStepStanding(const Performance& design, const Performance& inUse,
-                                    double overshootPct) {
-    if (design.fell || !design.plainStepSettlingS)
-        return PlainStepStanding::PastOvershoot;
-    if (plainNoSlowerThan(design, inUse, kCheckedNoSlowerShare))
-        return PlainStepStanding::NoSlower;
-    return design.plainStepOvershootPct.value_or(0.0) <= overshootPct
-               ? PlainStepStanding::Slower
-               : PlainStepStanding::PastOvershoot;
-}
-
 bool noSlowerThan(const Performance& p, const Performance& q, double share) {
     return within(p.stepSettlingS, q.stepSettlingS, share) &&
            within(p.typicalStepSettlingS, q.typicalStepSettlingS, share) &&

@@ -277,14 +277,8 @@ TuneResult GainSearch::checkOnFreshNoise() {
     // a bar of its own, even where their planned step overshoots past it: gains whose planned
     // step is quicker only by overshooting less are no reason to lose the plain step's speed.
     // Those whose plain step on the search's seeds is no slower go first; the first that meets
-    // the request regardless is the answer only when none of them does, and only if its plain
-    // step too keeps the overshoot asked: a design that swings the plain step far past it
-    // (83 % on a 155 ms rig with play) serves no one who turns planning off, and is refused.
+    // the request regardless is the answer only when none of them does.
     const bool plainBar = fastest_ && !holdToCurrent_ && plainMeetsRequest(result_.currentMeasured);
-    const auto plainOf = [&](const Performance& p) {
-        return plainBar ? plainStepStanding(p, result_.currentMeasured, request_.overshootPct)
-                        : PlainStepStanding::NoSlower;
-    };
     std::vector<const Candidate*> order;
     for (const Candidate& c : best_)
         order.push_back(&c);
@@ -301,19 +295,12 @@ TuneResult GainSearch::checkOnFreshNoise() {
         reportProgress(0.88 + 0.1 * (i + 1) / kValidated);
         if (meetsRequest(p) &&
             (!holdToCurrent_ || noSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare))) {
-            const PlainStepStanding plain = plainOf(p);
-            if (plain == PlainStepStanding::NoSlower) {
+            if (!plainBar || plainNoSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare)) {
                 chosen = order[i];
                 result_.measured = p;
-            } else if (plain == PlainStepStanding::Slower) {
-                if (!slowerPlain) {
-                    slowerPlain = order[i];
-                    slowerPlainMeasured = p;
-                }
-            } else if (!closest) {
-                closest = order[i];
-                closestMeasured = p;
-                plainRefused_ = true;
+            } else if (!slowerPlain) {
+                slowerPlain = order[i];
+                slowerPlainMeasured = p;
             }
         } else if (!p.fell && p.stepSettlingS && !closest) {
             closest = order[i];
@@ -347,7 +334,7 @@ TuneResult GainSearch::checkOnFreshNoise() {
     for (std::size_t i = 0; i < gentler.size() && !chosen; ++i) {
         const Performance p = measured(gentler[i]);
         reportProgress(0.98);
-        if (meetsRequest(p) && plainOf(p) != PlainStepStanding::PastOvershoot) {
+        if (meetsRequest(p)) {
             chosen = &gentler[i];
             result_.measured = p;
         }
@@ -386,20 +373,6 @@ TuneResult GainSearch::judged(const Candidate& chosen, bool met) {
 
     std::ostringstream why;
     why.precision(3);
-    if (!met && plainRefused_ && !result_.measured.fell) {
-        const Performance& p = result_.measured;
-        why << "no design the search tried keeps the plain step within " << request_.overshootPct
-            << " % overshoot as the gains in use do (their plain step settles in "
-            << q.plainStepSettlingS.value_or(0.0) << " s with "
-            << q.plainStepOvershootPct.value_or(0.0)
-            << " %) while settling the planned step within it; the fastest that settles the "
-               "planned step settles it in "
-            << p.stepSettlingS.value_or(0.0) << " s with " << p.stepOvershootPct.value_or(0.0)
-            << " % overshoot, the plain step in " << p.plainStepSettlingS.value_or(0.0)
-            << " s with " << p.plainStepOvershootPct.value_or(0.0) << " %";
-        result_.refusal = why.str();
-        return result_;
-    }
     if (!met) {
         why << "no design the search tried, nor the gains in use, keeps the ball on the plate "
                "through the step, push, hold, circle and sequence with at most "

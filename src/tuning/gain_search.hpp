@@ -55,7 +55,6 @@ class GainSearch {
     double bestMiss_ = 0.0;
     bool currentMeets_ = false;
     bool holdToCurrent_ = false;
-    bool plainRefused_ = false;  // the closest design named met the planned request, not the plain
 };
 
 }  // namespace ballplate::tuning

@@ -286,36 +286,6 @@ TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     EXPECT_FALSE(v.slowerOnItsWorstSeed());
 }
 
-// Against gains in use whose plain step settles in 1.0 s with 2 % overshoot, for a 5 % request:
-// a design's plain step no slower may serve (its overshoot is the planned step's business); a
-// slower one within 5 % serves only where nothing no slower does; one that swings far past 5 %
-// (the 83 % of a Kp 5 °/cm design on a 155 ms rig with play), never settles or drops the ball
-// never serves, and the tuner refuses, naming it.
-TEST(Tuning, APlainStepFarPastTheOvershootAskedNeverServes) {
-    Performance inUse;
-    inUse.plainStepSettlingS = inUse.typicalPlainStepSettlingS = 1.0;
-    inUse.plainStepOvershootPct = 2.0;
-    auto plain = [](double worstS, double typicalS, double overshootPct) {
-        Performance p;
-        p.plainStepSettlingS = worstS;
-        p.typicalPlainStepSettlingS = typicalS;
-        p.plainStepOvershootPct = overshootPct;
-        return p;
-    };
-    EXPECT_EQ(plainStepStanding(plain(0.9, 0.9, 20.0), inUse, 5.0), PlainStepStanding::NoSlower);
-    EXPECT_EQ(plainStepStanding(plain(1.0, 1.0, 3.0), inUse, 5.0), PlainStepStanding::NoSlower);
-    EXPECT_EQ(plainStepStanding(plain(1.3, 0.9, 4.0), inUse, 5.0), PlainStepStanding::Slower);
-    EXPECT_EQ(plainStepStanding(plain(0.9, 1.2, 5.0), inUse, 5.0), PlainStepStanding::Slower);
-    EXPECT_EQ(plainStepStanding(plain(7.1, 6.0, 83.0), inUse, 5.0),
-              PlainStepStanding::PastOvershoot);
-    Performance unsettled = plain(0.9, 0.9, 1.0);
-    unsettled.plainStepSettlingS.reset();
-    EXPECT_EQ(plainStepStanding(unsettled, inUse, 5.0), PlainStepStanding::PastOvershoot);
-    Performance dropped = plain(0.9, 0.9, 1.0);
-    dropped.fell = true;
-    EXPECT_EQ(plainStepStanding(dropped, inUse, 5.0), PlainStepStanding::PastOvershoot);
-}
-
 TEST(Tuning, ProgressRunsToTheEndAndCanCancel) {
     TuneRequest request;
     request.settlingS = 1.5;

@@ -79,15 +79,4 @@ const std::vector<std::uint64_t>& checkSeeds();
 TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,
                           const TuneRequest& request, const TuneProgress& progress = {});
 
-/// How a design's plain step, checked on fresh noise, stands against the gains in use where
-/// those keep their own plain step within the overshoot asked.
-enum class PlainStepStanding {
-    NoSlower,       ///< settled no slower on its worst and its median seed: it may serve
-    Slower,         ///< slower, within the overshoot asked: serves only if no design is no slower
-    PastOvershoot,  ///< slower and past the overshoot asked, unsettled or dropped: never serves
-};
-/// Where `design`'s plain step stands against `inUse`'s for a request of `overshootPct`.
-PlainStepStanding plainStepStanding(const Performance& design, const Performance& inUse,
-                                    double overshootPct);
-
 }  // namespace ballplate::tuning
