@@ -307,6 +307,23 @@ TuneResult GainSearch::checkOnFreshNoise() {
             closestMeasured = p;
         }
     }
+    // Rather than lose the plain step's speed: the gains in use, if they meet the request, else
+    // they with gentler moves (their plain step is their own; the move's turn may be all that
+    // overshoots); the design slower on the plain step only when neither does.
+    std::vector<Candidate> gentlerInUse;
+    if (!chosen && slowerPlain && !currentMeets_)
+        gentlerInUse = gentlerMovesOf(current_);
+    for (std::size_t i = 0; i < gentlerInUse.size() && !chosen; ++i) {
+        const Performance p = measured(gentlerInUse[i]);
+        if (meetsRequest(p)) {
+            chosen = &gentlerInUse[i];
+            result_.measured = p;
+        }
+    }
+    if (!chosen && slowerPlain && currentMeets_) {
+        chosen = &current_;
+        result_.measured = result_.currentMeasured;
+    }
     if (!chosen && slowerPlain) {
         chosen = slowerPlain;
         result_.measured = slowerPlainMeasured;
@@ -316,20 +333,12 @@ TuneResult GainSearch::checkOnFreshNoise() {
     // turn decides the overshoot.
     std::vector<Candidate> gentler;
     if (!chosen && !currentMeets_) {
-        std::vector<const Candidate*> again;
-        for (std::size_t i = 0; i < std::min(kValidated, order.size()); ++i)
-            again.push_back(order[i]);
-        again.push_back(&current_);
-        for (const Candidate* c : again) {
-            for (double tiltDeg : kGentlerMoveTiltsDeg) {
-                if (degToRad(tiltDeg) >= c->gains.moveTiltPerLoopDelayRad)
-                    continue;
-                Candidate gentle = *c;
-                gentle.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
-                gentle.inUse = false;  // no longer the gains in use
-                gentler.push_back(gentle);
-            }
+        for (std::size_t i = 0; i < std::min(kValidated, order.size()); ++i) {
+            const std::vector<Candidate> more = gentlerMovesOf(*order[i]);
+            gentler.insert(gentler.end(), more.begin(), more.end());
         }
+        const std::vector<Candidate> inUse = gentlerMovesOf(current_);
+        gentler.insert(gentler.end(), inUse.begin(), inUse.end());
     }
     for (std::size_t i = 0; i < gentler.size() && !chosen; ++i) {
         const Performance p = measured(gentler[i]);
@@ -425,6 +434,19 @@ bool GainSearch::meetsRequest(const Performance& p) const {
 bool GainSearch::plainMeetsRequest(const Performance& p) const {
     return !p.fell && p.plainStepSettlingS &&
            p.plainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
+}
+
+std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {
+    std::vector<Candidate> gentler;
+    for (double tiltDeg : kGentlerMoveTiltsDeg) {
+        if (degToRad(tiltDeg) >= c.gains.moveTiltPerLoopDelayRad)
+            continue;
+        Candidate gentle = c;
+        gentle.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
+        gentle.inUse = false;  // no longer the gains in use
+        gentler.push_back(gentle);
+    }
+    return gentler;
 }
 
 // Every test on the check's seeds, which the search never saw.

@@ -36,6 +36,8 @@ class GainSearch {
     bool meetsRequest(const Performance& p) const;
     /// The plain step settled within the overshoot asked, and nothing dropped.
     bool plainMeetsRequest(const Performance& p) const;
+    /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
+    std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);
     void reportProgress(double fraction) const;
 

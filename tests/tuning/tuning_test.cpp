@@ -178,6 +178,31 @@ TEST(Tuning, ASlowRigWithPlayIsServedWithGentlerMoves) {
               << bench(r.currentMeasured.stepOvershootPct) << " %)\n";
 }
 
+// A drawn rig (102 ms, 103 fps, 0.4° play; seed 2029's twelfth) with the rig file its
+// commissioning writes: the defaults' planned step overshoots past the 5 % asked on the check's
+// seeds, and every design checked is slower on the plain step (2.49 against 1.10 s for the
+// first that meets the request). The gains in use with gentler moves keep their own plain step
+// and meet the request, so they serve rather than lose the plain step's speed.
+TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
+    const twin::TwinParams rig11 = twin::drawTwins(12, 2029)[11];
+    const config::RigConfig file = commission::commissionedRigFile(shippedRig(), rig11);
+    const TuneResult r = tuneController(file, rig11, TuneRequest{});
+    ASSERT_TRUE(r.met) << r.refusal;
+    EXPECT_GT(r.currentMeasured.stepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_LT(r.chosen.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad - 1e-9);
+    EXPECT_DOUBLE_EQ(r.chosen.gains.x.kpDegPerCm(),
+                     control::defaultControllerGains().x.kpDegPerCm());
+    EXPECT_LE(r.measured.plainStepSettlingS.value_or(99.0),
+              r.currentMeasured.plainStepSettlingS.value_or(0.0));
+    EXPECT_LE(r.measured.stepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_FALSE(r.measured.fell);
+    std::cout << "moves " << radToDeg(r.chosen.gains.moveTiltPerLoopDelayRad)
+              << " deg per loop delay, planned step " << bench(r.measured.stepSettlingS)
+              << " s, plain " << bench(r.measured.plainStepSettlingS) << " s (defaults "
+              << bench(r.currentMeasured.stepSettlingS) << " and "
+              << bench(r.currentMeasured.plainStepSettlingS) << " s)\n";
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
