@@ -60,6 +60,17 @@ double validatedDampingRatio(const TuneRequest& request, const twin::TwinParams&
     return dampingRatioForOvershoot(request.overshootPct);
 }
 
+// Whether `inUse` (the gains in use's plain step, gentler moves) loses less of its planned step's
+// speed against `slowerPlain` than `slowerPlain` loses of the plain step's against it.
+bool losesLessThan(const Performance& inUse, const Performance& slowerPlain) {
+    if (!inUse.stepSettlingS || !slowerPlain.stepSettlingS || !inUse.plainStepSettlingS ||
+        !slowerPlain.plainStepSettlingS)
+        return false;
+    const double plannedLost = *inUse.stepSettlingS / *slowerPlain.stepSettlingS;
+    const double plainLost = *slowerPlain.plainStepSettlingS / *inUse.plainStepSettlingS;
+    return plannedLost < plainLost;
+}
+
 }  // namespace
 
 GainSearch::GainSearch(const config::RigConfig& rig, const twin::TwinParams& twin,
@@ -309,13 +320,15 @@ TuneResult GainSearch::checkOnFreshNoise() {
     }
     // Rather than lose the plain step's speed: the gains in use, if they meet the request, else
     // they with gentler moves (their plain step is their own; the move's turn may be all that
-    // overshoots); the design slower on the plain step only when neither does.
+    // overshoots) where the planned step they lose against the design slower on the plain step
+    // is a smaller share than the plain step that design loses (on the worst seed: a gentler
+    // move that grazes the band for 15 s on one seed is no answer to a plain step 5 % slower).
     std::vector<Candidate> gentlerInUse;
     if (!chosen && slowerPlain && !currentMeets_)
         gentlerInUse = gentlerMovesOf(current_);
     for (std::size_t i = 0; i < gentlerInUse.size() && !chosen; ++i) {
         const Performance p = measured(gentlerInUse[i]);
-        if (meetsRequest(p)) {
+        if (meetsRequest(p) && losesLessThan(p, slowerPlainMeasured)) {
             chosen = &gentlerInUse[i];
             result_.measured = p;
         }
