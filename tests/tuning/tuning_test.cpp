@@ -182,7 +182,8 @@ TEST(Tuning, ASlowRigWithPlayIsServedWithGentlerMoves) {
 // commissioning writes: the defaults' planned step overshoots past the 5 % asked on the check's
 // seeds, and every design checked is slower on the plain step (2.49 against 1.10 s for the
 // first that meets the request). The gains in use with gentler moves keep their own plain step
-// and meet the request, so they serve rather than lose the plain step's speed.
+// and meet the request, losing less of the planned step's worst seed (0.91 against 0.82 s) than
+// that design loses of the plain step's, so they serve.
 TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
     const twin::TwinParams rig11 = twin::drawTwins(12, 2029)[11];
     const config::RigConfig file = commission::commissionedRigFile(shippedRig(), rig11);
