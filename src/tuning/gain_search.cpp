@@ -318,13 +318,14 @@ TuneResult GainSearch::checkOnFreshNoise() {
             closestMeasured = p;
         }
     }
-    // Rather than lose the plain step's speed: the gains in use, if they meet the request, else
-    // they with gentler moves (their plain step is their own; the move's turn may be all that
-    // overshoots) where the planned step they lose against the design slower on the plain step
-    // is a smaller share than the plain step that design loses (on the worst seed: a gentler
-    // move that grazes the band for 15 s on one seed is no answer to a plain step 5 % slower).
+    // Rather than lose the plain step's speed: the gains in use with gentler moves (their plain
+    // step is their own; the move's turn may be all that overshoots; this bar is only set where
+    // the gains in use miss the request) where the planned step they lose against the design slower
+    // on the plain step is a smaller share than the plain step that design loses (on the worst
+    // seed: a gentler move that grazes the band for 15 s on one seed is no answer to a plain step 5
+    // % slower).
     std::vector<Candidate> gentlerInUse;
-    if (!chosen && slowerPlain && !currentMeets_)
+    if (!chosen && slowerPlain)
         gentlerInUse = gentlerMovesOf(current_);
     for (std::size_t i = 0; i < gentlerInUse.size() && !chosen; ++i) {
         const Performance p = measured(gentlerInUse[i]);
@@ -332,10 +333,6 @@ TuneResult GainSearch::checkOnFreshNoise() {
             chosen = &gentlerInUse[i];
             result_.measured = p;
         }
-    }
-    if (!chosen && slowerPlain && currentMeets_) {
-        chosen = &current_;
-        result_.measured = result_.currentMeasured;
     }
     if (!chosen && slowerPlain) {
         chosen = slowerPlain;
