@@ -14,10 +14,10 @@ double tiltForAcceleration(double accelerationMps2) {
     return std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
 }
 
-// Feedforward (path and bias together) keeps within its share of the tilt budget, so the
-// feedback loop always keeps room to correct.
+// Feedforward (path and bias together) may use at most half the tilt budget, so the feedback
+// loop always keeps room to correct (planned moves ask for all of that half).
 double limitFeedforward(double tiltRad, double limitRad) {
-    return std::clamp(tiltRad, -kFeedforwardTiltShare * limitRad, kFeedforwardTiltShare * limitRad);
+    return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
 }
 
 // A ball held at a point: within this of it for this long. The band is five noise widths

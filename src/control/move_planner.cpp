@@ -63,8 +63,7 @@ MoveLimits MoveLimits::forTilt(double feedforwardTiltRad, double tiltRateRadPerS
 
 MoveLimits MoveLimits::forRig(double tiltLimitRad, double servoSpeedDegPerS,
                               double servoResponseS) {
-    MoveLimits limits =
-        forTilt(kFeedforwardTiltShare * tiltLimitRad, 0.25 * servoSpeedDegPerS * kPi / 180.0);
+    MoveLimits limits = forTilt(0.5 * tiltLimitRad, 0.25 * servoSpeedDegPerS * kPi / 180.0);
     limits.feedforwardLeadS = servoResponseS;
     return limits;
 }

@@ -66,10 +66,10 @@ TEST(PlannedMove, BadLimitsAreRefused) {
     EXPECT_THROW(PlannedMove({0, 0}, {std::nan(""), 0}, 0.0, kLimits), std::invalid_argument);
     const MoveLimits rig = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
     EXPECT_EQ(rig.validate(), "");
-    // 65 % of the 20° limit for the move, a quarter of the servos' 353 °/s for its tilt rate.
-    EXPECT_NEAR(rig.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(13.0)), 1e-9);
+    // Half the 20° limit for the move, a quarter of the servos' 353 °/s for its tilt rate.
+    EXPECT_NEAR(rig.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(10.0)), 1e-9);
     EXPECT_NEAR(rig.maxJerkMps3,
-                kRollingAccelerationMps2 * std::cos(degToRad(13.0)) * degToRad(0.25 * 353.0), 1e-9);
+                kRollingAccelerationMps2 * std::cos(degToRad(10.0)) * degToRad(0.25 * 353.0), 1e-9);
 }
 
 kinematics::ReachableTilt reach() {
@@ -78,7 +78,7 @@ kinematics::ReachableTilt reach() {
 
 // With move limits, a new fixed setpoint is approached along a planned move from where the ball
 // was, its acceleration fed forward: the commands ramp toward the target at the move's tilt rate
-// (a plain step asks Kp times the whole step at once) and stay within the feedforward's share of
+// (a plain step asks Kp times the whole step at once) and stay within the feedforward's half of
 // the tilt limit, plus the little the feedback adds while the ball is where the move starts.
 TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     BallController controller(reach(), defaultControllerGains());
@@ -100,7 +100,7 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
         const double now = std::abs(out.tilt.betaRad);
         EXPECT_GT(now, previous);                                    // a ramp, not a step
         EXPECT_LT(now - previous, tiltRate / 30.0 + degToRad(1.0));  // at the move's rate
-        EXPECT_LT(now, kFeedforwardTiltShare * degToRad(20.0) + degToRad(2.0));
+        EXPECT_LT(now, degToRad(10.0 + 2.0));
         previous = now;
     }
     const double duration = controller.move()->durationS();
@@ -118,7 +118,7 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     EXPECT_FALSE(controller.move());
 }
 
-// A move is planned as gently as the loop's delay asks: its tilt turns at most 7° over one loop
+// A move is planned as gently as the loop's delay asks: its tilt turns at most 6° over one loop
 // delay (camera latency and actuation), so with a 150 ms camera the same 10 cm move takes longer
 // than with a 20 ms one, and a fast loop keeps the servos' quarter speed.
 TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
@@ -127,12 +127,12 @@ TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
     auto tiltRateOf = [&](const MoveLimits& l) {
         return l.maxJerkMps3 / (kRollingAccelerationMps2 * std::cos(feedforwardTilt));
     };
-    const double sevenDeg = kMoveTiltPerLoopDelayRad;
-    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, sevenDeg)), sevenDeg / 0.180, 1e-9);
-    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.020, sevenDeg)), tiltRateOf(limits), 1e-9);
-    EXPECT_EQ(limits.forLoopDelay(0.180, sevenDeg).maxAccelerationMps2, limits.maxAccelerationMps2);
+    const double sixDeg = kMoveTiltPerLoopDelayRad;
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, sixDeg)), sixDeg / 0.180, 1e-9);
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.020, sixDeg)), tiltRateOf(limits), 1e-9);
+    EXPECT_EQ(limits.forLoopDelay(0.180, sixDeg).maxAccelerationMps2, limits.maxAccelerationMps2);
     // A tilt per delay that is no number is the default, never an unlimited turn.
-    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, std::nan(""))), sevenDeg / 0.180, 1e-9);
+    EXPECT_NEAR(tiltRateOf(limits.forLoopDelay(0.180, std::nan(""))), sixDeg / 0.180, 1e-9);
     auto durationWith = [&](double latencyS, const ControllerGains& gains) {
         BallController controller(reach(), gains);
         controller.setMoveLimits(limits);

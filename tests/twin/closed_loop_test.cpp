@@ -106,9 +106,7 @@ TEST_F(ClosedLoop, FastPathsAreFollowedWithoutLag) {
 
 // The motion issue's target for the 10 cm step: a planned move settles within 5 mm in 0.7 s
 // with at most 3 % overshoot (the physical limit at the 20° limit is 0.45 s before any servo
-// slew), sooner than the plain step, on five seeds. The move asks 13° (65 % of the limit) and the
-// feedback corrects within the rest, so the plate never reaches the limit, where a command is
-// clipped.
+// slew), sooner than the plain step and with a gentler plate, on five seeds.
 TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         Scenario planned = builtinScenario("step");
@@ -122,7 +120,7 @@ TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
         EXPECT_LE(*p.settlingS, 0.7) << "seed " << seed;
         EXPECT_LT(*p.settlingS, *s.settlingS - 0.1) << "seed " << seed;
         EXPECT_LE(p.overshootPct.value(), 3.0) << "seed " << seed;
-        EXPECT_LT(p.maxTiltDeg, 19.0) << "seed " << seed;
+        EXPECT_LT(p.maxTiltDeg, s.maxTiltDeg) << "seed " << seed;
     }
 }
 
@@ -223,12 +221,8 @@ TEST_F(ClosedLoop, WithoutControlAPushedBallRollsOffAndTheRunSaysSo) {
     const control::PidGains off{0.0, 0.0, 0.0, 0.0};
     const RunMetrics m = run(push, {off, off, false, {}});
     ASSERT_TRUE(m.fell);
-    // Rolling freely at 0.5 m/s from the centre, the edge (15 cm) is 0.3 s away. With no gains
-    // only the estimator's plate offset acts: it takes the push for an offset and tilts against
-    // it, at most the feedforward's 13°, which slows the ball but cannot stop it before the edge.
-    const double freeS = 1.0 + 0.15 / 0.5;
-    EXPECT_GT(*m.fellAtS, freeS - 0.01);
-    EXPECT_LT(*m.fellAtS, freeS + 0.05);
+    // Rolling freely at 0.5 m/s from the centre, the edge (15 cm) is 0.3 s away.
+    EXPECT_NEAR(*m.fellAtS, 1.0 + 0.15 / 0.5, 0.03);
 }
 
 TEST(CameraFrames, AreTakenAtTheCameraRateWithNoBallOnceItFell) {

@@ -8,17 +8,11 @@
 
 namespace ballplate::control {
 
-/// How far a move's tilt may turn over one loop delay unless the gains say otherwise: 7°. A 50 ms
-/// camera (80 ms with the actuation) keeps the servos' quarter speed (87.5 of 88°/s); a 157 ms
-/// one is held to 37°/s, where the default gains' planned step overshoots about 5 % instead of
-/// 14 % (docs/control.md).
-inline constexpr double kMoveTiltPerLoopDelayRad = 7.0 * 3.14159265358979323846 / 180.0;
-
-/// The share of the tilt limit that feedforward (a move's or a path's acceleration with the
-/// plate-offset estimate) may take; the rest is the feedback's. A planned move asks all of it.
-/// 0.65 rather than half: the 10 cm step from a held ball 0.59 -> 0.55 s on the default twin
-/// (docs/control.md), the 7° left to the feedback still more than a step's correction needs.
-inline constexpr double kFeedforwardTiltShare = 0.65;
+/// How far a move's tilt may turn over one loop delay unless the gains say otherwise: 6°. A 50 ms
+/// camera (80 ms with the actuation) keeps nearly the servos' quarter speed (75 of 88°/s: the step
+/// 0.68 s, not 0.67); a 157 ms one is held to 32°/s, where the default gains' planned step
+/// overshoots 4–5 % instead of 14 % (docs/control.md).
+inline constexpr double kMoveTiltPerLoopDelayRad = 6.0 * 3.14159265358979323846 / 180.0;
 
 /// What a planned move may ask of the ball: the acceleration the feedforward tilt gives and how
 /// fast that acceleration may change (the plate's tilt rate, through the servos' slew).
@@ -39,11 +33,11 @@ struct MoveLimits {
     /// `tiltRateRadPerS`.
     static MoveLimits forTilt(double feedforwardTiltRad, double tiltRateRadPerS);
     /// The limits on a rig with `tiltLimitRad` and servos turning at `servoSpeedDegPerS` that
-    /// respond in `servoResponseS`: kFeedforwardTiltShare of the tilt for the move's own
-    /// acceleration (all the feedforward may take) and a quarter of the servos' speed for how fast
-    /// it may change (near level a servo degree tilts this plate about a degree). Faster is not
-    /// sooner on the twin: each tilt step flings an off-centre ball outward by the square of the
-    /// step, which the controller cancels only as well as its model of the servos' response.
+    /// respond in `servoResponseS`: half the tilt for the move's own acceleration (all the
+    /// feedforward may take) and a quarter of the servos' speed for how fast it may change (near
+    /// level a servo degree tilts this plate about a degree). Faster is not sooner on the twin:
+    /// each tilt step flings an off-centre ball outward by the square of the step, which the
+    /// controller cancels only as well as its model of the servos' response.
     static MoveLimits forRig(double tiltLimitRad, double servoSpeedDegPerS, double servoResponseS);
     /// These limits for a loop that sees the ball `loopDelayS` after it was where it was and
     /// whose commands act later still (camera latency plus actuation): the move's tilt changes by
