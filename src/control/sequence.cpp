@@ -9,6 +9,12 @@ namespace {
 // Times are sums of frame intervals: 1.8 + 1.0 must count as 2.8.
 constexpr double kTimeSlackS = 1e-9;
 
+TargetRecord recordStartedAt(double startS) {
+    TargetRecord record;
+    record.startS = startS;
+    return record;
+}
+
 }  // namespace
 
 std::string SequenceTarget::validate() const {
@@ -36,14 +42,14 @@ SequenceRunner::SequenceRunner(std::vector<SequenceTarget> targets, double start
             throw std::invalid_argument("target " + std::to_string(i + 1) + ": " + problem);
     }
     if (!targets_.empty())
-        records_.push_back({startS});
+        records_.push_back(recordStartedAt(startS));
 }
 
 void SequenceRunner::advance(double nowS) {
     ++current_;
     inside_ = false;
     if (!finished())
-        records_.push_back({nowS});
+        records_.push_back(recordStartedAt(nowS));
 }
 
 void SequenceRunner::observe(double nowS, const BallMeasurement& ball) {

@@ -164,8 +164,8 @@ OverRigs overRigs(const std::vector<twin::TwinParams>& twins, const RigFileOf& f
         const tuning::Performance p = tuning::measureHeldOut(fileOf(twins[i]), twins[i], gains);
         if (tuning::survives(p))
             ++out.survived;
-        else
-            out.failing += " " + std::to_string(i);
+        else  // appended piecewise: GCC 12 takes `" " + std::to_string(i)` for an overlapping copy
+            out.failing.append(" ").append(std::to_string(i));
         out.stepS += p.typicalStepSettlingS.value_or(8.0) / n;
         out.plainS += p.typicalPlainStepSettlingS.value_or(8.0) / n;
         out.pushS += p.pushSettlingS.value_or(8.0) / n;
