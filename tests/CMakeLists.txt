@@ -82,6 +82,7 @@ ballplate_test(twin_tests
   twin/rendered_eye_test.cpp
   twin/twin_population_test.cpp
   twin/setpoint_stream_test.cpp
+  twin/metrics_test.cpp
 )
 ballplate_test(safety_tests
   safety/supervisor_test.cpp

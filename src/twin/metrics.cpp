@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "ballplate/common/units.hpp"
 
@@ -108,6 +109,54 @@ double rmsFromPathM(const SimRun& run, const control::TrajectorySpec& spec, doub
         ++n;
     }
     return n == 0 ? 0.0 : std::sqrt(sum / n);
+}
+
+LapErrorSplit splitLapError(const SimRun& run, const control::TrajectorySpec& spec, double fromS,
+                            int bins) {
+    LapErrorSplit split;
+    const double lapS = spec.periodS;
+    if (!(lapS > 0.0) || bins < 1)
+        return split;
+    struct Error {
+        int bin;
+        double xM, yM;
+    };
+    std::vector<Error> errors;
+    std::vector<double> meanX(bins, 0.0), meanY(bins, 0.0), count(bins, 0.0);
+    double lastS = fromS;
+    for (const SimSample& s : run.samples) {
+        if (s.timeS < fromS)
+            continue;
+        const control::Setpoint p = control::trajectorySetpoint(spec, s.timeS);
+        const double phase = std::fmod(s.timeS, lapS) / lapS;
+        const int bin = std::min(bins - 1, static_cast<int>(phase * bins));
+        errors.push_back({bin, s.ball.xM - p.xM, s.ball.yM - p.yM});
+        meanX[bin] += errors.back().xM;
+        meanY[bin] += errors.back().yM;
+        count[bin] += 1.0;
+        lastS = s.timeS;
+    }
+    split.laps = static_cast<int>(std::floor((lastS - fromS) / lapS + 1e-9));
+    if (errors.empty() || split.laps < 2)
+        return split;
+    for (int b = 0; b < bins; ++b) {
+        if (count[b] > 0.0) {
+            meanX[b] /= count[b];
+            meanY[b] /= count[b];
+        }
+    }
+    double repeating = 0.0, varying = 0.0;
+    for (const Error& e : errors) {
+        repeating += meanX[e.bin] * meanX[e.bin] + meanY[e.bin] * meanY[e.bin];
+        varying += std::pow(e.xM - meanX[e.bin], 2) + std::pow(e.yM - meanY[e.bin], 2);
+    }
+    const double n = static_cast<double>(errors.size()), laps = split.laps;
+    // Each point's mean over L laps keeps 1/L of the varying part's square and the spread about
+    // it is short of that much: undo both (laps taken as independent draws of what varies).
+    const double varyingSq = varying / n * laps / (laps - 1.0);
+    split.varyingM = std::sqrt(varyingSq);
+    split.repeatingM = std::sqrt(std::max(0.0, repeating / n - varyingSq / laps));
+    return split;
 }
 
 }  // namespace ballplate::twin

@@ -103,28 +103,36 @@ int main() {
     // learnt path's offset estimate then drifts at half its rate.
     config::RigConfig commissioned = rig;
     commissioned.rollingDampingPerS = 0.0;
+    struct LapFigures {
+        double rmsMm = 0.0, repeatingMm = 0.0, varyingMm = 0.0;
+    };
     auto learntFromLapFour = [&](twin::Scenario s, bool learn, const config::RigConfig& file) {
         const double lapS = s.trajectory->spec.periodS;
         s.durationS = 20 * lapS;
         s.learnLaps = learn;
-        double sum = 0.0;
+        LapFigures mean;
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
             s.seed = seed;
-            sum += 1000.0 *
-                   twin::rmsFromPathM(twin::runClosedLoop(file, s, gains), s.trajectory->spec,
-                                      3 * lapS) /
-                   3.0;
+            const twin::SimRun run = twin::runClosedLoop(file, s, gains);
+            const twin::LapErrorSplit split =
+                twin::splitLapError(run, s.trajectory->spec, 3 * lapS);
+            mean.rmsMm += 1000.0 * twin::rmsFromPathM(run, s.trajectory->spec, 3 * lapS) / 3.0;
+            mean.repeatingMm += 1000.0 * split.repeatingM / 3.0;
+            mean.varyingMm += 1000.0 * split.varyingM / 3.0;
         }
-        return sum;
+        return mean;
     };
     for (const auto& [name, scenario] :
          {std::pair{"circle r 8 cm, 4 s", twin::builtinScenario("fast-circle")},
           std::pair{"figure-eight r 7 cm, 8 s", twin::builtinScenario("figure8")}}) {
+        const LapFigures commissionedLearnt = learntFromLapFour(scenario, true, commissioned);
         std::printf(
             "  %-24s  from lap 4 of 20, seeds 1-3: %.2f not learnt, %.2f learnt lap by lap, "
-            "%.2f learnt commissioned\n",
-            name, learntFromLapFour(scenario, false, rig), learntFromLapFour(scenario, true, rig),
-            learntFromLapFour(scenario, true, commissioned));
+            "%.2f learnt commissioned\n    of which the same each lap %.2f, varying from lap to "
+            "lap %.2f (what learning cannot take)\n",
+            name, learntFromLapFour(scenario, false, rig).rmsMm,
+            learntFromLapFour(scenario, true, rig).rmsMm, commissionedLearnt.rmsMm,
+            commissionedLearnt.repeatingMm, commissionedLearnt.varyingMm);
     }
     twin::Scenario square = circle;
     square.trajectory->spec.kind = control::TrajectoryKind::Square;

@@ -28,4 +28,18 @@ RunMetrics computeMetrics(const SimRun& run, const Scenario& scenario);
 /// well a path was followed whatever form it was given in (a path, or points along it).
 double rmsFromPathM(const SimRun& run, const control::TrajectorySpec& spec, double fromS);
 
+/// A periodic path's error from `fromS` on, split into what comes back at the same point of every
+/// lap and what varies from lap to lap (RMS, metres): what lap learning can take and what it
+/// cannot. The repeating part is the mean error at each of `bins` points of the lap, less what
+/// the varying part leaves in those means over the laps seen.
+struct LapErrorSplit {
+    double repeatingM = 0.0;
+    double varyingM = 0.0;
+    int laps = 0;  ///< whole laps from `fromS` on
+};
+
+/// Splits the error of `run` along `spec` (its period the lap) from `fromS` on.
+LapErrorSplit splitLapError(const SimRun& run, const control::TrajectorySpec& spec, double fromS,
+                            int bins = 200);
+
 }  // namespace ballplate::twin
