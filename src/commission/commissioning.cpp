@@ -243,8 +243,8 @@ CommissionReport commissionRig(PlateProbe& probe, const config::RigConfig& rig,
     endLevel(probe, report.after);
     report.durationS = probe.nowS() - startS;
     std::string names;
-    for (const Step step : steps)
-        names += (names.empty() ? "" : ",") + stepName(step);
+    for (const Step step : steps)  // appended piecewise: GCC 12 warns of an overlapping copy
+        names.append(names.empty() ? "" : ",").append(stepName(step));
     common::logEvent(
         report.succeeded() ? common::LogLevel::Info : common::LogLevel::Warning, "commission",
         "commissioning " + names +
