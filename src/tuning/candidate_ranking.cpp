@@ -67,13 +67,10 @@ bool plainNoSlowerThan(const Performance& p, const Performance& q, double share)
            within(p.typicalPlainStepSettlingS, q.typicalPlainStepSettlingS, share);
 }
 
-bool plannedNoSlowerThan(const Performance& p, const Performance& q, double share) {
-    return within(p.stepSettlingS, q.stepSettlingS, share) &&
-           within(p.typicalStepSettlingS, q.typicalStepSettlingS, share);
-}
-
 bool noSlowerThan(const Performance& p, const Performance& q, double share) {
-    return plannedNoSlowerThan(p, q, share) && plainNoSlowerThan(p, q, share);
+    return within(p.stepSettlingS, q.stepSettlingS, share) &&
+           within(p.typicalStepSettlingS, q.typicalStepSettlingS, share) &&
+           plainNoSlowerThan(p, q, share);
 }
 
 bool anyBeats(const std::vector<Candidate>& candidates, const Candidate& current) {

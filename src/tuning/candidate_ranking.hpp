@@ -21,9 +21,6 @@ bool noWorse(const std::optional<double>& mine, const std::optional<double>& the
 bool complete(const Candidate& c);
 /// Each step no slower on its worst seed and on its median seed (on one seed: the same).
 bool noSlowerThan(const Performance& p, const Performance& q, double share = kNoSlowerShare);
-/// The planned step alone no slower on its worst seed and on its median seed.
-bool plannedNoSlowerThan(const Performance& p, const Performance& q,
-                         double share = kCheckedNoSlowerShare);
 /// The plain step alone no slower on its worst seed and on its median seed.
 bool plainNoSlowerThan(const Performance& p, const Performance& q, double share = kNoSlowerShare);
 /// Whether a complete candidate is no worse than `current` on step, push and hold.

@@ -318,12 +318,12 @@ TuneResult GainSearch::checkOnFreshNoise() {
             closestMeasured = p;
         }
     }
-    // Rather than lose the plain step's speed: the gains in use with gentler moves (their plain
-    // step is their own; the move's turn may be all that overshoots; this bar is only set where
-    // the gains in use miss the request) where the planned step they lose against the design slower
-    // on the plain step is a smaller share than the plain step that design loses (on the worst
-    // seed: a gentler move that grazes the band for 15 s on one seed is no answer to a plain step 5
-    // % slower).
+    // Rather than lose the plain step's speed to `slowerPlain`: the gains in use with gentler
+    // moves (their plain step is their own, and the move's turn may be all that overshoots; the
+    // plain-step bar is only set where the gains in use miss the request). They serve only where
+    // they lose a smaller share of the planned step, on its worst seed, than that design loses of
+    // the plain step: a gentler move grazing the band for 15 s on one seed is no answer to a
+    // plain step 5 % slower.
     std::vector<Candidate> gentlerInUse;
     if (!chosen && slowerPlain)
         gentlerInUse = gentlerMovesOf(current_);
