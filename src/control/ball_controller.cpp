@@ -29,13 +29,22 @@ constexpr double kHeldBandM = 0.0015;
 constexpr double kHeldForS = 2.0;
 // While a path's laps are learnt on a commissioned rig (its file holds each servo's play and how
 // its ball slows), the learner takes what repeats round the lap, so the offset estimate needs to
-// keep up only with what does not: half its drift turns less camera noise into tilt. Over laps
-// 4-20 of the 8 cm circle it took the commissioned default twin 0.57 -> 0.46 mm and was closer
-// on each of 20 drawn rigs commissioned. With the shipped file a rig's unknown play and slowing
-// are what the offset must chase: there it helped 14 of 20 drawn rigs and hurt the rest (a 1°
-// rig 0.65 -> 0.71 mm), so it waits for commissioning. A twentieth, as for a held ball, did
-// better on the default twin (0.35 mm) but worse on rigs with more play.
-constexpr double kLearntPathBiasDriftShare = 0.5;
+// keep up only with what does not, and a slower drift turns less camera noise into tilt. How much
+// less depends on the camera: over 80 drawn rigs commissioned (tuning population seeds
+// 2026-2029), laps 4-20 of the 8 cm circle, the drift that served a rig best was none below
+// about 40 fps, 0.15 of it near 65 fps and half from 85 fps on (with none, a 105 fps rig went 0.73
+// -> 1.11 mm; with half, a 28 fps one 0.49 -> 0.80). Half, scaled by the cube of the rate over
+// 90 fps (a fiftieth at 30), took those rigs' mean 0.70 -> 0.65 mm (closer on 84 of 120 runs of
+// circle and figure-eight, at worst 17 % further) and the default twin's circle 0.44 -> 0.33 mm.
+// With the shipped file a rig's unknown play and slowing are what the offset must chase, so this
+// waits for commissioning.
+constexpr double kLearntPathMostBiasDriftShare = 0.5;
+constexpr double kLearntPathFullDriftFps = 90.0;
+
+double learntPathBiasDriftShare(double frameIntervalS) {
+    const double rateShare = std::min(1.0, 1.0 / (frameIntervalS * kLearntPathFullDriftFps));
+    return kLearntPathMostBiasDriftShare * rateShare * rateShare * rateShare;
+}
 
 }  // namespace
 
@@ -186,7 +195,7 @@ void BallController::watchHold(const BallMeasurement& ball, const Setpoint& targ
         hold_.note(atRest, std::hypot(ball.xM - target.xM, ball.yM - target.yM), ball.timeS);
     const bool learnt = lapsLearnt_ && estimator_.params().rollingDampingPerS.has_value();
     const double share = held     ? gains_.estimator.heldBiasDriftShare
-                         : learnt ? kLearntPathBiasDriftShare
+                         : learnt ? learntPathBiasDriftShare(commandIntervalS_)
                                   : 1.0;
     estimator_.setBiasDriftShare(share);
 }

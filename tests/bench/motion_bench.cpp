@@ -6,9 +6,11 @@
 #include <string>
 #include <utility>
 
+#include "ballplate/commission/commissioning.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
+#include "ballplate/twin/twin_population.hpp"
 #include "bench_figures.hpp"
 #include "fastest_step.hpp"
 
@@ -106,10 +108,12 @@ int main() {
     struct LapFigures {
         double rmsMm = 0.0, repeatingMm = 0.0, varyingMm = 0.0;
     };
-    auto learntFromLapFour = [&](twin::Scenario s, bool learn, const config::RigConfig& file) {
+    auto learntFromLapFour = [&](twin::Scenario s, bool learn, const config::RigConfig& file,
+                                 bool rendered = false) {
         const double lapS = s.trajectory->spec.periodS;
         s.durationS = 20 * lapS;
         s.learnLaps = learn;
+        s.renderedCamera = rendered;
         LapFigures mean;
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
             s.seed = seed;
@@ -133,6 +137,53 @@ int main() {
             name, learntFromLapFour(scenario, false, rig).rmsMm,
             learntFromLapFour(scenario, true, rig).rmsMm, commissionedLearnt.rmsMm,
             commissionedLearnt.repeatingMm, commissionedLearnt.varyingMm);
+    }
+    // Through rendered frames the vision's own error is part of what repeats each lap.
+    const LapFigures renderedLearnt =
+        learntFromLapFour(twin::builtinScenario("fast-circle"), true, commissioned, true);
+    std::printf(
+        "  circle r 8 cm, 4 s, learnt commissioned through rendered frames, laps 4-20, "
+        "seeds 1-3: %.2f\n    of which the same each lap %.2f, varying %.2f\n",
+        renderedLearnt.rmsMm, renderedLearnt.repeatingMm, renderedLearnt.varyingMm);
+    // The same learnt circle on drawn rigs, each with the file its commissioning writes: the
+    // offset's drift while laps are learnt depends on the camera's rate, so the rigs are
+    // grouped by it.
+    {
+        struct Group {
+            const char* name;
+            double fromFps, toFps, sumMm = 0.0;
+            int rigs = 0;
+        };
+        Group groups[] = {
+            {"under 40 fps", 0.0, 40.0}, {"40-80 fps", 40.0, 80.0}, {"80 fps and over", 80.0, 1e9}};
+        double sumMm = 0.0;
+        int dropped = 0;
+        const std::vector<twin::TwinParams> drawn = twin::drawTwins(20, 2026);
+        for (const twin::TwinParams& drawnTwin : drawn) {
+            twin::Scenario s = twin::builtinScenario("fast-circle");
+            s.durationS = 20 * s.trajectory->spec.periodS;
+            s.learnLaps = true;
+            s.seed = 7;
+            s.twin = drawnTwin;
+            const twin::SimRun run =
+                twin::runClosedLoop(commission::commissionedRigFile(rig, drawnTwin), s, gains);
+            dropped += run.fellAtS.has_value();
+            const double mm = 1000.0 * twin::rmsFromPathM(run, s.trajectory->spec,
+                                                          3 * s.trajectory->spec.periodS);
+            sumMm += mm;
+            for (Group& g : groups)
+                if (drawnTwin.cameraFps >= g.fromFps && drawnTwin.cameraFps < g.toFps) {
+                    g.sumMm += mm;
+                    ++g.rigs;
+                }
+        }
+        std::printf(
+            "  circle r 8 cm, 4 s, learnt on 20 drawn rigs commissioned (population seed "
+            "2026, seed 7), laps 4-20: mean %.2f, %d dropped\n   ",
+            sumMm / drawn.size(), dropped);
+        for (const Group& g : groups)
+            std::printf(" %s %.2f (%d rigs)", g.name, g.rigs ? g.sumMm / g.rigs : 0.0, g.rigs);
+        std::printf("\n");
     }
     twin::Scenario square = circle;
     square.trajectory->spec.kind = control::TrajectoryKind::Square;

@@ -454,9 +454,10 @@ TEST_F(ClosedLoop, APathThatRepeatsIsLearntLapByLapAndStaysLearnt) {
 }
 
 // Commissioned (the rig file says how the ball slows: here not at all), a learnt path's offset
-// estimate drifts at half its rate and the learner takes what repeats: over laps 4-20 (seed 1)
-// the default twin's circle and the 100 ms one are held at most 0.88x as far off as with the
-// shipped file (about 0.8x; motion_bench has the figures over seeds 1-3).
+// estimate drifts slowly (at a fiftieth of its rate for this 30 fps camera) and the learner takes
+// what repeats: over laps 4-20 (seed 1) the default twin's circle and the 100 ms one are held at
+// most 0.7x as far off as with the shipped file (0.55x and 0.52x; at half the drift, whatever the
+// camera, they were about 0.8x; motion_bench has the figures over seeds 1-3).
 TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
     config::RigConfig commissioned = rig;
     commissioned.rollingDampingPerS = 0.0;
@@ -472,13 +473,15 @@ TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
             ASSERT_FALSE(r.fellAtS);
             mm[measured] = meanOf(lapRmsMm(r, 4.0), 3, 20);
         }
-        EXPECT_LT(mm[1], 0.88 * mm[0]) << latencyS << " s latency";
+        std::printf("%.0f ms latency: laps 4-20 %.2f mm commissioned, %.2f mm shipped file\n",
+                    1000 * latencyS, mm[1], mm[0]);
+        EXPECT_LT(mm[1], 0.7 * mm[0]) << latencyS << " s latency";
     }
 }
 
 // Learning over drawn rigs, each with the rig file its commissioning writes (play and damping):
-// the 8 cm circle over laps 4-20 is closer learnt than not (0.53-0.66 against 0.75-0.92 mm;
-// 1.33 against 1.55 and 0.82 against 1.08 on the two with 1.8-2° of play), and the last five
+// the 8 cm circle over laps 4-20 is closer learnt than not (0.51-0.63 against 0.75-0.92 mm;
+// 1.33 against 1.55 and 0.93 against 1.08 on the two with 1.8-2° of play), and the last five
 // laps are no worse than laps 4-8 beyond a lap's scatter, on each of six rigs (seed 5).
 TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
     for (const TwinParams& twin : drawTwins(6, 5)) {
