@@ -45,10 +45,37 @@ BallDetector::BallDetector(const PlateBoard& board, const CameraCalibration& cam
 std::optional<cv::Point2d> BallDetector::pixelToPlate(const cv::Point2d& pixel,
                                                       const PlateObservation& plate,
                                                       double heightM) const {
-    // The ray through the pixel, in the camera frame.
+    return rayToPlate(normalisedRay(pixel), plate, heightM);
+}
+
+cv::Point2d BallDetector::normalisedRay(const cv::Point2d& pixel) const {
     std::vector<cv::Point2d> in{pixel}, normalised;
     cv::undistortPoints(in, normalised, cv::Mat(camera_.cameraMatrix), cv::Mat(camera_.distortion));
-    const cv::Vec3d ray(normalised[0].x, normalised[0].y, 1.0);
+    return normalised[0];
+}
+
+cv::Point2d BallDetector::sphereCentreRay(const cv::Point2d& outlineCentrePx,
+                                          double outlineRadiusPx) const {
+    const cv::Point2d centre = normalisedRay(outlineCentrePx);
+    const double offAxis = cv::norm(centre);
+    const cv::Point2d principalPx(camera_.cameraMatrix(0, 2), camera_.cameraMatrix(1, 2));
+    const cv::Point2d outwardPx = outlineCentrePx - principalPx;
+    const double outwardNormPx = cv::norm(outwardPx);
+    if (offAxis < 1e-9 || outwardNormPx < 1e-9 || !(outlineRadiusPx > 0.0))
+        return centre;
+    // The outline's nearest and furthest points from the axis bound the sphere's tangent cone,
+    // whose axis (the ray through the centre) halves the angle between them.
+    const cv::Point2d outward = centre / offAxis;
+    const cv::Point2d stepPx = outwardPx * (outlineRadiusPx / outwardNormPx);
+    const double nearRad = std::atan(normalisedRay(outlineCentrePx - stepPx).dot(outward));
+    const double farRad = std::atan(normalisedRay(outlineCentrePx + stepPx).dot(outward));
+    return outward * std::tan(0.5 * (nearRad + farRad));
+}
+
+std::optional<cv::Point2d> BallDetector::rayToPlate(const cv::Point2d& normalised,
+                                                    const PlateObservation& plate,
+                                                    double heightM) const {
+    const cv::Vec3d ray(normalised.x, normalised.y, 1.0);
     // Into the board frame: X_b = Rᵀ(X_c − t). Board z points into the print, so the plane
     // `heightM` above the plate is z_b = −heightM.
     cv::Matx33d r;
@@ -200,7 +227,8 @@ BallObservation BallDetector::detectIn(const cv::Mat& fullBgr, const cv::Rect& w
         if (roundness < settings_.minRoundness)
             continue;
         // An orange thing beside the rig is not the ball: it must sit on the plate.
-        const auto onPlate = pixelToPlate(centre, plate, settings_.ballRadiusM);
+        const auto onPlate =
+            rayToPlate(sphereCentreRay(centre, radius), plate, settings_.ballRadiusM);
         if (!onPlate || std::hypot(onPlate->x, onPlate->y) > board_.plateRadiusM) {
             offPlate = true;
             continue;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "ballplate/common/units.hpp"
@@ -64,6 +65,55 @@ TEST_F(Ball, PlateAndBallAccuracyOverTiltsAndPositions) {
     EXPECT_LE(percentile(normalDeg, 0.95), 0.5);
     EXPECT_LE(percentile(ballMm, 0.5), 0.5);
     EXPECT_LE(percentile(ballMm, 0.95), 1.5);
+}
+
+// A sphere off the lens's axis images as an ellipse whose centre lies outward of the ray through
+// the sphere's centre (f·ρ²·tan θ/cos² θ: 1.2 px for a 2 cm ball half a metre away 30° off axis,
+// f 1000 px); the detector places the ball by that ray. The outline here is traced on its own,
+// by ray-sphere tests along 720 directions, so only the geometry is shared.
+TEST_F(Ball, TheRayThroughTheSpheresCentreIsFoundFromItsOutline) {
+    CameraCalibration pinhole;
+    pinhole.cameraMatrix = cv::Matx33d(1000, 0, 640, 0, 1000, 360, 0, 0, 1);
+    pinhole.imageSize = {1280, 720};
+    const BallDetector detector(board, pinhole, BallDetectorSettings{});
+    const double radiusM = 0.02, distanceM = 0.5;
+    for (double offAxisDeg : {0.0, 10.0, 20.0, 30.0}) {
+        for (double azimuthDeg : {0.0, 135.0, 250.0}) {
+            const double theta = degToRad(offAxisDeg), phi = degToRad(azimuthDeg);
+            const cv::Vec3d centre =
+                distanceM * cv::Vec3d(std::sin(theta) * std::cos(phi),
+                                      std::sin(theta) * std::sin(phi), std::cos(theta));
+            auto hits = [&](const cv::Point2d& px) {
+                cv::Vec3d ray((px.x - 640) / 1000, (px.y - 360) / 1000, 1.0);
+                ray /= cv::norm(ray);
+                return cv::norm(centre - centre.dot(ray) * ray) < radiusM;
+            };
+            const cv::Point2d projectedPx(640 + 1000 * centre[0] / centre[2],
+                                          360 + 1000 * centre[1] / centre[2]);
+            std::vector<cv::Point2f> outline;
+            for (int k = 0; k < 720; ++k) {
+                const cv::Point2d along(std::cos(k * kPi / 360), std::sin(k * kPi / 360));
+                double inside = 0.0, outside = 200.0;
+                while (outside - inside > 1e-4) {
+                    const double mid = 0.5 * (inside + outside);
+                    (hits(projectedPx + mid * along) ? inside : outside) = mid;
+                }
+                const cv::Point2d edge = projectedPx + inside * along;
+                outline.emplace_back(static_cast<float>(edge.x), static_cast<float>(edge.y));
+            }
+            cv::Point2f outlineCentre;
+            float outlineRadius = 0;
+            cv::minEnclosingCircle(outline, outlineCentre, outlineRadius);
+            const cv::Point2d truth(centre[0] / centre[2], centre[1] / centre[2]);
+            const cv::Point2d ray = detector.sphereCentreRay(outlineCentre, outlineRadius);
+            const double errorPx = 1000 * cv::norm(ray - truth);
+            const double outlineErrorPx = cv::norm(cv::Point2d(outlineCentre) - projectedPx);
+            EXPECT_LT(errorPx, 0.02) << offAxisDeg << " deg off axis";
+            if (offAxisDeg >= 20.0) {
+                EXPECT_GT(outlineErrorPx, 0.5) << offAxisDeg << " deg off axis";
+            }
+        }
+    }
 }
 
 // The old pipeline mapped the ball's centre as if it lay on the plate: off by millimetres.

@@ -59,8 +59,9 @@ struct BallObservation {
         plateM;  ///< the ball's contact point in the plate frame (+x right, +y up in the top view)
 };
 
-/// Finds the orange ball and places it on the plate: the camera ray through its centre meets
-/// the plane one ball radius above the plate (the correction the old pipeline lacked).
+/// Finds the orange ball and places it on the plate: the camera ray through its centre (not
+/// through its outline's centre) meets the plane one ball radius above the plate (the
+/// correction the old pipeline lacked).
 class BallDetector {
   public:
     BallDetector(const PlateBoard& board, const CameraCalibration& camera,
@@ -79,8 +80,16 @@ class BallDetector {
     /// if the ray never meets that plane in front of the camera.
     std::optional<cv::Point2d> pixelToPlate(const cv::Point2d& pixel, const PlateObservation& plate,
                                             double heightM) const;
+    /// The ray (normalised, undistorted camera coordinates) through the centre of a sphere
+    /// whose outline encloses `outlineRadiusPx` about `outlineCentrePx`. Off the lens's axis a
+    /// sphere images as an ellipse stretched away from it, whose centre lies outward of that ray:
+    /// by about R²/D·tan θ on the plate, 0.2 mm for a 2 cm ball half a metre away 15° off axis.
+    cv::Point2d sphereCentreRay(const cv::Point2d& outlineCentrePx, double outlineRadiusPx) const;
 
   private:
+    cv::Point2d normalisedRay(const cv::Point2d& pixel) const;
+    std::optional<cv::Point2d> rayToPlate(const cv::Point2d& normalised,
+                                          const PlateObservation& plate, double heightM) const;
     // `clipped` is set when the winner touches the window's edge inside the frame (the ball
     // may be cut off there: look again in the whole frame).
     BallObservation detectIn(const cv::Mat& bgr, const cv::Rect& window,
