@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "ballplate/actuation/pulse_planner.hpp"
 #include "ballplate/common/units.hpp"
@@ -48,6 +50,16 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
     if (const auto datum = detail::establishHeightDatum(probe, rig); !datum)
         return Result<LevelTrims>::failure(datum.error());
     probe.planWork(maxIterations + 1);  // at most; a level found sooner ends it sooner
+    // The pulses round to PCA9685 ticks, so near level the corrections can step between two
+    // tick patterns either side of level, neither within kConvergedDeg: the run stops when a
+    // pattern comes back, and keeps the levellest one seen.
+    struct Seen {
+        config::RigConfig trimmed;
+        std::array<double, 3> correctionDeg{};
+        double tiltDeg = 0.0, spreadDeg = 0.0;
+    };
+    std::optional<Seen> levellest;
+    std::vector<std::array<double, 3>> pulsesSent;
     for (int iteration = 0;; ++iteration) {
         const auto pulses = out.trimmed.servoMap().pulsesUsFor(levelRad);
         if (!pulses)
@@ -66,6 +78,11 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
         out.residualTiltDeg = tiltDeg;
         out.spreadDeg = seen.spreadDeg;
         out.iterations = iteration;
+        if (!levellest || tiltDeg < levellest->tiltDeg)
+            levellest = Seen{out.trimmed, out.correctionDeg, tiltDeg, seen.spreadDeg};
+        const bool cycled = std::find(pulsesSent.begin(), pulsesSent.end(),
+                                      reading.value().pulsesUs) != pulsesSent.end();
+        pulsesSent.push_back(reading.value().pulsesUs);
         // The horns stand at the angles the seen pose needs, not at those the rig file gives
         // the pulses really sent (rounded to the PCA9685's ticks): move each servo's idea of
         // "horn level" by the difference.
@@ -77,13 +94,19 @@ Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& ri
             errorDeg[leg] = radToDeg(seen.servoRad[leg] - expectedRad);
             largestDeg = std::max(largestDeg, std::abs(errorDeg[leg]));
         }
-        if (largestDeg < kConvergedDeg || iteration == maxIterations)
+        if (largestDeg < kConvergedDeg || iteration == maxIterations || cycled)
             break;
         for (int leg = 0; leg < 3; ++leg) {
             auto& servo = out.trimmed.servos[leg];
             servo.hornLevelDeg -= servo.direction * errorDeg[leg];
             out.correctionDeg[leg] -= servo.direction * errorDeg[leg];
         }
+    }
+    if (levellest && levellest->tiltDeg < out.residualTiltDeg) {
+        out.trimmed = levellest->trimmed;
+        out.correctionDeg = levellest->correctionDeg;
+        out.residualTiltDeg = levellest->tiltDeg;
+        out.spreadDeg = levellest->spreadDeg;
     }
     return Result<LevelTrims>::success(out);
 }

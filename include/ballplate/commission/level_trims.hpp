@@ -25,8 +25,10 @@ struct LevelTrims {
 
 /// Commands level, measures the pose from both sides, corrects each servo's horn-level angle by
 /// the difference between the horn angle the seen pose needs and the one the rig file gives
-/// the pulse really sent, and repeats until the corrections are below what the camera resolves
-/// (or `maxIterations`). The residual tilt left is what the PCA9685's pulse steps allow. Only
+/// the pulse really sent, and repeats until the corrections are below what the camera resolves,
+/// the pulses come back to a pattern already sent (the corrections stepping across level by a
+/// tick), or `maxIterations`; the levellest reading's trims are kept. The residual tilt left is
+/// what the PCA9685's pulse steps allow. Only
 /// the tilt is corrected: the camera cannot see the plate's height, so the corrections keep it
 /// where it was. Sets the probe's height datum.
 Result<LevelTrims> findLevelTrims(PlateProbe& probe, const config::RigConfig& rig,
