@@ -1,5 +1,6 @@
 #include "ballplate/twin/camera_renderer.hpp"
 
+#include <algorithm>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -8,8 +9,11 @@ namespace {
 
 // About 4.7 px/mm: twice the finest camera scale used here, so the bilinear warp neither
 // aliases nor blurs more than a real lens; the texture is pre-smoothed to match.
-constexpr int kTextureDpi = 120;
-const cv::Scalar kSurround(55, 55, 55);  // the dark table around the plate
+constexpr int kTextureDpi =
+    127;  // 5 px/mm: the shipped board's squares and markers in whole texels
+constexpr int kTextureSupersampling = 4;
+constexpr double kUsualPlateHeightM = 0.10;  // the plate centre above the base (SPEC's rig)
+const cv::Scalar kSurround(55, 55, 55);      // the dark table around the plate
 
 cv::Mat pixelGridToUndistorted(const vision::CameraCalibration& camera, cv::Mat* mapY) {
     const cv::Size size = camera.imageSize;
@@ -60,9 +64,29 @@ CameraPose CameraPose::lookingDown(double heightM, double plateCentreHeightM) {
 
 CameraRenderer::CameraRenderer(const vision::CameraCalibration& camera, const CameraPose& pose,
                                const vision::PlateBoard& board)
-    : camera_(camera), pose_(pose), texturePxPerM_(kTextureDpi / 0.0254) {
-    cv::Mat gray = vision::renderPlateSticker(board, kTextureDpi);
-    cv::GaussianBlur(gray, gray, cv::Size(0, 0), 0.7);
+    : camera_(camera), pose_(pose) {
+    // OpenCV draws a board's markers half a pixel off its squares (it maps their corners to
+    // pixel centres, the squares to pixel edges): drawn at four times the texture's scale and
+    // averaged down, they sit within an eighth of a texel, as on a print.
+    const vision::PlateSticker fine =
+        vision::renderPlateStickerMapped(board, kTextureSupersampling * kTextureDpi);
+    cv::Mat gray;
+    cv::resize(
+        fine.image, gray,
+        cv::Size(fine.image.cols / kTextureSupersampling, fine.image.rows / kTextureSupersampling),
+        0, 0, cv::INTER_AREA);
+    // Texel u averages fine pixels k·u to k·u + k − 1, so its centre is fine pixel k·u + (k − 1)/2.
+    const double k = kTextureSupersampling;
+    textureToPlate_ =
+        fine.pixelToPlateM * cv::Matx33d(k, 0, 0.5 * (k - 1), 0, k, 0.5 * (k - 1), 0, 0, 1);
+    // A camera pixel averages the print over its area; the warp samples the texture at points.
+    // Smoothed to a pixel's width (σ 0.3 of it) where the plate usually is, a far camera sees
+    // the print as a sensor would, not aliased (at half a metre the 0.7 texels stand).
+    const cv::Vec3d plateCentre =
+        pose_.rotation * cv::Vec3d(0, 0, kUsualPlateHeightM) + pose_.translation;
+    const double texelsPerPixel =
+        kTextureDpi / 0.0254 * plateCentre[2] / camera_.cameraMatrix(0, 0);
+    cv::GaussianBlur(gray, gray, cv::Size(0, 0), std::max(0.7, 0.3 * texelsPerPixel));
     cv::cvtColor(gray, texture_, cv::COLOR_GRAY2BGR);
     cv::Mat outside(texture_.size(), CV_8U, cv::Scalar(255));
     cv::circle(outside, {texture_.cols / 2, texture_.rows / 2}, texture_.cols / 2, cv::Scalar(0),
@@ -87,11 +111,7 @@ cv::Matx33d CameraRenderer::plateToImage(const kinematics::PlatePose& plate) con
 }
 
 cv::Mat CameraRenderer::render(const kinematics::PlatePose& plate) const {
-    // Texture pixel (u, v) ↔ plate point ((u − W/2)/s, −(v − H/2)/s): the sticker's top is +y.
-    const double s = texturePxPerM_;
-    const cv::Matx33d textureToPlate(1 / s, 0, -texture_.cols / (2 * s), 0, -1 / s,
-                                     texture_.rows / (2 * s), 0, 0, 1);
-    const cv::Matx33d homography = plateToImage(plate) * textureToPlate;
+    const cv::Matx33d homography = plateToImage(plate) * textureToPlate_;
     cv::Mat ideal;
     cv::warpPerspective(texture_, ideal, homography, camera_.imageSize, cv::INTER_LINEAR,
                         cv::BORDER_CONSTANT, kSurround);

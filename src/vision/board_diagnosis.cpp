@@ -12,7 +12,7 @@ std::vector<int> markerIdsIn(const cv::Mat& gray,
                              const cv::Ptr<cv::aruco::Dictionary>& dictionary) {
     std::vector<std::vector<cv::Point2f>> corners;
     std::vector<int> ids;
-    cv::aruco::detectMarkers(gray, dictionary, corners, ids, PlateBoard::detectorParameters());
+    findMarkers(gray, dictionary, corners, ids);
     return ids;
 }
 

@@ -44,8 +44,7 @@ CaptureVerdict CalibrationSession::judge(const cv::Mat& frame, CalibrationView* 
     }
     std::vector<std::vector<cv::Point2f>> markers;
     std::vector<int> markerIds;
-    cv::aruco::detectMarkers(gray, charuco_->dictionary, markers, markerIds,
-                             PlateBoard::detectorParameters());
+    findMarkers(gray, charuco_->dictionary, markers, markerIds);
     if (markerIds.empty())
         return CaptureVerdict::NoBoard;
     cv::aruco::interpolateCornersCharuco(markers, markerIds, gray, charuco_, view->corners,

@@ -74,6 +74,31 @@ cv::Ptr<cv::aruco::DetectorParameters> PlateBoard::detectorParameters() {
     return parameters;
 }
 
+void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dictionary,
+                 std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids) {
+    std::vector<std::vector<cv::Point2f>> found;
+    std::vector<int> foundIds;
+    cv::aruco::detectMarkers(gray, dictionary, found, foundIds, PlateBoard::detectorParameters());
+    corners.clear();
+    ids.clear();
+    for (std::size_t i = 0; i < found.size(); ++i) {
+        const std::vector<cv::Point2f>& quad = found[i];
+        double perimeterPx = 0.0, shortestPx = 1e9;
+        for (std::size_t k = 0; k < quad.size(); ++k) {
+            const double sidePx = cv::norm(quad[(k + 1) % quad.size()] - quad[k]);
+            perimeterPx += sidePx;
+            shortestPx = std::min(shortestPx, sidePx);
+        }
+        // A square's area is (perimeter/4)²; a marker seen 78° off face-on keeps a fifth of it,
+        // a sliver along the plate's rim (found in DICT_4X4_250 on the twin's frames) an eighth.
+        const double quarter = perimeterPx / 4.0;
+        if (shortestPx < 1.5 || cv::contourArea(quad) < 0.2 * quarter * quarter)
+            continue;
+        corners.push_back(quad);
+        ids.push_back(foundIds[i]);
+    }
+}
+
 std::string PlateBoard::describe() const {
     std::ostringstream text;
     text << "ChArUco " << squaresX << "x" << squaresY << " " << dictionaryName << " square "
@@ -121,11 +146,12 @@ PlateBoard loadPlateBoard(const std::string& path) {
     return b;
 }
 
-cv::Mat renderPlateSticker(const PlateBoard& board, int dpi) {
+PlateSticker renderPlateStickerMapped(const PlateBoard& board, int dpi) {
     const double pxPerM = dpi / kMmPerInch * 1000.0;
     const int side = static_cast<int>(std::lround(2 * board.plateRadiusM * pxPerM));
     cv::Mat sticker(side, side, CV_8UC1, cv::Scalar(255));
-    // The board image at exact scale, placed so the plate centre is the sticker's centre.
+    // The board image at exact scale, placed so the plate centre is the sticker's centre (to
+    // the nearest pixel: the mapping below says where it really is).
     const cv::Size boardPx(static_cast<int>(std::lround(board.squaresX * board.squareM * pxPerM)),
                            static_cast<int>(std::lround(board.squaresY * board.squareM * pxPerM)));
     cv::Mat boardImage;
@@ -142,7 +168,18 @@ cv::Mat renderPlateSticker(const PlateBoard& board, int dpi) {
              line);
     cv::line(sticker, centre - cv::Point(0, arm), centre + cv::Point(0, arm), cv::Scalar(128),
              line);
-    return sticker;
+    // Pixel (u, v) covers [u, u + 1) × [v, v + 1): the board's edge is the origin pixel's edge,
+    // half a pixel before its centre, and its scale is that of the whole squares drawn.
+    const double xPxPerM = boardPx.width / (board.squaresX * board.squareM);
+    const double yPxPerM = boardPx.height / (board.squaresY * board.squareM);
+    const cv::Matx33d pixelToPlateM(
+        1 / xPxPerM, 0, (0.5 - origin.x) / xPxPerM - board.plateCentreInBoardM.x, 0, -1 / yPxPerM,
+        board.plateCentreInBoardM.y - (0.5 - origin.y) / yPxPerM, 0, 0, 1);
+    return {sticker, pixelToPlateM};
+}
+
+cv::Mat renderPlateSticker(const PlateBoard& board, int dpi) {
+    return renderPlateStickerMapped(board, dpi).image;
 }
 
 std::string plateStickerSvg(const PlateBoard& board) {

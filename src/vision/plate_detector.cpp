@@ -238,7 +238,6 @@ PlateDetector::PlateDetector(const PlateBoard& board, const CameraCalibration& c
     : board_(board),
       camera_(camera),
       charuco_(board.charucoBoard()),
-      parameters_(PlateBoard::detectorParameters()),
       maxReprojectionPx_(reprojectionLimitPx(camera.reprojectionErrorPx)),
       cornerAreaM2_(hullArea(charuco_->chessboardCorners)),
       markerAreaM2_(markerArea(*charuco_)) {}
@@ -360,7 +359,20 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     const cv::Mat gray = fullGray(window);
     std::vector<std::vector<cv::Point2f>> markerCorners;
     std::vector<int> markerIds;
-    cv::aruco::detectMarkers(gray, charuco_->dictionary, markerCorners, markerIds, parameters_);
+    findMarkers(gray, charuco_->dictionary, markerCorners, markerIds);
+    // A marker this board does not hold is something else in view (or a false find in a
+    // pattern): it is no evidence of the board.
+    std::vector<std::vector<cv::Point2f>> boardCorners;
+    std::vector<int> boardIds;
+    for (std::size_t i = 0; i < markerIds.size(); ++i) {
+        if (std::find(charuco_->ids.begin(), charuco_->ids.end(), markerIds[i]) !=
+            charuco_->ids.end()) {
+            boardCorners.push_back(markerCorners[i]);
+            boardIds.push_back(markerIds[i]);
+        }
+    }
+    markerCorners.swap(boardCorners);
+    markerIds.swap(boardIds);
     out.markers = static_cast<int>(markerIds.size());
     const cv::Point2f offset(static_cast<float>(window.x), static_cast<float>(window.y));
     if (markerIds.empty()) {

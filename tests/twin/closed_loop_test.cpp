@@ -286,7 +286,7 @@ TEST_F(ClosedLoop, StepThroughRenderedFramesAndTheRealVisionSettlesWithinTwoSeco
 // The motion issue's last target: the fast circle followed through rendered frames (with their
 // sensor noise) and the real vision comes within a fifth of the model sensor's figure. Both are
 // noisy, so each side is the mean of seeds 1-3 (one seed's figure scatters by about 8 %).
-// Measured: model 0.69 mm, rendered 0.57 mm.
+// Measured: model 0.82 mm, rendered 0.75 mm.
 TEST_F(ClosedLoop, TheCircleThroughRenderedFramesIsWithinAFifthOfTheModelSensorsFigure) {
     Scenario circle = builtinScenario("fast-circle");
     circle.durationS = 8.0;  // the second lap is measured

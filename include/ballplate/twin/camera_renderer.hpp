@@ -61,9 +61,9 @@ class CameraRenderer {
   private:
     vision::CameraCalibration camera_;
     CameraPose pose_;
-    double texturePxPerM_;
-    cv::Mat texture_;      // the sticker, with the surround outside the plate disc
-    cv::Mat mapX_, mapY_;  // distorted pixel → undistorted pixel
+    cv::Matx33d textureToPlate_;  // the sticker's pixels → plate metres
+    cv::Mat texture_;             // the sticker, with the surround outside the plate disc
+    cv::Mat mapX_, mapY_;         // distorted pixel → undistorted pixel
     cv::Vec3d light_{0.3 / 1.063, 0.2 / 1.063, 1.0 / 1.063};  // above, a little to the side
 };
 

@@ -34,9 +34,24 @@ cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name);
 /// Reads and checks a board file; throws config::ConfigError naming the file and the field.
 PlateBoard loadPlateBoard(const std::string& path);
 
+/// The ArUco markers of `dictionary` in `gray`, found with PlateBoard's detector settings. A
+/// quad that sub-pixel refinement collapsed (a sliver along an edge, not a marker) is dropped.
+void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dictionary,
+                 std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids);
+
 /// The printable plate sticker at true scale: white, the board centred, the plate's circle and a
 /// centre mark, as an 8-bit image at `dpi`.
 cv::Mat renderPlateSticker(const PlateBoard& board, int dpi);
+
+/// A sticker image with where the plate lies in it.
+struct PlateSticker {
+    cv::Mat image;  ///< as renderPlateSticker gives it
+    /// Pixel coordinates (OpenCV's: pixel (u, v)'s centre at (u, v)) → plate metres (+y up),
+    /// exact for the board as drawn: its placement is rounded to whole pixels.
+    cv::Matx33d pixelToPlateM;
+};
+/// renderPlateSticker with the mapping from its pixels to the plate (a renderer's texture).
+PlateSticker renderPlateStickerMapped(const PlateBoard& board, int dpi);
 
 /// The same sticker as SVG, in millimetres (exact at any printer resolution).
 std::string plateStickerSvg(const PlateBoard& board);

@@ -96,7 +96,6 @@ class PlateDetector {
     PlateBoard board_;
     CameraCalibration camera_;
     cv::Ptr<cv::aruco::CharucoBoard> charuco_;
-    cv::Ptr<cv::aruco::DetectorParameters> parameters_;
     std::optional<cv::Vec3d> expectedNormal_;
     std::optional<cv::Vec3d> ballToAvoid_;
     double maxReprojectionPx_;
