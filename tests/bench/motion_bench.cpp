@@ -102,7 +102,7 @@ int main() {
                 bench::figure(metrics(twin::builtinScenario("figure8")).rmsMm, "%.2f").c_str());
     // Learnt lap by lap: laps 4-20, mean of seeds 1-3 (the lap's own RMS from the path).
     // Commissioned: the rig file says how the ball slows (the default twin's not at all), and a
-    // learnt path's offset estimate then drifts at half its rate.
+    // learnt path's offset estimate then drifts more slowly, the slower the camera.
     config::RigConfig commissioned = rig;
     commissioned.rollingDampingPerS = 0.0;
     struct LapFigures {
