@@ -7,12 +7,12 @@
 namespace ballplate::twin {
 namespace {
 
-// About 4.7 px/mm: twice the finest camera scale used here, so the bilinear warp neither
-// aliases nor blurs more than a real lens; the texture is pre-smoothed to match.
-constexpr int kTextureDpi =
-    127;  // 5 px/mm: the shipped board's squares and markers in whole texels
+// 5 px/mm: over twice the finest camera scale at half a metre, so the bilinear warp neither
+// aliases nor blurs more than a real lens there, and the shipped board's squares and markers
+// are whole texels. The texture is pre-smoothed to match the camera.
+constexpr int kTextureDpi = 127;
 constexpr int kTextureSupersampling = 4;
-constexpr double kUsualPlateHeightM = 0.10;  // the plate centre above the base (SPEC's rig)
+constexpr double kUsualPlateHeightM = 0.10;  // the plate centre above the base, at rest
 const cv::Scalar kSurround(55, 55, 55);      // the dark table around the plate
 
 cv::Mat pixelGridToUndistorted(const vision::CameraCalibration& camera, cv::Mat* mapY) {
@@ -85,7 +85,7 @@ CameraRenderer::CameraRenderer(const vision::CameraCalibration& camera, const Ca
     const cv::Vec3d plateCentre =
         pose_.rotation * cv::Vec3d(0, 0, kUsualPlateHeightM) + pose_.translation;
     const double texelsPerPixel =
-        kTextureDpi / 0.0254 * plateCentre[2] / camera_.cameraMatrix(0, 0);
+        plateCentre[2] / (textureToPlate_(0, 0) * camera_.cameraMatrix(0, 0));
     cv::GaussianBlur(gray, gray, cv::Size(0, 0), std::max(0.7, 0.3 * texelsPerPixel));
     cv::cvtColor(gray, texture_, cv::COLOR_GRAY2BGR);
     cv::Mat outside(texture_.size(), CV_8U, cv::Scalar(255));

@@ -56,19 +56,24 @@ cv::Point2d BallDetector::normalisedRay(const cv::Point2d& pixel) const {
 
 cv::Point2d BallDetector::sphereCentreRay(const cv::Point2d& outlineCentrePx,
                                           double outlineRadiusPx) const {
-    const cv::Point2d centre = normalisedRay(outlineCentrePx);
-    const double offAxis = cv::norm(centre);
     const cv::Point2d principalPx(camera_.cameraMatrix(0, 2), camera_.cameraMatrix(1, 2));
     const cv::Point2d outwardPx = outlineCentrePx - principalPx;
     const double outwardNormPx = cv::norm(outwardPx);
-    if (offAxis < 1e-9 || outwardNormPx < 1e-9 || !(outlineRadiusPx > 0.0))
-        return centre;
+    if (outwardNormPx < 1e-9 || !(outlineRadiusPx > 0.0))
+        return normalisedRay(outlineCentrePx);
     // The outline's nearest and furthest points from the axis bound the sphere's tangent cone,
     // whose axis (the ray through the centre) halves the angle between them.
-    const cv::Point2d outward = centre / offAxis;
     const cv::Point2d stepPx = outwardPx * (outlineRadiusPx / outwardNormPx);
-    const double nearRad = std::atan(normalisedRay(outlineCentrePx - stepPx).dot(outward));
-    const double farRad = std::atan(normalisedRay(outlineCentrePx + stepPx).dot(outward));
+    std::vector<cv::Point2d> in{outlineCentrePx, outlineCentrePx - stepPx,
+                                outlineCentrePx + stepPx},
+        normalised;
+    cv::undistortPoints(in, normalised, cv::Mat(camera_.cameraMatrix), cv::Mat(camera_.distortion));
+    const double offAxis = cv::norm(normalised[0]);
+    if (offAxis < 1e-9)
+        return normalised[0];
+    const cv::Point2d outward = normalised[0] / offAxis;
+    const double nearRad = std::atan(normalised[1].dot(outward));
+    const double farRad = std::atan(normalised[2].dot(outward));
     return outward * std::tan(0.5 * (nearRad + farRad));
 }
 

@@ -78,7 +78,10 @@ void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dict
                  std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids) {
     std::vector<std::vector<cv::Point2f>> found;
     std::vector<int> foundIds;
-    cv::aruco::detectMarkers(gray, dictionary, found, foundIds, PlateBoard::detectorParameters());
+    // Made once: detection reads the settings only, and this runs on every frame.
+    static const cv::Ptr<cv::aruco::DetectorParameters> parameters =
+        PlateBoard::detectorParameters();
+    cv::aruco::detectMarkers(gray, dictionary, found, foundIds, parameters);
     corners.clear();
     ids.clear();
     for (std::size_t i = 0; i < found.size(); ++i) {
