@@ -29,11 +29,13 @@ void DesignSearch::merge(Candidate& c, const Tests& tests) const {
         c.performance.stepSettlingS = p.stepSettlingS;
         c.performance.typicalStepSettlingS = p.typicalStepSettlingS;
         c.performance.stepOvershootPct = p.stepOvershootPct;
+        c.performance.typicalStepOvershootPct = p.typicalStepOvershootPct;
     }
     if (tests.plainStep) {
         c.performance.plainStepSettlingS = p.plainStepSettlingS;
         c.performance.typicalPlainStepSettlingS = p.typicalPlainStepSettlingS;
         c.performance.plainStepOvershootPct = p.plainStepOvershootPct;
+        c.performance.typicalPlainStepOvershootPct = p.typicalPlainStepOvershootPct;
     }
     if (tests.push)
         c.performance.pushSettlingS = p.pushSettlingS;

@@ -51,11 +51,13 @@ class DesignSearch {
     // overshoot varies by about that much, and past 5 % a 10 cm step leaves the 5 mm band
     // again, which doubles its settling time.
     bool stepOk(const Candidate& c) const {
-        const double limit =
-            keepMargin ? std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0)
-                       : request_.overshootPct;
+        const double limit = keepMargin ? overshootInHandPct() : request_.overshootPct;
         return !c.performance.fell && c.performance.stepSettlingS &&
                c.performance.stepOvershootPct.value_or(0.0) <= limit;
+    }
+    // The overshoot asked, less the point held in hand.
+    double overshootInHandPct() const {
+        return std::max(0.5 * request_.overshootPct, request_.overshootPct - 1.0);
     }
     // How far a step is from the request: later than the asked time (a share; 0 when it settles
     // in time), or its settling time. A planned step's time is mostly the plan's, so a request

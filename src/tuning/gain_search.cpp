@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <sstream>
 #include <stdexcept>
 
@@ -209,7 +210,7 @@ void GainSearch::retuneTheEstimator() {
     // gains that are quicker only by overshooting more set no bar.
     result_.currentMeasured = measured(current_);
     currentMeets_ = meetsRequest(result_.currentMeasured);
-    holdToCurrent_ = fastest_ && currentMeets_;
+    holdToCurrent_ = fastest_ && typicallyMeetsRequest(result_.currentMeasured);
     best_ = ranked(shortlist_, current_, holdToCurrent_);
     std::vector<Candidate> retuned;
     for (std::size_t i = 0; i < std::min(kRetuned, best_.size()); ++i) {
@@ -281,29 +282,46 @@ void GainSearch::widenTheShortlist() {
 
 // The best few on noise the search never saw, every test including the circle and the
 // sequence: the first that keeps the ball and the overshoot asked (and, asked for the fastest,
-// is no slower than the gains in use there) is the answer; else the same with gentler moves;
-// else the gains in use, if they do; else nothing is met, and the closest one tried is named.
+// is no slower than the gains in use there) is the answer; one that misses the overshoot is
+// followed by itself with gentler moves; then the gains in use with gentler moves; then the gains
+// in use, if they do; else nothing is met, and the closest one tried is named.
 TuneResult GainSearch::checkOnFreshNoise() {
     // Asked for the fastest, a plain step the gains in use settle within the overshoot asked is
     // a bar of its own, even where their planned step overshoots past it: gains whose planned
     // step is quicker only by overshooting less are no reason to lose the plain step's speed.
     // Those whose plain step on the search's seeds is no slower go first; the first that meets
     // the request regardless is the answer only when none of them does.
-    const bool plainBar = fastest_ && !holdToCurrent_ && plainMeetsRequest(result_.currentMeasured);
-    std::vector<const Candidate*> order;
+    const bool plainBar =
+        fastest_ && !holdToCurrent_ && plainTypicallyMeetsRequest(result_.currentMeasured);
+    std::vector<const Candidate*> best;
     for (const Candidate& c : best_)
-        order.push_back(&c);
+        best.push_back(&c);
     if (plainBar)
-        std::stable_partition(order.begin(), order.end(), [&](const Candidate* c) {
+        std::stable_partition(best.begin(), best.end(), [&](const Candidate* c) {
             return plainNoSlowerThan(c->performance, current_.performance);
         });
+    best.resize(std::min(kValidated, best.size()));
+    // Where the gains in use miss the request too, a design that overshoots on this noise gets
+    // its chance with gentler moves (on a slow camera with play the move's turn decides the
+    // overshoot; the plain step is the design's own, so one slower there is not retried).
+    std::deque<Candidate> gentler;
+    std::vector<const Candidate*> order = best;
     const Candidate* chosen = nullptr;
     const Candidate* closest = nullptr;
     const Candidate* slowerPlain = nullptr;
-    Performance closestMeasured, slowerPlainMeasured;
-    for (std::size_t i = 0; i < std::min(kValidated, order.size()) && !chosen; ++i) {
+    const Candidate* late = nullptr;  // the quickest that keeps the overshoot, though not in time
+    Performance closestMeasured, slowerPlainMeasured, lateMeasured;
+    const auto noteIfLate = [&](const Candidate* c, const Performance& p) {
+        if (keepsOvershoot(p) && !inTime(p) &&
+            (!late || *p.stepSettlingS < *lateMeasured.stepSettlingS)) {
+            late = c;
+            lateMeasured = p;
+        }
+    };
+    for (std::size_t i = 0; i < order.size() && !chosen; ++i) {
         const Performance p = measured(*order[i]);
-        reportProgress(0.88 + 0.1 * (i + 1) / kValidated);
+        reportProgress(i < best.size() ? 0.88 + 0.1 * (i + 1) / kValidated : 0.98);
+        noteIfLate(order[i], p);
         if (meetsRequest(p) &&
             (!holdToCurrent_ || noSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare))) {
             if (!plainBar || plainNoSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare)) {
@@ -313,23 +331,48 @@ TuneResult GainSearch::checkOnFreshNoise() {
                 slowerPlain = order[i];
                 slowerPlainMeasured = p;
             }
-        } else if (!p.fell && p.stepSettlingS && !closest) {
+            continue;
+        }
+        if (!p.fell && p.stepSettlingS && !closest) {
             closest = order[i];
             closestMeasured = p;
         }
+        if (i < best.size() && !currentMeets_ && !keepsOvershoot(p)) {
+            for (const Candidate& g : gentlerMovesOf(*order[i]))
+                order.push_back(&gentler.emplace_back(g));
+        }
     }
-    // Rather than lose the plain step's speed to `slowerPlain`: the gains in use with gentler
-    // moves (their plain step is their own, and the move's turn may be all that overshoots; the
-    // plain-step bar is only set where the gains in use miss the request). They serve only where
-    // they lose a smaller share of the planned step, on its worst seed, than that design loses of
-    // the plain step: a gentler move grazing the band for 15 s on one seed is no answer to a
-    // plain step 5 % slower.
+    // Where the gains in use miss the request on the overshoot alone, their gentler moves may
+    // meet it and be no slower on either step than the design found: then they serve, the smaller
+    // change (a soft design can win the ranking on push and hold and lose both steps).
+    std::optional<Measured> rival;
+    if (chosen && !chosen->inUse && fastest_ && !currentMeets_)
+        rival = gentlerInUseNoSlowerThan(result_.measured);
+    if (rival) {
+        chosen = &rival->candidate;
+        result_.measured = rival->performance;
+    }
+    // The gains in use with gentler moves keep their own plain step, and the move's turn may be
+    // all that overshoots. Rather than lose the plain step's speed to `slowerPlain`, they serve
+    // where, like the gains in use, they keep the overshoot asked on the median seed, with the
+    // search's point in hand (a new design must on every seed), and lose a smaller share
+    // of the planned step, on its worst seed, than that design loses of the plain step: a gentler
+    // move grazing the band for 15 s on one seed is no answer to a plain step 5 % slower. Else,
+    // where the gains in use miss the request, they serve as any design does.
     std::vector<Candidate> gentlerInUse;
-    if (!chosen && slowerPlain)
+    if (!chosen && (slowerPlain || !currentMeets_))
         gentlerInUse = gentlerMovesOf(current_);
     for (std::size_t i = 0; i < gentlerInUse.size() && !chosen; ++i) {
         const Performance p = measured(gentlerInUse[i]);
-        if (meetsRequest(p) && losesLessThan(p, slowerPlainMeasured)) {
+        reportProgress(0.98);
+        noteIfLate(&gentlerInUse[i], p);
+        const bool serves =
+            slowerPlain
+                ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
+                      losesLessThan(p, slowerPlainMeasured)
+                : meetsRequest(p) && (!holdToCurrent_ || noSlowerThan(p, result_.currentMeasured,
+                                                                      kCheckedNoSlowerShare));
+        if (serves) {
             chosen = &gentlerInUse[i];
             result_.measured = p;
         }
@@ -338,29 +381,17 @@ TuneResult GainSearch::checkOnFreshNoise() {
         chosen = slowerPlain;
         result_.measured = slowerPlainMeasured;
     }
-    // None kept the overshoot on fresh noise, nor do the gains in use: the same designs, and
-    // then the gains in use, with gentler moves, since on a slow camera with play the move's
-    // turn decides the overshoot.
-    std::vector<Candidate> gentler;
-    if (!chosen && !currentMeets_) {
-        for (std::size_t i = 0; i < std::min(kValidated, order.size()); ++i) {
-            const std::vector<Candidate> more = gentlerMovesOf(*order[i]);
-            gentler.insert(gentler.end(), more.begin(), more.end());
-        }
-        const std::vector<Candidate> inUse = gentlerMovesOf(current_);
-        gentler.insert(gentler.end(), inUse.begin(), inUse.end());
-    }
-    for (std::size_t i = 0; i < gentler.size() && !chosen; ++i) {
-        const Performance p = measured(gentler[i]);
-        reportProgress(0.98);
-        if (meetsRequest(p)) {
-            chosen = &gentler[i];
-            result_.measured = p;
-        }
-    }
-    if (!chosen && currentMeets_) {
+    // The gains in use serve where they typically keep the overshoot asked (on the median seed,
+    // if not on every one) in the time asked: held to them, a design slower only to keep one seed
+    // in twelve within the overshoot is no answer to "as fast as it goes".
+    if (!chosen && typicallyMeetsRequest(result_.currentMeasured)) {
         chosen = &current_;  // nothing the search found does better here than what is in use
         result_.measured = result_.currentMeasured;
+    }
+    noteIfLate(&current_, result_.currentMeasured);
+    if (!chosen && late) {  // refused by the time it takes (see judged)
+        chosen = late;
+        result_.measured = lateMeasured;
     }
     const bool met = chosen != nullptr;
     if (!chosen && closest) {
@@ -372,6 +403,16 @@ TuneResult GainSearch::checkOnFreshNoise() {
         result_.measured = measured(*chosen);
     }
     return judged(*chosen, met);
+}
+
+std::optional<GainSearch::Measured> GainSearch::gentlerInUseNoSlowerThan(const Performance& found) {
+    for (const Candidate& g : gentlerMovesOf(current_)) {
+        const Performance p = measured(g);
+        reportProgress(0.98);
+        if (meetsRequest(p) && noSlowerThan(p, found, kCheckedNoSlowerShare))
+            return Measured{g, p};
+    }
+    return std::nullopt;
 }
 
 // The answer, beside the gains in use, and why a request is not met.
@@ -437,13 +478,29 @@ void GainSearch::sortByStep(std::vector<Candidate>& lot) const {
 // The planned step in the overshoot asked, and the plain step settled too: gains whose plain
 // step never settles on some seed serve no one who turns planning off.
 bool GainSearch::meetsRequest(const Performance& p) const {
+    return keepsOvershoot(p) && inTime(p);
+}
+
+bool GainSearch::keepsOvershoot(const Performance& p) const {
     return !p.fell && p.stepSettlingS && p.plainStepSettlingS &&
            p.stepOvershootPct.value_or(0.0) <= request_.overshootPct;
 }
 
-bool GainSearch::plainMeetsRequest(const Performance& p) const {
+bool GainSearch::inTime(const Performance& p) const {
+    return !request_.settlingS ||
+           (p.stepSettlingS &&
+            *p.stepSettlingS <= (1.0 + kSettlingTolerance) * *request_.settlingS);
+}
+
+bool GainSearch::typicallyMeetsRequest(const Performance& p,
+                                       std::optional<double> overshootPct) const {
+    return !p.fell && p.stepSettlingS && p.plainStepSettlingS && inTime(p) &&
+           p.typicalStepOvershootPct.value_or(0.0) <= overshootPct.value_or(request_.overshootPct);
+}
+
+bool GainSearch::plainTypicallyMeetsRequest(const Performance& p) const {
     return !p.fell && p.plainStepSettlingS &&
-           p.plainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
+           p.typicalPlainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
 }
 
 std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "ballplate/tuning/gain_tuner.hpp"
@@ -30,12 +31,30 @@ class GainSearch {
     TuneResult checkOnFreshNoise();
     TuneResult judged(const Candidate& chosen, bool met);
 
+    /// A candidate with its figures on the check's seeds.
+    struct Measured {
+        Candidate candidate;
+        Performance performance;
+    };
+    /// The first of the gains in use with gentler moves that meets the request and is no slower
+    /// on either step than `found`, on the check's seeds.
+    std::optional<Measured> gentlerInUseNoSlowerThan(const Performance& found);
+
     std::vector<Candidate> usableOf(const std::vector<Candidate>& all) const;
     bool byStep(const Candidate& a, const Candidate& b) const;
     void sortByStep(std::vector<Candidate>& lot) const;
+    /// Kept the overshoot asked on every seed, settled both steps, dropped nothing, in time.
     bool meetsRequest(const Performance& p) const;
-    /// The plain step settled within the overshoot asked, and nothing dropped.
-    bool plainMeetsRequest(const Performance& p) const;
+    /// As meetsRequest, whatever the time.
+    bool keepsOvershoot(const Performance& p) const;
+    /// The planned step's worst seed within the time asked (with its tolerance), if one is.
+    bool inTime(const Performance& p) const;
+    /// As meetsRequest, by the planned step's median seed's overshoot, held to `overshootPct`
+    /// if given, else to the request's.
+    bool typicallyMeetsRequest(const Performance& p,
+                               std::optional<double> overshootPct = std::nullopt) const;
+    /// The plain step settled, its median seed within the overshoot asked, and nothing dropped.
+    bool plainTypicallyMeetsRequest(const Performance& p) const;
     /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
     std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);

@@ -50,12 +50,13 @@ Performance measurePerformance(const config::RigConfig& rig, const twin::TwinPar
     if (tests.step) {
         const twin::RunMetrics m = run(stepTest(twin, seed, stepDurationS));
         performance.stepSettlingS = performance.typicalStepSettlingS = m.settlingS;
-        performance.stepOvershootPct = m.overshootPct;
+        performance.stepOvershootPct = performance.typicalStepOvershootPct = m.overshootPct;
     }
     if (tests.plainStep) {
         const twin::RunMetrics m = run(stepTest(twin, seed, stepDurationS, false));
         performance.plainStepSettlingS = performance.typicalPlainStepSettlingS = m.settlingS;
-        performance.plainStepOvershootPct = m.overshootPct;
+        performance.plainStepOvershootPct = performance.typicalPlainStepOvershootPct =
+            m.overshootPct;
     }
     if (tests.push)
         performance.pushSettlingS = run(pushTest(twin, seed)).settlingS;
@@ -108,6 +109,8 @@ Performance acrossSeeds(const std::vector<Performance>& perSeed) {
     all.typicalStepSettlingS = middle(&Performance::stepSettlingS);
     all.typicalPlainStepSettlingS = middle(&Performance::plainStepSettlingS);
     all.plainStepOvershootPct = worst(&Performance::plainStepOvershootPct);
+    all.typicalStepOvershootPct = middle(&Performance::stepOvershootPct);
+    all.typicalPlainStepOvershootPct = middle(&Performance::plainStepOvershootPct);
     all.pushSettlingS = mean(&Performance::pushSettlingS);
     all.holdRmsMm = mean(&Performance::holdRmsMm);
     all.pathsRan = true;

@@ -28,11 +28,13 @@ bool unsettled(const std::optional<double>& tuned, const std::optional<double>& 
 }  // namespace
 
 bool RigVerdict::defaultsMeetOvershoot() const {
-    return defaults.stepOvershootPct && *defaults.stepOvershootPct <= kAskedOvershootPct;
+    return defaults.typicalStepOvershootPct &&
+           *defaults.typicalStepOvershootPct <= kAskedOvershootPct;
 }
 
 bool RigVerdict::defaultsPlainMeetsOvershoot() const {
-    return defaults.plainStepOvershootPct && *defaults.plainStepOvershootPct <= kAskedOvershootPct;
+    return defaults.typicalPlainStepOvershootPct &&
+           *defaults.typicalPlainStepOvershootPct <= kAskedOvershootPct;
 }
 
 namespace {

@@ -178,30 +178,48 @@ TEST(Tuning, ASlowRigWithPlayIsServedWithGentlerMoves) {
               << bench(r.currentMeasured.stepOvershootPct) << " %)\n";
 }
 
-// A drawn rig (102 ms, 103 fps, 0.4° play; seed 2029's twelfth) with the rig file its
-// commissioning writes: the defaults' planned step overshoots past the 5 % asked on the check's
-// seeds, and every design checked is slower on the plain step (2.49 against 1.10 s for the
-// first that meets the request). The gains in use with gentler moves keep their own plain step
-// and meet the request, losing less of the planned step's worst seed (0.91 against 0.82 s) than
-// that design loses of the plain step's, so they serve.
+// A drawn rig (127 ms, 56 fps, 0.8° play; seed 2029's 18th) with the shipped rig file: the
+// defaults' planned step overshoots 4.7 % on the median seed of the check and 5.4 % on its worst.
+// They set the bar, and nothing the search found is no slower, so they are kept (by the worst
+// seed they set none, and a design 8 % slower on the held-out seeds was served).
+TEST(Tuning, GainsInUseThatTypicallyKeepTheOvershootAreTheBar) {
+    const twin::TwinParams rig17 = twin::drawTwins(18, 2029)[17];
+    const RigVerdict v = judgeTuning(shippedRig(), rig17, false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    EXPECT_GT(v.fastest.currentMeasured.stepOvershootPct.value_or(0.0), 5.0);
+    EXPECT_LE(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_TRUE(v.tunerPasses());
+    EXPECT_LE(v.tuned.typicalStepSettlingS.value_or(99.0),
+              1.05 * v.defaults.typicalStepSettlingS.value_or(0.0));
+    std::cout << (v.fastest.chosen.inUse ? "kept" : "tuned") << ": planned "
+              << bench(v.tuned.typicalStepSettlingS) << " s (defaults "
+              << bench(v.defaults.typicalStepSettlingS) << " s)\n";
+}
+
+// A drawn rig (126 ms, 38 fps, 1.9° play; seed 2029's fifth) with the shipped rig file: the
+// defaults' planned step overshoots (5.3 % on the median seed) but their plain one does not, and
+// every design that keeps the planned step within 5 % is slower on the plain step (1.46 against
+// 1.23 s on the held-out seeds for the first). The defaults with gentler moves keep their own
+// plain step and, on the median seed with a point in hand, the overshoot, losing less of the
+// planned step's worst seed than that design loses of the plain step's, so they serve.
 TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
-    const twin::TwinParams rig11 = twin::drawTwins(12, 2029)[11];
-    const config::RigConfig file = commission::commissionedRigFile(shippedRig(), rig11);
-    const TuneResult r = tuneController(file, rig11, TuneRequest{});
-    ASSERT_TRUE(r.met) << r.refusal;
-    EXPECT_GT(r.currentMeasured.stepOvershootPct.value_or(100.0), 5.0);
-    EXPECT_LT(r.chosen.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad - 1e-9);
-    EXPECT_DOUBLE_EQ(r.chosen.gains.x.kpDegPerCm(),
-                     control::defaultControllerGains().x.kpDegPerCm());
-    EXPECT_LE(r.measured.plainStepSettlingS.value_or(99.0),
-              r.currentMeasured.plainStepSettlingS.value_or(0.0));
-    EXPECT_LE(r.measured.stepOvershootPct.value_or(100.0), 5.0);
-    EXPECT_FALSE(r.measured.fell);
-    std::cout << "moves " << radToDeg(r.chosen.gains.moveTiltPerLoopDelayRad)
-              << " deg per loop delay, planned step " << bench(r.measured.stepSettlingS)
-              << " s, plain " << bench(r.measured.plainStepSettlingS) << " s (defaults "
-              << bench(r.currentMeasured.stepSettlingS) << " and "
-              << bench(r.currentMeasured.plainStepSettlingS) << " s)\n";
+    const twin::TwinParams rig4 = twin::drawTwins(5, 2029)[4];
+    const control::ControllerGains defaults = control::defaultControllerGains();
+    const RigVerdict v = judgeTuning(shippedRig(), rig4, false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    EXPECT_GT(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(0.0), 5.0);
+    EXPECT_DOUBLE_EQ(v.fastest.chosen.gains.x.kpDegPerCm(), defaults.x.kpDegPerCm());
+    EXPECT_LT(v.fastest.chosen.gains.moveTiltPerLoopDelayRad,
+              defaults.moveTiltPerLoopDelayRad - 1e-9);
+    EXPECT_LE(v.fastest.measured.typicalStepOvershootPct.value_or(100.0), 4.0);
+    EXPECT_LE(v.tuned.typicalPlainStepSettlingS.value_or(99.0),
+              1.05 * v.defaults.typicalPlainStepSettlingS.value_or(0.0));
+    EXPECT_TRUE(v.tunerPasses());
+    std::cout << "moves " << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
+              << " deg per loop delay: plain " << bench(v.tuned.typicalPlainStepSettlingS)
+              << " s (defaults " << bench(v.defaults.typicalPlainStepSettlingS) << " s), planned "
+              << bench(v.tuned.typicalStepSettlingS) << " s (defaults "
+              << bench(v.defaults.typicalStepSettlingS) << " s)\n";
 }
 
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
@@ -283,16 +301,18 @@ TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
     EXPECT_LT(commissionedHoldMm, 0.8 * shippedHoldMm);
 }
 
-// Each step is held to the defaults' time where the defaults keep that step within the 5 %
-// asked: defaults that overshoot the planned step (6 %) but not the plain one (2 %) still bar a
-// plain step half as slow again, and no planned step.
+// Each step is held to the defaults' time where the defaults typically (on the median seed)
+// keep that step within the 5 % asked: defaults that overshoot the planned step (6 %) but not
+// the plain one (2 %) still bar a plain step half as slow again, and no planned step; a worst
+// seed past 5 % lifts no bar.
 TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     RigVerdict v;
     v.fastest.met = true;
     v.defaults.stepSettlingS = v.defaults.typicalStepSettlingS = 0.8;
-    v.defaults.stepOvershootPct = 6.0;
+    v.defaults.stepOvershootPct = v.defaults.typicalStepOvershootPct = 6.0;
     v.defaults.plainStepSettlingS = v.defaults.typicalPlainStepSettlingS = 1.0;
-    v.defaults.plainStepOvershootPct = 2.0;
+    v.defaults.plainStepOvershootPct = 8.0;  // one seed past the request: still a bar
+    v.defaults.typicalPlainStepOvershootPct = 2.0;
     v.tuned = v.defaults;
     v.tuned.stepSettlingS = v.tuned.typicalStepSettlingS = 1.0;  // 25 % slower: no bar
     v.tuned.stepOvershootPct = 4.0;
@@ -307,7 +327,8 @@ TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     v.tuned.typicalPlainStepSettlingS = 1.0;  // slower on its worst seed alone
     EXPECT_FALSE(v.slowerThanDefaults());
     EXPECT_TRUE(v.slowerOnItsWorstSeed());
-    v.defaults.plainStepOvershootPct = 7.0;  // the plain step too is quicker only by overshooting
+    v.defaults.typicalPlainStepOvershootPct = 7.0;  // the plain step too is quicker only by
+                                                    // overshooting
     EXPECT_FALSE(v.slowerThanDefaults());
     EXPECT_FALSE(v.slowerOnItsWorstSeed());
 }

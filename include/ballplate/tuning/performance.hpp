@@ -21,6 +21,10 @@ struct Performance {
     /// (the step an operator typically sees). One seed: the same as the above.
     std::optional<double> typicalStepSettlingS;
     std::optional<double> typicalPlainStepSettlingS;
+    /// The steps' median overshoot over the seeds: whether gains typically keep a step within a
+    /// request, a judgement the number of seeds does not sway as the worst seed's does.
+    std::optional<double> typicalStepOvershootPct;
+    std::optional<double> typicalPlainStepOvershootPct;
     std::optional<double> pushSettlingS;  ///< after a 0.22 m/s push at the centre
     std::optional<double> holdRmsMm;      ///< holding still, second half of the run
     bool pathsRan = false;    ///< the circle and the sequence were run (they count for `fell`)

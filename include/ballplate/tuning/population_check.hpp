@@ -22,9 +22,10 @@ struct RigVerdict {
     double fastestTuneS = 0.0;        ///< wall-clock time the fastest tuning took
 
     bool served() const { return fastest.met; }
-    /// The defaults' planned step overshoots no more than the 5 % tune asks.
+    /// The defaults' planned step typically (the median seed) overshoots no more than the 5 %
+    /// tune asks. By the worst seed, the more seeds the fewer rigs would set a bar.
     bool defaultsMeetOvershoot() const;
-    /// The defaults' plain step overshoots no more than the 5 % tune asks.
+    /// The defaults' plain step typically overshoots no more than the 5 % tune asks.
     bool defaultsPlainMeetsOvershoot() const;
     /// Either step typically (the median seed) slower than with the defaults by more than 5 %,
     /// where the defaults keep that step's overshoot within the request (a step quicker only by
