@@ -225,10 +225,10 @@ TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
-// there that drop the ball nowhere, on held-out noise. All four pass; the fourth (17 fps, 1.2°
-// play, servo 3's map 3 % off) only with moves gentler than the default 6° per loop delay:
-// with those every design's planned step, and the defaults', overshoots past the 5 % asked
-// (the bench's 20 rigs: docs/tuning.md). The test names each rig that fails.
+// there that drop the ball nowhere, on held-out noise. All four pass; two (17 fps with 1.2° of
+// play, 174 ms with 1.7°) only with moves gentler than the default 6° per loop delay: with 6°
+// every design's planned step, and the defaults', overshoots past the 5 % asked there (the
+// bench's populations: docs/tuning.md). The test names each rig that fails.
 TEST(Tuning, ServesRigsDrawnFromThePopulation) {
     const config::RigConfig rig = shippedRig();
     int passes = 0, count = 0;
