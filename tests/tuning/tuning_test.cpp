@@ -226,9 +226,8 @@ TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
 // there that drop the ball nowhere, on held-out noise. All four pass; two (17 fps with 1.2° of
-// play, 174 ms with 1.7°) only with moves gentler than the default 6° per loop delay: with 6°
-// every design's planned step, and the defaults', overshoots past the 5 % asked there (the
-// bench's populations: docs/tuning.md). The test names each rig that fails.
+// play, 174 ms with 1.7°) are served moves gentler than the default 6° per loop delay, as it
+// prints (the bench's populations: docs/tuning.md). The test names each rig that fails.
 TEST(Tuning, ServesRigsDrawnFromThePopulation) {
     const config::RigConfig rig = shippedRig();
     int passes = 0, count = 0;
