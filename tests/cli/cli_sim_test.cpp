@@ -5,8 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "../run_ballplate.hpp"
+#include "ballplate/common/median.hpp"
 #include "run_json.hpp"
 
 // `sim`, `tune`, `live` and the headless demo on the twin.
@@ -59,18 +61,26 @@ TEST(Cli, TuneWritesAGainsFileThatSimReproducesOnTheSameSeeds) {
     std::ofstream(plainStep) << R"({"schema_version": 2, "name": "plain", "duration_s": 8,
         "moves": "step", "ball": {"x_m": 0.10, "y_m": 0.0},
         "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
-    double plannedWorst = 0.0, plainWorst = 0.0;
+    std::vector<double> planned, plannedOvershoot, plain;
     for (int seed = 7; seed <= 18; ++seed) {
         const std::string common =
             " --twin " + file + " --gains-file " + gainsFile + " --seed " + std::to_string(seed);
-        plannedWorst = std::max(
-            plannedWorst, runJson("sim --scenario step" + common)["settling_s"].get<double>());
-        plainWorst =
-            std::max(plainWorst,
-                     runJson("sim --scenario " + plainStep + common)["settling_s"].get<double>());
+        const auto step = runJson("sim --scenario step" + common);
+        planned.push_back(step["settling_s"].get<double>());
+        plannedOvershoot.push_back(step["overshoot_pct"].get<double>());
+        plain.push_back(
+            runJson("sim --scenario " + plainStep + common)["settling_s"].get<double>());
     }
-    EXPECT_NEAR(plannedWorst, t["measured"]["step_settling_s"].get<double>(), 1e-9);
-    EXPECT_NEAR(plainWorst, t["measured"]["plain_step_settling_s"].get<double>(), 1e-9);
+    const auto& m = t["measured"];
+    EXPECT_NEAR(*std::max_element(planned.begin(), planned.end()),
+                m["step_settling_s"].get<double>(), 1e-9);
+    EXPECT_NEAR(*std::max_element(plain.begin(), plain.end()),
+                m["plain_step_settling_s"].get<double>(), 1e-9);
+    // The median seed's figures, which decide whether the gains in use set a bar.
+    EXPECT_NEAR(ballplate::median(planned), m["typical_step_settling_s"].get<double>(), 1e-9);
+    EXPECT_NEAR(ballplate::median(plannedOvershoot), m["typical_step_overshoot_pct"].get<double>(),
+                1e-9);
+    EXPECT_NEAR(ballplate::median(plain), m["typical_plain_step_settling_s"].get<double>(), 1e-9);
     // The file holds what the two-number --gains cannot: the estimator's tuned values.
     const auto written = nlohmann::json::parse(std::ifstream(gainsFile));
     EXPECT_NEAR(written["gains"]["estimator"]["actuation_delay_s"].get<double>(),
