@@ -306,6 +306,7 @@ TuneResult GainSearch::checkOnFreshNoise() {
     // overshoot; the plain step is the design's own, so one slower there is not retried).
     std::deque<Candidate> gentler;
     std::vector<const Candidate*> order = best;
+    const Performance* inUseBar = holdToCurrent_ ? &result_.currentMeasured : nullptr;
     const Candidate* chosen = nullptr;
     const Candidate* closest = nullptr;
     const Candidate* slowerPlain = nullptr;
@@ -322,8 +323,7 @@ TuneResult GainSearch::checkOnFreshNoise() {
         const Performance p = measured(*order[i]);
         reportProgress(i < best.size() ? 0.88 + 0.1 * (i + 1) / kValidated : 0.98);
         noteIfLate(order[i], p);
-        if (meetsRequest(p) &&
-            (!holdToCurrent_ || noSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare))) {
+        if (meetsRequestNoSlowerThan(p, inUseBar)) {
             if (!plainBar || plainNoSlowerThan(p, result_.currentMeasured, kCheckedNoSlowerShare)) {
                 chosen = order[i];
                 result_.measured = p;
@@ -366,12 +366,9 @@ TuneResult GainSearch::checkOnFreshNoise() {
         const Performance p = measured(gentlerInUse[i]);
         reportProgress(0.98);
         noteIfLate(&gentlerInUse[i], p);
-        const bool serves =
-            slowerPlain
-                ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
-                      losesLessThan(p, slowerPlainMeasured)
-                : meetsRequest(p) && (!holdToCurrent_ || noSlowerThan(p, result_.currentMeasured,
-                                                                      kCheckedNoSlowerShare));
+        const bool serves = slowerPlain ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
+                                              losesLessThan(p, slowerPlainMeasured)
+                                        : meetsRequestNoSlowerThan(p, inUseBar);
         if (serves) {
             chosen = &gentlerInUse[i];
             result_.measured = p;
@@ -409,7 +406,7 @@ std::optional<GainSearch::Measured> GainSearch::gentlerInUseNoSlowerThan(const P
     for (const Candidate& g : gentlerMovesOf(current_)) {
         const Performance p = measured(g);
         reportProgress(0.98);
-        if (meetsRequest(p) && noSlowerThan(p, found, kCheckedNoSlowerShare))
+        if (meetsRequestNoSlowerThan(p, &found))
             return Measured{g, p};
     }
     return std::nullopt;
@@ -443,12 +440,11 @@ TuneResult GainSearch::judged(const Candidate& chosen, bool met) {
         result_.refusal = why.str();
         return result_;
     }
-    const double reached = *result_.measured.stepSettlingS;
-    if (request_.settlingS && reached > (1.0 + kSettlingTolerance) * *request_.settlingS) {
+    if (!inTime(result_.measured)) {
         why << "this rig cannot settle a 10 cm step in " << *request_.settlingS
             << " s with at most " << request_.overshootPct
-            << " % overshoot: the fastest the twin reached is " << reached << " s with "
-            << result_.measured.stepOvershootPct.value_or(0.0) << " % overshoot";
+            << " % overshoot: the fastest the twin reached is " << *result_.measured.stepSettlingS
+            << " s with " << result_.measured.stepOvershootPct.value_or(0.0) << " % overshoot";
         result_.refusal = why.str();
         return result_;
     }
@@ -479,6 +475,10 @@ void GainSearch::sortByStep(std::vector<Candidate>& lot) const {
 // step never settles on some seed serve no one who turns planning off.
 bool GainSearch::meetsRequest(const Performance& p) const {
     return keepsOvershoot(p) && inTime(p);
+}
+
+bool GainSearch::meetsRequestNoSlowerThan(const Performance& p, const Performance* bar) const {
+    return meetsRequest(p) && (!bar || noSlowerThan(p, *bar, kCheckedNoSlowerShare));
 }
 
 bool GainSearch::keepsOvershoot(const Performance& p) const {

@@ -45,6 +45,9 @@ class GainSearch {
     void sortByStep(std::vector<Candidate>& lot) const;
     /// Kept the overshoot asked on every seed, settled both steps, dropped nothing, in time.
     bool meetsRequest(const Performance& p) const;
+    /// As meetsRequest and, where a bar is given, no slower than it on either step by the
+    /// check's rule (worst seed and median).
+    bool meetsRequestNoSlowerThan(const Performance& p, const Performance* bar) const;
     /// As meetsRequest, whatever the time.
     bool keepsOvershoot(const Performance& p) const;
     /// The planned step's worst seed within the time asked (with its tolerance), if one is.
