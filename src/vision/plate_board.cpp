@@ -70,9 +70,47 @@ cv::Ptr<cv::aruco::CharucoBoard> PlateBoard::charucoBoard() const {
 cv::Ptr<cv::aruco::DetectorParameters> PlateBoard::detectorParameters() {
     auto parameters = cv::aruco::DetectorParameters::create();
     parameters->minMarkerDistanceRate = 0.03;
-    parameters->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    // findMarkers refines the corners itself, in a window that suits each marker's size.
+    parameters->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
     return parameters;
 }
+
+namespace {
+
+// OpenCV 4.6 refines a marker's corners in one fixed window (11×11 px) whatever the marker's
+// size. On a marker 12 px across, whose cells are 1.5 px, that window takes in the marker's own
+// bits and pulls corners by up to 5 px (OpenCV's tutorial photographs at half size: the corners
+// interpolated from those markers were 10 px off, and the board's pose fitted at 2.5 px where
+// it fits at 0.2). Here the window reaches at most two cells into the marker, so from 2.5 px
+// cells on it is OpenCV's: one cell was worse than OpenCV's window on the ray-traced test
+// frames (2 of 72 poses refused, none with it).
+constexpr int kMaxMarkerWindowRadius = 5;
+constexpr int kMarkerRefinementIterations = 30;  // OpenCV 4.6's defaults
+constexpr double kMarkerRefinementEpsPx = 0.1;
+
+int markerWindowRadius(double sidePx, int cellsAcross) {
+    const double cellPx = sidePx / cellsAcross;
+    return std::clamp(static_cast<int>(std::floor(2.0 * cellPx)), 1, kMaxMarkerWindowRadius);
+}
+
+void refineMarkerCorners(const cv::Mat& gray, std::vector<cv::Point2f>& quad, int radius) {
+    cv::cornerSubPix(gray, quad, {radius, radius}, {-1, -1},
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
+                                      kMarkerRefinementIterations, kMarkerRefinementEpsPx));
+}
+
+double perimeterOf(const std::vector<cv::Point2f>& quad, double* shortestPx) {
+    double perimeterPx = 0.0;
+    *shortestPx = 1e9;
+    for (std::size_t k = 0; k < quad.size(); ++k) {
+        const double sidePx = cv::norm(quad[(k + 1) % quad.size()] - quad[k]);
+        perimeterPx += sidePx;
+        *shortestPx = std::min(*shortestPx, sidePx);
+    }
+    return perimeterPx;
+}
+
+}  // namespace
 
 void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dictionary,
                  std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids) {
@@ -84,19 +122,25 @@ void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dict
     cv::aruco::detectMarkers(gray, dictionary, found, foundIds, parameters);
     corners.clear();
     ids.clear();
+    const int cellsAcross = dictionary->markerSize + 2 * parameters->markerBorderBits;
     for (std::size_t i = 0; i < found.size(); ++i) {
-        const std::vector<cv::Point2f>& quad = found[i];
-        double perimeterPx = 0.0, shortestPx = 1e9;
-        for (std::size_t k = 0; k < quad.size(); ++k) {
-            const double sidePx = cv::norm(quad[(k + 1) % quad.size()] - quad[k]);
-            perimeterPx += sidePx;
-            shortestPx = std::min(shortestPx, sidePx);
-        }
+        const std::vector<cv::Point2f> raw = found[i];
+        // In OpenCV's own window a sliver along an edge collapses, which tells it from a marker.
+        std::vector<cv::Point2f> wide = raw;
+        refineMarkerCorners(gray, wide, kMaxMarkerWindowRadius);
+        double shortestPx = 0.0;
+        const double perimeterPx = perimeterOf(wide, &shortestPx);
         // A square's area is (perimeter/4)²; a marker seen 78° off face-on keeps a fifth of it,
         // a sliver along the plate's rim (found in DICT_4X4_250 on the twin's frames) an eighth.
         const double quarter = perimeterPx / 4.0;
-        if (shortestPx < 1.5 || cv::contourArea(quad) < 0.2 * quarter * quarter)
+        if (shortestPx < 1.5 || cv::contourArea(wide) < 0.2 * quarter * quarter)
             continue;
+        std::vector<cv::Point2f> quad = raw;
+        const int radius = markerWindowRadius(perimeterOf(raw, &shortestPx) / 4.0, cellsAcross);
+        if (radius < kMaxMarkerWindowRadius)
+            refineMarkerCorners(gray, quad, radius);
+        else
+            quad = wide;
         corners.push_back(quad);
         ids.push_back(foundIds[i]);
     }

@@ -6,6 +6,7 @@
 
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,30 @@ TEST(RealPhotographs, EveryViewGivesAPoseThatAgreesWithPlainOpenCv) {
         "%.3f deg from plain OpenCV, worst fit %.3f px\n",
         photoNames().size(), refused, worstNormalDeg, worstRotationDeg, worstFitPx);
     EXPECT_EQ(refused, 0);
+}
+
+// At half size (320×240: a coarser camera, or the board further off) the markers are 12-15 px
+// across, cells under 2 px, and the four calibration views still give the full-size pose within
+// 1°. (Refined in OpenCV 4.6's fixed window, their corners moved by up to 5 px; img_02's pose
+// then fitted at 2.5 px and was refused.)
+TEST(RealPhotographs, ViewsAtHalfSizeGiveTheFullSizePose) {
+    const PlateBoard board = loadPlateBoard(photo("board.json"));
+    const CameraCalibration camera = loadCameraCalibration(photo("camera.yml"));
+    const cv::Size halfSize(camera.imageSize.width / 2, camera.imageSize.height / 2);
+    const PlateDetector full(board, camera), half(board, camera.scaledTo(halfSize));
+    for (const char* name : {"img_00.jpg", "img_01.jpg", "img_02.jpg", "img_03.jpg"}) {
+        const cv::Mat image = readPhoto(name);
+        cv::Mat small;
+        cv::resize(image, small, halfSize, 0, 0, cv::INTER_AREA);
+        const PlateObservation reference = full.detect(image), ours = half.detect(small);
+        ASSERT_TRUE(reference.found) << name;
+        ASSERT_TRUE(ours.found) << name << ": " << ours.reason;
+        const double rotationDeg = rotationBetweenDeg(ours.rvec, reference.rvec);
+        std::printf("%s at half size: corners %d, fit %.3f px, %.2f deg from the full size\n", name,
+                    ours.corners, ours.reprojectionPx, rotationDeg);
+        EXPECT_FALSE(ours.fromMarkers) << name;
+        EXPECT_LT(rotationDeg, 1.0) << name;
+    }
 }
 
 // The fit a pose may have follows this camera's residual (0.18 px), so a good view passes and a

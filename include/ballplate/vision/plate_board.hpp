@@ -19,8 +19,9 @@ struct PlateBoard {
 
     /// The OpenCV board.
     cv::Ptr<cv::aruco::CharucoBoard> charucoBoard() const;
-    /// Marker detection settings that find every marker of this board. (OpenCV 4.6's default
-    /// minMarkerDistanceRate of 0.05 is tuned for sparser layouts; 0.03 is used here.)
+    /// Marker detection settings that find every marker of this board, unrefined (findMarkers
+    /// refines). (OpenCV 4.6's default minMarkerDistanceRate of 0.05 is tuned for sparser
+    /// layouts; 0.03 is used here.)
     static cv::Ptr<cv::aruco::DetectorParameters> detectorParameters();
     /// One line describing the board, for calibration files.
     std::string describe() const;
@@ -34,8 +35,9 @@ cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name);
 /// Reads and checks a board file; throws config::ConfigError naming the file and the field.
 PlateBoard loadPlateBoard(const std::string& path);
 
-/// The ArUco markers of `dictionary` in `gray`, found with PlateBoard's detector settings. A
-/// quad that sub-pixel refinement collapsed (a sliver along an edge, not a marker) is dropped.
+/// The ArUco markers of `dictionary` in `gray`, found with PlateBoard's detector settings, their
+/// corners refined to sub-pixel in a window narrower than one of the marker's cells. A quad
+/// that refinement collapsed (a sliver along an edge, not a marker) is dropped.
 void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dictionary,
                  std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids);
 
