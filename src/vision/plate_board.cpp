@@ -99,15 +99,18 @@ void refineMarkerCorners(const cv::Mat& gray, std::vector<cv::Point2f>& quad, in
                                       kMarkerRefinementIterations, kMarkerRefinementEpsPx));
 }
 
-double perimeterOf(const std::vector<cv::Point2f>& quad, double* shortestPx) {
+double meanSidePx(const std::vector<cv::Point2f>& quad) {
     double perimeterPx = 0.0;
-    *shortestPx = 1e9;
-    for (std::size_t k = 0; k < quad.size(); ++k) {
-        const double sidePx = cv::norm(quad[(k + 1) % quad.size()] - quad[k]);
-        perimeterPx += sidePx;
-        *shortestPx = std::min(*shortestPx, sidePx);
-    }
-    return perimeterPx;
+    for (std::size_t k = 0; k < quad.size(); ++k)
+        perimeterPx += cv::norm(quad[(k + 1) % quad.size()] - quad[k]);
+    return perimeterPx / static_cast<double>(quad.size());
+}
+
+double shortestSidePx(const std::vector<cv::Point2f>& quad) {
+    double shortestPx = 1e9;
+    for (std::size_t k = 0; k < quad.size(); ++k)
+        shortestPx = std::min(shortestPx, cv::norm(quad[(k + 1) % quad.size()] - quad[k]));
+    return shortestPx;
 }
 
 }  // namespace
@@ -124,24 +127,22 @@ void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dict
     ids.clear();
     const int cellsAcross = dictionary->markerSize + 2 * parameters->markerBorderBits;
     for (std::size_t i = 0; i < found.size(); ++i) {
-        const std::vector<cv::Point2f> raw = found[i];
+        std::vector<cv::Point2f>& quad = found[i];
+        const int radius = markerWindowRadius(meanSidePx(quad), cellsAcross);
         // In OpenCV's own window a sliver along an edge collapses, which tells it from a marker.
-        std::vector<cv::Point2f> wide = raw;
+        std::vector<cv::Point2f> wide = quad;
         refineMarkerCorners(gray, wide, kMaxMarkerWindowRadius);
-        double shortestPx = 0.0;
-        const double perimeterPx = perimeterOf(wide, &shortestPx);
-        // A square's area is (perimeter/4)²; a marker seen 78° off face-on keeps a fifth of it,
-        // a sliver along the plate's rim (found in DICT_4X4_250 on the twin's frames) an eighth.
-        const double quarter = perimeterPx / 4.0;
-        if (shortestPx < 1.5 || cv::contourArea(wide) < 0.2 * quarter * quarter)
+        // A square's area is its side squared; a marker seen 78° off face-on keeps a fifth of
+        // it, a sliver along the plate's rim (found in DICT_4X4_250 on the twin's frames) an
+        // eighth.
+        const double sidePx = meanSidePx(wide);
+        if (shortestSidePx(wide) < 1.5 || cv::contourArea(wide) < 0.2 * sidePx * sidePx)
             continue;
-        std::vector<cv::Point2f> quad = raw;
-        const int radius = markerWindowRadius(perimeterOf(raw, &shortestPx) / 4.0, cellsAcross);
         if (radius < kMaxMarkerWindowRadius)
             refineMarkerCorners(gray, quad, radius);
         else
-            quad = wide;
-        corners.push_back(quad);
+            quad = std::move(wide);
+        corners.push_back(std::move(quad));
         ids.push_back(foundIds[i]);
     }
 }

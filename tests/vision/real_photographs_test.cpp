@@ -112,7 +112,7 @@ TEST(RealPhotographs, EveryViewGivesAPoseThatAgreesWithPlainOpenCv) {
 // At half size (320×240: a coarser camera, or the board further off) the markers are 12-15 px
 // across, cells under 2 px, and the four calibration views still give the full-size pose within
 // 1°. (Refined in OpenCV 4.6's fixed window, their corners moved by up to 5 px; img_02's pose
-// then fitted at 2.5 px and was refused.)
+// then fitted at 1.95 px and was refused.)
 TEST(RealPhotographs, ViewsAtHalfSizeGiveTheFullSizePose) {
     const PlateBoard board = loadPlateBoard(photo("board.json"));
     const CameraCalibration camera = loadCameraCalibration(photo("camera.yml"));

@@ -36,8 +36,9 @@ cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name);
 PlateBoard loadPlateBoard(const std::string& path);
 
 /// The ArUco markers of `dictionary` in `gray`, found with PlateBoard's detector settings, their
-/// corners refined to sub-pixel in a window narrower than one of the marker's cells. A quad
-/// that refinement collapsed (a sliver along an edge, not a marker) is dropped.
+/// corners refined to sub-pixel in a window reaching at most two of the marker's cells in (and
+/// never wider than OpenCV's own). A quad that collapses in OpenCV's window (a sliver along an
+/// edge, not a marker) is dropped.
 void findMarkers(const cv::Mat& gray, const cv::Ptr<cv::aruco::Dictionary>& dictionary,
                  std::vector<std::vector<cv::Point2f>>& corners, std::vector<int>& ids);
 
