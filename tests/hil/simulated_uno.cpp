@@ -138,10 +138,13 @@ void SimulatedUno::boot(const std::vector<std::uint8_t>* eeprom) {
     }
     pca_ = std::make_unique<Pca9685Model>();
     pca_->attach(avr_);
-    // Buffer UART bytes here rather than in simavr's stdio printer.
+    // Buffer UART bytes here rather than in simavr's stdio printer. And no sleep on each poll
+    // of an idle UART: the run loop holds simavr to the wall clock itself, and that sleep made
+    // a polling bootloader run at a few per cent of real time, holding the MCU so long that a
+    // reset asked for at a port's open came after the host's first bytes.
     std::uint32_t flags = 0;
     avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
-    flags &= ~AVR_UART_FLAG_STDIO;
+    flags &= ~(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
     avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
     for (const UartHook& hook : kUartHooks)
         avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), hook.irq),
@@ -214,10 +217,8 @@ void SimulatedUno::run() {
             // timers, as reset() does: the wire from the host must keep delivering.
             if (!crashed_ && avr_cycle_timer_status(avr_, &SimulatedUno::feedByte, this) == 0)
                 avr_cycle_timer_register(avr_, kCyclesPerByte, &SimulatedUno::feedByte, this);
-            if (resetDue_) {
-                resetDue_ = false;
+            if (resetDue_.exchange(false))
                 resetLocked();
-            }
             pumpInput();
             cycles_ = cycleOffset_ + avr_->cycle;
         }
@@ -262,8 +263,12 @@ void SimulatedUno::resetWhenOpened() {
 }
 
 void SimulatedUno::reset() {
+    // Asked first, so the run loop applies it at its next instruction even if this thread
+    // waits long for the MCU (a mutex is not fair to a thread that asks while another runs).
+    resetDue_ = true;
     std::lock_guard<std::mutex> lock(avrMutex_);
-    resetLocked();
+    if (resetDue_.exchange(false))
+        resetLocked();  // the run loop has stopped, or had not reached it yet
 }
 
 void SimulatedUno::resetLocked() {

@@ -99,7 +99,9 @@ class SimulatedUno {
     std::atomic<bool> crashed_{false};
     std::atomic<bool> rxConnected_{true};
     std::atomic<bool> resetOnOutput_{false};
-    bool resetDue_ = false;  // set by the UART hook inside avr_run, acted on after it
+    // A reset asked for (by the UART hook inside avr_run, or by reset() from another thread),
+    // applied by whoever holds the MCU next: the run loop ends its batch on it.
+    std::atomic<bool> resetDue_{false};
     std::atomic<std::uint64_t> cycles_{0};
     std::atomic<std::uint64_t> lastRxCycle_{0};
     std::atomic<std::uint64_t> stopByteCycle_{0};
