@@ -23,4 +23,22 @@ inline std::filesystem::path scratchFolder(const std::string& prefix) {
     return pattern;
 }
 
+/// A folder of this test process's own, made on first use and removed with its contents when
+/// the process ends: ctest runs each test in a process, so no two tests share a file name.
+inline const std::filesystem::path& processScratchFolder() {
+    static const struct Folder {
+        std::filesystem::path path = scratchFolder("ballplate_test");
+        ~Folder() {
+            std::error_code ignored;  // a test that left a file open must not fail at exit
+            std::filesystem::remove_all(path, ignored);
+        }
+    } folder;
+    return folder.path;
+}
+
+/// `name` inside this process's scratch folder.
+inline std::string scratchPath(const std::string& name) {
+    return (processScratchFolder() / name).string();
+}
+
 }  // namespace ballplate::testing

@@ -15,7 +15,7 @@ namespace ballplate::testing {
 namespace {
 
 TEST(Cli, CommissionFindsATwinsTrimsWritesTheRigFileAndSimRunsTheIdentifiedTwin) {
-    const std::string dir = ::testing::TempDir() + "commission_cli";
+    const std::string dir = ballplate::testing::scratchPath("commission_cli");
     std::filesystem::create_directories(dir);
     const std::string hidden = dir + "/hidden.json", rig = dir + "/rig.json",
                       identified = dir + "/identified.json";
@@ -43,7 +43,7 @@ TEST(Cli, CommissionFindsATwinsTrimsWritesTheRigFileAndSimRunsTheIdentifiedTwin)
 }
 
 TEST(Cli, CommissionStopsOnAnUnpluggedServoAndWritesNothing) {
-    const std::string dir = ::testing::TempDir() + "commission_cli_unplugged";
+    const std::string dir = ballplate::testing::scratchPath("commission_cli_unplugged");
     std::filesystem::create_directories(dir);
     const std::string hidden = dir + "/hidden.json", rig = dir + "/rig.json";
     std::ofstream(hidden) << R"({"schema_version": 1, "twin": {"servo_channels": [0, 1, 9]}})";

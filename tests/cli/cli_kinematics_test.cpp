@@ -43,7 +43,7 @@ TEST(Cli, IkOutsideTheTiltLimitOrTheServoRangeSaysSoButStillAnswers) {
     nlohmann::json rig;
     std::ifstream(ballplate::testing::sourcePath("calib/rig.json")) >> rig;
     rig["limits"]["tilt_limit_deg"] = 35.0;
-    const std::string wide = ::testing::TempDir() + "wide_limit_rig.json";
+    const std::string wide = ballplate::testing::scratchPath("wide_limit_rig.json");
     std::ofstream(wide) << rig.dump(2);
     const auto servo = runJson("ik --alpha 20 --beta 20 --rig " + wide);
     EXPECT_FALSE(servo["reachable"].get<bool>());

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../run_ballplate.hpp"
+#include "../test_paths.hpp"
 #include "ballplate/common/median.hpp"
 #include "run_json.hpp"
 
@@ -19,7 +20,7 @@ using ballplate::testing::runBallplate;
 using ballplate::testing::runJson;
 
 TEST(Cli, SimPrintsTheMetricsAndWritesTheCsv) {
-    const std::string csv = ::testing::TempDir() + "step.csv";
+    const std::string csv = ballplate::testing::scratchPath("step.csv");
     const auto m = runJson("sim --scenario step --csv " + csv);
     EXPECT_LE(m["settling_s"].get<double>(), 1.5);
     EXPECT_LE(m["overshoot_pct"].get<double>(), 10.0);
@@ -47,7 +48,7 @@ TEST(Cli, SimTakesGainsInOperatorUnits) {
 // same twin and the same seeds (7-18) gives exactly the figures tune printed, for the planned
 // step and the plain one (tune reports each step by its worst seed).
 TEST(Cli, TuneWritesAGainsFileThatSimReproducesOnTheSameSeeds) {
-    const std::string dir = ::testing::TempDir();
+    const std::string dir = ballplate::testing::scratchPath("");
     const std::string file = dir + "fast_camera_twin.json";
     const std::string gainsFile = dir + "fast_camera_gains.json";
     std::ofstream(file) << R"({"schema_version": 1, "twin": {"camera_fps": 60,
@@ -119,7 +120,7 @@ TEST(Cli, TuneWritesAGainsFileThatSimReproducesOnTheSameSeeds) {
 }
 
 TEST(Cli, SimReportsEachTargetOfASequence) {
-    const std::string file = ::testing::TempDir() + "sequence.json";
+    const std::string file = ballplate::testing::scratchPath("sequence.json");
     std::ofstream(file) << R"({"schema_version": 2, "name": "sequence", "duration_s": 9,
         "sequence": [{"x_m": 0.06, "y_m": 0.0, "dwell_s": 1.5, "timeout_s": 4},
                      {"x_m": -0.06, "y_m": 0.04, "dwell_s": 1.5, "timeout_s": 4},

@@ -58,9 +58,9 @@ std::vector<std::vector<double>> readCsv(const std::string& path) {
 
 // `render` writes what the twin's camera sees and the truth; `vision` must recover it.
 TEST(Cli, VisionRecoversWhatRenderDrew) {
-    const std::string dir = ::testing::TempDir() + "ballplate_rendered";
+    const std::string dir = ballplate::testing::scratchPath("ballplate_rendered");
     std::filesystem::remove_all(dir);  // no frames of an earlier run may be read
-    const std::string scenario = ::testing::TempDir() + "short_push.json";
+    const std::string scenario = ballplate::testing::scratchPath("short_push.json");
     std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 1.0,
         "ball": {"x_m": 0.06, "y_m": -0.04}, "pushes": [{"t_s": 0.2, "vx_mps": 0.15, "vy_mps": 0.1}]})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
@@ -85,9 +85,9 @@ TEST(Cli, VisionRecoversWhatRenderDrew) {
 // a stream is gated as the live loop gates it: a frame whose board is swapped for one seen 40°
 // away is a jump no plate makes, refused as such, while judged alone (--stills) it is a pose.
 TEST(Cli, VisionSaysHowEachPoseCameAboutAndWhyOneWasRefused) {
-    const std::string dir = ::testing::TempDir() + "ballplate_reasons_" + std::to_string(getpid());
+    const std::string dir = ballplate::testing::scratchPath("ballplate_reasons");
     std::filesystem::remove_all(dir);
-    const std::string scenario = ::testing::TempDir() + "reasons.json";
+    const std::string scenario = ballplate::testing::scratchPath("reasons.json");
     std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.3,
         "ball": {"x_m": 0.03, "y_m": 0.02}})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
@@ -146,9 +146,9 @@ TEST(Cli, VisionSaysHowEachPoseCameAboutAndWhyOneWasRefused) {
 // A board file that does not match the print is said, not a run of plate=0 rows that exits 0:
 // the wrong dictionary names the one printed, the wrong size the size the markers fit.
 TEST(Cli, VisionSaysWhenTheBoardFileDoesNotMatchThePrint) {
-    const std::string dir = ::testing::TempDir() + "ballplate_mismatch_" + std::to_string(getpid());
+    const std::string dir = ballplate::testing::scratchPath("ballplate_mismatch");
     std::filesystem::remove_all(dir);
-    const std::string scenario = ::testing::TempDir() + "mismatch.json";
+    const std::string scenario = ballplate::testing::scratchPath("mismatch.json");
     std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.1})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
     nlohmann::json board;
@@ -180,9 +180,9 @@ TEST(Cli, VisionSaysWhenTheBoardFileDoesNotMatchThePrint) {
 // A recording the window made names its camera in the info beside it: `vision` then needs no
 // --calib and sees what it sees with --calib; without that info it asks for one.
 TEST(Cli, VisionTakesARecordingsOwnCalibrationFromItsInfo) {
-    const std::string dir = ::testing::TempDir() + "ballplate_recorded_" + std::to_string(getpid());
+    const std::string dir = ballplate::testing::scratchPath("ballplate_recorded");
     std::filesystem::remove_all(dir);
-    const std::string scenario = ::testing::TempDir() + "recorded.json";
+    const std::string scenario = ballplate::testing::scratchPath("recorded.json");
     std::ofstream(scenario) << R"({"schema_version": 2, "duration_s": 0.3,
         "ball": {"x_m": 0.03, "y_m": 0.02}})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
@@ -219,9 +219,9 @@ TEST(Cli, VisionTakesARecordingsOwnCalibrationFromItsInfo) {
 // Output on failure (safety rule 12): a failed run leaves the CSV it was given as it was, and a
 // CSV that cannot be written fails the run instead of losing every row quietly.
 TEST(Cli, VisionWritesItsCsvOnlyWholeAndSaysWhenItCannot) {
-    const std::string dir = ::testing::TempDir() + "ballplate_csv_out";
+    const std::string dir = ballplate::testing::scratchPath("ballplate_csv_out");
     std::filesystem::remove_all(dir);
-    const std::string scenario = ::testing::TempDir() + "csv_out.json";
+    const std::string scenario = ballplate::testing::scratchPath("csv_out.json");
     std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 0.2})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
     const std::string rows = dir + "/rows.csv";
@@ -247,9 +247,9 @@ TEST(Cli, VisionWritesItsCsvOnlyWholeAndSaysWhenItCannot) {
 // row is measured against it: against the truth less its mean over the same frames, the rows
 // agree to the vision's own error. A source that ends too soon writes no level at all.
 TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
-    const std::string dir = ::testing::TempDir() + "ballplate_level";
+    const std::string dir = ballplate::testing::scratchPath("ballplate_level");
     std::filesystem::remove_all(dir);
-    const std::string scenario = ::testing::TempDir() + "level_hold.json";
+    const std::string scenario = ballplate::testing::scratchPath("level_hold.json");
     std::ofstream(scenario) << R"({"schema_version": 1, "duration_s": 1.2,
         "ball": {"x_m": 0.03, "y_m": -0.02}, "setpoints": [{"t_s": 0, "x_m": 0.03, "y_m": -0.02}]})";
     ASSERT_EQ(runBallplate("render --scenario " + scenario + " --out " + dir).exitCode, 0);
@@ -312,7 +312,7 @@ TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
 // The twin's camera as a source renders the run on the rig of --rig: a rig that may tilt only
 // 0.3° barely moves the ball in the same half second.
 TEST(Cli, VisionOnTheTwinsCameraUsesTheRigItIsGiven) {
-    const std::string dir = ::testing::TempDir() + "ballplate_twin_source";
+    const std::string dir = ballplate::testing::scratchPath("ballplate_twin_source");
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     const std::string scenario = dir + "/half_second.json";

@@ -7,6 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "../test_paths.hpp"
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/commission/on_the_twin.hpp"
 #include "ballplate/common/small_file.hpp"
@@ -230,7 +231,7 @@ void checkTheIdentifiedTwinSettlesAStepWithinTenPercentOfTheHiddenOne() {
 
 void checkWritesTheRigFileWithABackupAndATwinFileThatReadBack() {
     ASSERT_TRUE(report_->succeeded()) << report_->failure;
-    const std::string dir = ::testing::TempDir() + "/commission_files";
+    const std::string dir = ballplate::testing::scratchPath("commission_files");
     std::filesystem::create_directories(dir);
     const std::string rigPath = dir + "/rig.json", twinPath = dir + "/twin.json";
     std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath,
@@ -424,7 +425,7 @@ TEST(Commission, AStepThatCannotSeeThePlateStopsAndWritesNothing) {
     EXPECT_FALSE(report.succeeded());
     EXPECT_NE(report.failure.find("level: the camera cannot see the plate"), std::string::npos)
         << report.failure;
-    const std::string dir = ::testing::TempDir() + "/commission_unseen";
+    const std::string dir = ballplate::testing::scratchPath("commission_unseen");
     std::filesystem::create_directories(dir);
     const std::string rigPath = dir + "/rig.json";
     std::filesystem::copy_file(config::findDataFile("calib/rig.json"), rigPath,
@@ -480,8 +481,7 @@ TEST(Commission, APlateThatDoesNotMoveIsNamedNotMeasured) {
 // the rig file as it was, with no backup made.
 TEST(Commission, AnUnwritableTwinFileLeavesTheRigFileUntouched) {
     namespace fs = std::filesystem;
-    const fs::path folder =
-        fs::temp_directory_path() / ("ballplate_write_" + std::to_string(::getpid()));
+    const fs::path folder = fs::path(ballplate::testing::scratchPath("ballplate_write"));
     fs::create_directories(folder);
     const fs::path rigCopy = folder / "rig.json";
     fs::copy_file(config::findDataFile("calib/rig.json"), rigCopy);

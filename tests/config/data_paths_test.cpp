@@ -1,6 +1,8 @@
 // Where the program looks for its shipped data and keeps the user's files.
 #include "ballplate/config/data_paths.hpp"
 
+#include "../test_paths.hpp"
+
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
@@ -32,7 +34,7 @@ class ScopedEnv {
 };
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("ballplate_paths_" + name);
+    const fs::path dir = ballplate::testing::scratchPath("paths_" + name);
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;

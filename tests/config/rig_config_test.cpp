@@ -122,7 +122,7 @@ TEST(RigConfig, NeutralOutsidePulseRangeIsRefused) {
 }
 
 TEST(RigConfig, SyntaxErrorNamesTheFile) {
-    const std::string path = ::testing::TempDir() + "broken_rig.json";
+    const std::string path = ballplate::testing::scratchPath("broken_rig.json");
     std::ofstream(path) << "{ \"schema_version\": 1, ";
     try {
         loadRigConfig(path);
@@ -138,7 +138,7 @@ TEST(RigConfig, MissingFileIsNamed) {
 }
 
 TEST(AtomicWrite, ReplacesTheFileWhole) {
-    const std::string path = ::testing::TempDir() + "atomic.json";
+    const std::string path = ballplate::testing::scratchPath("atomic.json");
     writeFileAtomically(path, "{\"a\": 1}");
     writeFileAtomically(path, "{\"a\": 2}");
     EXPECT_EQ(readJsonFile(path)["a"], 2);
@@ -158,7 +158,7 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
     config.servos[2].usPerDeg = 11.5;
     config.servos[0].channel = 4;
     config.cameraLatencyS = 0.085;
-    const std::string dir = ::testing::TempDir() + "/rig_save";
+    const std::string dir = ballplate::testing::scratchPath("rig_save");
     std::filesystem::create_directories(dir);
     const std::string path = dir + "/rig.json";
     std::filesystem::copy_file(testing::sourcePath("calib/rig.json"), path,
@@ -185,7 +185,7 @@ TEST(RigConfig, WrittenFileReadsBackTheSameAndKeepsTheOldOneAsBackup) {
 TEST(RigConfig, AFileTheLoaderWouldRefuseIsNeverWritten) {
     RigConfig config = parseRigConfig(readJsonFile(testing::sourcePath("calib/rig.json")), "rig");
     config.servos[1].channel = config.servos[0].channel;  // two servos on one channel
-    const std::string dir = ::testing::TempDir() + "/rig_refused";
+    const std::string dir = ballplate::testing::scratchPath("rig_refused");
     std::filesystem::create_directories(dir);
     const std::string path = dir + "/rig.json";
     std::filesystem::copy_file(testing::sourcePath("calib/rig.json"), path,

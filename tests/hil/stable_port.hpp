@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "../test_paths.hpp"
+
 namespace ballplate::hil {
 
 /// A device name that stays while boards come and go, as /dev/ttyACM0 does: a symbolic link to
@@ -12,8 +14,7 @@ namespace ballplate::hil {
 /// one in.
 class StablePort {
   public:
-    StablePort()
-        : dir_(std::filesystem::temp_directory_path() / ("ballplate-" + std::to_string(getpid()))) {
+    StablePort() : dir_(ballplate::testing::scratchFolder("ballplate_port")) {
         std::filesystem::create_directories(dir_);
     }
     ~StablePort() { std::filesystem::remove_all(dir_); }

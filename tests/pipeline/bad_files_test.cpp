@@ -45,9 +45,7 @@ std::vector<Format> formats() {
         "ball": {"x_m": 0.06, "y_m": -0.04},
         "pushes": [{"t_s": 0.2, "vx_mps": 0.15, "vy_mps": 0.1}],
         "setpoints": [{"t_s": 1.0, "x_m": 0.02, "y_m": 0.0}]})");
-    const std::string infoPath =
-        (fs::temp_directory_path() / ("ballplate_info_" + std::to_string(::getpid()) + ".json"))
-            .string();
+    const std::string infoPath = ballplate::testing::scratchPath("ballplate_info.json");
     pipeline::LoopSnapshot seen;
     seen.feedKind = pipeline::FeedKind::Camera;
     seen.source = "camera:0";
@@ -108,8 +106,7 @@ std::string outcome(const Reader& read, const std::string& path) {
 }
 
 TEST(BadFiles, EveryReaderRefusesACorpusOfBadFilesCleanly) {
-    const fs::path dir =
-        fs::temp_directory_path() / ("ballplate_bad_files_" + std::to_string(::getpid()));
+    const fs::path dir = fs::path(ballplate::testing::scratchPath("ballplate_bad_files"));
     fs::create_directories(dir);
     const std::vector<nlohmann::json> nonsense = {
         1e300, -1e300, 4294967299ULL, -4294967299LL, 0.5, "text", nullptr, nlohmann::json::array()};

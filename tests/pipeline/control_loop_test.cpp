@@ -374,7 +374,7 @@ TEST(FrameExposure, AStampOnAnotherClockOrFromTheFutureIsNotBelieved) {
 }
 
 TEST(FrameExposure, ARecordingKeepsItsOwnTimesAndTheLatencyIsChecked) {
-    const auto folder = std::filesystem::path(::testing::TempDir()) / "exposure_frames";
+    const auto folder = std::filesystem::path(ballplate::testing::scratchPath("exposure_frames"));
     std::filesystem::create_directories(folder);
     cv::imwrite((folder / "0000.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(90)));
     cv::imwrite((folder / "0001.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(90)));

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "../test_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/pipeline/profile.hpp"
 #include "ballplate/pipeline/recording_info.hpp"
@@ -22,7 +23,7 @@ using namespace testing_support;
 namespace fs = std::filesystem;
 
 fs::path tempFile(const std::string& name) {
-    return fs::temp_directory_path() / ("ballplate_" + name);
+    return ballplate::testing::scratchPath(name);
 }
 
 Profile sampleProfile() {
@@ -355,7 +356,7 @@ TEST(RecordingInfo, RoundTripsAndCatchesAnEditedRig) {
     RecordingInfo info = recordingInfoNow(rig, "calib/rig.json", settings, &seen);
     info.csvFile = "run.csv";
     info.rows = 1234;
-    const fs::path file = tempFile("run_" + std::to_string(::getpid()) + ".json");
+    const fs::path file = tempFile("run.json");
     saveRecordingInfo(file.string(), info);
 
     const RecordingInfo back = loadRecordingInfo(file.string());

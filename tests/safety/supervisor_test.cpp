@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../test_paths.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/rig/serial_rig.hpp"
 #include "ballplate/safety/supervisor.hpp"
@@ -111,9 +112,7 @@ TEST(Supervisor, StopAllReachesEverySeatAndForgetsClosedOnes) {
 TEST(Supervisor, AStopThatCannotGetOutIsRetriedAndTold) {
     Supervisor supervisor;
     auto seat = supervisor.open("control loop");
-    const std::string missing =
-        (std::filesystem::temp_directory_path() / ("no_such_port_" + std::to_string(getpid())))
-            .string();
+    const std::string missing = ballplate::testing::scratchPath("no_such_port");
     rig::SerialRigOptions options;
     options.bootWait = std::chrono::milliseconds(50);
     auto serial = std::make_shared<rig::SerialRig>(missing, options);

@@ -19,7 +19,7 @@ using namespace vision::testing_support;
 
 // The ball's x on the plate in the first and last frames the camera saw.
 std::pair<double, double> firstAndLastBallX(const config::RigConfig& rig, int* frames) {
-    const std::string file = ::testing::TempDir() + "scenario_camera.json";
+    const std::string file = ballplate::testing::scratchPath("scenario_camera.json");
     std::ofstream(file) << R"({"schema_version": 1, "duration_s": 0.5,
         "ball": {"x_m": 0.05, "y_m": 0.0}, "setpoints": [{"t_s": 0, "x_m": 0.0, "y_m": 0.0}]})";
     ScenarioCamera camera(rig, resolveScenario(file), twinCamera(), plateBoard());

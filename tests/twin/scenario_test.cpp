@@ -157,7 +157,7 @@ TEST(Scenario, SequencesAndPathEndsNeedVersionTwo) {
 }
 
 TEST(Scenario, FileIsReadAndItsErrorsNameIt) {
-    const std::string path = ::testing::TempDir() + "scenario.json";
+    const std::string path = ballplate::testing::scratchPath("scenario.json");
     auto json = minimal();
     json["name"] = "from-file";
     std::ofstream(path) << json.dump();

@@ -20,7 +20,7 @@ std::string rejection(const std::string& path) {
 }
 
 std::string writeTemp(const std::string& name, const std::string& text) {
-    const std::string path = ::testing::TempDir() + name;
+    const std::string path = ballplate::testing::scratchPath(name);
     std::ofstream(path) << text;
     return path;
 }
@@ -40,7 +40,7 @@ TEST(CameraCalibration, ShipsTheC270ValuesFromTheSpec) {
 TEST(CameraCalibration, SurvivesASaveAndLoad) {
     CameraCalibration c = loadCameraCalibration(testing::sourcePath("calib/c270.yml"));
     c.date = "2026-12-12";
-    const std::string path = ::testing::TempDir() + "saved.yml";
+    const std::string path = ballplate::testing::scratchPath("saved.yml");
     saveCameraCalibration(path, c);
     const CameraCalibration back = loadCameraCalibration(path);
     EXPECT_EQ(back.imageSize, c.imageSize);
@@ -104,7 +104,7 @@ TEST(CameraCalibration, ReadsEveryDistortionModelAndAnOptionalResidual) {
             cv::projectPoints(point, cv::Vec3d(), cv::Vec3d(), cv::Mat(c.cameraMatrix), cv::Mat(d),
                               theirs);
             EXPECT_LT(cv::norm(ours[0] - theirs[0]), 1e-3) << n;
-            const std::string saved = ::testing::TempDir() + "model_saved.yml";
+            const std::string saved = ballplate::testing::scratchPath("model_saved.yml");
             saveCameraCalibration(saved, c);
             EXPECT_EQ(loadCameraCalibration(saved).distortion.size(), static_cast<std::size_t>(n));
         }

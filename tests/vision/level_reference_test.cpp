@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "../test_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/vision/camera_calibration.hpp"
 #include "ballplate/vision/level_reference.hpp"
@@ -55,7 +56,7 @@ TEST(LevelReference, SurvivesASaveAndLoad) {
     reference.date = "2026-12-12";
     reference.frames = 30;
     reference.spreadDeg = 0.042;
-    const std::string path = ::testing::TempDir() + "level.yml";
+    const std::string path = ballplate::testing::scratchPath("level.yml");
     saveLevelReference(path, reference);
     const LevelReference back = loadLevelReference(path);
     EXPECT_LT(cv::norm(back.boardToCamera - reference.boardToCamera), 1e-12);
@@ -71,7 +72,7 @@ TEST(LevelReference, SurvivesASaveAndLoad) {
 }
 
 TEST(LevelReference, AFileThatIsNoRotationIsRefused) {
-    const std::string path = ::testing::TempDir() + "bad_level.yml";
+    const std::string path = ballplate::testing::scratchPath("bad_level.yml");
     std::ofstream(path)
         << "%YAML:1.0\n---\nboard_to_camera: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
            "   dt: d\n   data: [ 2., 0., 0., 0., 1., 0., 0., 0., 1. ]\n";
@@ -85,7 +86,7 @@ TEST(LevelReference, AFileThatIsNoRotationIsRefused) {
 
 // The message loading `text` as a level reference fails with ("" if it loads).
 std::string levelRefusal(const std::string& name, const std::string& text) {
-    const std::string path = ::testing::TempDir() + name;
+    const std::string path = ballplate::testing::scratchPath(name);
     std::ofstream(path) << text;
     try {
         loadLevelReference(path);
@@ -131,7 +132,7 @@ TEST(LevelReference, ADeeplyNestedFileIsRefusedNotACrash) {
 
 // A FIFO given as a calibration or level file is refused at once; opening it would block.
 TEST(LevelReference, AFifoIsRefusedWithoutWaiting) {
-    const std::string path = ::testing::TempDir() + "level_fifo_" + std::to_string(getpid());
+    const std::string path = ballplate::testing::scratchPath("level_fifo");
     ::unlink(path.c_str());
     ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
     for (auto load : {+[](const std::string& p) { (void)loadLevelReference(p); },

@@ -65,7 +65,7 @@ TEST(PlateBoard, SvgIsInMillimetresAndHoldsTheBoard) {
 }
 
 TEST(PlateBoard, BadFieldsAreNamed) {
-    const std::string path = ::testing::TempDir() + "board.json";
+    const std::string path = ballplate::testing::scratchPath("board.json");
     std::ofstream(path) << R"({"schema_version": 1, "dictionary": "DICT_9X9_1", "squares_x": 5,
         "squares_y": 5, "square_m": 0.036, "marker_m": 0.030,
         "plate_centre_in_board_m": [0.09, 0.09], "plate_radius_m": 0.15})";
@@ -78,7 +78,7 @@ TEST(PlateBoard, BadFieldsAreNamed) {
 }
 
 std::string boardFile(const std::string& dictionary, int squares) {
-    const std::string path = ::testing::TempDir() + "dictionary_board.json";
+    const std::string path = ballplate::testing::scratchPath("dictionary_board.json");
     std::ofstream(path) << R"({"schema_version": 1, "dictionary": ")" << dictionary
                         << R"(", "squares_x": )" << squares << R"(, "squares_y": )" << squares
                         << R"(, "square_m": 0.036, "marker_m": 0.030,
@@ -137,7 +137,7 @@ TEST(PlateBoard, EveryPredefinedDictionaryIsKnownByItsName) {
 
 // A board of 1000 squares a side took OpenCV 1.8 GB before it asserted: refused by its range.
 TEST(PlateBoard, ABoardTooLargeForAPlateIsRefusedBeforeOpenCvBuildsIt) {
-    const std::string path = ::testing::TempDir() + "huge_board.json";
+    const std::string path = ballplate::testing::scratchPath("huge_board.json");
     std::ofstream(path) << R"({"schema_version": 1, "dictionary": "DICT_4X4_50", "squares_x": 1000,
         "squares_y": 1000, "square_m": 0.036, "marker_m": 0.030,
         "plate_centre_in_board_m": [0.09, 0.09], "plate_radius_m": 0.15})";

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
+#include "../test_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/frame_source.hpp"
@@ -106,8 +107,7 @@ TEST(FrameSource, AMissingCameraIsAClearError) {
 // read.
 TEST(FrameSource, AFolderReadsEveryImageKindInNameOrder) {
     namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::path(::testing::TempDir()) / ("ballplate_stills_" + std::to_string(::getpid()));
+    const fs::path dir = fs::path(ballplate::testing::scratchPath("ballplate_stills"));
     fs::remove_all(dir);
     fs::create_directories(dir);
     const std::vector<std::pair<std::string, int>> stills = {
