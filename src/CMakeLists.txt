@@ -60,6 +60,7 @@ add_library(ballplate_core STATIC
   vision/file_helpers.cpp
   vision/plate_board.cpp
   vision/corner_strength.cpp
+  vision/tilt_doubt.cpp
   vision/saddle_refinement.cpp
   vision/plate_detector.cpp
   vision/board_diagnosis.cpp

@@ -36,8 +36,9 @@ constexpr const char* kVisionHelp =
 Runs the plate and ball pipeline on a video file, a folder of images (.png, .jpg, .jpeg, .bmp,
 .tif, .tiff, read in file-name order),
 a camera (camera:N) or the twin's rendered camera running a scenario on the rig of --rig
-(twin:SCENARIO, a file or built-in name) and writes one CSV row per frame:
-  frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,pose,corners_used,reason
+(twin:SCENARIO, a file or built-in name, seen without --calib through the calibration it
+renders with) and writes one CSV row per frame:
+  frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,pose,corners_used,tilt_sigma_deg,reason
 plate and ball are 1 or 0; x and y are the ball's contact point on the plate (the plate frame of calib/README.md:
 origin at the plate centre, +x right, +y up). The tilt is relative to the level reference given
 by --level (the plate's pose captured while commanded level), or else to a camera looking
@@ -51,7 +52,9 @@ between frames at the source's frame rate, or --fps N for a folder, 30 unless gi
 --stills each frame is judged alone (photographs that are not a sequence). pose is corners, markers
 (a pose from the markers alone), held (this frame's was refused or missing; the last one is
 kept a moment for the ball) or none; corners_used counts the ChArUco corners of the pose used
-this frame; reason says why a frame's pose was refused. Standard error ends with one line
+this frame; tilt_sigma_deg is one standard deviation of the plate's tilt that the pose's points
+leave (their scatter about the pose, through how firmly they fix its rotation); reason says why
+a frame's pose was refused. Standard error ends with one line
 counting the refusals by reason. --calib may be left out for a recording the window made: the
 calibration (and level reference) it was recorded with are read from the .json beside it.
 )";
@@ -68,7 +71,8 @@ DIR/camera.yml, the calibration the frames were rendered with.
 constexpr const char* kCsvHeader =
     "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm\n";
 constexpr const char* kVisionCsvHeader =
-    "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,pose,corners_used,reason\n";
+    "frame,plate,alpha_deg,beta_deg,corners,reproj_px,ball,x_mm,y_mm,"
+    "pose,corners_used,tilt_sigma_deg,reason\n";
 
 // Tilt (α, β) from a plate normal seen by a camera looking straight down (image x = plate +x).
 kinematics::Tilt tiltSeenFromAbove(const cv::Vec3d& normalInCamera) {
@@ -129,8 +133,9 @@ vision::CameraCalibration calibrationFor(const CliArgs& args,
     if (args.has("--calib"))
         return vision::loadCameraCalibration(args.values("--calib").at(0));
     const std::string& source = args.values("--source").at(0);
-    const auto info =
-        source.rfind("twin:", 0) == 0 ? std::nullopt : pipeline::recordingInfoBeside(source);
+    if (source.rfind("twin:", 0) == 0)
+        return pipeline::loadTwinAssets().camera;  // the calibration its frames are rendered with
+    const auto info = pipeline::recordingInfoBeside(source);
     if (!info || !info->calibration)
         throw UsageError("--calib FILE is needed: " + source +
                          " has no recording info beside it (" +
@@ -209,8 +214,10 @@ int runVisionCommand(int argc, char** argv) {
         const char* pose = used ? (fresh.fromMarkers ? "markers" : "corners")
                            : seen.plate.tracked.usable() ? "held"
                                                          : "none";
-        out << ',' << pose << ',' << (used ? fresh.corners : 0) << ','
-            << csvCell(used ? std::string() : seen.plate.problem) << '\n';
+        out << ',' << pose << ',' << (used ? fresh.corners : 0) << ',';
+        if (used)
+            out << fresh.tiltSigmaDeg;
+        out << ',' << csvCell(used ? std::string() : seen.plate.problem) << '\n';
         plates += used;
         balls += seen.ball.found;
         if (!used)

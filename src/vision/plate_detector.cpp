@@ -10,6 +10,7 @@
 #include "ballplate/common/median.hpp"
 #include "corner_strength.hpp"
 #include "saddle_refinement.hpp"
+#include "tilt_doubt.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -110,6 +111,7 @@ PlateObservation PlateDetector::poseFromMarkers(
     }
     out.fromMarkers = true;
     out.coverage = coverageOf(objectPoints, true);
+    out.tiltSigmaDeg = detail::tiltSigmaDeg(objectPoints, imagePoints, out.rvec, out.tvec, camera_);
     // As strict as a pose from the corners: the markers' corners are less precise, not excused.
     if (out.reprojectionPx > maxReprojectionPx_) {
         std::ostringstream why;
@@ -317,6 +319,8 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
         return PlateObservation{};
     out.corners = static_cast<int>(ids.size());
     out.coverage = coverageOf(cornerObjectPoints(ids), false);
+    out.tiltSigmaDeg =
+        detail::tiltSigmaDeg(cornerObjectPoints(ids), corners, out.rvec, out.tvec, camera_);
     out.markers = previous.markers;
     out.cornerPixels = corners;
     out.found = true;
@@ -422,6 +426,8 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
     out.coverage = coverageOf(cornerObjectPoints(cornerIds), false);
+    out.tiltSigmaDeg =
+        detail::tiltSigmaDeg(cornerObjectPoints(cornerIds), corners, out.rvec, out.tvec, camera_);
     if (out.reprojectionPx > maxReprojectionPx_) {
         std::ostringstream why;
         why << std::fixed << std::setprecision(2) << "the board's pose fits its corners at "

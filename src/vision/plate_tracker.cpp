@@ -1,7 +1,9 @@
 #include "ballplate/vision/plate_tracker.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <opencv2/calib3d.hpp>
+#include <sstream>
 
 namespace ballplate::vision {
 
@@ -27,8 +29,23 @@ std::string PlateTracker::implausible(const PlateObservation& o, double timeS) c
                " % of the board (a pose needs " +
                std::to_string(static_cast<int>(std::lround(100 * settings_.minCoverage))) +
                " %): too bunched or in a line to be sure of";
-    if (!lastGood_)
-        return {};
+    if (lastGood_) {
+        const std::string jump = impossibleMove(o, timeS);
+        if (!jump.empty())
+            return jump;
+    }
+    if (!(o.tiltSigmaDeg <= settings_.maxTiltSigmaDeg)) {
+        std::ostringstream why;
+        why << std::fixed << std::setprecision(1) << "the "
+            << (o.fromMarkers ? "markers" : "corners") << " leave the tilt in doubt by "
+            << o.tiltSigmaDeg << "° (a pose may leave " << settings_.maxTiltSigmaDeg
+            << "°): the board is too small in the frame or too few of it is seen";
+        return why.str();
+    }
+    return {};
+}
+
+std::string PlateTracker::impossibleMove(const PlateObservation& o, double timeS) const {
     const double dt = timeS - lastGoodS_;
     if (!(dt > 0.0))
         return "frame out of order";

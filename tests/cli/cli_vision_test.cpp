@@ -113,20 +113,21 @@ TEST(Cli, VisionSaysHowEachPoseCameAboutAndWhyOneWasRefused) {
     const auto rows = readCells(dir + "/s.csv");
     ASSERT_EQ(rows.size(), 10u);
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        ASSERT_EQ(rows[i].size(), 12u) << "row " << i;
+        ASSERT_EQ(rows[i].size(), 13u) << "row " << i;
         if (i == 5 || i == 7)
             continue;
         EXPECT_EQ(rows[i][1], "1") << "row " << i;
         EXPECT_EQ(rows[i][9], "corners") << "row " << i;
         EXPECT_EQ(rows[i][10], rows[i][4]) << "all the corners seen are used, row " << i;
-        EXPECT_EQ(rows[i][11], "") << "row " << i;
+        EXPECT_EQ(rows[i][12], "") << "row " << i;
     }
     EXPECT_EQ(rows[5][1], "0");
     EXPECT_EQ(rows[5][9], "held");
     EXPECT_EQ(rows[5][10], "0");
-    EXPECT_EQ(rows[5][11], "the plate cannot turn that fast");
+    EXPECT_EQ(rows[5][11], "") << "no pose, no doubt of one";
+    EXPECT_EQ(rows[5][12], "the plate cannot turn that fast");
     EXPECT_EQ(rows[7][9], "held");
-    EXPECT_NE(rows[7][11], "");
+    EXPECT_NE(rows[7][12], "");
     EXPECT_NE(stream.out.find("ballplate vision: 10 frames, 8 with a pose, 2 without: "),
               std::string::npos)
         << stream.out;
@@ -310,7 +311,8 @@ TEST(Cli, VisionCapturesALevelReferenceAveragedOverFrames) {
 }
 
 // The twin's camera as a source renders the run on the rig of --rig: a rig that may tilt only
-// 0.3° barely moves the ball in the same half second.
+// 0.3° barely moves the ball in the same half second. Without --calib the frames are seen with
+// the calibration they are rendered with.
 TEST(Cli, VisionOnTheTwinsCameraUsesTheRigItIsGiven) {
     const std::string dir = ballplate::testing::scratchPath("ballplate_twin_source");
     std::filesystem::remove_all(dir);
@@ -323,16 +325,18 @@ TEST(Cli, VisionOnTheTwinsCameraUsesTheRigItIsGiven) {
     rig["limits"]["tilt_limit_deg"] = 0.3;
     std::ofstream(dir + "/stiff_rig.json") << rig.dump(2);
     const std::string calib = ballplate::testing::sourcePath("calib/twin_camera.yml");
-    auto lastBallXmm = [&](const std::string& rigOption, const std::string& csv) {
-        const Outcome o = runBallplate("vision --source twin:" + scenario + " --calib " + calib +
-                                       rigOption + " --csv " + csv);
+    auto lastBallXmm = [&](const std::string& options, const std::string& csv) {
+        const Outcome o =
+            runBallplate("vision --source twin:" + scenario + options + " --csv " + csv);
         EXPECT_EQ(o.exitCode, 0) << o.out;
         const auto rows = readCsv(csv);
         EXPECT_EQ(rows.size(), 16u);
         return rows.empty() ? 0.0 : rows.back()[7];
     };
     EXPECT_LT(lastBallXmm("", dir + "/default.csv"), 45.0);
-    EXPECT_GT(lastBallXmm(" --rig " + dir + "/stiff_rig.json", dir + "/stiff.csv"), 48.0);
+    EXPECT_GT(
+        lastBallXmm(" --calib " + calib + " --rig " + dir + "/stiff_rig.json", dir + "/stiff.csv"),
+        48.0);
 }
 
 TEST(Cli, VisionOnAMissingSourceFailsNamingIt) {

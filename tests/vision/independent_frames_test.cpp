@@ -13,6 +13,7 @@
 #include "ballplate/vision/ball_detector.hpp"
 #include "ballplate/vision/level_reference.hpp"
 #include "ballplate/vision/plate_detector.hpp"
+#include "ballplate/vision/plate_tracker.hpp"
 #include "rendered_scene.hpp"
 #include "traced_scene.hpp"
 
@@ -26,7 +27,7 @@ double angleDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
 }
 
 struct Figures {
-    std::vector<double> normalDeg, ballMm, fitPx;
+    std::vector<double> normalDeg, ballMm, fitPx, sigmaDeg;
     int frames = 0, plateRefused = 0, ballMissed = 0;
 };
 
@@ -61,10 +62,12 @@ Figures measureTracedFrames() {
                     PlateDetector seeker = plates;
                     seeker.setExpectedNormal(levelNormalInCamera(where));
                     const PlateObservation plate = seeker.detect(image);
-                    if (!plate.found) {
+                    // Judged as the live loop judges a first pose: fit, spread and doubt.
+                    if (PlateTracker().update(plate, 0.0).state != TrackedPlate::State::Fresh) {
                         ++f.plateRefused;
                         continue;
                     }
+                    f.sigmaDeg.push_back(plate.tiltSigmaDeg);
                     f.normalDeg.push_back(angleDeg(plate.normalInCamera(), truth.normalInCamera));
                     f.fitPx.push_back(plate.reprojectionPx);
                     const BallObservation seen = balls.detect(image, plate);
@@ -90,10 +93,12 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
         "ball missed %d\n"
         "  plate normal error: median %.3f deg, p95 %.3f deg, worst %.3f deg\n"
         "  corner fit (RMS reprojection): median %.3f px, p95 %.3f px, worst %.3f px\n"
+        "  tilt doubt (one sigma): median %.3f deg, p95 %.3f deg, worst %.3f deg\n"
         "  ball error: median %.2f mm, p95 %.2f mm, worst %.2f mm\n",
         f.frames, f.plateRefused, 100.0 * f.plateRefused / f.frames, f.ballMissed,
         percentile(f.normalDeg, 0.5), percentile(f.normalDeg, 0.95), percentile(f.normalDeg, 1.0),
         percentile(f.fitPx, 0.5), percentile(f.fitPx, 0.95), percentile(f.fitPx, 1.0),
+        percentile(f.sigmaDeg, 0.5), percentile(f.sigmaDeg, 0.95), percentile(f.sigmaDeg, 1.0),
         percentile(f.ballMm, 0.5), percentile(f.ballMm, 0.95), percentile(f.ballMm, 1.0));
     // The pose issue's targets; the worst normal error is bounded by what the p95 target allows
     // twice over (measured 0.31°).

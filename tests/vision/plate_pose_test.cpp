@@ -55,6 +55,52 @@ TEST_F(PlatePose, NormalFromRenderedFramesIsWithinTheIssuesBounds) {
     EXPECT_LE(percentile(errors, 0.95), 0.5);
 }
 
+// A pose's tilt doubt covers what the corners' noise does to its normal: over noisy copies of a
+// frame (a board 1.4 m off, grey noise σ 12), the normals scatter, at their widest, by no more
+// than the doubt each pose reports. The doubt is larger (measured 0.55° against 0.24°) since it
+// counts each corner's whole misfit, the bias the renderer's far, blurred corners carry in every
+// copy as well as the noise; four times the scatter would be a doubt that no longer follows it.
+TEST_F(PlatePose, TheTiltsDoubtCoversTheScatterOfItsNormalUnderNoise) {
+    const twin::CameraRenderer far(renderer.camera(), twin::CameraPose::lookingDown(1.4, 0.10),
+                                   board);
+    const kinematics::PlatePose truth{degToRad(5), degToRad(-4), 0.0, 0.0, 0.0, 0.10};
+    const cv::Mat clean = far.render(truth);
+    cv::RNG noise(17);
+    std::vector<cv::Vec3d> normals;
+    std::vector<double> doubtsDeg;
+    for (int draw = 0; draw < 40; ++draw) {
+        cv::Mat grain(clean.size(), CV_16SC3), wide, noisy;
+        noise.fill(grain, cv::RNG::NORMAL, 0, 12);
+        clean.convertTo(wide, CV_16SC3);
+        cv::Mat(wide + grain).convertTo(noisy, CV_8UC3);
+        const PlateObservation seen = detector.detect(noisy);
+        ASSERT_TRUE(seen.found) << seen.reason;
+        normals.push_back(seen.normalInCamera());
+        doubtsDeg.push_back(seen.tiltSigmaDeg);
+    }
+    cv::Vec3d mean(0, 0, 0);
+    for (const auto& n : normals)
+        mean += n;
+    mean /= cv::norm(mean);
+    // The scatter in the plane across the mean normal, along its widest direction.
+    const cv::Vec3d u = cv::normalize(mean.cross(cv::Vec3d(1, 0, 0))), v = mean.cross(u);
+    cv::Matx22d scatter = cv::Matx22d::zeros();
+    for (const auto& n : normals) {
+        const cv::Vec2d d(n.dot(u), n.dot(v));
+        scatter += d * d.t() * (1.0 / normals.size());
+    }
+    cv::Mat eigenvalues;
+    cv::eigen(cv::Mat(scatter), eigenvalues);
+    const double widestDeg = radToDeg(std::sqrt(eigenvalues.at<double>(0)));
+    const double doubtDeg = percentile(doubtsDeg, 0.5);
+    std::printf(
+        "board 1.4 m off, noise 12: normals scatter %.3f deg at their widest, doubt %.3f deg "
+        "(median of 40)\n",
+        widestDeg, doubtDeg);
+    EXPECT_GE(doubtDeg, widestDeg);
+    EXPECT_LE(doubtDeg, 4.0 * widestDeg);
+}
+
 TEST_F(PlatePose, TheFastPathIsAsAccurateAndFallsBack) {
     const kinematics::PlatePose truth{degToRad(7), degToRad(-9), 0.0, 0.0, 0.0, 0.10};
     const cv::Mat image = renderer.render(truth);
@@ -180,25 +226,34 @@ TEST_F(PlatePose, ThePlanarAmbiguityIsResolvedByTheExpectedOrientation) {
     EXPECT_LT(percentile(toldDeg, 1.0), 10.0);  // a weak pose (40 px of board), not a flip
 
     // The first pose after a loss: the frame tracker keeps the last fresh orientation across
-    // the loss (here with no level reference to fall back on) and decides by it.
+    // the loss (here with no level reference to fall back on) and the detector decides by it.
+    // The fresh pose comes from the same camera nearer the plate (the same view direction, so
+    // the same normal in the camera's frame): from 2.5 m the tracker refuses the board's own
+    // pose for its doubt, as it should, so what is checked there is the detector's choice.
+    twin::CameraPose near = oblique;
+    near.translation = cv::Vec3d(0, 0, 0.8) - oblique.rotation * cv::Vec3d(0, 0, 0.10);
+    const twin::CameraRenderer nearer(renderer.camera(), near, board);
     std::vector<double> afterLossDeg;
+    int refusedForDoubt = 0;
     for (double a : {-6.0, 0.0, 6.0}) {
         for (double b : {-6.0, 0.0, 6.0}) {
             const kinematics::PlatePose truth{degToRad(a), degToRad(b), 0.0, 0.0, 0.0, 0.10};
             FrameTracker eye(board, renderer.camera(), BallDetectorSettings{});
-            eye.setLevelNormal(levelNormal);
-            ASSERT_TRUE(eye.plate(far.render(truth), 0.0).usable.found);
-            eye.setLevelNormal(std::nullopt);
+            ASSERT_TRUE(eye.plate(nearer.render(truth), 0.0).usable.found);
             const cv::Mat hidden(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
             for (int k = 1; k <= 10; ++k)
                 eye.plate(hidden, k / 30.0);  // lost after 0.2 s
             const PlateInFrame again = eye.plate(far.render(truth), 0.5);
-            ASSERT_TRUE(again.usable.found) << again.problem;
-            afterLossDeg.push_back(testing_support::normalErrorDeg(far, truth, again.usable));
+            ASSERT_TRUE(again.seen.found) << again.seen.reason;
+            afterLossDeg.push_back(testing_support::normalErrorDeg(far, truth, again.seen));
+            if (!again.usable.found) {
+                EXPECT_NE(again.problem.find("in doubt"), std::string::npos) << again.problem;
+                ++refusedForDoubt;
+            }
         }
     }
-    std::printf("first pose after a loss: worst normal error %.2f deg\n",
-                percentile(afterLossDeg, 1.0));
+    std::printf("first pose after a loss: worst normal error %.2f deg, %d of 9 refused for doubt\n",
+                percentile(afterLossDeg, 1.0), refusedForDoubt);
     EXPECT_LT(percentile(afterLossDeg, 1.0), 10.0);
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <opencv2/calib3d.hpp>
 
 #include "ballplate/vision/plate_tracker.hpp"
@@ -49,6 +50,32 @@ TEST(PlateTracker, ALargeReprojectionErrorIsRefused) {
     const TrackedPlate t = tracker.update(pose(2.0, 5.0), 1 / 30.0);
     EXPECT_EQ(t.state, TrackedPlate::State::Held);
     EXPECT_EQ(t.rejected, "reprojection error too large");
+}
+
+// A pose whose tilt its points leave in doubt by more than the limit is refused with the doubt
+// and the limit; a pose within it is used. A jump no plate makes is still named as a jump first.
+TEST(PlateTracker, APoseWhoseTiltIsInDoubtIsRefusedSayingByHowMuch) {
+    PlateTracker tracker;
+    PlateObservation sure = pose(2.0), doubtful = pose(2.2), markers = pose(2.2);
+    sure.tiltSigmaDeg = 0.69;
+    doubtful.tiltSigmaDeg = 1.24;
+    markers.tiltSigmaDeg = 0.9;
+    markers.fromMarkers = true;
+    EXPECT_EQ(tracker.update(sure, 0.0).state, TrackedPlate::State::Fresh);
+    const TrackedPlate t = tracker.update(doubtful, 1 / 30.0);
+    EXPECT_EQ(t.state, TrackedPlate::State::Held);
+    EXPECT_EQ(t.rejected,
+              "the corners leave the tilt in doubt by 1.2° (a pose may leave 0.7°): the board is "
+              "too small in the frame or too few of it is seen");
+    EXPECT_NE(tracker.update(markers, 2 / 30.0)
+                  .rejected.find("the markers leave the tilt in doubt by 0.9°"),
+              std::string::npos);
+    PlateObservation jump = pose(45.0);  // 43° in 0.1 s since the last good pose
+    jump.tiltSigmaDeg = 2.0;
+    EXPECT_EQ(tracker.update(jump, 3 / 30.0).rejected, "the plate cannot turn that fast");
+    PlateObservation unknown = pose(2.0);
+    unknown.tiltSigmaDeg = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_NE(tracker.update(unknown, 4 / 30.0).state, TrackedPlate::State::Fresh);
 }
 
 TEST(PlateTracker, AHiddenBoardIsHeldForABoundedTimeThenLost) {

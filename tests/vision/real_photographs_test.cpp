@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/vision/calibration_session.hpp"
 #include "ballplate/vision/plate_detector.hpp"
+#include "ballplate/vision/plate_tracker.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -131,6 +133,67 @@ TEST(RealPhotographs, ViewsAtHalfSizeGiveTheFullSizePose) {
         EXPECT_FALSE(ours.fromMarkers) << name;
         EXPECT_LT(rotationDeg, 1.0) << name;
     }
+}
+
+// Smaller still (35-50 % of the size, two resamplings, with and without noise: 120 views of
+// boards 90-130 px across), a pose can fit its few corners well and be a degree off. The
+// tracker refuses a pose whose tilt is in doubt by more than its limit; with the gate no pose it
+// lets through is 1° from the full-size normal, and without it some are.
+TEST(RealPhotographs, SmallViewsInDoubtAreRefusedSoNoneAcceptedIsADegreeOff) {
+    const PlateBoard board = loadPlateBoard(photo("board.json"));
+    const CameraCalibration camera = loadCameraCalibration(photo("camera.yml"));
+    const PlateDetector full(board, camera);
+    PlateTrackerSettings ungated;
+    ungated.maxTiltSigmaDeg = std::numeric_limits<double>::infinity();
+    struct Tally {
+        int accepted = 0, degreeOff = 0;
+        double worstDeg = 0.0;
+    } gatedTally, ungatedTally;
+    cv::RNG noise(24);
+    int views = 0;
+    for (const std::string& name : photoNames()) {
+        const cv::Mat image = readPhoto(name);
+        const PlateObservation reference = full.detect(image);
+        ASSERT_TRUE(reference.found) << name;
+        for (double scale : {0.35, 0.375, 0.4, 0.425, 0.45, 0.5}) {
+            const cv::Size size(static_cast<int>(std::lround(image.cols * scale)),
+                                static_cast<int>(std::lround(image.rows * scale)));
+            const PlateDetector small(board, camera.scaledTo(size));
+            for (int interpolation : {cv::INTER_LINEAR, cv::INTER_AREA}) {
+                for (double noiseSigma : {0.0, 6.0}) {
+                    cv::Mat resized;
+                    cv::resize(image, resized, size, 0, 0, interpolation);
+                    if (noiseSigma > 0) {
+                        cv::Mat grain(resized.size(), CV_16SC3), wide;
+                        noise.fill(grain, cv::RNG::NORMAL, 0, noiseSigma);
+                        resized.convertTo(wide, CV_16SC3);
+                        cv::Mat(wide + grain).convertTo(resized, CV_8UC3);
+                    }
+                    ++views;
+                    const PlateObservation seen = small.detect(resized);
+                    const double offDeg = normalBetweenDeg(seen.rvec, reference.rvec);
+                    for (auto [settings, tally] : {std::pair{PlateTrackerSettings{}, &gatedTally},
+                                                   std::pair{ungated, &ungatedTally}}) {
+                        if (PlateTracker(settings).update(seen, 0.0).state !=
+                            TrackedPlate::State::Fresh)
+                            continue;
+                        ++tally->accepted;
+                        tally->degreeOff += offDeg > 1.0;
+                        tally->worstDeg = std::max(tally->worstDeg, offDeg);
+                    }
+                }
+            }
+        }
+    }
+    std::printf(
+        "real photographs at 35-50 %% of the size: %d views; gated %d accepted, %d over 1 deg "
+        "off (worst %.2f); without the doubt gate %d accepted, %d over 1 deg off (worst %.2f)\n",
+        views, gatedTally.accepted, gatedTally.degreeOff, gatedTally.worstDeg,
+        ungatedTally.accepted, ungatedTally.degreeOff, ungatedTally.worstDeg);
+    EXPECT_EQ(gatedTally.degreeOff, 0);
+    EXPECT_GT(ungatedTally.degreeOff, 0) << "the views no longer test the gate";
+    // The gate refuses the doubtful few, not the small views as such.
+    EXPECT_GE(gatedTally.accepted, 0.8 * ungatedTally.accepted);
 }
 
 // The fit a pose may have follows this camera's residual (0.18 px), so a good view passes and a

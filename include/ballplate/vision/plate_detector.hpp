@@ -22,6 +22,9 @@ struct PlateObservation {
     /// The share (0..1) of the board's corner area that the points of the pose span: a few
     /// corners bunched together or in a line fix the pose badly.
     double coverage = 0.0;
+    /// One standard deviation of the normal's direction that the pose's points leave (degrees):
+    /// their scatter about the pose, through how strongly they fix its rotation.
+    double tiltSigmaDeg = 0.0;
     std::vector<std::vector<cv::Point2f>> markerPixels;  ///< markers found (none when tracked)
     std::vector<cv::Point2f> cornerPixels;               ///< the ChArUco corners of the pose
     /// The board's normal in the camera frame (pointing out of the printed side).

@@ -14,6 +14,11 @@ struct PlateTrackerSettings {
     /// square (11 % of the shipped board's) or a row of them leave the tilt ambiguous by degrees.
     double minCoverage = 0.2;
     double maxReprojectionPx = 2.0;
+    /// The most doubt a pose's tilt may carry (one standard deviation, degrees). Poses of a
+    /// board small in the frame or seen by few corners can fit well and still be degrees off;
+    /// on real photographs resampled to 35-50 % of their size, no pose within 0.7° of doubt
+    /// was 1° off, and one in five of those above it was.
+    double maxTiltSigmaDeg = 0.7;
     double maxTurnDegPerS = 300.0;  ///< MG996R servos turn the plate at about 200°/s at most
     double maxShiftMPerS = 0.5;     ///< the plate's centre barely moves at all
     /// Where the plate's centre is in the board's frame: the shift gate follows the centre,
@@ -43,6 +48,8 @@ class PlateTracker {
 
   private:
     std::string implausible(const PlateObservation& observation, double timeS) const;
+    // Why the plate cannot have moved from the last good pose to `observation` ("" if it can).
+    std::string impossibleMove(const PlateObservation& observation, double timeS) const;
     cv::Vec3d centreOf(const PlateObservation& observation) const;
 
     PlateTrackerSettings settings_;
