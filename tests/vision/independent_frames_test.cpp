@@ -127,6 +127,45 @@ TEST(IndependentFrames, PlateAndBallOnRayTracedFrames) {
 // corners fit no pose well, here at about 2 px on a clean frame: the pose is refused with the
 // reason. The right calibration fits the same frame at about 0.2 px. (Milder mismatches, up to
 // λ = −0.3 at 0.3 m, still fit within 0.8 px and give normals within 0.3°: those are kept.)
+// Beyond the rig's range: a camera 1-2 m off, within 5° of face-on (boards 90-300 px across),
+// where a tilt shows only through faint perspective. The poses the tracker accepts are never a
+// flip of the planar ambiguity, but some are a degree off with little doubt: what docs/vision.md
+// reports as the limit of a far camera. Measured, and bounded so that it cannot grow unseen.
+TEST(IndependentFrames, AFarCameraNearlyFaceOnGivesNoFlipsAndSaysHowFarOff) {
+    const PlateBoard board = plateBoard();
+    std::mt19937 random(8);
+    std::uniform_real_distribution<double> distance(1.0, 2.0), oblique(0.0, 5.0),
+        azimuth(0.0, 360.0), tilt(-10.0, 10.0), focal(800.0, 1400.0);
+    int frames = 0, accepted = 0, degreeOff = 0;
+    std::vector<double> offDeg;
+    for (; frames < 40; ++frames) {
+        DivisionLens lens;
+        lens.fx = lens.fy = focal(random);
+        lens.cx = 640;
+        lens.cy = 360;
+        const Placement where{distance(random), oblique(random), azimuth(random)};
+        const double alphaDeg = tilt(random), betaDeg = tilt(random);
+        TracedTruth truth;
+        const cv::Mat image = traceScene(board, lens, where, alphaDeg, betaDeg, {0.3, 0.3}, 0.020,
+                                         Conditions{}, frames, &truth);
+        PlateDetector plates(board, lens.fittedCalibration());
+        plates.setExpectedNormal(levelNormalInCamera(where));
+        const PlateObservation seen = plates.detect(image);
+        if (PlateTracker().update(seen, 0.0).state != TrackedPlate::State::Fresh)
+            continue;
+        ++accepted;
+        offDeg.push_back(angleDeg(seen.normalInCamera(), truth.normalInCamera));
+        degreeOff += offDeg.back() > 1.0;
+    }
+    std::printf(
+        "far camera (1-2 m, within 5 deg of face-on): %d frames, %d poses accepted, %d over "
+        "1 deg off; normal error median %.2f, worst %.2f deg\n",
+        frames, accepted, degreeOff, percentile(offDeg, 0.5), percentile(offDeg, 1.0));
+    EXPECT_GE(accepted, frames * 8 / 10);
+    EXPECT_LT(percentile(offDeg, 1.0), 2.0);  // no flip (those are 10° and more)
+    EXPECT_LE(degreeOff, frames / 5);
+}
+
 TEST(IndependentFrames, APoseThatFitsItsCornersBadlyIsRefused) {
     const PlateBoard board = plateBoard();
     DivisionLens lens;
