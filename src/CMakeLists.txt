@@ -6,6 +6,7 @@ target_include_directories(bp_protocol PUBLIC ${BALLPLATE_FIRMWARE_DIR})
 # The core library: no Qt Widgets, shared by the app, the tests and the benchmarks.
 add_library(ballplate_core STATIC
   common/event_log.cpp
+  common/reason_tally.cpp
   common/sha256.cpp
   common/version.cpp
   config/json_fields.cpp

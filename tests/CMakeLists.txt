@@ -25,6 +25,7 @@ ballplate_test(config_tests
   config/data_paths_test.cpp
   common/latest_mailbox_test.cpp
   common/median_test.cpp
+  common/reason_tally_test.cpp
   common/event_log_test.cpp
   common/sha256_test.cpp
   config/schema_upgrade_test.cpp

@@ -3,12 +3,12 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
 #include <sstream>
 
+#include "ballplate/common/reason_tally.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
@@ -55,7 +55,8 @@ kept a moment for the ball) or none; corners_used counts the ChArUco corners of 
 this frame; tilt_sigma_deg is one standard deviation of the plate's tilt that the pose's points
 leave (their scatter about the pose, through how firmly they fix its rotation); reason says why
 a frame's pose was refused. Standard error ends with one line
-counting the refusals by reason. --calib may be left out for a recording the window made: the
+counting the refusals by reason (those that differ only in their figures as one, with the range
+the figures took). --calib may be left out for a recording the window made: the
 calibration (and level reference) it was recorded with are read from the .json beside it.
 )";
 
@@ -201,7 +202,7 @@ int runVisionCommand(int argc, char** argv) {
     std::vector<Seen> waiting;  // frames seen before the level they are measured against
     std::vector<vision::PlateObservation> levelPoses;
     int index = 0, plates = 0, balls = 0;
-    std::map<std::string, int> refusals;  // by reason
+    ReasonTally refusals;
     auto write = [&](const Seen& seen) {
         const vision::PlateObservation& fresh = seen.plate.tracked.pose;
         const bool used = seen.plate.tracked.state == vision::TrackedPlate::State::Fresh;
@@ -221,7 +222,7 @@ int runVisionCommand(int argc, char** argv) {
         plates += used;
         balls += seen.ball.found;
         if (!used)
-            ++refusals[seen.plate.problem.empty() ? "no plate" : seen.plate.problem];
+            refusals.add(seen.plate.problem.empty() ? "no plate" : seen.plate.problem);
     };
 
     cv::Mat frame;
@@ -283,14 +284,9 @@ int runVisionCommand(int argc, char** argv) {
                                   " frames showed the board before the source ended; no level "
                                   "reference written");
     }
-    std::string refused;
-    int refusedFrames = 0;
-    for (const auto& [why, count] : refusals) {
-        refused += (refused.empty() ? ": " : "; ") + why + " " + std::to_string(count);
-        refusedFrames += count;
-    }
     std::cerr << "ballplate vision: " << index << " frames, " << plates << " with a pose, "
-              << refusedFrames << " without" << refused << "\n";
+              << refusals.total() << " without"
+              << (refusals.total() > 0 ? ": " + refusals.summary() : std::string()) << "\n";
     if (args.has("--csv"))
         writeRows(args.values("--csv").at(0), rows.str());
     // A board file that does not match the print finds nothing in any frame: say why, not 0.
