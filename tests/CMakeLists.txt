@@ -126,7 +126,7 @@ endfunction()
 ballplate_gui_test(gui_tests gui/gui_test.cpp
   startsOnTheTwinAndBalances fitsALaptopScreen gainChangeReachesTheLoop
   manualTiltMovesThePlateOnlyWithTheControllerOff wizardCalibratesOnRenderedViews
-  stepAndPushTestATuning guiDoesNotSlowTheLoop writesPanelScreenshots
+  stepAndPushTestATuning theLoopRunsOnWhileTheWindowIsBusy writesPanelScreenshots
   takesTheLevelOverFramesAndShowsItsSpread tunesFromTheModelOnlyWhenApplied loadsAGainsFileWhole
   theTuningPanelSaysWhereTheRigFileIsNotTheTwins
   detectionSaysWhatToDoAndWarnsOfAPartBall)
@@ -156,8 +156,6 @@ ballplate_gui_test(gui_files_tests gui/gui_files_test.cpp
   commissionsATwinAndWritesTheFilesOnlyWhenAsked commissioningStopsOnItsStopButton
   theWindowsTwinIsTheTwinFilesRig
   commissioningTheRealRigNeedsItFreeAndALevelAndNamesAMissingCamera)
-# Measures real-time rates: must not share the cores with the other tests.
-set_tests_properties(Gui.guiDoesNotSlowTheLoop PROPERTIES RUN_SERIAL TRUE)
 # Designs gains from about 800 twin runs on the core the loop leaves it: 100–120 s beside the
 # other tests on two cores, so the usual safety net would cut it off on a busy machine.
 math(EXPR BALLPLATE_TUNING_GUI_TIMEOUT "3 * ${BALLPLATE_GUI_TIMEOUT}")
