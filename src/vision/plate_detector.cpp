@@ -146,11 +146,7 @@ bool PlateDetector::solvePlanar(const std::vector<cv::Point3f>& objectPoints,
     if (rvecs.size() == 2 && expectedNormal_) {
         // When the points cannot tell the two apart, the one nearer the expected orientation.
         const std::size_t other = 1 - best;
-        auto normalOf = [&](std::size_t i) {
-            PlateObservation o;
-            o.rvec = cv::Vec3d(rvecs[i]);
-            return o.normalInCamera();
-        };
+        auto normalOf = [&](std::size_t i) { return boardNormalInCamera(cv::Vec3d(rvecs[i])); };
         if (errors[other] < kAmbiguousErrorRatio * errors[best] + kAmbiguousErrorFloorPx &&
             normalOf(other).dot(*expectedNormal_) > normalOf(best).dot(*expectedNormal_))
             best = other;
@@ -194,11 +190,15 @@ std::vector<double> PlateDetector::residualsPx(const std::vector<cv::Point3f>& o
     return residuals;
 }
 
-cv::Vec3d PlateObservation::normalInCamera() const {
+cv::Vec3d boardNormalInCamera(const cv::Vec3d& rvec) {
     cv::Matx33d r;
     cv::Rodrigues(rvec, r);
     // Board z points into the print; the printed side faces out along −z.
     return -cv::Vec3d(r(0, 2), r(1, 2), r(2, 2));
+}
+
+cv::Vec3d PlateObservation::normalInCamera() const {
+    return boardNormalInCamera(rvec);
 }
 
 double cornerNoisePx(const std::vector<PlateObservation>& stillPoses) {
@@ -318,9 +318,9 @@ PlateObservation PlateDetector::track(const cv::Mat& gray, const PlateObservatio
     if (out.reprojectionPx > std::min(kMaxTrackedReprojectionPx, maxReprojectionPx_))
         return PlateObservation{};
     out.corners = static_cast<int>(ids.size());
-    out.coverage = coverageOf(cornerObjectPoints(ids), false);
-    out.tiltSigmaDeg =
-        detail::tiltSigmaDeg(cornerObjectPoints(ids), corners, out.rvec, out.tvec, camera_);
+    const std::vector<cv::Point3f> objectPoints = cornerObjectPoints(ids);
+    out.coverage = coverageOf(objectPoints, false);
+    out.tiltSigmaDeg = detail::tiltSigmaDeg(objectPoints, corners, out.rvec, out.tvec, camera_);
     out.markers = previous.markers;
     out.cornerPixels = corners;
     out.found = true;
@@ -425,9 +425,9 @@ PlateObservation PlateDetector::detectIn(const cv::Mat& fullGray, const cv::Rect
     }
     out.corners = static_cast<int>(cornerIds.size());
     out.reprojectionPx = rootMeanSquare(residuals);
-    out.coverage = coverageOf(cornerObjectPoints(cornerIds), false);
-    out.tiltSigmaDeg =
-        detail::tiltSigmaDeg(cornerObjectPoints(cornerIds), corners, out.rvec, out.tvec, camera_);
+    const std::vector<cv::Point3f> objectPoints = cornerObjectPoints(cornerIds);
+    out.coverage = coverageOf(objectPoints, false);
+    out.tiltSigmaDeg = detail::tiltSigmaDeg(objectPoints, corners, out.rvec, out.tvec, camera_);
     if (out.reprojectionPx > maxReprojectionPx_) {
         std::ostringstream why;
         why << std::fixed << std::setprecision(2) << "the board's pose fits its corners at "

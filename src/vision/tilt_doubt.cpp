@@ -4,14 +4,10 @@
 #include <limits>
 #include <opencv2/calib3d.hpp>
 
+#include "ballplate/vision/plate_detector.hpp"
+
 namespace ballplate::vision::detail {
 namespace {
-
-cv::Vec3d normalOf(const cv::Vec3d& rvec) {
-    cv::Matx33d r;
-    cv::Rodrigues(rvec, r);
-    return {r(0, 2), r(1, 2), r(2, 2)};
-}
 
 // d(normal)/d(rvec) by central differences: Rodrigues' own Jacobian is of the matrix, and
 // only its third column matters here.
@@ -22,7 +18,8 @@ cv::Matx33d normalJacobian(const cv::Vec3d& rvec) {
         cv::Vec3d plus = rvec, minus = rvec;
         plus[k] += kStepRad;
         minus[k] -= kStepRad;
-        const cv::Vec3d d = (normalOf(plus) - normalOf(minus)) * (0.5 / kStepRad);
+        const cv::Vec3d d =
+            (boardNormalInCamera(plus) - boardNormalInCamera(minus)) * (0.5 / kStepRad);
         for (int i = 0; i < 3; ++i)
             j(i, k) = d[i];
     }

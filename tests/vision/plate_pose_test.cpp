@@ -9,6 +9,7 @@
 #include "ballplate/vision/frame_tracker.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "ballplate/vision/plate_tracker.hpp"
+#include "grain.hpp"
 #include "rendered_scene.hpp"
 
 namespace ballplate::vision {
@@ -69,11 +70,7 @@ TEST_F(PlatePose, TheTiltsDoubtCoversTheScatterOfItsNormalUnderNoise) {
     std::vector<cv::Vec3d> normals;
     std::vector<double> doubtsDeg;
     for (int draw = 0; draw < 40; ++draw) {
-        cv::Mat grain(clean.size(), CV_16SC3), wide, noisy;
-        noise.fill(grain, cv::RNG::NORMAL, 0, 12);
-        clean.convertTo(wide, CV_16SC3);
-        cv::Mat(wide + grain).convertTo(noisy, CV_8UC3);
-        const PlateObservation seen = detector.detect(noisy);
+        const PlateObservation seen = detector.detect(withGrain(clean, 12, noise));
         ASSERT_TRUE(seen.found) << seen.reason;
         normals.push_back(seen.normalInCamera());
         doubtsDeg.push_back(seen.tiltSigmaDeg);

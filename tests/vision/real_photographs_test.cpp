@@ -19,6 +19,7 @@
 #include "ballplate/vision/calibration_session.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 #include "ballplate/vision/plate_tracker.hpp"
+#include "grain.hpp"
 
 namespace ballplate::vision {
 namespace {
@@ -163,12 +164,8 @@ TEST(RealPhotographs, SmallViewsInDoubtAreRefusedSoNoneAcceptedIsADegreeOff) {
                 for (double noiseSigma : {0.0, 6.0}) {
                     cv::Mat resized;
                     cv::resize(image, resized, size, 0, 0, interpolation);
-                    if (noiseSigma > 0) {
-                        cv::Mat grain(resized.size(), CV_16SC3), wide;
-                        noise.fill(grain, cv::RNG::NORMAL, 0, noiseSigma);
-                        resized.convertTo(wide, CV_16SC3);
-                        cv::Mat(wide + grain).convertTo(resized, CV_8UC3);
-                    }
+                    if (noiseSigma > 0)
+                        resized = testing_support::withGrain(resized, noiseSigma, noise);
                     ++views;
                     const PlateObservation seen = small.detect(resized);
                     const double offDeg = normalBetweenDeg(seen.rvec, reference.rvec);

@@ -31,6 +31,9 @@ struct PlateObservation {
     cv::Vec3d normalInCamera() const;
 };
 
+/// The printed side's normal, in the camera frame, of a board at rotation `rvec` (Rodrigues).
+cv::Vec3d boardNormalInCamera(const cv::Vec3d& rvec);
+
 /// The largest RMS fit a pose may have on a camera whose corners scatter by `noisePx` (a still
 /// plate's fit, or else the calibration's residual): four times that, at least 0.6 px; 1 px when
 /// nothing is known. (A good view fits near the camera's own noise; one fitting far worse is a
