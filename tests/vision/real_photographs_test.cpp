@@ -70,12 +70,9 @@ double rotationBetweenDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
     return radToDeg(cv::norm(difference));
 }
 
+// The angle between the board normals of two orientations.
 double normalBetweenDeg(const cv::Vec3d& a, const cv::Vec3d& b) {
-    cv::Matx33d ra, rb;
-    cv::Rodrigues(a, ra);
-    cv::Rodrigues(b, rb);
-    const cv::Vec3d na(ra(0, 2), ra(1, 2), ra(2, 2)), nb(rb(0, 2), rb(1, 2), rb(2, 2));
-    return radToDeg(std::acos(std::min(1.0, na.dot(nb))));
+    return radToDeg(std::acos(std::min(1.0, boardNormalInCamera(a).dot(boardNormalInCamera(b)))));
 }
 
 TEST(RealPhotographs, EveryViewGivesAPoseThatAgreesWithPlainOpenCv) {
