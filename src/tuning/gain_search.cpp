@@ -61,15 +61,21 @@ double validatedDampingRatio(const TuneRequest& request, const twin::TwinParams&
     return dampingRatioForOvershoot(request.overshootPct);
 }
 
-// Whether `inUse` (the gains in use's plain step, gentler moves) loses less of its planned step's
-// speed against `slowerPlain` than `slowerPlain` loses of the plain step's against it.
-bool losesLessThan(const Performance& inUse, const Performance& slowerPlain) {
-    if (!inUse.stepSettlingS || !slowerPlain.stepSettlingS || !inUse.plainStepSettlingS ||
-        !slowerPlain.plainStepSettlingS)
+// Whether `gentler` (the gains in use with gentler moves, so with their plain step) loses less
+// of the planned step's speed against `slowerPlain` than `slowerPlain` loses of the plain step's
+// against it, both on the median seed (as the plain step's bar is set), and leaves no seed's
+// planned step later than the gains in use (`inUse`) leave it: a gentler move grazing the band
+// for 15 s on one seed is no answer to a plain step 5 % slower.
+bool losesLessThan(const Performance& gentler, const Performance& slowerPlain,
+                   const Performance& inUse) {
+    if (!gentler.typicalStepSettlingS || !slowerPlain.typicalStepSettlingS ||
+        !gentler.typicalPlainStepSettlingS || !slowerPlain.typicalPlainStepSettlingS ||
+        !gentler.stepSettlingS || !inUse.stepSettlingS)
         return false;
-    const double plannedLost = *inUse.stepSettlingS / *slowerPlain.stepSettlingS;
-    const double plainLost = *slowerPlain.plainStepSettlingS / *inUse.plainStepSettlingS;
-    return plannedLost < plainLost;
+    const double plannedLost = *gentler.typicalStepSettlingS / *slowerPlain.typicalStepSettlingS;
+    const double plainLost =
+        *slowerPlain.typicalPlainStepSettlingS / *gentler.typicalPlainStepSettlingS;
+    return plannedLost < plainLost && *gentler.stepSettlingS <= *inUse.stepSettlingS;
 }
 
 }  // namespace
@@ -356,9 +362,8 @@ TuneResult GainSearch::checkOnFreshNoise() {
     // all that overshoots. Rather than lose the plain step's speed to `slowerPlain`, they serve
     // where, like the gains in use, they keep the overshoot asked on the median seed, with the
     // search's point in hand (a new design must on every seed), and lose a smaller share
-    // of the planned step, on its worst seed, than that design loses of the plain step: a gentler
-    // move grazing the band for 15 s on one seed is no answer to a plain step 5 % slower. Else,
-    // where the gains in use miss the request, they serve as any design does.
+    // of the planned step than that design loses of the plain step (losesLessThan). Else, where
+    // the gains in use miss the request, they serve as any design does.
     std::vector<Candidate> gentlerInUse;
     if (!chosen && (slowerPlain || !currentMeets_))
         gentlerInUse = gentlerMovesOf(current_);
@@ -366,9 +371,10 @@ TuneResult GainSearch::checkOnFreshNoise() {
         const Performance p = measured(gentlerInUse[i]);
         reportProgress(0.98);
         noteIfLate(&gentlerInUse[i], p);
-        const bool serves = slowerPlain ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
-                                              losesLessThan(p, slowerPlainMeasured)
-                                        : meetsRequestNoSlowerThan(p, inUseBar);
+        const bool serves = slowerPlain
+                                ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
+                                      losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
+                                : meetsRequestNoSlowerThan(p, inUseBar);
         if (serves) {
             chosen = &gentlerInUse[i];
             result_.measured = p;

@@ -156,8 +156,9 @@ TEST(Tuning, GainsTunedForAnotherTwinAreNoSlowerThanTheDefaultsThereAndDropNothi
 
 // A slow camera on slow servos with play (170 ms, 83 fps, 192 deg/s, 1.8 deg): the default
 // gains overshoot the planned step past the 5 % asked, and stiffer designs lose the ball to a
-// push. Softer gains with moves gentler than the default 6 deg per loop delay are served, and
-// on the check's fresh noise they keep the overshoot asked and drop nothing.
+// push. Gains with moves gentler than the default 6 deg per loop delay are served (the defaults'
+// own, which keep their plain step, where softer gains would lose it), and on the check's fresh
+// noise they keep the overshoot asked and drop nothing.
 TEST(Tuning, ASlowRigWithPlayIsServedWithGentlerMoves) {
     twin::TwinParams slowWithPlay;
     slowWithPlay.cameraLatencyS = 0.170;
@@ -201,7 +202,8 @@ TEST(Tuning, GainsInUseThatTypicallyKeepTheOvershootAreTheBar) {
 // every design that keeps the planned step within 5 % is slower on the plain step (1.46 against
 // 1.23 s on the held-out seeds for the first). The defaults with gentler moves keep their own
 // plain step and, on the median seed with a point in hand, the overshoot, losing less of the
-// planned step's worst seed than that design loses of the plain step's, so they serve.
+// planned step on the median seed than that design loses of the plain step there, and no seed's
+// planned step is later than the defaults leave it, so they serve.
 TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
     const twin::TwinParams rig4 = twin::drawTwins(5, 2029)[4];
     const control::ControllerGains defaults = control::defaultControllerGains();
