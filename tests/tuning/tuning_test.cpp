@@ -224,6 +224,33 @@ TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
               << bench(v.defaults.typicalStepSettlingS) << " s)\n";
 }
 
+// A drawn rig (139 ms, 21 fps, 1.5° play; seed 2033's 16th) with the shipped rig file: the
+// defaults' planned step overshoots 5.3 % on the check's median seed, and the first design that
+// keeps it is 40 % slower on the plain step typically (2.04 against 1.46 s), though quicker on
+// one check seed where the defaults' plain step took 5.5 s. Weighed on the median seed, the
+// defaults with gentler moves lose less of the planned step than that design loses of the plain
+// one, so they serve and the plain step keeps its speed (by the worst seeds, the design served).
+TEST(Tuning, GentlerGainsInUseAreWeighedOnTheMedianSeedNotOnOneSlowPlainSeed) {
+    const twin::TwinParams rig15 = twin::drawTwins(16, 2033)[15];
+    const control::ControllerGains defaults = control::defaultControllerGains();
+    const RigVerdict v = judgeTuning(shippedRig(), rig15, false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    EXPECT_GT(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(0.0), 5.0);
+    EXPECT_DOUBLE_EQ(v.fastest.chosen.gains.x.kpDegPerCm(), defaults.x.kpDegPerCm());
+    EXPECT_LT(v.fastest.chosen.gains.moveTiltPerLoopDelayRad,
+              defaults.moveTiltPerLoopDelayRad - 1e-9);
+    EXPECT_LE(v.tuned.typicalPlainStepSettlingS.value_or(99.0),
+              1.05 * v.defaults.typicalPlainStepSettlingS.value_or(0.0));
+    EXPECT_LT(v.tuned.typicalStepSettlingS.value_or(99.0),
+              v.defaults.typicalStepSettlingS.value_or(0.0));
+    EXPECT_TRUE(v.tunerPasses());
+    std::cout << "moves " << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
+              << " deg per loop delay: planned " << bench(v.tuned.typicalStepSettlingS)
+              << " s (defaults " << bench(v.defaults.typicalStepSettlingS) << " s), plain "
+              << bench(v.tuned.typicalPlainStepSettlingS) << " s (defaults "
+              << bench(v.defaults.typicalPlainStepSettlingS) << " s)\n";
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
