@@ -2,9 +2,21 @@
 
 #include <cctype>
 #include <cstdlib>
+#include <limits>
 
 namespace ballplate {
 namespace {
+
+bool isDigit(char c) {
+    return std::isdigit(static_cast<unsigned char>(c)) != 0;
+}
+
+// Where the run of digits from `i` ends.
+std::size_t digitsEnd(const std::string& text, std::size_t i) {
+    while (i < text.size() && isDigit(text[i]))
+        ++i;
+    return i;
+}
 
 // `reason` split into the text between its figures (unsigned decimals) and the figures.
 void split(const std::string& reason, std::vector<std::string>* words,
@@ -12,19 +24,13 @@ void split(const std::string& reason, std::vector<std::string>* words,
     std::string word;
     std::size_t i = 0;
     while (i < reason.size()) {
-        if (!std::isdigit(static_cast<unsigned char>(reason[i]))) {
+        if (!isDigit(reason[i])) {
             word += reason[i++];
             continue;
         }
-        std::size_t end = i;
-        while (end < reason.size() && std::isdigit(static_cast<unsigned char>(reason[end])))
-            ++end;
-        if (end + 1 < reason.size() && reason[end] == '.' &&
-            std::isdigit(static_cast<unsigned char>(reason[end + 1]))) {
-            ++end;
-            while (end < reason.size() && std::isdigit(static_cast<unsigned char>(reason[end])))
-                ++end;
-        }
+        std::size_t end = digitsEnd(reason, i);
+        if (end + 1 < reason.size() && reason[end] == '.' && isDigit(reason[end + 1]))
+            end = digitsEnd(reason, end + 1);
         words->push_back(word);
         word.clear();
         figures->push_back(reason.substr(i, end - i));
@@ -43,23 +49,20 @@ void ReasonTally::add(const std::string& reason) {
         key += word + '\x1f';  // a separator no reason holds
     Entry& entry = entries_[key];
     if (entry.count == 0) {
+        constexpr double kNone = std::numeric_limits<double>::infinity();
         entry.words = words;
-        for (const std::string& text : figures) {
-            const double value = std::strtod(text.c_str(), nullptr);
-            entry.figures.push_back({value, value, text, text});
+        entry.figures.assign(figures.size(), Figure{kNone, -kNone, {}, {}});
+    }
+    for (std::size_t k = 0; k < figures.size(); ++k) {
+        Figure& figure = entry.figures[k];
+        const double value = std::strtod(figures[k].c_str(), nullptr);
+        if (value < figure.low) {
+            figure.low = value;
+            figure.lowText = figures[k];
         }
-    } else {
-        for (std::size_t k = 0; k < figures.size(); ++k) {
-            Figure& figure = entry.figures[k];
-            const double value = std::strtod(figures[k].c_str(), nullptr);
-            if (value < figure.low) {
-                figure.low = value;
-                figure.lowText = figures[k];
-            }
-            if (value > figure.high) {
-                figure.high = value;
-                figure.highText = figures[k];
-            }
+        if (value > figure.high) {
+            figure.high = value;
+            figure.highText = figures[k];
         }
     }
     ++entry.count;

@@ -4,6 +4,7 @@
 #include <limits>
 #include <opencv2/calib3d.hpp>
 
+#include "ballplate/common/units.hpp"
 #include "ballplate/vision/plate_detector.hpp"
 
 namespace ballplate::vision::detail {
@@ -60,7 +61,7 @@ double tiltSigmaDeg(const std::vector<cv::Point3f>& objectPoints,
     const double largest = eigenvalues.at<double>(0);
     if (!std::isfinite(largest))
         return kUnfixed;
-    return std::sqrt(std::max(0.0, largest)) * 180.0 / CV_PI;
+    return radToDeg(std::sqrt(std::max(0.0, largest)));
 }
 
 }  // namespace ballplate::vision::detail

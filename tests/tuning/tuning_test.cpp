@@ -197,6 +197,25 @@ TEST(Tuning, GainsInUseThatTypicallyKeepTheOvershootAreTheBar) {
               << bench(v.defaults.typicalStepSettlingS) << " s)\n";
 }
 
+// On a rig whose defaults overshoot the planned step past 5 % on the check's median seed: the
+// defaults themselves are served with gentler moves, which keep their plain step on the held-out
+// seeds, and the rig passes. Prints the moves and both steps beside the defaults'.
+void expectTheDefaultsServeWithGentlerMoves(const RigVerdict& v) {
+    const control::ControllerGains defaults = control::defaultControllerGains();
+    EXPECT_GT(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(0.0), 5.0);
+    EXPECT_DOUBLE_EQ(v.fastest.chosen.gains.x.kpDegPerCm(), defaults.x.kpDegPerCm());
+    EXPECT_LT(v.fastest.chosen.gains.moveTiltPerLoopDelayRad,
+              defaults.moveTiltPerLoopDelayRad - 1e-9);
+    EXPECT_LE(v.tuned.typicalPlainStepSettlingS.value_or(99.0),
+              1.05 * v.defaults.typicalPlainStepSettlingS.value_or(0.0));
+    EXPECT_TRUE(v.tunerPasses());
+    std::cout << "moves " << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
+              << " deg per loop delay: planned " << bench(v.tuned.typicalStepSettlingS)
+              << " s (defaults " << bench(v.defaults.typicalStepSettlingS) << " s), plain "
+              << bench(v.tuned.typicalPlainStepSettlingS) << " s (defaults "
+              << bench(v.defaults.typicalPlainStepSettlingS) << " s)\n";
+}
+
 // A drawn rig (126 ms, 38 fps, 1.9° play; seed 2029's fifth) with the shipped rig file: the
 // defaults' planned step overshoots (5.3 % on the median seed) but their plain one does not, and
 // every design that keeps the planned step within 5 % is slower on the plain step (1.46 against
@@ -205,23 +224,10 @@ TEST(Tuning, GainsInUseThatTypicallyKeepTheOvershootAreTheBar) {
 // planned step on the median seed than that design loses of the plain step there, and no seed's
 // planned step is later than the defaults leave it, so they serve.
 TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
-    const twin::TwinParams rig4 = twin::drawTwins(5, 2029)[4];
-    const control::ControllerGains defaults = control::defaultControllerGains();
-    const RigVerdict v = judgeTuning(shippedRig(), rig4, false);
+    const RigVerdict v = judgeTuning(shippedRig(), twin::drawTwins(5, 2029)[4], false);
     ASSERT_TRUE(v.served()) << v.fastest.refusal;
-    EXPECT_GT(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(0.0), 5.0);
-    EXPECT_DOUBLE_EQ(v.fastest.chosen.gains.x.kpDegPerCm(), defaults.x.kpDegPerCm());
-    EXPECT_LT(v.fastest.chosen.gains.moveTiltPerLoopDelayRad,
-              defaults.moveTiltPerLoopDelayRad - 1e-9);
+    expectTheDefaultsServeWithGentlerMoves(v);
     EXPECT_LE(v.fastest.measured.typicalStepOvershootPct.value_or(100.0), 4.0);
-    EXPECT_LE(v.tuned.typicalPlainStepSettlingS.value_or(99.0),
-              1.05 * v.defaults.typicalPlainStepSettlingS.value_or(0.0));
-    EXPECT_TRUE(v.tunerPasses());
-    std::cout << "moves " << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
-              << " deg per loop delay: plain " << bench(v.tuned.typicalPlainStepSettlingS)
-              << " s (defaults " << bench(v.defaults.typicalPlainStepSettlingS) << " s), planned "
-              << bench(v.tuned.typicalStepSettlingS) << " s (defaults "
-              << bench(v.defaults.typicalStepSettlingS) << " s)\n";
 }
 
 // A drawn rig (139 ms, 21 fps, 1.5° play; seed 2033's 16th) with the shipped rig file: the
@@ -231,24 +237,11 @@ TEST(Tuning, ThePlainStepsSpeedIsKeptByTheGainsInUseWithGentlerMoves) {
 // defaults with gentler moves lose less of the planned step than that design loses of the plain
 // one, so they serve and the plain step keeps its speed (by the worst seeds, the design served).
 TEST(Tuning, GentlerGainsInUseAreWeighedOnTheMedianSeedNotOnOneSlowPlainSeed) {
-    const twin::TwinParams rig15 = twin::drawTwins(16, 2033)[15];
-    const control::ControllerGains defaults = control::defaultControllerGains();
-    const RigVerdict v = judgeTuning(shippedRig(), rig15, false);
+    const RigVerdict v = judgeTuning(shippedRig(), twin::drawTwins(16, 2033)[15], false);
     ASSERT_TRUE(v.served()) << v.fastest.refusal;
-    EXPECT_GT(v.fastest.currentMeasured.typicalStepOvershootPct.value_or(0.0), 5.0);
-    EXPECT_DOUBLE_EQ(v.fastest.chosen.gains.x.kpDegPerCm(), defaults.x.kpDegPerCm());
-    EXPECT_LT(v.fastest.chosen.gains.moveTiltPerLoopDelayRad,
-              defaults.moveTiltPerLoopDelayRad - 1e-9);
-    EXPECT_LE(v.tuned.typicalPlainStepSettlingS.value_or(99.0),
-              1.05 * v.defaults.typicalPlainStepSettlingS.value_or(0.0));
+    expectTheDefaultsServeWithGentlerMoves(v);
     EXPECT_LT(v.tuned.typicalStepSettlingS.value_or(99.0),
               v.defaults.typicalStepSettlingS.value_or(0.0));
-    EXPECT_TRUE(v.tunerPasses());
-    std::cout << "moves " << radToDeg(v.fastest.chosen.gains.moveTiltPerLoopDelayRad)
-              << " deg per loop delay: planned " << bench(v.tuned.typicalStepSettlingS)
-              << " s (defaults " << bench(v.defaults.typicalStepSettlingS) << " s), plain "
-              << bench(v.tuned.typicalPlainStepSettlingS) << " s (defaults "
-              << bench(v.defaults.typicalPlainStepSettlingS) << " s)\n";
 }
 
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
