@@ -74,9 +74,16 @@ void BallEstimator::setBiasDriftShare(double share) {
     biasDriftShare_ = share;
 }
 
+void BallEstimator::setAccelerationNoiseShare(double share) {
+    if (!(share > 0.0 && share <= 1.0))
+        throw std::invalid_argument("acceleration noise share must be within (0, 1]");
+    accelerationNoiseShare_ = share;
+}
+
 void BallEstimator::reset(const kinematics::Tilt& tiltInForce) {
     initialised_ = false;
     biasDriftShare_ = 1.0;
+    accelerationNoiseShare_ = 1.0;
     commands_.clear();
     restingAccelerationMps2_ = ballAcceleration(tiltInForce);
 }
@@ -197,7 +204,8 @@ void BallEstimator::measure(const BallMeasurement& m) {
         Eigen::Matrix3d f;
         const double c = params_.dampingPerS();
         f << 1.0, dt - 0.5 * c * dt * dt, 0.5 * dt * dt, 0.0, 1.0 - c * dt, dt, 0.0, 0.0, 1.0;
-        const double qa = tuning_.accelerationNoiseMps2 * tuning_.accelerationNoiseMps2;
+        const double a = accelerationNoiseShare_ * tuning_.accelerationNoiseMps2;
+        const double qa = a * a;
         const double drift = biasDriftShare_ * tuning_.biasDriftMps2PerRootS;
         const double qb = drift * drift;
         Eigen::Matrix3d noise = Eigen::Matrix3d::Zero();

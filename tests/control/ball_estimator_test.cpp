@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "ballplate/common/units.hpp"
@@ -219,6 +220,55 @@ TEST(BallEstimator, AHeldShareOutside0To1IsRefusedAndAResetEndsIt) {
     EXPECT_DOUBLE_EQ(estimator.biasDriftShare(), 0.05);
     estimator.reset();
     EXPECT_DOUBLE_EQ(estimator.biasDriftShare(), 1.0);
+}
+
+// A still ball under 0.3 mm of noise at 30 fps: trusting the model twice as much (half the
+// unmodelled acceleration) leaves the estimated rate, which the PID's derivative acts on, much
+// quieter; a white-acceleration filter's rate noise goes as that noise to the 3/4 (0.59 at half).
+TEST(BallEstimator, HalfTheAccelerationNoiseQuietsTheRateOfAStillBall) {
+    const EstimatorTuning tuning{0.0, 0.1, 0.0};
+    BallEstimator asTuned(quietParams(), tuning), trusting(quietParams(), tuning);
+    trusting.setAccelerationNoiseShare(0.5);
+    std::mt19937 random(11);
+    std::normal_distribution<double> noise(0.0, 0.0003);
+    double rate[2] = {}, position[2] = {};
+    int count = 0;
+    for (BallEstimator* e : {&asTuned, &trusting})
+        e->commandSent(-1.0, {});
+    for (int k = 0; k <= 900; ++k) {
+        const double t = k / 30.0;
+        const BallMeasurement m{true, noise(random), noise(random), t, {}};
+        asTuned.measure(m);
+        trusting.measure(m);
+        if (t < 3.0)  // past the start
+            continue;
+        int i = 0;
+        for (const BallEstimator* e : {&asTuned, &trusting}) {
+            const EstimatedBall b = e->predictAt(t);
+            rate[i] += b.vxMps * b.vxMps + b.vyMps * b.vyMps;
+            position[i] += b.xM * b.xM + b.yM * b.yM;
+            ++i;
+        }
+        ++count;
+    }
+    const double rateRatio = std::sqrt(rate[1] / rate[0]);
+    std::printf("rate noise at half the acceleration noise: %.2f of it as tuned; position %.2f\n",
+                rateRatio, std::sqrt(position[1] / position[0]));
+    EXPECT_LT(rateRatio, 0.8);
+    EXPECT_GT(rateRatio, 0.4);
+    EXPECT_LT(position[1], position[0]);
+    EXPECT_GT(count, 800);
+}
+
+TEST(BallEstimator, AnAccelerationNoiseShareOutside0To1IsRefusedAndAResetEndsIt) {
+    BallEstimator estimator(quietParams());
+    EXPECT_THROW(estimator.setAccelerationNoiseShare(0.0), std::invalid_argument);
+    EXPECT_THROW(estimator.setAccelerationNoiseShare(1.5), std::invalid_argument);
+    EXPECT_THROW(estimator.setAccelerationNoiseShare(std::nan("")), std::invalid_argument);
+    estimator.setAccelerationNoiseShare(0.5);
+    EXPECT_DOUBLE_EQ(estimator.accelerationNoiseShare(), 0.5);
+    estimator.reset();
+    EXPECT_DOUBLE_EQ(estimator.accelerationNoiseShare(), 1.0);
 }
 
 TEST(BallEstimator, UnseenAndNaNMeasurementsAreIgnored) {

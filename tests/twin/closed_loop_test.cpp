@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <tuple>
@@ -479,9 +480,33 @@ TEST_F(ClosedLoop, ACommissionedRigLearnsThePathCloser) {
     }
 }
 
+// The target for learnt paths on the default twin with its commissioned file: the 8 cm circle in
+// 4 s and the 7 cm figure-eight in 8 s within 0.3 mm RMS from the path over laps 4-20, the mean
+// of seeds 1-3 (0.29 and 0.28 mm; 0.33 and 0.30 before a learnt path smoothed the ball's rate:
+// what is left is camera noise, and the hold's floor on this twin is 0.27 mm).
+TEST_F(ClosedLoop, ACommissionedDefaultTwinLearnsCircleAndFigureEightWithinThreeTenthsOfAMm) {
+    config::RigConfig commissioned = rig;
+    commissioned.rollingDampingPerS = 0.0;
+    for (const char* name : {"fast-circle", "figure8"}) {
+        double meanMm = 0.0;
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            Scenario path = builtinScenario(name);
+            const double lapS = path.trajectory->spec.periodS;
+            path.durationS = 20 * lapS;
+            path.learnLaps = true;
+            path.seed = seed;
+            const SimRun r = runClosedLoop(commissioned, path, control::defaultControllerGains());
+            ASSERT_FALSE(r.fellAtS) << name << " seed " << seed;
+            meanMm += 1000.0 * rmsFromPathM(r, path.trajectory->spec, 3 * lapS) / 3.0;
+        }
+        std::printf("%s learnt, commissioned: laps 4-20 %.3f mm, seeds 1-3\n", name, meanMm);
+        EXPECT_LE(meanMm, 0.30) << name;
+    }
+}
+
 // Learning over drawn rigs, each with the rig file its commissioning writes (play and damping):
-// the 8 cm circle over laps 4-20 is closer learnt than not (0.51-0.63 against 0.75-0.92 mm;
-// 1.33 against 1.55 and 0.93 against 1.08 on the two with 1.8-2° of play), and the last five
+// the 8 cm circle over laps 4-20 is closer learnt than not (0.50-0.67 against 0.75-0.92 mm;
+// 1.33 against 1.55 and 0.87 against 1.08 on the two with 1.8-2° of play), and the last five
 // laps are no worse than laps 4-8 beyond a lap's scatter, on each of six rigs (seed 5).
 TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
     for (const TwinParams& twin : drawTwins(6, 5)) {

@@ -56,8 +56,9 @@ class BallController {
     /// the setpoint jumps. Throws std::invalid_argument if the limits are invalid.
     void setMoveLimits(const std::optional<MoveLimits>& limits);
     /// Whether the path's laps are being learnt (control::LapLearner): on a commissioned rig
-    /// (the estimator's damping measured) the plate-offset estimate then drifts more slowly,
-    /// since what repeats round the lap is the learner's to take.
+    /// (the estimator's damping measured) the plate-offset estimate then drifts more slowly and
+    /// the ball's rate is smoothed more, since what repeats round the lap is the learner's to
+    /// take.
     void setLapsLearnt(bool learnt) { lapsLearnt_ = learnt; }
     const std::optional<MoveLimits>& moveLimits() const { return moveLimits_; }
     /// The move under way or last made, if any.
@@ -108,6 +109,9 @@ class BallController {
     StreamFollower::Loop streamLoop() const;
     // Lets the estimator's offset drift slowly while the ball is held at a point.
     void watchHold(const BallMeasurement& ball, const Setpoint& target, double nowS);
+    // A learnt path on a commissioned rig smooths the ball's rate (see the .cpp); otherwise
+    // the gains' own filter and noise.
+    void smoothWhileLearnt(bool learnt);
     // An unseen ball is not held.
     void endHold();
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.

@@ -75,8 +75,13 @@ class BallEstimator {
     /// the share is within 0..1.
     void setBiasDriftShare(double share);
     double biasDriftShare() const { return biasDriftShare_; }
+    /// Scales the tuning's unmodelled acceleration from the next measurement on (1: as tuned;
+    /// less trusts the ball model more and passes less camera noise on). Throws
+    /// std::invalid_argument unless the share is within (0, 1].
+    void setAccelerationNoiseShare(double share);
+    double accelerationNoiseShare() const { return accelerationNoiseShare_; }
 
-    /// Forgets the state, the command history and any hold's share of the drift; the plate
+    /// Forgets the state, the command history and any shares of the drift and noise; the plate
     /// holds `tiltInForce` until the first command sent from now on takes effect.
     void reset(const kinematics::Tilt& tiltInForce = {});
     /// Records a tilt command sent at `sentS`; it moves the plate the tuning's delay later.
@@ -119,6 +124,7 @@ class BallEstimator {
     EstimatorParams params_;
     EstimatorTuning tuning_;
     double biasDriftShare_ = 1.0;
+    double accelerationNoiseShare_ = 1.0;
     double heldFromBiasVariance_ = 0.0;  // the offset's variance as a hold began
     bool initialised_ = false;
     double stateTimeS_ = 0.0;
