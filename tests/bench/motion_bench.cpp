@@ -139,12 +139,15 @@ int main() {
             commissionedLearnt.repeatingMm, commissionedLearnt.varyingMm);
     }
     // Through rendered frames the vision's own error is part of what repeats each lap.
-    const LapFigures renderedLearnt =
-        learntFromLapFour(twin::builtinScenario("fast-circle"), true, commissioned, true);
-    std::printf(
-        "  circle r 8 cm, 4 s, learnt commissioned through rendered frames, laps 4-20, "
-        "seeds 1-3: %.2f\n    of which the same each lap %.2f, varying %.2f\n",
-        renderedLearnt.rmsMm, renderedLearnt.repeatingMm, renderedLearnt.varyingMm);
+    for (const auto& [name, scenario] : {std::pair{"circle r 8 cm, 4 s", "fast-circle"},
+                                         std::pair{"figure-eight r 7 cm, 8 s", "figure8"}}) {
+        const LapFigures renderedLearnt =
+            learntFromLapFour(twin::builtinScenario(scenario), true, commissioned, true);
+        std::printf(
+            "  %s, learnt commissioned through rendered frames, laps 4-20, "
+            "seeds 1-3: %.2f\n    of which the same each lap %.2f, varying %.2f\n",
+            name, renderedLearnt.rmsMm, renderedLearnt.repeatingMm, renderedLearnt.varyingMm);
+    }
     // The same learnt circle on drawn rigs, each with the file its commissioning writes: the
     // offset's drift while laps are learnt depends on the camera's rate, so the rigs are
     // grouped by it.
