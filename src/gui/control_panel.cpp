@@ -177,6 +177,15 @@ void ControlPanel::refresh() {
     refreshing_ = false;
 }
 
+QString ControlPanel::withLapsLearnt(const QString& running, int lapsLearnt) {
+    if (lapsLearnt < 0)
+        return running;
+    if (lapsLearnt == 0)
+        return tr("%1, learning from the next lap").arg(running);
+    return lapsLearnt == 1 ? tr("%1, learnt from 1 lap").arg(running)
+                           : tr("%1, learnt from %2 laps").arg(running).arg(lapsLearnt);
+}
+
 QString ControlPanel::runningText(const pipeline::LoopSnapshot& s) {
     if (safety::isLatched(s.arming))
         return tr("Stopped: nothing runs until the stop is cleared");
@@ -208,18 +217,14 @@ QString ControlPanel::runningText(const pipeline::LoopSnapshot& s) {
                                         .arg(mToCm(path.radiusM), 0, 'f', 1)
                                         .arg(path.periodS, 0, 'f', 1)
                                         .arg(static_cast<int>(s.targetElapsedS / path.periodS) + 1);
-            if (s.lapsLearnt < 0)
-                return running;
-            if (s.lapsLearnt == 0)
-                return tr("%1, learning from the next lap").arg(running);
-            return s.lapsLearnt == 1 ? tr("%1, learnt from 1 lap").arg(running)
-                                     : tr("%1, learnt from %2 laps").arg(running).arg(s.lapsLearnt);
+            return withLapsLearnt(running, s.lapsLearnt);
         }
         case pipeline::TargetKind::DrawnPath:
-            return tr("Running the drawn path (%1 points) at %2 cm/s, for %3 s")
-                .arg(s.drawnPathPoints)
-                .arg(mToCm(s.drawnPathSpeedMps), 0, 'f', 1)
-                .arg(s.targetElapsedS, 0, 'f', 0);
+            return withLapsLearnt(tr("Running the drawn path (%1 points) at %2 cm/s, for %3 s")
+                                      .arg(s.drawnPathPoints)
+                                      .arg(mToCm(s.drawnPathSpeedMps), 0, 'f', 1)
+                                      .arg(s.targetElapsedS, 0, 'f', 0),
+                                  s.lapsLearnt);
         case pipeline::TargetKind::Point:
             break;
     }

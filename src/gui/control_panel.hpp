@@ -39,6 +39,8 @@ class ControlPanel : public QWidget {
     void disturbed();
 
   private:
+    // `running` with what the path's laps have taught so far (lapsLearnt < 0: not learnt).
+    static QString withLapsLearnt(const QString& running, int lapsLearnt);
     void pushGains();
     void chooseGainsFile();
     void pushTarget();

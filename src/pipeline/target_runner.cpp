@@ -4,6 +4,13 @@
 #include <cmath>
 
 namespace ballplate::pipeline {
+namespace {
+
+// A lap shorter than this (a dot, a scribble walked fast) is mostly the loop's own delay: what
+// comes back each lap there is not the path's.
+constexpr double kLeastDrawnLapS = 1.0;
+
+}  // namespace
 
 void TargetRunner::take(const TargetSettings& target, double nowS) {
     if (target_ && *target_ == target)
@@ -28,8 +35,16 @@ void TargetRunner::learnLaps(bool on) {
 
 void TargetRunner::startLearning() {
     laps_.reset();
-    if (learnLaps_ && target_ && target_->trajectory && target_->sequence.empty())
+    if (!learnLaps_ || !target_ || !target_->sequence.empty())
+        return;
+    if (target_->trajectory) {
         laps_.emplace(target_->trajectory->periodS);
+    } else if (drawnLoop_ && target_->drawnPathSpeedMps > 0.0) {
+        // A drawn path is walked round at its speed: its lap is its length at that speed.
+        const double lapS = drawnLoop_->lengthM() / target_->drawnPathSpeedMps;
+        if (lapS >= kLeastDrawnLapS)
+            laps_.emplace(lapS);
+    }
 }
 
 void TargetRunner::observe(double nowS, const control::BallMeasurement& ball) {

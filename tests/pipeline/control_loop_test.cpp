@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ballplate/control/rounded_loop.hpp"
 #include "ballplate/control/trajectory.hpp"
 #include "ballplate/pipeline/capture_feed.hpp"
 #include "ballplate/pipeline/level_capture.hpp"
@@ -276,6 +277,42 @@ TEST(ControlLoop, FollowsADrawnPath) {
     std::printf("drawn square at 4 cm/s: worst error %.1f mm\n", worst * 1000);
     // The corners are arcs now (12 mm worst when they were sharp turns the ball cut).
     EXPECT_LT(worst, 0.004);
+}
+
+// A drawn path's laps are learnt as a generated path's are: a rounded 8 cm square walked at
+// 8 cm/s (a lap of 3.3 s), through rendered frames, is followed closer over laps 4-7 learnt than
+// not.
+TEST(ControlLoop, LearnsADrawnPathLapByLap) {
+    LoopSettings settings;
+    settings.target.drawnPath = {{-0.04, -0.04}, {0.04, -0.04}, {0.04, 0.04}, {-0.04, 0.04}};
+    settings.target.drawnPathSpeedMps = 0.08;
+    const double lapS = control::drawnPathLoop(settings.target.drawnPath, 0.08).lengthM() / 0.08;
+    double rmsMm[2] = {};
+    int lapsLearnt = 0;
+    for (int learn = 0; learn < 2; ++learn) {
+        auto loop = twinLoop();
+        loop->twinFeed()->placeBall(0.0, 0.0);
+        settings.learnLaps = learn == 1;
+        double sum = 0.0;
+        int n = 0;
+        LoopSnapshot s;
+        do {
+            s = loop->tick(settings).value();
+            ASSERT_TRUE(s.twinBallOnPlate) << "learnt " << learn << " at " << s.timeS << " s";
+            if (s.timeS > 3.0 * lapS) {
+                sum += std::pow(s.twinBallXM - s.setpoint.xM, 2) +
+                       std::pow(s.twinBallYM - s.setpoint.yM, 2);
+                ++n;
+            }
+        } while (s.timeS < 7.0 * lapS);
+        rmsMm[learn] = 1000.0 * std::sqrt(sum / n);
+        if (learn == 1)
+            lapsLearnt = s.lapsLearnt;
+    }
+    std::printf("drawn square at 8 cm/s, laps 4-7: %.2f mm learnt, %.2f mm not (%d laps learnt)\n",
+                rmsMm[1], rmsMm[0], lapsLearnt);
+    EXPECT_GE(lapsLearnt, 5);
+    EXPECT_LT(rmsMm[1], 0.8 * rmsMm[0]);
 }
 
 // A ball knocked off the plate: the loop says so and levels the plate.

@@ -50,5 +50,43 @@ TEST(TargetRunner, LearntLapsMoveTheAimAndANewPathForgetsThem) {
     EXPECT_EQ(s.lapsLearnt, -1);
 }
 
+// A drawn path is learnt as a generated one is: its lap is its length at its speed (a rounded
+// 8 cm square at 8 cm/s, just under 4 s), and the aim moves by 0.3 of what the ball ran off it
+// per lap learnt. A path drawn too small to have a lap of a second is not learnt.
+TEST(TargetRunner, ADrawnPathIsLearntLapByLapAndATinyOneIsNot) {
+    TargetSettings square;
+    square.drawnPath = {{-0.04, -0.04}, {0.04, -0.04}, {0.04, 0.04}, {-0.04, 0.04}};
+    square.drawnPathSpeedMps = 0.08;
+    const double lapS = control::drawnPathLoop(square.drawnPath, 0.08).lengthM() / 0.08;
+    ASSERT_GT(lapS, 3.0);
+    ASSERT_LT(lapS, 4.0);
+    TargetRunner runner(0.14);
+    runner.learnLaps(true);
+    runner.take(square, 0.0);
+    ASSERT_TRUE(runner.learning());
+    // The ball runs 2 mm to the +x side of the path all the way round.
+    for (double t = 0.0; t < 4.0 * lapS; t += 1.0 / 30.0) {
+        const control::Setpoint p = runner.at(t);
+        runner.observe(t, {true, p.xM + 0.002, p.yM, t, {}});
+    }
+    LoopSnapshot s;
+    runner.describe(4.0 * lapS, &s);
+    EXPECT_EQ(s.lapsLearnt, 2);  // the first lap is only watched; laps 2 and 3 are learnt
+    const double t = 4.0 * lapS + 0.3 * lapS;
+    const control::Setpoint path = runner.at(t), aim = runner.aimAt(t);
+    EXPECT_NEAR(aim.xM - path.xM, -2 * 0.3 * 0.002, 1e-4);
+    EXPECT_NEAR(aim.yM - path.yM, 0.0, 1e-4);
+    // The next lap of the path is the same as this one: the lap is the loop's.
+    EXPECT_NEAR(runner.at(t + lapS).xM, path.xM, 1e-9);
+    EXPECT_NEAR(runner.at(t + lapS).yM, path.yM, 1e-9);
+
+    TargetSettings dot;
+    dot.drawnPath = {{0.01, 0.0}, {0.012, 0.0}};
+    dot.drawnPathSpeedMps = 0.05;
+    runner.take(dot, 20.0);
+    EXPECT_FALSE(runner.learning());
+    EXPECT_EQ(runner.aimAt(21.0), runner.at(21.0));
+}
+
 }  // namespace
 }  // namespace ballplate::pipeline

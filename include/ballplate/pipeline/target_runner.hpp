@@ -23,9 +23,10 @@ class TargetRunner {
     void take(const TargetSettings& target, double nowS);
     /// Forgets the target: the next take() starts it afresh (a new clock).
     void reset() { target_.reset(); }
-    /// Whether a generated path's laps are learnt from now on (off: what was learnt goes).
+    /// Whether a path's laps (a generated path's, or a drawn one's of a second or more) are
+    /// learnt from now on (off: what was learnt goes).
     void learnLaps(bool on);
-    /// Whether a generated path's laps are being learnt now.
+    /// Whether a path's laps are being learnt now.
     bool learning() const { return laps_.has_value(); }
     /// A sequence advances by where the ball is, a learnt path learns from it; call it only
     /// while the controller drives the ball.
@@ -43,7 +44,7 @@ class TargetRunner {
     std::optional<control::SequenceRunner> sequence_;
     std::optional<control::RoundedLoop> drawnLoop_;  // the drawn path, rounded once
     bool learnLaps_ = false;
-    std::optional<control::LapLearner> laps_;  // a generated path's, while its laps are learnt
+    std::optional<control::LapLearner> laps_;  // the path's, while its laps are learnt
     double startS_ = 0.0;
     void startLearning();
     // `sp` moved onto the plate: within mostRadiusM_ of its centre.
