@@ -11,6 +11,25 @@ class GuiMotionTest : public WindowTest {
     Q_OBJECT
 
   private slots:
+    // The line under the target says what a drawn path's laps have taught, as for a generated
+    // path.
+    void aDrawnPathSaysWhatItsLapsTaught() {
+        pipeline::LoopSnapshot s;
+        s.mode = pipeline::LoopMode::Balance;
+        s.arming = safety::Arming::Armed;
+        s.targetKind = pipeline::TargetKind::DrawnPath;
+        s.drawnPathPoints = 4;
+        s.drawnPathSpeedMps = 0.08;
+        s.targetElapsedS = 12.0;
+        const QString running("Running the drawn path (4 points) at 8.0 cm/s, for 12 s");
+        s.lapsLearnt = -1;
+        QCOMPARE(ControlPanel::runningText(s), running);
+        s.lapsLearnt = 0;
+        QCOMPARE(ControlPanel::runningText(s), running + ", learning from the next lap");
+        s.lapsLearnt = 3;
+        QCOMPARE(ControlPanel::runningText(s), running + ", learnt from 3 laps");
+    }
+
     // The path generator: choosing a circle makes the loop's setpoint go round it.
     void pathGeneratorDrivesTheSetpoint() {
         auto window = open(2.0);
