@@ -41,7 +41,7 @@ void TargetRunner::startLearning() {
         laps_.emplace(target_->trajectory->periodS);
     } else if (drawnLoop_ && target_->drawnPathSpeedMps > 0.0) {
         // A drawn path is walked round at its speed: its lap is its length at that speed.
-        const double lapS = drawnLoop_->lengthM() / target_->drawnPathSpeedMps;
+        const double lapS = drawnLoop_->lapS(target_->drawnPathSpeedMps);
         if (lapS >= kLeastDrawnLapS)
             laps_.emplace(lapS);
     }

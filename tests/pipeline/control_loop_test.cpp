@@ -286,7 +286,7 @@ TEST(ControlLoop, LearnsADrawnPathLapByLap) {
     LoopSettings settings;
     settings.target.drawnPath = {{-0.04, -0.04}, {0.04, -0.04}, {0.04, 0.04}, {-0.04, 0.04}};
     settings.target.drawnPathSpeedMps = 0.08;
-    const double lapS = control::drawnPathLoop(settings.target.drawnPath, 0.08).lengthM() / 0.08;
+    const double lapS = control::drawnPathLoop(settings.target.drawnPath, 0.08).lapS(0.08);
     double rmsMm[2] = {};
     int lapsLearnt = 0;
     for (int learn = 0; learn < 2; ++learn) {

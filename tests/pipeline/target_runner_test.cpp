@@ -57,7 +57,7 @@ TEST(TargetRunner, ADrawnPathIsLearntLapByLapAndATinyOneIsNot) {
     TargetSettings square;
     square.drawnPath = {{-0.04, -0.04}, {0.04, -0.04}, {0.04, 0.04}, {-0.04, 0.04}};
     square.drawnPathSpeedMps = 0.08;
-    const double lapS = control::drawnPathLoop(square.drawnPath, 0.08).lengthM() / 0.08;
+    const double lapS = control::drawnPathLoop(square.drawnPath, 0.08).lapS(0.08);
     ASSERT_GT(lapS, 3.0);
     ASSERT_LT(lapS, 4.0);
     TargetRunner runner(0.14);

@@ -16,6 +16,8 @@ class RoundedLoop {
     RoundedLoop(const std::vector<PathPoint>& corners, double cornerRadiusM);
 
     double lengthM() const { return lengthM_; }
+    /// How long one lap takes walked at `speedMps` (> 0).
+    double lapS(double speedMps) const { return lengthM_ / speedMps; }
     /// The setpoint `alongM` along the loop (wrapping round) moving at `speedMps`: position,
     /// velocity, and the centripetal acceleration on the arcs.
     Setpoint at(double alongM, double speedMps) const;
