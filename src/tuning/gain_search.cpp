@@ -360,8 +360,8 @@ TuneResult GainSearch::checkOnFreshNoise() {
     }
     // The gains in use with gentler moves keep their own plain step, and the move's turn may be
     // all that overshoots. Rather than lose the plain step's speed to `slowerPlain`, they serve
-    // where, like the gains in use, they keep the overshoot asked on the median seed, with the
-    // search's point in hand (a new design must on every seed), and lose a smaller share
+    // where they keep the overshoot asked as a new design must (on every seed) or, like the
+    // gains in use, on the median seed with the search's point in hand, and lose a smaller share
     // of the planned step than that design loses of the plain step (losesLessThan). Else, where
     // the gains in use miss the request, they serve as any design does.
     std::vector<Candidate> gentlerInUse;
@@ -371,10 +371,11 @@ TuneResult GainSearch::checkOnFreshNoise() {
         const Performance p = measured(gentlerInUse[i]);
         reportProgress(0.98);
         noteIfLate(&gentlerInUse[i], p);
-        const bool serves = slowerPlain
-                                ? typicallyMeetsRequest(p, search_.overshootInHandPct()) &&
-                                      losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
-                                : meetsRequestNoSlowerThan(p, inUseBar);
+        const bool serves =
+            slowerPlain
+                ? (meetsRequest(p) || typicallyMeetsRequest(p, search_.overshootInHandPct())) &&
+                      losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
+                : meetsRequestNoSlowerThan(p, inUseBar);
         if (serves) {
             chosen = &gentlerInUse[i];
             result_.measured = p;

@@ -244,6 +244,19 @@ TEST(Tuning, GentlerGainsInUseAreWeighedOnTheMedianSeedNotOnOneSlowPlainSeed) {
               v.defaults.typicalStepSettlingS.value_or(0.0));
 }
 
+// A drawn rig (107 ms, 22 fps, 0.1° play; seed 2033's seventh) with the shipped rig file: the
+// defaults' planned step overshoots 5.05 % on the check's median seed, and the first design that
+// keeps it is slower on the plain step (2.2 against 1.24 s). The defaults with 4° moves keep the
+// overshoot on every check seed (4.8 % at worst), as a new design must, though not with the
+// point in hand on the median one (4.3 %): they serve, and the plain step keeps its speed.
+TEST(Tuning, GentlerGainsInUseThatKeepTheOvershootOnEverySeedServe) {
+    const RigVerdict v = judgeTuning(shippedRig(), twin::drawTwins(7, 2033)[6], false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    expectTheDefaultsServeWithGentlerMoves(v);
+    EXPECT_LE(v.fastest.measured.stepOvershootPct.value_or(100.0), 5.0);
+    EXPECT_GT(v.fastest.measured.typicalStepOvershootPct.value_or(0.0), 4.0);
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
