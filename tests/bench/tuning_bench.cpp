@@ -51,6 +51,26 @@ double share(int count, int of) {
 
 constexpr std::uint64_t kPopulationSeed = 2026;
 
+// The verdict again on twice its held-out seeds (101-112, the first six its own): on a rig
+// whose step grazes the 5 mm band the six seeds' median can go either way, and how many
+// verdicts that sways is part of the share.
+tuning::RigVerdict onTwiceTheSeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
+                                   tuning::RigVerdict v) {
+    std::vector<std::uint64_t> seeds = tuning::heldOutSeeds();
+    const std::uint64_t last = seeds.back();
+    for (std::size_t k = 1, n = seeds.size(); k <= n; ++k)
+        seeds.push_back(last + k);
+    constexpr double kHeldOutDurationS = 16.0;  // as measureHeldOut's
+    const auto measure = [&](const control::ControllerGains& gains) {
+        return tuning::measureOverSeeds(rig, twin, gains, seeds, tuning::Tests::all(),
+                                        kHeldOutDurationS);
+    };
+    v.defaults = measure(control::defaultControllerGains());
+    if (v.fastest.met)
+        v.tuned = measure(v.fastest.chosen.gains);
+    return v;
+}
+
 // With `asCommissioned`, each rig runs with the rig file its commissioning writes (the servos'
 // play as their sweep finds it), else with the shipped file's 0.5°.
 void population(const config::RigConfig& rig, int count, std::uint64_t seed, bool asCommissioned) {
@@ -72,9 +92,13 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
     std::vector<double> tunedSteps, defaultSteps;
     double tuneSeconds = 0.0;
     int index = 0;
+    int passesOnTwice = 0;
     for (const auto& twin : twin::drawTwins(count, seed)) {
-        const tuning::RigVerdict v = tuning::judgeTuning(
-            asCommissioned ? commission::commissionedRigFile(rig, twin) : rig, twin, true);
+        const config::RigConfig file =
+            asCommissioned ? commission::commissionedRigFile(rig, twin) : rig;
+        const tuning::RigVerdict v = tuning::judgeTuning(file, twin, true);
+        const bool passesTwice = onTwiceTheSeeds(file, twin, v).tunerPasses();
+        passesOnTwice += passesTwice;
         tuneSeconds += v.fastestTuneS;
         served += v.served();
         refused += !v.served();
@@ -102,6 +126,8 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
             verdict += " dropped";
         if (!v.defaultsPass())
             verdict += v.defaults.fell ? "; defaults drop" : "; defaults do not settle in 8 s";
+        if (passesTwice != v.tunerPasses())
+            verdict += passesTwice ? "; passes on 12 seeds" : "; fails on 12 seeds";
         std::printf("%3d %-96s | %6s %6s %1s | %6s %6s %1s | %5s %s\n", index++,
                     twin::describeDrawnTwin(twin).c_str(),
                     bench::figure(v.defaults.typicalStepSettlingS, "%.2f").c_str(),
@@ -119,6 +145,8 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
         "(%d of %d)\n",
         share(served, count), share(refused, count), share(slower, count),
         share(slowerWorst, count), share(dropped, count), share(passes, count), passes, count);
+    std::printf("judged on twice the held-out seeds (101-112): passes %.0f %% (%d of %d)\n",
+                share(passesOnTwice, count), passesOnTwice, count);
     std::printf("tune, asked 1.25x the time it reached: served %.0f %% (%d of %d)\n",
                 share(askedServed, askedTried), askedServed, askedTried);
     std::printf(
