@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numeric>
 
 namespace ballplate::tuning {
 namespace {
@@ -76,8 +77,10 @@ bool RigVerdict::tunerPasses() const {
     return served() && !slowerThanDefaults() && !tunedDropped();
 }
 
-std::vector<std::uint64_t> heldOutSeeds() {
-    return {101, 102, 103, 104, 105, 106};
+std::vector<std::uint64_t> heldOutSeeds(std::size_t count) {
+    std::vector<std::uint64_t> seeds(count);
+    std::iota(seeds.begin(), seeds.end(), std::uint64_t{101});
+    return seeds;
 }
 
 namespace {
@@ -87,8 +90,9 @@ constexpr double kHeldOutDurationS = 16.0;  // long enough to see any step the t
 }  // namespace
 
 Performance measureHeldOut(const config::RigConfig& rig, const twin::TwinParams& twin,
-                           const control::ControllerGains& gains) {
-    return measureOverSeeds(rig, twin, gains, heldOutSeeds(), Tests::all(), kHeldOutDurationS);
+                           const control::ControllerGains& gains,
+                           const std::vector<std::uint64_t>& seeds) {
+    return measureOverSeeds(rig, twin, gains, seeds, Tests::all(), kHeldOutDurationS);
 }
 
 RigVerdict judgeTuning(const config::RigConfig& rig, const twin::TwinParams& twin, bool alsoAsked,

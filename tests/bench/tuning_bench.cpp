@@ -56,18 +56,11 @@ constexpr std::uint64_t kPopulationSeed = 2026;
 // verdicts that sways is part of the share.
 tuning::RigVerdict onTwiceTheSeeds(const config::RigConfig& rig, const twin::TwinParams& twin,
                                    tuning::RigVerdict v) {
-    std::vector<std::uint64_t> seeds = tuning::heldOutSeeds();
-    const std::uint64_t last = seeds.back();
-    for (std::size_t k = 1, n = seeds.size(); k <= n; ++k)
-        seeds.push_back(last + k);
-    constexpr double kHeldOutDurationS = 16.0;  // as measureHeldOut's
-    const auto measure = [&](const control::ControllerGains& gains) {
-        return tuning::measureOverSeeds(rig, twin, gains, seeds, tuning::Tests::all(),
-                                        kHeldOutDurationS);
-    };
-    v.defaults = measure(control::defaultControllerGains());
+    const std::vector<std::uint64_t> seeds =
+        tuning::heldOutSeeds(2 * tuning::heldOutSeeds().size());
+    v.defaults = tuning::measureHeldOut(rig, twin, control::defaultControllerGains(), seeds);
     if (v.fastest.met)
-        v.tuned = measure(v.fastest.chosen.gains);
+        v.tuned = tuning::measureHeldOut(rig, twin, v.fastest.chosen.gains, seeds);
     return v;
 }
 

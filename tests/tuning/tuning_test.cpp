@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -339,6 +340,15 @@ TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
 // keep that step within the 5 % asked: defaults that overshoot the planned step (6 %) but not
 // the plain one (2 %) still bar a plain step half as slow again, and no planned step; a worst
 // seed past 5 % lifts no bar.
+TEST(RigVerdict, TwiceTheHeldOutSeedsBeginWithTheVerdictsOwn) {
+    const std::vector<std::uint64_t> six = heldOutSeeds();
+    const std::vector<std::uint64_t> twelve = heldOutSeeds(12);
+    EXPECT_EQ(six, (std::vector<std::uint64_t>{101, 102, 103, 104, 105, 106}));
+    ASSERT_EQ(twelve.size(), 12u);
+    EXPECT_TRUE(std::equal(six.begin(), six.end(), twelve.begin()));
+    EXPECT_EQ(twelve.back(), 112u);
+}
+
 TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     RigVerdict v;
     v.fastest.met = true;

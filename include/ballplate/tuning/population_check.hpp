@@ -45,12 +45,14 @@ struct RigVerdict {
     bool defaultsPass() const;
 };
 
-/// The seeds the verdicts are judged on (the tuner designs on 1–3 and checks on 7–18): 101–106.
-std::vector<std::uint64_t> heldOutSeeds();
+/// The seeds the verdicts are judged on (the tuner designs on 1–3 and checks on 7–18): 101–106,
+/// or the first `count` from 101 (the bench judges again on twelve).
+std::vector<std::uint64_t> heldOutSeeds(std::size_t count = 6);
 
-/// `gains` on `twin` of `rig`, every test, on the held-out seeds: the measure of a verdict.
+/// `gains` on `twin` of `rig`, every test, on `seeds`: the measure of a verdict.
 Performance measureHeldOut(const config::RigConfig& rig, const twin::TwinParams& twin,
-                           const control::ControllerGains& gains);
+                           const control::ControllerGains& gains,
+                           const std::vector<std::uint64_t>& seeds = heldOutSeeds());
 
 /// Gains measured so settle the planned step within the shipped step's 8 s on every seed and
 /// drop the ball nowhere (RigVerdict::defaultsPass).
