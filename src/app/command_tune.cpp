@@ -55,15 +55,18 @@ nlohmann::json performanceJson(const tuning::Performance& p) {
 }
 
 nlohmann::json gainsJson(const control::ControllerGains& g) {
-    return {{"kp_deg_per_cm", g.x.kpDegPerCm()},
-            {"ki_deg_per_cm_s", g.x.kiDegPerCmS()},
-            {"kd_deg_s_per_cm", g.x.kdDegSPerCm()},
-            {"derivative_filter_s", g.x.derivativeFilterS},
-            {"actuation_delay_s", g.estimator.actuationDelayS},
-            {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
-            {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS},
-            {"held_bias_drift_share", g.estimator.heldBiasDriftShare},
-            {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)}};
+    nlohmann::json json = {{"kp_deg_per_cm", g.x.kpDegPerCm()},
+                           {"ki_deg_per_cm_s", g.x.kiDegPerCmS()},
+                           {"kd_deg_s_per_cm", g.x.kdDegSPerCm()},
+                           {"derivative_filter_s", g.x.derivativeFilterS},
+                           {"actuation_delay_s", g.estimator.actuationDelayS},
+                           {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
+                           {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS},
+                           {"held_bias_drift_share", g.estimator.heldBiasDriftShare},
+                           {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)}};
+    if (g.tiltRateLimitRadPerS)
+        json["tilt_rate_limit_deg_per_s"] = radToDeg(*g.tiltRateLimitRadPerS);
+    return json;
 }
 
 nlohmann::json designJson(const tuning::SecondOrderDesign& d) {

@@ -230,6 +230,7 @@ void BallController::endHold() {
 void BallController::enable(const kinematics::Tilt& currentTilt, const BallMeasurement& ball,
                             const Setpoint& setpoint) {
     enabled_ = true;
+    lastCommandS_.reset();
     move_.reset();
     stream_.clear();
     lastTilt_ = reach_.clamp(currentTilt);
@@ -255,6 +256,7 @@ void BallController::disable() {
     y_.reset();
     haveLastTime_ = false;
     lastTilt_ = {};
+    lastCommandS_.reset();
     move_.reset();
     stream_.clear();
     estimator_.reset();
@@ -324,11 +326,30 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     out.tilt = reach_.clamp(kinematics::limitTiltFromLevel(wanted, tiltLimitRad_));
     out.saturated = std::abs(out.tilt.alphaRad - wanted.alphaRad) > 1e-12 ||
                     std::abs(out.tilt.betaRad - wanted.betaRad) > 1e-12;
+    out.tilt = pacedTurn(out.tilt, nowS);
     x_.applied(out.tilt.betaRad - ffX);
     y_.applied(-out.tilt.alphaRad - ffY);
     estimator_.commandSent(nowS, out.tilt);
     lastTilt_ = out.tilt;
+    lastCommandS_ = nowS;
     return out;
+}
+
+kinematics::Tilt BallController::pacedTurn(const kinematics::Tilt& tilt, double nowS) const {
+    if (!gains_.tiltRateLimitRadPerS)
+        return tilt;
+    // Since the last command; the first after enabling, one frame (the plate was at rest).
+    const double sinceS =
+        lastCommandS_ ? std::clamp(nowS - *lastCommandS_, 0.0, kLongestPaceS) : commandIntervalS_;
+    const double mostRad = *gains_.tiltRateLimitRadPerS * sinceS;
+    const Eigen::Vector2d turn(tilt.alphaRad - lastTilt_.alphaRad,
+                               tilt.betaRad - lastTilt_.betaRad);
+    if (turn.norm() <= mostRad)
+        return tilt;
+    const Eigen::Vector2d paced = turn * (mostRad / turn.norm());
+    // Between two tilts inside the limits; clamped again in case the reachable set bends there.
+    return reach_.clamp(kinematics::limitTiltFromLevel(
+        {lastTilt_.alphaRad + paced.x(), lastTilt_.betaRad + paced.y()}, tiltLimitRad_));
 }
 
 }  // namespace ballplate::control

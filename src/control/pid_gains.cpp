@@ -58,6 +58,9 @@ namespace {
 
 constexpr double kLeastMoveTiltRad = degToRad(0.5);
 constexpr double kMostMoveTiltRad = degToRad(20.0);
+// The twin's span of servo speeds; outside it, a typo.
+constexpr double kLeastTiltRateRadPerS = degToRad(10.0);
+constexpr double kMostTiltRateRadPerS = degToRad(5000.0);
 
 }  // namespace
 
@@ -71,6 +74,10 @@ std::string ControllerGains::validate() const {
     if (!std::isfinite(moveTiltPerLoopDelayRad) || moveTiltPerLoopDelayRad < kLeastMoveTiltRad ||
         moveTiltPerLoopDelayRad > kMostMoveTiltRad)
         return "a move's tilt per loop delay must be 0.5..20 deg";
+    if (tiltRateLimitRadPerS &&
+        (!std::isfinite(*tiltRateLimitRadPerS) || *tiltRateLimitRadPerS < kLeastTiltRateRadPerS ||
+         *tiltRateLimitRadPerS > kMostTiltRateRadPerS))
+        return "the tilt rate limit must be 10..5000 deg/s";
     return {};
 }
 

@@ -52,6 +52,9 @@ QString describeGains(const control::ControllerGains& g) {
         text += QObject::tr(", gentler moves (%1° per loop delay, not %2°)")
                     .arg(radToDeg(g.moveTiltPerLoopDelayRad), 0, 'f', 1)
                     .arg(radToDeg(control::kMoveTiltPerLoopDelayRad), 0, 'f', 1);
+    if (g.tiltRateLimitRadPerS)
+        text += QObject::tr(", commands turning at most %1°/s (the servos' speed)")
+                    .arg(radToDeg(*g.tiltRateLimitRadPerS), 0, 'f', 0);
     return text;
 }
 

@@ -25,15 +25,19 @@ control::PidGains axisFrom(const config::JsonFields& f, double filterS) {
 
 nlohmann::json gainsJson(const control::ControllerGains& gains) {
     const auto& e = gains.estimator;
-    return {{"x", axisJson(gains.x)},
-            {"y", axisJson(gains.y)},
-            {"derivative_filter_s", gains.x.derivativeFilterS},
-            {"estimator",
-             {{"actuation_delay_s", e.actuationDelayS},
-              {"acceleration_noise_mps2", e.accelerationNoiseMps2},
-              {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS},
-              {"held_bias_drift_share", e.heldBiasDriftShare}}},
-            {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)}};
+    nlohmann::json json = {
+        {"x", axisJson(gains.x)},
+        {"y", axisJson(gains.y)},
+        {"derivative_filter_s", gains.x.derivativeFilterS},
+        {"estimator",
+         {{"actuation_delay_s", e.actuationDelayS},
+          {"acceleration_noise_mps2", e.accelerationNoiseMps2},
+          {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS},
+          {"held_bias_drift_share", e.heldBiasDriftShare}}},
+        {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)}};
+    if (gains.tiltRateLimitRadPerS)
+        json["tilt_rate_limit_deg_per_s"] = radToDeg(*gains.tiltRateLimitRadPerS);
+    return json;
 }
 
 control::ControllerGains gainsFrom(const config::JsonFields& g) {
@@ -54,6 +58,8 @@ control::ControllerGains gainsFrom(const config::JsonFields& g) {
     }
     gains.moveTiltPerLoopDelayRad = degToRad(
         g.numberOr("move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)));
+    if (g.has("tilt_rate_limit_deg_per_s"))
+        gains.tiltRateLimitRadPerS = degToRad(g.number("tilt_rate_limit_deg_per_s"));
     g.rejectUnknownKeys();
     if (const std::string problem = gains.validate(); !problem.empty())
         g.fail("", problem);

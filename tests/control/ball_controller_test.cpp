@@ -193,6 +193,51 @@ TEST_F(Controller, TheOperatorsTiltLimitIsAppliedInsideTheController) {
     EXPECT_GT(std::hypot(unlimited.tilt.alphaRad, unlimited.tilt.betaRad), degToRad(15.0));
 }
 
+TEST_F(Controller, CommandsTurnNoFasterThanTheGainsTiltRateLimit) {
+    // A ball 12 cm off asks for the whole tilt at once; paced at 150 deg/s, 30 fps frames give
+    // at most 5 deg a frame (the first frame after enabling too), in any direction.
+    ControllerGains gains{PidGains{2.0, 0.0, 0.5, 0.0}, PidGains{2.0, 0.0, 0.5, 0.0}, true, {}};
+    gains.tiltRateLimitRadPerS = degToRad(150.0);
+    EstimatorParams plain;
+    plain.enabled = false;
+    BallController paced(reach, gains, plain);
+    gains.tiltRateLimitRadPerS.reset();
+    BallController free(reach, gains, plain);
+    paced.enable({}, {}, {});
+    free.enable({}, {}, {});
+    kinematics::Tilt last{};
+    double largestTurnRad = 0.0;
+    ControlOutput out, unpaced;
+    for (int k = 0; k < 30; ++k) {
+        const double sign = k < 15 ? 1.0 : -1.0;  // then the ball is as far off the other way
+        const BallMeasurement ball{true, sign * 0.12, sign * 0.05, k / 30.0, {}};
+        out = paced.update(ball, {}, k / 30.0 + 0.05);
+        unpaced = free.update(ball, {}, k / 30.0 + 0.05);
+        largestTurnRad = std::max(largestTurnRad, std::hypot(out.tilt.alphaRad - last.alphaRad,
+                                                             out.tilt.betaRad - last.betaRad));
+        last = out.tilt;
+        if (k == 0) {  // unpaced, the first command is already far past 5 deg
+            EXPECT_GT(kinematics::tiltFromLevelRad(unpaced.tilt), degToRad(10.0));
+        }
+    }
+    EXPECT_LE(largestTurnRad, degToRad(5.0) + 1e-9);
+    EXPECT_GT(largestTurnRad, degToRad(4.9));  // the pace is what held it, not the gains
+    EXPECT_TRUE(reach.reachable(out.tilt));
+    // Paced, it still gets where it is asked, only later.
+    EXPECT_NEAR(kinematics::tiltFromLevelRad(out.tilt), kinematics::tiltFromLevelRad(unpaced.tilt),
+                degToRad(0.5));
+}
+
+TEST_F(Controller, ATiltRateLimitOutsideWhatServosDoIsRefused) {
+    ControllerGains gains = defaultControllerGains();
+    gains.tiltRateLimitRadPerS = degToRad(5.0);
+    EXPECT_NE(gains.validate().find("tilt rate limit"), std::string::npos);
+    gains.tiltRateLimitRadPerS = std::nan("");
+    EXPECT_NE(gains.validate().find("tilt rate limit"), std::string::npos);
+    gains.tiltRateLimitRadPerS = degToRad(353.0);
+    EXPECT_EQ(gains.validate(), "");
+}
+
 TEST_F(Controller, ThesisGainsAreEnterableInOperatorUnits) {
     const ControllerGains thesis = thesisControllerGains();
     EXPECT_NEAR(thesis.x.kpDegPerCm(), 0.32, 1e-12);

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "../test_paths.hpp"
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/config/rig_config.hpp"
 #include "ballplate/pipeline/gains_file.hpp"
@@ -39,8 +40,12 @@ struct Format {
 std::vector<Format> formats() {
     const auto rig = config::readJsonFile(testing::sourcePath("calib/rig.json"));
     const auto board = config::readJsonFile(testing::sourcePath("calib/plate_board.json"));
+    // Gains as a tune writes them: commands paced to the twin's servos too.
+    control::ControllerGains tuned = control::defaultControllerGains();
+    tuned.tiltRateLimitRadPerS = degToRad(353.0);
     pipeline::Profile profile;
     profile.calibrationFile = "calib/c270.yml";
+    profile.settings.gains = tuned;
     const auto scenario = nlohmann::json::parse(R"({"schema_version": 1, "duration_s": 2.0,
         "ball": {"x_m": 0.06, "y_m": -0.04},
         "pushes": [{"t_s": 0.2, "vx_mps": 0.15, "vy_mps": 0.1}],
@@ -57,7 +62,7 @@ std::vector<Format> formats() {
                                              pipeline::LoopSettings::forRig(rigConfig), &seen));
     const auto info = config::readJsonFile(infoPath);
     fs::remove(infoPath);
-    pipeline::saveGainsFile(infoPath, control::defaultControllerGains(), "the defaults");
+    pipeline::saveGainsFile(infoPath, tuned, "tuned");
     const auto gains = config::readJsonFile(infoPath);
     fs::remove(infoPath);
     return {

@@ -35,6 +35,7 @@ Profile sampleProfile() {
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
     p.settings.gains.estimator = {0.045, 0.2, 0.03, 0.25};
     p.settings.gains.moveTiltPerLoopDelayRad = degToRad(4.5);
+    p.settings.gains.tiltRateLimitRadPerS = degToRad(160.0);
     control::SequenceTarget target;
     target.point = {0.04, -0.02};
     target.dwellS = 1.5;
@@ -72,6 +73,8 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03, 0.25}));
     EXPECT_NEAR(radToDeg(p.settings.gains.moveTiltPerLoopDelayRad), 4.5, 1e-12);
+    ASSERT_TRUE(p.settings.gains.tiltRateLimitRadPerS);
+    EXPECT_NEAR(radToDeg(*p.settings.gains.tiltRateLimitRadPerS), 160.0, 1e-9);
     ASSERT_EQ(p.settings.target.sequence.size(), 2u);
     EXPECT_TRUE(p.settings.target.sequence == sampleProfile().settings.target.sequence);
     EXPECT_FALSE(p.settings.plannedMoves);
@@ -144,6 +147,10 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
                                "\"move_tilt_per_loop_delay_deg\": 0.1"))
                   .find("a move's tilt per loop delay must be 0.5..20 deg"),
               std::string::npos);
+    EXPECT_NE(refused(replaced("\"tilt_rate_limit_deg_per_s\": 160.0",
+                               "\"tilt_rate_limit_deg_per_s\": 1"))
+                  .find("the tilt rate limit must be 10..5000 deg/s"),
+              std::string::npos);
     EXPECT_NE(refused(replaced("\"source\": \"camera\"", "\"source\": \"webcam\"")).find("source"),
               std::string::npos);
     EXPECT_NE(refused(replaced("0.8,", "0.9,")).find("level_reference.board_to_camera"),
@@ -161,12 +168,13 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
 }
 
-// A profile written before the estimator, the move's turn or the held share were tuned loads
-// with their defaults.
+// A profile written before the estimator, the move's turn, the held share or the tilt rate limit
+// were tuned loads with their defaults.
 TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     nlohmann::json json = nlohmann::json::parse(profileToJson(sampleProfile()));
     json["gains"].erase("estimator");
     json["gains"].erase("move_tilt_per_loop_delay_deg");
+    json["gains"].erase("tilt_rate_limit_deg_per_s");
     const fs::path file = tempFile("old_profile.json");
     {
         // Written before the held share: the estimator's other values, the share's default.
@@ -181,6 +189,7 @@ TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     const Profile p = loadProfile(file.string());
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{}));
     EXPECT_DOUBLE_EQ(p.settings.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad);
+    EXPECT_FALSE(p.settings.gains.tiltRateLimitRadPerS);  // no pace: as before it existed
     EXPECT_NEAR(p.settings.gains.x.kpDegPerCm(), 1.2, 1e-12);
     fs::remove(file);
 }

@@ -534,5 +534,39 @@ TEST_F(ClosedLoop, DrawnRigsLearnAPathLapByLapWithoutDiverging) {
     }
 }
 
+// Slow servos under a slow camera (drawn: 172 ms, 155 deg/s, and 179 ms, 167 deg/s): pushed at
+// the centre, the defaults ask for 15-18 deg a frame, the plate lags them by 5-10 deg, each
+// command meets a plate the estimator thinks is elsewhere and the loop rings until the ball
+// leaves. Commands paced to the servos' speed are ones the plate follows, and no run drops the
+// ball.
+TEST_F(ClosedLoop, CommandsPacedToSlowServosKeepAPushedBallOnThePlate) {
+    for (const TwinParams& twin : {drawTwins(18, 2031)[17], drawTwins(10, 2033)[9]}) {
+        control::ControllerGains paced = control::defaultControllerGains();
+        paced.tiltRateLimitRadPerS = degToRad(twin.servoSpeedDegPerS);
+        int fellUnpaced = 0, fellPaced = 0;
+        for (std::uint64_t seed = 101; seed <= 106; ++seed) {
+            Scenario push = builtinScenario("push");
+            push.twin = twin;
+            push.seed = seed;
+            fellUnpaced += run(push).fell;
+            fellPaced += run(push, paced).fell;
+            double largestTurnRad = 0.0;
+            for (std::size_t k = 1; k < last.samples.size(); ++k) {
+                const auto& a = last.samples[k - 1].commandTilt;
+                const auto& b = last.samples[k].commandTilt;
+                largestTurnRad = std::max(
+                    largestTurnRad, std::hypot(b.alphaRad - a.alphaRad, b.betaRad - a.betaRad));
+            }
+            // A sample's 10 ms and a frame's 11-12 ms at the servos' speed: 3.4-3.7 deg, where
+            // the unpaced commands turn 15-18 deg a frame.
+            EXPECT_LE(largestTurnRad, degToRad(twin.servoSpeedDegPerS) * 0.022) << seed;
+        }
+        std::printf("%s: fell on %d of 6 seeds unpaced, %d paced\n",
+                    describeDrawnTwin(twin).c_str(), fellUnpaced, fellPaced);
+        EXPECT_GE(fellUnpaced, 4) << describeDrawnTwin(twin);
+        EXPECT_EQ(fellPaced, 0) << describeDrawnTwin(twin);
+    }
+}
+
 }  // namespace
 }  // namespace ballplate::twin

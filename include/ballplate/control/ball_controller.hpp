@@ -101,6 +101,9 @@ class BallController {
     double loopDelayS_ = 0.0;
     bool haveLastTime_ = false;
     kinematics::Tilt lastTilt_{};
+    std::optional<double> lastCommandS_;  // when lastTilt_ was sent
+    // A gap this long (frames lost) paces the next command as if the servos had only this.
+    static constexpr double kLongestPaceS = 0.2;
     std::optional<MoveLimits> moveLimits_;
     std::optional<MovePlan> move_;
     StreamFollower stream_;
@@ -112,6 +115,8 @@ class BallController {
     // A learnt path on a commissioned rig smooths the ball's rate (see the .cpp); otherwise
     // the gains' own filter and noise.
     void smoothWhileLearnt(bool learnt);
+    // `tilt`, no further from the last command than the gains' tilt rate allows since it.
+    kinematics::Tilt pacedTurn(const kinematics::Tilt& tilt, double nowS) const;
     // An unseen ball is not held.
     void endHold();
     // Plans a move when a fixed `target` is new; returns what the loops aim at now.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "ballplate/control/estimator_tuning.hpp"
@@ -29,8 +30,8 @@ struct PidGains {
 };
 
 /// The gains of both axes, whether the trajectory's acceleration is fed forward, the ball
-/// estimator's tuning (how far ahead it predicts, how much it trusts the model) and how briskly
-/// a planned move's tilt may turn.
+/// estimator's tuning (how far ahead it predicts, how much it trusts the model), how briskly
+/// a planned move's tilt may turn and how fast any command may turn.
 struct ControllerGains {
     PidGains x;
     PidGains y;
@@ -39,6 +40,10 @@ struct ControllerGains {
     /// How far a planned move's tilt may turn over one loop delay (MoveLimits::forLoopDelay):
     /// a slow camera with play overshoots less with a gentler turn, which the tuner may choose.
     double moveTiltPerLoopDelayRad = kMoveTiltPerLoopDelayRad;
+    /// The fastest the commanded tilt may turn: the servos' own speed, so that every command is
+    /// one the plate can follow and the estimator's model of it holds (a servo slower than its
+    /// commands lags them, and a stiff loop then rings until the ball leaves). None: no limit.
+    std::optional<double> tiltRateLimitRadPerS = std::nullopt;
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;
