@@ -289,8 +289,9 @@ void GainSearch::widenTheShortlist() {
 // The best few on noise the search never saw, every test including the circle and the
 // sequence: the first that keeps the ball and the overshoot asked (and, asked for the fastest,
 // is no slower than the gains in use there) is the answer; one that misses the overshoot is
-// followed by itself with gentler moves; then the gains in use with gentler moves; then the gains
-// in use, if they do; else nothing is met, and the closest one tried is named.
+// followed by itself with gentler moves; then the gains in use changed as little as the check
+// asks (inUseVariants); then the gains in use, if they do; else nothing is met, and the closest
+// one tried is named.
 TuneResult GainSearch::checkOnFreshNoise() {
     // Asked for the fastest, a plain step the gains in use settle within the overshoot asked is
     // a bar of its own, even where their planned step overshoots past it: gains whose planned
@@ -348,12 +349,13 @@ TuneResult GainSearch::checkOnFreshNoise() {
                 order.push_back(&gentler.emplace_back(g));
         }
     }
-    // Where the gains in use miss the request on the overshoot alone, their gentler moves may
-    // meet it and be no slower on either step than the design found: then they serve, the smaller
-    // change (a soft design can win the ranking on push and hold and lose both steps).
+    // Where the gains in use miss the request, their gentler moves (or, where they drop the ball,
+    // the same gains paced to the servos) may meet it and be no slower on either step than the
+    // design found: then they serve, the smaller change (a soft design can win the ranking on push
+    // and hold and lose both steps).
     std::optional<Measured> rival;
     if (chosen && !chosen->inUse && fastest_ && !currentMeets_)
-        rival = gentlerInUseNoSlowerThan(result_.measured);
+        rival = inUseVariantNoSlowerThan(result_.measured);
     if (rival) {
         chosen = &rival->candidate;
         result_.measured = rival->performance;
@@ -363,21 +365,22 @@ TuneResult GainSearch::checkOnFreshNoise() {
     // where they keep the overshoot asked as a new design must (on every seed) or, like the
     // gains in use, on the median seed with the search's point in hand, and lose a smaller share
     // of the planned step than that design loses of the plain step (losesLessThan). Else, where
-    // the gains in use miss the request, they serve as any design does.
-    std::vector<Candidate> gentlerInUse;
+    // the gains in use miss the request, they (or, where those drop the ball, the gains paced to
+    // the servos) serve as any design does.
+    std::vector<Candidate> variants;
     if (!chosen && (slowerPlain || !currentMeets_))
-        gentlerInUse = gentlerMovesOf(current_);
-    for (std::size_t i = 0; i < gentlerInUse.size() && !chosen; ++i) {
-        const Performance p = measured(gentlerInUse[i]);
+        variants = inUseVariants();
+    for (std::size_t i = 0; i < variants.size() && !chosen; ++i) {
+        const Performance p = measured(variants[i]);
         reportProgress(0.98);
-        noteIfLate(&gentlerInUse[i], p);
+        noteIfLate(&variants[i], p);
         const bool serves =
             slowerPlain
                 ? (meetsRequest(p) || typicallyMeetsRequest(p, search_.overshootInHandPct())) &&
                       losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
                 : meetsRequestNoSlowerThan(p, inUseBar);
         if (serves) {
-            chosen = &gentlerInUse[i];
+            chosen = &variants[i];
             result_.measured = p;
         }
     }
@@ -409,8 +412,8 @@ TuneResult GainSearch::checkOnFreshNoise() {
     return judged(*chosen, met);
 }
 
-std::optional<GainSearch::Measured> GainSearch::gentlerInUseNoSlowerThan(const Performance& found) {
-    for (const Candidate& g : gentlerMovesOf(current_)) {
+std::optional<GainSearch::Measured> GainSearch::inUseVariantNoSlowerThan(const Performance& found) {
+    for (const Candidate& g : inUseVariants()) {
         const Performance p = measured(g);
         reportProgress(0.98);
         if (meetsRequestNoSlowerThan(p, &found))
@@ -508,6 +511,22 @@ bool GainSearch::typicallyMeetsRequest(const Performance& p,
 bool GainSearch::plainTypicallyMeetsRequest(const Performance& p) const {
     return !p.fell && p.plainStepSettlingS &&
            p.typicalPlainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
+}
+
+std::vector<Candidate> GainSearch::inUseVariants() const {
+    if (!result_.currentMeasured.fell)
+        return gentlerMovesOf(current_);
+    // Dropped: on servos slower than the commands turn, a push rings until the ball leaves
+    // (docs/control.md); paced to the servos, the same gains turn only as the plate can.
+    Candidate paced = current_;
+    paced.gains = pacedForServos(current_.gains, twin_);
+    if (paced.gains == current_.gains)
+        return gentlerMovesOf(current_);
+    paced.inUse = false;  // no longer the gains in use
+    std::vector<Candidate> variants{paced};
+    for (const Candidate& g : gentlerMovesOf(paced))
+        variants.push_back(g);
+    return variants;
 }
 
 std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {

@@ -36,9 +36,9 @@ class GainSearch {
         Candidate candidate;
         Performance performance;
     };
-    /// The first of the gains in use with gentler moves that meets the request and is no slower
-    /// on either step than `found`, on the check's seeds.
-    std::optional<Measured> gentlerInUseNoSlowerThan(const Performance& found);
+    /// The first of inUseVariants() that meets the request and is no slower on either step than
+    /// `found`, on the check's seeds.
+    std::optional<Measured> inUseVariantNoSlowerThan(const Performance& found);
 
     std::vector<Candidate> usableOf(const std::vector<Candidate>& all) const;
     bool byStep(const Candidate& a, const Candidate& b) const;
@@ -58,6 +58,9 @@ class GainSearch {
                                std::optional<double> overshootPct = std::nullopt) const;
     /// The plain step settled, its median seed within the overshoot asked, and nothing dropped.
     bool plainTypicallyMeetsRequest(const Performance& p) const;
+    /// The gains in use, changed as little as the check asks: where they drop the ball, paced to
+    /// the twin's servos, then so with gentler moves; else with gentler moves.
+    std::vector<Candidate> inUseVariants() const;
     /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
     std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);

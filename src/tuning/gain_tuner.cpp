@@ -7,6 +7,7 @@
 
 #include "ballplate/common/event_log.hpp"
 #include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/common/units.hpp"
 #include "design_search.hpp"
 #include "gain_search.hpp"
 
@@ -38,6 +39,15 @@ control::ControllerGains modelledGains(const twin::TwinParams& twin,
     control::EstimatorTuning estimator;
     estimator.actuationDelayS = twin.linkLatencyS + 0.5 / twin.pwmFrequencyHz + twin.servoResponseS;
     return {axis, axis, true, estimator};
+}
+
+control::ControllerGains pacedForServos(control::ControllerGains gains,
+                                        const twin::TwinParams& twin) {
+    // Near level a servo degree turns the plate about a degree.
+    const double servosRadPerS = degToRad(twin.servoSpeedDegPerS);
+    gains.tiltRateLimitRadPerS =
+        std::min(gains.tiltRateLimitRadPerS.value_or(servosRadPerS), servosRadPerS);
+    return gains;
 }
 
 TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,

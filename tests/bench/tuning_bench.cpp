@@ -177,12 +177,15 @@ struct OverRigs {
     double stepS = 0.0, plainS = 0.0, pushS = 0.0, holdMm = 0.0;
 };
 
+using GainsOf = std::function<control::ControllerGains(const twin::TwinParams&)>;
+
 OverRigs overRigs(const std::vector<twin::TwinParams>& twins, const RigFileOf& fileOf,
-                  const control::ControllerGains& gains) {
+                  const GainsOf& gainsOf) {
     OverRigs out;
     const double n = static_cast<double>(twins.size());
     for (std::size_t i = 0; i < twins.size(); ++i) {
-        const tuning::Performance p = tuning::measureHeldOut(fileOf(twins[i]), twins[i], gains);
+        const tuning::Performance p =
+            tuning::measureHeldOut(fileOf(twins[i]), twins[i], gainsOf(twins[i]));
         if (tuning::survives(p))
             ++out.survived;
         else  // appended piecewise: GCC 12 takes `" " + std::to_string(i)` for an overlapping copy
@@ -231,7 +234,8 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
     for (const Variant& v : variants) {
         const tuning::Performance p =
             tuning::measureOverSeeds(rig, {}, v.gains, checkSeeds, tuning::Tests::all(), 8.0);
-        const OverRigs o = overRigs(twins, asShipped, v.gains);
+        const OverRigs o =
+            overRigs(twins, asShipped, [&](const twin::TwinParams&) { return v.gains; });
         if (!shippedOnShippedFile)
             shippedOnShippedFile = o;
         std::printf("%-18s %5.2f %5.1f | %6s %6s %6s %6s %6s | %.0f %% (%d of %d;%s)\n", v.name,
@@ -250,22 +254,31 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
     // says 0.5° of play and no damping whatever the rig has.
     std::printf(
         "\nThe shipped gains on the same rigs, seeds 101-106, with the rig file as shipped, with "
-        "the play\ncommissioning's sweep writes, and with its ball's damping too: survival, then "
-        "means over the rigs\nof the typical planned and plain step, the push (s) and the hold "
-        "(mm)\n");
+        "the play\ncommissioning's sweep writes, and with its ball's damping too, then as shipped "
+        "with the commands\npaced to each rig's servos: survival, then means over the rigs of the "
+        "typical planned and plain\nstep, the push (s) and the hold (mm)\n");
     struct RigFile {
         const char* name;
-        RigFileOf of;  // none: the shipped file, measured above as the shipped variant
+        RigFileOf of;     // none: the shipped file, measured above as the shipped variant
+        GainsOf gainsOf;  // none: the shipped gains
     };
     const RigFile files[] = {
-        {"rig file as shipped", {}},
+        {"rig file as shipped", {}, {}},
         {"play commissioned",
-         [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); }},
+         [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); },
+         {}},
         {"play and damping",
-         [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); }},
+         [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); },
+         {}},
+        // The change the tuner tries where the gains in use drop the ball.
+        {"paced to its servos", asShipped,
+         [&](const twin::TwinParams& t) { return tuning::pacedForServos(shipped, t); }},
     };
     for (const RigFile& file : files) {
-        const OverRigs o = file.of ? overRigs(twins, file.of, shipped) : *shippedOnShippedFile;
+        const GainsOf shippedGains = [&](const twin::TwinParams&) { return shipped; };
+        const OverRigs o =
+            file.of ? overRigs(twins, file.of, file.gainsOf ? file.gainsOf : shippedGains)
+                    : *shippedOnShippedFile;
         std::printf("%-20s %.0f %% (%d of %d;%s), step %.2f, plain %.2f, push %.2f, hold %.2f\n",
                     file.name, share(o.survived, count), o.survived, count, o.failing.c_str(),
                     o.stepS, o.plainS, o.pushS, o.holdMm);

@@ -8,6 +8,7 @@
 
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/rolling_ball.hpp"
+#include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
@@ -258,6 +259,29 @@ TEST(Tuning, GentlerGainsInUseThatKeepTheOvershootOnEverySeedServe) {
     EXPECT_GT(v.fastest.measured.typicalStepOvershootPct.value_or(0.0), 4.0);
 }
 
+// A drawn rig (179 ms, 94 fps, 167 deg/s servos; seed 2033's tenth) with the shipped rig file:
+// pushed at the centre, the defaults' commands turn faster than the servos follow, the loop
+// rings and the ball leaves on every held-out seed, while their steps are as quick as any
+// design's. The defaults paced to the servos keep the ball (with gentler moves, which keep the
+// planned step's overshoot): they serve, no slower than the defaults on either step.
+TEST(Tuning, GainsInUseThatDropTheBallOnSlowServosArePacedToThem) {
+    const twin::TwinParams twin = twin::drawTwins(10, 2033)[9];
+    const RigVerdict v = judgeTuning(shippedRig(), twin, false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    EXPECT_TRUE(v.defaults.fell);
+    EXPECT_TRUE(v.tunerPasses());
+    const control::ControllerGains& chosen = v.fastest.chosen.gains;
+    ASSERT_TRUE(chosen.tiltRateLimitRadPerS);
+    EXPECT_NEAR(radToDeg(*chosen.tiltRateLimitRadPerS), twin.servoSpeedDegPerS, 1e-9);
+    EXPECT_EQ(chosen.x, control::defaultControllerGains().x);
+    std::cout << "paced to " << twin.servoSpeedDegPerS << " deg/s, moves "
+              << radToDeg(chosen.moveTiltPerLoopDelayRad) << " deg per loop delay: planned "
+              << v.tuned.typicalStepSettlingS.value_or(-1) << " s (defaults "
+              << v.defaults.typicalStepSettlingS.value_or(-1) << "), plain "
+              << v.tuned.typicalPlainStepSettlingS.value_or(-1) << " s (defaults "
+              << v.defaults.typicalPlainStepSettlingS.value_or(-1) << ")\n";
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
@@ -428,6 +452,24 @@ TEST(TwinFile, RoundTripsAndNamesWhatIsWrong) {
     EXPECT_NE(problemOf(R"({"schema_version": 1, "twin": {"camera_fps": -3}})").find("camera_fps"),
               std::string::npos);
     EXPECT_NE(problemOf(R"({"schema_version": 1})").find("twin"), std::string::npos);
+}
+
+// Pacing to a twin's servos sets their speed as the limit, keeps a slower limit the gains have
+// and moves nothing else; the designs and the defaults carry none of their own.
+TEST(Tuning, PacingToTheServosKeepsASlowerLimitAndMovesNothingElse) {
+    twin::TwinParams slow;
+    slow.servoSpeedDegPerS = 160.0;
+    EXPECT_FALSE(modelledGains(slow, designForSettling(0.69, 1.0)).tiltRateLimitRadPerS);
+    EXPECT_FALSE(control::defaultControllerGains().tiltRateLimitRadPerS);
+    const control::ControllerGains paced = pacedForServos(control::defaultControllerGains(), slow);
+    ASSERT_TRUE(paced.tiltRateLimitRadPerS);
+    EXPECT_NEAR(radToDeg(*paced.tiltRateLimitRadPerS), 160.0, 1e-9);
+    control::ControllerGains unpaced = paced;
+    unpaced.tiltRateLimitRadPerS.reset();
+    EXPECT_EQ(unpaced, control::defaultControllerGains());
+    control::ControllerGains gentle = control::defaultControllerGains();
+    gentle.tiltRateLimitRadPerS = degToRad(100.0);
+    EXPECT_NEAR(radToDeg(*pacedForServos(gentle, slow).tiltRateLimitRadPerS), 100.0, 1e-9);
 }
 
 TEST(ControllerGains, ThePredictionDelayIsChecked) {

@@ -67,6 +67,11 @@ class TuneCancelled : public std::exception {
 control::ControllerGains modelledGains(const twin::TwinParams& twin,
                                        const SecondOrderDesign& design);
 
+/// `gains` with their commands turning no faster than `twin`'s servos (a slower limit of their
+/// own is kept): what the tuner tries where the gains in use drop the ball without it.
+control::ControllerGains pacedForServos(control::ControllerGains gains,
+                                        const twin::TwinParams& twin);
+
 /// The noise seeds a tune checks its answer and the gains in use on (seeds 7-18, none of them the
 /// search's own): the figures `tune` prints are these seeds', as `sim --gains-file` runs them.
 const std::vector<std::uint64_t>& checkSeeds();
