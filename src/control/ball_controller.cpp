@@ -323,7 +323,7 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
     }
 
     const kinematics::Tilt wanted{-uy, ux};
-    out.tilt = reach_.clamp(kinematics::limitTiltFromLevel(wanted, tiltLimitRad_));
+    out.tilt = withinLimits(wanted);
     out.saturated = std::abs(out.tilt.alphaRad - wanted.alphaRad) > 1e-12 ||
                     std::abs(out.tilt.betaRad - wanted.betaRad) > 1e-12;
     out.tilt = pacedTurn(out.tilt, nowS);
@@ -348,8 +348,11 @@ kinematics::Tilt BallController::pacedTurn(const kinematics::Tilt& tilt, double 
         return tilt;
     const Eigen::Vector2d paced = turn * (mostRad / turn.norm());
     // Between two tilts inside the limits; clamped again in case the reachable set bends there.
-    return reach_.clamp(kinematics::limitTiltFromLevel(
-        {lastTilt_.alphaRad + paced.x(), lastTilt_.betaRad + paced.y()}, tiltLimitRad_));
+    return withinLimits({lastTilt_.alphaRad + paced.x(), lastTilt_.betaRad + paced.y()});
+}
+
+kinematics::Tilt BallController::withinLimits(const kinematics::Tilt& tilt) const {
+    return reach_.clamp(kinematics::limitTiltFromLevel(tilt, tiltLimitRad_));
 }
 
 }  // namespace ballplate::control

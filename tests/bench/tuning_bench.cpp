@@ -259,26 +259,24 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         "typical planned and plain\nstep, the push (s) and the hold (mm)\n");
     struct RigFile {
         const char* name;
-        RigFileOf of;     // none: the shipped file, measured above as the shipped variant
-        GainsOf gainsOf;  // none: the shipped gains
+        RigFileOf of;  // none: the shipped file, measured above as the shipped variant
+        GainsOf gainsOf;
     };
+    const GainsOf shippedGains = [&](const twin::TwinParams&) { return shipped; };
     const RigFile files[] = {
-        {"rig file as shipped", {}, {}},
+        {"rig file as shipped", {}, shippedGains},
         {"play commissioned",
          [&](const twin::TwinParams& t) { return commission::withBacklashOf(rig, t); },
-         {}},
+         shippedGains},
         {"play and damping",
          [&](const twin::TwinParams& t) { return commission::commissionedRigFile(rig, t); },
-         {}},
+         shippedGains},
         // The change the tuner tries where the gains in use drop the ball.
         {"paced to its servos", asShipped,
          [&](const twin::TwinParams& t) { return tuning::pacedForServos(shipped, t); }},
     };
     for (const RigFile& file : files) {
-        const GainsOf shippedGains = [&](const twin::TwinParams&) { return shipped; };
-        const OverRigs o =
-            file.of ? overRigs(twins, file.of, file.gainsOf ? file.gainsOf : shippedGains)
-                    : *shippedOnShippedFile;
+        const OverRigs o = file.of ? overRigs(twins, file.of, file.gainsOf) : *shippedOnShippedFile;
         std::printf("%-20s %.0f %% (%d of %d;%s), step %.2f, plain %.2f, push %.2f, hold %.2f\n",
                     file.name, share(o.survived, count), o.survived, count, o.failing.c_str(),
                     o.stepS, o.plainS, o.pushS, o.holdMm);

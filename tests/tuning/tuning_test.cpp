@@ -360,10 +360,6 @@ TEST(Tuning, TheRigFileCommissioningWritesHoldsDrawnRigsCloser) {
     EXPECT_LT(commissionedHoldMm, 0.8 * shippedHoldMm);
 }
 
-// Each step is held to the defaults' time where the defaults typically (on the median seed)
-// keep that step within the 5 % asked: defaults that overshoot the planned step (6 %) but not
-// the plain one (2 %) still bar a plain step half as slow again, and no planned step; a worst
-// seed past 5 % lifts no bar.
 TEST(RigVerdict, TwiceTheHeldOutSeedsBeginWithTheVerdictsOwn) {
     const std::vector<std::uint64_t> six = heldOutSeeds();
     const std::vector<std::uint64_t> twelve = heldOutSeeds(12);
@@ -373,6 +369,10 @@ TEST(RigVerdict, TwiceTheHeldOutSeedsBeginWithTheVerdictsOwn) {
     EXPECT_EQ(twelve.back(), 112u);
 }
 
+// Each step is held to the defaults' time where the defaults typically (on the median seed)
+// keep that step within the 5 % asked: defaults that overshoot the planned step (6 %) but not
+// the plain one (2 %) still bar a plain step half as slow again, and no planned step; a worst
+// seed past 5 % lifts no bar.
 TEST(RigVerdict, EachStepIsHeldToTheDefaultsWhereTheyKeepItsOvershoot) {
     RigVerdict v;
     v.fastest.met = true;

@@ -115,6 +115,8 @@ class BallController {
     // A learnt path on a commissioned rig smooths the ball's rate (see the .cpp); otherwise
     // the gains' own filter and noise.
     void smoothWhileLearnt(bool learnt);
+    // `tilt` inside the operator's limit from level and the reachable set.
+    kinematics::Tilt withinLimits(const kinematics::Tilt& tilt) const;
     // `tilt`, no further from the last command than the gains' tilt rate allows since it.
     kinematics::Tilt pacedTurn(const kinematics::Tilt& tilt, double nowS) const;
     // An unseen ball is not held.
