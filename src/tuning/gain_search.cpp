@@ -35,6 +35,10 @@ constexpr double kFastDrift = 0.2;
 // Then gentler moves (the tilt's turn per loop delay, 6° by default): on a slow camera with
 // play the move's own turn, not the gains, decides the overshoot.
 constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
+// A change to the gains in use (inUseVariants) keeps their plain step within the 5 %,
+// where they keep the ball: a shorter prediction can slow it (seed 2033's #6: 1.51 against
+// 1.25 s), and their plain step is what anyone who turns planning off keeps.
+constexpr double kVariantPlainShare = 0.05;
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 // How many of the best designs are checked on fresh noise, in order, before the gains in use.
@@ -349,10 +353,10 @@ TuneResult GainSearch::checkOnFreshNoise() {
                 order.push_back(&gentler.emplace_back(g));
         }
     }
-    // Where the gains in use miss the request, their gentler moves (or, where they drop the ball,
-    // the same gains paced to the servos) may meet it and be no slower on either step than the
-    // design found: then they serve, the smaller change (a soft design can win the ranking on push
-    // and hold and lose both steps).
+    // Where the gains in use miss the request, they changed a little (inUseVariants: a shorter
+    // prediction or gentler moves, or where they drop the ball, paced to the servos) may meet it
+    // and be no slower on either step than the design found: then they serve, the smaller change
+    // (a soft design can win the ranking on push and hold and lose both steps).
     std::optional<Measured> rival;
     if (chosen && !chosen->inUse && fastest_ && !currentMeets_)
         rival = inUseVariantNoSlowerThan(result_.measured);
@@ -361,7 +365,8 @@ TuneResult GainSearch::checkOnFreshNoise() {
         result_.measured = rival->performance;
     }
     // The gains in use with gentler moves keep their own plain step, and the move's turn may be
-    // all that overshoots. Rather than lose the plain step's speed to `slowerPlain`, they serve
+    // all that overshoots (a shorter prediction moves both steps, the plain one within 5 %:
+    // keepsPlainOfInUse). Rather than lose the plain step's speed to `slowerPlain`, they serve
     // where they keep the overshoot asked as a new design must (on every seed) or, like the
     // gains in use, on the median seed with the search's point in hand, and lose a smaller share
     // of the planned step than that design loses of the plain step (losesLessThan). Else, where
@@ -375,10 +380,11 @@ TuneResult GainSearch::checkOnFreshNoise() {
         reportProgress(0.98);
         noteIfLate(&variants[i], p);
         const bool serves =
-            slowerPlain
-                ? (meetsRequest(p) || typicallyMeetsRequest(p, search_.overshootInHandPct())) &&
-                      losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
-                : meetsRequestNoSlowerThan(p, inUseBar);
+            keepsPlainOfInUse(p) &&
+            (slowerPlain
+                 ? (meetsRequest(p) || typicallyMeetsRequest(p, search_.overshootInHandPct())) &&
+                       losesLessThan(p, slowerPlainMeasured, result_.currentMeasured)
+                 : meetsRequestNoSlowerThan(p, inUseBar));
         if (serves) {
             chosen = &variants[i];
             result_.measured = p;
@@ -416,7 +422,7 @@ std::optional<GainSearch::Measured> GainSearch::inUseVariantNoSlowerThan(const P
     for (const Candidate& g : inUseVariants()) {
         const Performance p = measured(g);
         reportProgress(0.98);
-        if (meetsRequestNoSlowerThan(p, &found))
+        if (meetsRequestNoSlowerThan(p, &found) && keepsPlainOfInUse(p))
             return Measured{g, p};
     }
     return std::nullopt;
@@ -508,14 +514,23 @@ bool GainSearch::typicallyMeetsRequest(const Performance& p,
            p.typicalStepOvershootPct.value_or(0.0) <= overshootPct.value_or(request_.overshootPct);
 }
 
+bool GainSearch::keepsPlainOfInUse(const Performance& p) const {
+    return result_.currentMeasured.fell ||
+           plainNoSlowerThan(p, result_.currentMeasured, kVariantPlainShare);
+}
+
 bool GainSearch::plainTypicallyMeetsRequest(const Performance& p) const {
     return !p.fell && p.plainStepSettlingS &&
            p.typicalPlainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
 }
 
 std::vector<Candidate> GainSearch::inUseVariants() const {
-    if (!result_.currentMeasured.fell)
-        return gentlerMovesOf(current_);
+    if (!result_.currentMeasured.fell) {
+        std::vector<Candidate> variants{shorterPredictionOf(current_)};
+        for (const Candidate& g : gentlerMovesOf(current_))
+            variants.push_back(g);
+        return variants;
+    }
     // Dropped: on servos slower than the commands turn, a push rings until the ball leaves
     // (docs/control.md); paced to the servos, the same gains turn only as the plate can.
     Candidate paced = current_;
@@ -527,6 +542,13 @@ std::vector<Candidate> GainSearch::inUseVariants() const {
     for (const Candidate& g : gentlerMovesOf(paced))
         variants.push_back(g);
     return variants;
+}
+
+Candidate GainSearch::shorterPredictionOf(const Candidate& c) {
+    Candidate shorter = c;
+    shorter.gains = withShorterPrediction(c.gains);
+    shorter.inUse = false;  // no longer the gains in use
+    return shorter;
 }
 
 std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {

@@ -56,11 +56,17 @@ class GainSearch {
     /// if given, else to the request's.
     bool typicallyMeetsRequest(const Performance& p,
                                std::optional<double> overshootPct = std::nullopt) const;
+    /// Where the gains in use keep the ball, `p`'s plain step within 5 % of theirs (worst seed
+    /// and median), as a change to them must keep it.
+    bool keepsPlainOfInUse(const Performance& p) const;
     /// The plain step settled, its median seed within the overshoot asked, and nothing dropped.
     bool plainTypicallyMeetsRequest(const Performance& p) const;
     /// The gains in use, changed as little as the check asks: where they drop the ball, paced to
-    /// the twin's servos, then so with gentler moves; else with gentler moves.
+    /// the twin's servos, then so with gentler moves; else predicting a shorter delay, then with
+    /// gentler moves.
     std::vector<Candidate> inUseVariants() const;
+    /// `c` predicting the ball two thirds as far ahead.
+    static Candidate shorterPredictionOf(const Candidate& c);
     /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
     std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);

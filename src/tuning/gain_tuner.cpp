@@ -50,6 +50,14 @@ control::ControllerGains pacedForServos(control::ControllerGains gains,
     return gains;
 }
 
+control::ControllerGains withShorterPrediction(control::ControllerGains gains) {
+    // The prediction covers the servos' lag as if it were a dead time, so it runs ahead of the
+    // plate; where a planned step grazes the 5 mm band, predicting less settles it at the first
+    // pass instead of the swing back (docs/tuning.md).
+    gains.estimator.actuationDelayS *= 2.0 / 3.0;
+    return gains;
+}
+
 TuneResult tuneController(const config::RigConfig& rig, const twin::TwinParams& twin,
                           const TuneRequest& request, const TuneProgress& progress) {
     TuneResult result = GainSearch(rig, twin, request, progress).run();

@@ -255,8 +255,9 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
     std::printf(
         "\nThe shipped gains on the same rigs, seeds 101-106, with the rig file as shipped, with "
         "the play\ncommissioning's sweep writes, and with its ball's damping too, then as shipped "
-        "with the commands\npaced to each rig's servos: survival, then means over the rigs of the "
-        "typical planned and plain\nstep, the push (s) and the hold (mm)\n");
+        "with the commands\npaced to each rig's servos, and predicting two thirds of the delay: "
+        "survival, then means over\nthe rigs of the typical planned and plain step, the push (s) "
+        "and the hold (mm)\n");
     struct RigFile {
         const char* name;
         RigFileOf of;  // none: the shipped file, measured above as the shipped variant
@@ -274,6 +275,9 @@ int compareDefaults(const config::RigConfig& rig, int count, std::uint64_t seed)
         // The change the tuner tries where the gains in use drop the ball.
         {"paced to its servos", asShipped,
          [&](const twin::TwinParams& t) { return tuning::pacedForServos(shipped, t); }},
+        // The change it tries first where they miss the overshoot asked.
+        {"shorter prediction", asShipped,
+         [&](const twin::TwinParams&) { return tuning::withShorterPrediction(shipped); }},
     };
     for (const RigFile& file : files) {
         const OverRigs o = file.of ? overRigs(twins, file.of, file.gainsOf) : *shippedOnShippedFile;

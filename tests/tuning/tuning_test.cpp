@@ -282,6 +282,32 @@ TEST(Tuning, GainsInUseThatDropTheBallOnSlowServosArePacedToThem) {
               << v.defaults.typicalPlainStepSettlingS.value_or(-1) << ")\n";
 }
 
+// A drawn rig (152 ms, 48 fps, 383 deg/s; seed 2031's third) with the shipped rig file: the
+// defaults' planned step grazes the 5 mm band (4.7 % overshoot on the median held-out seed, 5.5 %
+// on the check's), so it settles at the first pass on some seeds and at the swing back on
+// others. Predicting two thirds of their 30 ms delay, the same gains overshoot under 5 % on every
+// seed and settle sooner: they serve, where gentler moves (4 deg, 7 % slower) served before.
+TEST(Tuning, GainsInUseWhosePlannedStepGrazesTheBandPredictAShorterDelay) {
+    const twin::TwinParams twin = twin::drawTwins(20, 2031)[2];
+    const RigVerdict v = judgeTuning(shippedRig(), twin, false);
+    ASSERT_TRUE(v.served()) << v.fastest.refusal;
+    EXPECT_TRUE(v.tunerPasses());
+    const control::ControllerGains& chosen = v.fastest.chosen.gains;
+    const control::ControllerGains defaults = control::defaultControllerGains();
+    EXPECT_EQ(chosen.x, defaults.x);
+    EXPECT_EQ(chosen.moveTiltPerLoopDelayRad, defaults.moveTiltPerLoopDelayRad);
+    EXPECT_NEAR(chosen.estimator.actuationDelayS, defaults.estimator.actuationDelayS * 2.0 / 3.0,
+                1e-12);
+    ASSERT_TRUE(v.tuned.typicalStepSettlingS && v.defaults.typicalStepSettlingS);
+    EXPECT_LE(*v.tuned.typicalStepSettlingS, *v.defaults.typicalStepSettlingS);
+    EXPECT_LE(v.tuned.stepOvershootPct.value_or(100.0), 5.0);
+    std::cout << "predicting " << chosen.estimator.actuationDelayS * 1e3 << " ms: planned "
+              << *v.tuned.typicalStepSettlingS << " s (defaults "
+              << *v.defaults.typicalStepSettlingS << "), plain "
+              << v.tuned.typicalPlainStepSettlingS.value_or(-1) << " s (defaults "
+              << v.defaults.typicalPlainStepSettlingS.value_or(-1) << ")\n";
+}
+
 // The population the issue names (latency 20-180 ms, 15-120 fps, 150-600 deg/s, play 0-2 deg,
 // band 2-12 us, trims +-1.5 deg, damping 0.1-0.6 /s, one servo's scale +-4 %), drawn with a
 // seed the bench does not use: tuned as fast as it goes, gains no slower than the defaults
@@ -470,6 +496,18 @@ TEST(Tuning, PacingToTheServosKeepsASlowerLimitAndMovesNothingElse) {
     control::ControllerGains gentle = control::defaultControllerGains();
     gentle.tiltRateLimitRadPerS = degToRad(100.0);
     EXPECT_NEAR(radToDeg(*pacedForServos(gentle, slow).tiltRateLimitRadPerS), 100.0, 1e-9);
+}
+
+// The shorter prediction is two thirds of the delay (20 ms for the defaults' 30) and changes
+// nothing else; the result is still a valid set of gains.
+TEST(Tuning, AShorterPredictionChangesTheDelayAlone) {
+    const control::ControllerGains defaults = control::defaultControllerGains();
+    const control::ControllerGains shorter = withShorterPrediction(defaults);
+    EXPECT_NEAR(shorter.estimator.actuationDelayS, 0.020, 1e-12);
+    control::ControllerGains restored = shorter;
+    restored.estimator.actuationDelayS = defaults.estimator.actuationDelayS;
+    EXPECT_EQ(restored, defaults);
+    EXPECT_EQ(shorter.validate(), "");
 }
 
 TEST(ControllerGains, ThePredictionDelayIsChecked) {

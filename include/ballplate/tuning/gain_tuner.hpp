@@ -72,6 +72,10 @@ control::ControllerGains modelledGains(const twin::TwinParams& twin,
 control::ControllerGains pacedForServos(control::ControllerGains gains,
                                         const twin::TwinParams& twin);
 
+/// `gains` predicting the ball two thirds as far ahead: what the tuner tries first where the
+/// gains in use miss the overshoot asked.
+control::ControllerGains withShorterPrediction(control::ControllerGains gains);
+
 /// The noise seeds a tune checks its answer and the gains in use on (seeds 7-18, none of them the
 /// search's own): the figures `tune` prints are these seeds', as `sim --gains-file` runs them.
 const std::vector<std::uint64_t>& checkSeeds();
