@@ -526,29 +526,27 @@ bool GainSearch::plainTypicallyMeetsRequest(const Performance& p) const {
 
 std::vector<Candidate> GainSearch::inUseVariants() const {
     if (!result_.currentMeasured.fell) {
-        std::vector<Candidate> variants{shorterPredictionOf(current_)};
+        std::vector<Candidate> variants{changedTo(current_, withShorterPrediction(current_.gains))};
         for (const Candidate& g : gentlerMovesOf(current_))
             variants.push_back(g);
         return variants;
     }
     // Dropped: on servos slower than the commands turn, a push rings until the ball leaves
     // (docs/control.md); paced to the servos, the same gains turn only as the plate can.
-    Candidate paced = current_;
-    paced.gains = pacedForServos(current_.gains, twin_);
+    const Candidate paced = changedTo(current_, pacedForServos(current_.gains, twin_));
     if (paced.gains == current_.gains)
         return gentlerMovesOf(current_);
-    paced.inUse = false;  // no longer the gains in use
     std::vector<Candidate> variants{paced};
     for (const Candidate& g : gentlerMovesOf(paced))
         variants.push_back(g);
     return variants;
 }
 
-Candidate GainSearch::shorterPredictionOf(const Candidate& c) {
-    Candidate shorter = c;
-    shorter.gains = withShorterPrediction(c.gains);
-    shorter.inUse = false;  // no longer the gains in use
-    return shorter;
+Candidate GainSearch::changedTo(const Candidate& c, const control::ControllerGains& gains) {
+    Candidate changed = c;
+    changed.gains = gains;
+    changed.inUse = false;  // no longer the gains in use
+    return changed;
 }
 
 std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {
@@ -556,10 +554,9 @@ std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {
     for (double tiltDeg : kGentlerMoveTiltsDeg) {
         if (degToRad(tiltDeg) >= c.gains.moveTiltPerLoopDelayRad)
             continue;
-        Candidate gentle = c;
-        gentle.gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
-        gentle.inUse = false;  // no longer the gains in use
-        gentler.push_back(gentle);
+        control::ControllerGains gains = c.gains;
+        gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
+        gentler.push_back(changedTo(c, gains));
     }
     return gentler;
 }

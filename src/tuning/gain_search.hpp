@@ -65,8 +65,8 @@ class GainSearch {
     /// the twin's servos, then so with gentler moves; else predicting a shorter delay, then with
     /// gentler moves.
     std::vector<Candidate> inUseVariants() const;
-    /// `c` predicting the ball two thirds as far ahead.
-    static Candidate shorterPredictionOf(const Candidate& c);
+    /// `c` with `gains` instead of its own, no longer the gains in use.
+    static Candidate changedTo(const Candidate& c, const control::ControllerGains& gains);
     /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
     std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);
