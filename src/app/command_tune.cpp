@@ -63,7 +63,8 @@ nlohmann::json gainsJson(const control::ControllerGains& g) {
                            {"acceleration_noise_mps2", g.estimator.accelerationNoiseMps2},
                            {"bias_drift_mps2_per_root_s", g.estimator.biasDriftMps2PerRootS},
                            {"held_bias_drift_share", g.estimator.heldBiasDriftShare},
-                           {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)}};
+                           {"move_tilt_per_loop_delay_deg", radToDeg(g.moveTiltPerLoopDelayRad)},
+                           {"move_tilt_share_pct", 100.0 * g.moveTiltShare}};
     if (g.tiltRateLimitRadPerS)
         json["tilt_rate_limit_deg_per_s"] = radToDeg(*g.tiltRateLimitRadPerS);
     return json;

@@ -15,10 +15,12 @@ double tiltForAcceleration(double accelerationMps2) {
     return std::asin(std::clamp(accelerationMps2 / kRollingAccelerationMps2, -1.0, 1.0));
 }
 
-// Feedforward (path and bias together) may use at most half the tilt budget, so the feedback
-// loop always keeps room to correct (planned moves ask for all of that half).
-double limitFeedforward(double tiltRad, double limitRad) {
-    return std::clamp(tiltRad, -0.5 * limitRad, 0.5 * limitRad);
+// Feedforward (path and bias together) may use at most half the tilt budget, or a bolder
+// move's share, so the feedback loop always keeps room to correct (planned moves ask for all
+// of their share).
+double limitFeedforward(double tiltRad, double limitRad, double moveTiltShare) {
+    const double share = std::max(kMoveTiltShare, moveTiltShare);
+    return std::clamp(tiltRad, -share * limitRad, share * limitRad);
 }
 
 // A ball held at a point: within this of it for this long. The band is five noise widths
@@ -113,8 +115,7 @@ bool sameTarget(const MovePlan& move, const Setpoint& target) {
 
 StreamFollower::Loop BallController::streamLoop() const {
     // As gentle as the loop's delay asks (the latest frame's age and the commands' delay).
-    return {commandIntervalS_,
-            moveLimits_->forLoopDelay(loopDelayS_, gains_.moveTiltPerLoopDelayRad)};
+    return {commandIntervalS_, gains_.movesFor(*moveLimits_, loopDelayS_)};
 }
 
 Setpoint BallController::referenceAt(const Setpoint& target, double timeS) const {
@@ -305,8 +306,8 @@ ControlOutput BallController::update(const BallMeasurement& ball, const Setpoint
                 ffY += tiltForAcceleration(-predicted.biasYMps2);
             }
         }
-        ffX = limitFeedforward(ffX, limitX);
-        ffY = limitFeedforward(ffY, limitY);
+        ffX = limitFeedforward(ffX, limitX, gains_.moveTiltShare);
+        ffY = limitFeedforward(ffY, limitY, gains_.moveTiltShare);
         ux = ffX +
              x_.update(setpoint.xM, setpoint.vxMps, xM, out.dtS, limitX - std::abs(ffX), vxMps);
         uy = ffY +

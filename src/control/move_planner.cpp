@@ -1,5 +1,6 @@
 #include "ballplate/control/move_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -63,7 +64,8 @@ MoveLimits MoveLimits::forTilt(double feedforwardTiltRad, double tiltRateRadPerS
 
 MoveLimits MoveLimits::forRig(double tiltLimitRad, double servoSpeedDegPerS,
                               double servoResponseS) {
-    MoveLimits limits = forTilt(0.5 * tiltLimitRad, 0.25 * servoSpeedDegPerS * kPi / 180.0);
+    MoveLimits limits = forTilt(kMoveTiltShare * tiltLimitRad,
+                                0.5 * kMoveTiltShare * servoSpeedDegPerS * kPi / 180.0);
     limits.feedforwardLeadS = servoResponseS;
     return limits;
 }
@@ -78,6 +80,17 @@ MoveLimits MoveLimits::forLoopDelay(double loopDelayS, double tiltPerLoopDelayRa
     const double feedforwardTiltRad = std::asin(maxAccelerationMps2 / kRollingAccelerationMps2);
     limits.maxJerkMps3 = std::min(
         maxJerkMps3, kRollingAccelerationMps2 * std::cos(feedforwardTiltRad) * tiltRateRadPerS);
+    return limits;
+}
+
+MoveLimits MoveLimits::withTiltShare(double tiltShare) const {
+    if (!(tiltShare > 0.0 && tiltShare < 1.0) || tiltShare == kMoveTiltShare)
+        return *this;
+    const double tiltRad = std::asin(maxAccelerationMps2 / kRollingAccelerationMps2);
+    const double rateRadPerS = maxJerkMps3 / (kRollingAccelerationMps2 * std::cos(tiltRad));
+    const double scale = tiltShare / kMoveTiltShare;
+    MoveLimits limits = forTilt(std::min(scale * tiltRad, 0.5 * kPi - 1e-6), scale * rateRadPerS);
+    limits.feedforwardLeadS = feedforwardLeadS;
     return limits;
 }
 

@@ -58,6 +58,9 @@ namespace {
 
 constexpr double kLeastMoveTiltRad = degToRad(0.5);
 constexpr double kMostMoveTiltRad = degToRad(20.0);
+// A quarter of the tilt keeps for the feedback loop at the most; under a fifth is no move.
+constexpr double kLeastMoveTiltShare = 0.2;
+constexpr double kMostMoveTiltShare = 0.75;
 // The twin's span of servo speeds; outside it, a typo.
 constexpr double kLeastTiltRateRadPerS = degToRad(10.0);
 constexpr double kMostTiltRateRadPerS = degToRad(5000.0);
@@ -74,11 +77,18 @@ std::string ControllerGains::validate() const {
     if (!std::isfinite(moveTiltPerLoopDelayRad) || moveTiltPerLoopDelayRad < kLeastMoveTiltRad ||
         moveTiltPerLoopDelayRad > kMostMoveTiltRad)
         return "a move's tilt per loop delay must be 0.5..20 deg";
+    if (!std::isfinite(moveTiltShare) || moveTiltShare < kLeastMoveTiltShare ||
+        moveTiltShare > kMostMoveTiltShare)
+        return "a move's share of the tilt must be 20..75 %";
     if (tiltRateLimitRadPerS &&
         (!std::isfinite(*tiltRateLimitRadPerS) || *tiltRateLimitRadPerS < kLeastTiltRateRadPerS ||
          *tiltRateLimitRadPerS > kMostTiltRateRadPerS))
         return "the tilt rate limit must be 10..5000 deg/s";
     return {};
+}
+
+MoveLimits ControllerGains::movesFor(const MoveLimits& rigLimits, double loopDelayS) const {
+    return rigLimits.withTiltShare(moveTiltShare).forLoopDelay(loopDelayS, moveTiltPerLoopDelayRad);
 }
 
 ControllerGains defaultControllerGains() {

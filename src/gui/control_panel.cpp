@@ -33,7 +33,7 @@ ControlPanel::ControlPanel(LoopHost& host, QWidget* parent)
     : QWidget(parent), host_(host), ui_(std::make_unique<Ui::ControlPanel>()) {
     ui_->setupUi(this);
     for (QDoubleSpinBox* spin : {ui_->kpX, ui_->kiX, ui_->kdX, ui_->kpY, ui_->kiY, ui_->kdY,
-                                 ui_->predictionMs, ui_->moveTurn, ui_->turnLimit})
+                                 ui_->predictionMs, ui_->moveTurn, ui_->turnLimit, ui_->moveShare})
         connect(spin, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
                 [this] { pushGains(); });
     for (QDoubleSpinBox* spin : {ui_->setpointX, ui_->setpointY, ui_->pathRadius, ui_->pathPeriod})
@@ -82,6 +82,7 @@ void ControlPanel::pushGains() {
             keptUnlessEdited(s.gains.estimator.actuationDelayS, *ui_->predictionMs, 1000.0);
         s.gains.moveTiltPerLoopDelayRad =
             keptUnlessEdited(s.gains.moveTiltPerLoopDelayRad, *ui_->moveTurn, radToDeg(1.0));
+        s.gains.moveTiltShare = keptUnlessEdited(s.gains.moveTiltShare, *ui_->moveShare, 100.0);
         // The box's least value reads "none".
         if (ui_->turnLimit->value() <= ui_->turnLimit->minimum())
             s.gains.tiltRateLimitRadPerS.reset();
@@ -185,6 +186,7 @@ void ControlPanel::refresh() {
     ui_->kdY->setValue(s.gains.y.kdDegSPerCm());
     ui_->predictionMs->setValue(1000.0 * s.gains.estimator.actuationDelayS);
     ui_->moveTurn->setValue(radToDeg(s.gains.moveTiltPerLoopDelayRad));
+    ui_->moveShare->setValue(100.0 * s.gains.moveTiltShare);
     ui_->turnLimit->setValue(s.gains.tiltRateLimitRadPerS ? radToDeg(*s.gains.tiltRateLimitRadPerS)
                                                           : ui_->turnLimit->minimum());
     ui_->setpointX->setValue(mToCm(s.target.point.xM));

@@ -104,8 +104,7 @@ QString TopViewPanel::previewMove(QPointF px) {
         } else {
             const control::PlannedMove move(
                 from, {to.x, to.y}, 0.0,
-                limits->forLoopDelay(s->moveLoopDelayS,
-                                     host_.settings().gains.moveTiltPerLoopDelayRad));
+                host_.settings().gains.movesFor(*limits, s->moveLoopDelayS));
             text = tr("A click here: a %1 s move of %2 cm")
                        .arg(move.durationS(), 0, 'f', 2)
                        .arg(cm, 0, 'f', 1);

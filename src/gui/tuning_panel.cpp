@@ -48,8 +48,18 @@ QString describeGains(const control::ControllerGains& g) {
         "%.0f ms",
         g.x.kpDegPerCm(), g.x.kiDegPerCmS(), g.x.kdDegSPerCm(), 1000.0 * g.x.derivativeFilterS,
         1000.0 * g.estimator.actuationDelayS);
-    if (g.moveTiltPerLoopDelayRad != control::kMoveTiltPerLoopDelayRad)
-        text += QObject::tr(", gentler moves (%1° per loop delay, not %2°)")
+    if (g.moveTiltShare != control::kMoveTiltShare)
+        text += QObject::tr(", %1 moves (%2 % of the tilt, not %3 %; %4° per loop delay)")
+                    .arg(g.moveTiltShare > control::kMoveTiltShare ? QObject::tr("bolder")
+                                                                   : QObject::tr("gentler"))
+                    .arg(100.0 * g.moveTiltShare, 0, 'f', 0)
+                    .arg(100.0 * control::kMoveTiltShare, 0, 'f', 0)
+                    .arg(radToDeg(g.moveTiltPerLoopDelayRad), 0, 'f', 1);
+    else if (g.moveTiltPerLoopDelayRad != control::kMoveTiltPerLoopDelayRad)
+        text += QObject::tr(", %1 moves (%2° per loop delay, not %3°)")
+                    .arg(g.moveTiltPerLoopDelayRad > control::kMoveTiltPerLoopDelayRad
+                             ? QObject::tr("brisker")
+                             : QObject::tr("gentler"))
                     .arg(radToDeg(g.moveTiltPerLoopDelayRad), 0, 'f', 1)
                     .arg(radToDeg(control::kMoveTiltPerLoopDelayRad), 0, 'f', 1);
     if (g.tiltRateLimitRadPerS)

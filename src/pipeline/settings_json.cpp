@@ -34,7 +34,8 @@ nlohmann::json gainsJson(const control::ControllerGains& gains) {
           {"acceleration_noise_mps2", e.accelerationNoiseMps2},
           {"bias_drift_mps2_per_root_s", e.biasDriftMps2PerRootS},
           {"held_bias_drift_share", e.heldBiasDriftShare}}},
-        {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)}};
+        {"move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)},
+        {"move_tilt_share_pct", 100.0 * gains.moveTiltShare}};
     if (gains.tiltRateLimitRadPerS)
         json["tilt_rate_limit_deg_per_s"] = radToDeg(*gains.tiltRateLimitRadPerS);
     return json;
@@ -58,6 +59,7 @@ control::ControllerGains gainsFrom(const config::JsonFields& g) {
     }
     gains.moveTiltPerLoopDelayRad = degToRad(
         g.numberOr("move_tilt_per_loop_delay_deg", radToDeg(gains.moveTiltPerLoopDelayRad)));
+    gains.moveTiltShare = 0.01 * g.numberOr("move_tilt_share_pct", 100.0 * gains.moveTiltShare);
     if (g.has("tilt_rate_limit_deg_per_s"))
         gains.tiltRateLimitRadPerS = degToRad(g.number("tilt_rate_limit_deg_per_s"));
     g.rejectUnknownKeys();

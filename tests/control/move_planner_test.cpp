@@ -72,6 +72,26 @@ TEST(PlannedMove, BadLimitsAreRefused) {
                 kRollingAccelerationMps2 * std::cos(degToRad(10.0)) * degToRad(0.25 * 353.0), 1e-9);
 }
 
+// A bolder share takes more of the tilt for the move, at as much more of the servos' speed; the
+// default share, or one that is no share, keeps the rig's limits.
+TEST(MoveLimits, ABolderShareTakesMoreOfTheTiltAtAFasterTurn) {
+    const MoveLimits rig = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
+    const MoveLimits bold = rig.withTiltShare(0.65);
+    EXPECT_EQ(bold.validate(), "");
+    EXPECT_NEAR(bold.maxAccelerationMps2, kRollingAccelerationMps2 * std::sin(degToRad(13.0)),
+                1e-9);
+    EXPECT_NEAR(bold.maxJerkMps3,
+                kRollingAccelerationMps2 * std::cos(degToRad(13.0)) * degToRad(0.325 * 353.0),
+                1e-9);
+    EXPECT_EQ(bold.feedforwardLeadS, 0.015);
+    for (double same : {kMoveTiltShare, 0.0, 1.0, std::nan("")}) {
+        EXPECT_EQ(rig.withTiltShare(same).maxAccelerationMps2, rig.maxAccelerationMps2) << same;
+        EXPECT_EQ(rig.withTiltShare(same).maxJerkMps3, rig.maxJerkMps3) << same;
+    }
+    EXPECT_LT(PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, bold).durationS(),
+              PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, rig).durationS() - 0.05);
+}
+
 kinematics::ReachableTilt reach() {
     return config::loadRigConfig(testing::sourcePath("calib/rig.json")).reachableTilt();
 }
@@ -155,6 +175,16 @@ TEST(BallController, AMoveIsAsGentleAsTheLoopsDelayAsks) {
             .durationS(),
         1e-6);
     EXPECT_GT(durationWith(0.150, gentle), slow + 0.05);
+    // Gains that ask for bolder moves: their share of the tilt, then their turn per loop delay.
+    ControllerGains bold = defaultControllerGains();
+    bold.moveTiltShare = 0.65;
+    bold.moveTiltPerLoopDelayRad = degToRad(8.0);
+    const double quickDelayS = 0.080 + BallController(reach(), bold).setpointLeadS();
+    EXPECT_NEAR(
+        durationWith(0.080, bold),
+        PlannedMove({0.1, 0.0}, {0.0, 0.0}, 0.0, bold.movesFor(limits, quickDelayS)).durationS(),
+        1e-6);
+    EXPECT_LT(durationWith(0.080, bold), durationWith(0.080, defaultControllerGains()) - 0.05);
 }
 
 TEST(BallController, WithoutMoveLimitsASetpointStillJumps) {

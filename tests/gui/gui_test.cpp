@@ -111,16 +111,17 @@ class GuiTest : public WindowTest {
         QCOMPARE(window->host().settings().gains.estimator.actuationDelayS, 0.042);
     }
 
-    // The prediction, a move's turn and the turn limit (what the tuner may change besides the
-    // gains) are shown, under Timing, and set in the Control panel. Editing Kp keeps a loaded 33.3
-    // ms prediction exact though the box shows 33 ms; "none" lifts the limit; one the rig cannot
-    // take is refused and changes nothing.
+    // The prediction, a move's turn and share of the tilt and the turn limit (what the tuner may
+    // change besides the gains) are shown, under Timing, and set in the Control panel. Editing Kp
+    // keeps a loaded 33.3 ms prediction exact though the box shows 33 ms; "none" lifts the limit;
+    // one the rig cannot take is refused and changes nothing.
     void controlPanelShowsAndSetsThePredictionAndTheTurns() {
         auto window = open();
         control::ControllerGains tuned = control::defaultControllerGains();
         tuned.estimator.actuationDelayS = 0.0333;
         tuned.moveTiltPerLoopDelayRad = degToRad(4.0);
         tuned.tiltRateLimitRadPerS = degToRad(150.5);
+        tuned.moveTiltShare = 0.65;
         const QTemporaryDir dir;
         const QString path = dir.filePath("paced.json");
         pipeline::saveGainsFile(path.toStdString(), tuned, "paced");
@@ -133,6 +134,7 @@ class GuiTest : public WindowTest {
         QCOMPARE(child<QDoubleSpinBox>(panel, "predictionMs")->value(), 33.0);
         QCOMPARE(child<QDoubleSpinBox>(panel, "moveTurn")->value(), 4.0);
         QCOMPARE(child<QDoubleSpinBox>(panel, "turnLimit")->text(), QString("151 °/s"));
+        QCOMPARE(child<QDoubleSpinBox>(panel, "moveShare")->value(), 65.0);
 
         child<QDoubleSpinBox>(panel, "kpX")->setValue(1.2);
         const auto& settings = window->host().settings();
@@ -140,9 +142,11 @@ class GuiTest : public WindowTest {
         QCOMPARE(settings.gains.estimator.actuationDelayS, 0.0333);
         QCOMPARE(settings.gains.moveTiltPerLoopDelayRad, degToRad(4.0));
         QCOMPARE(*settings.gains.tiltRateLimitRadPerS, degToRad(150.5));
+        QCOMPARE(settings.gains.moveTiltShare, 0.65);
 
         child<QDoubleSpinBox>(panel, "predictionMs")->setValue(20.0);
         child<QDoubleSpinBox>(panel, "moveTurn")->setValue(2.5);
+        child<QDoubleSpinBox>(panel, "moveShare")->setValue(55.0);
         control::ControllerGains gains;
         QVERIFY(spinUntil(
             [&] {
@@ -152,6 +156,7 @@ class GuiTest : public WindowTest {
             },
             5.0));
         QCOMPARE(gains.moveTiltPerLoopDelayRad, degToRad(2.5));
+        QCOMPARE(gains.moveTiltShare, 0.55);
         QCOMPARE(*gains.tiltRateLimitRadPerS, degToRad(150.5));
 
         auto* limit = child<QDoubleSpinBox>(panel, "turnLimit");

@@ -35,6 +35,7 @@ Profile sampleProfile() {
     p.settings.gains.y = control::PidGains::fromOperatorUnits(1.3, 0.0, 0.7, 0.02);
     p.settings.gains.estimator = {0.045, 0.2, 0.03, 0.25};
     p.settings.gains.moveTiltPerLoopDelayRad = degToRad(4.5);
+    p.settings.gains.moveTiltShare = 0.6;
     p.settings.gains.tiltRateLimitRadPerS = degToRad(160.0);
     control::SequenceTarget target;
     target.point = {0.04, -0.02};
@@ -73,6 +74,7 @@ TEST(Profile, RoundTripsEverySetting) {
     EXPECT_DOUBLE_EQ(p.settings.gains.y.derivativeFilterS, 0.02);
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{0.045, 0.2, 0.03, 0.25}));
     EXPECT_NEAR(radToDeg(p.settings.gains.moveTiltPerLoopDelayRad), 4.5, 1e-12);
+    EXPECT_NEAR(p.settings.gains.moveTiltShare, 0.6, 1e-12);
     ASSERT_TRUE(p.settings.gains.tiltRateLimitRadPerS);
     EXPECT_NEAR(radToDeg(*p.settings.gains.tiltRateLimitRadPerS), 160.0, 1e-9);
     ASSERT_EQ(p.settings.target.sequence.size(), 2u);
@@ -147,6 +149,9 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
                                "\"move_tilt_per_loop_delay_deg\": 0.1"))
                   .find("a move's tilt per loop delay must be 0.5..20 deg"),
               std::string::npos);
+    EXPECT_NE(refused(replaced("\"move_tilt_share_pct\": 60.0", "\"move_tilt_share_pct\": 90"))
+                  .find("a move's share of the tilt must be 20..75 %"),
+              std::string::npos);
     EXPECT_NE(refused(replaced("\"tilt_rate_limit_deg_per_s\": 160.0",
                                "\"tilt_rate_limit_deg_per_s\": 1"))
                   .find("the tilt rate limit must be 10..5000 deg/s"),
@@ -168,12 +173,13 @@ TEST(Profile, RefusesBadFilesNamingTheProblem) {
               std::string::npos);
 }
 
-// A profile written before the estimator, the move's turn, the held share or the tilt rate limit
-// were tuned loads with their defaults.
+// A profile written before the estimator, the move's turn and share of the tilt, the held share or
+// the tilt rate limit were tuned loads with their defaults.
 TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     nlohmann::json json = nlohmann::json::parse(profileToJson(sampleProfile()));
     json["gains"].erase("estimator");
     json["gains"].erase("move_tilt_per_loop_delay_deg");
+    json["gains"].erase("move_tilt_share_pct");
     json["gains"].erase("tilt_rate_limit_deg_per_s");
     const fs::path file = tempFile("old_profile.json");
     {
@@ -189,6 +195,7 @@ TEST(Profile, AnOlderProfileWithoutEstimatorSettingsGetsTheDefaults) {
     const Profile p = loadProfile(file.string());
     EXPECT_TRUE((p.settings.gains.estimator == control::EstimatorTuning{}));
     EXPECT_DOUBLE_EQ(p.settings.gains.moveTiltPerLoopDelayRad, control::kMoveTiltPerLoopDelayRad);
+    EXPECT_DOUBLE_EQ(p.settings.gains.moveTiltShare, control::kMoveTiltShare);
     EXPECT_FALSE(p.settings.gains.tiltRateLimitRadPerS);  // no pace: as before it existed
     EXPECT_NEAR(p.settings.gains.x.kpDegPerCm(), 1.2, 1e-12);
     fs::remove(file);

@@ -14,6 +14,10 @@ namespace ballplate::control {
 /// overshoots 4–5 % instead of 14 % (docs/control.md).
 inline constexpr double kMoveTiltPerLoopDelayRad = 6.0 * 3.14159265358979323846 / 180.0;
 
+/// How much of the tilt limit a planned move's own acceleration takes unless the gains say
+/// otherwise: half, the rest left to the feedback loop (MoveLimits::forRig).
+inline constexpr double kMoveTiltShare = 0.5;
+
 /// What a planned move may ask of the ball: the acceleration the feedforward tilt gives and how
 /// fast that acceleration may change (the plate's tilt rate, through the servos' slew).
 struct MoveLimits {
@@ -44,6 +48,10 @@ struct MoveLimits {
     /// at most `tiltPerLoopDelayRad` over one loop delay, since the feedback corrects the move's
     /// errors only that late, and a faster turn past it leaves the ball overshooting the end.
     MoveLimits forLoopDelay(double loopDelayS, double tiltPerLoopDelayRad) const;
+    /// These limits (forRig's: kMoveTiltShare of the tilt at half that share of the servos'
+    /// speed) bolder or gentler: `tiltShare` of the tilt at half `tiltShare` of the servos'
+    /// speed, the lead kept. A share that is not in (0, 1) keeps them as they are.
+    MoveLimits withTiltShare(double tiltShare) const;
 };
 
 /// A straight move of the setpoint from one point to another, along a jerk-limited bang-bang

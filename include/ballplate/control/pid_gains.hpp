@@ -40,6 +40,10 @@ struct ControllerGains {
     /// How far a planned move's tilt may turn over one loop delay (MoveLimits::forLoopDelay):
     /// a slow camera with play overshoots less with a gentler turn, which the tuner may choose.
     double moveTiltPerLoopDelayRad = kMoveTiltPerLoopDelayRad;
+    /// How much of the tilt limit a planned move's own acceleration takes (at half that share of
+    /// the servos' speed; MoveLimits::withTiltShare): bolder moves are sooner on a rig the loop
+    /// knows well and overshoot on one it does not, which the tuner may weigh.
+    double moveTiltShare = kMoveTiltShare;
     /// The fastest the commanded tilt may turn: the servos' own speed, so that every command is
     /// one the plate can follow and the estimator's model of it holds (a servo slower than its
     /// commands lags them, and a stiff loop then rings until the ball leaves). None: no limit.
@@ -47,6 +51,9 @@ struct ControllerGains {
 
     /// Empty when usable, otherwise what is wrong, naming the axis.
     std::string validate() const;
+    /// The rig's move limits (MoveLimits::forRig) as these gains shape them for a loop whose
+    /// delay is `loopDelayS`: their tilt share, then their turn per loop delay.
+    MoveLimits movesFor(const MoveLimits& rigLimits, double loopDelayS) const;
 
     bool operator==(const ControllerGains&) const = default;
 };
