@@ -112,6 +112,15 @@ math(EXPR BALLPLATE_GUI_TIMEOUT "120 * ${BALLPLATE_TEST_TIMEOUT_SCALE}")
 # case (Gui.<case>), so a failure names its case and cases run in parallel.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
 function(ballplate_gui_test name file)
+  # Every case in the file is listed, so none is left out of the suite unseen.
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${file} gui_source)
+  string(REGEX MATCHALL "\n    void [A-Za-z0-9_]+\\(\\) {" gui_slots "${gui_source}")
+  foreach(gui_slot ${gui_slots})
+    string(REGEX REPLACE "\n    void ([A-Za-z0-9_]+).*" "\\1" gui_slot "${gui_slot}")
+    if(NOT gui_slot IN_LIST ARGN AND NOT gui_slot MATCHES "^(init|cleanup)")
+      message(FATAL_ERROR "${file}: the case ${gui_slot} is not listed for CTest")
+    endif()
+  endforeach()
   add_executable(${name} ${file} gui/gui_fixture.hpp)
   set_target_properties(${name} PROPERTIES AUTOMOC ON)
   target_link_libraries(${name} PRIVATE ballplate_gui Qt5::Test)
@@ -128,7 +137,7 @@ ballplate_gui_test(gui_tests gui/gui_test.cpp
   manualTiltMovesThePlateOnlyWithTheControllerOff wizardCalibratesOnRenderedViews
   stepAndPushTestATuning theLoopRunsOnWhileTheWindowIsBusy writesPanelScreenshots
   takesTheLevelOverFramesAndShowsItsSpread tunesFromTheModelOnlyWhenApplied loadsAGainsFileWhole
-  theTuningPanelSaysWhereTheRigFileIsNotTheTwins
+  theTuningPanelSaysWhereTheRigFileIsNotTheTwins controlPanelShowsAndSetsThePredictionAndTheTurns
   detectionSaysWhatToDoAndWarnsOfAPartBall)
 ballplate_gui_test(gui_motion_tests gui/gui_motion_test.cpp
   pathGeneratorDrivesTheSetpoint plotsScrollPauseAndTimeAStep plotsZoomPanReadAndAutoscale
