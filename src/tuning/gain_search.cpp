@@ -39,6 +39,19 @@ constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
 // where they keep the ball: a shorter prediction can slow it (seed 2033's #6: 1.51 against
 // 1.25 s), and their plain step is what anyone who turns planning off keeps.
 constexpr double kVariantPlainShare = 0.05;
+// Bolder moves, tried last on the gains found (asked for the fastest): more of the tilt for the
+// move at a faster turn. Sooner on a rig the twin knows as it is, but the wider move amplifies
+// what the loop does not know of it, so the shipped moves stay half the tilt and only the check
+// on the rig's own twin decides (docs/control.md: on the default twin the defaults' held step
+// goes 0.59 -> 0.54 s at 65 % and 8 deg; across drawn rigs the same moves overshoot more).
+struct BolderMove {
+    double tiltShare;
+    double tiltPerLoopDelayDeg;
+};
+constexpr BolderMove kBolderMoves[] = {{0.65, 8.0}, {0.75, 9.0}};
+// Sooner means the median seed's planned step at least this share sooner, and no seed later.
+constexpr double kBolderSoonerShare = 0.03;
+
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 // How many of the best designs are checked on fresh noise, in order, before the gains in use.
@@ -127,6 +140,7 @@ void GainSearch::searchGrid() {
             grid_.push_back(
                 search_.candidate(zeta0_ * factor, kFastestDesignS * std::pow(gridRatio(), k)));
     }
+    dropUnusable(grid_);
     search_.run(grid_, kStepOnly, 0.04, 0.35);
     usable_ = usableOf(grid_);
     if (usable_.empty()) {
@@ -197,6 +211,7 @@ void GainSearch::refineRoundTheBest() {
             refined.push_back(c);
         }
     }
+    dropUnusable(refined);
     search_.run(refined, kStepOnly, 0.45, 0.5);
     for (auto& c : usableOf(refined))
         usable_.push_back(c);
@@ -407,6 +422,13 @@ TuneResult GainSearch::checkOnFreshNoise() {
         result_.measured = lateMeasured;
     }
     const bool met = chosen != nullptr;
+    std::optional<Measured> bolder;
+    if (met && fastest_)
+        bolder = withBolderMoves(*chosen, result_.measured);
+    if (bolder) {
+        chosen = &bolder->candidate;
+        result_.measured = bolder->performance;
+    }
     if (!chosen && closest) {
         chosen = closest;
         result_.measured = closestMeasured;
@@ -426,6 +448,35 @@ std::optional<GainSearch::Measured> GainSearch::inUseVariantNoSlowerThan(const P
             return Measured{g, p};
     }
     return std::nullopt;
+}
+
+std::optional<GainSearch::Measured> GainSearch::withBolderMoves(const Candidate& chosen,
+                                                                const Performance& p) {
+    if (chosen.gains.moveTiltShare != control::kMoveTiltShare ||
+        chosen.gains.moveTiltPerLoopDelayRad != control::kMoveTiltPerLoopDelayRad)
+        return std::nullopt;
+    std::optional<Measured> boldest;
+    const Performance* bar = &p;
+    for (const BolderMove& move : kBolderMoves) {
+        control::ControllerGains gains = chosen.gains;
+        gains.moveTiltShare = move.tiltShare;
+        gains.moveTiltPerLoopDelayRad = degToRad(move.tiltPerLoopDelayDeg);
+        Measured bolder{changedTo(chosen, gains), {}};
+        bolder.performance = measured(bolder.candidate);
+        reportProgress(0.99);
+        const Performance& q = bolder.performance;
+        const bool sooner =
+            meetsRequest(q) && q.typicalStepSettlingS && bar->typicalStepSettlingS &&
+            *q.typicalStepSettlingS <= (1.0 - kBolderSoonerShare) * *bar->typicalStepSettlingS &&
+            *q.stepSettlingS <= *bar->stepSettlingS;
+        if (!sooner)
+            break;
+        // Never searched, only checked: the check's figures are all there is to predict by.
+        bolder.candidate.performance = q;
+        boldest = std::move(bolder);
+        bar = &boldest->performance;
+    }
+    return boldest;
 }
 
 // The answer, beside the gains in use, and why a request is not met.
@@ -466,6 +517,13 @@ TuneResult GainSearch::judged(const Candidate& chosen, bool met) {
     }
     result_.met = true;
     return result_;
+}
+
+// A design that asks for more than any rig balances with (a fast design whose damping settles
+// it at its first entry into the band: 3 % overshoot at 0.3 s asks Kp 64 deg/cm) is no design:
+// the controller refuses such gains.
+void GainSearch::dropUnusable(std::vector<Candidate>& lot) {
+    std::erase_if(lot, [](const Candidate& c) { return !c.gains.validate().empty(); });
 }
 
 std::vector<Candidate> GainSearch::usableOf(const std::vector<Candidate>& all) const {

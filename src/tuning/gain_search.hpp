@@ -39,7 +39,13 @@ class GainSearch {
     /// The first of inUseVariants() that meets the request and is no slower on either step than
     /// `found`, on the check's seeds.
     std::optional<Measured> inUseVariantNoSlowerThan(const Performance& found);
+    /// `chosen` (measured as `p`) with the boldest of the bolder moves that, one after another,
+    /// each meets the request and steps sooner than the one before it, on the check's seeds;
+    /// nothing where the first does not, or `chosen`'s moves are not the default ones.
+    std::optional<Measured> withBolderMoves(const Candidate& chosen, const Performance& p);
 
+    /// Drops the designs whose gains the controller would refuse.
+    static void dropUnusable(std::vector<Candidate>& lot);
     std::vector<Candidate> usableOf(const std::vector<Candidate>& all) const;
     bool byStep(const Candidate& a, const Candidate& b) const;
     void sortByStep(std::vector<Candidate>& lot) const;

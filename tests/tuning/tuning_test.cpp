@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "ballplate/commission/commissioning.hpp"
@@ -13,6 +14,8 @@
 #include "ballplate/config/json_fields.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "ballplate/tuning/population_check.hpp"
+#include "ballplate/twin/closed_loop.hpp"
+#include "ballplate/twin/metrics.hpp"
 #include "ballplate/twin/twin_population.hpp"
 
 namespace ballplate::tuning {
@@ -94,6 +97,62 @@ TEST(Tuning, TheDefaultTwinGetsTheSettlingAndOvershootAsked) {
     EXPECT_LE(result.measured.stepOvershootPct.value_or(0.0), 5.0);
     std::cout << "default twin, asked 1.2 s / 5 %: settles " << *result.measured.stepSettlingS
               << " s, overshoot " << result.measured.stepOvershootPct.value_or(0.0) << " %\n";
+}
+
+// Asked for the fastest within 3 % on the default twin, the tuner tries bolder moves (more of the
+// tilt at a faster turn) on the gains it found, and they pass its check: their planned step is
+// at least 3 % sooner than the same gains' with the shipped moves there. With them the 10 cm
+// step from a held ball settles within 0.55 s and 3 % on the default twin and within 0.8 s under
+// 100 ms latency and horns off by 1.5 deg, on seeds 1-3 (the check's are 7-18). The shipped
+// gains' held step is 0.59 s (motion_bench). On the build before, nothing bolder was tried, and
+// asking for 3 % threw: the grid drew designs asking Kp over 50 deg/cm, which are now left out.
+TEST(Tuning, TheDefaultTwinIsServedBolderMovesThatMeetTheStepTargets) {
+    TuneRequest request;
+    request.overshootPct = 3.0;
+    const config::RigConfig rig = shippedRig();
+    const TuneResult result = tuneController(rig, twin::TwinParams{}, request);
+    ASSERT_TRUE(result.met) << result.refusal;
+    const control::ControllerGains& bold = result.chosen.gains;
+    EXPECT_GT(bold.moveTiltShare, control::kMoveTiltShare);
+    control::ControllerGains shipped = bold;
+    shipped.moveTiltShare = control::kMoveTiltShare;
+    shipped.moveTiltPerLoopDelayRad = control::kMoveTiltPerLoopDelayRad;
+    std::vector<std::uint64_t> checkSeeds;
+    for (std::uint64_t seed = 7; seed <= 18; ++seed)
+        checkSeeds.push_back(seed);
+    const Performance shippedMoves = measureOverSeeds(rig, twin::TwinParams{}, shipped, checkSeeds);
+    ASSERT_TRUE(shippedMoves.typicalStepSettlingS && result.measured.typicalStepSettlingS);
+    EXPECT_LE(*result.measured.typicalStepSettlingS, 0.97 * *shippedMoves.typicalStepSettlingS);
+    EXPECT_LE(result.measured.stepOvershootPct.value_or(100.0), 3.0);
+
+    const std::vector<std::tuple<const char*, void (*)(twin::TwinParams&), double>> variants = {
+        {"default twin", [](twin::TwinParams&) {}, 0.55},
+        {"100 ms latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }, 0.8},
+        {"horns off by 1.5 deg",
+         [](twin::TwinParams& t) {
+             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+         },
+         0.8},
+    };
+    for (const auto& [name, worsen, mostS] : variants) {
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            twin::Scenario step = twin::builtinScenario("held-step");
+            worsen(step.twin);
+            step.seed = seed;
+            const twin::RunMetrics m =
+                twin::computeMetrics(twin::runClosedLoop(rig, step, bold), step);
+            ASSERT_TRUE(m.settlingS) << name << ", seed " << seed;
+            EXPECT_LE(*m.settlingS, mostS) << name << ", seed " << seed;
+            EXPECT_LE(m.overshootPct.value(), 3.0) << name << ", seed " << seed;
+            EXPECT_FALSE(m.fell) << name << ", seed " << seed;
+            std::cout << name << ", seed " << seed << ": held step " << *m.settlingS << " s, "
+                      << *m.overshootPct << " %\n";
+        }
+    }
+    std::cout << "bolder moves: " << 100.0 * bold.moveTiltShare << " % of the tilt, "
+              << radToDeg(bold.moveTiltPerLoopDelayRad) << " deg per loop delay; planned step "
+              << *result.measured.typicalStepSettlingS << " s on the check's median seed against "
+              << *shippedMoves.typicalStepSettlingS << " s with the shipped moves\n";
 }
 
 TEST(Tuning, AFasterRequestThanTheRigCanMeetIsRefusedWithTheFastestFigures) {
@@ -287,6 +346,8 @@ TEST(Tuning, GainsInUseThatDropTheBallOnSlowServosArePacedToThem) {
 // on the check's), so it settles at the first pass on some seeds and at the swing back on
 // others. Predicting two thirds of their 30 ms delay, the same gains overshoot under 5 % on every
 // seed and settle sooner: they serve, where gentler moves (4 deg, 7 % slower) served before.
+// Their check passes with bolder moves as well (65 % of the tilt at 8 deg per loop delay),
+// which then serve: never the gentler ones.
 TEST(Tuning, GainsInUseWhosePlannedStepGrazesTheBandPredictAShorterDelay) {
     const twin::TwinParams twin = twin::drawTwins(20, 2031)[2];
     const RigVerdict v = judgeTuning(shippedRig(), twin, false);
@@ -295,13 +356,15 @@ TEST(Tuning, GainsInUseWhosePlannedStepGrazesTheBandPredictAShorterDelay) {
     const control::ControllerGains& chosen = v.fastest.chosen.gains;
     const control::ControllerGains defaults = control::defaultControllerGains();
     EXPECT_EQ(chosen.x, defaults.x);
-    EXPECT_EQ(chosen.moveTiltPerLoopDelayRad, defaults.moveTiltPerLoopDelayRad);
+    EXPECT_GE(chosen.moveTiltPerLoopDelayRad, defaults.moveTiltPerLoopDelayRad);
+    EXPECT_GE(chosen.moveTiltShare, defaults.moveTiltShare);
     EXPECT_NEAR(chosen.estimator.actuationDelayS, defaults.estimator.actuationDelayS * 2.0 / 3.0,
                 1e-12);
     ASSERT_TRUE(v.tuned.typicalStepSettlingS && v.defaults.typicalStepSettlingS);
     EXPECT_LE(*v.tuned.typicalStepSettlingS, *v.defaults.typicalStepSettlingS);
     EXPECT_LE(v.tuned.stepOvershootPct.value_or(100.0), 5.0);
-    std::cout << "predicting " << chosen.estimator.actuationDelayS * 1e3 << " ms: planned "
+    std::cout << "predicting " << chosen.estimator.actuationDelayS * 1e3 << " ms, moves "
+              << 100.0 * chosen.moveTiltShare << " % of the tilt: planned "
               << *v.tuned.typicalStepSettlingS << " s (defaults "
               << *v.defaults.typicalStepSettlingS << "), plain "
               << v.tuned.typicalPlainStepSettlingS.value_or(-1) << " s (defaults "
