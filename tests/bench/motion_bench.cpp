@@ -8,6 +8,7 @@
 
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/tuning/gain_tuner.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
 #include "ballplate/twin/twin_population.hpp"
@@ -39,44 +40,63 @@ int main() {
         return twin::computeMetrics(twin::runClosedLoop(rig, s, gains), s);
     };
 
+    // The step table for one set of gains.
+    auto stepTable = [&](const control::ControllerGains& stepGains) {
+        std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s\n", "twin", "plain_s", "planned_s",
+                    "plain_os%", "planned_os%", "held_plain_s", "held_plan_s", "held_os%");
+        struct Variant {
+            const char* name;
+            void (*apply)(twin::TwinParams&);
+        };
+        const Variant variants[] = {
+            {"default", [](twin::TwinParams&) {}},
+            {"100 ms camera latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }},
+            {"1 deg backlash", [](twin::TwinParams& t) { t.servoBacklashDeg = 1.0; }},
+            {"horns off by +1.5/-1.5/+1.5 deg",
+             [](twin::TwinParams& t) {
+                 t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
+             }},
+        };
+        for (const Variant& v : variants) {
+            // Indexed by held * 2 + planned.
+            double settle[4] = {0, 0, 0, 0}, overshoot[4] = {0, 0, 0, 0};
+            int fell = 0;
+            for (int run = 0; run < 4; ++run) {
+                for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+                    twin::Scenario s = step(run % 2 == 1, run >= 2);
+                    v.apply(s.twin);
+                    s.seed = seed;
+                    const twin::RunMetrics m =
+                        twin::computeMetrics(twin::runClosedLoop(rig, s, stepGains), s);
+                    fell += m.fell;
+                    settle[run] += m.settlingS.value_or(99.0) / 5.0;
+                    overshoot[run] += m.overshootPct.value_or(0.0) / 5.0;
+                }
+            }
+            std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f%s\n", v.name,
+                        settle[0], settle[1], overshoot[0], overshoot[1], settle[2], settle[3],
+                        overshoot[3], fell ? "  (a ball fell)" : "");
+        }
+    };
     std::printf(
         "10 cm step, default gains, mean of seeds 1-5 (settled: last time outside 5 mm); the\n"
         "controller started with the ball at rest 10 cm out (step), and from the ball held there "
         "for 3 s (held-step)\n");
-    std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s\n", "twin", "plain_s", "planned_s",
-                "plain_os%", "planned_os%", "held_plain_s", "held_plan_s", "held_os%");
-    struct Variant {
-        const char* name;
-        void (*apply)(twin::TwinParams&);
-    };
-    const Variant variants[] = {
-        {"default", [](twin::TwinParams&) {}},
-        {"100 ms camera latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }},
-        {"1 deg backlash", [](twin::TwinParams& t) { t.servoBacklashDeg = 1.0; }},
-        {"horns off by +1.5/-1.5/+1.5 deg",
-         [](twin::TwinParams& t) {
-             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
-         }},
-    };
-    for (const Variant& v : variants) {
-        // Indexed by held * 2 + planned.
-        double settle[4] = {0, 0, 0, 0}, overshoot[4] = {0, 0, 0, 0};
-        int fell = 0;
-        for (int run = 0; run < 4; ++run) {
-            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-                twin::Scenario s = step(run % 2 == 1, run >= 2);
-                v.apply(s.twin);
-                s.seed = seed;
-                const twin::RunMetrics m = metrics(s);
-                fell += m.fell;
-                settle[run] += m.settlingS.value_or(99.0) / 5.0;
-                overshoot[run] += m.overshootPct.value_or(0.0) / 5.0;
-            }
-        }
-        std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f%s\n", v.name, settle[0],
-                    settle[1], overshoot[0], overshoot[1], settle[2], settle[3], overshoot[3],
-                    fell ? "  (a ball fell)" : "");
-    }
+    stepTable(gains);
+    // The tuner on the default twin, asked for the fastest within the 3 %: it may serve
+    // bolder moves than the shipped ones where its check passes.
+    tuning::TuneRequest fastest;
+    fastest.overshootPct = 3.0;
+    const tuning::TuneResult tuned = tuning::tuneController(rig, twin::TwinParams{}, fastest);
+    const control::ControllerGains& t = tuned.chosen.gains;
+    std::printf(
+        "\nThe same, gains tuned on the default twin (`ballplate tune --overshoot 3`): Kp %.2f, "
+        "Kd %.2f,\n  prediction %.0f ms, moves %.0f %% of the tilt at %.1f deg per loop "
+        "delay%s\n",
+        t.x.kpDegPerCm(), t.x.kdDegSPerCm(), 1e3 * t.estimator.actuationDelayS,
+        100.0 * t.moveTiltShare, radToDeg(t.moveTiltPerLoopDelayRad),
+        tuned.met ? "" : " (the request was not met)");
+    stepTable(t);
     // The physical limit beside it: the ball's own physics at the rig's tilt limit and the
     // servos' speed, with no delay and no tilt kept for feedback.
     const twin::Scenario stepScenario = step(true);

@@ -86,6 +86,7 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
     double tuneSeconds = 0.0;
     int index = 0;
     int passesOnTwice = 0;
+    int bolder = 0;
     for (const auto& twin : twin::drawTwins(count, seed)) {
         const config::RigConfig file =
             asCommissioned ? commission::commissionedRigFile(rig, twin) : rig;
@@ -121,6 +122,12 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
             verdict += v.defaults.fell ? "; defaults drop" : "; defaults do not settle in 8 s";
         if (passesTwice != v.tunerPasses())
             verdict += passesTwice ? "; passes on 12 seeds" : "; fails on 12 seeds";
+        const control::ControllerGains& chosen = v.fastest.chosen.gains;
+        if (v.served() && chosen.moveTiltShare > control::kMoveTiltShare) {
+            ++bolder;
+            verdict += "; bolder moves (" +
+                       std::to_string(std::lround(100.0 * chosen.moveTiltShare)) + " %)";
+        }
         std::printf("%3d %-96s | %6s %6s %1s | %6s %6s %1s | %5s %s\n", index++,
                     twin::describeDrawnTwin(twin).c_str(),
                     bench::figure(v.defaults.typicalStepSettlingS, "%.2f").c_str(),
@@ -138,6 +145,7 @@ void population(const config::RigConfig& rig, int count, std::uint64_t seed, boo
         "(%d of %d)\n",
         share(served, count), share(refused, count), share(slower, count),
         share(slowerWorst, count), share(dropped, count), share(passes, count), passes, count);
+    std::printf("served bolder moves than the shipped ones: %d of %d\n", bolder, count);
     std::printf("judged on twice the held-out seeds (101-112): passes %.0f %% (%d of %d)\n",
                 share(passesOnTwice, count), passesOnTwice, count);
     std::printf("tune, asked 1.25x the time it reached: served %.0f %% (%d of %d)\n",
