@@ -42,8 +42,9 @@ int main() {
 
     // The step table for one set of gains.
     auto stepTable = [&](const control::ControllerGains& stepGains) {
-        std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s\n", "twin", "plain_s", "planned_s",
-                    "plain_os%", "planned_os%", "held_plain_s", "held_plan_s", "held_os%");
+        std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s %8s %9s\n", "twin", "plain_s",
+                    "planned_s", "plain_os%", "planned_os%", "held_plain_s", "held_plan_s",
+                    "held_os%", "click_s", "click_os%");
         struct Variant {
             const char* name;
             void (*apply)(twin::TwinParams&);
@@ -73,15 +74,38 @@ int main() {
                     overshoot[run] += m.overshootPct.value_or(0.0) / 5.0;
                 }
             }
-            std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f%s\n", v.name,
-                        settle[0], settle[1], overshoot[0], overshoot[1], settle[2], settle[3],
-                        overshoot[3], fell ? "  (a ball fell)" : "");
+            // A click on the held ball's target at a moment of the frame the loop does not
+            // know: the loop reads a schedule its prediction ahead, so the schedule changes
+            // that much after the click and the settling counts from the click.
+            const double leadS = stepGains.estimator.actuationDelayS;
+            double clickS = 0.0, clickOvershoot = 0.0;
+            constexpr int kPhases = 4;
+            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+                for (int k = 0; k < kPhases; ++k) {
+                    twin::Scenario s = step(true, true);
+                    v.apply(s.twin);
+                    s.seed = seed;
+                    const double clickAtS =
+                        s.setpoints.back().timeS + k / (kPhases * s.twin.cameraFps);
+                    s.setpoints.back().timeS = clickAtS + leadS;
+                    const twin::RunMetrics m =
+                        twin::computeMetrics(twin::runClosedLoop(rig, s, stepGains), s);
+                    fell += m.fell;
+                    clickS += (m.settlingS.value_or(99.0) + leadS) / (5.0 * kPhases);
+                    clickOvershoot += m.overshootPct.value_or(0.0) / (5.0 * kPhases);
+                }
+            }
+            std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f %8.3f %9.1f%s\n",
+                        v.name, settle[0], settle[1], overshoot[0], overshoot[1], settle[2],
+                        settle[3], overshoot[3], clickS, clickOvershoot,
+                        fell ? "  (a ball fell)" : "");
         }
     };
     std::printf(
         "10 cm step, default gains, mean of seeds 1-5 (settled: last time outside 5 mm); the\n"
-        "controller started with the ball at rest 10 cm out (step), and from the ball held there "
-        "for 3 s (held-step)\n");
+        "controller started with the ball at rest 10 cm out (step), from the ball held there for "
+        "3 s (held-step),\nand clicked there: the held step's target changed at four moments of "
+        "the frame, seen only from then on\n");
     stepTable(gains);
     // The tuner on the default twin, asked for the fastest within the 3 %: it may serve
     // bolder moves than the shipped ones where its check passes.
