@@ -138,6 +138,33 @@ TEST(BallController, ANewTargetBecomesAPlannedMoveFromTheBall) {
     EXPECT_FALSE(controller.move());
 }
 
+// The feedforward may take a bolder move's share of the tilt, not only half: with no feedback
+// gains and the ball where the move says, the command at the move's peak is its tilt, 13 deg of
+// the 20 deg limit at 65 %, where the shipped share stops at 10 deg.
+TEST(BallController, ABolderMovesFeedforwardTakesItsShareOfTheTilt) {
+    const MoveLimits limits = MoveLimits::forRig(degToRad(20.0), 353.0, 0.015);
+    auto peakTiltDeg = [&](double share) {
+        ControllerGains gains = defaultControllerGains();
+        gains.x = gains.y = PidGains{};
+        gains.moveTiltShare = share;
+        gains.moveTiltPerLoopDelayRad = degToRad(20.0);  // the servos' share binds, not the delay
+        BallController controller(reach(), gains);
+        controller.setMoveLimits(limits);
+        controller.enable({}, {}, {0.0, 0.0});
+        double peak = 0.0;
+        double xM = 0.1;
+        for (int k = 0; k < 60; ++k) {
+            const double t = k / 30.0;
+            const ControlOutput out = controller.update({true, xM, 0.0, t, {}}, {0.0, 0.0}, t);
+            peak = std::max(peak, std::abs(out.tilt.betaRad));
+            xM = controller.move()->at(t + 1.0 / 30.0).xM;
+        }
+        return radToDeg(peak);
+    };
+    EXPECT_NEAR(peakTiltDeg(kMoveTiltShare), 10.0, 0.3);
+    EXPECT_NEAR(peakTiltDeg(0.65), 13.0, 0.3);
+}
+
 // A move is planned as gently as the loop's delay asks: its tilt turns at most 6° over one loop
 // delay (camera latency and actuation), so with a 150 ms camera the same 10 cm move takes longer
 // than with a 20 ms one, and a fast loop keeps the servos' quarter speed.
