@@ -50,6 +50,7 @@ add_library(ballplate_core STATIC
   tuning/candidate_ranking.cpp
   tuning/design_search.cpp
   tuning/gain_search.cpp
+  tuning/candidate_variants.cpp
   tuning/gain_tuner.cpp
   tuning/population_check.cpp
   link/serial_port.cpp

@@ -32,26 +32,10 @@ constexpr double kBiasDrifts[] = {0.03, 0.05, 0.1, 0.2, 0.4};
 // The grid's second pass, when no design settles with the estimator's defaults.
 constexpr double kFastDriftNoise = 0.1;
 constexpr double kFastDrift = 0.2;
-// Then gentler moves (the tilt's turn per loop delay, 6° by default): on a slow camera with
-// play the move's own turn, not the gains, decides the overshoot.
-constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
 // A change to the gains in use (inUseVariants) keeps their plain step within the 5 %,
 // where they keep the ball: a shorter prediction can slow it (seed 2033's #6: 1.51 against
 // 1.25 s), and their plain step is what anyone who turns planning off keeps.
 constexpr double kVariantPlainShare = 0.05;
-// Bolder moves, tried last on the gains found (asked for the fastest): more of the tilt for the
-// move at a faster turn. Sooner on a rig the twin knows as it is, but the wider move amplifies
-// what the loop does not know of it, so the shipped moves stay half the tilt and only the check
-// on the rig's own twin decides (docs/control.md: on the default twin the defaults' held step
-// goes 0.59 -> 0.54 s at 65 % and 8 deg; across drawn rigs the same moves overshoot more).
-struct BolderMove {
-    double tiltShare;
-    double tiltPerLoopDelayDeg;
-};
-constexpr BolderMove kBolderMoves[] = {{0.65, 8.0}, {0.75, 9.0}};
-// Sooner means the median seed's planned step at least this share sooner, and no seed later.
-constexpr double kBolderSoonerShare = 0.03;
-
 // A request is met when the twin's step settles within this share of the asked time.
 constexpr double kSettlingTolerance = 0.20;
 // How many of the best designs are checked on fresh noise, in order, before the gains in use.
@@ -440,45 +424,6 @@ TuneResult GainSearch::checkOnFreshNoise() {
     return judged(*chosen, met);
 }
 
-std::optional<GainSearch::Measured> GainSearch::inUseVariantNoSlowerThan(const Performance& found) {
-    for (const Candidate& g : inUseVariants()) {
-        const Performance p = measured(g);
-        reportProgress(0.98);
-        if (meetsRequestNoSlowerThan(p, &found) && keepsPlainOfInUse(p))
-            return Measured{g, p};
-    }
-    return std::nullopt;
-}
-
-std::optional<GainSearch::Measured> GainSearch::withBolderMoves(const Candidate& chosen,
-                                                                const Performance& p) {
-    if (chosen.gains.moveTiltShare != control::kMoveTiltShare ||
-        chosen.gains.moveTiltPerLoopDelayRad != control::kMoveTiltPerLoopDelayRad)
-        return std::nullopt;
-    std::optional<Measured> boldest;
-    const Performance* bar = &p;
-    for (const BolderMove& move : kBolderMoves) {
-        control::ControllerGains gains = chosen.gains;
-        gains.moveTiltShare = move.tiltShare;
-        gains.moveTiltPerLoopDelayRad = degToRad(move.tiltPerLoopDelayDeg);
-        Measured bolder{changedTo(chosen, gains), {}};
-        bolder.performance = measured(bolder.candidate);
-        reportProgress(0.99);
-        const Performance& q = bolder.performance;
-        const bool sooner =
-            meetsRequest(q) && q.typicalStepSettlingS && bar->typicalStepSettlingS &&
-            *q.typicalStepSettlingS <= (1.0 - kBolderSoonerShare) * *bar->typicalStepSettlingS &&
-            *q.stepSettlingS <= *bar->stepSettlingS;
-        if (!sooner)
-            break;
-        // Never searched, only checked: the check's figures are all there is to predict by.
-        bolder.candidate.performance = q;
-        boldest = std::move(bolder);
-        bar = &boldest->performance;
-    }
-    return boldest;
-}
-
 // The answer, beside the gains in use, and why a request is not met.
 TuneResult GainSearch::judged(const Candidate& chosen, bool met) {
     result_.twinRuns = search_.twinRuns;
@@ -580,43 +525,6 @@ bool GainSearch::keepsPlainOfInUse(const Performance& p) const {
 bool GainSearch::plainTypicallyMeetsRequest(const Performance& p) const {
     return !p.fell && p.plainStepSettlingS &&
            p.typicalPlainStepOvershootPct.value_or(0.0) <= request_.overshootPct;
-}
-
-std::vector<Candidate> GainSearch::inUseVariants() const {
-    if (!result_.currentMeasured.fell) {
-        std::vector<Candidate> variants{changedTo(current_, withShorterPrediction(current_.gains))};
-        for (const Candidate& g : gentlerMovesOf(current_))
-            variants.push_back(g);
-        return variants;
-    }
-    // Dropped: on servos slower than the commands turn, a push rings until the ball leaves
-    // (docs/control.md); paced to the servos, the same gains turn only as the plate can.
-    const Candidate paced = changedTo(current_, pacedForServos(current_.gains, twin_));
-    if (paced.gains == current_.gains)
-        return gentlerMovesOf(current_);
-    std::vector<Candidate> variants{paced};
-    for (const Candidate& g : gentlerMovesOf(paced))
-        variants.push_back(g);
-    return variants;
-}
-
-Candidate GainSearch::changedTo(const Candidate& c, const control::ControllerGains& gains) {
-    Candidate changed = c;
-    changed.gains = gains;
-    changed.inUse = false;  // no longer the gains in use
-    return changed;
-}
-
-std::vector<Candidate> GainSearch::gentlerMovesOf(const Candidate& c) const {
-    std::vector<Candidate> gentler;
-    for (double tiltDeg : kGentlerMoveTiltsDeg) {
-        if (degToRad(tiltDeg) >= c.gains.moveTiltPerLoopDelayRad)
-            continue;
-        control::ControllerGains gains = c.gains;
-        gains.moveTiltPerLoopDelayRad = degToRad(tiltDeg);
-        gentler.push_back(changedTo(c, gains));
-    }
-    return gentler;
 }
 
 // Every test on the check's seeds, which the search never saw.

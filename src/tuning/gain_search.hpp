@@ -9,6 +9,11 @@
 // Internal to the tuner: the search for gains, pass by pass.
 namespace ballplate::tuning {
 
+/// Gentler moves (the tilt's turn per loop delay, 6° by default), tried where nothing else meets
+/// the request: on a slow camera with play the move's own turn, not the gains, decides the
+/// overshoot.
+inline constexpr double kGentlerMoveTiltsDeg[] = {4.0, 2.5, 1.5};
+
 /// One tune: the grid of designs on the planned step, refined round the best, the shortlist on
 /// every test, its estimator retuned, then the best few checked on noise the search never saw.
 class GainSearch {
