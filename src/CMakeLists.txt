@@ -46,6 +46,7 @@ add_library(ballplate_core STATIC
   twin/metrics.cpp
   twin/twin_population.cpp
   tuning/performance.cpp
+  tuning/clicked_step.cpp
   tuning/second_order_design.cpp
   tuning/candidate_ranking.cpp
   tuning/design_search.cpp

@@ -90,6 +90,7 @@ ballplate_test(safety_tests
 )
 ballplate_test(tuning_tests
   tuning/tuning_test.cpp
+  tuning/clicked_step_test.cpp
 )
 ballplate_test(commission_tests
   commission/commission_test.cpp

@@ -20,7 +20,8 @@ struct BolderMove {
     double tiltPerLoopDelayDeg;
 };
 constexpr BolderMove kBolderMoves[] = {{0.65, 8.0}, {0.75, 9.0}};
-// Sooner means the median seed's planned step at least this share sooner, and no seed later.
+// Sooner means the median seed's clicked step at least this share sooner, no seed's later, and
+// the started step no later on the median seed.
 constexpr double kBolderSoonerShare = 0.03;
 
 }  // namespace
@@ -42,6 +43,7 @@ std::optional<GainSearch::Measured> GainSearch::withBolderMoves(const Candidate&
         return std::nullopt;
     std::optional<Measured> boldest;
     const Performance* bar = &p;
+    ClickedStep barClicked = clickedOnCheck(chosen);
     for (const BolderMove& move : kBolderMoves) {
         control::ControllerGains gains = chosen.gains;
         gains.moveTiltShare = move.tiltShare;
@@ -50,16 +52,26 @@ std::optional<GainSearch::Measured> GainSearch::withBolderMoves(const Candidate&
         bolder.performance = measured(bolder.candidate);
         reportProgress(0.99);
         const Performance& q = bolder.performance;
-        const bool sooner =
-            meetsRequest(q) && q.typicalStepSettlingS && bar->typicalStepSettlingS &&
-            *q.typicalStepSettlingS <= (1.0 - kBolderSoonerShare) * *bar->typicalStepSettlingS &&
-            *q.stepSettlingS <= *bar->stepSettlingS;
+        if (!meetsRequest(q) || !q.typicalStepSettlingS || !bar->typicalStepSettlingS ||
+            *q.typicalStepSettlingS > *bar->typicalStepSettlingS)
+            break;
+        // Judged by the step an operator clicks, not the started one: the started step waits
+        // for the camera's first frame and the estimator's first look at the plate, which no
+        // move shortens.
+        const ClickedStep clicked = clickedOnCheck(bolder.candidate);
+        reportProgress(0.99);
+        const bool sooner = !clicked.fell && clicked.overshootPct <= request_.overshootPct &&
+                            clicked.typicalSettlingS && barClicked.typicalSettlingS &&
+                            *clicked.typicalSettlingS <=
+                                (1.0 - kBolderSoonerShare) * *barClicked.typicalSettlingS &&
+                            *clicked.settlingS <= *barClicked.settlingS;
         if (!sooner)
             break;
         // Never searched, only checked: the check's figures are all there is to predict by.
         bolder.candidate.performance = q;
         boldest = std::move(bolder);
         bar = &boldest->performance;
+        barClicked = clicked;
     }
     return boldest;
 }

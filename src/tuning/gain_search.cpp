@@ -533,6 +533,11 @@ Performance GainSearch::measured(const Candidate& c) {
     return measureOverSeeds(rig_, twin_, c.gains, kCheckSeeds, Tests::all(), search_.stepDurationS);
 }
 
+ClickedStep GainSearch::clickedOnCheck(const Candidate& c) {
+    search_.twinRuns += static_cast<int>(kCheckSeeds.size());
+    return measureClickedStep(rig_, twin_, c.gains, kCheckSeeds, 1, search_.stepDurationS);
+}
+
 void GainSearch::reportProgress(double fraction) const {
     if (progress_ && !progress_(fraction))
         throw TuneCancelled();

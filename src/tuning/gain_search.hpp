@@ -3,6 +3,7 @@
 #include <optional>
 #include <vector>
 
+#include "ballplate/tuning/clicked_step.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "design_search.hpp"
 
@@ -45,7 +46,8 @@ class GainSearch {
     /// `found`, on the check's seeds.
     std::optional<Measured> inUseVariantNoSlowerThan(const Performance& found);
     /// `chosen` (measured as `p`) with the boldest of the bolder moves that, one after another,
-    /// each meets the request and steps sooner than the one before it, on the check's seeds;
+    /// each meets the request and steps sooner than the one before it when clicked (and no later
+    /// when started), on the check's seeds;
     /// nothing where the first does not, or `chosen`'s moves are not the default ones.
     std::optional<Measured> withBolderMoves(const Candidate& chosen, const Performance& p);
 
@@ -81,6 +83,8 @@ class GainSearch {
     /// `c` with each of the gentler moves the check tries, where they are gentler than its own.
     std::vector<Candidate> gentlerMovesOf(const Candidate& c) const;
     Performance measured(const Candidate& c);
+    /// `c`'s clicked step on the check's seeds, a quarter frame's phase apart.
+    ClickedStep clickedOnCheck(const Candidate& c);
     void reportProgress(double fraction) const;
 
     const config::RigConfig& rig_;

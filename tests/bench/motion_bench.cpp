@@ -8,6 +8,7 @@
 
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/config/data_paths.hpp"
+#include "ballplate/tuning/clicked_step.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "ballplate/twin/closed_loop.hpp"
 #include "ballplate/twin/metrics.hpp"
@@ -74,27 +75,15 @@ int main() {
                     overshoot[run] += m.overshootPct.value_or(0.0) / 5.0;
                 }
             }
-            // A click on the held ball's target at a moment of the frame the loop does not
-            // know: the loop reads a schedule its prediction ahead, so the schedule changes
-            // that much after the click and the settling counts from the click.
-            const double leadS = stepGains.estimator.actuationDelayS;
-            double clickS = 0.0, clickOvershoot = 0.0;
-            constexpr int kPhases = 4;
-            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-                for (int k = 0; k < kPhases; ++k) {
-                    twin::Scenario s = step(true, true);
-                    v.apply(s.twin);
-                    s.seed = seed;
-                    const double clickAtS =
-                        s.setpoints.back().timeS + k / (kPhases * s.twin.cameraFps);
-                    s.setpoints.back().timeS = clickAtS + leadS;
-                    const twin::RunMetrics m =
-                        twin::computeMetrics(twin::runClosedLoop(rig, s, stepGains), s);
-                    fell += m.fell;
-                    clickS += (m.settlingS.value_or(99.0) + leadS) / (5.0 * kPhases);
-                    clickOvershoot += m.overshootPct.value_or(0.0) / (5.0 * kPhases);
-                }
-            }
+            // A click on the held ball's target at four moments of the frame, which the loop
+            // sees only from then on; settling counts from the click.
+            twin::TwinParams worse;
+            v.apply(worse);
+            const tuning::ClickedStep clicked =
+                tuning::measureClickedStep(rig, worse, stepGains, {1, 2, 3, 4, 5}, 4);
+            fell += clicked.fell;
+            const double clickS = clicked.meanSettlingS.value_or(99.0);
+            const double clickOvershoot = clicked.meanOvershootPct;
             std::printf("%-34s %10.2f %10.2f %10.1f %10.1f %12.2f %12.2f %10.1f %8.3f %9.1f%s\n",
                         v.name, settle[0], settle[1], overshoot[0], overshoot[1], settle[2],
                         settle[3], overshoot[3], clickS, clickOvershoot,

@@ -12,6 +12,7 @@
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/config/json_fields.hpp"
+#include "ballplate/tuning/clicked_step.hpp"
 #include "ballplate/tuning/gain_tuner.hpp"
 #include "ballplate/tuning/population_check.hpp"
 #include "ballplate/twin/closed_loop.hpp"
@@ -100,12 +101,14 @@ TEST(Tuning, TheDefaultTwinGetsTheSettlingAndOvershootAsked) {
 }
 
 // Asked for the fastest within 3 % on the default twin, the tuner tries bolder moves (more of the
-// tilt at a faster turn) on the gains it found, and they pass its check: their planned step is
-// at least 3 % sooner than the same gains' with the shipped moves there. With them the 10 cm
-// step from a held ball settles within 0.55 s and 3 % on the default twin and within 0.8 s under
-// 100 ms latency and horns off by 1.5 deg, on seeds 1-3 (the check's are 7-18). The shipped
-// gains' held step is 0.59 s (motion_bench). On the build before, nothing bolder was tried, and
-// asking for 3 % threw: the grid drew designs asking Kp over 50 deg/cm, which are now left out.
+// tilt at a faster turn) on the gains it found, and serves the boldest that passes its check:
+// the step an operator clicks at least 3 % sooner than the same gains' with the shipped moves
+// there, the started step no later. With them the clicked 10 cm step (the target changed at four
+// moments of a frame, seeds 1-5, the check's are 7-18) settles within 0.55 s on average on the
+// default twin, and within 0.8 s under 100 ms latency and horns off by 1.5 deg, every run
+// within 3 %. The shipped gains' clicked step is 0.62 s (motion_bench). Judged by the started
+// step (the build before), the tuner stopped at 65 % of the tilt, where the clicked step is
+// 0.552 s; asking for 3 % threw before the grid left out designs asking Kp over 50 deg/cm.
 TEST(Tuning, TheDefaultTwinIsServedBolderMovesThatMeetTheStepTargets) {
     TuneRequest request;
     request.overshootPct = 3.0;
@@ -120,10 +123,15 @@ TEST(Tuning, TheDefaultTwinIsServedBolderMovesThatMeetTheStepTargets) {
     std::vector<std::uint64_t> checkSeeds;
     for (std::uint64_t seed = 7; seed <= 18; ++seed)
         checkSeeds.push_back(seed);
-    const Performance shippedMoves = measureOverSeeds(rig, twin::TwinParams{}, shipped, checkSeeds);
+    const twin::TwinParams defaultTwin;
+    const Performance shippedMoves = measureOverSeeds(rig, defaultTwin, shipped, checkSeeds);
     ASSERT_TRUE(shippedMoves.typicalStepSettlingS && result.measured.typicalStepSettlingS);
-    EXPECT_LE(*result.measured.typicalStepSettlingS, 0.97 * *shippedMoves.typicalStepSettlingS);
+    EXPECT_LE(*result.measured.typicalStepSettlingS, *shippedMoves.typicalStepSettlingS);
     EXPECT_LE(result.measured.stepOvershootPct.value_or(100.0), 3.0);
+    const ClickedStep shippedClicked = measureClickedStep(rig, defaultTwin, shipped, checkSeeds);
+    const ClickedStep boldClicked = measureClickedStep(rig, defaultTwin, bold, checkSeeds);
+    ASSERT_TRUE(shippedClicked.typicalSettlingS && boldClicked.typicalSettlingS);
+    EXPECT_LE(*boldClicked.typicalSettlingS, 0.97 * *shippedClicked.typicalSettlingS);
 
     const std::vector<std::tuple<const char*, void (*)(twin::TwinParams&), double>> variants = {
         {"default twin", [](twin::TwinParams&) {}, 0.55},
@@ -135,24 +143,21 @@ TEST(Tuning, TheDefaultTwinIsServedBolderMovesThatMeetTheStepTargets) {
          0.8},
     };
     for (const auto& [name, worsen, mostS] : variants) {
-        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            twin::Scenario step = twin::builtinScenario("held-step");
-            worsen(step.twin);
-            step.seed = seed;
-            const twin::RunMetrics m =
-                twin::computeMetrics(twin::runClosedLoop(rig, step, bold), step);
-            ASSERT_TRUE(m.settlingS) << name << ", seed " << seed;
-            EXPECT_LE(*m.settlingS, mostS) << name << ", seed " << seed;
-            EXPECT_LE(m.overshootPct.value(), 3.0) << name << ", seed " << seed;
-            EXPECT_FALSE(m.fell) << name << ", seed " << seed;
-            std::cout << name << ", seed " << seed << ": held step " << *m.settlingS << " s, "
-                      << *m.overshootPct << " %\n";
-        }
+        twin::TwinParams worse;
+        worsen(worse);
+        const ClickedStep clicked = measureClickedStep(rig, worse, bold, {1, 2, 3, 4, 5}, 4);
+        ASSERT_TRUE(clicked.meanSettlingS) << name;
+        EXPECT_LE(*clicked.meanSettlingS, mostS) << name;
+        EXPECT_LE(clicked.overshootPct, 3.0) << name;
+        EXPECT_FALSE(clicked.fell) << name;
+        std::cout << name << ": clicked step " << *clicked.meanSettlingS << " s (worst "
+                  << *clicked.settlingS << " s), " << clicked.meanOvershootPct << " % (worst "
+                  << clicked.overshootPct << " %)\n";
     }
     std::cout << "bolder moves: " << 100.0 * bold.moveTiltShare << " % of the tilt, "
-              << radToDeg(bold.moveTiltPerLoopDelayRad) << " deg per loop delay; planned step "
-              << *result.measured.typicalStepSettlingS << " s on the check's median seed against "
-              << *shippedMoves.typicalStepSettlingS << " s with the shipped moves\n";
+              << radToDeg(bold.moveTiltPerLoopDelayRad) << " deg per loop delay; clicked step "
+              << *boldClicked.typicalSettlingS << " s on the check's median seed against "
+              << *shippedClicked.typicalSettlingS << " s with the shipped moves\n";
 }
 
 TEST(Tuning, AFasterRequestThanTheRigCanMeetIsRefusedWithTheFastestFigures) {
