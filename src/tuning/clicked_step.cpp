@@ -14,11 +14,11 @@ constexpr int kPhasesAcrossSeeds = 4;
 }  // namespace
 
 twin::Scenario clickedStepTest(const twin::TwinParams& twin, std::uint64_t seed, double framePhase,
-                               double leadS, double afterS) {
+                               double leadS, double afterS, double heldS) {
     twin::Scenario s = twin::builtinScenario("held-step");
     s.twin = twin;
     s.seed = seed;
-    const double clickS = s.setpoints.back().timeS + framePhase / twin.cameraFps;
+    const double clickS = heldS + framePhase / twin.cameraFps;
     s.setpoints.back().timeS = clickS + leadS;
     s.durationS = clickS + leadS + afterS;
     return s;
@@ -27,7 +27,7 @@ twin::Scenario clickedStepTest(const twin::TwinParams& twin, std::uint64_t seed,
 ClickedStep measureClickedStep(const config::RigConfig& rig, const twin::TwinParams& twin,
                                const control::ControllerGains& gains,
                                const std::vector<std::uint64_t>& seeds, int phasesPerSeed,
-                               double afterS) {
+                               double afterS, double heldS) {
     const double leadS = gains.estimator.actuationDelayS;
     ClickedStep figures;
     std::vector<double> settlings;
@@ -37,7 +37,7 @@ ClickedStep measureClickedStep(const config::RigConfig& rig, const twin::TwinPar
             const double phase = phasesPerSeed > 1 ? static_cast<double>(k) / phasesPerSeed
                                                    : static_cast<double>(i % kPhasesAcrossSeeds) /
                                                          kPhasesAcrossSeeds;
-            const twin::Scenario s = clickedStepTest(twin, seeds[i], phase, leadS, afterS);
+            const twin::Scenario s = clickedStepTest(twin, seeds[i], phase, leadS, afterS, heldS);
             const twin::RunMetrics m = twin::computeMetrics(twin::runClosedLoop(rig, s, gains), s);
             figures.fell = figures.fell || m.fell;
             const double overshootPct = m.overshootPct.value_or(0.0);

@@ -110,6 +110,19 @@ int main() {
         100.0 * t.moveTiltShare, radToDeg(t.moveTiltPerLoopDelayRad),
         tuned.met ? "" : " (the request was not met)");
     stepTable(t);
+    // Why the started step is slower than the clicked one: the loop's first frame comes the
+    // camera's latency after the start, and the estimator's offset, still unsure, takes part of
+    // the first fast move's transients for the plate's. A click after the ball has been held a
+    // while has neither.
+    std::printf(
+        "  clicked after the ball was held (tuned gains, default twin, seeds 1-5 x 4 "
+        "phases):");
+    for (double heldS : {0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 3.0}) {
+        const tuning::ClickedStep clicked =
+            tuning::measureClickedStep(rig, twin::TwinParams{}, t, {1, 2, 3, 4, 5}, 4, 8.0, heldS);
+        std::printf(" %.1f s: %.3f s%s", heldS, clicked.meanSettlingS.value_or(99.0),
+                    heldS < 3.0 ? "," : "\n");
+    }
     // The physical limit beside it: the ball's own physics at the rig's tilt limit and the
     // servos' speed, with no delay and no tilt kept for feedback.
     const twin::Scenario stepScenario = step(true);

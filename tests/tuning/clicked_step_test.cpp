@@ -42,18 +42,20 @@ TEST(ClickedStep, SettlesNoSoonerThanTheHeldStepAndAtMostAFrameAndTheLeadLater) 
     EXPECT_FALSE(clicked.fell);
 }
 
-// The click lands the frame phase after the held step's change, its schedule the lead later,
-// and the run goes on as long as asked after it.
+// The click lands the frame phase after the hold, its schedule the lead later, and the run goes
+// on as long as asked after it; unless told, the hold is the held step's 3 s.
 TEST(ClickedStep, TheScheduleChangesTheLeadAfterTheClick) {
     twin::TwinParams twinParams;
     twinParams.cameraFps = 25.0;
-    const twin::Scenario s = clickedStepTest(twinParams, 4, 0.5, 0.030, 2.0);
+    const twin::Scenario s = clickedStepTest(twinParams, 4, 0.5, 0.030, 2.0, 1.0);
     const twin::Scenario held = twin::builtinScenario("held-step");
     ASSERT_EQ(s.setpoints.size(), held.setpoints.size());
-    EXPECT_NEAR(s.setpoints.back().timeS, held.setpoints.back().timeS + 0.5 / 25.0 + 0.030, 1e-12);
+    EXPECT_NEAR(s.setpoints.back().timeS, 1.0 + 0.5 / 25.0 + 0.030, 1e-12);
     EXPECT_NEAR(s.durationS, s.setpoints.back().timeS + 2.0, 1e-12);
     EXPECT_EQ(s.seed, 4u);
     EXPECT_EQ(s.twin.cameraFps, 25.0);
+    const twin::Scenario asHeld = clickedStepTest(twinParams, 4, 0.0, 0.0);
+    EXPECT_NEAR(asHeld.setpoints.back().timeS, held.setpoints.back().timeS, 1e-12);
 }
 
 // A ball that leaves the plate settles nowhere: no settling figures, and the fall is counted.

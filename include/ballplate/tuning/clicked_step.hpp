@@ -11,12 +11,13 @@
 
 namespace ballplate::tuning {
 
-/// The step an operator makes: the ball held 10 cm out for 3 s (as the "held-step" scenario),
-/// then a click moves the target to the centre `framePhase` (0..1) of a camera frame after one.
-/// The loop reads its schedule `leadS` ahead (its prediction), so the schedule changes that much
-/// after the click, and the loop sees the click only from then on. `afterS`: run on that long.
+/// The step an operator makes: the ball held 10 cm out for `heldS` (3 s, as the "held-step"
+/// scenario), then a click moves the target to the centre `framePhase` (0..1) of a camera frame
+/// after a frame. The loop reads its schedule `leadS` ahead (its prediction), so the schedule
+/// changes that much after the click, and the loop sees the click only from then on. `afterS`:
+/// run on that long.
 twin::Scenario clickedStepTest(const twin::TwinParams& twin, std::uint64_t seed, double framePhase,
-                               double leadS, double afterS = 8.0);
+                               double leadS, double afterS = 8.0, double heldS = 3.0);
 
 /// How one controller does on clicked steps, settling counted from the click.
 struct ClickedStep {
@@ -30,10 +31,11 @@ struct ClickedStep {
 
 /// Clicked steps on each of `seeds`, `phasesPerSeed` clicks a frame apart by as many parts of
 /// it; with one, the phase turns a quarter frame from seed to seed, so twelve seeds see four.
-/// A run that never settles leaves the settling figures empty.
+/// A run that never settles leaves the settling figures empty. `afterS`, `heldS`: as
+/// clickedStepTest's.
 ClickedStep measureClickedStep(const config::RigConfig& rig, const twin::TwinParams& twin,
                                const control::ControllerGains& gains,
                                const std::vector<std::uint64_t>& seeds, int phasesPerSeed = 1,
-                               double afterS = 8.0);
+                               double afterS = 8.0, double heldS = 3.0);
 
 }  // namespace ballplate::tuning
