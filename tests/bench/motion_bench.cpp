@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "../worse_parts.hpp"
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/config/data_paths.hpp"
 #include "ballplate/tuning/clicked_step.hpp"
@@ -46,20 +47,8 @@ int main() {
         std::printf("%-34s %10s %10s %10s %10s %12s %12s %10s %8s %9s\n", "twin", "plain_s",
                     "planned_s", "plain_os%", "planned_os%", "held_plain_s", "held_plan_s",
                     "held_os%", "click_s", "click_os%");
-        struct Variant {
-            const char* name;
-            void (*apply)(twin::TwinParams&);
-        };
-        const Variant variants[] = {
-            {"default", [](twin::TwinParams&) {}},
-            {"100 ms camera latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }},
-            {"1 deg backlash", [](twin::TwinParams& t) { t.servoBacklashDeg = 1.0; }},
-            {"horns off by +1.5/-1.5/+1.5 deg",
-             [](twin::TwinParams& t) {
-                 t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
-             }},
-        };
-        for (const Variant& v : variants) {
+        for (const testing::WorsePart& v : {testing::kDefaultParts, testing::kSlowCamera,
+                                            testing::kGearPlay, testing::kHornsOff}) {
             // Indexed by held * 2 + planned.
             double settle[4] = {0, 0, 0, 0}, overshoot[4] = {0, 0, 0, 0};
             int fell = 0;

@@ -7,6 +7,7 @@
 #include <tuple>
 #include <vector>
 
+#include "../worse_parts.hpp"
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/rolling_ball.hpp"
 #include "ballplate/common/units.hpp"
@@ -133,16 +134,10 @@ TEST(Tuning, TheDefaultTwinIsServedBolderMovesThatMeetTheStepTargets) {
     ASSERT_TRUE(shippedClicked.typicalSettlingS && boldClicked.typicalSettlingS);
     EXPECT_LE(*boldClicked.typicalSettlingS, 0.97 * *shippedClicked.typicalSettlingS);
 
-    const std::vector<std::tuple<const char*, void (*)(twin::TwinParams&), double>> variants = {
-        {"default twin", [](twin::TwinParams&) {}, 0.55},
-        {"100 ms latency", [](twin::TwinParams& t) { t.cameraLatencyS = 0.100; }, 0.8},
-        {"horns off by 1.5 deg",
-         [](twin::TwinParams& t) {
-             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
-         },
-         0.8},
-    };
-    for (const auto& [name, worsen, mostS] : variants) {
+    const std::vector<std::pair<testing::WorsePart, double>> variants = {
+        {testing::kDefaultParts, 0.55}, {testing::kSlowCamera, 0.8}, {testing::kHornsOff, 0.8}};
+    for (const auto& [part, mostS] : variants) {
+        const auto& [name, worsen] = part;
         twin::TwinParams worse;
         worsen(worse);
         const ClickedStep clicked = measureClickedStep(rig, worse, bold, {1, 2, 3, 4, 5}, 4);

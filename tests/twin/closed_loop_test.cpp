@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../test_paths.hpp"
+#include "../worse_parts.hpp"
 #include "ballplate/commission/commissioning.hpp"
 #include "ballplate/common/units.hpp"
 #include "ballplate/config/rig_config.hpp"
@@ -129,15 +130,8 @@ TEST_F(ClosedLoop, APlannedMoveSettlesTheStepSoonerThanAPlainStep) {
 // ±1.5°): the planned step still settles within 1.2 s, and no move, path or sequence drops the
 // ball.
 TEST_F(ClosedLoop, WorsePartsStillSettleTheStepAndDropNothing) {
-    const std::vector<std::pair<const char*, void (*)(TwinParams&)>> variants = {
-        {"100 ms latency", [](TwinParams& t) { t.cameraLatencyS = 0.100; }},
-        {"1 deg backlash", [](TwinParams& t) { t.servoBacklashDeg = 1.0; }},
-        {"horns off by 1.5 deg",
-         [](TwinParams& t) {
-             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
-         }},
-    };
-    for (const auto& [name, worsen] : variants) {
+    for (const auto& [name, worsen] :
+         {testing::kSlowCamera, testing::kGearPlay, testing::kHornsOff}) {
         Scenario step = builtinScenario("step");
         worsen(step.twin);
         const RunMetrics m = run(step);
@@ -158,16 +152,10 @@ TEST_F(ClosedLoop, WorsePartsStillSettleTheStepAndDropNothing) {
 // 1.00 s when the controller starts with the move), and within 0.62 s on the default twin (0.59),
 // each within 3 % overshoot.
 TEST_F(ClosedLoop, AStepFromAHeldBallSettlesWithinTheTargetsOnWorseParts) {
-    const std::vector<std::tuple<const char*, void (*)(TwinParams&), double>> variants = {
-        {"default twin", [](TwinParams&) {}, 0.62},
-        {"100 ms latency", [](TwinParams& t) { t.cameraLatencyS = 0.100; }, 0.8},
-        {"horns off by 1.5 deg",
-         [](TwinParams& t) {
-             t.servoTrimErrorDeg = {1.5, -1.5, 1.5};
-         },
-         0.8},
-    };
-    for (const auto& [name, worsen, mostS] : variants) {
+    const std::vector<std::pair<testing::WorsePart, double>> variants = {
+        {testing::kDefaultParts, 0.62}, {testing::kSlowCamera, 0.8}, {testing::kHornsOff, 0.8}};
+    for (const auto& [part, mostS] : variants) {
+        const auto& [name, worsen] = part;
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
             Scenario step = builtinScenario("held-step");
             worsen(step.twin);
