@@ -345,9 +345,9 @@ TEST(Tuning, GainsInUseThatDropTheBallOnSlowServosArePacedToThem) {
 // defaults' planned step grazes the 5 mm band (4.7 % overshoot on the median held-out seed, 5.5 %
 // on the check's), so it settles at the first pass on some seeds and at the swing back on
 // others. Predicting two thirds of their 30 ms delay, the same gains overshoot under 5 % on every
-// seed and settle sooner: they serve, where gentler moves (4 deg, 7 % slower) served before.
-// Their check passes with bolder moves as well (65 % of the tilt at 8 deg per loop delay),
-// which then serve: never the gentler ones.
+// seed and settle sooner: they serve, where gentler moves (4 deg, 7 % slower) served before, and
+// never the gentler ones (bolder moves, tried next, do not pass the check here: the shipped
+// moves stay).
 TEST(Tuning, GainsInUseWhosePlannedStepGrazesTheBandPredictAShorterDelay) {
     const twin::TwinParams twin = twin::drawTwins(20, 2031)[2];
     const RigVerdict v = judgeTuning(shippedRig(), twin, false);
