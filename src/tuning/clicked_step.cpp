@@ -1,6 +1,7 @@
 #include "ballplate/tuning/clicked_step.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 #include "ballplate/common/median.hpp"
 #include "ballplate/twin/closed_loop.hpp"
@@ -29,14 +30,15 @@ ClickedStep measureClickedStep(const config::RigConfig& rig, const twin::TwinPar
                                const std::vector<std::uint64_t>& seeds, int phasesPerSeed,
                                double afterS, double heldS) {
     const double leadS = gains.estimator.actuationDelayS;
+    const int phases = std::max(1, phasesPerSeed);
     ClickedStep figures;
     std::vector<double> settlings;
     bool allSettled = true;
     for (std::size_t i = 0; i < seeds.size(); ++i) {
-        for (int k = 0; k < std::max(1, phasesPerSeed); ++k) {
-            const double phase = phasesPerSeed > 1 ? static_cast<double>(k) / phasesPerSeed
-                                                   : static_cast<double>(i % kPhasesAcrossSeeds) /
-                                                         kPhasesAcrossSeeds;
+        for (int k = 0; k < phases; ++k) {
+            const double phase =
+                phases > 1 ? static_cast<double>(k) / phases
+                           : static_cast<double>(i % kPhasesAcrossSeeds) / kPhasesAcrossSeeds;
             const twin::Scenario s = clickedStepTest(twin, seeds[i], phase, leadS, afterS, heldS);
             const twin::RunMetrics m = twin::computeMetrics(twin::runClosedLoop(rig, s, gains), s);
             figures.fell = figures.fell || m.fell;
@@ -50,16 +52,14 @@ ClickedStep measureClickedStep(const config::RigConfig& rig, const twin::TwinPar
                 allSettled = false;
         }
     }
-    const int runs = static_cast<int>(seeds.size()) * std::max(1, phasesPerSeed);
+    const std::size_t runs = seeds.size() * phases;
     if (runs > 0)
         figures.meanOvershootPct /= runs;
     if (allSettled && !settlings.empty()) {
         figures.settlingS = *std::max_element(settlings.begin(), settlings.end());
         figures.typicalSettlingS = median(settlings);
-        double sum = 0.0;
-        for (double t : settlings)
-            sum += t;
-        figures.meanSettlingS = sum / settlings.size();
+        figures.meanSettlingS =
+            std::accumulate(settlings.begin(), settlings.end(), 0.0) / settlings.size();
     }
     return figures;
 }
